@@ -36,10 +36,9 @@ from numba import njit
 
 from app.core import dtw_bounds as _lb
 from app.core import dtw_kernels as _k
-from app.core.dtw_abandon import lanes_cost_tail, pack_batch, pair_cost_tail
+from app.core.dtw_abandon import pair_cost_tail
 from app.core.dtw_inputs import NORMALIZATIONS, check_band, check_normalization, common_dtype
 from app.core.dtw_library import DtwLibrary
-from app.core.dtw_simd import LANES
 
 #: Relative slack on every bound comparison, per dtype (a few hundred ulps of a sum).
 _SLACK = {np.dtype(np.float64): 1e-9, np.dtype(np.float32): 1e-5}
@@ -63,9 +62,6 @@ class SearchStats:
         DTW computations begun, and those stopped early.
     bounds : str
         Which bounds were used and how they were made valid for the normalisation.
-    dtw_rechecked : int
-        Candidates aligned in SIMD lanes whose result could enter the top k,
-        recomputed by the pair kernel (the reference arithmetic).
     """
 
     n_documents: int
@@ -74,7 +70,6 @@ class SearchStats:
     dtw_started: int
     dtw_abandoned: int
     bounds: str
-    dtw_rechecked: int = 0
 
     @property
     def dtw_completed(self) -> int:
@@ -125,20 +120,14 @@ def _insert(best_dist, best_idx, count, k, dist, idx):
 
 
 @njit(nogil=True, cache=True)
-def search(q, flat, transposed, offsets, boxes, band, norm, slack, margin, use_lanes, best_dist, best_idx,
-           counts):
+def search(q, flat, transposed, offsets, boxes, band, norm, slack, best_dist, best_idx, counts):
     """The exact top-k search of ``q`` (n, d) over a prepared library (see the module docstring).
 
     ``flat``, ``transposed``, ``offsets``, ``boxes`` as in :class:`DtwLibrary`;
-    ``band < 0`` = no band; ``norm`` the index into ``NORMALIZATIONS``.  With
-    ``use_lanes`` the surviving candidates are aligned :data:`LANES` at a time
-    by :func:`lanes_cost_tail` (thresholds widened by the relative ``margin``
-    that bounds its rounding difference to the pair kernel), and only those
-    that may enter the top k are recomputed by :func:`pair_cost_tail`.
+    ``band < 0`` = no band; ``norm`` the index into ``NORMALIZATIONS``.
     Writes the ``k = len(best_dist)`` nearest (distance float64, index)
     sorted, and ``counts`` = (visited, never visited where the document
-    envelope gave the larger bound, DTW started, DTW abandoned, pair-kernel
-    recomputations of lanes results).
+    envelope gave the larger bound, DTW started, DTW abandoned).
     """
     n, d = q.shape
     n_docs = offsets.shape[0] - 1
@@ -148,7 +137,7 @@ def search(q, flat, transposed, offsets, boxes, band, norm, slack, margin, use_l
     for doc in range(n_docs):
         max_m = max(max_m, offsets[doc + 1] - offsets[doc])
     rows = np.empty(n)
-    tails = np.zeros((LANES, n + 1))
+    tail = np.zeros(n + 1)
     scratch = np.empty((4, max_m, d), dtype=flat.dtype)
     first = np.empty(n_docs)
     by_document = np.zeros(n_docs, dtype=np.bool_)  # the document-envelope bound was the larger
@@ -157,77 +146,40 @@ def search(q, flat, transposed, offsets, boxes, band, norm, slack, margin, use_l
         m = c.shape[0]
         a, b = _band_offsets(band, n, m)
         column = max(_lb.lb_kim(q, c), _lb.column_bound(c, tmin, tmax, log2, a, b))
-        row = _lb.document_row_bounds(q, c, boxes[doc], a, b, band, scratch, rows, tails[0])
+        row = _lb.document_row_bounds(q, c, boxes[doc], a, b, band, scratch, rows, tail)
         by_document[doc] = row > column
         first[doc] = max(row, column) / _bound_divisor(norm, n, m)
     order = np.argsort(first)
-    members = np.empty(LANES, dtype=np.int64)
-    block = np.empty(d * max_m * LANES, dtype=flat.dtype)
-    lengths = np.ones(LANES, dtype=np.int64)
-    lane_a = np.zeros(LANES, dtype=np.int64)
-    lane_b = np.zeros(LANES, dtype=np.int64)
-    lane_abandon = np.empty(LANES)
-    lane_out = np.empty(LANES, dtype=flat.dtype)
-    count = visited = pruned = started = abandoned = rechecked = 0
+    count = visited = pruned = abandoned = 0
     kth = np.inf
-    pos = 0
-    batch = LANES if use_lanes and norm != _PATH_LENGTH else 1
-    while pos < n_docs:
-        found = 0
-        while pos < n_docs and found < batch:  # the next candidates that survive both bounds
-            doc = order[pos]
-            if first[doc] * (1 - slack) > kth:
-                pos = n_docs  # every later first bound is larger
-                break
-            pos += 1
-            visited += 1
-            c = flat[offsets[doc] : offsets[doc + 1]]
-            a, b = _band_offsets(band, n, c.shape[0])
-            _lb.document_row_bounds(q, c, boxes[doc], a, b, band, scratch, rows, tails[found])  # abandoning tail
-            members[found] = doc
-            lane_a[found], lane_b[found] = a, b
-            found += 1
-        if found == 0:
-            break
-        started += found
-        if batch > 1 and found > 1:
-            packed = pack_batch(flat, offsets, members, found, block, lengths)
-            for lane in range(LANES):
-                scale = _bound_divisor(norm, n, lengths[lane])
-                lane_abandon[lane] = kth * scale * (1 + margin) if lane < found else -np.inf
-            lanes_cost_tail(q, packed, lengths, lane_a, lane_b, lane_abandon, tails, lane_out)
-        for lane in range(found):
-            doc = members[lane]
-            m = offsets[doc + 1] - offsets[doc]
-            scale = _bound_divisor(norm, n, m)
-            if batch > 1 and found > 1:
-                if not np.isfinite(lane_out[lane]):
-                    abandoned += 1
-                    continue
-                if np.float64(lane_out[lane]) / scale * (1 - margin) > kth:
-                    continue  # computed in full, and certainly not among the k best
-                rechecked += 1
-            ct = transposed[d * offsets[doc] : d * offsets[doc + 1]].reshape((d, m))
-            threshold = kth * scale * (1 + slack)
-            if norm == _PATH_LENGTH:
-                cost, length = _k.pair_cost_path_length(q, ct, lane_a[lane], lane_b[lane], threshold)
-                dist = np.float64(cost) / length if np.isfinite(cost) else np.inf
-            else:
-                cost = pair_cost_tail(q, ct, lane_a[lane], lane_b[lane], threshold, tails[lane])
-                dist = np.float64(cost) / scale
-            if not np.isfinite(dist):
-                if batch == 1 or found == 1:
-                    abandoned += 1
-                continue
-            count = _insert(best_dist, best_idx, count, k, dist, doc)
-            if count == k:
-                kth = best_dist[k - 1]
+    for doc in order:
+        if first[doc] * (1 - slack) > kth:
+            break  # every later first bound is larger
+        visited += 1
+        m = offsets[doc + 1] - offsets[doc]
+        c = flat[offsets[doc] : offsets[doc + 1]]
+        a, b = _band_offsets(band, n, m)
+        _lb.document_row_bounds(q, c, boxes[doc], a, b, band, scratch, rows, tail)  # the abandoning tail
+        ct = transposed[d * offsets[doc] : d * offsets[doc + 1]].reshape((d, m))
+        scale = _bound_divisor(norm, n, m)
+        threshold = kth * scale * (1 + slack)
+        if norm == _PATH_LENGTH:
+            cost, length = _k.pair_cost_path_length(q, ct, a, b, threshold)
+            dist = np.float64(cost) / length if np.isfinite(cost) else np.inf
+        else:
+            dist = np.float64(pair_cost_tail(q, ct, a, b, threshold, tail)) / scale
+        if not np.isfinite(dist):
+            abandoned += 1
+            continue
+        count = _insert(best_dist, best_idx, count, k, dist, doc)
+        if count == k:
+            kth = best_dist[k - 1]
     for p in range(visited, n_docs):
         pruned += by_document[order[p]]
-    counts[0], counts[1], counts[2], counts[3], counts[4] = visited, pruned, started, abandoned, rechecked
+    counts[0], counts[1], counts[2], counts[3] = visited, pruned, visited, abandoned
 
 
-def top_k(query, documents, k: int, band: int | None = None, normalization: str = "none", *, lanes: bool = False):
+def top_k(query, documents, k: int, band: int | None = None, normalization: str = "none"):
     """The ``k`` documents nearest to ``query`` under DTW, exactly as a brute-force ranking.
 
     Parameters
@@ -241,11 +193,6 @@ def top_k(query, documents, k: int, band: int | None = None, normalization: str 
         How many; clipped to the number of documents.
     band, normalization
         As in :func:`app.core.dtw.dtw_distance`.
-    lanes : bool
-        Align the surviving candidates 8 at a time in SIMD lanes (then recheck
-        with the pair kernel what may enter the top k) instead of one by one.
-        Same result; measured no faster on HDM05 or on 200-800-frame documents
-        (docs/performance.md), hence off by default.
 
     Returns
     -------
@@ -267,14 +214,12 @@ def top_k(query, documents, k: int, band: int | None = None, normalization: str 
     q = lib.query(query)
     k = min(k, len(lib))
     slack = _SLACK[lib.dtype] + 2 * (len(q) + lib.max_length) * float(np.finfo(lib.dtype).eps)
-    eps = float(np.finfo(lib.dtype).eps)
-    margin = slack + 4 * (len(q) + lib.max_length + lib.d) * eps
     best_dist = np.full(k, np.inf)
     best_idx = np.full(k, -1, dtype=np.int64)
-    counts = np.zeros(5, dtype=np.int64)
+    counts = np.zeros(4, dtype=np.int64)
     search(q, lib.flat, lib.transposed, lib.offsets, lib.boxes, -1 if band is None else band,
-           NORMALIZATIONS.index(normalization), slack, margin, lanes, best_dist, best_idx, counts)
-    visited, pruned, started, abandoned, rechecked = (int(x) for x in counts)
+           NORMALIZATIONS.index(normalization), slack, best_dist, best_idx, counts)
+    visited, pruned, started, abandoned = (int(x) for x in counts)
     stats = SearchStats(len(lib), len(lib) - visited - pruned, pruned, started, abandoned,
-                        _describe(normalization, band), rechecked)
+                        _describe(normalization, band))
     return best_idx, best_dist, stats

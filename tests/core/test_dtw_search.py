@@ -133,8 +133,8 @@ def test_top_k_equals_brute_force(seed, k, band, normalization, walk):
     want_idx, want_dist = brute_force(query, docs, k, band, normalization)
     prepared = DtwLibrary(docs)
     flat = DtwLibrary.from_flat(np.concatenate([np.zeros((2, d))] + docs), np.cumsum([2] + [len(x) for x in docs]))
-    for target, lanes in ((docs, False), (prepared, False), (prepared, True), (flat, True)):
-        idx, dist, stats = top_k(query, target, k, band=band, normalization=normalization, lanes=lanes)
+    for target in (docs, prepared, flat):
+        idx, dist, stats = top_k(query, target, k, band=band, normalization=normalization)
         assert idx.tolist() == want_idx.tolist()
         assert dist.tolist() == want_dist.tolist()  # the pair kernel's values, bit for bit
         assert stats.n_documents == len(docs)
@@ -169,8 +169,7 @@ def test_top_k_float32_equals_float32_brute_force(band):
     np.testing.assert_allclose(dist, full[idx], rtol=1e-5)
 
 
-@pytest.mark.parametrize("lanes", [False, True])
-def test_top_k_on_many_similar_documents_prunes_and_stays_exact(lanes):
+def test_top_k_on_many_similar_documents_prunes_and_stays_exact():
     rng = np.random.default_rng(22)
     base = rng.normal(size=(40, 10)).cumsum(0)
     docs = [(base[: int(rng.integers(25, 40))] + rng.normal(scale=rng.uniform(0.05, 2), size=(1, 10))
@@ -179,7 +178,7 @@ def test_top_k_on_many_similar_documents_prunes_and_stays_exact(lanes):
     lib = DtwLibrary(docs)
     query = docs[3] + np.float32(0.01)
     for band in (None, 4):
-        idx, dist, stats = top_k(query, lib, 10, band=band, lanes=lanes)
+        idx, dist, stats = top_k(query, lib, 10, band=band)
         full = np.array([dtw_distance(query, x, band=band) for x in docs])
         order = np.argsort(full, kind="stable")[:10]
         assert idx.tolist() == order.tolist() and dist.tolist() == full[order].tolist()
