@@ -22,6 +22,25 @@ LANES = 8
 UNROLLED_DIMS = (10, 15)
 
 
+def emit_per_dims(builder, dims, generic, unrolled, sizes=UNROLLED_DIMS):
+    """Emit ``unrolled(size)`` under ``if dims == size`` for each of ``sizes``, else ``generic()``.
+
+    Code generation helper for the intrinsics: ``dims`` is the LLVM integer
+    value of the feature dimension; ``unrolled`` emits the code for one known
+    size (loops on d unrolled, query values splatted once), ``generic`` the
+    loop on any d.
+    """
+    if not sizes:
+        generic()
+        return
+    is_size = builder.icmp_unsigned("==", dims, ir.Constant(dims.type, sizes[0]))
+    with builder.if_else(is_size, likely=True) as (then, otherwise):
+        with then:
+            unrolled(sizes[0])
+        with otherwise:
+            emit_per_dims(builder, dims, generic, unrolled, sizes[1:])
+
+
 @intrinsic
 def scan_lanes(typingctx, cost, prev, cur, t0, t1):
     """``cur[t + LANES] = cost[t] + min(prev[t], prev[t + LANES], cur[t])`` for t in [t0, t1), step LANES.
@@ -140,21 +159,11 @@ def chunk_costs(typingctx, block, per_dim, qa, qb, c0, c1, cost_a, cost_b):
         def loaded(k):
             return (splat(builder.load(builder.gep(qa_ptr, [k]))), splat(builder.load(builder.gep(qb_ptr, [k]))))
 
-        def specialised(sizes):
-            # For the paper's d = 10 and 15 the loop on d is unrolled and the query
-            # values are splatted once, outside the frame loop (LLVM cannot hoist
-            # the loads itself: the cost stores might alias the query).
-            if not sizes:
-                frames(loaded)
-                return
-            is_size = builder.icmp_unsigned("==", dims, ir.Constant(dims.type, sizes[0]))
-            with builder.if_else(is_size, likely=True) as (then, otherwise):
-                with then:
-                    frames(Hoisted([loaded(ir.Constant(start.type, k)) for k in range(sizes[0])]))
-                with otherwise:
-                    specialised(sizes[1:])
-
-        specialised(UNROLLED_DIMS)
+        # For the paper's d = 10 and 15 the loop on d is unrolled and the query
+        # values are splatted once, outside the frame loop (LLVM cannot hoist
+        # the loads itself: the cost stores might alias the query).
+        emit_per_dims(builder, dims, lambda: frames(loaded),
+                      lambda size: frames(Hoisted([loaded(ir.Constant(start.type, k)) for k in range(size)])))
         return context.get_dummy_value()
 
     return sig, codegen

@@ -29,14 +29,13 @@ from llvmlite import ir
 from numba.core import cgutils, types
 from numba.extending import intrinsic
 
+from app.core.dtw_simd import emit_per_dims
+
 #: Rows per block (one per SIMD lane).
 WAVE = 8
 
 #: Leading padding of the row buffers: column ``j`` of a row lives at ``OFFSET + j``.
 OFFSET = 8
-
-#: Feature dimensions with fully unrolled cost code.
-UNROLLED_DIMS = (10, 15)
 
 
 @intrinsic
@@ -149,18 +148,8 @@ def wave_block(typingctx, doc, stride, qblock, prev, nxt, t0, t1, full0, full1, 
             steps(query_values, full0, full1, False)
             steps(query_values, full1, stop, True)
 
-        def specialised(sizes):
-            if not sizes:
-                all_steps(loaded)
-                return
-            is_size = builder.icmp_unsigned("==", dims, ir.Constant(dims.type, sizes[0]))
-            with builder.if_else(is_size, likely=True) as (then, otherwise):
-                with then:
-                    all_steps([loaded(const(k)) for k in range(sizes[0])])
-                with otherwise:
-                    specialised(sizes[1:])
-
-        specialised(UNROLLED_DIMS)
+        emit_per_dims(builder, dims, lambda: all_steps(loaded),
+                      lambda size: all_steps([loaded(const(k)) for k in range(size)]))
         builder.store(builder.load(state_min), builder.bitcast(min_ptr, vec_ptr), align=width)
         return context.get_dummy_value()
 
