@@ -48,8 +48,8 @@ def _open_window(argv: list[str]) -> int:
     except ModuleNotFoundError as exc:
         if exc.name != "app.ui.launch":
             raise
-        from app.commands import demo
-        paths = demo.ensure_demo_data()
+        from app.io.demo_files import ensure_demo_data
+        paths = ensure_demo_data()
         print("xmodal: the desktop window is not part of this build yet.\n"
               f"The demo data is ready in {paths.folder}; try:\n"
               f"  xmodal info {paths.c3d}\n"

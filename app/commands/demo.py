@@ -5,12 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from app.io.demo_files import DemoPaths, ensure_demo_data, write_demo
-
 HELP = "write the built-in demo take: C3D markers, five simulated MTx exports and the ground truth"
-
-__all__ = ["HELP", "add_arguments", "run", "ensure_demo_data", "DemoPaths"]
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, help="folder to write (default: print the cached copy's folder)")
@@ -18,6 +13,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from app.io.demo_files import ensure_demo_data, write_demo
     paths = write_demo(args.out, args.seed) if args.out else ensure_demo_data()
     print(f"demo take in {paths.folder}:")
     print(f"  markers     {paths.c3d}")

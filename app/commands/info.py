@@ -7,10 +7,7 @@ import sys
 
 import numpy as np
 
-from app.core.inertial import InertialRecording
-from app.core.motion import MarkerMotion
 from app.io.errors import MotionFileError
-from app.io.loader import describe_kind, load_motion
 
 HELP = "describe motion files: format, frames, rate, duration, markers or sensors, gaps"
 
@@ -34,6 +31,9 @@ def _gap_summary(missing: np.ndarray, names) -> list[str]:
 
 def describe(motion) -> list[str]:
     """Human-readable lines describing ``motion``."""
+    from app.core.inertial import InertialRecording
+    from app.core.motion import MarkerMotion
+    from app.io.loader import describe_kind
     prov = motion.provenance
     lines = [f"{prov.source}",
              f"  format: {prov.format} ({describe_kind(motion)})"]
@@ -83,6 +83,7 @@ def describe_skeleton(path: str) -> list[str]:
 
 
 def run(args: argparse.Namespace) -> int:
+    from app.io.loader import load_motion
     failures = 0
     for name in args.files:
         try:

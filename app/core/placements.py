@@ -13,7 +13,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 AXES = ("x", "y", "z")
 
@@ -23,6 +22,8 @@ PAPER_SENSORS = ("hip", "left_lower_arm", "right_lower_arm", "left_lower_leg", "
 
 def mounting_quaternion(euler_xyz_deg) -> np.ndarray:
     """(4,) ``(w, x, y, z)`` of a mounting given as extrinsic x-y-z Euler angles in degrees."""
+    from scipy.spatial.transform import Rotation  # on first use: keeps `xmodal --help` quick
+
     return Rotation.from_euler("xyz", np.asarray(euler_xyz_deg, dtype=float), degrees=True).as_quat(
         canonical=True, scalar_first=True)
 

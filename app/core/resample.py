@@ -9,7 +9,6 @@ on each contiguous run of valid quaternions.
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial.transform import Rotation, Slerp
 
 
 def _new_times(n: int, rate_in: float, rate_out: float) -> np.ndarray:
@@ -87,6 +86,8 @@ def slerp(quat: np.ndarray, rate_in: float, rate_out: float) -> np.ndarray:
 def slerp_at_times(quat: np.ndarray, t_in: np.ndarray, t_out: np.ndarray) -> np.ndarray:
     """Spherical interpolation of (T, 4) quaternions sampled at ``t_in`` onto
     ``t_out``; NaN outside each valid run of the input."""
+    from scipy.spatial.transform import Rotation, Slerp  # on first use: keeps `xmodal --help` quick
+
     quat = np.asarray(quat, dtype=float)
     t_in = np.asarray(t_in, dtype=float)
     t_out = np.asarray(t_out, dtype=float)

@@ -11,8 +11,12 @@ sensor frame.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-from scipy.spatial.transform import Rotation
+
+if TYPE_CHECKING:  # scipy.spatial costs ~0.35 s to import: loaded on first use (keeps `xmodal --help` quick)
+    from scipy.spatial.transform import Rotation
 
 
 def valid_quaternions(quat: np.ndarray) -> np.ndarray:
@@ -31,6 +35,7 @@ def to_rotation(quat: np.ndarray) -> tuple[Rotation, np.ndarray]:
     quat = np.atleast_2d(np.asarray(quat, dtype=float))
     ok = valid_quaternions(quat)
     safe = np.where(ok[:, None], quat, np.array([1.0, 0.0, 0.0, 0.0]))
+    from scipy.spatial.transform import Rotation
     return Rotation.from_quat(safe, scalar_first=True), ok
 
 
@@ -101,6 +106,7 @@ def from_matrices(matrices: np.ndarray) -> np.ndarray:
     matrices = np.asarray(matrices, dtype=float)
     ok = np.isfinite(matrices).all(axis=(1, 2))
     safe = np.where(ok[:, None, None], matrices, np.eye(3))
+    from scipy.spatial.transform import Rotation
     return from_rotation(Rotation.from_matrix(safe), ok)
 
 
