@@ -4,8 +4,9 @@
 
 Writes docs/screenshots/*.png: the demo take with its Xsens overlay during the arm
 rotations (the paper's Fig. 3 motion), a selected marker with labels and its
-trajectory, and an HDM05 C3D take when the shared data is available.  Settings go
-to a temporary folder so the user's layout does not leak into the pictures.
+trajectory, and an HDM05 C3D take and an HDM05 AMC skeleton motion when the shared
+data is available.  Settings go to a temporary folder so the user's layout does not
+leak into the pictures.
 """
 
 from __future__ import annotations
@@ -87,6 +88,15 @@ def main() -> int:
         session.set_time(20.0)
         window.view3d.camera_preset("side")
         grab(window, "hdm05_c3d_side.png")
+    amc = args.data / "hdm05" / "cut_amc" / "squat1Reps" / "HDM_mm_squat1Reps_037_120.amc"
+    if amc.is_file():  # a skeleton: bones as tubes, joints as spheres (its ASF is found in hdm05/asf)
+        window.files.open(amc)
+        wait_until(lambda: session.document is not None and session.document.path == amc
+                   and not window.files.loader.busy)
+        session.set_sensor("hip")
+        session.set_time(0.5)
+        window.view3d.camera_preset("reset")
+        grab(window, "hdm05_amc_skeleton.png")
     window.close()
     return 0
 

@@ -7,6 +7,12 @@ an inertial recording without a body gets triads on the reference pose,
 the warping path over it; the cursor on the path is the current step, and a
 click on the matrix moves playback to the nearest path cell.  Actors are built
 once per pair; a step only rewrites points.
+
+The ``QtInteractor`` (a VTK render window with two renderers, and from its
+first show an OpenGL context) is created only when the view is first shown or
+given a pair, not with the window; until then its place holds an empty widget.  Each side frames every pose it will play
+(:func:`~app.ui.view3d_camera.frame_points`), and again when the view is resized
+unless the user has moved that camera since.
 """
 
 from __future__ import annotations
@@ -14,27 +20,36 @@ from __future__ import annotations
 import numpy as np
 import pyqtgraph as pg
 from pyvistaqt import QtInteractor
-from PySide6.QtCore import Qt, QTimer, Signal
+from PySide6.QtCore import QEvent, QObject, Qt, QTimer, Signal
 from PySide6.QtWidgets import QHBoxLayout, QLabel, QPushButton, QSlider, QSplitter, QVBoxLayout, QWidget
 
 from app.ui.capture_live import SensorFigure
 from app.ui.retrieval_pairs import PairData
 from app.ui.view3d import MULTI_SAMPLES
+from app.ui.view3d_camera import frame_points
 from app.ui.view3d_scene import BodyScene
+
+VIEW_DIRECTION, VIEW_UP = (1, -1.2, 0.5), (0, 0, 1)  # the main view's "reset" preset
+# where SensorFigure draws its reference pose (metres): framed like a body of that size
+REFERENCE_POSE_BOX = np.array([[x, y, z] for x in (-0.4, 0.4) for y in (-0.4, 0.4) for z in (0.0, 1.8)])
 
 
 class _Side:
     """One document in one renderer of the paired view."""
 
-    def __init__(self, plotter, column: int, document):
+    def __init__(self, plotter, column: int, document, frames: np.ndarray):
         plotter.subplot(0, column)
+        self.renderer = plotter.renderer
         self.document = document
         self.scene = self.figure = None
-        if document.body is not None:
+        body = document.body
+        if body is not None:
             self.scene = BodyScene(plotter)
             self.scene.build(document)
+            self.framed = body.points[np.unique(frames)]  # every pose this side will play, (F, N, 3)
         else:
             self.figure = SensorFigure(plotter, document.sensor_names, prefix=f"pair{column}")
+            self.framed = REFERENCE_POSE_BOX
         self.plotter, self.column = plotter, column
 
     def show(self, frame: int) -> None:
@@ -42,18 +57,23 @@ class _Side:
             self.scene.show_frame(frame)
         else:
             self.figure.show(np.stack([t.quat[frame] for t in self.document.sensors.sensors]))
+        # the interactor resets the clipping range to the current pose when the user turns the camera;
+        # a later pose could then fall outside it, so reset it for every pose shown
+        self.renderer.ResetCameraClippingRange()
 
     def fit_camera(self) -> None:
-        self.plotter.subplot(0, self.column)
-        self.plotter.view_vector((1, -1.2, 0.5), viewup=(0, 0, 1))
-        body = self.document.body
-        if body is not None and np.isfinite(body.points).any():
-            xyz = body.points.reshape(-1, 3)
-            lo, hi = np.nanmin(xyz, axis=0) - 0.05, np.nanmax(xyz, axis=0) + 0.05
-            self.plotter.reset_camera(bounds=(lo[0], hi[0], lo[1], hi[1], min(lo[2], 0.0), hi[2]))
-        else:
-            self.plotter.reset_camera(bounds=(-0.4, 0.4, -0.4, 0.4, 0.0, 1.8))
-        self.plotter.camera.zoom(1.25)  # reset_camera leaves room for any view direction; the panes are small
+        if not frame_points(self.renderer, self.framed, VIEW_DIRECTION, VIEW_UP, margin=0.04):
+            frame_points(self.renderer, REFERENCE_POSE_BOX, VIEW_DIRECTION, VIEW_UP)
+        self._fitted = self._camera_pose()
+
+    def refit_if_untouched(self) -> None:
+        """Fit again (after a resize) unless the user has turned or zoomed the camera since the last fit."""
+        if self._camera_pose() == self._fitted:
+            self.fit_camera()
+
+    def _camera_pose(self) -> tuple:
+        camera = self.renderer.GetActiveCamera()
+        return camera.GetPosition(), camera.GetFocalPoint(), camera.GetViewUp(), camera.GetViewAngle()
 
     def remove(self) -> None:
         if self.scene is not None:
@@ -71,11 +91,12 @@ class PairedPlaybackView(QWidget):
 
     def __init__(self, parent: QWidget | None = None):
         super().__init__(parent)
-        self.plotter = QtInteractor(self, shape=(1, 2), auto_update=False, multi_samples=MULTI_SAMPLES)
-        self.plotter.setAcceptDrops(False)
-        for column in (0, 1):
-            self.plotter.subplot(0, column)
-            self.plotter.set_background("white", top="#dde6ef")
+        self.plotter: QtInteractor | None = None  # created by ensure_plotter() when first needed
+        self.scene_holder = QWidget()
+        self.scene_holder.setMinimumWidth(200)
+        holder_layout = QVBoxLayout(self.scene_holder)
+        holder_layout.setContentsMargins(0, 0, 0, 0)
+        self._refit_queued = self._creating = False
         self.cost_plot = pg.PlotWidget(background="w")
         self.cost_plot.setLabel("bottom", "query frame (library rate)")
         self.cost_plot.setLabel("left", "match frame")
@@ -99,7 +120,7 @@ class PairedPlaybackView(QWidget):
         controls.addWidget(self.slider, 1)
         controls.addWidget(self.readout)
         split = QSplitter(Qt.Orientation.Horizontal)
-        split.addWidget(self.plotter.interactor)
+        split.addWidget(self.scene_holder)
         split.addWidget(self.cost_plot)
         split.setSizes([700, 300])
         layout = QVBoxLayout(self)
@@ -114,14 +135,58 @@ class PairedPlaybackView(QWidget):
         self._sides: list[_Side] = []
         self.setMinimumHeight(300)
 
+    # -- the 3D views, created on demand ----------------------------------------------------------
+    def ensure_plotter(self) -> QtInteractor | None:
+        """The two-renderer ``QtInteractor``, created on the first call (None while being created)."""
+        if self.plotter is None and not self._creating:
+            # The first OpenGL widget of a top-level window (a floating dock, the view on its own) makes Qt
+            # re-create that window, which shows this view again: showEvent must not create a second one.
+            self._creating = True
+            try:
+                plotter = QtInteractor(self.scene_holder, shape=(1, 2), auto_update=False,
+                                       multi_samples=MULTI_SAMPLES)
+            finally:
+                self._creating = False
+            plotter.setAcceptDrops(False)
+            for column in (0, 1):
+                plotter.subplot(0, column)
+                plotter.set_background("white", top="#dde6ef")
+            plotter.interactor.installEventFilter(self)
+            self.scene_holder.layout().addWidget(plotter.interactor)
+            self.plotter = plotter
+        return self.plotter
+
+    def showEvent(self, event) -> None:  # noqa: N802 - Qt override
+        super().showEvent(event)
+        self.ensure_plotter()
+
+    def eventFilter(self, watched: QObject, event: QEvent) -> bool:  # noqa: N802 - Qt override
+        # A pair given while the view was hidden, or a dock dragged larger, was framed for another size.
+        # Refit once the interactor has passed its new size on to VTK (it does so in its own resizeEvent,
+        # after this filter), so on the next turn of the event loop.
+        if event.type() == QEvent.Type.Resize and self._sides and not self._refit_queued:
+            self._refit_queued = True
+            QTimer.singleShot(0, self, self._refit)  # dropped if the view is gone by then
+        return False
+
+    def _refit(self) -> None:
+        self._refit_queued = False
+        if self.plotter is not None and self._sides:
+            for side in self._sides:
+                side.refit_if_untouched()
+            self.plotter.render()
+
     # -- pair -----------------------------------------------------------------------------------
     def show_pair(self, pair: PairData, play: bool = True) -> None:
         """Build the two sides for ``pair`` and start playing from the first path cell."""
+        plotter = self.ensure_plotter()
         self.pause()
         for side in self._sides:
             side.remove()
         self.pair = pair
-        self._sides = [_Side(self.plotter, 0, pair.query_document), _Side(self.plotter, 1, pair.match_document)]
+        frames = np.array([pair.frames_at(step) for step in range(pair.steps)]).reshape(-1, 2)
+        self._sides = [_Side(plotter, 0, pair.query_document, frames[:, 0]),
+                       _Side(plotter, 1, pair.match_document, frames[:, 1])]
         for side in self._sides:
             side.fit_camera()
         self.title.setText(f"{pair.query_label}   ↔   {pair.match_label}")
@@ -195,4 +260,5 @@ class PairedPlaybackView(QWidget):
 
     def shutdown(self) -> None:
         self.pause()
-        self.plotter.close()
+        if self.plotter is not None:
+            self.plotter.close()

@@ -3,7 +3,8 @@ the local accelerations, on one shared and linked time axis.
 
 A vertical cursor in every plot shows the session's frame; dragging any of them
 sets the frame, so the 3D view follows.  Gap spans of the sensor are shaded.
-With an Xsens overlay its measured signals are drawn dashed over the virtual ones.
+With an Xsens overlay its measured signals are drawn dashed over the virtual ones
+(and listed in the legends, which otherwise name only the virtual curves).
 Curves are created once per document and only get new data when the sensor or
 the overlay changes; during playback only the cursors move.
 """
@@ -62,6 +63,7 @@ class PlotsPanel(QWidget):
         self.curves: dict[tuple[str, str], pg.PlotDataItem] = {}
         self._gaps: list[pg.LinearRegionItem] = []
         self._syncing = False
+        self._xsens_in_legend = False
         self._build_plots()
         session.motionChanged.connect(self._on_session_motion)
         session.sensorChanged.connect(self._on_session_sensor)
@@ -94,7 +96,9 @@ class PlotsPanel(QWidget):
                 for source, label, colour_of, style in (("virtual", "virtual", colour, Qt.PenStyle.SolidLine),
                                                         ("measured", "Xsens", dark, Qt.PenStyle.DashLine)):
                     pen = pg.mkPen(colour_of, width=1.6 if source == "virtual" else 1.3, style=style)
-                    curve = plot.plot([], [], pen=pen, name=f"{name} {label}")
+                    # the Xsens entries join the legend only while an overlay is shown (_show_xsens_legend)
+                    curve = plot.plot([], [], pen=pen, name=f"{name} {label}" if source == "virtual" else None)
+                    curve.opts["name"] = f"{name} {label}"
                     # Cached as a pixmap: a moving cursor then repaints from the cache, not the whole path.
                     curve.curve.setCacheMode(QGraphicsItem.CacheMode.DeviceCoordinateCache)
                     self.curves[(key, f"{field}{column}{source}")] = curve
@@ -139,8 +143,26 @@ class PlotsPanel(QWidget):
                         curve.setData([], [])
                     else:
                         curve.setData(times, _values(signals, field, column), connect="finite")
+        self._show_xsens_legend(measured is not None)
         self._shade_gaps(virtual, doc.rate if doc else 1.0)
         self._on_session_frame(self.session.frame)
+
+    def _show_xsens_legend(self, show: bool) -> None:
+        """List the dashed Xsens curves in the legends only while there is an overlay to draw them."""
+        if show == self._xsens_in_legend:
+            return
+        self._xsens_in_legend = show
+        for key, _title, _unit, curves in PLOTS:
+            legend = self.plots[key].legend
+            legend.clear()  # re-added in order: the virtual curves first, then (below them) the Xsens ones
+            for source in ("virtual", "measured") if show else ("virtual",):
+                for field, column, *_rest in curves:
+                    curve = self.curves[(key, f"{field}{column}{source}")]
+                    legend.addItem(curve, curve.opts["name"])
+
+    def legend_names(self, key: str) -> list[str]:
+        """The entries of plot ``key``'s legend, in order."""
+        return [label.text for _sample, label in self.plots[key].legend.items]
 
     def _shade_gaps(self, signals: SensorSignals | None, rate: float) -> None:
         for region in self._gaps:

@@ -1,7 +1,7 @@
 """The retrieval panel: a library, a query, a ranked table; a selected hit plays beside the query.
 
 * Library: open one, or build one from a folder (progress bar, cancel; files
-  that could not be read are listed).
+  that could not be read are listed): :class:`~app.ui.retrieval_library.LibraryBox`.
 * Query: the current file, the time range selected in the plots (a region
   item the panel adds to the window's pitch plot), or the last live recording.
   Its feature sequences are computed once; the feature-set selector only
@@ -19,11 +19,11 @@ from pathlib import Path
 
 import pyqtgraph as pg
 from PySide6.QtCore import Signal
-from PySide6.QtWidgets import (QCheckBox, QComboBox, QFileDialog, QFormLayout, QHBoxLayout, QLabel, QListWidget,
-                               QProgressBar, QPushButton, QVBoxLayout, QWidget)
+from PySide6.QtWidgets import QCheckBox, QComboBox, QFormLayout, QHBoxLayout, QLabel, QPushButton, QVBoxLayout, QWidget
 
 from app.core.features import FEATURE_SETS
 from app.ui import retrieval_search as rs
+from app.ui.retrieval_library import LibraryBox
 from app.ui.retrieval_pairs import prepare_pair
 from app.ui.retrieval_table import ALL, RankedTable
 from app.ui.tasks import TaskRunner
@@ -42,8 +42,14 @@ class RetrievalPanel(QWidget):
     def __init__(self, session, plots=None, paired=None, parent: QWidget | None = None):
         super().__init__(parent)
         self.session, self.plots, self.paired = session, plots, paired
-        self.library_tasks, self.search_tasks, self.pair_tasks = TaskRunner(self), TaskRunner(self), TaskRunner(self)
-        self.opened: rs.OpenLibrary | None = None
+        self.library_box = LibraryBox()
+        self.library_box.opened.connect(self._on_library_opened)
+        self.library_box.failed.connect(self._error)
+        # the library box's parts under the names the panel always had (tests, scripts, benchmarks)
+        self.library_tasks, self.library_label = self.library_box.tasks, self.library_box.label
+        self.progress, self.progress_text = self.library_box.progress, self.library_box.progress_text
+        self.cancel_button, self.failures = self.library_box.cancel_button, self.library_box.failures
+        self.search_tasks, self.pair_tasks = TaskRunner(self), TaskRunner(self)
         self.query: rs.Query | None = None
         self._query_key = None
         self.ranking = None
@@ -51,26 +57,9 @@ class RetrievalPanel(QWidget):
         self.errors: list[str] = []
         self.region: pg.LinearRegionItem | None = None
         self._build_widgets()
-        self.library_tasks.progress.connect(self._on_library_progress)
-        self.library_tasks.busyChanged.connect(lambda busy: self.cancel_button.setEnabled(busy))
         session.motionChanged.connect(self._on_session_motion)
 
     def _build_widgets(self) -> None:
-        self.library_label = QLabel("no library open")
-        self.library_label.setWordWrap(True)
-        open_button, build_button = QPushButton("Open library…"), QPushButton("Build from folder…")
-        open_button.clicked.connect(self.choose_library)
-        build_button.clicked.connect(self.choose_build)
-        self.progress = QProgressBar()
-        self.progress.setFormat("%v / %m")
-        self.cancel_button = QPushButton("Cancel")
-        self.cancel_button.setEnabled(False)
-        self.cancel_button.clicked.connect(self.cancel_build)
-        self.progress_text = QLabel("")
-        self.progress_text.setWordWrap(True)
-        self.failures = QListWidget()
-        self.failures.setMaximumHeight(80)
-        self.failures.setVisible(False)
         self.source_box = QComboBox()
         for key, text in SOURCES.items():
             self.source_box.addItem(text, key)
@@ -94,12 +83,6 @@ class RetrievalPanel(QWidget):
         self.status.setWordWrap(True)
         self.table = RankedTable()
         self.table.hitSelected.connect(self.play_hit)
-        row = QHBoxLayout()
-        row.addWidget(open_button)
-        row.addWidget(build_button)
-        bar = QHBoxLayout()
-        bar.addWidget(self.progress, 1)
-        bar.addWidget(self.cancel_button)
         filters = QHBoxLayout()
         filters.addWidget(self.class_box, 1)
         filters.addWidget(self.actor_box, 1)
@@ -109,58 +92,36 @@ class RetrievalPanel(QWidget):
         form.addRow("Features:", self.feature_box)
         form.addRow("Filter:", filters)
         layout = QVBoxLayout(self)
-        for item in (self.library_label, row, bar, self.progress_text, self.failures, form, self.search_button,
-                     self.status, self.table):
-            (layout.addLayout if isinstance(item, (QHBoxLayout, QFormLayout)) else layout.addWidget)(item)
+        layout.addWidget(self.library_box)
+        layout.addLayout(form)
+        for widget in (self.search_button, self.status, self.table):
+            layout.addWidget(widget)
         layout.setStretchFactor(self.table, 1)
 
-    # -- library --------------------------------------------------------------------------------
+    # -- library (the LibraryBox does the work; these keep the panel's interface) ----------------
+    @property
+    def opened(self) -> rs.OpenLibrary | None:
+        """The open library, prepared for search, or None."""
+        return self.library_box.library
+
     def choose_library(self) -> None:
-        folder = QFileDialog.getExistingDirectory(self, "Open a motion library")
-        if folder:
-            self.open_library(folder)
+        self.library_box.choose_library()
 
     def choose_build(self) -> None:
-        root = QFileDialog.getExistingDirectory(self, "Folder of motion files to index")
-        if root:
-            out = QFileDialog.getExistingDirectory(self, "Folder for the library (new or existing)")
-            if out:
-                self.build_library(root, out)
+        self.library_box.choose_build()
 
     def open_library(self, folder) -> None:
-        self._start_library(rs.open_library, folder, what=str(folder))
+        self.library_box.open_library(folder)
 
     def build_library(self, root, out) -> None:
         """Index ``root`` into ``out`` in the background (cancel keeps what was indexed)."""
-        self._start_library(rs.build_library, root, out, what=str(root))
-
-    def _start_library(self, fn, *args, what: str) -> None:
-        self.progress.setRange(0, 0)  # busy until the first progress report says how many
-        self.progress_text.setText(f"reading {what} …")
-        self.library_tasks.start(fn, *args, on_done=self._on_library_opened, on_error=self._error, what=what)
+        self.library_box.build_library(root, out)
 
     def cancel_build(self) -> None:
-        self.library_tasks.cancel()
-        self.progress.setRange(0, 1)
-        self.progress.setValue(0)
-        self.progress_text.setText("cancelled; what was indexed so far is kept")
-
-    def _on_library_progress(self, done: int, total: int, message: str) -> None:
-        self.progress.setRange(0, max(total, 1))
-        self.progress.setValue(done)
-        self.progress_text.setText(message)
+        self.library_box.cancel_build()
 
     def _on_library_opened(self, opened: rs.OpenLibrary) -> None:
-        self.opened = opened
         docs = opened.library.documents
-        self.library_label.setText(f"{opened.folder}: {len(docs)} documents at {opened.library.rate:g} Hz")
-        self.progress_text.setText(opened.report.summary() if opened.report else "library open")
-        self.progress.setRange(0, 1)
-        self.progress.setValue(1)
-        self.failures.clear()
-        for path, problem in sorted(opened.failures.items()):
-            self.failures.addItem(f"{Path(path).name}: {problem}")
-        self.failures.setVisible(bool(opened.failures))
         for box, values in ((self.class_box, {d.label for d in docs}), (self.actor_box, {d.actor for d in docs})):
             box.blockSignals(True)
             box.clear()
@@ -283,10 +244,10 @@ class RetrievalPanel(QWidget):
     def _error(self, message: str) -> None:
         self.errors.append(message)
         self.status.setText(message)
-        self.progress.setRange(0, 1)
 
     def shutdown(self) -> None:
-        for runner in (self.library_tasks, self.search_tasks, self.pair_tasks):
+        self.library_box.shutdown()
+        for runner in (self.search_tasks, self.pair_tasks):
             runner.shutdown()
 
 

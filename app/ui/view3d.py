@@ -17,6 +17,7 @@ from PySide6.QtCore import QEvent, QObject, QPoint
 from PySide6.QtWidgets import QToolTip, QVBoxLayout, QWidget
 
 from app.ui.session import Session
+from app.ui.view3d_camera import frame_points
 from app.ui.view3d_picking import nearest_within, project_to_display, qt_to_display
 from app.ui.view3d_scene import BodyScene
 
@@ -29,6 +30,7 @@ CLICK_SLOP_PX = 4  # a press and release closer than this is a click, not a came
 # Front and side look slightly down so the floor grid reads as a floor, not as a line.
 PRESETS = {"front": ((1, 0, 0.2), (0, 0, 1)), "side": ((0, -1, 0.2), (0, 0, 1)), "top": ((0, 0, 1), (1, 0, 0)),
            "reset": ((1, -1.2, 0.5), (0, 0, 1))}
+FRAME_MARGIN = 0.12  # of the view, around the body at the current frame: room to move before it leaves
 
 
 class View3D(QWidget):
@@ -123,13 +125,10 @@ class View3D(QWidget):
         centre = self.scene.body_centre(self.session.frame)
         self.plotter.view_vector(direction, viewup=up)
         doc = self.session.document
-        if centre is not None and doc is not None:
-            xyz = doc.body.points[self.session.frame]
-            ok = np.isfinite(xyz).all(axis=1)
-            lo, hi = xyz[ok].min(axis=0) - 0.3, xyz[ok].max(axis=0) + 0.3
-            self.plotter.reset_camera(bounds=(lo[0], hi[0], lo[1], hi[1], min(lo[2], 0.0), hi[2]))
-        else:
+        if centre is None or not frame_points(self.plotter.renderer, doc.body.points[self.session.frame],
+                                              direction, up, margin=FRAME_MARGIN):
             self.plotter.reset_camera()
+        self.plotter.renderer.ResetCameraClippingRange()  # the floor and the axes too, not only the body
         self._follow_anchor = centre
         self.render()
 

@@ -8,6 +8,12 @@ re-added during playback.
 
 Markers and bones share one ``vtkPoints`` so a frame costs one copy.  Hidden points
 are parked at the centroid of the visible ones so the bounds stay finite and tight.
+
+Marker clouds are drawn as screen-sized points and thin lines (dozens of markers,
+a few centimetres apart, must each stay visible at any zoom).  A skeleton (ASF/AMC)
+has only its joints, so it is drawn as a body: bones as tubes and joints as spheres
+sized relative to the body (:data:`BONE_RADIUS`, :data:`JOINT_RADIUS`), through VTK
+filters on the same points, so they follow every frame without being rebuilt.
 """
 
 from __future__ import annotations
@@ -15,16 +21,43 @@ from __future__ import annotations
 import numpy as np
 import pyvista as pv
 from vtkmodules.vtkCommonCore import vtkStringArray
+from vtkmodules.vtkCommonDataModel import vtkDataObject
+from vtkmodules.vtkFiltersCore import vtkGlyph3D, vtkTubeFilter
+from vtkmodules.vtkFiltersSources import vtkSphereSource
 from vtkmodules.vtkRenderingCore import vtkActor2D
 from vtkmodules.vtkRenderingLabel import vtkLabeledDataMapper
 
 from app.core.resample import valid_runs
+from app.core.skeleton import SkeletonMotion
 from app.ui.document import MotionDocument
 
 MARKER_COLOR = "#3b82c4"
 BONE_COLOR = "#9aa4b1"
 SELECTED_COLOR = "#ffb000"
 TRIAD_RGB = np.array([[230, 40, 40], [40, 190, 40], [40, 90, 240]], dtype=np.uint8)
+JOINT_COLOR = "#2f6db5"
+SKELETON_BONE_COLOR = "#94a0ae"  # shaded tubes read darker than this: close to the marker edges' grey
+# Radii as fractions of body_size(): ~2.5 cm joints and ~1.5 cm bones on a standing 1.7 m performer, so the
+# joints of a hand (wrist, hand, fingers, thumb; 4-6 cm apart in HDM05) stay apart and the bones read as limbs.
+JOINT_RADIUS = 0.014
+BONE_RADIUS = 0.0085
+DEFAULT_BODY_SIZE_M = 1.8  # when no frame has a point
+
+
+def body_size(points: np.ndarray) -> float:
+    """Size of a body in metres: the median over frames of its bounding-box diagonal.
+
+    Parameters
+    ----------
+    points : (T, N, 3) float, metres, NaN where missing
+    """
+    seen = np.isfinite(points).all(axis=2).any(axis=1)  # frames with at least one point
+    if not seen.any():
+        return DEFAULT_BODY_SIZE_M
+    lo, hi = np.nanmin(points[seen], axis=1), np.nanmax(points[seen], axis=1)
+    diagonal = np.linalg.norm(hi - lo, axis=1)
+    diagonal = diagonal[diagonal > 0]
+    return float(np.median(diagonal)) if len(diagonal) else DEFAULT_BODY_SIZE_M
 
 
 def _vertices(indices: np.ndarray) -> np.ndarray:
@@ -53,6 +86,7 @@ class BodyScene:
         self.visible = np.zeros(0, bool)
         self.triad_visible = np.zeros(0, bool)
         self.actors: dict[str, object] = {}
+        self.joints: pv.PolyData | None = None  # skeletons only: the input of the joint spheres
         self._labels = vtkStringArray()
 
     # -- building (once per document) -----------------------------------------------------------
@@ -60,17 +94,21 @@ class BodyScene:
         for name in list(self.actors):
             self.plotter.remove_actor(self.actors.pop(name), render=False)
         self.document = document
+        self.joints = None
         body = document.body
         if body is not None:
             n = len(body.labels)
             self.markers = pv.PolyData(np.zeros((n, 3)))
             self.bones = pv.PolyData()
             self.bones.SetPoints(self.markers.GetPoints())
-            self.actors["markers"] = self.plotter.add_mesh(
-                self.markers, color=MARKER_COLOR, point_size=11, render_points_as_spheres=True,
-                pickable=False, name="markers", reset_camera=False)
-            self.actors["bones"] = self.plotter.add_mesh(
-                self.bones, color=BONE_COLOR, line_width=3, pickable=False, name="bones", reset_camera=False)
+            if isinstance(document.motion, SkeletonMotion):
+                self._add_skeleton(body_size(body.points))
+            else:
+                self.actors["markers"] = self.plotter.add_mesh(
+                    self.markers, color=MARKER_COLOR, point_size=11, render_points_as_spheres=True,
+                    pickable=False, name="markers", reset_camera=False)
+                self.actors["bones"] = self.plotter.add_mesh(
+                    self.bones, color=BONE_COLOR, line_width=3, pickable=False, name="bones", reset_camera=False)
             self._build_labels(body.labels)
             self.selected = pv.PolyData(np.zeros((1, 3)))
             self.actors["selected"] = self.plotter.add_mesh(
@@ -91,6 +129,32 @@ class BodyScene:
             self._set_triad_lines(np.ones(s, bool))
             self.actors["triads"] = self.plotter.add_mesh(
                 self.triads, scalars="rgb", rgb=True, line_width=5, name="triads", reset_camera=False)
+
+    def _add_skeleton(self, size: float) -> None:
+        """Bones as tubes, joints as spheres, both ``size``-relative and fed by the shared points."""
+        tubes = vtkTubeFilter()
+        tubes.SetInputData(self.bones)
+        tubes.SetRadius(BONE_RADIUS * size)
+        tubes.SetNumberOfSides(12)
+        self.joints = pv.PolyData()  # the joints without the label strings, which a glyph filter would copy
+        self.joints.SetPoints(self.markers.GetPoints())
+        self.joints.point_data["shown"] = np.zeros(self.markers.n_points)  # a hidden joint is scaled to nothing
+        sphere = vtkSphereSource()
+        sphere.SetRadius(JOINT_RADIUS * size)
+        sphere.SetThetaResolution(16)
+        sphere.SetPhiResolution(10)
+        spheres = vtkGlyph3D()
+        spheres.SetInputData(self.joints)
+        spheres.SetSourceConnection(sphere.GetOutputPort())
+        spheres.SetInputArrayToProcess(0, 0, 0, vtkDataObject.FIELD_ASSOCIATION_POINTS, "shown")
+        spheres.SetScaleModeToScaleByScalar()
+        spheres.OrientOff()
+        self._filters = (tubes, spheres)  # the actors' mappers hold them too; kept for tests and clarity
+        for name, source, colour in (("bones", tubes, SKELETON_BONE_COLOR), ("markers", spheres, JOINT_COLOR)):
+            actor = self.plotter.add_mesh(source, color=colour, pickable=False, name=name,
+                                          reset_camera=False)
+            actor.GetMapper().ScalarVisibilityOff()  # the glyphs carry their scale as scalars: not colours
+            self.actors[name] = actor
 
     def _build_labels(self, labels) -> None:
         self._labels = vtkStringArray()
@@ -152,6 +216,9 @@ class BodyScene:
     def _set_visible(self, ok: np.ndarray) -> None:
         self.visible = ok.copy()
         self.markers.verts = _vertices(np.flatnonzero(ok))
+        if self.joints is not None:
+            self.joints.point_data["shown"][:] = ok
+            self.joints.Modified()
         edges = self.document.body.edges
         self.bones.lines = _lines(edges[ok[edges[:, 0]] & ok[edges[:, 1]]]) if len(edges) else np.empty(0, np.int64)
         for i, label in enumerate(self._label_names):  # a missing marker keeps no floating label

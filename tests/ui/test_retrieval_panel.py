@@ -8,9 +8,15 @@ import numpy as np
 import pytest
 
 from app.core.demo import generate_clip
+from app.core.motion import Provenance
+from app.core.skeleton import Skeleton, SkeletonMotion
 from app.io.c3d import write_c3d
 from app.io.library import MotionLibrary, index_folder
-from app.ui.panels import install_panels
+from app.io.loader import sensors_of
+from app.ui.document import MotionDocument, body_of, document_from_motion
+from app.ui.retrieval_pairs import PairData
+from app.ui.retrieval_search import Alignment
+from app.ui.view3d_scene import BONE_RADIUS, JOINT_RADIUS, body_size
 
 pytestmark = pytest.mark.gui
 
@@ -41,7 +47,7 @@ def clip_library(tmp_path_factory) -> tuple[Path, Path]:
 
 @pytest.fixture
 def panels(window):
-    return install_panels(window, window.session)
+    return window.panels  # MainWindow installs them (app.ui.panels.install_panels)
 
 
 def _open(qtbot, panel, library):
@@ -108,8 +114,10 @@ def test_selecting_a_hit_plays_both_in_lockstep_along_the_warping_path(qtbot, wi
     window.files.open(sorted((root / "squat").glob("*.c3d"))[0])
     wait_opened(window)
     _search(qtbot, panel)
+    assert paired.plotter is None  # no OpenGL view until there is something to show
     with qtbot.waitSignal(panel.hitPlayed, timeout=30_000):
         panel.table.select_row(3)
+    assert paired.plotter is not None
     pair = paired.pair
     assert pair.match_document.path.name == panel.table.item(3, 4).text()
     assert panels["docks"]["Paired playback"].isVisible()
@@ -181,3 +189,99 @@ def test_evaluation_view_heat_map_cell_lists_and_plays_pairs_and_exports(qtbot, 
     names = {p.name for p in written}
     assert "evaluation.png" in names and "max_f.csv" in names
     assert all(p.stat().st_size > 0 for p in written)
+
+
+def test_paired_view_creates_its_3d_view_only_when_first_shown(qtbot, make_window):
+    window = make_window()
+    paired, dock = window.panels["paired"], window.panels["docks"]["Paired playback"]
+    assert not dock.isVisible() and paired.plotter is None
+    dock.show()
+    qtbot.waitUntil(lambda: paired.plotter is not None and paired.plotter.interactor.isVisible())
+    assert paired.scene_holder.isAncestorOf(paired.plotter.interactor)
+    dock.hide()
+    dock.show()
+    assert paired.ensure_plotter() is paired.plotter  # one 3D view, however often the dock is shown
+    never_shown = make_window()
+    never_shown.close()  # the dock never opened: shutting the view down must not need its 3D view
+    assert never_shown.panels["paired"].plotter is None
+
+
+# a stick figure cut from the demo markers: (joint, parent, markers whose mean is the joint)
+STICK = (("root", -1, ("LFWT", "RFWT", "LBWT", "RBWT")), ("lknee", 0, ("LKNE",)), ("lankle", 1, ("LANK",)),
+         ("rknee", 0, ("RKNE",)), ("rankle", 3, ("RANK",)), ("thorax", 0, ("CLAV", "C7")),
+         ("head", 5, ("LFHD", "RFHD", "LBHD", "RBHD")), ("lelbow", 5, ("LELB",)), ("lwrist", 7, ("LWRA",)),
+         ("relbow", 5, ("RELB",)), ("rwrist", 9, ("RWRA",)))
+
+
+GAP, LWRIST = slice(40, 80), 8  # frames (120 Hz) and joint
+
+
+def _skeleton_document(markers) -> MotionDocument:
+    """An ASF/AMC-like skeleton motion (joints only) of the demo performer, with its marker sensors."""
+    index = {label: i for i, label in enumerate(markers.labels)}
+    joints = np.stack([np.asarray(markers.positions)[:, [index[m] for m in names]].mean(axis=1)
+                       for _name, _parent, names in STICK], axis=1)
+    joints[GAP, LWRIST] = np.nan  # a gap: that joint and its bone must disappear, not sit at the centroid
+    b = len(STICK)
+    skeleton = Skeleton(names=tuple(name for name, _p, _m in STICK), parents=np.array([p for _n, p, _m in STICK]),
+                        directions=np.tile([0.0, 0.0, 1.0], (b, 1)), lengths=np.ones(b),
+                        axes=np.tile([1.0, 0.0, 0.0, 0.0], (b, 1)), dofs=((),) * b,
+                        provenance=Provenance("stick figure", "asf"))
+    motion = SkeletonMotion(skeleton, joints, np.tile([1.0, 0.0, 0.0, 0.0], joints.shape[:2] + (1,)), markers.rate,
+                            Provenance("stick.amc", "amc"), units="m")
+    sensors = sensors_of(markers)
+    return MotionDocument(Path("stick.amc"), motion, sensors, body_of(motion), None, {})
+
+
+def test_paired_view_draws_a_skeleton_as_a_framed_body_with_bones(qtbot, window):
+    markers = generate_clip("squat", seed=3, duration=4.0).markers.in_units("m")
+    skeleton_doc, marker_doc = _skeleton_document(markers), document_from_motion("clip.c3d", markers)
+    steps = int(markers.duration * 30) - 1
+    path = np.column_stack([np.arange(steps), np.arange(steps)])
+    pair = PairData(skeleton_doc, marker_doc, 0, Alignment(np.ones((steps, steps)), path, 1.0, 30.0), "q", "m")
+    paired, dock = window.panels["paired"], window.panels["docks"]["Paired playback"]
+    paired.show_pair(pair, play=False)  # while the dock is hidden, as a selected hit does: framed again when shown
+    dock.show()
+    renderer = paired._sides[0].renderer
+    played = skeleton_doc.body.points[np.unique([pair.frames_at(s)[0] for s in range(pair.steps)])]
+
+    def framed() -> bool:  # every pose in view, and the body fills it (not a small figure in a corner)
+        extent = np.nanmax(np.abs(_ndc(renderer, played.reshape(-1, 3))[:, :2]))
+        return paired.plotter.interactor.isVisible() and 0.8 < extent < 1
+
+    qtbot.waitUntil(framed)
+    skeleton, cloud = paired._sides[0].scene, paired._sides[1].scene
+    # bones as tubes and joints as spheres, sized relative to the body, on every edge of the hierarchy
+    size = body_size(skeleton_doc.body.points)
+    tubes, spheres = skeleton._filters
+    assert skeleton.bones.n_lines == len(skeleton_doc.body.edges) == len(STICK) - 1
+    assert tubes.GetRadius() == pytest.approx(BONE_RADIUS * size) and 0.005 < tubes.GetRadius() < 0.03
+    assert spheres.GetInputConnection(1, 0).GetProducer().GetRadius() == pytest.approx(JOINT_RADIUS * size)
+    assert skeleton.actors["bones"].GetMapper().GetInputAlgorithm() is tubes
+    # marker documents keep their screen-sized markers and thin edges
+    assert cloud.joints is None and cloud.actors["markers"].GetProperty().GetRenderPointsAsSpheres()
+    for step in (1, steps // 2, steps - 1):
+        # turning the view makes the interactor fit the clipping range to the pose it saw; a later pose
+        # must not be cut away by that range (a stale range was what made skeletons look sparse)
+        renderer.GetActiveCamera().SetClippingRange(0.01, 0.02)
+        paired.set_step(step)
+        joints = skeleton_doc.body.points[paired.frames[0]]
+        assert np.all(np.abs(_ndc(renderer, joints)[:, 2]) < 1)
+    tubes.Update()
+    lo, hi = np.array(tubes.GetOutput().GetBounds()).reshape(3, 2).T
+    assert np.allclose(lo, joints.min(axis=0) - tubes.GetRadius(), atol=tubes.GetRadius())
+    assert np.allclose(hi, joints.max(axis=0) + tubes.GetRadius(), atol=tubes.GetRadius())
+    paired.set_step(15)  # query frame 60: inside the gap of the left wrist
+    assert not skeleton.visible[LWRIST] and skeleton.bones.n_lines == len(STICK) - 2
+    spheres.Update()
+    glyphs = np.asarray(spheres.GetOutput().GetPoints().GetData()).reshape(len(STICK), -1, 3)
+    assert np.ptp(glyphs[LWRIST], axis=0).max() == 0 and np.ptp(glyphs[LWRIST - 1], axis=0).max() > 0.01
+
+
+def _ndc(renderer, points: np.ndarray) -> np.ndarray:
+    """(N, 3) normalised device coordinates of world points: inside the view and clipping range iff |.| < 1."""
+    camera = renderer.GetActiveCamera()
+    matrix = camera.GetCompositeProjectionTransformMatrix(renderer.GetTiledAspectRatio(), -1, 1)
+    m = np.array([[matrix.GetElement(i, j) for j in range(4)] for i in range(4)])
+    clip = np.column_stack([points, np.ones(len(points))]) @ m.T
+    return clip[:, :3] / clip[:, 3:4]

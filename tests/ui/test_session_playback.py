@@ -131,3 +131,19 @@ def test_playback_with_the_real_clock_advances(qtbot, session):
     qtbot.waitUntil(lambda: session.frame >= 12, timeout=10_000)
     clock.pause()
     assert clock.ticks >= 1
+
+
+def test_plot_legends_list_the_xsens_curves_only_with_an_overlay(qtbot, session, demo_xsens):
+    from app.ui.plots import PlotsPanel
+    plots = PlotsPanel(session)
+    qtbot.addWidget(plots)
+    plots._on_session_motion()  # the panel came after the document: catch up as on motionChanged
+    assert plots.legend_names("pitch") == ["θ̃ virtual", "θ virtual"]
+    assert plots.legend_names("acc") == ["a_x virtual", "a_y virtual", "a_z virtual"]
+    with qtbot.waitSignal(session.measuredChanged):
+        session.set_measured(demo_xsens)
+    assert plots.legend_names("pitch") == ["θ̃ virtual", "θ virtual", "θ̃ Xsens", "θ Xsens"]
+    assert plots.legend_names("roll")[2:] == ["φ̃ Xsens", "φ Xsens"]
+    assert len(plots.legend_names("acc")) == 6
+    session.set_measured(None)
+    assert plots.legend_names("roll") == ["φ̃ virtual", "φ virtual"]
