@@ -86,11 +86,10 @@ def main() -> int:
     app = QApplication.instance() or QApplication(sys.argv)
     from app.ui.capture_device import DEMO_PORT
     from app.ui.main_window import MainWindow
-    from app.ui.panels import install_panels
     window = MainWindow()
     window.resize(1500, 900)
     window.show()
-    panels = install_panels(window, window.session)
+    panels = window.panels  # the window installs them
     capture, retrieval = panels["capture"], panels["retrieval"]
     capture.form.set_out_root(temp / "takes")
     if args.no_open:

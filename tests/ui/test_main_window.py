@@ -169,3 +169,12 @@ def test_camera_presets_and_follow(qtbot, demo_window):
     moved = view.scene.body_centre(session.frame) - start
     new_focal = np.array(view.plotter.camera.focal_point)
     assert np.allclose(new_focal[:2] - focal[:2], moved[:2], atol=1e-6)
+
+
+def test_the_window_docks_each_panel_once(window):
+    from PySide6.QtWidgets import QDockWidget
+    titles = sorted(dock.windowTitle() for dock in window.findChildren(QDockWidget))
+    assert len(titles) == len(set(titles)), titles
+    assert set(window.panels["docks"]) <= set(titles)
+    menus = [action.text() for action in window.menuBar().actions()]
+    assert len(menus) == len(set(menus)), menus

@@ -9,7 +9,6 @@ from app.core.demo import generate_clip
 from app.io.c3d import write_c3d
 from app.io.library import index_folder
 from app.ui.capture_device import DEMO_PORT
-from app.ui.panels import install_panels
 
 pytestmark = pytest.mark.gui
 
@@ -29,7 +28,7 @@ def demo_class_library(tmp_path_factory):
 
 def test_record_on_the_simulator_then_ranked_matches_and_paired_playback(qtbot, window, demo_class_library,
                                                                           tmp_path, wait_opened):
-    panels = install_panels(window, window.session)
+    panels = window.panels  # the window installs them
     capture, retrieval, paired = panels["capture"], panels["retrieval"], panels["paired"]
     capture.form.set_out_root(tmp_path / "takes")
     with qtbot.waitSignal(retrieval.libraryChanged, timeout=30_000):
