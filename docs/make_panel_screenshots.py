@@ -1,10 +1,12 @@
 """Screenshots of the capture, retrieval, paired-playback and evaluation panels for docs/panels.md (under Xvfb).
 
     xvfb-run -a -s "-screen 0 1600x1000x24" python docs/make_panel_screenshots.py \
-        [--data ../shared/data] [--library DIR]
+        [--data ../shared/data] [--library DIR] [--capture-only]
 
-Writes docs/screenshots/capture_panel.png (recording from the demo device: live
-triads on the reference pose, scrolling plots, counters), retrieval_panel.png
+Writes docs/screenshots/capture_preview.png (connected to the demo device, not
+recording: live triads on the reference pose, scrolling plots, preview
+counters), capture_places.png (the "Body places…" dialog), capture_panel.png
+(recording: the take's counters and raw log), retrieval_panel.png
 (an HDM05 squat of actor mm as the query against the HDM05 cut library, the
 ranked table and the best hit in paired playback) and evaluation_view.png
 (actors mm and tr as queries against bd, bk, dg).  The HDM05 cut library is
@@ -53,7 +55,7 @@ def make_window(temp: Path):
     window.resize(1600, 1000)
     window.move(0, 0)
     window.show()
-    panels = install_panels(window, window.session)
+    panels = getattr(window, "panels", None) or install_panels(window, window.session)  # the window has them
     panels["capture"].form.set_out_root(temp / "takes")
     return window, panels
 
@@ -70,10 +72,20 @@ def capture_shot(temp: Path) -> None:
     capture.form.port_box.setCurrentText(DEMO_PORT)
     capture.connect_device()
     wait_until(lambda: capture.state == "connected")
+    preview = capture.preview
+    wait_until(lambda: preview.preview_status is not None and preview.preview_status.elapsed_s > 6.0)
+    grab(window, "capture_preview.png")
+    capture.edit_places()
+    settle()
+    capture.places_dialog.grab().save(str(OUT / "capture_places.png"), "PNG")
+    print(OUT / "capture_places.png")
+    capture.places_dialog.reject()
     capture.record()
     wait_until(lambda: capture.last_status is not None and capture.last_status.elapsed_s > 6.0)
     grab(window, "capture_panel.png")
     capture.stop()
+    wait_until(lambda: capture.state == "connected" and capture.last_result is not None)
+    capture.disconnect_device()
     wait_until(lambda: capture.state == "idle")
     window.close()
 
@@ -123,16 +135,17 @@ def main() -> int:
     parser = argparse.ArgumentParser()
     parser.add_argument("--data", type=Path, default=ROOT.parent / "shared" / "data")
     parser.add_argument("--library", type=Path, default=None)
+    parser.add_argument("--capture-only", action="store_true", help="only the capture panel's screenshots")
     args = parser.parse_args()
     OUT.mkdir(parents=True, exist_ok=True)
     temp = Path(tempfile.mkdtemp(prefix="xmodal-shots-"))
     QSettings.setPath(QSettings.Format.IniFormat, QSettings.Scope.UserScope, str(temp / "settings"))
     app = QApplication.instance() or QApplication(sys.argv)
     capture_shot(temp)
-    if (args.data / "hdm05" / "cut_amc").is_dir():
+    if (args.data / "hdm05" / "cut_amc").is_dir() and not args.capture_only:
         retrieval_shots(temp, args.data, args.library or temp / "library")
-    else:
-        print(f"{args.data}: no HDM05 cut database; only the capture screenshot was made")
+    elif not args.capture_only:
+        print(f"{args.data}: no HDM05 cut database; only the capture screenshots were made")
     app.processEvents()
     return 0
 

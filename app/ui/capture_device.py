@@ -1,15 +1,17 @@
-"""The device side of the capture panel, without Qt: connect, record, stop, and the demo device.
+"""The device side of the capture panel, without Qt: connect and preview, record, stop, the demo device.
 
 Every function here runs in a :class:`~app.ui.tasks.TaskRunner` worker (they
 block on the serial port for up to a few seconds: the baud-rate search, the
 Configuration round trips, writing the exports) and returns plain objects.
 
-* :func:`connect` opens an :class:`~app.io.mtx.session.MtxSession` and reads
-  the device ids, product codes and firmware; the session stays open in Config
-  state until recording starts, so what was shown is what is recorded.
-* :class:`SessionRecorder` is :class:`~app.io.mtx.recorder.Recorder` adopting
-  that already-open session (the recorder otherwise opens its own), with the
-  outputs chosen in the panel.
+* :func:`connect` opens an :class:`~app.io.mtx.session.MtxSession`, reads the
+  device ids, product codes and firmware, sets the chosen outputs and rate (in
+  Config state) and starts measuring for the live preview: samples fill the
+  session's buffer for the display, nothing is written.  The settings stay
+  until disconnect, so what is shown is what is recorded.
+* :func:`start_recording` attaches a :class:`~app.io.mtx.recorder.Recorder` to
+  that running stream (no GoToConfig, no gap in the preview) and
+  :func:`stop_recording` detaches it; the session goes on measuring.
 * :class:`DemoDevice` is the "demo device" entry: the project's Xbus Master
   simulator (:class:`~app.io.mtx.pty_server.PtySimulator`) on a pseudo-terminal,
   driven by the demo performer (or any motion file), so the whole path works
@@ -22,6 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from app.core.placements import PAPER_SENSORS
+from app.io.device_mapping import write_device_mapping
 from app.io.mtx.errors import MtxPortError
 from app.io.mtx.pty_server import PtySimulator
 from app.io.mtx.recorder import Recorder, RecordResult
@@ -61,8 +64,12 @@ class CaptureRequest:
     output_mode: int = int(OutputMode.CALIBRATED | OutputMode.ORIENTATION)
 
 
+#: Written into every take: the device id -> body place mapping the exports were named with.
+PLACES_FILE = "body_places.toml"
+
+
 def connect(state, request: CaptureRequest) -> MtxSession:
-    """Open the port and read what the device is (worker thread).
+    """Open the port, read what the device is, configure it and start the preview (worker thread).
 
     Raises
     ------
@@ -76,10 +83,41 @@ def connect(state, request: CaptureRequest) -> MtxSession:
             found = "an Xbus Master" if info.xbus_master else "a single MTx"
             wanted = "an Xbus Master" if request.expect_master else "a single MTx"
             raise MtxPortError(request.port, f"{found} answers, not {wanted}; choose 'auto' or the other kind")
+        session.configure(request.rate, request.output_mode, DEFAULT_SETTINGS)  # Config state: settings now
+        session.start(collect=False)  # Measurement state: shown, not recorded until a Recorder attaches
     except BaseException:
         session.close()
         raise
     return session
+
+
+def open_connection(state, request: CaptureRequest, demo_sensors: int | None):
+    """Worker: start the demo device if asked, then :func:`connect`; returns (session, demo or None)."""
+    demo = DemoDevice(demo_sensors) if demo_sensors else None
+    try:
+        if demo is not None:
+            request = CaptureRequest(demo.port, request.baudrate, request.expect_master, request.rate,
+                                     request.output_mode)
+        return connect(state, request), demo
+    except BaseException:
+        if demo is not None:
+            demo.stop()
+        raise
+
+
+def close_connection(state, connection) -> None:
+    """Worker: GoToConfig, close the port, stop the demo device (``connection`` = (session, demo))."""
+    session, demo = connection
+    try:
+        if session is not None:
+            session.close()
+    finally:
+        if demo is not None:
+            demo.stop()
+
+
+def release_connection(connection) -> None:
+    close_connection(None, connection)
 
 
 def bus_order_mapping(info: DeviceInfo) -> dict[str, str]:
@@ -87,45 +125,16 @@ def bus_order_mapping(info: DeviceInfo) -> dict[str, str]:
     return {device_id_text(did): PAPER_SENSORS[k] for k, did in enumerate(info.device_ids) if k < len(PAPER_SENSORS)}
 
 
-class SessionRecorder(Recorder):
-    """A :class:`Recorder` that records from an already-connected session.
-
-    Parameters
-    ----------
-    session : MtxSession
-        Open, in Config state (after :func:`connect`).
-    out : path
-        Folder of the take (its name is the stem of every file).
-    rate : float
-        Hz.
-    output_mode : int
-    mapping : dict, optional
-        Device id text -> body place (default: :func:`bus_order_mapping`).
-    """
-
-    def __init__(self, session: MtxSession, out, *, rate: float, output_mode: int,
-                 mapping: dict[str, str] | None = None):
-        super().__init__(session.port_name, out, rate=rate, mapping=mapping)
-        self.session = session
-        self.output_mode = output_mode
-
-    def start(self) -> DeviceInfo:
-        """Configure the outputs and rate, open the raw log, start measuring (worker thread)."""
-        def configure() -> None:
-            self.session.configure(self.rate, self.output_mode, DEFAULT_SETTINGS)
-            if self.mapping is None:
-                self.mapping = bus_order_mapping(self.session.info)
-
-        return self._begin(configure)
-
-
-def start_recording(state, recorder: SessionRecorder) -> SessionRecorder:
+def start_recording(state, session: MtxSession, out: Path, mapping: dict[str, str]) -> Recorder:
+    """Write the mapping into the take folder, open its raw log and record from the next frame on."""
+    write_device_mapping(Path(out) / PLACES_FILE, mapping, title=f"{Path(out).name}, {session.port_name}")
+    recorder = Recorder.on_stream(session, out, mapping=mapping)
     recorder.start()
     return recorder
 
 
-def stop_recording(state, recorder: SessionRecorder) -> RecordResult:
-    """Stop measuring, close the log, write the MT Manager exports (everything received is kept)."""
+def stop_recording(state, recorder: Recorder) -> RecordResult:
+    """Detach from the stream, close the log, write the MT Manager exports (everything received is kept)."""
     return recorder.stop()
 
 
@@ -159,10 +168,6 @@ class DemoDevice:
         self.simulator.stop()
 
     stop = unplug
-
-
-def start_demo_device(state, n_sensors: int, motion=None) -> DemoDevice:
-    return DemoDevice(n_sensors, motion)
 
 
 def recording_folder(root: Path, stem: str = "take") -> Path:

@@ -1,30 +1,38 @@
 """The live capture panel: connect to an MTx / Xbus Master (or the demo device), watch, record, stop.
 
-States: idle → connecting → connected → starting → recording → stopping → idle.
-Connecting, starting and stopping block on the serial port, so they run in the
-panel's :class:`~app.ui.tasks.TaskRunner`.  While recording, a 30 Hz
-``QTimer`` (whatever the device rate) drains the buffer into the recording
-(:meth:`Recorder.poll`), takes the newest samples for the scrolling plots and
-rotates the sensor triads drawn on a reference pose in the window's 3D view.
-A port that vanishes ends the session: the panel says so and stops, and the
-recorder still writes everything received.  When a recording stops, its
-folder (raw ``.xbus`` log + MT Manager exports) is opened like any file.
+States: idle → connecting → connected (live preview) → starting → recording →
+stopping → connected …; Disconnect: connected → disconnecting → idle.
+Connect opens the port, configures the device and puts it into Measurement
+state at once, so the sensors move in the plots and on the reference pose
+(:class:`~app.ui.capture_preview.LivePreview`, 30 Hz whatever the device rate)
+before anything is recorded; nothing is written until Record.  Record attaches
+a :class:`~app.io.mtx.recorder.Recorder` to the running stream at a frame
+boundary (no reconnect, no gap in the preview) and its raw ``.xbus`` log
+reaches the disk as the bytes arrive; Stop detaches it, writes the MT Manager
+exports and goes back to the preview; the take folder opens like any file.
+Everything that blocks on the port or the disk runs in the panel's
+:class:`~app.ui.tasks.TaskRunner`.  A port that vanishes ends the connection
+with a message naming it, and a recording still writes everything received.
+Body places (device id → place) come from what was last chosen for the same
+devices, else the demo device's mapping or the bus order, and are edited in
+"Body places…" (:class:`~app.ui.capture_places.PlacesDialog`).
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from PySide6.QtCore import QTimer, Signal
+from PySide6.QtCore import Signal
 from PySide6.QtWidgets import QHBoxLayout, QLabel, QPlainTextEdit, QPushButton, QVBoxLayout, QWidget
 
+from app.io.device_mapping import duplicates_message, valid_mapping
 from app.ui import capture_device as dev
 from app.ui.capture_form import CaptureForm
-from app.ui.capture_live import SensorFigure, live_signals
-from app.ui.capture_plots import WINDOW_S, LivePlots
+from app.ui.capture_places import PlacesDialog, place_label
+from app.ui.capture_plots import LivePlots
+from app.ui.capture_preview import LivePreview
+from app.ui.settings import app_settings, save_places, saved_places
 from app.ui.tasks import TaskRunner
-
-LIVE_HZ = 30
 
 
 class CapturePanel(QWidget):
@@ -33,26 +41,32 @@ class CapturePanel(QWidget):
     recordingFinished = Signal(str)
     stateChanged = Signal(str)
 
-    def __init__(self, view3d=None, open_path=None, out_root: Path | None = None, parent: QWidget | None = None):
+    def __init__(self, view3d=None, open_path=None, out_root: Path | None = None, parent: QWidget | None = None,
+                 settings=None):
         super().__init__(parent)
         self.view3d = view3d
         self.open_path = open_path
+        self.settings = settings if settings is not None else app_settings()
         self.runner = TaskRunner(self)
         self.form = CaptureForm(out_root or Path.home() / "xmodal-recordings")
         self.connect_button = QPushButton("Connect")
+        self.connect_button.setToolTip("Connect and show the sensors live; nothing is written until Record")
         self.connect_button.clicked.connect(self._on_connect_clicked)
         self.record_button = QPushButton("● Record")
         self.record_button.clicked.connect(self.record)
         self.stop_button = QPushButton("■ Stop")
         self.stop_button.clicked.connect(self.stop)
+        self.places_button = QPushButton("Body places…")
+        self.places_button.setToolTip("Which connected MTx sits on which body place (load / save a mapping file)")
+        self.places_button.clicked.connect(self.edit_places)
         buttons = QHBoxLayout()
-        for button in (self.connect_button, self.record_button, self.stop_button):
+        for button in (self.connect_button, self.record_button, self.stop_button, self.places_button):
             buttons.addWidget(button)
         self.info_text = QPlainTextEdit()
         self.info_text.setReadOnly(True)
         self.info_text.setMaximumHeight(110)
-        self.info_text.setPlaceholderText("Connect to see the device ids, product codes and firmware")
-        self.counters = QLabel("not recording")
+        self.info_text.setPlaceholderText("Connect to see the device ids, product codes, firmware and body places")
+        self.counters = QLabel("not connected")
         self.file_label = QLabel("")
         self.file_label.setWordWrap(True)
         self.message = QLabel("")
@@ -67,34 +81,56 @@ class CapturePanel(QWidget):
         layout.addWidget(self.file_label)
         layout.addWidget(self.message)
         layout.addWidget(self.plots, 1)
-        self.timer = QTimer(self)
-        self.timer.setInterval(round(1000 / LIVE_HZ))
-        self.timer.timeout.connect(self._on_timer)
+        self.preview = LivePreview(self.plots, self.counters, view3d, self)
+        self.preview.lost.connect(self._on_lost)
         self.state = "idle"
         self.session = None
-        self.recorder: dev.SessionRecorder | None = None
         self.demo: dev.DemoDevice | None = None
-        self.figure: SensorFigure | None = None
-        self.last_status = None
+        self.recorder = None
+        self.places: dict[str, str] = {}
+        self.places_dialog: PlacesDialog | None = None
         self.last_result = None
         self.last_recording: Path | None = None
-        self._hidden_actors: list = []
         self._set_state("idle")
+
+    @property
+    def figure(self):
+        """The live sensor figure in the 3D view (None when not connected)."""
+        return self.preview.figure
+
+    @property
+    def last_status(self):
+        """The status of the current (or last) recording."""
+        return self.preview.last_status
 
     # -- state ----------------------------------------------------------------------------------
     def _set_state(self, state: str) -> None:
         self.state = state
         self.form.lock(state != "idle")
-        self.connect_button.setText("Disconnect" if state == "connected" else "Connect")
+        self.connect_button.setText("Connect" if state in ("idle", "connecting") else "Disconnect")
         self.connect_button.setEnabled(state in ("idle", "connected"))
         self.record_button.setEnabled(state == "connected")
         self.stop_button.setEnabled(state == "recording")
+        self.places_button.setEnabled(state == "connected")
         self.stateChanged.emit(state)
 
     def _fail(self, message: str) -> None:
         self.message.setText(message)
-        self._close_device()
-        self._set_state("idle")
+        self._release()
+
+    def _release(self) -> None:
+        """Stop showing the device and close it in a worker (GoToConfig may take a moment)."""
+        self.preview.end()
+        if self.places_dialog is not None:
+            self.places_dialog.reject()
+        connection, self.session, self.demo = (self.session, self.demo), None, None
+        if connection == (None, None):
+            self._set_state("idle")
+            return
+        self._set_state("disconnecting")
+        self.runner.start(dev.close_connection, connection, on_done=lambda _: self._set_state("idle"),
+                          on_error=lambda text: (self.message.setText(text), self._set_state("idle")),
+                          what=connection[0].port_name)
 
     # -- connect --------------------------------------------------------------------------------
     def _on_connect_clicked(self) -> None:
@@ -104,161 +140,159 @@ class CapturePanel(QWidget):
             self.connect_device()
 
     def connect_device(self) -> None:
-        """Open the chosen port (the demo device starts the simulator first) and show what answers."""
+        """Open the chosen port (the demo device starts the simulator first) and start the live preview."""
+        if self.state != "idle":
+            return
         request = self.form.request()
         if not request.output_mode:
             self.message.setText("choose at least one output (calibrated data, orientation)")
             return
         self.message.setText("")
+        self.file_label.setText("")
         self.info_text.setPlainText(f"connecting to {request.port} …")
         self._set_state("connecting")
         demo = self.form.demo_sensors if self.form.is_demo else None
-        self.runner.start(_connect, request, demo, on_done=self._on_connected, on_error=self._fail,
-                          what=request.port, discard=_release_connection)
+        self.runner.start(dev.open_connection, request, demo, on_done=self._on_connected, on_error=self._fail,
+                          what=request.port, discard=dev.release_connection)
 
     def _on_connected(self, result) -> None:
         self.session, self.demo = result
-        info = self.session.info
-        self.info_text.setPlainText("\n".join(info.lines()))
-        self.plots.set_sensors(self._names())
+        ids = self._device_ids()
+        saved = saved_places(self.settings, ids)
+        default = self.demo.mapping() if self.demo else dev.bus_order_mapping(self.session.info)
+        self.places = saved if valid_mapping(saved, ids) else default
+        self._show_info()
         self._set_state("connected")
+        self.preview.begin(self.session, self._names())
+
+    def _device_ids(self) -> list[str]:
+        return [dev.device_id_text(d) for d in self.session.info.device_ids]
 
     def _names(self) -> list[str]:
-        mapping = self.demo.mapping() if self.demo else dev.bus_order_mapping(self.session.info)
-        return [mapping.get(dev.device_id_text(d), dev.device_id_text(d)) for d in self.session.info.device_ids]
+        return [self.places.get(did, did) for did in self._device_ids()]
+
+    def _show_info(self) -> None:
+        lines = self.session.info.lines()
+        for k, did in enumerate(self._device_ids(), 1):
+            lines[k] += f"  → {place_label(self.places.get(did, '(no place)'))}"
+        self.info_text.setPlainText("\n".join(lines))
 
     def disconnect_device(self) -> None:
-        self._close_device()
-        self.info_text.setPlainText("")
-        self._set_state("idle")
+        if self.state == "connected":
+            self.info_text.setPlainText("")
+            self._release()
 
-    def _close_device(self) -> None:
-        if self.session is not None:
-            self.session.close()
-            self.session = None
-        if self.demo is not None:
-            self.demo.stop()
-            self.demo = None
+    def _on_lost(self, reason: str) -> None:
+        port = self.session.port_name if self.session is not None else "the port"
+        if self.state == "connected":
+            self.message.setText(f"{port}: the device was lost ({reason}); nothing was being recorded")
+            self._release()
+        elif self.state == "recording":
+            self.message.setText(f"{port}: the device was lost ({reason}); everything received so far is kept")
+            self.stop()
+        # starting / stopping: the running task's callback looks at session.ended
+
+    # -- body places ----------------------------------------------------------------------------
+    def edit_places(self) -> None:
+        """Open the "Body places…" dialog (window-modal, the preview goes on)."""
+        if self.state != "connected":
+            return
+        dialog = PlacesDialog(self._device_ids(), self.session.info.product_codes, self.places,
+                              self.form.out_root, self)
+        dialog.accepted.connect(lambda: self.set_places(dialog.mapping()))
+        dialog.finished.connect(lambda _r: (setattr(self, "places_dialog", None), dialog.deleteLater()))
+        self.places_dialog = dialog
+        dialog.open()
+
+    def set_places(self, places: dict[str, str]) -> bool:
+        """Use ``places`` (device id -> place) for the preview and the next recordings; remembered for these
+        devices.  A place given twice is refused with a message."""
+        if self.state != "connected":
+            self.message.setText("the body places can change only while connected and not recording")
+            return False
+        problem = duplicates_message(places)
+        if problem:
+            self.message.setText(problem)
+            return False
+        self.places = {did: places[did] for did in self._device_ids() if places.get(did)}
+        save_places(self.settings, self._device_ids(), self.places)
+        self._show_info()
+        self.preview.set_names(self._names())
+        return True
 
     # -- record / stop --------------------------------------------------------------------------
     def record(self) -> None:
-        """Configure, start measuring and write the raw log into a new take folder."""
+        """Record the running stream from the next frame on into a new take folder (raw log written as it
+        arrives); the preview goes on."""
         if self.state != "connected":
             return
-        request = self.form.request(self.session.port_name)
         out = dev.recording_folder(self.form.out_root)
-        mapping = self.demo.mapping() if self.demo else None
-        self.recorder = dev.SessionRecorder(self.session, out, rate=request.rate, output_mode=request.output_mode,
-                                            mapping=mapping)
-        self.file_label.setText(f"writing {self.recorder.log_path}")
+        self.message.setText("")
+        self.file_label.setText(f"starting {out} …")
+        self.preview.last_status = None
         self._set_state("starting")
-        self.runner.start(dev.start_recording, self.recorder, on_done=self._on_recording_started,
-                          on_error=self._fail, what=str(out), discard=lambda recorder: recorder.stop())
+        self.runner.start(dev.start_recording, self.session, out, dict(self.places),
+                          on_done=self._on_recording_started, on_error=self._on_record_failed, what=str(out),
+                          discard=lambda recorder: recorder.stop())
 
     def _on_recording_started(self, recorder) -> None:
+        self.recorder = recorder
+        self.file_label.setText(f"writing {recorder.log_path}")
         self._set_state("recording")
-        self._show_live_figure(self._names())
-        self.timer.start()
+        self.preview.recorder = recorder
+        if self.session.ended:  # lost while starting
+            self._on_lost(self.session.ended)
 
-    def _on_timer(self) -> None:
-        recorder = self.recorder
-        if recorder is None or self.state != "recording":
-            return
-        self.last_status = status = recorder.poll()
-        self.counters.setText(f"{status.elapsed_s:.1f} s · {status.samples} samples · {status.rate_hz:.0f} Hz · "
-                              f"dropped {status.dropped} · checksum errors {status.checksum_errors}")
-        rate = recorder.session.configuration.sample_rate_hz
-        block = recorder.session.buffer.snapshot(last=int(WINDOW_S * rate) + 1)
-        if block.n_samples:
-            live = live_signals(block, rate)
-            self.plots.show(live)
-            if self.figure is not None:
-                self.figure.show(block.quat[-1])
-                self.view3d.render()
-        if status.ended:
-            self.message.setText(f"{recorder.port}: the device was lost ({status.ended}); "
-                                 "everything received so far is kept")
-            self.stop()
+    def _on_record_failed(self, message: str) -> None:
+        self.message.setText(message)
+        self.file_label.setText("")
+        self._back_to_preview()
 
     def stop(self) -> None:
-        """Stop measuring and write the exports; the take then opens like any file."""
+        """Stop recording and write the exports; the take then opens like any file, the preview goes on."""
         if self.state != "recording":
             return
-        self.timer.stop()
+        self.preview.recorder = None  # the worker drains the rest: the tick must not poll it meanwhile
         self._set_state("stopping")
         self.runner.start(dev.stop_recording, self.recorder, on_done=self._on_stopped, on_error=self._on_stop_failed,
                           what=str(self.recorder.out))
 
+    def _back_to_preview(self) -> None:
+        """The preview goes on, unless the device was lost meanwhile."""
+        if self.session is not None and not self.session.ended:
+            self._set_state("connected")
+        else:
+            self._release()
+
     def _on_stopped(self, result) -> None:
         self.last_result = result
-        self.session = None  # the recorder closed the port
-        self._close_device()
-        self._remove_live_figure()
         self.file_label.setText("\n".join(result.lines()))
-        self._set_state("idle")
+        self._back_to_preview()
+        out = self.recorder.out
         if result.exports:
-            self.last_recording = self.recorder.out
+            self.last_recording = out
             if self.open_path is not None:
-                self.open_path(str(self.recorder.out))
-            self.recordingFinished.emit(str(self.recorder.out))
+                self.open_path(str(out))
+            self.recordingFinished.emit(str(out))
         else:
-            self.message.setText(f"{self.recorder.out}: no samples were received; only the raw log was written")
+            self.message.setText(f"{out}: no samples were received; only the raw log was written")
 
     def _on_stop_failed(self, message: str) -> None:
-        self._remove_live_figure()
-        self.session = None
-        self._fail(message)
-
-    # -- 3D view --------------------------------------------------------------------------------
-    def _show_live_figure(self, names) -> None:
-        if self.view3d is None:
-            return
-        self._hidden_actors = [a for a in self.view3d.scene.actors.values() if a.GetVisibility()]
-        for actor in self._hidden_actors:  # the open file's body would stand in the way of the live one
-            actor.SetVisibility(False)
-        self.figure = SensorFigure(self.view3d.plotter, names)
-        plotter = self.view3d.plotter
-        plotter.view_vector((1, -1.2, 0.5), viewup=(0, 0, 1))
-        plotter.reset_camera(bounds=(-0.6, 0.6, -0.6, 0.6, 0.0, 1.8))
-        self.view3d.render()
-
-    def _remove_live_figure(self) -> None:
-        if self.figure is not None:
-            self.figure.remove()
-            self.figure = None
-        for actor in self._hidden_actors:
-            actor.SetVisibility(True)
-        self._hidden_actors = []
+        self.message.setText(message)
+        self._back_to_preview()
 
     def shutdown(self) -> None:
         """Stop a recording (keeping its data), close the port and join every worker."""
-        self.timer.stop()
-        self.runner.shutdown()
-        if self.state in ("recording", "stopping") and self.recorder is not None:
+        self.preview.timer.stop()
+        self.runner.shutdown()  # a take being started or stopped is finished (or discarded: stopped) here
+        if self.state == "recording" and self.recorder is not None:
             try:
                 self.recorder.stop()
             except Exception:  # closing the window must not fail; the raw log is already on disk
                 pass
-            self.session = None
-        self._close_device()
-
-
-def _connect(state, request: dev.CaptureRequest, demo_sensors: int | None):
-    """Worker: start the demo device if asked, then connect; returns (session, demo or None)."""
-    demo = dev.DemoDevice(demo_sensors) if demo_sensors else None
-    try:
-        if demo is not None:
-            request = dev.CaptureRequest(demo.port, request.baudrate, request.expect_master, request.rate,
-                                         request.output_mode)
-        return dev.connect(state, request), demo
-    except BaseException:
-        if demo is not None:
-            demo.stop()
-        raise
-
-
-def _release_connection(result) -> None:
-    session, demo = result
-    session.close()
-    if demo is not None:
-        demo.stop()
+        connection, self.session, self.demo = (self.session, self.demo), None, None
+        self.preview.session = self.preview.recorder = None
+        try:
+            dev.close_connection(None, connection)
+        except Exception:  # a vanished port may fail to close; nothing left to save
+            pass

@@ -1,6 +1,7 @@
 """Scrolling live plots of the capture panel: acceleration, θ̃ and θ of one sensor.
 
-The panel's timer (30 Hz, independent of the device rate) calls
+The panel's timer (30 Hz, independent of the device rate, while connected:
+in the preview and while recording) calls
 :meth:`LivePlots.show` with the newest window of samples; curves are made once
 and only get new data (the PlotJuggler pattern: no signal per sample).
 """
@@ -52,8 +53,12 @@ class LivePlots(QWidget):
         self.updates = 0
 
     def set_sensors(self, names) -> None:
+        """Name the sensors (bus order); the chosen one stays chosen when only the names change."""
+        index = self.sensor_box.currentIndex()
         self.sensor_box.clear()
         self.sensor_box.addItems([n.replace("_", " ") for n in names])
+        if 0 <= index < self.sensor_box.count():
+            self.sensor_box.setCurrentIndex(index)
 
     @property
     def sensor_index(self) -> int:

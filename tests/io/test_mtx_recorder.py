@@ -12,10 +12,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from app.io.mtx.errors import MtxPortError
 from app.io.mtx.faults import FaultPlan
 from app.io.mtx.pty_server import PtySimulator
 from app.io.mtx.recorder import Recorder
 from app.io.mtx.replay import replay_log
+from app.io.mtx.session import MtxSession
 from app.io.mtx.signals import synthetic_signals
 from app.io.mtx.simulator import VirtualDevice
 from app.io.xsens_trial import load_device_mapping, read_xsens_trial
@@ -58,6 +60,39 @@ def test_exports_read_back_into_the_same_numbers_and_match_the_replayed_log(tmp_
             np.testing.assert_array_equal(getattr(track, field).astype(np.float32),
                                           getattr(signals, field)[:track.n_frames, k].astype(np.float32))
         np.testing.assert_array_equal(track.counter % 65536, (65500 + np.arange(track.n_frames)) % 65536)
+
+
+def test_a_recording_joining_a_running_preview_holds_exactly_the_frames_of_its_log(tmp_path):
+    sim, signals = make_simulator()
+    with sim, MtxSession(sim.port) as session:
+        session.read_device_info()
+        session.configure(100.0)
+        buffer = session.start(collect=False)  # a live preview: shown, not recorded
+        assert buffer.wait_for(30, timeout=10.0)
+        assert buffer.drain().n_samples == 0 and not (tmp_path / "take").exists()
+        before = int(buffer.snapshot(last=1).counter[-1])
+        recorder = Recorder.on_stream(session, tmp_path / "take", mapping=sim.device.mapping())
+        recorder.start()
+        while recorder.poll().samples < 40 and not recorder.ended:
+            time.sleep(0.02)
+        result = recorder.stop()
+        seen = buffer.stats.samples
+        assert session.measuring and buffer.wait_for(seen + 10, timeout=10.0)  # the preview goes on
+        with pytest.raises(MtxPortError, match="measuring"):
+            session.configure(50.0)  # settings change in Config state only
+    block = recorder.samples()
+    assert block.counter[0] > before and result.status.samples == block.n_samples >= 40
+    np.testing.assert_array_equal(np.diff(block.counter), 1)
+    assert result.status.dropped == 0 and result.status.checksum_errors == 0 and len(result.exports) == 5
+    replayed = replay_log(result.log, sim.device.mapping())
+    report = replayed.report  # the log starts and ends on a frame boundary: nothing skipped or cut
+    assert report.samples == block.n_samples and report.bytes_skipped == 0 and report.unfinished_bytes == 0
+    for k, name in enumerate(sim.device.mapping().values()):
+        track = replayed.recording.sensor(name)
+        np.testing.assert_array_equal(track.counter, block.counter)
+        np.testing.assert_array_equal(track.acc, block.acc[:, k])
+        np.testing.assert_array_equal(track.acc.astype(np.float32),
+                                      signals.acc[block.counter % signals.n_frames, k].astype(np.float32))
 
 
 def test_port_vanishing_while_recording_keeps_every_sample(tmp_path):

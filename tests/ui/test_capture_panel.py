@@ -1,13 +1,19 @@
-"""The capture panel on the demo device: connect, live view, record, stop -> the take opens; a vanished port."""
+"""The capture panel on the demo device: connect -> live preview, record, stop -> the take opens and the
+preview goes on; a vanished port; the body places (dialog, mapping files, remembered, used by the recording)."""
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
 import numpy as np
 import pytest
+from PySide6.QtWidgets import QDialogButtonBox
 
-from app.ui.capture_device import DEMO_PORT
+from app.core.placements import PAPER_SENSORS
+from app.io.mtx.replay import replay_log
+from app.io.xsens_trial import load_device_mapping, read_xsens_trial
+from app.ui.capture_device import DEMO_PORT, PLACES_FILE
 from app.ui.panels import install_panels
 
 pytestmark = pytest.mark.gui
@@ -15,7 +21,7 @@ pytestmark = pytest.mark.gui
 
 @pytest.fixture
 def capture(window, tmp_path):
-    panels = install_panels(window, window.session)
+    panels = getattr(window, "panels", None) or install_panels(window, window.session)  # the window has them
     panel = panels["capture"]
     panel.form.set_out_root(tmp_path / "takes")
     return panel
@@ -36,11 +42,13 @@ def test_demo_device_connects_and_shows_ids_codes_and_firmware(qtbot, capture):
     assert "Xbus Master 00100B40 with 5 MTx" in text
     assert text.count("MTx-49A53G25") == 5 and "firmware 2.5.1" in text
     assert not capture.form.port_box.isEnabled()  # what is shown is what is recorded
+    assert "00300A10 MTx-49A53G25 firmware 2.5.1  → hip" in text  # the body place of each unit
     capture.disconnect_device()
-    assert capture.state == "idle" and capture.demo is None
+    qtbot.waitUntil(lambda: capture.state == "idle", timeout=10_000)
+    assert capture.demo is None and capture.session is None and capture.figure is None
 
 
-def test_record_shows_live_triads_plots_counters_then_opens_the_take(qtbot, capture, window, wait_opened):
+def test_record_shows_live_triads_plots_counters_then_opens_the_take(qtbot, capture, window, wait_opened, demo):
     _connect(qtbot, capture)
     capture.record()
     qtbot.waitUntil(lambda: capture.state == "recording", timeout=20_000)
@@ -60,14 +68,24 @@ def test_record_shows_live_triads_plots_counters_then_opens_the_take(qtbot, capt
     image = window.view3d.plotter.screenshot(return_img=True).astype(int)
     assert ((image[..., 0] > 200) & (image[..., 1] < 80) & (image[..., 2] < 80)).sum() > 10  # red x axes drawn
     capture.stop()
-    qtbot.waitUntil(lambda: capture.state == "idle", timeout=30_000)
+    qtbot.waitUntil(lambda: capture.state == "connected" and capture.last_result is not None, timeout=30_000)
     result = capture.last_result
     assert len(result.exports) == 5 and result.status.samples > 150 and result.log.stat().st_size > 0
-    assert capture.figure is None and capture.demo is None
     wait_opened(window)  # the take opens like any file: the five sensors of the recording
     assert window.session.document.path == capture.last_recording
-    assert set(window.session.document.sensor_names) == {"hip", "left_lower_arm", "right_lower_arm",
-                                                         "left_lower_leg", "right_lower_leg"}
+    assert set(window.session.document.sensor_names) == set(PAPER_SENSORS)
+    # back to the preview: the live figure keeps the view; a file opened meanwhile waits hidden
+    updates = capture.figure.updates
+    qtbot.waitUntil(lambda: capture.figure.updates >= updates + 5, timeout=5_000)
+    window.files.open(demo.c3d)
+    qtbot.waitUntil(lambda: window.session.document.path == Path(demo.c3d) and not window.files.loader.busy,
+                    timeout=60_000)
+    scene = window.view3d.scene
+    assert "markers" in scene.actors and not any(actor.GetVisibility() for actor in scene.actors.values())
+    capture.disconnect_device()
+    qtbot.waitUntil(lambda: capture.state == "idle", timeout=10_000)
+    assert capture.figure is None and capture.demo is None
+    assert scene.actors["markers"].GetVisibility() and scene.actors["bones"].GetVisibility()  # shown again
 
 
 def test_a_vanished_port_shows_a_message_and_keeps_the_recording(qtbot, capture, window, wait_opened):
@@ -82,6 +100,148 @@ def test_a_vanished_port_shows_a_message_and_keeps_the_recording(qtbot, capture,
     assert capture.last_result.status.samples > 100 and len(capture.last_result.exports) == 1
     wait_opened(window)
     assert window.session.document.n_frames >= 100
+
+
+def test_the_preview_shows_the_sensors_after_connect_and_writes_nothing(qtbot, capture):
+    _connect(qtbot, capture)
+    qtbot.waitUntil(lambda: capture.plots.curve_points() > 50 and capture.figure is not None
+                    and capture.figure.updates > 5, timeout=20_000)
+    assert capture.state == "connected" and capture.recorder is None and capture.last_status is None
+    text = capture.counters.text()
+    assert text.startswith("preview, not recorded; since Connect") and "checksum errors 0" in text
+    assert capture.preview.preview_status.samples > 50 and capture.preview.preview_status.dropped == 0
+    axes = capture.figure.triads.points.reshape(5, 4, 3)[:, 1:] - capture.figure.origins[:, None]
+    assert not np.allclose(axes, np.eye(3) * 0.15)  # the triads turn with the sensors
+    assert capture.session.buffer.drain().n_samples == 0  # nothing is collected for a recording
+    assert not capture.form.out_root.exists()  # and nothing is written
+    assert capture.record_button.isEnabled() and capture.places_button.isEnabled()
+
+
+def test_record_after_the_preview_starts_at_the_press_and_stop_returns_to_the_preview(qtbot, capture, window,
+                                                                                       wait_opened):
+    _connect(qtbot, capture)
+    qtbot.waitUntil(lambda: capture.preview.preview_status is not None
+                    and capture.preview.preview_status.samples > 100, timeout=20_000)
+    session = capture.session
+    before = int(session.buffer.snapshot(last=1).counter[-1])
+    pressed = time.monotonic()
+    capture.record_button.click()
+    qtbot.waitUntil(lambda: capture.last_status is not None and capture.last_status.samples > 100, timeout=20_000)
+    assert capture.counters.text().startswith("● recording, this take")
+    capture.stop_button.click()
+    qtbot.waitUntil(lambda: capture.state == "connected" and capture.last_result is not None, timeout=30_000)
+    block = capture.recorder.samples()
+    assert block.counter[0] > before and block.received[0] >= pressed  # the take begins after the press
+    result = capture.last_result
+    report = replay_log(result.log).report  # the raw log holds exactly the take's frames, whole
+    assert report.samples == block.n_samples == result.status.samples
+    assert report.bytes_skipped == 0 and report.unfinished_bytes == 0 and report.dropped == 0
+    assert capture.session is session and session.buffer.stats.dropped == 0  # no reconnect, no gap
+    updates = capture.plots.updates
+    qtbot.waitUntil(lambda: capture.plots.updates >= updates + 5, timeout=5_000)
+    assert capture.counters.text().startswith("preview, not recorded")
+    wait_opened(window)
+
+
+def test_a_vanished_port_during_the_preview_is_a_message_naming_it(qtbot, capture):
+    _connect(qtbot, capture, kind="single MTx")
+    qtbot.waitUntil(lambda: capture.preview.preview_status is not None
+                    and capture.preview.preview_status.samples > 20, timeout=20_000)
+    port = capture.session.port_name
+    capture.demo.unplug()
+    qtbot.waitUntil(lambda: capture.state == "idle", timeout=30_000)
+    text = capture.message.text()
+    assert port in text and "was lost" in text and "nothing was being recorded" in text
+    assert capture.figure is None and capture.session is None and not capture.form.out_root.exists()
+
+
+def _places_dialog(capture):
+    capture.places_button.click()
+    dialog = capture.places_dialog
+    assert dialog is not None and dialog.isVisible()
+    return dialog
+
+
+def _choose(dialog, row: int, place: str) -> None:
+    combo = dialog.combos[row]
+    combo.setCurrentIndex(combo.findData(place))
+
+
+def test_body_places_save_load_round_trip_and_are_remembered(qtbot, capture, tmp_path):
+    _connect(qtbot, capture)
+    dialog = _places_dialog(capture)
+    ids = dialog.device_ids
+    assert dialog.mapping() == dict(zip(ids, PAPER_SENSORS))  # the demo device's wiring
+    swapped = dict(zip(ids, (PAPER_SENSORS[1], PAPER_SENSORS[0], *PAPER_SENSORS[2:])))
+    _choose(dialog, 0, PAPER_SENSORS[1])
+    _choose(dialog, 1, PAPER_SENSORS[0])
+    assert dialog.mapping() == swapped and dialog.message.text() == ""
+    assert dialog.save_file(tmp_path / "places.toml")
+    assert load_device_mapping(tmp_path / "places.toml") == swapped  # the project's device mapping format
+    dialog.set_mapping(dict(zip(ids, PAPER_SENSORS)))
+    assert dialog.load_file(tmp_path / "places.toml") and dialog.mapping() == swapped
+    dialog.buttons.button(QDialogButtonBox.StandardButton.Ok).click()
+    assert not dialog.isVisible() and capture.places == swapped
+    assert capture.plots.sensor_box.itemText(0) == "left lower arm"
+    assert capture.figure.names[:2] == ("left_lower_arm", "hip")
+    assert f"{ids[0]} MTx-49A53G25 firmware 2.5.1  → left lower arm" in capture.info_text.toPlainText()
+    capture.disconnect_device()
+    qtbot.waitUntil(lambda: capture.state == "idle", timeout=10_000)
+    _connect(qtbot, capture)  # the same devices again: their places are remembered
+    assert capture.places == swapped
+
+
+def test_a_place_given_twice_is_refused_with_a_message(qtbot, capture, tmp_path):
+    _connect(qtbot, capture)
+    before = dict(capture.places)
+    dialog = _places_dialog(capture)
+    ids = dialog.device_ids
+    _choose(dialog, 1, "hip")
+    assert f"hip is given to {ids[0]} and {ids[1]}" in dialog.message.text()
+    assert not dialog.buttons.button(QDialogButtonBox.StandardButton.Ok).isEnabled()
+    dialog.accept()
+    assert dialog.isVisible() and capture.places == before
+    assert not dialog.save_file(tmp_path / "twice.toml") and not (tmp_path / "twice.toml").exists()
+    dialog.reject()
+    assert not capture.set_places({ids[0]: "hip", ids[1]: "hip"})
+    assert "hip is given to" in capture.message.text() and capture.places == before
+
+
+def test_a_broken_or_foreign_mapping_file_is_a_message_naming_it(qtbot, capture, tmp_path):
+    _connect(qtbot, capture)
+    dialog = _places_dialog(capture)
+    before = dialog.mapping()
+    files = {"broken.toml": ("[[sensors]\ndevice_id = ", "not valid TOML"),
+             "other.toml": ('[[sensors]]\ndevice_id = "00B40B91"\nname = "hip"\n', "none of the connected"),
+             "odd.toml": (f'[[sensors]]\ndevice_id = "{dialog.device_ids[0]}"\nname = "left_upper_leg"\n',
+                          "not one of"),
+             "twice.toml": "".join(f'[[sensors]]\ndevice_id = "{did}"\nname = "hip"\n'
+                                   for did in dialog.device_ids[:2])}
+    files["twice.toml"] = (files["twice.toml"], "hip is given to")
+    for name, (text, problem) in files.items():
+        (tmp_path / name).write_text(text)
+        assert not dialog.load_file(tmp_path / name)
+        assert name in dialog.message.text() and problem in dialog.message.text(), dialog.message.text()
+        assert dialog.mapping() == before
+    assert not dialog.load_file(tmp_path / "missing.toml") and "missing.toml" in dialog.message.text()
+    dialog.reject()
+
+
+def test_the_recording_is_written_with_the_chosen_body_places(qtbot, capture):
+    _connect(qtbot, capture)
+    ids = [f"{d:08X}" for d in capture.session.info.device_ids]
+    places = dict(zip(ids, reversed(PAPER_SENSORS)))
+    assert capture.set_places(places)
+    assert capture.figure.names == tuple(reversed(PAPER_SENSORS))  # the triads moved to their places
+    capture.record()
+    qtbot.waitUntil(lambda: capture.last_status is not None and capture.last_status.samples > 50, timeout=20_000)
+    assert not capture.places_button.isEnabled()  # fixed while recording
+    capture.stop()
+    qtbot.waitUntil(lambda: capture.state == "connected" and capture.last_result is not None, timeout=30_000)
+    take = capture.last_result.log.parent
+    assert load_device_mapping(take / PLACES_FILE) == places
+    recording = read_xsens_trial(take)
+    assert {track.device_id: track.name for track in recording.sensors} == places
 
 
 def test_a_wrong_port_is_a_message_naming_it(qtbot, capture, tmp_path):

@@ -6,6 +6,12 @@ Under ``out`` (a folder named like the take) the recorder leaves
 written by :func:`app.io.xsens_writer.write_mtmanager`, named by body place
 through a device mapping or else by device id.  If the port vanishes the
 session ends by itself; :meth:`Recorder.stop` still writes everything received.
+
+A recorder either opens its own session (:meth:`Recorder.start`, the
+``xmodal record`` path: measuring and logging begin together) or joins a
+session that is already measuring for a live preview
+(:meth:`Recorder.on_stream`): it attaches its log to the running stream at a
+frame boundary and detaches on stop, leaving the session measuring.
 """
 
 from __future__ import annotations
@@ -17,6 +23,7 @@ from pathlib import Path
 from app.io.xsens_writer import write_mtmanager
 
 from .rawlog import LOG_SUFFIX, RawLogWriter
+from .reader import StreamMark
 from .replay import sensor_names
 from .samples import SampleBlock, recording_from_block
 from .session import DeviceInfo, MtxSession
@@ -83,32 +90,42 @@ class Recorder:
         self.session: MtxSession | None = None
         self.log: RawLogWriter | None = None
         self.info: DeviceInfo | None = None
+        self.owns_session = True
         self._blocks: list[SampleBlock] = []
         self._samples = 0
         self._started = 0.0
         self._rate_mark = (0.0, 0)
         self._rate_hz = 0.0
+        self._first = StreamMark()  # totals of the stream when this recording began and ended
+        self._last: StreamMark | None = None
+
+    @classmethod
+    def on_stream(cls, session: MtxSession, out, *, mapping: dict[str, str] | None = None) -> "Recorder":
+        """A recorder joining ``session``, which measures already (``session.start(collect=False)``);
+        :meth:`start` attaches to its stream, :meth:`stop` detaches and leaves it measuring."""
+        recorder = cls(session.port_name, out, rate=session.configuration.sample_rate_hz, mapping=mapping)
+        recorder.session, recorder.info, recorder.owns_session = session, session.info, False
+        return recorder
 
     @property
     def log_path(self) -> Path:
         return self.out / f"{self.out.name}{LOG_SUFFIX}"
 
     def start(self) -> DeviceInfo:
-        """Open the port, configure the device, start measuring and logging."""
+        """Open the raw log and record from the next frame on; a recorder of its own first opens the
+        port, configures the device and starts measuring.  On failure everything opened is closed."""
+        if not self.owns_session:
+            self.log = RawLogWriter(self.log_path, self.session.configuration_payload)
+            try:
+                self._first = self.session.attach(self.log.write, self.log.tick)
+            except BaseException:
+                self.log.close()
+                raise
+            return self._begun()
         self.session = session = MtxSession(self.port, **self.session_options)
-
-        def configure() -> None:
+        try:
             session.read_device_info()
             session.configure(self.rate)
-
-        return self._begin(configure)
-
-    def _begin(self, configure) -> DeviceInfo:
-        """Run ``configure()`` on ``self.session``, then open the raw log and start measuring;
-        on any failure the session and the log are closed again."""
-        session = self.session
-        try:
-            configure()
             self.info = session.info
             self.log = RawLogWriter(self.log_path, session.configuration_payload)
             session.start(raw_sink=self.log.write, tick=self.log.tick)
@@ -117,6 +134,9 @@ class Recorder:
             if self.log is not None:
                 self.log.close()
             raise
+        return self._begun()
+
+    def _begun(self) -> DeviceInfo:
         self._started = time.monotonic()
         self._rate_mark = (self._started, 0)
         return self.info
@@ -133,10 +153,11 @@ class Recorder:
         if now - mark_t >= 1.0:
             self._rate_hz = (self._samples - mark_n) / (now - mark_t)
             self._rate_mark = (now, self._samples)
-        stats = session.buffer.stats
-        reader = session.reader
-        return RecorderStatus(now - self._started, self._samples, self._rate_hz, stats.dropped,
-                              reader.parser.stats.checksum_errors, session.ended)
+        last = self._last  # once stopped, the totals at the end (a preview may go on)
+        dropped = last.dropped if last else session.buffer.stats.dropped
+        checksum_errors = last.checksum_errors if last else session.reader.parser.stats.checksum_errors
+        return RecorderStatus(now - self._started, self._samples, self._rate_hz, dropped - self._first.dropped,
+                              checksum_errors - self._first.checksum_errors, session.ended)
 
     @property
     def ended(self) -> str | None:
@@ -147,13 +168,17 @@ class Recorder:
         return SampleBlock.concat(self._blocks, self.session.layout.n_devices)
 
     def stop(self) -> RecordResult:
-        """Stop measuring, close the log and write one export per sensor."""
+        """Stop recording (and measuring, on a session of its own), close the log, write one export per sensor."""
         session = self.session
         try:
-            session.stop()
+            if self.owns_session:
+                session.stop()
+            else:
+                self._last = session.detach()
             status = self.poll()
         finally:
-            session.close()
+            if self.owns_session:
+                session.close()
             self.log.close()
         exports: tuple[Path, ...] = ()
         block = self.samples()
@@ -163,4 +188,5 @@ class Recorder:
                                              names=sensor_names(ids, self.mapping), source=str(self.log_path),
                                              fmt="xbus live")
             exports = tuple(write_mtmanager(recording, self.out, stem=self.out.name))
-        return RecordResult(self.log_path, exports, status, session.buffer.stats.gaps)
+        gaps = session.buffer.stats.gaps[self._first.gaps:self._last.gaps if self._last else None]
+        return RecordResult(self.log_path, exports, status, gaps)

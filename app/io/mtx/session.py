@@ -7,7 +7,11 @@ codes, firmware and Configuration; set outputs per Motion Tracker (BID k),
 the period (bus-wide on a Master, with the skip factor on a standalone MTx);
 raise the baud rate when the output would not fit the link; GoToMeasurement;
 a :class:`~app.io.mtx.reader.StreamReader` thread fills a
-:class:`~app.io.mtx.buffer.SampleBuffer`; GoToConfig to stop.  No Qt.
+:class:`~app.io.mtx.buffer.SampleBuffer`; GoToConfig to stop.  A raw log can
+be attached to a measuring session and detached again (:meth:`MtxSession.attach`),
+so a live preview turns into a recording without leaving Measurement state.
+Settings change only in Config state: :meth:`MtxSession.configure` refuses
+while measuring.  No Qt.
 """
 
 from __future__ import annotations
@@ -26,7 +30,7 @@ from .buffer import SampleBuffer
 from .errors import MtxDeviceError, MtxPortError
 from .link import XbusLink
 from .port import PROBE_BAUDRATES, frame_bits, open_port
-from .reader import StreamReader
+from .reader import StreamMark, StreamReader
 
 #: Calibrated acc/gyr/mag and orientation, the project's default output.
 DEFAULT_MODE = OutputMode.CALIBRATED | OutputMode.ORIENTATION
@@ -153,6 +157,9 @@ class MtxSession:
         On a standalone MTx the sample counter is switched on; behind an Xbus
         Master it is switched off (the Master sends the one counter, spec 4.2).
         """
+        if self.measuring:
+            raise MtxPortError(self.port_name, "the device is measuring; stop it (GoToConfig) before changing "
+                                               "its settings")
         info = self.info or self.read_device_info()
         try:
             period = period_for_rate(rate_hz)
@@ -207,12 +214,16 @@ class MtxSession:
     # -- measurement -----------------------------------------------------
 
     def start(self, raw_sink: Callable[[bytes], None] | None = None, tick: Callable[[], None] | None = None,
-              keep: int = 6000) -> SampleBuffer:
-        """GoToMeasurement and start the reader thread; returns the buffer it fills."""
+              keep: int = 6000, collect: bool = True) -> SampleBuffer:
+        """GoToMeasurement and start the reader thread; returns the buffer it fills.
+
+        ``collect=False`` (a preview): samples are kept for ``snapshot`` only
+        until a recording :meth:`attach`-es.
+        """
         if self.layout is None:
             self.configure()
         self.link.discard_input()
-        self.buffer = SampleBuffer(self.layout.n_devices, keep=keep)
+        self.buffer = SampleBuffer(self.layout.n_devices, keep=keep, collect=collect)
         self.reader = StreamReader(self._port, self.layout, self.buffer, XbusParser(), raw_sink, tick)
         self.reader.start()
         self.link.send(xm.go_to_measurement())
@@ -224,6 +235,21 @@ class MtxSession:
                                      "lower the rate or the outputs")
             raise MtxPortError(self.port_name, "no acknowledgement of GoToMeasurement within 1 s")
         return self.buffer
+
+    @property
+    def measuring(self) -> bool:
+        return self.reader is not None and self.reader.is_alive()
+
+    def attach(self, raw_sink: Callable[[bytes], None], tick: Callable[[], None] | None = None) -> StreamMark:
+        """Send the running stream to ``raw_sink`` and collect samples for ``drain`` from the next frame on."""
+        if self.ended or not self.measuring:
+            raise MtxPortError(self.port_name, f"the device is not measuring ({self.ended or 'not started'}); "
+                                               "connect again")
+        return self.reader.attach(raw_sink, tick)
+
+    def detach(self) -> StreamMark:
+        """End what :meth:`attach` began after the last complete frame; measuring goes on."""
+        return self.reader.detach()
 
     @property
     def ended(self) -> str | None:
