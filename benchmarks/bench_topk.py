@@ -10,8 +10,10 @@ queries, one core, float32, for
 * brute force, lanes: ``distances_to`` (8 documents per SIMD lane batch), then a
   stable sort, given the list of documents (packed per query) and given the prepared
   ``DtwLibrary`` (packed once: the fastest exhaustive path);
-* ``app.core.retrieval.rank`` (LB_Kim / LB_Keogh pruning, early abandoning) given the
-  list (prepared per query) and given the prepared library;
+* ``app.core.retrieval.rank(strategy="pruned")`` (LB_Kim / LB_Keogh pruning, early
+  abandoning) given the list (prepared per query) and given the prepared library;
+* ``rank(strategy="auto")`` on the prepared library: what ``xmodal query`` and the GUI
+  run (on HDM05 it picks the exhaustive lanes search, see ``choose_strategy``);
 
 and the number of full DTW computations.  Every ranking of ``rank`` is checked equal
 to the pairwise brute force: the same indices and bit-identical distances.  Run from
@@ -47,7 +49,7 @@ def timed(fn):
 
 def run_case(queries, docs, lib, band):
     """Seconds per method (summed over queries), full DTW and DTW started (summed)."""
-    seconds = dict.fromkeys(("pair", "lanes list", "lanes lib", "top-k list", "top-k lib"), 0.0)
+    seconds = dict.fromkeys(("pair", "lanes list", "lanes lib", "top-k list", "top-k lib", "auto lib"), 0.0)
     completed = started = 0
     for q in queries:
         s, pair = timed(lambda: np.array([dtw_distance(q, d, band=band) for d in docs]))
@@ -58,14 +60,17 @@ def run_case(queries, docs, lib, band):
             seconds[name] += s
             if lanes.tolist() != expected.tolist():
                 print("  note: lanes and pair kernels order a near tie differently", file=sys.stderr)
-        for name, target in (("top-k list", docs), ("top-k lib", lib)):
-            s, result = timed(lambda: rank(q, target, K, band=band))
+        for name, target, strategy in (("top-k list", docs, "pruned"), ("top-k lib", lib, "pruned"),
+                                       ("auto lib", lib, "auto")):
+            s, result = timed(lambda: rank(q, target, K, band=band, strategy=strategy))
             seconds[name] += s
-            if result.indices.tolist() != expected.tolist() or not np.array_equal(result.distances,
-                                                                                   pair[expected]):
+            same = (np.array_equal(result.distances, pair[expected]) if strategy == "pruned"  # bit for bit
+                    else np.allclose(result.distances, pair[expected], rtol=1e-6))  # lanes kernel's rounding
+            if result.indices.tolist() != expected.tolist() or not same:
                 raise AssertionError(f"{name}: top-k differs from the pairwise brute force")
-        completed += result.stats.dtw_completed
-        started += result.stats.dtw_started
+            if strategy == "pruned" and target is lib:
+                completed += result.stats.dtw_completed
+                started += result.stats.dtw_started
     return seconds, completed, started
 
 
@@ -87,20 +92,23 @@ def main() -> int:
     print(f"{len(library.documents)} documents (median {np.median(lengths):.0f} frames), {len(queries)} queries, "
           f"k = {K}, library at {library.rate:g} Hz, one core, float32; seconds summed over the queries")
     print(f"{'set':>5} {'band':>5} | {'pairwise':>8} {'lanes':>7} {'lanes*':>7} | {'top-k':>7} {'top-k*':>7} | "
-          f"{'vs pair':>7} {'vs lanes':>8} {'vs lanes*':>9} | {'full DTW':>8} {'of':>6} {'started':>7}")
+          f"{'vs pair':>7} {'vs lanes':>8} {'vs lanes*':>9} | {'auto*':>7} {'vs pair':>7} | {'full DTW':>8} {'of':>6} "
+          f"{'started':>7}")
     for fs in ("a", "ahat", "ghat"):
         docs = documents[fs]
         lib = DtwLibrary(docs)
         qs = [q.astype(np.float32) for q in queries.sequences[fs]]
         for band in bands:  # compile / load the cached kernels outside the timing
-            rank(qs[0], lib, K, band=band), distances_to(qs[0], lib, band=band), distances_to(qs[0], docs)
+            rank(qs[0], lib, K, band=band, strategy="pruned"), distances_to(qs[0], lib, band=band)
+            distances_to(qs[0], docs)
         for band in bands:
             t, completed, started = run_case(qs, docs, lib, band)
             print(f"{fs:>5} {str(band):>5} | {t['pair']:7.3f}s {t['lanes list']:6.3f}s {t['lanes lib']:6.3f}s | "
                   f"{t['top-k list']:6.3f}s {t['top-k lib']:6.3f}s | {t['pair'] / t['top-k lib']:6.1f}x "
                   f"{t['lanes list'] / t['top-k lib']:7.1f}x {t['lanes lib'] / t['top-k lib']:8.1f}x | "
-                  f"{completed:>8} {len(qs) * len(docs):>6} {started:>7}", flush=True)
-    print("* = prepared DtwLibrary (validated and packed once).  vs = time / top-k* time.")
+                  f"{t['auto lib']:6.3f}s {t['pair'] / t['auto lib']:6.1f}x | {completed:>8} {len(qs) * len(docs):>6} {started:>7}", flush=True)
+    print("* = prepared DtwLibrary (validated and packed once).  vs = time / top-k* time (pruned); "
+          "auto* = rank(strategy='auto'); full DTW / started: the pruned top-k*.")
     print("identical rankings: top-k (list and prepared) equals the pairwise brute force for every query, "
           "indices and distances bit for bit (checked)")
     return 0
