@@ -36,7 +36,7 @@ class LivePlots(QWidget):
         layout.addWidget(self.graphics, 1)
         self.acc_plot = self.graphics.addPlot(row=0, col=0, title="local acceleration")
         self.acc_plot.setLabel("left", "m/s²")
-        self.pitch_plot = self.graphics.addPlot(row=1, col=0, title="pitch: θ̃ (acceleration) and θ (orientation)")
+        self.pitch_plot = self.graphics.addPlot(row=1, col=0, title="pitch θ̃ (acc.) and θ (orient.)")
         self.pitch_plot.setLabel("left", "degrees")
         self.pitch_plot.setLabel("bottom", "time before now", units="s")
         self.pitch_plot.setXLink(self.acc_plot)
