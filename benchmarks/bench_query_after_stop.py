@@ -68,6 +68,8 @@ def main() -> int:
     parser.add_argument("--library", type=Path, default=None)
     parser.add_argument("--seconds", type=float, default=5.0)
     parser.add_argument("--searches", type=int, default=20)
+    parser.add_argument("--disconnect", action="store_true",
+                        help="disconnect after stop, so the re-rankings run without the live preview")
     parser.add_argument("--no-open", action="store_true",
                         help="do not open the take in the window (separates the window's document load)")
     args = parser.parse_args()
@@ -120,6 +122,9 @@ def main() -> int:
     print(f"stop -> ranked list:     {marks['ranked'] - t0:.3f} s")
     print(f"longest GUI stall during it: {stall_stop * 1000:.1f} ms")
 
+    if args.disconnect:
+        capture.disconnect_device()
+        wait_until(lambda: capture.state == "idle")
     times = []
     meter.start()
     for fs in ["a", "ahat", "ghat"] * (args.searches // 3 + 1):
@@ -134,7 +139,8 @@ def main() -> int:
             break
     stall_search = meter.stop()
     times.sort()
-    print(f"re-ranking (cached query, {len(times)} searches): median {times[len(times) // 2] * 1000:.1f} ms, "
+    print(f"re-ranking ({'preview off' if args.disconnect else 'preview running'}; "
+          f"cached query, {len(times)} searches): median {times[len(times) // 2] * 1000:.1f} ms, "
           f"max {times[-1] * 1000:.1f} ms; longest GUI stall {stall_search * 1000:.1f} ms")
     window.close()
     return 0

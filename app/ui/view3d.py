@@ -47,7 +47,9 @@ class View3D(QWidget):
         self.plotter.set_background("white", top="#dde6ef")
         self.plotter.add_axes(interactive=False, line_width=3)
         self.scene = BodyScene(self.plotter)
-        self._static: list = []
+        self._static: list = []  # the floor and the world axes
+        self._floor_key: tuple | None = None  # (size, centre) of the floor drawn
+        self._floor_mesh = None
         self._press: QPoint | None = None
         self._follow_anchor: np.ndarray | None = None
         self.renders = 0
@@ -60,10 +62,10 @@ class View3D(QWidget):
     # -- session -> view ------------------------------------------------------------------------
     def _on_session_motion(self) -> None:
         doc = self.session.document
-        for actor in self._static:
-            self.plotter.remove_actor(actor, render=False)
-        self._static = []
         if doc is None:
+            for actor in self._static:
+                self.plotter.remove_actor(actor, render=False)
+            self._static, self._floor_key = [], None
             return
         self.scene.build(doc)
         self._add_floor_and_axes()
@@ -72,6 +74,8 @@ class View3D(QWidget):
         self.camera_preset("reset")
 
     def _add_floor_and_axes(self) -> None:
+        """A 0.5 m grid under the body and the world axes: created once, the grid's mesh refitted in place
+        when a document needs another floor (re-adding the actors cost ~40-50 ms per opened file)."""
         doc = self.session.document
         if doc.body is not None and np.isfinite(doc.body.points).any():
             lo = np.nanmin(doc.body.points.reshape(-1, 3), axis=0)
@@ -80,8 +84,15 @@ class View3D(QWidget):
             lo, hi = np.array([-1.0, -1.0, 0.0]), np.array([1.0, 1.0, 0.0])
         size = float(np.ceil(max(hi[0] - lo[0], hi[1] - lo[1], 2.0) + 2.0))
         centre = (float(np.round((lo[0] + hi[0]) / 2)), float(np.round((lo[1] + hi[1]) / 2)), 0.0)
+        if self._floor_key == (size, centre):
+            return
+        self._floor_key = (size, centre)
         floor = pv.Plane(center=centre, direction=(0, 0, 1), i_size=size, j_size=size,
                          i_resolution=int(size * 2), j_resolution=int(size * 2))  # 0.5 m squares
+        if self._static:
+            self._floor_mesh.copy_from(floor)
+            return
+        self._floor_mesh = floor
         self._static.append(self.plotter.add_mesh(floor, style="wireframe", color="#b8c0c8", line_width=1,
                                                   pickable=False, reset_camera=False, name="floor"))
         for axis, colour in enumerate(("#e02828", "#28be28", "#2850f0")):

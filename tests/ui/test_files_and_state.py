@@ -107,6 +107,19 @@ def test_xsens_alone_plots_its_signals_without_a_body(qtbot, window, demo, wait_
     assert window.inspector.missing.text() == "—"
 
 
+def test_the_floor_is_refitted_in_place_for_the_next_file(qtbot, window, demo, wait_opened):
+    window.open_path(demo.xsens)  # no body: the default 4 m floor around the origin
+    wait_opened(window)
+    view = window.view3d
+    actors = list(view._static)
+    assert view._floor_mesh.bounds[:2] == (-2.0, 2.0)
+    window.open_path(demo.c3d)
+    qtbot.waitUntil(lambda: window.session.document is not None and window.session.document.body is not None,
+                    timeout=60_000)
+    assert view._static == actors  # the same floor and axes actors, not new ones
+    assert view._floor_mesh.bounds[:2] != (-2.0, 2.0)  # refitted under the performer
+
+
 def test_gaps_hide_markers_and_are_shaded(qtbot, window, demo, tmp_path, wait_opened):
     motion = load_motion(demo.c3d)
     positions = np.array(motion.positions)

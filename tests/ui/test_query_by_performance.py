@@ -45,8 +45,8 @@ def test_record_on_the_simulator_then_ranked_matches_and_paired_playback(qtbot, 
     assert retrieval.source == "recording" and retrieval.query.name == str(capture.last_recording)
     assert retrieval.query.recording.n_frames >= 250
     table = retrieval.table
-    assert table.rowCount() == 6
-    distances = [float(table.item(r, 1).text()) for r in range(6)]
+    assert table.row_count() == 6
+    distances = [float(table.text(r, 1)) for r in range(6)]
     assert distances == sorted(distances) and np.isfinite(distances).all()
     wait_opened(window)
     # select the best hit: the live recording (triads on the reference pose) beside the mocap clip
@@ -54,7 +54,7 @@ def test_record_on_the_simulator_then_ranked_matches_and_paired_playback(qtbot, 
         table.select_row(0)
     pair = paired.pair
     assert pair.query_document.is_inertial and pair.match_document.body is not None
-    assert pair.match_document.path.name == table.item(0, 4).text()
+    assert pair.match_document.path.name == table.text(0, 4)
     qtbot.waitUntil(lambda: paired.step >= 10, timeout=10_000)
     left = paired._sides[0].figure
     assert left is not None and left.updates > 0

@@ -71,17 +71,17 @@ def test_current_file_query_ranks_itself_first_with_class_colours_and_filters(qt
     wait_opened(window)
     _search(qtbot, panel)
     table = panel.table
-    assert table.rowCount() == 12
-    assert table.item(0, 4).text() == query_file.name and float(table.item(0, 1).text()) == pytest.approx(0, abs=1e-3)
-    distances = [float(table.item(r, 1).text()) for r in range(12)]
+    assert table.row_count() == 12
+    assert table.text(0, 4) == query_file.name and float(table.text(0, 1)) == pytest.approx(0, abs=1e-3)
+    distances = [float(table.text(r, 1)) for r in range(12)]
     assert distances == sorted(distances)
-    colours = {table.item(r, 2).text(): table.item(r, 2).background().color().name() for r in range(12)}
+    colours = {table.text(r, 2): table.class_colour(r).name() for r in range(12)}
     assert len(set(colours.values())) == 3  # one colour per class
     panel.class_box.setCurrentText("rotate_arms")
     assert len(table.visible_rows()) == 4
     panel.actor_box.setCurrentText("tr")
     assert len(table.visible_rows()) == 2
-    assert all(table.item(r, 2).text() == "rotate_arms" and table.item(r, 3).text() == "tr"
+    assert all(table.text(r, 2) == "rotate_arms" and table.text(r, 3) == "tr"
                for r in table.visible_rows())
     # another feature set re-ranks at once, with the query's features already computed
     query = panel.query
@@ -103,7 +103,7 @@ def test_time_range_query_uses_only_the_selected_frames(qtbot, window, panels, c
     rate = window.session.rate
     assert panel.query.start_frame == round(0.5 * rate)
     assert panel.query.recording.n_frames == round(2.0 * rate) + 1 - round(0.5 * rate)
-    assert float(panel.table.item(0, 1).text()) > 0  # a part of a clip is not the whole clip
+    assert float(panel.table.text(0, 1)) > 0  # a part of a clip is not the whole clip
 
 
 def test_selecting_a_hit_plays_both_in_lockstep_along_the_warping_path(qtbot, window, panels, clip_library,
@@ -119,7 +119,7 @@ def test_selecting_a_hit_plays_both_in_lockstep_along_the_warping_path(qtbot, wi
         panel.table.select_row(3)
     assert paired.plotter is not None
     pair = paired.pair
-    assert pair.match_document.path.name == panel.table.item(3, 4).text()
+    assert pair.match_document.path.name == panel.table.text(3, 4)
     assert panels["docks"]["Paired playback"].isVisible()
     path = pair.alignment.path
     assert tuple(path[0]) == (0, 0) and pair.alignment.cost.shape == (path[-1, 0] + 1, path[-1, 1] + 1)
