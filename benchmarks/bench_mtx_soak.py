@@ -41,7 +41,7 @@ def main() -> int:
     device = VirtualDevice(synthetic_signals(args.sensors, 3000, args.rate), baudrate=115200)
     with tempfile.TemporaryDirectory() as tmp, \
             PtySimulator(device, power_on=False, on_sample=lambda c, t: written.setdefault(c, t)) as sim:
-        recorder = Recorder(sim.port, Path(tmp) / "soak", rate=args.rate)
+        recorder = Recorder(sim.port, Path(tmp) / "soak", rate=args.rate, keep_samples=True)
         info = recorder.start()
         t0 = time.monotonic()
         while time.monotonic() - t0 < args.seconds:

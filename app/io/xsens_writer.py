@@ -21,11 +21,12 @@ the same frames.  Values carry 9 significant digits.
 from __future__ import annotations
 
 import re
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from app.core.inertial import InertialRecording, SensorTrack
+from app.core.inertial import InertialRecording
 from app.io.errors import MotionFileError
 from app.io.xsens_mtmanager import ACC, BODY_PLACE_KEY, GYR, MAG, QUAT_CURRENT
 from app.io.xsens_table import COUNTER_MODULUS
@@ -39,15 +40,16 @@ def _safe(text: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.-]+", "-", text).strip("-") or "sensor"
 
 
-def file_name(stem: str, track: SensorTrack) -> str:
+def file_name(stem: str, track) -> str:
     """``<stem>-<place>_<DEVICEID>.txt`` or ``<stem>-<place>.txt`` without a
-    device id; the header, not the name, is what the reader trusts."""
+    device id; the header, not the name, is what the reader trusts.  ``track``
+    is anything with ``name`` and ``device_id`` (a :class:`SensorTrack`)."""
     suffix = f"_{track.device_id}" if track.device_id else ""
     return f"{stem}-{_safe(track.name)}{suffix}.txt"
 
 
-def _header(recording: InertialRecording, track: SensorTrack) -> list[str]:
-    lines = ["// Start Time: Unknown", f"// Update Rate: {float(recording.rate)!r}Hz"]
+def _header(rate: float, track) -> list[str]:
+    lines = ["// Start Time: Unknown", f"// Update Rate: {float(rate)!r}Hz"]
     if track.device_id:
         lines.append(f"// Device ID: {track.device_id}")
     lines.append(f"// {BODY_PLACE_KEY}: {track.name}")
@@ -68,6 +70,114 @@ def _format_rows(counter: np.ndarray, values: np.ndarray) -> list[str]:
     return lines
 
 
+@dataclass(frozen=True)
+class ExportSensor:
+    """Name (body place) and device id (8 hex digits or None) of one export."""
+
+    name: str
+    device_id: str | None = None
+
+
+class MtManagerStream:
+    """One MT Manager export per sensor, written as the samples arrive.
+
+    The headers are written on opening; :meth:`write` appends rows.  The live
+    recorder streams a take through this (memory stays flat however long the
+    take, the exports are on disk as it records); :func:`write_mtmanager`
+    writes a whole recording through it.  Use as a context manager, or call
+    :meth:`close` (or :meth:`discard` to remove the files again).
+
+    Parameters
+    ----------
+    folder : str or Path
+        Created if missing.
+    stem : str
+        Start of every file name (see :func:`file_name`).
+    sensors : sequence of ExportSensor (or SensorTrack)
+        One file each, in this order.
+    rate : float
+        Sampling rate, Hz (the header's Update Rate).
+    """
+
+    def __init__(self, folder, *, stem: str, sensors, rate: float):
+        self.folder = Path(folder)
+        try:
+            self.folder.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise MotionFileError(self.folder, f"cannot create the output folder ({exc.strerror or exc})") from None
+        names = [file_name(stem, sensor) for sensor in sensors]
+        if len(set(names)) != len(names):
+            raise MotionFileError(self.folder, f"sensor names {[s.name for s in sensors]} give clashing file names")
+        self.paths = tuple(self.folder / name for name in names)
+        self._files = []
+        try:
+            for path, sensor in zip(self.paths, sensors):
+                handle = self._open(path)
+                self._files.append(handle)
+                self._put(path, handle, "\n".join(_header(rate, sensor) + ["\t".join(COLUMNS)]) + "\n")
+        except MotionFileError:
+            self.close()
+            raise
+
+    @staticmethod
+    def _open(path: Path):
+        try:
+            return open(path, "w", encoding="utf-8")
+        except OSError as exc:
+            raise MotionFileError(path, f"cannot be written ({exc.strerror or exc})") from None
+
+    @staticmethod
+    def _put(path: Path, handle, text: str) -> None:
+        try:
+            handle.write(text)
+        except OSError as exc:
+            raise MotionFileError(path, f"cannot be written ({exc.strerror or exc})") from None
+
+    def write(self, k: int, counter: np.ndarray, values: np.ndarray) -> None:
+        """Append frames to sensor ``k``: ``counter`` (T,) packet counters (taken mod 2^16), ``values``
+        (T, 13) acc m/s², gyr rad/s, mag a.u., quaternion (w, x, y, z); NaN = missing."""
+        if len(counter):
+            self._put(self.paths[k], self._files[k], "\n".join(_format_rows(counter, values)) + "\n")
+
+    def flush(self) -> None:
+        """Hand what was written to the operating system (the raw log, not these, is fsync'd)."""
+        for path, handle in zip(self.paths, self._files):
+            try:
+                handle.flush()
+            except OSError as exc:
+                raise MotionFileError(path, f"cannot be written ({exc.strerror or exc})") from None
+
+    def close(self) -> None:
+        """Close every file; MotionFileError names the first whose last rows could not be written."""
+        failed = None
+        for path, handle in zip(self.paths, self._files):
+            try:
+                handle.close()
+            except OSError as exc:
+                failed = failed or MotionFileError(path, f"cannot be written ({exc.strerror or exc})")
+        if failed is not None:
+            raise failed
+
+    def discard(self) -> None:
+        """Close and remove the files (nothing was recorded, or they broke off)."""
+        for handle in self._files:
+            try:
+                handle.close()
+            except OSError:
+                pass  # the file goes anyway
+        for path in self.paths:
+            try:
+                path.unlink(missing_ok=True)
+            except OSError:
+                pass
+
+    def __enter__(self) -> "MtManagerStream":
+        return self
+
+    def __exit__(self, *_exc) -> None:
+        self.close()
+
+
 def write_mtmanager(recording: InertialRecording, folder, *, stem: str) -> list[Path]:
     """Write one MT Manager text export per sensor of ``recording``.
 
@@ -86,24 +196,9 @@ def write_mtmanager(recording: InertialRecording, folder, *, stem: str) -> list[
         The files, in sensor order; :func:`app.io.xsens_trial.read_xsens_trial`
         on them gives the same sensors, names and numbers (to 9 digits).
     """
-    folder = Path(folder)
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise MotionFileError(folder, f"cannot create the output folder ({exc.strerror or exc})") from None
-    names = [file_name(stem, track) for track in recording.sensors]
-    if len(set(names)) != len(names):
-        raise MotionFileError(folder, f"sensor names {list(recording.names)} give clashing file names")
-    written = []
-    for track, name in zip(recording.sensors, names):
-        # Counters of a trial are shared, so keep them; without one, number the frames.
-        counter = track.counter if track.counter is not None else np.arange(track.n_frames)
-        values = np.hstack([track.acc, track.gyr, track.mag, track.quat])
-        lines = _header(recording, track) + ["\t".join(COLUMNS)] + _format_rows(counter, values)
-        path = folder / name
-        try:
-            path.write_text("\n".join(lines) + "\n", encoding="utf-8")
-        except OSError as exc:
-            raise MotionFileError(path, f"cannot be written ({exc.strerror or exc})") from None
-        written.append(path)
-    return written
+    with MtManagerStream(folder, stem=stem, sensors=recording.sensors, rate=recording.rate) as out:
+        for k, track in enumerate(recording.sensors):
+            # Counters of a trial are shared, so keep them; without one, number the frames.
+            counter = track.counter if track.counter is not None else np.arange(track.n_frames)
+            out.write(k, counter, np.hstack([track.acc, track.gyr, track.mag, track.quat]))
+    return list(out.paths)

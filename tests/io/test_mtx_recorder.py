@@ -71,7 +71,7 @@ def test_a_recording_joining_a_running_preview_holds_exactly_the_frames_of_its_l
         assert buffer.wait_for(30, timeout=10.0)
         assert buffer.drain().n_samples == 0 and not (tmp_path / "take").exists()
         before = int(buffer.snapshot(last=1).counter[-1])
-        recorder = Recorder.on_stream(session, tmp_path / "take", mapping=sim.device.mapping())
+        recorder = Recorder.on_stream(session, tmp_path / "take", mapping=sim.device.mapping(), keep_samples=True)
         recorder.start()
         while recorder.poll().samples < 40 and not recorder.ended:
             time.sleep(0.02)
@@ -93,6 +93,49 @@ def test_a_recording_joining_a_running_preview_holds_exactly_the_frames_of_its_l
         np.testing.assert_array_equal(track.acc, block.acc[:, k])
         np.testing.assert_array_equal(track.acc.astype(np.float32),
                                       signals.acc[block.counter % signals.n_frames, k].astype(np.float32))
+
+
+def test_exports_stream_to_disk_while_recording_with_lost_samples_as_nan_rows(tmp_path):
+    sim, _ = make_simulator(faults=FaultPlan(lose_samples=frozenset({12, 13, 40})))
+    with sim:
+        recorder = Recorder(sim.port, tmp_path / "take", rate=100.0)
+        recorder.start()
+        while recorder.poll().samples < 60 and not recorder.ended:
+            time.sleep(0.02)
+        during = [len(path.read_text().splitlines()) for path in recorder.exports.paths]
+        result = recorder.stop()
+    assert min(during) > 6 + 40  # header + column line + rows: on disk before stop
+    with pytest.raises(RuntimeError, match="keep_samples"):
+        recorder.samples()  # nothing of the take is held in memory
+    streamed = read_xsens_trial(tmp_path / "take")
+    replayed = replay_log(result.log).recording
+    assert result.status.dropped == 3 and streamed.n_frames == replayed.n_frames == result.status.samples + 3
+    for track in replayed.sensors:
+        again = streamed.sensor(track.name)
+        assert np.isnan(again.acc[[12, 13, 40]]).all() and np.isfinite(again.acc[:12]).all()
+        np.testing.assert_array_equal(again.acc.astype(np.float32), track.acc.astype(np.float32))
+        np.testing.assert_array_equal(again.quat.astype(np.float32), track.quat.astype(np.float32))
+
+
+def test_a_failing_export_keeps_the_raw_log_and_says_how_to_rebuild(tmp_path, monkeypatch):
+    from app.io.errors import MotionFileError
+    from app.io.xsens_writer import MtManagerStream
+
+    def full_disk(self, k, counter, values):
+        raise MotionFileError(self.paths[k], "cannot be written (No space left on device)")
+
+    sim, _ = make_simulator()
+    with sim:
+        recorder = Recorder(sim.port, tmp_path / "take", rate=100.0)
+        recorder.start()
+        monkeypatch.setattr(MtManagerStream, "write", full_disk)
+        while recorder.poll().samples < 40 and not recorder.ended:
+            time.sleep(0.02)
+        result = recorder.stop()
+    assert result.exports == () and "No space left" in result.export_error
+    assert not list((tmp_path / "take").glob("*.txt"))  # no half export left to mislead
+    assert replay_log(result.log).report.samples == result.status.samples >= 40
+    assert any("xmodal replay" in line for line in result.lines())
 
 
 def test_port_vanishing_while_recording_keeps_every_sample(tmp_path):

@@ -130,11 +130,11 @@ def test_record_after_the_preview_starts_at_the_press_and_stop_returns_to_the_pr
     assert capture.counters.text().startswith("● recording, this take")
     capture.stop_button.click()
     qtbot.waitUntil(lambda: capture.state == "connected" and capture.last_result is not None, timeout=30_000)
-    block = capture.recorder.samples()
-    assert block.counter[0] > before and block.received[0] >= pressed  # the take begins after the press
+    first_counter, first_received = capture.recorder.first_sample
+    assert first_counter > before and first_received >= pressed  # the take begins after the press
     result = capture.last_result
     report = replay_log(result.log).report  # the raw log holds exactly the take's frames, whole
-    assert report.samples == block.n_samples == result.status.samples
+    assert report.samples == result.status.samples
     assert report.bytes_skipped == 0 and report.unfinished_bytes == 0 and report.dropped == 0
     assert capture.session is session and session.buffer.stats.dropped == 0  # no reconnect, no gap
     updates = capture.plots.updates

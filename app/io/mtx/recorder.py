@@ -1,11 +1,16 @@
-"""Record a live session: raw log while measuring, MT Manager exports when it stops.
+"""Record a live session: raw log and MT Manager exports, both written as the samples arrive.
 
 Under ``out`` (a folder named like the take) the recorder leaves
 ``<name>.xbus`` (the raw bytes, Configuration first, crash-safe; see
-:mod:`app.io.mtx.rawlog`) and, on stop, one MT Manager text export per sensor
-written by :func:`app.io.xsens_writer.write_mtmanager`, named by body place
-through a device mapping or else by device id.  If the port vanishes the
-session ends by itself; :meth:`Recorder.stop` still writes everything received.
+:mod:`app.io.mtx.rawlog`) and one MT Manager text export per sensor
+(:class:`app.io.xsens_writer.MtManagerStream`, rows appended on every
+:meth:`Recorder.poll`, dropped samples as NaN rows), named by body place
+through a device mapping or else by device id.  Nothing of the take is held in
+memory (unless ``keep_samples``), so a take may last for hours and stopping
+it is instant.  If the port vanishes the session ends by itself;
+:meth:`Recorder.stop` still writes everything received.  If an export cannot
+be written (a full disk) the raw log goes on and the result says so:
+``xmodal replay`` rebuilds the exports from it.
 
 A recorder either opens its own session (:meth:`Recorder.start`, the
 ``xmodal record`` path: measuring and logging begin together) or joins a
@@ -20,12 +25,15 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from app.io.xsens_writer import write_mtmanager
+import numpy as np
+
+from app.io.errors import MotionFileError
+from app.io.xsens_writer import ExportSensor, MtManagerStream
 
 from .rawlog import LOG_SUFFIX, RawLogWriter
 from .reader import StreamMark
 from .replay import sensor_names
-from .samples import SampleBlock, recording_from_block
+from .samples import SampleBlock
 from .session import DeviceInfo, MtxSession
 
 
@@ -54,9 +62,12 @@ class RecordResult:
     exports: tuple[Path, ...]
     status: RecorderStatus
     gaps: tuple[tuple[int, int], ...] = field(default=())
+    export_error: str | None = None
 
     def lines(self) -> list[str]:
         out = [f"raw log: {self.log}"] + [f"export: {p}" for p in self.exports]
+        if self.export_error:
+            out.append(f"the exports stopped: {self.export_error}; `xmodal replay {self.log}` rebuilds them")
         out.append(f"{self.status.samples} samples, {self.status.dropped} dropped (by sample counter), "
                    f"{self.status.checksum_errors} corrupted frames")
         if self.status.ended:
@@ -78,10 +89,12 @@ class Recorder:
         Device id text -> body place.
     baudrate : int, optional
         Skip the baud-rate search.
+    keep_samples : bool
+        Also keep every sample in memory for :meth:`samples` (tests, benchmarks).
     """
 
     def __init__(self, port: str, out, *, rate: float = 100.0, mapping: dict[str, str] | None = None,
-                 baudrate: int | None = None, **session_options):
+                 baudrate: int | None = None, keep_samples: bool = False, **session_options):
         self.port = port
         self.out = Path(out)
         self.rate = rate
@@ -91,6 +104,11 @@ class Recorder:
         self.log: RawLogWriter | None = None
         self.info: DeviceInfo | None = None
         self.owns_session = True
+        self.keep_samples = keep_samples
+        self.exports: MtManagerStream | None = None
+        self.export_error: str | None = None
+        self.first_sample: tuple[int, float] | None = None  # (counter, time.monotonic() received)
+        self._next_counter: int | None = None  # the export row after the last one written
         self._blocks: list[SampleBlock] = []
         self._samples = 0
         self._started = 0.0
@@ -100,10 +118,12 @@ class Recorder:
         self._last: StreamMark | None = None
 
     @classmethod
-    def on_stream(cls, session: MtxSession, out, *, mapping: dict[str, str] | None = None) -> "Recorder":
+    def on_stream(cls, session: MtxSession, out, *, mapping: dict[str, str] | None = None,
+                  keep_samples: bool = False) -> "Recorder":
         """A recorder joining ``session``, which measures already (``session.start(collect=False)``);
         :meth:`start` attaches to its stream, :meth:`stop` detaches and leaves it measuring."""
-        recorder = cls(session.port_name, out, rate=session.configuration.sample_rate_hz, mapping=mapping)
+        recorder = cls(session.port_name, out, rate=session.configuration.sample_rate_hz, mapping=mapping,
+                       keep_samples=keep_samples)
         recorder.session, recorder.info, recorder.owns_session = session, session.info, False
         return recorder
 
@@ -115,11 +135,14 @@ class Recorder:
         """Open the raw log and record from the next frame on; a recorder of its own first opens the
         port, configures the device and starts measuring.  On failure everything opened is closed."""
         if not self.owns_session:
-            self.log = RawLogWriter(self.log_path, self.session.configuration_payload)
+            self._open_exports()
             try:
+                self.log = RawLogWriter(self.log_path, self.session.configuration_payload)
                 self._first = self.session.attach(self.log.write, self.log.tick)
             except BaseException:
-                self.log.close()
+                self.exports.discard()
+                if self.log is not None:
+                    self.log.close()
                 raise
             return self._begun()
         self.session = session = MtxSession(self.port, **self.session_options)
@@ -127,14 +150,43 @@ class Recorder:
             session.read_device_info()
             session.configure(self.rate)
             self.info = session.info
+            self._open_exports()
             self.log = RawLogWriter(self.log_path, session.configuration_payload)
             session.start(raw_sink=self.log.write, tick=self.log.tick)
         except BaseException:
             session.close()
+            if self.exports is not None:
+                self.exports.discard()
             if self.log is not None:
                 self.log.close()
             raise
         return self._begun()
+
+    def _open_exports(self) -> None:
+        config = self.session.configuration
+        ids = [d.device_id for d in config.devices]
+        sensors = [ExportSensor(name, f"{did:08X}") for name, did in zip(sensor_names(ids, self.mapping), ids)]
+        self.exports = MtManagerStream(self.out, stem=self.out.name, sensors=sensors, rate=config.sample_rate_hz)
+
+    def _export(self, block: SampleBlock) -> None:
+        """Append ``block`` to the exports on the counter grid: samples missing by the counter are NaN rows."""
+        first = int(block.counter[0]) if self._next_counter is None else self._next_counter
+        keep = block.counter >= first  # the counters are unwrapped and rising; never write a row twice
+        counter = block.counter[keep]
+        if self.export_error is not None or not len(counter):
+            return
+        n = int(counter[-1]) - first + 1
+        grid = np.arange(first, first + n, dtype=np.int64)
+        try:
+            for k in range(block.n_devices):
+                values = np.full((n, 13), np.nan)
+                values[counter - first] = np.concatenate(
+                    [block.acc[keep, k], block.gyr[keep, k], block.mag[keep, k], block.quat[keep, k]], axis=1)
+                self.exports.write(k, grid, values)
+            self.exports.flush()
+        except MotionFileError as exc:  # the raw log still records everything
+            self.export_error = str(exc)
+        self._next_counter = first + n
 
     def _begun(self) -> DeviceInfo:
         self._started = time.monotonic()
@@ -146,7 +198,11 @@ class Recorder:
         session = self.session
         block = session.buffer.drain()
         if block.n_samples:
-            self._blocks.append(block)
+            if self.first_sample is None:
+                self.first_sample = (int(block.counter[0]), float(block.received[0]))
+            self._export(block)
+            if self.keep_samples:
+                self._blocks.append(block)
             self._samples += block.n_samples
         now = time.monotonic()
         mark_t, mark_n = self._rate_mark
@@ -164,11 +220,13 @@ class Recorder:
         return None if self.session is None else self.session.ended
 
     def samples(self) -> SampleBlock:
-        """Every sample taken by :meth:`poll` so far (one block)."""
+        """Every sample taken by :meth:`poll` so far (one block); only with ``keep_samples``."""
+        if not self.keep_samples:
+            raise RuntimeError("this recorder streams its samples to disk; create it with keep_samples=True")
         return SampleBlock.concat(self._blocks, self.session.layout.n_devices)
 
     def stop(self) -> RecordResult:
-        """Stop recording (and measuring, on a session of its own), close the log, write one export per sensor."""
+        """Stop recording (and measuring, on a session of its own); close the log and the exports."""
         session = self.session
         try:
             if self.owns_session:
@@ -180,13 +238,13 @@ class Recorder:
             if self.owns_session:
                 session.close()
             self.log.close()
-        exports: tuple[Path, ...] = ()
-        block = self.samples()
-        if block.n_samples:
-            ids = [d.device_id for d in session.configuration.devices]
-            recording = recording_from_block(block, rate=session.configuration.sample_rate_hz, device_ids=ids,
-                                             names=sensor_names(ids, self.mapping), source=str(self.log_path),
-                                             fmt="xbus live")
-            exports = tuple(write_mtmanager(recording, self.out, stem=self.out.name))
+            if self._samples and self.export_error is None:
+                try:
+                    self.exports.close()
+                except MotionFileError as exc:
+                    self.export_error = str(exc)
+            if not self._samples or self.export_error is not None:
+                self.exports.discard()  # nothing received, or the exports broke off: the raw log counts
+        exports = self.exports.paths if self._samples and self.export_error is None else ()
         gaps = session.buffer.stats.gaps[self._first.gaps:self._last.gaps if self._last else None]
-        return RecordResult(self.log_path, exports, status, gaps)
+        return RecordResult(self.log_path, exports, status, gaps, self.export_error)
