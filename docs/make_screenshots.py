@@ -78,25 +78,23 @@ def main() -> int:
     session.set_option("labels", False)
     session.set_selection("")
 
-    hdm = args.data / "hdm05" / "c3d" / "HDM_bd_05-01_01_120.c3d"
-    if hdm.is_file():
-        session.set_measured(None)
-        window.files.open(hdm)
-        wait_until(lambda: session.document is not None and session.document.path == hdm
+    def shot_of(path: Path, sensor: str, time_s: float, preset: str, name: str) -> None:
+        if not path.is_file():
+            return
+        window.files.open(path)
+        wait_until(lambda: session.document is not None and session.document.path == path
                    and not window.files.loader.busy)
-        session.set_sensor("right_lower_leg")
-        session.set_time(20.0)
-        window.view3d.camera_preset("side")
-        grab(window, "hdm05_c3d_side.png")
-    amc = args.data / "hdm05" / "cut_amc" / "squat1Reps" / "HDM_mm_squat1Reps_037_120.amc"
-    if amc.is_file():  # a skeleton: bones as tubes, joints as spheres (its ASF is found in hdm05/asf)
-        window.files.open(amc)
-        wait_until(lambda: session.document is not None and session.document.path == amc
-                   and not window.files.loader.busy)
-        session.set_sensor("hip")
-        session.set_time(0.5)
-        window.view3d.camera_preset("reset")
-        grab(window, "hdm05_amc_skeleton.png")
+        session.set_sensor(sensor)
+        session.set_time(time_s)
+        window.view3d.camera_preset(preset)
+        grab(window, name)
+
+    session.set_measured(None)
+    shot_of(args.data / "hdm05" / "c3d" / "HDM_bd_05-01_01_120.c3d", "right_lower_leg", 20.0, "side",
+            "hdm05_c3d_side.png")
+    # a skeleton: bones as tubes, joints as spheres (its ASF is found in hdm05/asf)
+    shot_of(args.data / "hdm05" / "cut_amc" / "squat1Reps" / "HDM_mm_squat1Reps_037_120.amc", "hip", 0.5, "reset",
+            "hdm05_amc_skeleton.png")
     window.close()
     return 0
 
