@@ -7,9 +7,10 @@ state at once, so the sensors move in the plots and on the reference pose
 (:class:`~app.ui.capture_preview.LivePreview`, 30 Hz whatever the device rate)
 before anything is recorded; nothing is written until Record.  Record attaches
 a :class:`~app.io.mtx.recorder.Recorder` to the running stream at a frame
-boundary (no reconnect, no gap in the preview) and its raw ``.xbus`` log
-reaches the disk as the bytes arrive; Stop detaches it, writes the MT Manager
-exports and goes back to the preview; the take folder opens like any file.
+boundary (no reconnect, no gap in the preview); its raw ``.xbus`` log and its
+MT Manager exports reach the disk as the samples arrive; Stop detaches it,
+closes its files and goes back to the preview; the take folder opens like any
+file.
 Everything that blocks on the port or the disk runs in the panel's
 :class:`~app.ui.tasks.TaskRunner`.  A port that vanishes ends the connection
 with a message naming it, and a recording still writes everything received.
@@ -249,7 +250,7 @@ class CapturePanel(QWidget):
         self._back_to_preview()
 
     def stop(self) -> None:
-        """Stop recording and write the exports; the take then opens like any file, the preview goes on."""
+        """Stop recording and close the take's files; the take then opens like any file, the preview goes on."""
         if self.state != "recording":
             return
         self.preview.recorder = None  # the worker drains the rest: the tick must not poll it meanwhile
