@@ -121,7 +121,10 @@ class LivePreview(QObject):
             self.last_status = status = self.recorder.poll()  # drains the buffer into the take
         else:
             self.preview_status = status = self._preview_status()
-        self.counters.setText(counters_text(status, self.recorder is not None))
+        text = counters_text(status, self.recorder is not None)
+        if self.recorder is not None and self.recorder.export_error:
+            text += f"\nexports stopped: {self.recorder.export_error}; the raw log goes on"
+        self.counters.setText(text)
         rate = session.configuration.sample_rate_hz
         block = session.buffer.snapshot(last=int(WINDOW_S * rate) + 1)
         if block.n_samples:
