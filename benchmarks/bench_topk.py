@@ -14,6 +14,9 @@ queries, one core, float32, for
   abandoning) given the list (prepared per query) and given the prepared library;
 * ``rank(strategy="auto")`` on the prepared library: what ``xmodal query`` and the GUI
   run (on HDM05 it picks the exhaustive lanes search, see ``choose_strategy``);
+* for context, without a band, the brute force with the peer's C DTW
+  (dtaidistance ``dtw_ndim.distance``, ``inner_dist='euclidean'``, float64; its
+  ranking checked equal);
 
 and the number of full DTW computations.  Every ranking of ``rank`` is checked equal
 to the pairwise brute force: the same indices and bit-identical distances.  Run from
@@ -32,6 +35,7 @@ from pathlib import Path
 
 import numba
 import numpy as np
+from dtaidistance import dtw_ndim
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from app.core.dtw import DtwLibrary, distances_to, dtw_distance  # noqa: E402
@@ -49,12 +53,20 @@ def timed(fn):
 
 def run_case(queries, docs, lib, band):
     """Seconds per method (summed over queries), full DTW and DTW started (summed)."""
-    seconds = dict.fromkeys(("pair", "lanes list", "lanes lib", "top-k list", "top-k lib", "auto lib"), 0.0)
+    seconds = dict.fromkeys(("pair", "lanes list", "lanes lib", "top-k list", "top-k lib", "auto lib", "peer"), 0.0)
     completed = started = 0
+    docs64 = [d.astype(np.float64) for d in docs]
     for q in queries:
+        if band is None:
+            q64 = q.astype(np.float64)
+            s, peer = timed(lambda: np.array([dtw_ndim.distance(q64, d, inner_dist="euclidean", use_c=True)
+                                              for d in docs64]))
+            seconds["peer"] += s
         s, pair = timed(lambda: np.array([dtw_distance(q, d, band=band) for d in docs]))
         seconds["pair"] += s
         expected = np.argsort(pair, kind="stable")[:K]
+        if band is None and not np.allclose(np.sort(peer)[:K], pair[expected], rtol=1e-5):
+            raise AssertionError("dtaidistance ranks differently")
         for name, target in (("lanes list", docs), ("lanes lib", lib)):
             s, lanes = timed(lambda: np.argsort(distances_to(q, target, band=band), kind="stable")[:K])
             seconds[name] += s
@@ -93,7 +105,7 @@ def main() -> int:
           f"k = {K}, library at {library.rate:g} Hz, one core, float32; seconds summed over the queries")
     print(f"{'set':>5} {'band':>5} | {'pairwise':>8} {'lanes':>7} {'lanes*':>7} | {'top-k':>7} {'top-k*':>7} | "
           f"{'vs pair':>7} {'vs lanes':>8} {'vs lanes*':>9} | {'auto*':>7} {'vs pair':>7} | {'full DTW':>8} {'of':>6} "
-          f"{'started':>7}")
+          f"{'started':>7} | {'peer':>7} {'auto* vs peer':>13}")
     for fs in ("a", "ahat", "ghat"):
         docs = documents[fs]
         lib = DtwLibrary(docs)
@@ -106,9 +118,12 @@ def main() -> int:
             print(f"{fs:>5} {str(band):>5} | {t['pair']:7.3f}s {t['lanes list']:6.3f}s {t['lanes lib']:6.3f}s | "
                   f"{t['top-k list']:6.3f}s {t['top-k lib']:6.3f}s | {t['pair'] / t['top-k lib']:6.1f}x "
                   f"{t['lanes list'] / t['top-k lib']:7.1f}x {t['lanes lib'] / t['top-k lib']:8.1f}x | "
-                  f"{t['auto lib']:6.3f}s {t['pair'] / t['auto lib']:6.1f}x | {completed:>8} {len(qs) * len(docs):>6} {started:>7}", flush=True)
+                  f"{t['auto lib']:6.3f}s {t['pair'] / t['auto lib']:6.1f}x | {completed:>8} {len(qs) * len(docs):>6} "
+                  f"{started:>7} | " + (f"{t['peer']:6.3f}s {t['peer'] / t['auto lib']:12.1f}x" if band is None
+                                        else f"{'-':>7}"), flush=True)
     print("* = prepared DtwLibrary (validated and packed once).  vs = time / top-k* time (pruned); "
-          "auto* = rank(strategy='auto'); full DTW / started: the pruned top-k*.")
+          "auto* = rank(strategy='auto'); full DTW / started: the pruned top-k*; peer = dtaidistance "
+          "brute force (C, float64, no band only).")
     print("identical rankings: top-k (list and prepared) equals the pairwise brute force for every query, "
           "indices and distances bit for bit (checked)")
     return 0
