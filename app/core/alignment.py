@@ -24,7 +24,6 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy import signal
 from scipy.spatial.transform import Rotation
 
 from app.core import resample, rotations
@@ -70,6 +69,8 @@ def estimate_time_offset(real: InertialRecording, virtual: InertialRecording, *,
     sensors : sequence of str, optional
         Sensor names to use; default all names both recordings have.
     """
+    from scipy import signal  # ~1 s to import: on first use, not at window start-up
+
     rate = virtual.rate
     real = real.resample(rate)
     names = [n for n in (sensors or virtual.names) if n in real.names]

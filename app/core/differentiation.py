@@ -28,7 +28,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.signal import savgol_filter
 
 from app.core.resample import valid_runs
 
@@ -75,6 +74,8 @@ class SavitzkyGolay:
         values = np.asarray(values, dtype=float)
         flat = values.reshape(values.shape[0], -1)
         out = np.full_like(flat, np.nan)
+        from scipy.signal import savgol_filter  # ~1 s to import: on first use, not at window start-up
+
         win = self.window(rate)
         half = win // 2
         n = flat.shape[0]

@@ -22,7 +22,6 @@ time first, and the filled fraction is reported.
 from __future__ import annotations
 
 import numpy as np
-from scipy import signal
 
 from app.core import resample
 from app.core.features import feature_matrix
@@ -81,6 +80,8 @@ def to_rate(values: np.ndarray, rate_in: float, rate_out: float) -> np.ndarray:
     if rate_out == rate_in:
         return values.copy()
     if rate_out < rate_in and len(values) > 1:
+        from scipy import signal  # ~1 s to import: on first use, not at window start-up
+
         sos = signal.butter(4, _CUTOFF_OF_NEW_RATE * rate_out, fs=rate_in, output="sos")
         # sosfiltfilt's default padding needs more frames than very short clips have
         pad = min(len(values) - 1, 3 * (2 * len(sos) + 1))

@@ -26,11 +26,8 @@ from pathlib import Path
 from app.core.placements import PAPER_SENSORS
 from app.io.device_mapping import write_device_mapping
 from app.io.mtx.errors import MtxPortError
-from app.io.mtx.pty_server import PtySimulator
 from app.io.mtx.recorder import Recorder, RecordResult
 from app.io.mtx.session import DEFAULT_SETTINGS, DeviceInfo, MtxSession, device_id_text
-from app.io.mtx.signals import load_signals
-from app.io.mtx.simulator import VirtualDevice
 from app.io.xbus.constants import OutputMode
 
 DEMO_PORT = "demo device (simulator)"
@@ -152,6 +149,11 @@ class DemoDevice:
     """
 
     def __init__(self, n_sensors: int = 5, motion=None, rate: float = 100.0):
+        # the simulator and its signal model (scipy, the demo performer) load here, in the worker, not at start-up
+        from app.io.mtx.pty_server import PtySimulator
+        from app.io.mtx.signals import load_signals
+        from app.io.mtx.simulator import VirtualDevice
+
         signals = load_signals(motion, rate, n_sensors)
         self.device = VirtualDevice(signals, xbus_master=n_sensors > 1)
         self.simulator = PtySimulator(self.device).start()

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import tomllib
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 from functools import lru_cache
 from pathlib import Path
 
@@ -26,9 +27,11 @@ from app.core import rotations
 from app.core.inertial import InertialRecording
 from app.core.motion import MarkerMotion
 from app.core.skeleton import SkeletonMotion
-from app.io.loader import Motion, describe_kind, load_motion, sensors_of
 from app.paths import resource
 from app.ui.signals import SensorSignals, signals_of
+
+if TYPE_CHECKING:  # the readers and virtual sensors (scipy) load in the worker that reads the first file
+    from app.io.loader import Motion
 
 TRIAD_LENGTH_M = 0.12  # long enough to read at full-body zoom, short enough not to hide the limb
 
@@ -73,6 +76,8 @@ class MotionDocument:
 
     @property
     def kind(self) -> str:
+        from app.io.loader import describe_kind
+
         return describe_kind(self.motion)
 
     @property
@@ -122,6 +127,8 @@ def triads_of(sensors: InertialRecording) -> np.ndarray | None:
 
 def document_from_motion(path: str | Path, motion: Motion) -> MotionDocument:
     """Build the document of an already loaded motion (virtual sensors for mocap)."""
+    from app.io.loader import sensors_of
+
     sensors = sensors_of(motion)
     body = body_of(motion)
     if body is not None and body.points.shape[0] != sensors.n_frames:  # never expected; guards the views
@@ -138,4 +145,6 @@ def load_document(path: str | Path) -> MotionDocument:
     app.io.errors.MotionFileError
         Naming the file and the problem.
     """
+    from app.io.loader import load_motion
+
     return document_from_motion(path, load_motion(path))

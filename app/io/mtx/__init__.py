@@ -19,16 +19,18 @@ faults          : :class:`FaultPlan`: corrupt, lost, error reply, disconnect
 pty_server      : :class:`PtySimulator`: a virtual device on a pseudo-terminal
 """
 
-from .buffer import SampleBuffer
-from .errors import MtxDeviceError, MtxPortError, MtxTimeoutError
-from .faults import FaultPlan
-from .recorder import Recorder
-from .replay import replay_log
-from .samples import SampleBlock
-from .session import DeviceInfo, MtxSession
-from .signals import SensorSignals, load_signals
-from .simulator import VirtualDevice
+from importlib import import_module
 
-__all__ = ["SampleBuffer", "MtxDeviceError", "MtxPortError", "MtxTimeoutError", "FaultPlan", "Recorder",
-           "replay_log", "SampleBlock", "DeviceInfo", "MtxSession", "SensorSignals", "load_signals",
-           "VirtualDevice"]
+# Loaded on first use (PEP 562): the signal model pulls in scipy.signal and the demo performer (~1 s),
+# which the desktop window should not pay before it shows.
+_EXPORTS = {"SampleBuffer": "buffer", "MtxDeviceError": "errors", "MtxPortError": "errors",
+            "MtxTimeoutError": "errors", "FaultPlan": "faults", "Recorder": "recorder", "replay_log": "replay",
+            "SampleBlock": "samples", "DeviceInfo": "session", "MtxSession": "session",
+            "SensorSignals": "signals", "load_signals": "signals", "VirtualDevice": "simulator"}
+__all__ = list(_EXPORTS)
+
+
+def __getattr__(name: str):
+    if name in _EXPORTS:
+        return getattr(import_module(f".{_EXPORTS[name]}", __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
