@@ -61,12 +61,25 @@ def load_device_mapping(path) -> dict[str, str]:
     return mapping
 
 
+def _what_else(folder: Path) -> str:
+    """A hint when a folder opened as a trial holds motion files of another kind."""
+    counts: dict[str, int] = {}
+    for path in folder.iterdir():
+        suffix = path.suffix.lower()
+        if suffix in (".c3d", ".amc", ".asf"):
+            counts[suffix] = counts.get(suffix, 0) + 1
+    if not counts:
+        return ""
+    found = ", ".join(f"{n} {suffix[1:].upper()}" for suffix, n in sorted(counts.items()))
+    return f" (it holds {found} files: open one of them, or index the folder with `xmodal index`)"
+
+
 def _trial_files(source) -> tuple[list[Path], Path]:
     if isinstance(source, (str, Path)) and Path(source).is_dir():
         folder = Path(source)
         files = sorted(p for p in folder.iterdir() if p.is_file() and detect_xsens_format(p) in _READERS)
         if not files:
-            raise MotionFileError(folder, "holds no MT Manager or Xsens DOT exports")
+            raise MotionFileError(folder, "holds no MT Manager or Xsens DOT exports" + _what_else(folder))
         return files, folder
     files = [Path(source)] if isinstance(source, (str, Path)) else [Path(p) for p in source]
     if not files:

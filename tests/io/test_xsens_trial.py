@@ -172,3 +172,10 @@ def test_trial_errors(tmp_path):
     (tmp_path / "notes.txt").write_text("hello\n")
     with pytest.raises(MotionFileError, match="is not an MT Manager or Xsens DOT export"):
         read_xsens_trial([tmp_path / "notes.txt"])
+
+
+def test_a_folder_of_other_motion_files_says_what_it_holds(tmp_path):
+    (tmp_path / "a.amc").write_text(":FULLY-SPECIFIED\n")
+    (tmp_path / "b.c3d").write_bytes(b"\0" * 512)
+    with pytest.raises(MotionFileError, match=r"holds 1 AMC, 1 C3D files: open one of them"):
+        read_xsens_trial(tmp_path)
