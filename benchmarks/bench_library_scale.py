@@ -59,7 +59,7 @@ def main() -> int:
     prototypes = [np.cumsum(rng.normal(size=(middle, D)), axis=0) for _ in range(PROTOTYPES)]
     queries = [warped(rng, prototypes[rng.integers(PROTOTYPES)], middle) for _ in range(args.queries)]
     warm = DtwLibrary(library(rng, 50, prototypes, args.frames))
-    rank(queries[0], warm, K, band=args.band), distances_to(queries[0], warm, band=args.band)  # compile / load
+    rank(queries[0], warm, K, band=args.band, strategy="pruned"), distances_to(queries[0], warm, band=args.band)  # compile / load
     print(f"d = {D}, k = {K}, documents {args.frames[0]}-{args.frames[1]} frames, queries {middle}, "
           f"band {args.band}, {args.queries} queries per size; top-k one core, brute force on "
           f"{numba.get_num_threads()} threads")
@@ -74,10 +74,10 @@ def main() -> int:
         for q in queries:
             numba.set_num_threads(1)
             t0 = time.perf_counter()
-            result = rank(q, lib, K, band=args.band)
+            result = rank(q, lib, K, band=args.band, strategy="pruned")
             t1 = time.perf_counter()
             if n <= 10_000:
-                rank(q, docs, K, band=args.band)
+                rank(q, docs, K, band=args.band, strategy="pruned")
                 plain.append(time.perf_counter() - t1)
             numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
             t2 = time.perf_counter()

@@ -112,7 +112,7 @@ def main() -> int:
         qs = [q.astype(np.float32) for q in queries.sequences[fs]]
         for band in bands:  # compile / load the cached kernels outside the timing
             rank(qs[0], lib, K, band=band, strategy="pruned"), distances_to(qs[0], lib, band=band)
-            distances_to(qs[0], docs)
+            distances_to(qs[0], docs), dtw_distance(qs[0], docs[0], band=band)
         for band in bands:
             t, completed, started = run_case(qs, docs, lib, band)
             print(f"{fs:>5} {str(band):>5} | {t['pair']:7.3f}s {t['lanes list']:6.3f}s {t['lanes lib']:6.3f}s | "

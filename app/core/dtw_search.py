@@ -4,15 +4,20 @@ The whole search runs in one numba function, :func:`search`, over a
 :class:`~app.core.dtw_library.DtwLibrary` (a list of arrays is prepared into
 one first):
 
-1. For every document three bounds, each O((n + m) d): LB_Kim (first + last
-   cell); LB_Keogh of the document frames against the query's envelope
-   (window min/max from sparse tables of the query, built once per query);
-   LB_Keogh of the query frames against the document's envelope (its
-   whole-sequence box without a band, block extrema with one).  Both LB_Keogh
-   add the extra cells a path of at least ``max(n, m)`` cells must cross.
-   The largest is the document's bound.
-2. Documents are visited in ascending bound; the search stops at the first
-   bound above the current k-th best distance (all later ones are larger).
+1. For every document the first bound, O((n + m) d): the larger of LB_Kim
+   (first + last cell) and LB_Keogh of the document frames against the
+   query's envelope (window min/max from sparse tables of the query, built
+   once per query), plus the extra cells a path of at least ``max(n, m)``
+   cells must cross.
+2. Documents are visited in ascending first bound; the search stops at the
+   first bound above the current k-th best distance (all later ones are
+   larger).  A visited document next gets LB_Keogh of the query frames
+   against its envelope (its whole-sequence box without a band, block
+   extrema with one) and is skipped when that exceeds the k-th best.
+   (Computing this second bound for every document up front, to sort by the
+   larger of the two, took 15-40 % longer per query on libraries of 10^4-10^5
+   documents of 20-60 frames and pruned no more:
+   ``benchmarks/bench_library_scale.py``.)
 3. DTW abandons as soon as the best partial cost of a row plus the
    document-envelope terms of the rows still to come exceeds the k-th best
    (:mod:`app.core.dtw_abandon`).
@@ -54,10 +59,10 @@ class SearchStats:
     ----------
     n_documents : int
     pruned_by_query_envelope : int
-        Never aligned because the first bound was too large, where LB_Kim or
-        LB_Keogh with the query envelope was the larger bound.
+        Never visited: the first bound (LB_Kim or LB_Keogh with the query
+        envelope) was above the k-th best.
     pruned_by_document_envelope : int
-        The same, where LB_Keogh with the document envelope was the larger bound.
+        Visited, then ruled out by LB_Keogh with the document envelope.
     dtw_started, dtw_abandoned : int
         DTW computations begun, and those stopped early.
     bounds : str
@@ -126,8 +131,8 @@ def search(q, flat, transposed, offsets, boxes, band, norm, slack, best_dist, be
     ``flat``, ``transposed``, ``offsets``, ``boxes`` as in :class:`DtwLibrary`;
     ``band < 0`` = no band; ``norm`` the index into ``NORMALIZATIONS``.
     Writes the ``k = len(best_dist)`` nearest (distance float64, index)
-    sorted, and ``counts`` = (visited, never visited where the document
-    envelope gave the larger bound, DTW started, DTW abandoned).
+    sorted, and ``counts`` = (visited, visited but ruled out by the document
+    envelope, DTW started, DTW abandoned).
     """
     n, d = q.shape
     n_docs = offsets.shape[0] - 1
@@ -140,15 +145,11 @@ def search(q, flat, transposed, offsets, boxes, band, norm, slack, best_dist, be
     tail = np.zeros(n + 1)
     scratch = np.empty((4, max_m, d), dtype=flat.dtype)
     first = np.empty(n_docs)
-    by_document = np.zeros(n_docs, dtype=np.bool_)  # the document-envelope bound was the larger
-    for doc in range(n_docs):
+    for doc in range(n_docs):  # the cheaper bound for every document: it orders the visits
         c = flat[offsets[doc] : offsets[doc + 1]]
         m = c.shape[0]
         a, b = _band_offsets(band, n, m)
-        column = max(_lb.lb_kim(q, c), _lb.column_bound(c, tmin, tmax, log2, a, b))
-        row = _lb.document_row_bounds(q, c, boxes[doc], a, b, band, scratch, rows, tail)
-        by_document[doc] = row > column
-        first[doc] = max(row, column) / _bound_divisor(norm, n, m)
+        first[doc] = max(_lb.lb_kim(q, c), _lb.column_bound(c, tmin, tmax, log2, a, b)) / _bound_divisor(norm, n, m)
     order = np.argsort(first)
     count = visited = pruned = abandoned = 0
     kth = np.inf
@@ -159,9 +160,14 @@ def search(q, flat, transposed, offsets, boxes, band, norm, slack, best_dist, be
         m = offsets[doc + 1] - offsets[doc]
         c = flat[offsets[doc] : offsets[doc + 1]]
         a, b = _band_offsets(band, n, m)
-        _lb.document_row_bounds(q, c, boxes[doc], a, b, band, scratch, rows, tail)  # the abandoning tail
-        ct = transposed[d * offsets[doc] : d * offsets[doc + 1]].reshape((d, m))
         scale = _bound_divisor(norm, n, m)
+        # the document-envelope bound, only for documents the first bound could not rule out; its
+        # per-row terms are also the abandoning tail of the DTW
+        row = _lb.document_row_bounds(q, c, boxes[doc], a, b, band, scratch, rows, tail)
+        if row / scale * (1 - slack) > kth:
+            pruned += 1
+            continue
+        ct = transposed[d * offsets[doc] : d * offsets[doc + 1]].reshape((d, m))
         threshold = kth * scale * (1 + slack)
         if norm == _PATH_LENGTH:
             cost, length = _k.pair_cost_path_length(q, ct, a, b, threshold)
@@ -174,9 +180,7 @@ def search(q, flat, transposed, offsets, boxes, band, norm, slack, best_dist, be
         count = _insert(best_dist, best_idx, count, k, dist, doc)
         if count == k:
             kth = best_dist[k - 1]
-    for p in range(visited, n_docs):
-        pruned += by_document[order[p]]
-    counts[0], counts[1], counts[2], counts[3] = visited, pruned, visited, abandoned
+    counts[0], counts[1], counts[2], counts[3] = visited, pruned, visited - pruned, abandoned
 
 
 def top_k(query, documents, k: int, band: int | None = None, normalization: str = "none"):
@@ -220,6 +224,6 @@ def top_k(query, documents, k: int, band: int | None = None, normalization: str 
     search(q, lib.flat, lib.transposed, lib.offsets, lib.boxes, -1 if band is None else band,
            NORMALIZATIONS.index(normalization), slack, best_dist, best_idx, counts)
     visited, pruned, started, abandoned = (int(x) for x in counts)
-    stats = SearchStats(len(lib), len(lib) - visited - pruned, pruned, started, abandoned,
+    stats = SearchStats(len(lib), len(lib) - visited, pruned, started, abandoned,
                         _describe(normalization, band))
     return best_idx, best_dist, stats
