@@ -20,3 +20,17 @@ class MotionFileError(Exception):
         self.path = str(path)
         self.problem = problem
         super().__init__(f"{self.path}: {problem}")
+
+
+def read_toml(path: str | Path, what: str) -> dict:
+    """The parsed TOML file ``path``; :class:`MotionFileError` saying ``what`` it is when it cannot be
+    read or is not valid TOML (e.g. ``what="the placement file"``)."""
+    import tomllib
+
+    path = Path(path)
+    try:
+        return tomllib.loads(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise MotionFileError(path, f"{what} cannot be read ({exc.strerror or exc})") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise MotionFileError(path, f"{what} is not valid TOML: {exc}") from None

@@ -7,11 +7,10 @@ the sensor and the key.
 
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 
 from app.core.placements import AxisRule, BonePlacement, MarkerPlacement, PlacementSet, mounting_quaternion
-from app.io.errors import MotionFileError
+from app.io.errors import MotionFileError, read_toml
 from app.paths import resource
 
 BUILT_IN = {"markers": "hdm05_markers.toml", "bones": "hdm05_bones.toml"}
@@ -75,12 +74,7 @@ def _sensor(entry: dict, kind: str, path) -> MarkerPlacement | BonePlacement:
 def read_placements(path: str | Path) -> PlacementSet:
     """Parse a placement TOML file into a :class:`PlacementSet`."""
     path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise MotionFileError(path, f"cannot read the placement file ({exc.strerror})") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise MotionFileError(path, f"not valid TOML: {exc}") from None
+    data = read_toml(path, "the placement file")
     meta = data.get("placement", {})
     kind = meta.get("kind")
     if kind not in ("markers", "bones"):

@@ -9,7 +9,6 @@ device mapping such as ``resources/devices/neura_sparse.toml``.
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import replace
 from pathlib import Path
 
@@ -17,7 +16,7 @@ import numpy as np
 
 from app.core.inertial import InertialRecording
 from app.core.motion import Provenance
-from app.io.errors import MotionFileError
+from app.io.errors import MotionFileError, read_toml
 from app.io.xsens_detect import detect_xsens_format
 from app.io.xsens_dot import read_xsens_dot
 from app.io.xsens_mtmanager import UnknownRateError, read_mtmanager
@@ -45,12 +44,7 @@ def load_device_mapping(path) -> dict[str, str]:
     path = Path(path)
     if not path.exists() and path.suffix == "" and (resources_dir() / "devices" / f"{path}.toml").exists():
         path = resources_dir() / "devices" / f"{path}.toml"
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise MotionFileError(path, f"device mapping cannot be read ({exc.strerror or exc})") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise MotionFileError(path, f"device mapping is not valid TOML: {exc}") from None
+    data = read_toml(path, "the device mapping")
     mapping: dict[str, str] = {}
     for k, entry in enumerate(data.get("sensors", []), start=1):
         if not isinstance(entry, dict) or "device_id" not in entry or "name" not in entry:
