@@ -116,7 +116,7 @@ class MtManagerStream:
                 self._files.append(handle)
                 self._put(path, handle, "\n".join(_header(rate, sensor) + ["\t".join(COLUMNS)]) + "\n")
         except MotionFileError:
-            self.close()
+            self.discard()  # no half-made set of exports left behind
             raise
 
     @staticmethod
