@@ -48,6 +48,15 @@ class RankingModel(QAbstractTableModel):
         record = self.records[self.documents[row]]
         return (str(row + 1), f"{self.distances[row]:.3f}", record.label, record.actor, record.name)[col]
 
+    def column_texts(self, col: int) -> set[str]:
+        """The distinct texts of column ``col`` (for its width), without building every cell."""
+        if col == 0:
+            return {str(len(self.documents))}  # the widest rank is the last
+        if col == 1:
+            return {f"{d:.3f}" for d in self.distances}
+        field = ("label", "actor", "name")[col - 2]
+        return {getattr(self.records[doc], field) for doc in self.documents}
+
     def colour(self, label: str) -> QColor:
         if label not in self._colours:
             self._colours[label] = QColor(*class_colour(label))
@@ -103,8 +112,7 @@ class RankedTable(QTableView):
         header_metrics = self.horizontalHeader().fontMetrics()
         padding = 3 * metrics.horizontalAdvance("M")
         for col in range(len(COLUMNS) - 1):
-            texts = {self.ranking.text(row, col) for row in range(self.row_count())}
-            widest = max((metrics.horizontalAdvance(text) for text in texts), default=0)
+            widest = max((metrics.horizontalAdvance(text) for text in self.ranking.column_texts(col)), default=0)
             self.setColumnWidth(col, max(widest, header_metrics.horizontalAdvance(COLUMNS[col])) + padding)
 
     def row_count(self) -> int:
