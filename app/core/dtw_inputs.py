@@ -65,14 +65,3 @@ def divisor(normalization: str, n: int, m: int, path_length: int = 0) -> float:
     if normalization == "n_plus_m":
         return float(n + m)
     return float(path_length)
-
-
-def bound_divisor(normalization: str, n: int, m: int) -> float:
-    """A divisor that keeps a lower bound of the cost a lower bound after normalisation.
-
-    For ``path_length`` the path is at most ``n + m - 1`` cells long, so
-    dividing a cost bound by ``n + m - 1`` still bounds ``cost / length``.
-    """
-    if normalization == "path_length":
-        return float(n + m - 1)
-    return divisor(normalization, n, m)

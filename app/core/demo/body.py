@@ -103,10 +103,6 @@ class BodyModel:
         """Height of the pelvis origin (between the hip joints) when standing, m."""
         return float(ANKLE_HEIGHT * self.scale + self.length("left_thigh") + self.length("left_shank"))
 
-    @property
-    def ankle_height(self) -> float:
-        return ANKLE_HEIGHT * self.scale
-
 
 def make_body(body_scale: float = 1.0, seed: int | None = None) -> BodyModel:
     """Build a performer.

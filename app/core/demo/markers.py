@@ -91,9 +91,6 @@ class MarkerLayout:
     segments: np.ndarray
     local: np.ndarray
 
-    def segment_of(self, label: str) -> int:
-        return int(self.segments[self.labels.index(label)])
-
 
 def marker_layout(body: BodyModel) -> MarkerLayout:
     """The 41-marker suit fitted to ``body``."""
