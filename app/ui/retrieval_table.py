@@ -111,9 +111,11 @@ class RankedTable(QTableView):
         metrics = self.fontMetrics()
         header_metrics = self.horizontalHeader().fontMetrics()
         padding = 3 * metrics.horizontalAdvance("M")
+        cap = max(12 * metrics.horizontalAdvance("M"), self.viewport().width() // 4)
         for col in range(len(COLUMNS) - 1):
             widest = max((metrics.horizontalAdvance(text) for text in self.ranking.column_texts(col)), default=0)
-            self.setColumnWidth(col, max(widest, header_metrics.horizontalAdvance(COLUMNS[col])) + padding)
+            width = max(widest, header_metrics.horizontalAdvance(COLUMNS[col])) + padding
+            self.setColumnWidth(col, min(width, cap))  # a long class name must not squeeze out the file
 
     def row_count(self) -> int:
         return self.ranking.rowCount()
