@@ -56,7 +56,7 @@ def main() -> int:
     tmp = tempfile.mkdtemp(prefix="xmodal-bench-")
     QSettings.setPath(QSettings.Format.IniFormat, QSettings.Scope.UserScope, tmp)
     app = QApplication(sys.argv[:1])
-    from app.ui.main_window import MainWindow
+    from app.ui.window.main_window import MainWindow
     window = MainWindow()
     width, height = (int(v) for v in args.size.split("x"))
     window.resize(width, height)

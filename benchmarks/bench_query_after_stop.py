@@ -86,8 +86,8 @@ def main() -> int:
     print(f"library {library}: {report.summary()} in {time.perf_counter() - t:.1f} s")
 
     app = QApplication.instance() or QApplication(sys.argv)
-    from app.ui.capture_device import DEMO_PORT
-    from app.ui.main_window import MainWindow
+    from app.state.capture.device import DEMO_PORT
+    from app.ui.window.main_window import MainWindow
     window = MainWindow()
     window.resize(1500, 900)
     window.show()

@@ -49,8 +49,8 @@ def grab(window, name: str) -> Path:
 
 
 def make_window(temp: Path):
-    from app.ui.main_window import MainWindow
-    from app.ui.panels import install_panels
+    from app.ui.window.main_window import MainWindow
+    from app.ui.window.panels import install_panels
     window = MainWindow()
     window.resize(1600, 1000)
     window.move(0, 0)
@@ -61,7 +61,7 @@ def make_window(temp: Path):
 
 
 def capture_shot(temp: Path) -> None:
-    from app.ui.capture_device import DEMO_PORT
+    from app.state.capture.device import DEMO_PORT
     window, panels = make_window(temp)
     capture = panels["capture"]
     dock_type = type(panels["docks"]["Capture"])

@@ -54,7 +54,7 @@ def main() -> int:
     os.environ.setdefault("XMODAL_CACHE", str(Path(tmp) / "cache"))
     app = QApplication(sys.argv[:1])
     from app.io.demo_files import ensure_demo_data
-    from app.ui.main_window import MainWindow
+    from app.ui.window.main_window import MainWindow
     window = MainWindow()
     window.resize(1560, 940)
     window.show()

@@ -58,7 +58,7 @@ def launch(argv: list[str]) -> int:
     """Run the window; returns the process exit code."""
     smoke, path = _parse(list(argv))
     app = _application()
-    from app.ui.main_window import MainWindow
+    from app.ui.window.main_window import MainWindow
     window = MainWindow()
     failures: list[str] = []
 

@@ -20,17 +20,12 @@ from __future__ import annotations
 from PySide6.QtCore import QObject, Signal
 
 from app.core.inertial import InertialRecording
-from app.ui.document import MotionDocument
-from app.ui.signals import MeasuredOverlay, estimate_offset, overlay_at
+from app.state.document import MotionDocument
+from app.state.options import DEFAULT_OPTIONS, SPEED_RANGE, checked_option
+from app.state.signals import MeasuredOverlay, estimate_offset, overlay_at
 
-DEFAULT_OPTIONS = {
-    "labels": False,      # marker labels in the 3D view
-    "follow": False,      # camera follows the body
-    "trajectory": True,   # draw the selected marker's trajectory
-    "speed": 1.0,         # playback speed, 0.1x .. 4x
-    "loop": True,         # playback wraps at the end
-}
-SPEED_RANGE = (0.1, 4.0)
+__all__ = ["DEFAULT_OPTIONS", "SPEED_RANGE", "Session"]
+
 
 
 class Session(QObject):
@@ -152,12 +147,7 @@ class Session(QObject):
             self.sensorChanged.emit(name)
 
     def set_option(self, name: str, value) -> None:
-        if name not in DEFAULT_OPTIONS:
-            raise KeyError(f"unknown view option {name!r}")
-        if name == "speed":
-            value = float(min(max(float(value), SPEED_RANGE[0]), SPEED_RANGE[1]))
-        else:
-            value = bool(value)
+        value = checked_option(name, value)
         if self.options[name] != value:
             self.options[name] = value
             self.optionChanged.emit(name, value)

@@ -46,7 +46,7 @@ def demo():
 @pytest.fixture
 def make_window(qtbot):
     """Factory of main windows; each is closed at the end and must leave no load running."""
-    from app.ui.main_window import MainWindow
+    from app.ui.window.main_window import MainWindow
     windows = []
 
     def make():

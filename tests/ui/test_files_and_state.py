@@ -191,7 +191,7 @@ def test_bad_session_file_is_a_dialog(qtbot, window, tmp_path):
 
 
 def test_exports_write_png_and_visible_csv(qtbot, demo_window, tmp_path):
-    from app.ui import exports
+    from app.ui.window import exports
     actions = demo_window.actions_
     actions.export_to(tmp_path / "view.png", exports.export_view_png, "view3d")
     actions.export_to(tmp_path / "plots.png", exports.export_plots_png, "plots")
@@ -210,7 +210,7 @@ def test_exports_write_png_and_visible_csv(qtbot, demo_window, tmp_path):
 
 
 def test_export_to_an_unwritable_place_is_a_dialog(qtbot, demo_window, tmp_path):
-    from app.ui import exports
+    from app.ui.window import exports
     demo_window.actions_.export_to(tmp_path / "no" / "such" / "dir" / "plots.csv", exports.export_plots_csv,
                                    "plots")
     assert "plots.csv: could not export" in demo_window.errors[-1]

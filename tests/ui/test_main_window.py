@@ -104,7 +104,7 @@ def test_hovering_a_triad_names_the_sensor(qtbot, demo_window):
     view, session = demo_window.view3d, demo_window.session
     doc = session.document
     index = doc.sensor_names.index("left_lower_arm")
-    from app.ui.view3d_picking import project_to_display
+    from app.ui.view3d.picking import project_to_display
     x, y = project_to_display(view.plotter.renderer, doc.triads[session.frame, index, 3][None])[0]  # z tip
     pos = QPoint(round(x), round(view.plotter.interactor.height() - y))
     assert view.sensor_at(pos.x(), pos.y()) == "left_lower_arm"

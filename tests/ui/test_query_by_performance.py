@@ -8,7 +8,7 @@ import pytest
 from app.core.demo import generate_clip
 from app.io.c3d import write_c3d
 from app.io.library import index_folder
-from app.ui.capture_device import DEMO_PORT
+from app.state.capture.device import DEMO_PORT
 
 pytestmark = pytest.mark.gui
 

@@ -13,10 +13,10 @@ from app.core.skeleton import Skeleton, SkeletonMotion
 from app.io.c3d import write_c3d
 from app.io.library import MotionLibrary, index_folder
 from app.io.loader import sensors_of
-from app.ui.document import MotionDocument, body_of, document_from_motion
-from app.ui.retrieval_pairs import PairData
-from app.ui.retrieval_search import Alignment
-from app.ui.view3d_scene import BONE_RADIUS, JOINT_RADIUS, body_size
+from app.state.document import MotionDocument, body_of, document_from_motion
+from app.state.retrieval.pairs import PairData
+from app.state.retrieval.search import Alignment
+from app.ui.view3d.scene import BONE_RADIUS, JOINT_RADIUS, body_size
 
 pytestmark = pytest.mark.gui
 
@@ -47,7 +47,7 @@ def clip_library(tmp_path_factory) -> tuple[Path, Path]:
 
 @pytest.fixture
 def panels(window):
-    return window.panels  # MainWindow installs them (app.ui.panels.install_panels)
+    return window.panels  # MainWindow installs them (app.ui.window.panels.install_panels)
 
 
 def _open(qtbot, panel, library):

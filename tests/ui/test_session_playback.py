@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from app.io.loader import load_motion
-from app.ui.document import load_document
-from app.ui.playback import PlaybackClock
+from app.state.document import load_document
+from app.ui.playback.clock import PlaybackClock
 from app.ui.session import Session
 
 pytestmark = pytest.mark.gui
@@ -134,7 +134,7 @@ def test_playback_with_the_real_clock_advances(qtbot, session):
 
 
 def test_plot_legends_list_the_xsens_curves_only_with_an_overlay(qtbot, session, demo_xsens):
-    from app.ui.plots import PlotsPanel
+    from app.ui.plots.panel import PlotsPanel
     plots = PlotsPanel(session)
     qtbot.addWidget(plots)
     plots._on_session_motion()  # the panel came after the document: catch up as on motionChanged

@@ -1,0 +1,1 @@
+"""Capture without Qt: connecting to a device (real or simulated), recording a take, writing its files."""

@@ -1,0 +1,181 @@
+"""The device side of the capture panel, without Qt: connect and preview, record, stop, the demo device.
+
+Every function here runs in a :class:`~app.ui.workers.tasks.TaskRunner` worker (they
+block on the serial port for up to a few seconds: the baud-rate search, the
+Configuration round trips, writing the exports) and returns plain objects.
+
+* :func:`connect` opens an :class:`~app.io.mtx.session.MtxSession`, reads the
+  device ids, product codes and firmware, sets the chosen outputs and rate (in
+  Config state) and starts measuring for the live preview: samples fill the
+  session's buffer for the display, nothing is written.  The settings stay
+  until disconnect, so what is shown is what is recorded.
+* :func:`start_recording` attaches a :class:`~app.io.mtx.recorder.Recorder` to
+  that running stream (no GoToConfig, no gap in the preview) and
+  :func:`stop_recording` detaches it; the session goes on measuring.
+* :class:`DemoDevice` is the "demo device" entry: the project's Xbus Master
+  simulator (:class:`~app.io.mtx.pty_server.PtySimulator`) on a pseudo-terminal,
+  driven by the demo performer (or any motion file), so the whole path works
+  without hardware.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from app.core.placements import PAPER_SENSORS
+from app.io.device_mapping import write_device_mapping
+from app.io.mtx.errors import MtxPortError
+from app.io.mtx.recorder import Recorder, RecordResult
+from app.io.mtx.session import DEFAULT_SETTINGS, DeviceInfo, MtxSession, device_id_text
+from app.io.xbus.constants import OutputMode
+
+DEMO_PORT = "demo device (simulator)"
+BAUD_CHOICES = (115200, 230400, 460800, 921600, 57600, 38400, 19200, 9600)
+#: Output choices of the panel: label -> MTx output-mode bits (the project's features need acc and orientation).
+OUTPUTS = {"calibrated (acc, gyr, mag)": OutputMode.CALIBRATED, "orientation (quaternion)": OutputMode.ORIENTATION}
+
+
+@dataclass(frozen=True)
+class CaptureRequest:
+    """What the panel asks for.
+
+    Attributes
+    ----------
+    port : str
+        Serial device path, or a :class:`DemoDevice`'s pty.
+    baudrate : int or None
+        None searches the rates of :data:`app.io.mtx.port.PROBE_BAUDRATES`.
+    expect_master : bool or None
+        True: an Xbus Master, False: a single MTx, None: whatever answers.
+    rate : float
+        Hz.
+    output_mode : int
+        MTx OutputMode bits.
+    """
+
+    port: str
+    baudrate: int | None = None
+    expect_master: bool | None = None
+    rate: float = 100.0
+    output_mode: int = int(OutputMode.CALIBRATED | OutputMode.ORIENTATION)
+
+
+#: Written into every take: the device id -> body place mapping the exports were named with.
+PLACES_FILE = "body_places.toml"
+
+
+def connect(state, request: CaptureRequest) -> MtxSession:
+    """Open the port, read what the device is, configure it and start the preview (worker thread).
+
+    Raises
+    ------
+    MtxPortError, MtxTimeoutError, MtxDeviceError
+        Naming the port and what to do; also when the device is not the kind asked for.
+    """
+    session = MtxSession(request.port, baudrate=request.baudrate)
+    try:
+        info = session.read_device_info()
+        if request.expect_master is not None and info.xbus_master != request.expect_master:
+            found = "an Xbus Master" if info.xbus_master else "a single MTx"
+            wanted = "an Xbus Master" if request.expect_master else "a single MTx"
+            raise MtxPortError(request.port, f"{found} answers, not {wanted}; choose 'auto' or the other kind")
+        session.configure(request.rate, request.output_mode, DEFAULT_SETTINGS)  # Config state: settings now
+        session.start(collect=False)  # Measurement state: shown, not recorded until a Recorder attaches
+    except BaseException:
+        session.close()
+        raise
+    return session
+
+
+def open_connection(state, request: CaptureRequest, demo_sensors: int | None):
+    """Worker: start the demo device if asked, then :func:`connect`; returns (session, demo or None)."""
+    demo = DemoDevice(demo_sensors) if demo_sensors else None
+    try:
+        if demo is not None:
+            request = CaptureRequest(demo.port, request.baudrate, request.expect_master, request.rate,
+                                     request.output_mode)
+        return connect(state, request), demo
+    except BaseException:
+        if demo is not None:
+            demo.stop()
+        raise
+
+
+def close_connection(state, connection) -> None:
+    """Worker: GoToConfig, close the port, stop the demo device (``connection`` = (session, demo))."""
+    session, demo = connection
+    try:
+        if session is not None:
+            session.close()
+    finally:
+        if demo is not None:
+            demo.stop()
+
+
+def release_connection(connection) -> None:
+    close_connection(None, connection)
+
+
+def bus_order_mapping(info: DeviceInfo) -> dict[str, str]:
+    """Device id -> body place by bus order (BID 1 = hip, ...), the paper's wiring of five MTx."""
+    return {device_id_text(did): PAPER_SENSORS[k] for k, did in enumerate(info.device_ids) if k < len(PAPER_SENSORS)}
+
+
+def start_recording(state, session: MtxSession, out: Path, mapping: dict[str, str]) -> Recorder:
+    """Write the mapping into the take folder, open its raw log and record from the next frame on."""
+    write_device_mapping(Path(out) / PLACES_FILE, mapping, title=f"{Path(out).name}, {session.port_name}")
+    recorder = Recorder.on_stream(session, out, mapping=mapping)
+    recorder.start()
+    return recorder
+
+
+def stop_recording(state, recorder: Recorder) -> RecordResult:
+    """Detach from the stream, close the log, write the MT Manager exports (everything received is kept)."""
+    return recorder.stop()
+
+
+class DemoDevice:
+    """The simulated Xbus Master with five MTx (or one MTx) on a pty, measuring the demo performer.
+
+    Parameters
+    ----------
+    n_sensors : int
+        5 (an Xbus Master, the paper's places) or 1 (a standalone MTx on the hip).
+    motion : path, optional
+        Any motion file to play instead of the demo performer.
+    rate : float
+        The device's stored rate, Hz (the host may set another).
+    """
+
+    def __init__(self, n_sensors: int = 5, motion=None, rate: float = 100.0):
+        # the simulator and its signal model (scipy, the demo performer) load here, in the worker, not at start-up
+        from app.io.mtx.pty_server import PtySimulator
+        from app.io.mtx.signals import load_signals
+        from app.io.mtx.simulator import VirtualDevice
+
+        signals = load_signals(motion, rate, n_sensors)
+        self.device = VirtualDevice(signals, xbus_master=n_sensors > 1)
+        self.simulator = PtySimulator(self.device).start()
+
+    @property
+    def port(self) -> str:
+        return self.simulator.port
+
+    def mapping(self) -> dict[str, str]:
+        return self.device.mapping()
+
+    def unplug(self) -> None:
+        """Close the pty: for the host the port vanishes, as when a USB cable is pulled."""
+        self.simulator.stop()
+
+    stop = unplug
+
+
+def recording_folder(root: Path, stem: str = "take") -> Path:
+    """A new take folder under ``root``: ``take-001``, ``take-002``, ..."""
+    root = Path(root)
+    number = 1
+    while (root / f"{stem}-{number:03d}").exists():
+        number += 1
+    return root / f"{stem}-{number:03d}"

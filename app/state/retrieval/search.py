@@ -1,0 +1,180 @@
+"""The work behind the retrieval panel, without Qt: libraries, queries, rankings, alignments.
+
+Every function taking ``state`` runs in a :class:`~app.ui.workers.tasks.TaskRunner`
+worker and passes ``state.progress`` / ``state.should_stop`` on to the io
+layer.  Rankings go through :func:`app.core.retrieval.rank` on the library's
+prepared :class:`~app.core.dtw.DtwLibrary` (``FeatureCollection.dtw_library``,
+built once per feature set when the library is opened), so re-ranking for
+another feature set costs one search (milliseconds on HDM05-sized libraries).
+"""
+
+from __future__ import annotations
+
+import colorsys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial.distance import cdist
+
+from app.core.dtw import warping_path
+from app.core.features import FEATURE_SETS
+from app.core.inertial import InertialRecording
+from app.core.retrieval import Ranking, rank
+from app.io.errors import MotionFileError
+from app.io.library import IndexReport, MotionLibrary, index_folder
+from app.io.library.extract import recording_features
+from app.io.loader import load_motion, sensors_of
+
+FEATURE_LABELS = {"a": "v_a (accelerations)", "ahat": "v_â (pitch/roll of the acceleration)",
+                  "ghat": "v_ĝ (pitch/roll of the orientation)"}
+
+
+@dataclass
+class OpenLibrary:
+    """A library and its feature collections, prepared for DTW search.
+
+    Attributes
+    ----------
+    library : MotionLibrary
+    collections : dict of str to FeatureCollection
+        Per feature set that has documents.
+    report : IndexReport or None
+        Of the build that made it (None when an existing library was opened).
+    """
+
+    library: MotionLibrary
+    collections: dict = field(default_factory=dict)
+    report: IndexReport | None = None
+
+    @property
+    def folder(self) -> Path:
+        return self.library.folder
+
+    @property
+    def failures(self) -> dict:
+        """Path -> problem of every file the index could not read."""
+        failed = {path: problem for path, (_digest, problem) in self.library.failures.items()}
+        if self.report is not None:
+            failed.update(self.report.failed)
+        return failed
+
+
+def open_library(state, folder) -> OpenLibrary:
+    """Read a library folder and prepare every feature set (worker)."""
+    library = MotionLibrary(folder)
+    collections = {}
+    for number, fs in enumerate(FEATURE_SETS, start=1):
+        collection = library.features(fs)
+        if len(collection):
+            # Pack the documents once and warm the search kernels up here, not on the first query:
+            # a cold numba kernel compiles (or loads its cache) holding the GIL for up to seconds.
+            rank(collection.sequences[0], collection.dtw_library, k=len(collection))
+            collections[fs] = collection
+        state.progress(number, len(FEATURE_SETS), f"prepared {fs}")
+    return OpenLibrary(library, collections)
+
+
+def build_library(state, root, out) -> OpenLibrary:
+    """Index the folder ``root`` into the library ``out`` (re-indexes only what changed), then open it.
+
+    A stop request keeps what was indexed so far (the index's own behaviour).
+    """
+    report = index_folder(root, out, progress=state.progress, should_stop=state.should_stop)
+    opened = open_library(state, out)
+    opened.report = report
+    return opened
+
+
+@dataclass(frozen=True)
+class Query:
+    """A query: the sensors of a motion (or of a time range of it) and their feature sequences.
+
+    Attributes
+    ----------
+    name : str
+    recording : InertialRecording
+        Real or virtual sensors, at their own rate.
+    start_frame : int
+        First frame of ``recording`` in the motion it was cut from.
+    sequences : dict of str to (T, d) float32
+        At the library rate, per feature set it supports.
+    skipped : dict of str to str
+        Feature set -> why it is missing.
+    """
+
+    name: str
+    recording: InertialRecording
+    start_frame: int
+    sequences: dict
+    skipped: dict
+
+
+def make_query(recording: InertialRecording, name: str, rate: float, frames: tuple[int, int] | None = None) -> Query:
+    """The :class:`Query` of ``recording`` (optionally only ``frames`` = (start, stop)).
+
+    Raises
+    ------
+    MotionFileError
+        The recording (or range) gives no feature set (e.g. too short, sensors missing).
+    """
+    start = 0
+    if frames is not None:
+        start, stop = max(0, int(frames[0])), min(recording.n_frames, int(frames[1]))
+        if stop - start < 2:
+            raise MotionFileError(name, "the selected time range is shorter than two frames")
+        recording = recording[start:stop]
+    extracted = recording_features(recording, rate=rate, source=name)
+    return Query(name, recording, start, dict(extracted.sequences), dict(extracted.skipped))
+
+
+def query_from_path(state, path, rate: float) -> Query:
+    """Load any motion file or recording folder and make it a query (worker)."""
+    recording = sensors_of(load_motion(path))
+    return make_query(recording, str(path), rate)
+
+
+def rank_query(state, query: Query, collection) -> Ranking:
+    """Every document of ``collection`` ranked for ``query`` (nearest first)."""
+    fs = collection.feature_set
+    if fs not in query.sequences:
+        why = query.skipped.get(fs, "not computed")
+        raise MotionFileError(query.name, f"has no {fs} features ({why}); choose another feature set")
+    return rank(query.sequences[fs], collection.dtw_library, k=len(collection))
+
+
+@dataclass(frozen=True)
+class Alignment:
+    """Query and match aligned by DTW.
+
+    Attributes
+    ----------
+    cost : (n, m) float
+        Local cost ``||x_i - y_j||`` at the library rate.
+    path : (L, 2) int
+        Warping path from (0, 0) to (n-1, m-1).
+    distance : float
+        Accumulated cost along the path.
+    rate : float
+        Library rate, Hz (path indices are frames at this rate).
+    """
+
+    cost: np.ndarray
+    path: np.ndarray
+    distance: float
+    rate: float
+
+
+def align(query_sequence: np.ndarray, document_sequence: np.ndarray, rate: float) -> Alignment:
+    """The :class:`Alignment` of two feature sequences (library rate)."""
+    q = np.asarray(query_sequence, dtype=float)
+    d = np.asarray(document_sequence, dtype=float)
+    path, distance = warping_path(q, d)
+    return Alignment(cdist(q, d), np.asarray(path), float(distance), float(rate))
+
+
+def class_colour(label: str) -> tuple[int, int, int]:
+    """A stable, light colour per class (table rows, heat-map labels)."""
+    hue = (sum(ord(c) * 131 ** i for i, c in enumerate(label)) % 360) / 360.0
+    r, g, b = colorsys.hls_to_rgb(hue, 0.82, 0.65)
+    return round(r * 255), round(g * 255), round(b * 255)

@@ -1,0 +1,299 @@
+"""The live capture panel: connect to an MTx / Xbus Master (or the demo device), watch, record, stop.
+
+States: idle → connecting → connected (live preview) → starting → recording →
+stopping → connected …; Disconnect: connected → disconnecting → idle.
+Connect opens the port, configures the device and puts it into Measurement
+state at once, so the sensors move in the plots and on the reference pose
+(:class:`~app.ui.capture.preview.LivePreview`, 30 Hz whatever the device rate)
+before anything is recorded; nothing is written until Record.  Record attaches
+a :class:`~app.io.mtx.recorder.Recorder` to the running stream at a frame
+boundary (no reconnect, no gap in the preview); its raw ``.xbus`` log and its
+MT Manager exports reach the disk as the samples arrive; Stop detaches it,
+closes its files and goes back to the preview; the take folder opens like any
+file.
+Everything that blocks on the port or the disk runs in the panel's
+:class:`~app.ui.workers.tasks.TaskRunner`.  A port that vanishes ends the connection
+with a message naming it, and a recording still writes everything received.
+Body places (device id → place) come from what was last chosen for the same
+devices, else the demo device's mapping or the bus order, and are edited in
+"Body places…" (:class:`~app.ui.capture.places.PlacesDialog`).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from PySide6.QtCore import Signal
+from PySide6.QtWidgets import QHBoxLayout, QLabel, QPlainTextEdit, QPushButton, QVBoxLayout, QWidget
+
+from app.io.device_mapping import duplicates_message, valid_mapping
+from app.state.capture import device as dev
+from app.ui.capture.form import CaptureForm
+from app.ui.capture.places import PlacesDialog, place_label
+from app.ui.capture.plots import LivePlots
+from app.ui.capture.preview import LivePreview
+from app.ui.settings import app_settings, save_places, saved_places
+from app.ui.workers.tasks import TaskRunner
+
+
+class CapturePanel(QWidget):
+    """Live capture; ``recordingFinished(folder)`` after a recording was written."""
+
+    recordingFinished = Signal(str)
+    stateChanged = Signal(str)
+
+    def __init__(self, view3d=None, open_path=None, out_root: Path | None = None, parent: QWidget | None = None,
+                 settings=None):
+        super().__init__(parent)
+        self.view3d = view3d
+        self.open_path = open_path
+        self.settings = settings if settings is not None else app_settings()
+        self.runner = TaskRunner(self)
+        self.form = CaptureForm(out_root or Path.home() / "xmodal-recordings")
+        self.connect_button = QPushButton("Connect")
+        self.connect_button.setToolTip("Connect and show the sensors live; nothing is written until Record")
+        self.connect_button.clicked.connect(self._on_connect_clicked)
+        self.record_button = QPushButton("● Record")
+        self.record_button.clicked.connect(self.record)
+        self.stop_button = QPushButton("■ Stop")
+        self.stop_button.clicked.connect(self.stop)
+        self.places_button = QPushButton("Body places…")
+        self.places_button.setToolTip("Which connected MTx sits on which body place (load / save a mapping file)")
+        self.places_button.clicked.connect(self.edit_places)
+        buttons = QHBoxLayout()
+        for button in (self.connect_button, self.record_button, self.stop_button, self.places_button):
+            buttons.addWidget(button)
+        self.info_text = QPlainTextEdit()
+        self.info_text.setReadOnly(True)
+        self.info_text.setMaximumHeight(110)
+        self.info_text.setPlaceholderText("Connect to see the device ids, product codes, firmware and body places")
+        self.counters = QLabel("not connected")
+        self.file_label = QLabel("")
+        self.file_label.setWordWrap(True)
+        self.message = QLabel("")
+        self.message.setWordWrap(True)
+        self.message.setStyleSheet("color: #a33;")
+        self.plots = LivePlots()
+        layout = QVBoxLayout(self)
+        layout.addWidget(self.form)
+        layout.addLayout(buttons)
+        layout.addWidget(self.info_text)
+        layout.addWidget(self.counters)
+        layout.addWidget(self.file_label)
+        layout.addWidget(self.message)
+        layout.addWidget(self.plots, 1)
+        self.preview = LivePreview(self.plots, self.counters, view3d, self)
+        self.preview.lost.connect(self._on_lost)
+        self.state = "idle"
+        self.session = None
+        self.demo: dev.DemoDevice | None = None
+        self.recorder = None
+        self.places: dict[str, str] = {}
+        self.places_dialog: PlacesDialog | None = None
+        self.last_result = None
+        self.last_recording: Path | None = None
+        self._set_state("idle")
+
+    @property
+    def figure(self):
+        """The live sensor figure in the 3D view (None when not connected)."""
+        return self.preview.figure
+
+    @property
+    def last_status(self):
+        """The status of the current (or last) recording."""
+        return self.preview.last_status
+
+    # -- state ----------------------------------------------------------------------------------
+    def _set_state(self, state: str) -> None:
+        self.state = state
+        self.form.lock(state != "idle")
+        self.connect_button.setText("Connect" if state in ("idle", "connecting") else "Disconnect")
+        self.connect_button.setEnabled(state in ("idle", "connected"))
+        self.record_button.setEnabled(state == "connected")
+        self.stop_button.setEnabled(state == "recording")
+        self.places_button.setEnabled(state == "connected")
+        self.stateChanged.emit(state)
+
+    def _fail(self, message: str) -> None:
+        self.message.setText(message)
+        self._release()
+
+    def _release(self) -> None:
+        """Stop showing the device and close it in a worker (GoToConfig may take a moment)."""
+        self.preview.end()
+        if self.places_dialog is not None:
+            self.places_dialog.reject()
+        connection, self.session, self.demo = (self.session, self.demo), None, None
+        if connection == (None, None):
+            self._set_state("idle")
+            return
+        self._set_state("disconnecting")
+        self.runner.start(dev.close_connection, connection, on_done=lambda _: self._set_state("idle"),
+                          on_error=lambda text: (self.message.setText(text), self._set_state("idle")),
+                          what=connection[0].port_name)
+
+    # -- connect --------------------------------------------------------------------------------
+    def _on_connect_clicked(self) -> None:
+        if self.state == "connected":
+            self.disconnect_device()
+        else:
+            self.connect_device()
+
+    def connect_device(self) -> None:
+        """Open the chosen port (the demo device starts the simulator first) and start the live preview."""
+        if self.state != "idle":
+            return
+        request = self.form.request()
+        if not request.output_mode:
+            self.message.setText("choose at least one output (calibrated data, orientation)")
+            return
+        self.message.setText("")
+        self.file_label.setText("")
+        self.info_text.setPlainText(f"connecting to {request.port} …")
+        self._set_state("connecting")
+        demo = self.form.demo_sensors if self.form.is_demo else None
+        self.runner.start(dev.open_connection, request, demo, on_done=self._on_connected, on_error=self._fail,
+                          what=request.port, discard=dev.release_connection)
+
+    def _on_connected(self, result) -> None:
+        self.session, self.demo = result
+        ids = self._device_ids()
+        saved = saved_places(self.settings, ids)
+        default = self.demo.mapping() if self.demo else dev.bus_order_mapping(self.session.info)
+        self.places = saved if valid_mapping(saved, ids) else default
+        self._show_info()
+        self._set_state("connected")
+        self.preview.begin(self.session, self._names())
+
+    def _device_ids(self) -> list[str]:
+        return [dev.device_id_text(d) for d in self.session.info.device_ids]
+
+    def _names(self) -> list[str]:
+        return [self.places.get(did, did) for did in self._device_ids()]
+
+    def _show_info(self) -> None:
+        lines = self.session.info.lines()
+        for k, did in enumerate(self._device_ids(), 1):
+            lines[k] += f"  → {place_label(self.places.get(did, '(no place)'))}"
+        self.info_text.setPlainText("\n".join(lines))
+
+    def disconnect_device(self) -> None:
+        if self.state == "connected":
+            self.info_text.setPlainText("")
+            self._release()
+
+    def _on_lost(self, reason: str) -> None:
+        port = self.session.port_name if self.session is not None else "the port"
+        if self.state == "connected":
+            self.message.setText(f"{port}: the device was lost ({reason}); nothing was being recorded")
+            self._release()
+        elif self.state == "recording":
+            self.message.setText(f"{port}: the device was lost ({reason}); everything received so far is kept")
+            self.stop()
+        # starting / stopping: the running task's callback looks at session.ended
+
+    # -- body places ----------------------------------------------------------------------------
+    def edit_places(self) -> None:
+        """Open the "Body places…" dialog (window-modal, the preview goes on)."""
+        if self.state != "connected":
+            return
+        dialog = PlacesDialog(self._device_ids(), self.session.info.product_codes, self.places,
+                              self.form.out_root, self)
+        dialog.accepted.connect(lambda: self.set_places(dialog.mapping()))
+        dialog.finished.connect(lambda _r: (setattr(self, "places_dialog", None), dialog.deleteLater()))
+        self.places_dialog = dialog
+        dialog.open()
+
+    def set_places(self, places: dict[str, str]) -> bool:
+        """Use ``places`` (device id -> place) for the preview and the next recordings; remembered for these
+        devices.  A place given twice is refused with a message."""
+        if self.state != "connected":
+            self.message.setText("the body places can change only while connected and not recording")
+            return False
+        problem = duplicates_message(places)
+        if problem:
+            self.message.setText(problem)
+            return False
+        self.places = {did: places[did] for did in self._device_ids() if places.get(did)}
+        save_places(self.settings, self._device_ids(), self.places)
+        self._show_info()
+        self.preview.set_names(self._names())
+        return True
+
+    # -- record / stop --------------------------------------------------------------------------
+    def record(self) -> None:
+        """Record the running stream from the next frame on into a new take folder (raw log written as it
+        arrives); the preview goes on."""
+        if self.state != "connected":
+            return
+        out = dev.recording_folder(self.form.out_root)
+        self.message.setText("")
+        self.file_label.setText(f"starting {out} …")
+        self.preview.last_status = None
+        self._set_state("starting")
+        self.runner.start(dev.start_recording, self.session, out, dict(self.places),
+                          on_done=self._on_recording_started, on_error=self._on_record_failed, what=str(out),
+                          discard=lambda recorder: recorder.stop())
+
+    def _on_recording_started(self, recorder) -> None:
+        self.recorder = recorder
+        self.file_label.setText(f"writing {recorder.log_path}")
+        self._set_state("recording")
+        self.preview.recorder = recorder
+        if self.session.ended:  # lost while starting
+            self._on_lost(self.session.ended)
+
+    def _on_record_failed(self, message: str) -> None:
+        self.message.setText(message)
+        self.file_label.setText("")
+        self._back_to_preview()
+
+    def stop(self) -> None:
+        """Stop recording and close the take's files; the take then opens like any file, the preview goes on."""
+        if self.state != "recording":
+            return
+        self.preview.recorder = None  # the worker drains the rest: the tick must not poll it meanwhile
+        self._set_state("stopping")
+        self.runner.start(dev.stop_recording, self.recorder, on_done=self._on_stopped, on_error=self._on_stop_failed,
+                          what=str(self.recorder.out))
+
+    def _back_to_preview(self) -> None:
+        """The preview goes on, unless the device was lost meanwhile."""
+        if self.session is not None and not self.session.ended:
+            self._set_state("connected")
+        else:
+            self._release()
+
+    def _on_stopped(self, result) -> None:
+        self.last_result = result
+        self.file_label.setText("\n".join(result.lines()))
+        self._back_to_preview()
+        out = self.recorder.out
+        if result.exports:
+            self.last_recording = out
+            if self.open_path is not None:
+                self.open_path(str(out))
+            self.recordingFinished.emit(str(out))
+        else:
+            self.message.setText(f"{out}: no samples were received; only the raw log was written")
+
+    def _on_stop_failed(self, message: str) -> None:
+        self.message.setText(message)
+        self._back_to_preview()
+
+    def shutdown(self) -> None:
+        """Stop a recording (keeping its data), close the port and join every worker."""
+        self.preview.timer.stop()
+        self.runner.shutdown()  # a take being started or stopped is finished (or discarded: stopped) here
+        if self.state == "recording" and self.recorder is not None:
+            try:
+                self.recorder.stop()
+            except Exception:  # closing the window must not fail; the raw log is already on disk
+                pass
+        connection, self.session, self.demo = (self.session, self.demo), None, None
+        self.preview.session = self.preview.recorder = None
+        try:
+            dev.close_connection(None, connection)
+        except Exception:  # a vanished port may fail to close; nothing left to save
+            pass

@@ -1,0 +1,86 @@
+"""Scrolling live plots of the capture panel: acceleration, θ̃ and θ of one sensor.
+
+The panel's timer (30 Hz, independent of the device rate, while connected:
+in the preview and while recording) calls
+:meth:`LivePlots.show` with the newest window of samples; curves are made once
+and only get new data (the PlotJuggler pattern: no signal per sample).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pyqtgraph as pg
+from PySide6.QtWidgets import QComboBox, QHBoxLayout, QLabel, QVBoxLayout, QWidget
+
+from app.state.capture.live_signals import LiveSignals
+
+WINDOW_S = 10.0  # seconds of history on screen
+ACC_COLOURS = ("#e36a6a", "#5cc15c", "#6a7ff0")
+
+
+class LivePlots(QWidget):
+    """Acceleration and pitch (θ̃ from the acceleration, θ from the orientation) of the chosen sensor."""
+
+    def __init__(self, parent: QWidget | None = None):
+        super().__init__(parent)
+        self.sensor_box = QComboBox()
+        self.sensor_box.setToolTip("Sensor whose live signals are plotted")
+        header = QHBoxLayout()
+        header.addWidget(QLabel("Live sensor:"))
+        header.addWidget(self.sensor_box, 1)
+        self.graphics = pg.GraphicsLayoutWidget()
+        self.graphics.setMinimumHeight(200)
+        layout = QVBoxLayout(self)
+        layout.setContentsMargins(0, 0, 0, 0)
+        layout.addLayout(header)
+        layout.addWidget(self.graphics, 1)
+        self.acc_plot = self.graphics.addPlot(row=0, col=0, title="local acceleration")
+        self.acc_plot.setLabel("left", "m/s²")
+        self.pitch_plot = self.graphics.addPlot(row=1, col=0, title="pitch θ̃ (acc.) and θ (orient.)")
+        self.pitch_plot.setLabel("left", "degrees")
+        self.pitch_plot.setLabel("bottom", "time before now", units="s")
+        self.pitch_plot.setXLink(self.acc_plot)
+        for plot in (self.acc_plot, self.pitch_plot):
+            plot.showGrid(x=True, y=True, alpha=0.25)
+            plot.addLegend(offset=(-4, 4), labelTextSize="8pt", colCount=3, verSpacing=-6,
+                           brush=pg.mkBrush(255, 255, 255, 210))
+            plot.setXRange(-WINDOW_S, 0.0, padding=0.0)
+        self.acc_curves = [self.acc_plot.plot([], [], pen=pg.mkPen(c, width=1.6), name=f"a_{axis}")
+                           for c, axis in zip(ACC_COLOURS, "xyz")]
+        self.pitch_plot.setYRange(0, 180)
+        self.tilde_curve = self.pitch_plot.plot([], [], pen=pg.mkPen("#4f8fe8", width=1.6), name="θ̃")
+        self.theta_curve = self.pitch_plot.plot([], [], pen=pg.mkPen("#f5a623", width=1.6), name="θ")
+        self.updates = 0
+
+    def set_sensors(self, names) -> None:
+        """Name the sensors (bus order); the chosen one stays chosen when only the names change."""
+        index = self.sensor_box.currentIndex()
+        self.sensor_box.clear()
+        self.sensor_box.addItems([n.replace("_", " ") for n in names])
+        if 0 <= index < self.sensor_box.count():
+            self.sensor_box.setCurrentIndex(index)
+
+    @property
+    def sensor_index(self) -> int:
+        return max(self.sensor_box.currentIndex(), 0)
+
+    def show(self, live: LiveSignals) -> None:  # noqa: A003 - the panel's one call per tick
+        """Draw the window ``live`` (times relative to the newest sample)."""
+        k = min(self.sensor_index, live.acc.shape[1] - 1) if live.acc.ndim == 3 and live.acc.shape[1] else 0
+        keep = live.times >= -WINDOW_S
+        t = live.times[keep]
+        if live.acc.ndim == 3 and live.acc.shape[1]:
+            for axis, curve in enumerate(self.acc_curves):
+                curve.setData(t, live.acc[keep, k, axis], connect="finite")
+            self.tilde_curve.setData(t, live.theta_tilde[keep, k], connect="finite")
+            self.theta_curve.setData(t, live.theta[keep, k], connect="finite")
+        self.updates += 1
+
+    def clear(self) -> None:
+        for curve in (*self.acc_curves, self.tilde_curve, self.theta_curve):
+            curve.setData([], [])
+
+    def curve_points(self) -> int:
+        """Points in the acceleration x curve (tests check that data arrived)."""
+        x, _ = self.acc_curves[0].getData()
+        return 0 if x is None else int(np.size(x))

@@ -1,0 +1,1 @@
+"""Playback: the clock that advances the session frame, and the transport bar that drives it."""

@@ -1,0 +1,180 @@
+"""The evaluation view: confusion heat map, per-class maximum F-measure, true-match distribution.
+
+Runs :func:`app.state.retrieval.evaluation.evaluate_actors` on the retrieval
+panel's open library in a worker.  A click on a heat-map cell lists the
+queries of that row's class and their hits of that column's class among the
+top ten; choosing one plays the pair in the paired view.  Export writes the
+Fig. 4-like PNG and the CSV tables.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pyqtgraph as pg
+from PySide6.QtCore import Qt, Signal
+from PySide6.QtWidgets import (QComboBox, QFileDialog, QHBoxLayout, QLabel, QLineEdit, QListWidget, QPushButton,
+                               QSplitter, QTableWidget, QTableWidgetItem, QVBoxLayout, QWidget)
+
+from app.core.features import FEATURE_SETS
+from app.core.retrieval_hdm05 import abbreviations
+from app.state.retrieval import evaluation as rev
+from app.state.retrieval import search as rs
+from app.ui.workers.tasks import TaskRunner
+
+
+class EvaluationView(QWidget):
+    """Evaluation of the open library; ``cellPlayed`` when a listed pair starts playing."""
+
+    cellPlayed = Signal()
+    evaluated = Signal()
+
+    def __init__(self, retrieval, paired=None, parent: QWidget | None = None):
+        super().__init__(parent)
+        self.retrieval, self.paired = retrieval, paired
+        self.tasks = TaskRunner(self)
+        self.result: rev.EvaluationResult | None = None
+        self.pairs: list[tuple[int, int, int]] = []
+        self.actors_edit = QLineEdit("mm, tr")
+        self.actors_edit.setToolTip("Actors whose documents are the queries; the others are the database")
+        self.run_button = QPushButton("Evaluate")
+        self.run_button.clicked.connect(self.run)
+        self.feature_box = QComboBox()
+        for fs in FEATURE_SETS:
+            self.feature_box.addItem(rs.FEATURE_LABELS.get(fs, fs), fs)
+        self.feature_box.currentIndexChanged.connect(lambda _i: self._draw())
+        self.export_button = QPushButton("Export PNG + CSV…")
+        self.export_button.clicked.connect(self.choose_export)
+        self.status = QLabel("")
+        self.status.setWordWrap(True)
+        self.heat = pg.PlotWidget(background="w", title="confusion, top 10 (rows: query class)")
+        self.heat.setMinimumSize(280, 240)
+        self.heat.invertY(True)
+        self.heat_image = pg.ImageItem(axisOrder="row-major")
+        self.heat_image.setColorMap(pg.ColorMap([0.0, 1.0], [(255, 255, 255), (20, 20, 20)]))  # dark = large, as Fig. 4
+        self.heat.addItem(self.heat_image)
+        self.heat.scene().sigMouseClicked.connect(self._on_heat_clicked)
+        self.bars = pg.PlotWidget(background="w", title="true-match distribution")
+        self.bars.setLabel("bottom", "true matches in the top 10")
+        self.bars.setLabel("left", "queries")
+        self.f_table = QTableWidget(0, len(FEATURE_SETS) + 1)
+        self.f_table.setHorizontalHeaderLabels(["class", *FEATURE_SETS])
+        self.cell_list = QListWidget()
+        self.cell_list.currentRowChanged.connect(self.play_listed)
+        head = QHBoxLayout()
+        for widget in (QLabel("Query actors:"), self.actors_edit, self.run_button, self.feature_box,
+                       self.export_button):
+            head.addWidget(widget)
+        side = QSplitter(Qt.Orientation.Vertical)  # distribution above the max-F table, beside the heat map
+        side.addWidget(self.bars)
+        side.addWidget(self.f_table)
+        top = QSplitter(Qt.Orientation.Horizontal)
+        top.addWidget(self.heat)
+        top.addWidget(side)
+        top.setSizes([520, 420])
+        split = QSplitter(Qt.Orientation.Vertical)
+        split.addWidget(top)
+        split.addWidget(self.cell_list)
+        split.setSizes([640, 140])
+        layout = QVBoxLayout(self)
+        layout.addLayout(head)
+        layout.addWidget(self.status)
+        layout.addWidget(split, 1)
+
+    @property
+    def feature_set(self) -> str:
+        return self.feature_box.currentData()
+
+    def run(self) -> None:
+        opened = self.retrieval.opened
+        if opened is None:
+            self.status.setText("open or build a library first (retrieval panel)")
+            return
+        actors = self.actors_edit.text().replace(";", ",").split(",")
+        self.status.setText("evaluating …")
+        self.tasks.start(rev.evaluate_actors, opened.collections, actors, on_done=self._on_evaluated,
+                         on_error=self.status.setText, what=str(opened.folder))
+
+    def _on_evaluated(self, result: rev.EvaluationResult) -> None:
+        self.result = result
+        first = next(iter(result.evaluations.values()))
+        self.codes = abbreviations([str(c) for c in first.classes])
+        self.status.setText(f"{len(next(iter(result.queries.values())))} queries; mean max F " + ", ".join(
+            f"{fs} {ev.mean_max_f:.2f}" for fs, ev in result.evaluations.items()))
+        self._fill_f_table()
+        self._draw()
+        self.evaluated.emit()
+
+    def _fill_f_table(self) -> None:
+        evaluations = self.result.evaluations
+        first = next(iter(evaluations.values()))
+        classes = [str(c) for c in first.query_classes_present] + ["average"]
+        self.f_table.setRowCount(len(classes))
+        for row, label in enumerate(classes):
+            self.f_table.setItem(row, 0, QTableWidgetItem(label))
+            for col, fs in enumerate(FEATURE_SETS, start=1):
+                ev = evaluations.get(fs)
+                value = None if ev is None else (ev.mean_max_f if label == "average" else ev.class_max_f[row])
+                self.f_table.setItem(row, col, QTableWidgetItem("" if value is None else f"{value:.2f}"))
+        self.f_table.resizeColumnsToContents()
+
+    def _draw(self) -> None:
+        if self.result is None or self.feature_set not in self.result.evaluations:
+            return
+        ev = self.result.evaluations[self.feature_set]
+        rows = len(ev.query_classes_present)
+        self.heat_image.setImage(ev.confusion[:rows], levels=(0.0, 1.0))
+        labels = [self.codes[str(c)] for c in ev.classes]
+        self.heat.getAxis("bottom").setTicks([[(k + 0.5, code) for k, code in enumerate(labels)]])
+        self.heat.getAxis("left").setTicks([[(k + 0.5, code) for k, code in enumerate(labels[:rows])]])
+        self.heat.enableAutoRange()  # keeps fitting when the dock is resized later
+        self.bars.clear()
+        counts = ev.true_match_distribution
+        self.bars.addItem(pg.BarGraphItem(x=np.arange(len(counts)), height=counts, width=0.8, brush="#555"))
+
+    def _on_heat_clicked(self, event) -> None:
+        point = self.heat.getViewBox().mapSceneToView(event.scenePos())
+        self.show_cell(int(np.floor(point.y())), int(np.floor(point.x())))
+
+    def show_cell(self, row: int, column: int) -> None:
+        """List the queries of class ``row`` and their top-ten hits of class ``column``."""
+        if self.result is None:
+            return
+        ev = self.result.evaluations[self.feature_set]
+        if not (0 <= row < len(ev.query_classes_present) and 0 <= column < len(ev.classes)):
+            return
+        records = self.result.collections[self.feature_set].records
+        self.pairs = self.result.cell(self.feature_set, row, column)
+        self.cell_list.blockSignals(True)
+        self.cell_list.clear()
+        for q, d, rank in self.pairs:
+            self.cell_list.addItem(f"{records[q].name} → #{rank} {records[d].name}")
+        self.cell_list.blockSignals(False)
+        self.status.setText(f"{ev.classes[row]} → {ev.classes[column]}: {len(self.pairs)} hits; "
+                            "choose one to play it")
+
+    def play_listed(self, index: int) -> None:
+        """Play pair ``index`` of the listed cell in the paired view."""
+        if not 0 <= index < len(self.pairs) or self.paired is None:
+            return
+        q, d, _rank = self.pairs[index]
+        collection = self.result.collections[self.feature_set]
+        query = rs.Query(collection.records[q].path, None, 0, {self.feature_set: collection.sequences[q]}, {})
+        self.retrieval.play_pair(query, collection.records[d], collection.sequences[d], self.feature_set)
+        self.cellPlayed.emit()
+
+    def choose_export(self) -> None:
+        if self.result is None:
+            return
+        folder = QFileDialog.getExistingDirectory(self, "Folder for the evaluation PNG and CSV files")
+        if folder:
+            self.export_to(folder)
+
+    def export_to(self, folder) -> list:
+        written = rev.export(self.result, Path(folder) / "evaluation.png", Path(folder))
+        self.status.setText(f"wrote {len(written)} files to {folder}")
+        return written
+
+    def shutdown(self) -> None:
+        self.tasks.shutdown()

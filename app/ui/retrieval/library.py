@@ -1,0 +1,119 @@
+"""The library part of the retrieval panel: open a library or build one from a folder.
+
+:class:`LibraryBox` holds the library label, the open/build buttons, the
+progress bar with **Cancel** and the list of files that could not be read.
+Opening or building runs in its own :class:`~app.ui.workers.tasks.TaskRunner` (a
+search never cancels a build); a cancelled build's result is dropped, what the
+index wrote so far is kept.  The box emits ``opened(OpenLibrary)`` when a
+library is ready and ``failed(message)`` when it could not be read; the query
+and ranking part (:mod:`app.ui.retrieval.panel`) listens.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from PySide6.QtCore import Signal
+from PySide6.QtWidgets import QFileDialog, QHBoxLayout, QLabel, QListWidget, QProgressBar, QPushButton, QVBoxLayout, \
+    QWidget
+
+from app.state.retrieval import search as rs
+from app.ui.workers.tasks import TaskRunner
+
+
+class LibraryBox(QWidget):
+    """Open/build a motion library in the background; ``opened`` carries the prepared library."""
+
+    opened = Signal(object)
+    failed = Signal(str)
+
+    def __init__(self, parent: QWidget | None = None):
+        super().__init__(parent)
+        self.tasks = TaskRunner(self)
+        self.library: rs.OpenLibrary | None = None
+        self.label = QLabel("no library open")
+        self.label.setWordWrap(True)
+        open_button, build_button = QPushButton("Open library…"), QPushButton("Build from folder…")
+        open_button.clicked.connect(self.choose_library)
+        build_button.clicked.connect(self.choose_build)
+        self.progress = QProgressBar()
+        self.progress.setFormat("%v / %m")
+        self.cancel_button = QPushButton("Cancel")
+        self.cancel_button.setEnabled(False)
+        self.cancel_button.clicked.connect(self.cancel_build)
+        self.progress_text = QLabel("")
+        self.progress_text.setWordWrap(True)
+        self.failures = QListWidget()
+        self.failures.setMaximumHeight(80)
+        self.failures.setVisible(False)
+        row = QHBoxLayout()
+        row.addWidget(open_button)
+        row.addWidget(build_button)
+        bar = QHBoxLayout()
+        bar.addWidget(self.progress, 1)
+        bar.addWidget(self.cancel_button)
+        layout = QVBoxLayout(self)
+        layout.setContentsMargins(0, 0, 0, 0)
+        layout.addWidget(self.label)
+        layout.addLayout(row)
+        layout.addLayout(bar)
+        layout.addWidget(self.progress_text)
+        layout.addWidget(self.failures)
+        self.tasks.progress.connect(self._on_progress)
+        self.tasks.busyChanged.connect(self.cancel_button.setEnabled)
+
+    def choose_library(self) -> None:
+        folder = QFileDialog.getExistingDirectory(self, "Open a motion library")
+        if folder:
+            self.open_library(folder)
+
+    def choose_build(self) -> None:
+        root = QFileDialog.getExistingDirectory(self, "Folder of motion files to index")
+        if root:
+            out = QFileDialog.getExistingDirectory(self, "Folder for the library (new or existing)")
+            if out:
+                self.build_library(root, out)
+
+    def open_library(self, folder) -> None:
+        """Read the library ``folder`` and prepare its feature sets (in the background)."""
+        self._start(rs.open_library, folder, what=str(folder))
+
+    def build_library(self, root, out) -> None:
+        """Index ``root`` into ``out`` in the background (cancel keeps what was indexed)."""
+        self._start(rs.build_library, root, out, what=str(root))
+
+    def _start(self, fn, *args, what: str) -> None:
+        self.progress.setRange(0, 0)  # busy until the first progress report says how many
+        self.progress_text.setText(f"reading {what} …")
+        self.tasks.start(fn, *args, on_done=self._on_opened, on_error=self._on_failed, what=what)
+
+    def cancel_build(self) -> None:
+        self.tasks.cancel()
+        self.progress.setRange(0, 1)
+        self.progress.setValue(0)
+        self.progress_text.setText("cancelled; what was indexed so far is kept")
+
+    def _on_progress(self, done: int, total: int, message: str) -> None:
+        self.progress.setRange(0, max(total, 1))
+        self.progress.setValue(done)
+        self.progress_text.setText(message)
+
+    def _on_opened(self, library: rs.OpenLibrary) -> None:
+        self.library = library
+        docs = library.library.documents
+        self.label.setText(f"{library.folder}: {len(docs)} documents at {library.library.rate:g} Hz")
+        self.progress_text.setText(library.report.summary() if library.report else "library open")
+        self.progress.setRange(0, 1)
+        self.progress.setValue(1)
+        self.failures.clear()
+        for path, problem in sorted(library.failures.items()):
+            self.failures.addItem(f"{Path(path).name}: {problem}")
+        self.failures.setVisible(bool(library.failures))
+        self.opened.emit(library)
+
+    def _on_failed(self, message: str) -> None:
+        self.progress.setRange(0, 1)  # not busy any more
+        self.failed.emit(message)
+
+    def shutdown(self) -> None:
+        self.tasks.shutdown()

@@ -1,0 +1,264 @@
+"""Query and match side by side, played in lockstep along the DTW warping path.
+
+Left the query, right the match, in one ``QtInteractor`` with two renderers
+(bodies drawn by the main view's :class:`~app.ui.view3d.scene.BodyScene`;
+an inertial recording without a body gets triads on the reference pose,
+:class:`~app.ui.view3d.sensor_figure.SensorFigure`).  Below, the local cost matrix with
+the warping path over it; the cursor on the path is the current step, and a
+click on the matrix moves playback to the nearest path cell.  Actors are built
+once per pair; a step only rewrites points.
+
+The ``QtInteractor`` (a VTK render window with two renderers, and from its
+first show an OpenGL context) is created only when the view is first shown or
+given a pair, not with the window; until then its place holds an empty widget.  Each side frames every pose it will play
+(:func:`~app.ui.view3d.camera.frame_points`), and again when the view is resized
+unless the user has moved that camera since.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pyqtgraph as pg
+from pyvistaqt import QtInteractor
+from PySide6.QtCore import QEvent, QObject, Qt, QTimer, Signal
+from PySide6.QtWidgets import QHBoxLayout, QLabel, QPushButton, QSlider, QSplitter, QVBoxLayout, QWidget
+
+from app.ui.view3d.sensor_figure import SensorFigure
+from app.state.retrieval.pairs import PairData
+from app.ui.view3d.view import MULTI_SAMPLES
+from app.ui.view3d.camera import frame_points
+from app.ui.view3d.scene import BodyScene
+
+VIEW_DIRECTION, VIEW_UP = (1, -1.2, 0.5), (0, 0, 1)  # the main view's "reset" preset
+# where SensorFigure draws its reference pose (metres): framed like a body of that size
+REFERENCE_POSE_BOX = np.array([[x, y, z] for x in (-0.4, 0.4) for y in (-0.4, 0.4) for z in (0.0, 1.8)])
+
+
+class _Side:
+    """One document in one renderer of the paired view."""
+
+    def __init__(self, plotter, column: int, document, frames: np.ndarray):
+        plotter.subplot(0, column)
+        self.renderer = plotter.renderer
+        self.document = document
+        self.scene = self.figure = None
+        body = document.body
+        if body is not None:
+            self.scene = BodyScene(plotter)
+            self.scene.build(document)
+            self.framed = body.points[np.unique(frames)]  # every pose this side will play, (F, N, 3)
+        else:
+            self.figure = SensorFigure(plotter, document.sensor_names, prefix=f"pair{column}")
+            self.framed = REFERENCE_POSE_BOX
+        self.plotter, self.column = plotter, column
+
+    def show(self, frame: int) -> None:
+        if self.scene is not None:
+            self.scene.show_frame(frame)
+        else:
+            self.figure.show(np.stack([t.quat[frame] for t in self.document.sensors.sensors]))
+        # the interactor resets the clipping range to the current pose when the user turns the camera;
+        # a later pose could then fall outside it, so reset it for every pose shown
+        self.renderer.ResetCameraClippingRange()
+
+    def fit_camera(self) -> None:
+        if not frame_points(self.renderer, self.framed, VIEW_DIRECTION, VIEW_UP, margin=0.04):
+            frame_points(self.renderer, REFERENCE_POSE_BOX, VIEW_DIRECTION, VIEW_UP)
+        self._fitted = self._camera_pose()
+
+    def refit_if_untouched(self) -> None:
+        """Fit again (after a resize) unless the user has turned or zoomed the camera since the last fit."""
+        if self._camera_pose() == self._fitted:
+            self.fit_camera()
+
+    def _camera_pose(self) -> tuple:
+        camera = self.renderer.GetActiveCamera()
+        return camera.GetPosition(), camera.GetFocalPoint(), camera.GetViewUp(), camera.GetViewAngle()
+
+    def remove(self) -> None:
+        if self.scene is not None:
+            for actor in self.scene.actors.values():
+                self.plotter.remove_actor(actor, render=False)
+            self.scene.actors.clear()
+        if self.figure is not None:
+            self.figure.remove()
+
+
+class PairedPlaybackView(QWidget):
+    """Paired playback of a :class:`PairData`; ``stepChanged(step)`` as the cursor moves."""
+
+    stepChanged = Signal(int)
+
+    def __init__(self, parent: QWidget | None = None):
+        super().__init__(parent)
+        self.plotter: QtInteractor | None = None  # created by ensure_plotter() when first needed
+        self.scene_holder = QWidget()
+        self.scene_holder.setMinimumWidth(200)
+        holder_layout = QVBoxLayout(self.scene_holder)
+        holder_layout.setContentsMargins(0, 0, 0, 0)
+        self._refit_queued = self._creating = False
+        self.cost_plot = pg.PlotWidget(background="w")
+        self.cost_plot.setLabel("bottom", "query frame (library rate)")
+        self.cost_plot.setLabel("left", "match frame")
+        self.cost_plot.setMinimumWidth(260)
+        self.cost_image = pg.ImageItem(axisOrder="col-major")
+        self.cost_image.setColorMap(pg.colormap.get("viridis"))
+        self.cost_plot.addItem(self.cost_image)
+        self.path_curve = self.cost_plot.plot([], [], pen=pg.mkPen("#ff3030", width=2))
+        self.cursor = pg.ScatterPlotItem(size=12, brush=pg.mkBrush("#ffffff"), pen=pg.mkPen("#000", width=2))
+        self.cost_plot.addItem(self.cursor)
+        self.cost_plot.scene().sigMouseClicked.connect(self._on_cost_clicked)
+        self.title = QLabel("Select a hit in the retrieval panel to play it beside the query")
+        self.title.setWordWrap(True)
+        self.play_button = QPushButton("▶ Play")
+        self.play_button.clicked.connect(self.toggle_play)
+        self.slider = QSlider(Qt.Orientation.Horizontal)
+        self.slider.valueChanged.connect(self.set_step)
+        self.readout = QLabel("")
+        controls = QHBoxLayout()
+        controls.addWidget(self.play_button)
+        controls.addWidget(self.slider, 1)
+        controls.addWidget(self.readout)
+        split = QSplitter(Qt.Orientation.Horizontal)
+        split.addWidget(self.scene_holder)
+        split.addWidget(self.cost_plot)
+        split.setSizes([700, 300])
+        layout = QVBoxLayout(self)
+        layout.setContentsMargins(2, 2, 2, 2)
+        layout.addWidget(self.title)
+        layout.addWidget(split, 1)
+        layout.addLayout(controls)
+        self.timer = QTimer(self)
+        self.timer.timeout.connect(self._on_timer)
+        self.pair: PairData | None = None
+        self.step = 0
+        self._sides: list[_Side] = []
+        self.setMinimumHeight(300)
+
+    # -- the 3D views, created on demand ----------------------------------------------------------
+    def ensure_plotter(self) -> QtInteractor | None:
+        """The two-renderer ``QtInteractor``, created on the first call (None while being created)."""
+        if self.plotter is None and not self._creating:
+            # The first OpenGL widget of a top-level window (a floating dock, the view on its own) makes Qt
+            # re-create that window, which shows this view again: showEvent must not create a second one.
+            self._creating = True
+            try:
+                plotter = QtInteractor(self.scene_holder, shape=(1, 2), auto_update=False,
+                                       multi_samples=MULTI_SAMPLES)
+            finally:
+                self._creating = False
+            plotter.setAcceptDrops(False)
+            for column in (0, 1):
+                plotter.subplot(0, column)
+                plotter.set_background("white", top="#dde6ef")
+            plotter.interactor.installEventFilter(self)
+            self.scene_holder.layout().addWidget(plotter.interactor)
+            self.plotter = plotter
+        return self.plotter
+
+    def showEvent(self, event) -> None:  # noqa: N802 - Qt override
+        super().showEvent(event)
+        self.ensure_plotter()
+
+    def eventFilter(self, watched: QObject, event: QEvent) -> bool:  # noqa: N802 - Qt override
+        # A pair given while the view was hidden, or a dock dragged larger, was framed for another size.
+        # Refit once the interactor has passed its new size on to VTK (it does so in its own resizeEvent,
+        # after this filter), so on the next turn of the event loop.
+        if event.type() == QEvent.Type.Resize and self._sides and not self._refit_queued:
+            self._refit_queued = True
+            QTimer.singleShot(0, self, self._refit)  # dropped if the view is gone by then
+        return False
+
+    def _refit(self) -> None:
+        self._refit_queued = False
+        if self.plotter is not None and self._sides:
+            for side in self._sides:
+                side.refit_if_untouched()
+            self.plotter.render()
+
+    # -- pair -----------------------------------------------------------------------------------
+    def show_pair(self, pair: PairData, play: bool = True) -> None:
+        """Build the two sides for ``pair`` and start playing from the first path cell."""
+        plotter = self.ensure_plotter()
+        self.pause()
+        for side in self._sides:
+            side.remove()
+        self.pair = pair
+        frames = np.array([pair.frames_at(step) for step in range(pair.steps)]).reshape(-1, 2)
+        self._sides = [_Side(plotter, 0, pair.query_document, frames[:, 0]),
+                       _Side(plotter, 1, pair.match_document, frames[:, 1])]
+        for side in self._sides:
+            side.fit_camera()
+        self.title.setText(f"{pair.query_label}   ↔   {pair.match_label}")
+        self.cost_image.setImage(pair.alignment.cost, autoLevels=True)
+        path = pair.alignment.path
+        self.path_curve.setData(path[:, 0] + 0.5, path[:, 1] + 0.5)
+        self.cost_plot.autoRange()
+        self.slider.blockSignals(True)
+        self.slider.setRange(0, pair.steps - 1)
+        self.slider.blockSignals(False)
+        self.timer.setInterval(round(1000 / pair.alignment.rate))
+        self.step = -1
+        self.set_step(0)
+        if play:
+            self.play()
+
+    def set_step(self, step: int) -> None:
+        """Show path cell ``step``: both bodies at their aligned frames, the cursor on the path."""
+        if self.pair is None:
+            return
+        step = int(np.clip(step, 0, self.pair.steps - 1))
+        if step == self.step:
+            return
+        self.step = step
+        qf, mf = self.pair.frames_at(step)
+        for side, frame in zip(self._sides, (qf, mf)):
+            side.show(frame)
+        i, j = self.pair.alignment.path[step]
+        self.cursor.setData([i + 0.5], [j + 0.5])
+        self.slider.blockSignals(True)
+        self.slider.setValue(step)
+        self.slider.blockSignals(False)
+        self.readout.setText(f"query frame {qf} ↔ match frame {mf}")
+        self.plotter.render()
+        self.stepChanged.emit(step)
+
+    @property
+    def frames(self) -> tuple[int, int]:
+        return self.pair.frames_at(self.step) if self.pair else (0, 0)
+
+    # -- playback -------------------------------------------------------------------------------
+    @property
+    def playing(self) -> bool:
+        return self.timer.isActive()
+
+    def play(self) -> None:
+        if self.pair is not None:
+            if self.step >= self.pair.steps - 1:
+                self.set_step(0)
+            self.timer.start()
+            self.play_button.setText("❚❚ Pause")
+
+    def pause(self) -> None:
+        self.timer.stop()
+        self.play_button.setText("▶ Play")
+
+    def toggle_play(self) -> None:
+        self.pause() if self.playing else self.play()
+
+    def _on_timer(self) -> None:
+        if self.pair is None or self.step >= self.pair.steps - 1:
+            self.pause()
+            return
+        self.set_step(self.step + 1)
+
+    def _on_cost_clicked(self, event) -> None:
+        if self.pair is None:
+            return
+        point = self.cost_plot.getViewBox().mapSceneToView(event.scenePos())
+        self.set_step(self.pair.step_near(point.x() - 0.5, point.y() - 0.5))
+
+    def shutdown(self) -> None:
+        self.pause()
+        if self.plotter is not None:
+            self.plotter.close()

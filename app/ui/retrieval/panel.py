@@ -1,0 +1,263 @@
+"""The retrieval panel: a library, a query, a ranked table; a selected hit plays beside the query.
+
+* Library: open one, or build one from a folder (progress bar, cancel; files
+  that could not be read are listed): :class:`~app.ui.retrieval.library.LibraryBox`.
+* Query: the current file, the time range selected in the plots (a region
+  item the panel adds to the window's pitch plot), or the last live recording.
+  Its feature sequences are computed once; the feature-set selector only
+  re-ranks (one search on the prepared library).
+* The ranked table, filtered by class or actor; selecting a row aligns the
+  hit with the query and plays both in the paired view.
+
+Three task runners (library, search, pair) so that a search never cancels a
+library build; each drops stale results.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pyqtgraph as pg
+from PySide6.QtCore import Signal
+from PySide6.QtWidgets import QCheckBox, QComboBox, QFormLayout, QHBoxLayout, QLabel, QPushButton, QVBoxLayout, QWidget
+
+from app.core.features import FEATURE_SETS
+from app.state.retrieval import search as rs
+from app.ui.retrieval.library import LibraryBox
+from app.state.retrieval.pairs import prepare_pair
+from app.ui.retrieval.table import ALL, RankedTable
+from app.ui.workers.tasks import TaskRunner
+
+SOURCES = {"current": "the current file", "range": "time range selected in the plots",
+           "recording": "the last live recording"}
+
+
+class RetrievalPanel(QWidget):
+    """Library, query and ranked hits of one window."""
+
+    libraryChanged = Signal()
+    rankingChanged = Signal()
+    hitPlayed = Signal()
+
+    def __init__(self, session, plots=None, paired=None, parent: QWidget | None = None):
+        super().__init__(parent)
+        self.session, self.plots, self.paired = session, plots, paired
+        self.library_box = LibraryBox()
+        self.library_box.opened.connect(self._on_library_opened)
+        self.library_box.failed.connect(self._error)
+        # the library box's parts under the names the panel always had (tests, scripts, benchmarks)
+        self.library_tasks, self.library_label = self.library_box.tasks, self.library_box.label
+        self.progress, self.progress_text = self.library_box.progress, self.library_box.progress_text
+        self.cancel_button, self.failures = self.library_box.cancel_button, self.library_box.failures
+        self.search_tasks, self.pair_tasks = TaskRunner(self), TaskRunner(self)
+        self.query: rs.Query | None = None
+        self._query_key = None
+        self.ranking = None
+        self.last_recording: str | None = None
+        self.errors: list[str] = []
+        self.region: pg.LinearRegionItem | None = None
+        self._build_widgets()
+        session.motionChanged.connect(self._on_session_motion)
+
+    def _build_widgets(self) -> None:
+        self.source_box = QComboBox()
+        for key, text in SOURCES.items():
+            self.source_box.addItem(text, key)
+        self.source_box.currentIndexChanged.connect(self._on_source_changed)
+        self.auto_box = QCheckBox("search when a recording stops")
+        self.auto_box.setChecked(True)
+        self.feature_box = QComboBox()
+        for fs in FEATURE_SETS:
+            self.feature_box.addItem(rs.FEATURE_LABELS.get(fs, fs), fs)
+        self.feature_box.setCurrentIndex(list(FEATURE_SETS).index("ghat") if "ghat" in FEATURE_SETS else 0)
+        self.feature_box.currentIndexChanged.connect(lambda _i: self.search() if self.query else None)
+        self.search_button = QPushButton("Search")
+        self.search_button.clicked.connect(self.search)
+        self.class_box, self.actor_box = QComboBox(), QComboBox()
+        self.class_box.setToolTip("Show only hits of this class")
+        self.actor_box.setToolTip("Show only hits of this actor")
+        for box in (self.class_box, self.actor_box):
+            box.addItem(ALL)
+            box.currentIndexChanged.connect(self._apply_filter)
+        self.status = QLabel("")
+        self.status.setWordWrap(True)
+        self.table = RankedTable()
+        self.table.hitSelected.connect(self.play_hit)
+        filters = QHBoxLayout()
+        filters.addWidget(self.class_box, 1)
+        filters.addWidget(self.actor_box, 1)
+        form = QFormLayout()
+        form.addRow("Query:", self.source_box)
+        form.addRow("", self.auto_box)
+        form.addRow("Features:", self.feature_box)
+        form.addRow("Filter:", filters)
+        layout = QVBoxLayout(self)
+        layout.addWidget(self.library_box)
+        layout.addLayout(form)
+        for widget in (self.search_button, self.status, self.table):
+            layout.addWidget(widget)
+        layout.setStretchFactor(self.table, 1)
+
+    # -- library (the LibraryBox does the work; these keep the panel's interface) ----------------
+    @property
+    def opened(self) -> rs.OpenLibrary | None:
+        """The open library, prepared for search, or None."""
+        return self.library_box.library
+
+    def choose_library(self) -> None:
+        self.library_box.choose_library()
+
+    def choose_build(self) -> None:
+        self.library_box.choose_build()
+
+    def open_library(self, folder) -> None:
+        self.library_box.open_library(folder)
+
+    def build_library(self, root, out) -> None:
+        """Index ``root`` into ``out`` in the background (cancel keeps what was indexed)."""
+        self.library_box.build_library(root, out)
+
+    def cancel_build(self) -> None:
+        self.library_box.cancel_build()
+
+    def _on_library_opened(self, opened: rs.OpenLibrary) -> None:
+        docs = opened.library.documents
+        for box, values in ((self.class_box, {d.label for d in docs}), (self.actor_box, {d.actor for d in docs})):
+            box.blockSignals(True)
+            box.clear()
+            box.addItems([ALL, *sorted(values)])
+            box.blockSignals(False)
+        self.query, self._query_key = None, None  # queries are at the library's rate
+        self.libraryChanged.emit()
+
+    # -- query and ranking ----------------------------------------------------------------------
+    @property
+    def source(self) -> str:
+        return self.source_box.currentData()
+
+    @property
+    def feature_set(self) -> str:
+        return self.feature_box.currentData()
+
+    def set_source(self, key: str) -> None:
+        self.source_box.setCurrentIndex(list(SOURCES).index(key))
+
+    def _on_source_changed(self, _index: int) -> None:
+        if self.source == "range" and self.region is None and self.plots is not None:
+            doc = self.session.document
+            end = doc.n_frames / doc.rate if doc else 1.0
+            self.region = pg.LinearRegionItem(values=(0.25 * end, 0.5 * end), brush=pg.mkBrush(80, 160, 80, 50))
+            self.region.setZValue(-5)
+            self.plots.plots["pitch"].addItem(self.region, ignoreBounds=True)
+        if self.region is not None:
+            self.region.setVisible(self.source == "range")
+
+    def set_range(self, start_s: float, stop_s: float) -> None:
+        """Select the query's time range (seconds) as if dragged in the plots."""
+        self.set_source("range")
+        if self.region is not None:
+            self.region.setRegion((start_s, stop_s))
+
+    def _range_frames(self) -> tuple[int, int] | None:
+        if self.region is None:
+            return None
+        rate = self.session.rate
+        lo, hi = self.region.getRegion()
+        return round(lo * rate), round(hi * rate) + 1
+
+    def set_last_recording(self, folder: str) -> None:
+        """A recording stopped: make it the query (and search, if asked and a library is open)."""
+        self.last_recording = str(folder)
+        if self.auto_box.isChecked():
+            self.set_source("recording")
+            if self.opened is not None:
+                self.search()
+
+    def _on_session_motion(self) -> None:
+        if self.source in ("current", "range"):
+            self._query_key = None
+
+    def search(self) -> None:
+        """Rank the library for the chosen query and feature set (off the GUI thread)."""
+        if self.opened is None:
+            return self._error("open or build a library first")
+        collection = self.opened.collections.get(self.feature_set)
+        if collection is None:
+            return self._error(f"{self.opened.folder}: no document has the {self.feature_set} features")
+        rate = self.opened.library.rate
+        doc = self.session.document
+        if self.source == "recording":
+            if not self.last_recording:
+                return self._error("no live recording yet: record one in the capture panel")
+            key, what = ("recording", self.last_recording), self.last_recording
+            make = (rs.query_from_path, self.last_recording, rate)
+        else:
+            if doc is None:
+                return self._error("open a file first; it is the query")
+            frames = self._range_frames() if self.source == "range" else None
+            key, what = (self.source, id(doc), frames), str(doc.path)
+            make = (_query_of_document, doc, frames, rate)
+        query = self.query if key == self._query_key else None
+        self.status.setText(f"searching {len(collection)} documents …")
+        self.search_tasks.start(_search, query, make, collection, on_done=lambda r, k=key: self._on_ranked(r, k),
+                                on_error=self._error, what=what)
+
+    def _on_ranked(self, result, key) -> None:
+        self.query, ranking = result
+        self._query_key = key
+        self.ranking = ranking
+        collection = self.opened.collections[self.feature_set]
+        self.table.show_ranking(ranking.indices, ranking.distances, collection.records)
+        self._apply_filter()
+        best = collection.records[ranking.indices[0]] if len(ranking.indices) else None
+        self.status.setText(f"{Path(self.query.name).name}: {len(ranking.indices)} ranked by "
+                            f"{rs.FEATURE_LABELS[self.feature_set]}; best {best.name if best else '-'}")
+        self.rankingChanged.emit()
+
+    def _apply_filter(self, *_args) -> None:
+        self.table.apply_filter(self.class_box.currentText(), self.actor_box.currentText())
+
+    # -- paired playback ------------------------------------------------------------------------
+    def play_hit(self, document_index: int) -> None:
+        """Align hit ``document_index`` (into the current feature collection) with the query and play both."""
+        if self.query is None or self.paired is None:
+            return
+        collection = self.opened.collections[self.feature_set]
+        record = collection.records[document_index]
+        self.play_pair(self.query, record, collection.sequences[document_index])
+
+    def play_pair(self, query: rs.Query, record, sequence, feature_set: str | None = None) -> None:
+        """Align ``record`` (feature ``sequence``) with ``query`` and play both in the paired view."""
+        doc = self.session.document
+        shown = doc if doc is not None and str(doc.path) == query.name else None
+        self.status.setText(f"aligning with {record.name} …")
+        self.pair_tasks.start(prepare_pair, query, shown, query.name, record, sequence,
+                              feature_set or self.feature_set,
+                              self.opened.library.rate, on_done=self._on_pair_ready, on_error=self._error,
+                              what=record.path)
+
+    def _on_pair_ready(self, pair) -> None:
+        self.paired.show_pair(pair)
+        self.status.setText(pair.match_label)
+        self.hitPlayed.emit()
+
+    def _error(self, message: str) -> None:
+        self.errors.append(message)
+        self.status.setText(message)
+
+    def shutdown(self) -> None:
+        self.library_box.shutdown()
+        for runner in (self.search_tasks, self.pair_tasks):
+            runner.shutdown()
+
+
+def _query_of_document(state, document, frames, rate: float) -> rs.Query:
+    return rs.make_query(document.sensors, str(document.path), rate, frames)
+
+
+def _search(state, query, make, collection):
+    """Worker: make the query if it is not cached, then rank the library for it."""
+    if query is None:
+        fn, *args = make
+        query = fn(state, *args)
+    return query, rs.rank_query(state, query, collection)

@@ -1,0 +1,224 @@
+"""The 3D view: a pyvistaqt ``QtInteractor`` driven by the session.
+
+``auto_update=False``: the view renders exactly once per session change, so the
+session (and the playback clock behind it) sets the pace.  Click a marker to
+select it; hover a sensor triad to see its name; camera presets front, side,
+top and reset; optionally the camera follows the body.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import pyvista as pv
+from pyvistaqt import QtInteractor
+from PySide6.QtCore import QEvent, QObject, QPoint
+from PySide6.QtWidgets import QToolTip, QVBoxLayout, QWidget
+
+from app.ui.session import Session
+from app.ui.view3d.camera import frame_points
+from app.ui.view3d.picking import nearest_within, project_to_display, qt_to_display
+from app.ui.view3d.scene import BodyScene
+
+# MSAA costs ~4x fill rate; with software OpenGL (llvmpipe under Xvfb, remote desktops) it halved the
+# frame rate (benchmarks/bench_playback.py), so it is off unless XMODAL_MSAA asks for it.
+MULTI_SAMPLES = int(os.environ.get("XMODAL_MSAA", "0"))
+CLICK_SLOP_PX = 4  # a press and release closer than this is a click, not a camera drag
+# Camera direction (from the focal point towards the camera) and view-up of each preset; the performer
+# starts facing +X in HDM05 and the demo, so "front" looks at them from +X.
+# Front and side look slightly down so the floor grid reads as a floor, not as a line.
+PRESETS = {"front": ((1, 0, 0.2), (0, 0, 1)), "side": ((0, -1, 0.2), (0, 0, 1)), "top": ((0, 0, 1), (1, 0, 0)),
+           "reset": ((1, -1.2, 0.5), (0, 0, 1))}
+FRAME_MARGIN = 0.12  # of the view, around the body at the current frame: room to move before it leaves
+
+
+class View3D(QWidget):
+    """3D view of the session's document (markers, bones, triads, selection)."""
+
+    def __init__(self, session: Session, parent: QWidget | None = None):
+        super().__init__(parent)
+        self.session = session
+        self.plotter = QtInteractor(self, auto_update=False, multi_samples=MULTI_SAMPLES)
+        self.plotter.setAcceptDrops(False)  # drops go to the main window, which opens files
+        layout = QVBoxLayout(self)
+        layout.setContentsMargins(0, 0, 0, 0)
+        layout.addWidget(self.plotter.interactor)
+        self.plotter.set_background("white", top="#dde6ef")
+        self.plotter.add_axes(interactive=False, line_width=3)
+        self.scene = BodyScene(self.plotter)
+        self._static: list = []  # the floor and the world axes
+        self._floor_key: tuple | None = None  # (size, centre) of the floor drawn
+        self._floor_mesh = None
+        self._press: QPoint | None = None
+        self._follow_anchor: np.ndarray | None = None
+        self.renders = 0
+        self.plotter.interactor.installEventFilter(self)
+        session.motionChanged.connect(self._on_session_motion)
+        session.frameChanged.connect(self._on_session_frame)
+        session.selectionChanged.connect(self._on_session_selection)
+        session.optionChanged.connect(self._on_session_option)
+
+    # -- session -> view ------------------------------------------------------------------------
+    def _on_session_motion(self) -> None:
+        doc = self.session.document
+        if doc is None:
+            for actor in self._static:
+                self.plotter.remove_actor(actor, render=False)
+            self._static, self._floor_key = [], None
+            return
+        self.scene.build(doc)
+        self._add_floor_and_axes()
+        self.scene.set_labels_visible(self.session.options["labels"])
+        self.scene.show_frame(self.session.frame, self.session.selection)
+        self.camera_preset("reset")
+
+    def _add_floor_and_axes(self) -> None:
+        """A 0.5 m grid under the body and the world axes: created once, the grid's mesh refitted in place
+        when a document needs another floor (re-adding the actors cost ~40-50 ms per opened file)."""
+        doc = self.session.document
+        if doc.body is not None and np.isfinite(doc.body.points).any():
+            lo = np.nanmin(doc.body.points.reshape(-1, 3), axis=0)
+            hi = np.nanmax(doc.body.points.reshape(-1, 3), axis=0)
+        else:
+            lo, hi = np.array([-1.0, -1.0, 0.0]), np.array([1.0, 1.0, 0.0])
+        size = float(np.ceil(max(hi[0] - lo[0], hi[1] - lo[1], 2.0) + 2.0))
+        centre = (float(np.round((lo[0] + hi[0]) / 2)), float(np.round((lo[1] + hi[1]) / 2)), 0.0)
+        if self._floor_key == (size, centre):
+            return
+        self._floor_key = (size, centre)
+        floor = pv.Plane(center=centre, direction=(0, 0, 1), i_size=size, j_size=size,
+                         i_resolution=int(size * 2), j_resolution=int(size * 2))  # 0.5 m squares
+        if self._static:
+            self._floor_mesh.copy_from(floor)
+            return
+        self._floor_mesh = floor
+        self._static.append(self.plotter.add_mesh(floor, style="wireframe", color="#b8c0c8", line_width=1,
+                                                  pickable=False, reset_camera=False, name="floor"))
+        for axis, colour in enumerate(("#e02828", "#28be28", "#2850f0")):
+            end = np.zeros(3)
+            end[axis] = 0.5
+            self._static.append(self.plotter.add_mesh(pv.Line((0, 0, 0), end), color=colour, line_width=4,
+                                                      pickable=False, reset_camera=False, name=f"world{axis}"))
+
+    def _on_session_frame(self, frame: int) -> None:
+        self.scene.show_frame(frame, self.session.selection)
+        if self.session.options["follow"]:
+            self._follow(frame)
+        self.render()
+
+    def _on_session_selection(self, label: str) -> None:
+        self.scene.set_trajectory(label, self.session.options["trajectory"])
+        self.scene.show_frame(self.session.frame, label)
+        self.render()
+
+    def _on_session_option(self, name: str, value) -> None:
+        if name == "labels":
+            self.scene.set_labels_visible(value)
+        elif name == "trajectory":
+            self.scene.set_trajectory(self.session.selection, value)
+        elif name == "follow":
+            self._follow_anchor = None
+            if value:
+                self._follow(self.session.frame)
+        else:
+            return
+        self.render()
+
+    def render(self) -> None:
+        self.renders += 1
+        self.plotter.render()
+
+    # -- camera ---------------------------------------------------------------------------------
+    def camera_preset(self, name: str) -> None:
+        """Look at the body from ``name`` in :data:`PRESETS` and fit it in the view."""
+        direction, up = PRESETS[name]
+        centre = self.scene.body_centre(self.session.frame)
+        self.plotter.view_vector(direction, viewup=up)
+        doc = self.session.document
+        if centre is None or not frame_points(self.plotter.renderer, doc.body.points[self.session.frame],
+                                              direction, up, margin=FRAME_MARGIN):
+            self.plotter.reset_camera()
+        self.plotter.renderer.ResetCameraClippingRange()  # the floor and the axes too, not only the body
+        self._follow_anchor = centre
+        self.render()
+
+    def _follow(self, frame: int) -> None:
+        centre = self.scene.body_centre(frame)
+        if centre is None:
+            return
+        if self._follow_anchor is not None:
+            delta = centre - self._follow_anchor
+            delta[2] = 0.0  # follow across the floor; bobbing up and down would shake the view
+            camera = self.plotter.camera
+            camera.position = tuple(np.add(camera.position, delta))
+            camera.focal_point = tuple(np.add(camera.focal_point, delta))
+        self._follow_anchor = centre
+
+    def camera_state(self) -> dict:
+        """Camera position, focal point and view-up (metres), JSON-ready."""
+        camera = self.plotter.camera
+        return {"position": list(camera.position), "focal_point": list(camera.focal_point),
+                "up": list(camera.up)}
+
+    def set_camera_state(self, state: dict) -> None:
+        """Restore :meth:`camera_state`; malformed entries are ignored."""
+        try:
+            position, focal, up = (tuple(float(v) for v in state[k]) for k in ("position", "focal_point", "up"))
+        except (KeyError, TypeError, ValueError):
+            return
+        camera = self.plotter.camera
+        camera.position, camera.focal_point, camera.up = position, focal, up
+        self._follow_anchor = self.scene.body_centre(self.session.frame)
+        self.render()
+
+    # -- picking --------------------------------------------------------------------------------
+    def marker_at(self, x: float, y: float) -> str:
+        """Label of the visible marker under Qt widget position ``(x, y)``, or ""."""
+        doc = self.session.document
+        if doc is None or doc.body is None:
+            return ""
+        xyz = np.array(doc.body.points[self.session.frame])
+        xy = project_to_display(self.plotter.renderer, xyz)
+        hit = nearest_within(xy, *qt_to_display(self.plotter.interactor, x, y))
+        return doc.body.labels[hit] if hit is not None else ""
+
+    def sensor_at(self, x: float, y: float) -> str:
+        """Name of the sensor whose triad (origin or axis tip) is under ``(x, y)``, or ""."""
+        doc = self.session.document
+        if doc is None or doc.triads is None:
+            return ""
+        pts = doc.triads[self.session.frame].reshape(-1, 3)
+        hit = nearest_within(project_to_display(self.plotter.renderer, pts),
+                             *qt_to_display(self.plotter.interactor, x, y))
+        return doc.sensor_names[hit // 4] if hit is not None else ""
+
+    def display_position(self, label: str) -> QPoint:
+        """Qt widget position of marker ``label`` at the current frame (for tests and tooltips)."""
+        doc = self.session.document
+        xyz = doc.body.points[self.session.frame, doc.body.labels.index(label)]
+        x, y = project_to_display(self.plotter.renderer, xyz[None])[0]
+        ratio = self.plotter.interactor.devicePixelRatioF()
+        return QPoint(round(x / ratio), round(self.plotter.interactor.height() - y / ratio))
+
+    def eventFilter(self, watched: QObject, event: QEvent) -> bool:  # noqa: N802 - Qt override
+        kind = event.type()
+        if kind == QEvent.Type.MouseButtonPress:
+            self._press = event.position().toPoint()
+        elif kind == QEvent.Type.MouseButtonRelease and self._press is not None:
+            pos = event.position().toPoint()
+            if (pos - self._press).manhattanLength() <= CLICK_SLOP_PX:
+                self.session.set_selection(self.marker_at(pos.x(), pos.y()))
+            self._press = None
+        elif kind == QEvent.Type.MouseMove and not event.buttons():
+            pos = event.position().toPoint()
+            name = self.sensor_at(pos.x(), pos.y())
+            if name:
+                QToolTip.showText(event.globalPosition().toPoint(), name.replace("_", " "), self)
+            else:
+                QToolTip.hideText()
+        return False  # the interactor still rotates and zooms
+
+    def shutdown(self) -> None:
+        """Release the render window (call before the widget is destroyed)."""
+        self.plotter.close()

@@ -1,0 +1,1 @@
+"""The main window: composition of the panels, menus and actions, file opening, exports."""
