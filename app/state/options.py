@@ -4,7 +4,7 @@ from __future__ import annotations
 
 DEFAULT_OPTIONS = {
     "labels": False,      # marker labels in the 3D view
-    "follow": False,      # camera follows the body
+    "follow": True,       # camera follows the body (so it never walks out of the view)
     "trajectory": True,   # draw the selected marker's trajectory
     "speed": 1.0,         # playback speed, 0.1x .. 4x
     "loop": True,         # playback wraps at the end

@@ -97,3 +97,22 @@ def overlay_at(real: InertialRecording, virtual: InertialRecording, offset_s: fl
 def estimate_offset(real: InertialRecording, virtual: InertialRecording) -> float:
     """Automatic time offset in seconds, by cross-correlating acceleration magnitudes."""
     return estimate_time_offset(real, virtual, signal_kind="acc", sensors=shared_names(real, virtual)).offset
+
+
+def prepare_overlay(real: InertialRecording, virtual: InertialRecording,
+                    offset_s: float | None = None) -> MeasuredOverlay:
+    """The overlay of ``real`` over ``virtual``, its offset estimated when ``offset_s`` is None.
+
+    The expensive part of opening a recording beside a mocap file (resampling, cross-correlation,
+    features of every shared sensor), so the window runs it in a worker.
+
+    Raises
+    ------
+    ValueError
+        If the recordings share no sensor.
+    """
+    if offset_s is None:
+        if not shared_names(real, virtual):
+            overlay_at(real, virtual, 0.0)  # raises the "no shared sensor" message
+        offset_s = estimate_offset(real, virtual)
+    return overlay_at(real, virtual, offset_s)

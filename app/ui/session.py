@@ -22,7 +22,7 @@ from PySide6.QtCore import QObject, Signal
 from app.core.inertial import InertialRecording
 from app.state.document import MotionDocument
 from app.state.options import DEFAULT_OPTIONS, SPEED_RANGE, checked_option
-from app.state.signals import MeasuredOverlay, estimate_offset, overlay_at
+from app.state.signals import MeasuredOverlay, estimate_offset, overlay_at, prepare_overlay
 
 __all__ = ["DEFAULT_OPTIONS", "SPEED_RANGE", "Session"]
 
@@ -62,8 +62,8 @@ class Session(QObject):
         return self.overlay.offset_s if self.overlay else 0.0
 
     def set_document(self, document: MotionDocument | None) -> None:
-        """Show ``document``; the overlay is re-shifted onto it (or dropped if it no longer fits)."""
-        real = self.overlay.recording if self.overlay else None
+        """Show ``document``.  An overlay is dropped: it was drawn over the file it was opened beside, and on
+        another file its estimated offset would be meaningless (open it again beside the new file)."""
         self.document = document
         self.overlay = None
         self.frame = 0
@@ -74,16 +74,14 @@ class Session(QObject):
         self.frameChanged.emit(0)
         self.selectionChanged.emit("")
         self.sensorChanged.emit(self.sensor)
-        if real is not None and document is not None and not document.is_inertial:
-            try:
-                self.set_measured(real)
-            except ValueError:  # the new file shares no sensors with the old overlay: drop it
-                self.measuredChanged.emit()
-        else:
-            self.measuredChanged.emit()
+        self.measuredChanged.emit()
+        self.offsetChanged.emit(0.0)
 
     def set_measured(self, recording: InertialRecording | None, offset_s: float | None = None) -> None:
         """Draw a real recording over the virtual sensors; ``offset_s`` None estimates it.
+
+        This computes the overlay here (on the caller's thread); the window prepares it in a worker
+        instead (:func:`~app.state.signals.prepare_overlay`) and hands it to :meth:`set_overlay`.
 
         Raises
         ------
@@ -91,17 +89,31 @@ class Session(QObject):
             If no document is open or the recording shares no sensor with it.
         """
         if recording is None:
-            self.overlay = None
-        else:
-            if self.document is None or self.document.is_inertial:
-                raise ValueError("open a mocap file (C3D or ASF/AMC) first; the Xsens recording is drawn over "
-                                 "its virtual sensors")
-            virtual = self.document.sensors
-            if offset_s is None:
-                offset_s = estimate_offset(recording, virtual)
-            self.overlay = overlay_at(recording, virtual, offset_s)
+            self.set_overlay(None)
+            return
+        self._check_mocap()
+        self.set_overlay(prepare_overlay(recording, self.document.sensors, offset_s), self.document.sensors)
+
+    def set_overlay(self, overlay: MeasuredOverlay | None, virtual: InertialRecording | None = None) -> None:
+        """Show an overlay computed beforehand over ``virtual`` (which must be the open document's sensors).
+
+        Raises
+        ------
+        ValueError
+            If no mocap document is open, or ``virtual`` is not its virtual sensors (it changed meanwhile).
+        """
+        if overlay is not None:
+            self._check_mocap()
+            if virtual is not self.document.sensors:
+                raise ValueError("the overlay was computed for another file; open the recording again")
+        self.overlay = overlay
         self.measuredChanged.emit()
         self.offsetChanged.emit(self.offset)
+
+    def _check_mocap(self) -> None:
+        if self.document is None or self.document.is_inertial:
+            raise ValueError("open a mocap file (C3D or ASF/AMC) first; the Xsens recording is drawn over "
+                             "its virtual sensors")
 
     def set_offset(self, offset_s: float) -> None:
         """Shift the overlay to ``offset_s`` seconds (no-op without an overlay)."""

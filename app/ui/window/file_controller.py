@@ -2,18 +2,21 @@
 
 Loads run in :class:`~app.ui.workers.file_loader.FileLoader`; results are applied here, on
 the GUI thread.  An Xsens recording opened while a mocap file is shown becomes
-its overlay ("opened beside"); the overlay may arrive before its mocap file, in
+its overlay ("opened beside"; resampled, offset-estimated and turned into plotted
+signals in the loader's worker, not on the GUI thread); the overlay may arrive before its mocap file, in
 which case it waits.  Every failure becomes ``error(message)``, which the window
 shows as a dialog; nothing here raises into Qt.
 """
 
 from __future__ import annotations
 
+from functools import partial
 from pathlib import Path
 
 from PySide6.QtCore import QObject, QSettings, Signal
 
 from app.core.inertial import InertialRecording
+from app.state.signals import MeasuredOverlay, prepare_overlay
 from app.state.document import MotionDocument
 from app.ui.workers.file_loader import MEASURED, PRIMARY, FileLoader
 from app.ui.session import Session
@@ -40,16 +43,24 @@ class FileController(QObject):
         self._pending_state: dict | None = None
         self._measured_offset: float | None = None
         self._primary_loading = False
+        self._as_document = False  # the latest primary load replaces the shown file even if it is inertial
 
-    def open(self, path: str | Path) -> None:
-        """Open ``path`` as the shown file (an Xsens recording beside a mocap file becomes its overlay)."""
+    def open(self, path: str | Path, as_document: bool = False) -> None:
+        """Open ``path`` as the shown file; an Xsens recording opened while a mocap file is shown becomes
+        that file's overlay unless ``as_document`` (then it replaces the mocap file, overlay and all)."""
         self._primary_loading = True
-        self.loader.load(path, PRIMARY)
+        self._as_document = bool(as_document)
+        self.loader.load(path, PRIMARY, prepare=partial(_beside, None if as_document else self._virtual(), None))
 
     def open_measured(self, path: str | Path, offset_s: float | None = None) -> None:
         """Open an Xsens recording to draw over the mocap file's virtual sensors."""
         self._measured_offset = offset_s
-        self.loader.load(path, MEASURED)
+        self.loader.load(path, MEASURED, prepare=partial(_beside, self._virtual(), offset_s))
+
+    def _virtual(self) -> InertialRecording | None:
+        """The virtual sensors of the shown mocap file (what a recording opened now is drawn over)."""
+        doc = self.session.document
+        return doc.sensors if doc is not None and not doc.is_inertial else None
 
     def restore(self, state: dict) -> None:
         """Open what a session file names, then apply its frame, sensor, selection and offset."""
@@ -69,40 +80,49 @@ class FileController(QObject):
     def _on_loader_loaded(self, role: str, path: str, result) -> None:
         if role == PRIMARY:
             self._primary_loading = False
+        result, prepared = result  # what was read, and the overlay prepared beside it (see _beside)
         try:
             if role == PRIMARY:
-                self._apply_document(path, result)
+                self._apply_document(path, result, prepared)
             else:
                 recording = result if isinstance(result, InertialRecording) else None
                 if recording is None:
                     self.error.emit(f"{path}: this is a {type(result).__name__}, not an Xsens recording; "
                                     "open it with File ▸ Open instead")
                     return
-                self._apply_measured(path, recording, self._measured_offset)
+                self._apply_measured(path, recording, self._measured_offset, prepared)
         except ValueError as exc:  # e.g. the overlay shares no sensor with the mocap file
             self.error.emit(f"{path}: {exc}")
         else:
             self._remember(path)
 
-    def _apply_document(self, path: str, document: MotionDocument) -> None:
+    def _apply_document(self, path: str, document: MotionDocument, prepared=None) -> None:
         shown = self.session.document
-        if document.is_inertial and shown is not None and not shown.is_inertial:
-            self._apply_measured(path, document.motion, None)
+        if document.is_inertial and shown is not None and not shown.is_inertial and not self._as_document:
+            self._apply_measured(path, document.motion, None, prepared)
             return
-        self.session.set_document(document)
+        self.session.set_document(document)  # drops the overlay of the file it replaces
+        self.measured_path = None
         if self._pending_measured is not None:
             pending, self._pending_measured = self._pending_measured, None
             self._apply_measured(*pending)
         self._apply_pending_state()
 
-    def _apply_measured(self, path: str, recording: InertialRecording, offset_s: float | None) -> None:
+    def _apply_measured(self, path: str, recording: InertialRecording, offset_s: float | None,
+                        prepared: tuple | None = None) -> None:
         shown = self.session.document
         if self._primary_loading:  # its mocap file is still being read: apply once it is shown
             self._pending_measured = (path, recording, offset_s)
             return
         if shown is None or shown.is_inertial:
             raise ValueError("an Xsens recording is drawn beside a mocap file; open a C3D or AMC file first")
-        self.session.set_measured(recording, offset_s)
+        overlay, virtual, problem = prepared if prepared is not None else (None, None, None)
+        if virtual is shown.sensors and problem is not None:
+            raise ValueError(problem)
+        if virtual is shown.sensors and overlay is not None:
+            self.session.set_overlay(overlay, virtual)  # computed in the loader's worker
+        else:  # the shown file changed while it loaded (or a session restore): compute it now
+            self.session.set_measured(recording, offset_s)
         self.measured_path = path
         self._apply_pending_state()
 
@@ -125,3 +145,19 @@ class FileController(QObject):
             self._primary_loading = False
         self._pending_state = None
         self.error.emit(message)
+
+
+def _beside(virtual: InertialRecording | None, offset_s: float | None, result):
+    """Worker side of opening a recording beside a mocap file: ``(result, (overlay, virtual, problem))``.
+
+    ``result`` is what the loader read (a motion, or a document for a primary load); when it is an Xsens
+    recording and a mocap file was shown (``virtual``), its overlay is prepared here, off the GUI thread.
+    """
+    recording = result.motion if isinstance(result, MotionDocument) and result.is_inertial else result
+    if virtual is None or not isinstance(recording, InertialRecording):
+        return result, None
+    try:
+        overlay: MeasuredOverlay | None = prepare_overlay(recording, virtual, offset_s)
+    except ValueError as exc:
+        return result, (None, virtual, str(exc))
+    return result, (overlay, virtual, None)
