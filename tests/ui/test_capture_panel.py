@@ -81,11 +81,15 @@ def test_record_shows_live_triads_plots_counters_then_opens_the_take(qtbot, capt
     qtbot.waitUntil(lambda: window.session.document.path == Path(demo.c3d) and not window.files.loader.busy,
                     timeout=60_000)
     scene = window.view3d.scene
-    assert "markers" in scene.actors and not any(actor.GetVisibility() for actor in scene.actors.values())
+    renderer = window.view3d.plotter.renderer
+    assert "markers" in scene.actors and not scene.shown  # the live figure layer covers the body
+    assert not any(renderer.HasViewProp(actor) for actor in scene.actors.values())
     capture.disconnect_device()
     qtbot.waitUntil(lambda: capture.state == "idle", timeout=10_000)
     assert capture.figure is None and capture.demo is None
-    assert scene.actors["markers"].GetVisibility() and scene.actors["bones"].GetVisibility()  # shown again
+    assert scene.shown and all(renderer.HasViewProp(scene.actors[k]) for k in ("markers", "bones"))  # back
+    assert scene.actors["markers"].GetVisibility() and scene.actors["bones"].GetVisibility()
+    assert "live" not in window.view3d.layers
 
 
 def test_a_vanished_port_shows_a_message_and_keeps_the_recording(qtbot, capture, window, wait_opened):

@@ -28,12 +28,16 @@ class LiveSignals:
     acc : (n, D, 3) float, m/s²
     theta_tilde, theta : (n, D) float, degrees
         Pitch from the acceleration direction (eqs. 2-3) and from the orientation (eqs. 6-7).
+    phi_tilde, phi : (n, D) float, degrees
+        Roll, the same two ways.
     """
 
     times: np.ndarray
     acc: np.ndarray
     theta_tilde: np.ndarray
     theta: np.ndarray
+    phi_tilde: np.ndarray
+    phi: np.ndarray
 
 
 def live_signals(block, rate: float) -> LiveSignals:
@@ -44,8 +48,8 @@ def live_signals(block, rate: float) -> LiveSignals:
     norm = np.linalg.norm(acc, axis=2, keepdims=True)
     with np.errstate(invalid="ignore", divide="ignore"):
         a_hat = np.where(norm > 0, acc / norm, np.nan)
-    tilde = np.degrees(pitch_roll(a_hat.reshape(-1, 3))[0]).reshape(n, d)
+    tilde, phi_tilde = (np.degrees(v).reshape(n, d) for v in pitch_roll(a_hat.reshape(-1, 3)))
     quat = np.asarray(block.quat, dtype=float).reshape(-1, 4)
     g_hat = rotations.rotate_inverse(quat, UP) if len(quat) else np.zeros((0, 3))
-    theta = np.degrees(pitch_roll(g_hat)[0]).reshape(n, d)
-    return LiveSignals(times.astype(float), acc, tilde, theta)
+    theta, phi = (np.degrees(v).reshape(n, d) for v in pitch_roll(g_hat))
+    return LiveSignals(times.astype(float), acc, tilde, theta, phi_tilde, phi)

@@ -6,7 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from PySide6.QtWidgets import (QCheckBox, QComboBox, QDoubleSpinBox, QFileDialog, QFormLayout, QHBoxLayout,
-                               QLabel, QPushButton, QWidget)
+                               QLabel, QPushButton, QSizePolicy, QWidget)
 
 from app.io.mtx.port import available_ports
 from app.state.capture.device import BAUD_CHOICES, DEMO_PORT, OUTPUTS, CaptureRequest
@@ -67,6 +67,10 @@ class CaptureForm(QWidget):
         form.addRow("Recordings:", folder)
         self.set_out_root(self.out_root)
         self.refresh_ports()
+        for box in (self.port_box, self.baud_box, self.kind_box):  # long entries elide; the dock keeps its width
+            box.setSizeAdjustPolicy(QComboBox.SizeAdjustPolicy.AdjustToMinimumContentsLengthWithIcon)
+            box.setMinimumContentsLength(8)
+        self.folder_label.setSizePolicy(QSizePolicy.Policy.Ignored, QSizePolicy.Policy.Preferred)
 
     def refresh_ports(self) -> None:
         """The demo device first, then every port the system lists."""

@@ -9,8 +9,10 @@ before anything is recorded; nothing is written until Record.  Record attaches
 a :class:`~app.io.mtx.recorder.Recorder` to the running stream at a frame
 boundary (no reconnect, no gap in the preview); its raw ``.xbus`` log and its
 MT Manager exports reach the disk as the samples arrive; Stop detaches it,
-closes its files and goes back to the preview; the take folder opens like any
-file.
+closes its files and goes back to the preview; the take folder opens as its own
+document (or, with "Record against the open file", over the open mocap file).
+The panel's state (connection, sensors, take) is mirrored in a Qt-free
+:class:`~app.state.capture.model.CaptureState` that other panels subscribe to.
 Everything that blocks on the port or the disk runs in the panel's
 :class:`~app.ui.workers.tasks.TaskRunner`.  A port that vanishes ends the connection
 with a message naming it, and a recording still writes everything received.
@@ -23,17 +25,23 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from PySide6.QtCore import Signal
-from PySide6.QtWidgets import QHBoxLayout, QLabel, QPlainTextEdit, QPushButton, QVBoxLayout, QWidget
+from PySide6.QtCore import Qt, Signal
+from PySide6.QtWidgets import (QCheckBox, QHBoxLayout, QLabel, QPlainTextEdit, QPushButton, QScrollArea, QSizePolicy,
+                               QVBoxLayout, QWidget)
 
 from app.io.device_mapping import duplicates_message, valid_mapping
 from app.state.capture import device as dev
+from app.state.capture.model import CaptureState, TakeFinished
 from app.ui.capture.form import CaptureForm
 from app.ui.capture.places import PlacesDialog, place_label
 from app.ui.capture.plots import LivePlots
 from app.ui.capture.preview import LivePreview
 from app.ui.settings import app_settings, save_places, saved_places
 from app.ui.workers.tasks import TaskRunner
+
+
+PANEL_WIDTH_PX = 380  # the dock keeps this width in every state (Connect, Record, Stop used to resize it)
+FILES_HEIGHT_PX = 96
 
 
 class CapturePanel(QWidget):
@@ -43,16 +51,17 @@ class CapturePanel(QWidget):
     stateChanged = Signal(str)
 
     def __init__(self, view3d=None, open_path=None, out_root: Path | None = None, parent: QWidget | None = None,
-                 settings=None):
+                 settings=None, state: CaptureState | None = None):
         super().__init__(parent)
         self.view3d = view3d
         self.open_path = open_path
+        self.model = state if state is not None else CaptureState()
         self.settings = settings if settings is not None else app_settings()
         self.runner = TaskRunner(self)
         self.form = CaptureForm(out_root or Path.home() / "xmodal-recordings")
         self.connect_button = QPushButton("Connect")
         self.connect_button.setToolTip("Connect and show the sensors live; nothing is written until Record")
-        self.connect_button.clicked.connect(self._on_connect_clicked)
+        self.connect_button.clicked.connect(self.toggle_connection)
         self.record_button = QPushButton("● Record")
         self.record_button.clicked.connect(self.record)
         self.stop_button = QPushButton("■ Stop")
@@ -60,6 +69,9 @@ class CapturePanel(QWidget):
         self.places_button = QPushButton("Body places…")
         self.places_button.setToolTip("Which connected MTx sits on which body place (load / save a mapping file)")
         self.places_button.clicked.connect(self.edit_places)
+        self.against_box = QCheckBox("Record against the open file")
+        self.against_box.setToolTip("Draw the finished take over the open mocap file's virtual sensors instead of "
+                                    "opening it as its own document")
         buttons = QHBoxLayout()
         for button in (self.connect_button, self.record_button, self.stop_button, self.places_button):
             buttons.addWidget(button)
@@ -70,16 +82,27 @@ class CapturePanel(QWidget):
         self.counters = QLabel("not connected")
         self.file_label = QLabel("")
         self.file_label.setWordWrap(True)
+        self.file_label.setTextInteractionFlags(Qt.TextInteractionFlag.TextSelectableByMouse)
+        self.file_label.setAlignment(Qt.AlignmentFlag.AlignTop | Qt.AlignmentFlag.AlignLeft)
+        self.files_view = QScrollArea()  # the written files of a take scroll; they never push the panel longer
+        self.files_view.setWidget(self.file_label)
+        self.files_view.setWidgetResizable(True)
+        self.files_view.setMaximumHeight(FILES_HEIGHT_PX)
+        self.files_view.setFrameShape(QScrollArea.Shape.NoFrame)
         self.message = QLabel("")
         self.message.setWordWrap(True)
         self.message.setStyleSheet("color: #a33;")
+        for label in (self.counters, self.file_label, self.message):  # long texts wrap, never widen the dock
+            label.setWordWrap(True)
+            label.setSizePolicy(QSizePolicy.Policy.Ignored, QSizePolicy.Policy.Preferred)
         self.plots = LivePlots()
         layout = QVBoxLayout(self)
         layout.addWidget(self.form)
         layout.addLayout(buttons)
+        layout.addWidget(self.against_box)
         layout.addWidget(self.info_text)
         layout.addWidget(self.counters)
-        layout.addWidget(self.file_label)
+        layout.addWidget(self.files_view)
         layout.addWidget(self.message)
         layout.addWidget(self.plots, 1)
         self.preview = LivePreview(self.plots, self.counters, view3d, self)
@@ -113,6 +136,7 @@ class CapturePanel(QWidget):
         self.record_button.setEnabled(state == "connected")
         self.stop_button.setEnabled(state == "recording")
         self.places_button.setEnabled(state == "connected")
+        self.model.set_state(state)
         self.stateChanged.emit(state)
 
     def _fail(self, message: str) -> None:
@@ -125,6 +149,7 @@ class CapturePanel(QWidget):
         if self.places_dialog is not None:
             self.places_dialog.reject()
         connection, self.session, self.demo = (self.session, self.demo), None, None
+        self.model.set_connection(None)
         if connection == (None, None):
             self._set_state("idle")
             return
@@ -134,7 +159,8 @@ class CapturePanel(QWidget):
                           what=connection[0].port_name)
 
     # -- connect --------------------------------------------------------------------------------
-    def _on_connect_clicked(self) -> None:
+    def toggle_connection(self) -> None:
+        """Connect when idle, disconnect when connected (the Connect button and the Capture menu)."""
         if self.state == "connected":
             self.disconnect_device()
         else:
@@ -164,6 +190,7 @@ class CapturePanel(QWidget):
         self.places = saved if valid_mapping(saved, ids) else default
         self._show_info()
         self._set_state("connected")
+        self.model.set_connection(self.session, self._names())
         self.preview.begin(self.session, self._names())
 
     def _device_ids(self) -> list[str]:
@@ -184,6 +211,7 @@ class CapturePanel(QWidget):
             self._release()
 
     def _on_lost(self, reason: str) -> None:
+        self.model.report_lost(reason)
         port = self.session.port_name if self.session is not None else "the port"
         if self.state == "connected":
             self.message.setText(f"{port}: the device was lost ({reason}); nothing was being recorded")
@@ -218,6 +246,7 @@ class CapturePanel(QWidget):
         self.places = {did: places[did] for did in self._device_ids() if places.get(did)}
         save_places(self.settings, self._device_ids(), self.places)
         self._show_info()
+        self.model.set_sensors(self._names())
         self.preview.set_names(self._names())
         return True
 
@@ -239,6 +268,7 @@ class CapturePanel(QWidget):
     def _on_recording_started(self, recorder) -> None:
         self.recorder = recorder
         self.file_label.setText(f"writing {recorder.log_path}")
+        self.model.set_take(str(recorder.out))
         self._set_state("recording")
         self.preview.recorder = recorder
         if self.session.ended:  # lost while starting
@@ -272,10 +302,13 @@ class CapturePanel(QWidget):
         out = self.recorder.out
         if result.exports:
             self.last_recording = out
-            if self.open_path is not None:
-                self.open_path(str(out))
+            as_document = not self.against_box.isChecked()
+            if self.open_path is not None:  # its own document, unless asked to record against the open file
+                self.open_path(str(out), as_document)
+            self.model.finish_take(TakeFinished(str(out), as_document))
             self.recordingFinished.emit(str(out))
         else:
+            self.model.set_take(None)
             self.message.setText(f"{out}: no samples were received; only the raw log was written")
 
     def _on_stop_failed(self, message: str) -> None:

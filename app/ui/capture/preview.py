@@ -10,10 +10,11 @@ which numbers they show: in the preview everything since Connect (samples,
 rate, dropped by the sample counter, corrupted frames), while recording those of
 the take.  A port that vanishes is reported once through :attr:`LivePreview.lost`.
 
-The open file's actors are hidden while the live figure is shown (its body
-would stand in the way) and kept hidden when the scene shows them again, e.g.
-when the take just recorded opens while the preview goes on; they come back at
-Disconnect.
+The live figure is a :class:`~app.ui.view3d.live_figure.LiveFigureLayer` of the
+window's 3D view: the view hides the open file's body while it is shown (it would
+stand in the way), also when the take just recorded opens while the preview goes
+on, and shows it again at Disconnect.  Nothing here touches the view's actors or
+camera.
 """
 
 from __future__ import annotations
@@ -25,12 +26,12 @@ from PySide6.QtWidgets import QLabel
 
 from app.io.mtx.recorder import Recorder, RecorderStatus
 from app.state.capture.live_signals import live_signals
-from app.ui.view3d.sensor_figure import SensorFigure
+from app.ui.view3d.live_figure import LiveFigureLayer
 from app.ui.capture.plots import WINDOW_S, LivePlots
 
 LIVE_HZ = 30
-LIVE_VIEW = (1, -1.2, 0.5)
-LIVE_BOUNDS = (-0.6, 0.6, -0.6, 0.6, 0.0, 1.8)  # the reference pose, metres
+LIVE_LAYER = "live"  # the name of the live figure among the 3D view's layers
+LIVE_PRIORITY = 10  # over an inertial file's sensor frames: the device is what is shown while connected
 
 
 class RateMeter:
@@ -72,16 +73,13 @@ class LivePreview(QObject):
         self.timer.timeout.connect(self.tick)
         self.session = None
         self.recorder: Recorder | None = None  # attached by the panel while recording
-        self.figure: SensorFigure | None = None
+        self.figure: LiveFigureLayer | None = None
         self.names: list[str] = []
         self.last_status: RecorderStatus | None = None  # of the recording
         self.preview_status: RecorderStatus | None = None  # since Connect
-        self._hidden: dict[int, object] = {}
         self._lost = False
         self._connected_at = 0.0
         self._meter = RateMeter()
-        if view3d is not None:
-            view3d.session.motionChanged.connect(self._on_document_changed)
 
     # -- connection -----------------------------------------------------------------------------
     def begin(self, session, names) -> None:
@@ -99,12 +97,7 @@ class LivePreview(QObject):
         self.names = list(names)
         self.plots.set_sensors(self.names)
         if self.session is not None and self.view3d is not None:
-            if self.figure is not None:
-                self.figure.remove()
-            self.figure = SensorFigure(self.view3d.plotter, self.names)
-            self._keep_hidden()
-            self._aim_camera()
-            self.view3d.render()
+            self.figure = self.view3d.add_layer(LIVE_LAYER, LiveFigureLayer(self.names, priority=LIVE_PRIORITY))
 
     def end(self) -> None:
         """Stop drawing and give the 3D view back to the open file."""
@@ -132,7 +125,6 @@ class LivePreview(QObject):
             self.plots.show(live_signals(block, rate))
             if self.figure is not None:
                 self.figure.show(block.quat[-1])
-                self._keep_hidden()
                 self.view3d.render()
         if status.ended and not self._lost:
             self._lost = True
@@ -145,35 +137,7 @@ class LivePreview(QObject):
         return RecorderStatus(now - self._connected_at, stats.samples, self._meter.update(stats.samples, now),
                               stats.dropped, session.reader.parser.stats.checksum_errors, session.ended)
 
-    # -- 3D view --------------------------------------------------------------------------------
-    def _keep_hidden(self) -> None:
-        for actor in self.view3d.scene.actors.values():
-            if actor.GetVisibility():
-                actor.SetVisibility(False)
-                self._hidden[id(actor)] = actor
-
-    def _aim_camera(self) -> None:
-        plotter = self.view3d.plotter
-        plotter.view_vector(LIVE_VIEW, viewup=(0, 0, 1))
-        plotter.reset_camera(bounds=LIVE_BOUNDS)
-
-    def _on_document_changed(self) -> None:
-        if self.figure is not None:  # a file opened while connected: the live figure keeps the view
-            self._keep_hidden()
-            self._aim_camera()
-            self.view3d.render()
-
     def _remove_figure(self) -> None:
-        if self.figure is None:
-            return
-        self.figure.remove()
-        self.figure = None
-        view, current = self.view3d, {id(a) for a in self.view3d.scene.actors.values()}
-        for key, actor in self._hidden.items():
-            if key in current:  # actors of a file closed meanwhile are gone
-                actor.SetVisibility(True)
-        self._hidden = {}
-        if view.session.document is not None:
-            view.scene.show_frame(view.session.frame, view.session.selection)  # its own visibility rules
-            view.camera_preset("reset")
-        view.render()
+        if self.figure is not None:
+            self.figure = None
+            self.view3d.remove_layer(LIVE_LAYER)

@@ -3,8 +3,12 @@ the local accelerations, on one shared and linked time axis.
 
 A vertical cursor in every plot shows the session's frame; dragging any of them
 sets the frame, so the 3D view follows.  Gap spans of the sensor are shaded.
-With an Xsens overlay its measured signals are drawn dashed over the virtual ones
-(and listed in the legends, which otherwise name only the virtual curves).
+The curves are named for what they are: "virtual" for the sensors simulated
+from a mocap file, "measured" for a real recording (opened on its own, or as an
+overlay drawn dashed over the virtual ones).  Legends sit in a row above each
+plot, never on the data; all plots show seconds ("time (s)", no SI rescaling, so
+a short file never switches one plot to ms).  Without a file the panel says
+what to do instead of showing empty axes.
 Curves are created once per document and only get new data when the sensor or
 the overlay changes; during playback only the cursors move.
 """
@@ -14,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 import pyqtgraph as pg
 from PySide6.QtCore import Qt
-from PySide6.QtWidgets import QComboBox, QGraphicsItem, QHBoxLayout, QLabel, QVBoxLayout, QWidget
+from PySide6.QtWidgets import QComboBox, QGraphicsItem, QHBoxLayout, QLabel, QStackedWidget, QVBoxLayout, QWidget
 
 from app.ui.session import Session
 from app.state.signals import SensorSignals
@@ -33,7 +37,10 @@ PLOTS = (
 )
 GAP_BRUSH = pg.mkBrush(220, 60, 60, 45)
 AXIS_WIDTH_PX = 62
+LIVE_WINDOW_S = 10.0  # seconds of the live stream shown
 MAX_GAP_SPANS = 300  # beyond this the shading is noise; the longest spans are kept
+EMPTY_TEXT = ("No file is open.\n\nOpen a C3D, ASF/AMC or Xsens file (File ▸ Open, or drop it on the window) "
+              "to plot its sensors' pitch, roll and acceleration here.")
 
 
 def _values(signals: SensorSignals, field: str, column: int | None) -> np.ndarray:
@@ -54,16 +61,27 @@ class PlotsPanel(QWidget):
         header.addWidget(QLabel("Sensor:"))
         header.addWidget(self.sensor_box, 1)
         self.graphics = pg.GraphicsLayoutWidget()
+        self.empty = QLabel(EMPTY_TEXT)
+        self.empty.setWordWrap(True)
+        self.empty.setAlignment(Qt.AlignmentFlag.AlignCenter)
+        self.empty.setStyleSheet("color: #555; padding: 16px;")
+        self.stack = QStackedWidget()
+        self.stack.addWidget(self.empty)
+        self.stack.addWidget(self.graphics)
         layout = QVBoxLayout(self)
         layout.setContentsMargins(2, 2, 2, 2)
         layout.addLayout(header)
-        layout.addWidget(self.graphics, 1)
+        layout.addWidget(self.stack, 1)
         self.plots: dict[str, pg.PlotItem] = {}
+        self.legends: dict[str, pg.LegendItem] = {}
+        self._names = ("virtual", "measured")  # what the document's own curves and the overlay's are
+        self.live = False  # following a connected device's stream (app.ui.plots.live) instead of the file
         self.cursors: list[pg.InfiniteLine] = []
         self.curves: dict[tuple[str, str], pg.PlotDataItem] = {}
         self._gaps: list[pg.LinearRegionItem] = []
         self._syncing = False
-        self._xsens_in_legend = False
+        self._overlay_in_legend = None  # None: the legends are not filled yet
+        self._overlays: dict[str, tuple[str, QGraphicsItem]] = {}
         self._build_plots()
         session.motionChanged.connect(self._on_session_motion)
         session.sensorChanged.connect(self._on_session_sensor)
@@ -75,7 +93,11 @@ class PlotsPanel(QWidget):
         for row, (key, title, unit, curves) in enumerate(PLOTS):
             # No plot title: titles are LabelItems inside the layout, and twice a test run stalled in a
             # LabelItem resize loop; the axis label carries the name instead.
-            plot = self.graphics.addPlot(row=row, col=0)
+            legend = pg.LegendItem(colCount=2 * len(curves), labelTextSize="8pt", verSpacing=-6,
+                                   horSpacing=12)  # a row above the plot: never on the curves
+            self.graphics.addItem(legend, row=2 * row, col=0)
+            self.legends[key] = legend
+            plot = self.graphics.addPlot(row=2 * row + 1, col=0)
             plot.setLabel("left", f"{title} ({unit})")
             # A fixed axis width: with X-linked views, tick labels of changing width resized the views,
             # which re-ranged the linked ones, and so on; that repaint loop held the GIL and starved the
@@ -84,21 +106,21 @@ class PlotsPanel(QWidget):
             plot.showGrid(x=True, y=True, alpha=0.25)
             plot.setDownsampling(auto=True, mode="peak")
             plot.setClipToView(True)
-            plot.addLegend(offset=(-4, 4), labelTextSize="8pt", colCount=len(curves), verSpacing=-6,
-                           brush=pg.mkBrush(255, 255, 255, 210))
             if first is None:
                 first = plot
             else:
                 plot.setXLink(first)
+            bottom = plot.getAxis("bottom")
+            bottom.enableAutoSIPrefix(False)  # seconds on every linked plot, whatever the range
             if row == len(PLOTS) - 1:
-                plot.setLabel("bottom", "time", units="s")
+                plot.setLabel("bottom", "time (s)")
             for field, column, name, colour, dark in curves:
-                for source, label, colour_of, style in (("virtual", "virtual", colour, Qt.PenStyle.SolidLine),
-                                                        ("measured", "Xsens", dark, Qt.PenStyle.DashLine)):
+                for source, colour_of, style in (("virtual", colour, Qt.PenStyle.SolidLine),
+                                                 ("measured", dark, Qt.PenStyle.DashLine)):
                     pen = pg.mkPen(colour_of, width=1.6 if source == "virtual" else 1.3, style=style)
-                    # the Xsens entries join the legend only while an overlay is shown (_show_xsens_legend)
-                    curve = plot.plot([], [], pen=pen, name=f"{name} {label}" if source == "virtual" else None)
-                    curve.opts["name"] = f"{name} {label}"
+                    # "virtual" is the document's own curve, "measured" the overlay's (listed only while shown)
+                    curve = plot.plot([], [], pen=pen)
+                    curve.opts["name"] = name
                     # Cached as a pixmap: a moving cursor then repaints from the cache, not the whole path.
                     curve.curve.setCacheMode(QGraphicsItem.CacheMode.DeviceCoordinateCache)
                     self.curves[(key, f"{field}{column}{source}")] = curve
@@ -112,7 +134,13 @@ class PlotsPanel(QWidget):
 
     # -- session -> view ------------------------------------------------------------------------
     def _on_session_motion(self) -> None:
+        if self.live:  # the live stream keeps the plots; the file is shown again at Disconnect
+            return
         doc = self.session.document
+        self.stack.setCurrentWidget(self.graphics if doc is not None else self.empty)
+        # a real recording opened on its own is measured, not virtual
+        self._names = ("measured" if doc is not None and doc.is_inertial else "virtual", "measured")
+        self._overlay_in_legend = None  # the legends are rebuilt with the new names
         self.sensor_box.blockSignals(True)
         self.sensor_box.clear()
         if doc is not None:
@@ -123,6 +151,8 @@ class PlotsPanel(QWidget):
             self.plots["pitch"].setXRange(0, max(doc.n_frames - 1, 1) / doc.rate, padding=0.01)
 
     def _on_session_sensor(self, name: str) -> None:
+        if self.live:
+            return
         doc = self.session.document
         if doc is not None and name in doc.sensor_names:
             self.sensor_box.blockSignals(True)
@@ -131,6 +161,8 @@ class PlotsPanel(QWidget):
         self._refresh_curves()
 
     def _refresh_curves(self) -> None:
+        if self.live:
+            return
         doc, overlay, name = self.session.document, self.session.overlay, self.session.sensor
         virtual = doc.signals.get(name) if doc else None
         measured = overlay.signals.get(name) if overlay else None
@@ -143,26 +175,27 @@ class PlotsPanel(QWidget):
                         curve.setData([], [])
                     else:
                         curve.setData(times, _values(signals, field, column), connect="finite")
-        self._show_xsens_legend(measured is not None)
+        self._show_legends(measured is not None)
         self._shade_gaps(virtual, doc.rate if doc else 1.0)
         self._on_session_frame(self.session.frame)
 
-    def _show_xsens_legend(self, show: bool) -> None:
-        """List the dashed Xsens curves in the legends only while there is an overlay to draw them."""
-        if show == self._xsens_in_legend:
+    def _show_legends(self, overlay: bool) -> None:
+        """Name the document's curves (virtual or measured), and the overlay's only while it is drawn."""
+        if overlay == self._overlay_in_legend:
             return
-        self._xsens_in_legend = show
+        self._overlay_in_legend = overlay
+        own, over = self._names
         for key, _title, _unit, curves in PLOTS:
-            legend = self.plots[key].legend
-            legend.clear()  # re-added in order: the virtual curves first, then (below them) the Xsens ones
-            for source in ("virtual", "measured") if show else ("virtual",):
+            legend = self.legends[key]
+            legend.clear()  # re-added in order: the document's curves first, then the overlay's
+            for source in ("virtual", "measured") if overlay else ("virtual",):
                 for field, column, *_rest in curves:
                     curve = self.curves[(key, f"{field}{column}{source}")]
-                    legend.addItem(curve, curve.opts["name"])
+                    legend.addItem(curve, f"{curve.opts['name']} {own if source == 'virtual' else over}")
 
     def legend_names(self, key: str) -> list[str]:
         """The entries of plot ``key``'s legend, in order."""
-        return [label.text for _sample, label in self.plots[key].legend.items]
+        return [label.text for _sample, label in self.legends[key].items]
 
     def _shade_gaps(self, signals: SensorSignals | None, rate: float) -> None:
         for region in self._gaps:
@@ -180,6 +213,8 @@ class PlotsPanel(QWidget):
                 self._gaps.append(region)
 
     def _on_session_frame(self, frame: int) -> None:
+        if self.live:
+            return
         t = frame / self.session.rate
         self._syncing = True
         try:
@@ -194,9 +229,68 @@ class PlotsPanel(QWidget):
             self.session.set_time(cursor.value())
 
     def _on_box_changed(self, index: int) -> None:
+        if self.live:
+            return  # the next live tick draws the chosen sensor
         doc = self.session.document
         if doc is not None and 0 <= index < len(doc.sensor_names):
             self.session.set_sensor(doc.sensor_names[index])
+
+    # -- the live stream (driven by app.ui.plots.live.LiveFollower) ----------------------------------
+    def begin_live(self, names) -> None:
+        """Show the live stream of sensors ``names`` (body places) instead of the open file."""
+        self.live = True
+        self.sensor_box.blockSignals(True)
+        self.sensor_box.clear()
+        self.sensor_box.addItems([n.replace("_", " ") for n in names])
+        self.sensor_box.blockSignals(False)
+        self.stack.setCurrentWidget(self.graphics)
+        self._shade_gaps(None, 1.0)
+        for cursor in self.cursors:
+            cursor.setVisible(False)
+        for curve in self.curves.values():
+            curve.setData([], [])
+        self._names, self._overlay_in_legend = ("measured", "measured"), None
+        self._show_legends(False)
+        self.plots["pitch"].setXRange(-LIVE_WINDOW_S, 0.0, padding=0.01)
+
+    def show_live(self, live) -> None:
+        """Draw the chosen sensor of ``live`` (:class:`~app.state.capture.live_signals.LiveSignals`)."""
+        k = self.sensor_box.currentIndex()
+        if not self.live or not 0 <= k < live.acc.shape[1]:
+            return
+        for key, _title, _unit, curves in PLOTS:
+            for field, column, *_rest in curves:
+                values = getattr(live, field)[:, k]
+                self.curves[(key, f"{field}{column}virtual")].setData(
+                    live.times, values[:, column] if column is not None else values, connect="finite")
+
+    def end_live(self) -> None:
+        """Back to the open file."""
+        if not self.live:
+            return
+        self.live = False
+        for cursor in self.cursors:
+            cursor.setVisible(True)
+        self._on_session_motion()
+
+    # -- overlays: what other panels draw on the plots ----------------------------------------------
+    def add_overlay(self, name: str, item: QGraphicsItem, plot: str = "pitch") -> QGraphicsItem:
+        """Draw ``item`` (a pyqtgraph item, x in seconds) on plot ``plot`` under ``name``; replaces one of that
+        name.  The plots own their axes and ranges: an overlay never changes them (``ignoreBounds``)."""
+        self.remove_overlay(name)
+        self.plots[plot].addItem(item, ignoreBounds=True)
+        self._overlays[name] = (plot, item)
+        return item
+
+    def remove_overlay(self, name: str) -> None:
+        """Take overlay ``name`` off its plot (no-op if absent)."""
+        entry = self._overlays.pop(name, None)
+        if entry is not None:
+            self.plots[entry[0]].removeItem(entry[1])
+
+    def overlay(self, name: str) -> QGraphicsItem | None:
+        entry = self._overlays.get(name)
+        return entry[1] if entry else None
 
     # -- export ---------------------------------------------------------------------------------
     @property

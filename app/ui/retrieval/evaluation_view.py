@@ -1,9 +1,10 @@
 """The evaluation view: confusion heat map, per-class maximum F-measure, true-match distribution.
 
-Runs :func:`app.state.retrieval.evaluation.evaluate_actors` on the retrieval
-panel's open library in a worker.  A click on a heat-map cell lists the
+Runs :func:`app.state.retrieval.evaluation.evaluate_actors` on the open library
+of the window's :class:`~app.state.retrieval.model.RetrievalState` in a worker.  A click on a heat-map cell lists the
 queries of that row's class and their hits of that column's class among the
-top ten; choosing one plays the pair in the paired view.  Export writes the
+top ten; choosing one asks the retrieval state to play the pair
+(:meth:`~app.state.retrieval.model.RetrievalState.request_pair`), which the paired view shows.  Export writes the
 Fig. 4-like PNG and the CSV tables.
 """
 
@@ -21,6 +22,7 @@ from app.core.features import FEATURE_SETS
 from app.core.retrieval_hdm05 import abbreviations
 from app.state.retrieval import evaluation as rev
 from app.state.retrieval import search as rs
+from app.state.retrieval.model import PairRequest, RetrievalState
 from app.ui.workers.tasks import TaskRunner
 
 
@@ -30,9 +32,9 @@ class EvaluationView(QWidget):
     cellPlayed = Signal()
     evaluated = Signal()
 
-    def __init__(self, retrieval, paired=None, parent: QWidget | None = None):
+    def __init__(self, retrieval: RetrievalState, parent: QWidget | None = None):
         super().__init__(parent)
-        self.retrieval, self.paired = retrieval, paired
+        self.retrieval = retrieval
         self.tasks = TaskRunner(self)
         self.result: rev.EvaluationResult | None = None
         self.pairs: list[tuple[int, int, int]] = []
@@ -87,7 +89,7 @@ class EvaluationView(QWidget):
         return self.feature_box.currentData()
 
     def run(self) -> None:
-        opened = self.retrieval.opened
+        opened = self.retrieval.library
         if opened is None:
             self.status.setText("open or build a library first (retrieval panel)")
             return
@@ -156,12 +158,13 @@ class EvaluationView(QWidget):
 
     def play_listed(self, index: int) -> None:
         """Play pair ``index`` of the listed cell in the paired view."""
-        if not 0 <= index < len(self.pairs) or self.paired is None:
+        if not 0 <= index < len(self.pairs):
             return
         q, d, _rank = self.pairs[index]
         collection = self.result.collections[self.feature_set]
         query = rs.Query(collection.records[q].path, None, 0, {self.feature_set: collection.sequences[q]}, {})
-        self.retrieval.play_pair(query, collection.records[d], collection.sequences[d], self.feature_set)
+        self.retrieval.request_pair(PairRequest(query, collection.records[d], collection.sequences[d],
+                                                self.feature_set))
         self.cellPlayed.emit()
 
     def choose_export(self) -> None:

@@ -27,6 +27,7 @@ from app.ui.view3d.sensor_figure import SensorFigure
 from app.state.retrieval.pairs import PairData
 from app.ui.view3d.view import MULTI_SAMPLES
 from app.ui.view3d.camera import frame_points
+from app.ui.view3d.interaction import install_app_interaction
 from app.ui.view3d.scene import BodyScene
 
 VIEW_DIRECTION, VIEW_UP = (1, -1.2, 0.5), (0, 0, 1)  # the main view's "reset" preset
@@ -148,6 +149,7 @@ class PairedPlaybackView(QWidget):
             finally:
                 self._creating = False
             plotter.setAcceptDrops(False)
+            self._style = install_app_interaction(plotter)  # VTK's own keys off, as in the main view
             for column in (0, 1):
                 plotter.subplot(0, column)
                 plotter.set_background("white", top="#dde6ef")

@@ -3,11 +3,17 @@
 * Library: open one, or build one from a folder (progress bar, cancel; files
   that could not be read are listed): :class:`~app.ui.retrieval.library.LibraryBox`.
 * Query: the current file, the time range selected in the plots (a region
-  item the panel adds to the window's pitch plot), or the last live recording.
+  item the panel draws on the window's pitch plot through the plots' overlay API), or the last live recording.
   Its feature sequences are computed once; the feature-set selector only
   re-ranks (one search on the prepared library).
 * The ranked table, filtered by class or actor; selecting a row aligns the
   hit with the query and plays both in the paired view.
+
+What the panel finds lives in the window's
+:class:`~app.state.retrieval.model.RetrievalState` (library, query, results,
+selected hit), which the evaluation view and others read and subscribe to; a
+pair asked for there (:meth:`~app.state.retrieval.model.RetrievalState.request_pair`)
+is aligned here and shown in the paired view.
 
 Three task runners (library, search, pair) so that a search never cancels a
 library build; each drops stale results.
@@ -24,6 +30,7 @@ from PySide6.QtWidgets import QCheckBox, QComboBox, QFormLayout, QHBoxLayout, QL
 from app.core.features import FEATURE_SETS
 from app.state.retrieval import search as rs
 from app.ui.retrieval.library import LibraryBox
+from app.state.retrieval.model import PairRequest, Results, RetrievalState
 from app.state.retrieval.pairs import prepare_pair
 from app.ui.retrieval.table import ALL, RankedTable
 from app.ui.workers.tasks import TaskRunner
@@ -39,9 +46,12 @@ class RetrievalPanel(QWidget):
     rankingChanged = Signal()
     hitPlayed = Signal()
 
-    def __init__(self, session, plots=None, paired=None, parent: QWidget | None = None):
+    def __init__(self, session, plots=None, paired=None, state: RetrievalState | None = None,
+                 parent: QWidget | None = None):
         super().__init__(parent)
         self.session, self.plots, self.paired = session, plots, paired
+        self.state = state if state is not None else RetrievalState()
+        self._unsubscribe = self.state.subscribe(self._on_state)
         self.library_box = LibraryBox()
         self.library_box.opened.connect(self._on_library_opened)
         self.library_box.failed.connect(self._error)
@@ -50,10 +60,8 @@ class RetrievalPanel(QWidget):
         self.progress, self.progress_text = self.library_box.progress, self.library_box.progress_text
         self.cancel_button, self.failures = self.library_box.cancel_button, self.library_box.failures
         self.search_tasks, self.pair_tasks = TaskRunner(self), TaskRunner(self)
-        self.query: rs.Query | None = None
         self._query_key = None
         self.ranking = None
-        self.last_recording: str | None = None
         self.errors: list[str] = []
         self.region: pg.LinearRegionItem | None = None
         self._build_widgets()
@@ -104,6 +112,22 @@ class RetrievalPanel(QWidget):
         """The open library, prepared for search, or None."""
         return self.library_box.library
 
+    @property
+    def query(self) -> rs.Query | None:
+        return self.state.query
+
+    @property
+    def last_recording(self) -> str | None:
+        return self.state.last_recording
+
+    def _on_state(self, event: str, value) -> None:
+        if event == "pair_requested":
+            self.play_pair(value.query, value.record, value.sequence, value.feature_set)
+        elif event == "recording" and value and self.auto_box.isChecked():
+            self.set_source("recording")
+            if self.opened is not None:
+                self.search()
+
     def choose_library(self) -> None:
         self.library_box.choose_library()
 
@@ -127,7 +151,8 @@ class RetrievalPanel(QWidget):
             box.clear()
             box.addItems([ALL, *sorted(values)])
             box.blockSignals(False)
-        self.query, self._query_key = None, None  # queries are at the library's rate
+        self._query_key = None  # queries are at the library's rate
+        self.state.set_library(opened)
         self.libraryChanged.emit()
 
     # -- query and ranking ----------------------------------------------------------------------
@@ -148,7 +173,7 @@ class RetrievalPanel(QWidget):
             end = doc.n_frames / doc.rate if doc else 1.0
             self.region = pg.LinearRegionItem(values=(0.25 * end, 0.5 * end), brush=pg.mkBrush(80, 160, 80, 50))
             self.region.setZValue(-5)
-            self.plots.plots["pitch"].addItem(self.region, ignoreBounds=True)
+            self.plots.add_overlay("query range", self.region, "pitch")
         if self.region is not None:
             self.region.setVisible(self.source == "range")
 
@@ -167,11 +192,7 @@ class RetrievalPanel(QWidget):
 
     def set_last_recording(self, folder: str) -> None:
         """A recording stopped: make it the query (and search, if asked and a library is open)."""
-        self.last_recording = str(folder)
-        if self.auto_box.isChecked():
-            self.set_source("recording")
-            if self.opened is not None:
-                self.search()
+        self.state.set_last_recording(folder)
 
     def _on_session_motion(self) -> None:
         if self.source in ("current", "range"):
@@ -203,10 +224,12 @@ class RetrievalPanel(QWidget):
                                 on_error=self._error, what=what)
 
     def _on_ranked(self, result, key) -> None:
-        self.query, ranking = result
+        query, ranking = result
         self._query_key = key
         self.ranking = ranking
         collection = self.opened.collections[self.feature_set]
+        self.state.set_query(query)
+        self.state.set_results(Results(self.feature_set, ranking.indices, ranking.distances, collection))
         self.table.show_ranking(ranking.indices, ranking.distances, collection.records)
         self._apply_filter()
         best = collection.records[ranking.indices[0]] if len(ranking.indices) else None
@@ -224,6 +247,7 @@ class RetrievalPanel(QWidget):
             return
         collection = self.opened.collections[self.feature_set]
         record = collection.records[document_index]
+        self.state.select_hit(document_index)
         self.play_pair(self.query, record, collection.sequences[document_index])
 
     def play_pair(self, query: rs.Query, record, sequence, feature_set: str | None = None) -> None:
@@ -246,6 +270,7 @@ class RetrievalPanel(QWidget):
         self.status.setText(message)
 
     def shutdown(self) -> None:
+        self._unsubscribe()
         self.library_box.shutdown()
         for runner in (self.search_tasks, self.pair_tasks):
             runner.shutdown()

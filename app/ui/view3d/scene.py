@@ -88,6 +88,7 @@ class BodyScene:
         self.actors: dict[str, object] = {}
         self.joints: pv.PolyData | None = None  # skeletons only: the input of the joint spheres
         self._labels = vtkStringArray()
+        self.shown = True  # False while a layer covers the body (see set_shown)
 
     # -- building (once per document) -----------------------------------------------------------
     def build(self, document: MotionDocument) -> None:
@@ -129,6 +130,26 @@ class BodyScene:
             self._set_triad_lines(np.ones(s, bool))
             self.actors["triads"] = self.plotter.add_mesh(
                 self.triads, scalars="rgb", rgb=True, line_width=5, name="triads", reset_camera=False)
+        if not self.shown:
+            for actor in self.actors.values():
+                self.plotter.renderer.RemoveViewProp(actor)
+
+    def set_shown(self, shown: bool) -> None:
+        """Take the document's actors out of the renderer (``False``) or put them back (``True``).
+
+        Their data and visibility go on being updated meanwhile, so nothing needs rebuilding when they
+        come back; a document opened while they are out is built out too.
+        """
+        shown = bool(shown)
+        if shown == self.shown:
+            return
+        self.shown = shown
+        renderer = self.plotter.renderer
+        for actor in self.actors.values():
+            if shown:
+                renderer.AddViewProp(actor)
+            else:
+                renderer.RemoveViewProp(actor)
 
     def _add_skeleton(self, size: float) -> None:
         """Bones as tubes, joints as spheres, both ``size``-relative and fed by the shared points."""

@@ -1,0 +1,29 @@
+"""Thin Qt adapters of the Qt-free models (:mod:`app.state`): one signal per model, ``changed(event, value)``.
+
+A widget connects to ``changed`` like to any Qt signal; the model stays Qt-free.
+Models are changed on the GUI thread, so the signal is delivered directly, in
+the order of the changes.
+"""
+
+from __future__ import annotations
+
+from PySide6.QtCore import QObject, Signal
+
+
+class ModelSignals(QObject):
+    """Re-emits every notification of ``model`` (an :class:`~app.state.observable.Observable`) as ``changed``."""
+
+    changed = Signal(str, object)
+
+    def __init__(self, model, parent: QObject | None = None):
+        super().__init__(parent)
+        self.model = model
+        unsubscribe = model.subscribe(self._emit)
+        self.destroyed.connect(lambda *_: unsubscribe())  # the model must not call a deleted QObject
+
+    def _emit(self, event: str, value) -> None:
+        self.changed.emit(event, value)
+
+    def on(self, event: str, slot) -> None:
+        """Call ``slot(value)`` whenever ``event`` is notified."""
+        self.changed.connect(lambda name, value: slot(value) if name == event else None)
