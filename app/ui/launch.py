@@ -23,6 +23,8 @@ if getattr(sys, "frozen", False) and "NUMBA_CACHE_DIR" not in os.environ:
 from PySide6.QtCore import QTimer  # noqa: E402 - after NUMBA_CACHE_DIR
 from PySide6.QtWidgets import QApplication, QMessageBox  # noqa: E402
 
+from app.ui.display_check import display_problem  # noqa: E402
+
 SMOKE_PLAY_S = 1.0
 SMOKE_TIMEOUT_S = 120.0
 USAGE = "usage: xmodal [FILE] | xmodal --smoke-test [FILE]"
@@ -55,8 +57,12 @@ def _parse(argv: list[str]) -> tuple[bool, str | None]:
 
 
 def launch(argv: list[str]) -> int:
-    """Run the window; returns the process exit code."""
+    """Run the window; returns the process exit code (2 when no window can open here, with one line why)."""
     smoke, path = _parse(list(argv))
+    problem = "" if QApplication.instance() is not None else display_problem()
+    if problem:
+        print(problem, file=sys.stderr)
+        return 2
     app = _application()
     from app.ui.window.main_window import MainWindow
     window = MainWindow()

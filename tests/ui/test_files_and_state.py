@@ -225,7 +225,7 @@ def test_view_options_and_layout_persist(qtbot, make_window):
     second = make_window()
     assert second.session.options["labels"] and second.session.options["speed"] == 2.0
     assert second.actions_.labels.isChecked() and second.transport.speed.value() == 2.0
-    assert second.settings.value("window/state") is not None
+    assert second.settings.value("workspace/inspect/state") is not None  # the workspace's dock arrangement
 
 
 def test_smoke_test_entry_point(tmp_path, demo):

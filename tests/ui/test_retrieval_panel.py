@@ -120,7 +120,8 @@ def test_selecting_a_hit_plays_both_in_lockstep_along_the_warping_path(qtbot, wi
     assert paired.plotter is not None
     pair = paired.pair
     assert pair.match_document.path.name == panel.table.text(3, 4)
-    assert panels["docks"]["Paired playback"].isVisible()
+    # paired playback opens as a document tab beside the 3D view: the window keeps its size
+    assert window.documents.currentWidget() is paired and paired.isVisible()
     path = pair.alignment.path
     assert tuple(path[0]) == (0, 0) and pair.alignment.cost.shape == (path[-1, 0] + 1, path[-1, 1] + 1)
     assert paired.playing
@@ -193,14 +194,14 @@ def test_evaluation_view_heat_map_cell_lists_and_plays_pairs_and_exports(qtbot, 
 
 def test_paired_view_creates_its_3d_view_only_when_first_shown(qtbot, make_window):
     window = make_window()
-    paired, dock = window.panels["paired"], window.panels["docks"]["Paired playback"]
-    assert not dock.isVisible() and paired.plotter is None
-    dock.show()
+    paired = window.panels["paired"]
+    assert not paired.isVisible() and paired.plotter is None
+    window.show_document(paired)
     qtbot.waitUntil(lambda: paired.plotter is not None and paired.plotter.interactor.isVisible())
     assert paired.scene_holder.isAncestorOf(paired.plotter.interactor)
-    dock.hide()
-    dock.show()
-    assert paired.ensure_plotter() is paired.plotter  # one 3D view, however often the dock is shown
+    window.show_document(window.view3d)
+    window.show_document(paired)
+    assert paired.ensure_plotter() is paired.plotter  # one 3D view, however often the tab is shown
     never_shown = make_window()
     never_shown.close()  # the dock never opened: shutting the view down must not need its 3D view
     assert never_shown.panels["paired"].plotter is None
@@ -239,9 +240,9 @@ def test_paired_view_draws_a_skeleton_as_a_framed_body_with_bones(qtbot, window)
     steps = int(markers.duration * 30) - 1
     path = np.column_stack([np.arange(steps), np.arange(steps)])
     pair = PairData(skeleton_doc, marker_doc, 0, Alignment(np.ones((steps, steps)), path, 1.0, 30.0), "q", "m")
-    paired, dock = window.panels["paired"], window.panels["docks"]["Paired playback"]
-    paired.show_pair(pair, play=False)  # while the dock is hidden, as a selected hit does: framed again when shown
-    dock.show()
+    paired = window.panels["paired"]
+    paired.show_pair(pair, play=False)  # while the tab is hidden, as a selected hit does: framed again when shown
+    window.show_document(paired)
     renderer = paired._sides[0].renderer
     played = skeleton_doc.body.points[np.unique([pair.frames_at(s)[0] for s in range(pair.steps)])]
 

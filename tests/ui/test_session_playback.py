@@ -133,7 +133,7 @@ def test_playback_with_the_real_clock_advances(qtbot, session):
     assert clock.ticks >= 1
 
 
-def test_plot_legends_list_the_xsens_curves_only_with_an_overlay(qtbot, session, demo_xsens):
+def test_plot_legends_list_the_measured_curves_only_with_an_overlay(qtbot, session, demo_xsens):
     from app.ui.plots.panel import PlotsPanel
     plots = PlotsPanel(session)
     qtbot.addWidget(plots)
@@ -142,8 +142,29 @@ def test_plot_legends_list_the_xsens_curves_only_with_an_overlay(qtbot, session,
     assert plots.legend_names("acc") == ["a_x virtual", "a_y virtual", "a_z virtual"]
     with qtbot.waitSignal(session.measuredChanged):
         session.set_measured(demo_xsens)
-    assert plots.legend_names("pitch") == ["θ̃ virtual", "θ virtual", "θ̃ Xsens", "θ Xsens"]
-    assert plots.legend_names("roll")[2:] == ["φ̃ Xsens", "φ Xsens"]
+    assert plots.legend_names("pitch") == ["θ̃ virtual", "θ virtual", "θ̃ measured", "θ measured"]
+    assert plots.legend_names("roll")[2:] == ["φ̃ measured", "φ measured"]
     assert len(plots.legend_names("acc")) == 6
     session.set_measured(None)
     assert plots.legend_names("roll") == ["φ̃ virtual", "φ virtual"]
+
+
+def test_plots_name_a_real_recording_measured_use_seconds_and_say_what_to_do_when_empty(qtbot, demo_xsens):
+    """Issue 12, point 6: measured/virtual named right, one time unit, legends off the data, an empty state."""
+    from app.state.document import document_from_motion
+    from app.ui.plots.panel import PlotsPanel
+    from app.ui.session import Session
+    session = Session()
+    plots = PlotsPanel(session)
+    qtbot.addWidget(plots)
+    assert plots.stack.currentWidget() is plots.empty and "Open a C3D" in plots.empty.text()
+    session.set_document(document_from_motion("take", demo_xsens))  # an Xsens recording on its own
+    assert plots.stack.currentWidget() is plots.graphics
+    assert plots.legend_names("pitch") == ["θ̃ measured", "θ measured"]
+    for key, plot in plots.plots.items():
+        assert plot.legend is None  # no legend inside the data area
+        assert not plot.getAxis("bottom").autoSIPrefix  # never "ms" on one plot and "s" on another
+        assert plots.legends[key].scene() is plot.scene()
+    assert plots.plots["acc"].getAxis("bottom").labelText == "time (s)"
+    session.set_document(None)
+    assert plots.stack.currentWidget() is plots.empty

@@ -45,3 +45,36 @@ def qt_to_display(widget, x: float, y: float) -> tuple[float, float]:
     """Qt widget coordinates (logical, origin top-left) to VTK display pixels (origin bottom-left)."""
     ratio = widget.devicePixelRatioF()
     return x * ratio, (widget.height() - y) * ratio
+
+
+def nearest_segment_within(display_xy: np.ndarray, edges: np.ndarray, x: float, y: float,
+                           radius: float = PICK_RADIUS_PX / 2) -> tuple[int, float] | None:
+    """The bone under display ``(x, y)``: ``(edge index, t)`` of the nearest projected segment within ``radius``.
+
+    Parameters
+    ----------
+    display_xy : (N, 2) float
+        Projected points (NaN where missing).
+    edges : (E, 2) int
+        Point index pairs.
+    x, y : float
+        Display pixels.
+
+    Returns
+    -------
+    (int, float) or None
+        The edge and where along it the click fell (0 at ``edges[k, 0]``, 1 at ``edges[k, 1]``).
+    """
+    edges = np.asarray(edges, dtype=int).reshape(-1, 2)
+    if len(edges) == 0:
+        return None
+    a, b = display_xy[edges[:, 0]], display_xy[edges[:, 1]]
+    ab = b - a
+    length2 = np.einsum("ij,ij->i", ab, ab)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t = np.clip(np.einsum("ij,ij->i", np.array([x, y]) - a, ab) / length2, 0.0, 1.0)
+    closest = a + t[:, None] * ab
+    dist = np.hypot(closest[:, 0] - x, closest[:, 1] - y)
+    dist = np.where(np.isfinite(dist) & (length2 > 0), dist, np.inf)
+    best = int(np.argmin(dist))
+    return (best, float(t[best])) if dist[best] <= radius else None

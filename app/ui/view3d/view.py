@@ -3,7 +3,8 @@
 ``auto_update=False``: the view renders exactly once per session change, so the
 session (and the playback clock behind it) sets the pace.  Click a marker to
 select it; hover a sensor triad to see its name; camera presets front, side,
-top and reset; optionally the camera follows the body.
+top and reset; the camera follows the body (View ▸ Follow, on by default).
+VTK's own keys are off (:mod:`app.ui.view3d.interaction`).
 """
 
 from __future__ import annotations
@@ -18,7 +19,10 @@ from PySide6.QtWidgets import QToolTip, QVBoxLayout, QWidget
 
 from app.ui.session import Session
 from app.ui.view3d.camera import frame_points
-from app.ui.view3d.picking import nearest_within, project_to_display, qt_to_display
+from app.ui.view3d.picking import nearest_segment_within, nearest_within, project_to_display, qt_to_display
+from app.ui.view3d.interaction import install_app_interaction
+from app.ui.view3d.layers import SceneLayer
+from app.ui.view3d.live_figure import LiveFigureLayer
 from app.ui.view3d.scene import BodyScene
 
 # MSAA costs ~4x fill rate; with software OpenGL (llvmpipe under Xvfb, remote desktops) it halved the
@@ -30,6 +34,7 @@ CLICK_SLOP_PX = 4  # a press and release closer than this is a click, not a came
 # Front and side look slightly down so the floor grid reads as a floor, not as a line.
 PRESETS = {"front": ((1, 0, 0.2), (0, 0, 1)), "side": ((0, -1, 0.2), (0, 0, 1)), "top": ((0, 0, 1), (1, 0, 0)),
            "reset": ((1, -1.2, 0.5), (0, 0, 1))}
+SENSOR_FRAMES = "sensor frames"  # the layer that draws an inertial-only document
 FRAME_MARGIN = 0.12  # of the view, around the body at the current frame: room to move before it leaves
 
 
@@ -46,6 +51,7 @@ class View3D(QWidget):
         layout.addWidget(self.plotter.interactor)
         self.plotter.set_background("white", top="#dde6ef")
         self.plotter.add_axes(interactive=False, line_width=3)
+        self.style = install_app_interaction(self.plotter)  # no VTK key acts behind the menus' back
         self.scene = BodyScene(self.plotter)
         self._static: list = []  # the floor and the world axes
         self._floor_key: tuple | None = None  # (size, centre) of the floor drawn
@@ -53,6 +59,8 @@ class View3D(QWidget):
         self._press: QPoint | None = None
         self._follow_anchor: np.ndarray | None = None
         self.renders = 0
+        self.layers: dict[str, SceneLayer] = {}
+        self._frame_quats: np.ndarray | None = None  # (T, S, 4) of an inertial-only document
         self.plotter.interactor.installEventFilter(self)
         session.motionChanged.connect(self._on_session_motion)
         session.frameChanged.connect(self._on_session_frame)
@@ -63,15 +71,80 @@ class View3D(QWidget):
     def _on_session_motion(self) -> None:
         doc = self.session.document
         if doc is None:
+            self._frame_quats = None
+            self.remove_layer(SENSOR_FRAMES, render=False)
             for actor in self._static:
                 self.plotter.remove_actor(actor, render=False)
             self._static, self._floor_key = [], None
             return
         self.scene.build(doc)
+        self._show_sensor_frames(doc)
         self._add_floor_and_axes()
         self.scene.set_labels_visible(self.session.options["labels"])
         self.scene.show_frame(self.session.frame, self.session.selection)
-        self.camera_preset("reset")
+        if self._covering_layer() is None:
+            self.camera_preset("reset")
+        else:  # a layer covers the body (e.g. the live figure): it keeps the view
+            self._apply_layers()
+
+    def _show_sensor_frames(self, doc) -> None:
+        """An inertial recording has no body and no positions: draw its sensors' frames on the reference pose
+        (a covering layer, so no empty floor), rotated by the recorded orientations frame by frame."""
+        if doc.body is None and doc.triads is None and doc.sensor_names:
+            self._frame_quats = np.stack([track.quat for track in doc.sensors.sensors], axis=1)  # (T, S, 4)
+            layer = self.add_layer(SENSOR_FRAMES, LiveFigureLayer(doc.sensor_names, prefix="frames"))
+            layer.show(self._frame_quats[self.session.frame])
+        else:
+            self._frame_quats = None
+            self.remove_layer(SENSOR_FRAMES, render=False)
+
+    # -- layers (what panels draw besides the document) ---------------------------------------
+    def add_layer(self, name: str, layer: SceneLayer) -> SceneLayer:
+        """Show ``layer`` under ``name`` (replacing a layer of that name); returns it."""
+        self.remove_layer(name, render=False)
+        self.layers[name] = layer
+        self._apply_layers()
+        return layer
+
+    def remove_layer(self, name: str, render: bool = True) -> None:
+        """Remove layer ``name`` (no-op if absent); a body it covered comes back, framed."""
+        layer = self.layers.pop(name, None)
+        if layer is None:
+            return
+        covered = layer.covers_body
+        if layer.attached:
+            layer.detach()
+        if covered:
+            self._apply_layers()
+            if self._covering_layer() is None and self.session.document is not None:
+                self.camera_preset("reset")
+        if render:
+            self.render()
+
+    def _covering_layer(self) -> SceneLayer | None:
+        """The covering layer shown: the highest priority, the latest added among equals."""
+        covering = [layer for layer in self.layers.values() if layer.covers_body]
+        return max(reversed(covering), key=lambda layer: layer.priority) if covering else None
+
+    def _apply_layers(self) -> None:
+        """Attach the layers to show (one covering layer at most), hide the document's actors under a covering
+        layer and take its camera; or show them again."""
+        cover = self._covering_layer()
+        for layer in self.layers.values():
+            show = not layer.covers_body or layer is cover
+            if show and not layer.attached:
+                layer.attach(self.plotter)
+            elif not show and layer.attached:
+                layer.detach()
+        self.scene.set_shown(cover is None)
+        renderer = self.plotter.renderer
+        for actor in self._static:
+            (renderer.RemoveViewProp if cover is not None else renderer.AddViewProp)(actor)
+        if cover is not None and cover.view is not None:
+            self.plotter.view_vector(cover.view.direction, viewup=cover.view.up)
+            self.plotter.reset_camera(bounds=cover.view.bounds)
+            self._follow_anchor = None
+        self.render()
 
     def _add_floor_and_axes(self) -> None:
         """A 0.5 m grid under the body and the world axes: created once, the grid's mesh refitted in place
@@ -100,10 +173,15 @@ class View3D(QWidget):
             end[axis] = 0.5
             self._static.append(self.plotter.add_mesh(pv.Line((0, 0, 0), end), color=colour, line_width=4,
                                                       pickable=False, reset_camera=False, name=f"world{axis}"))
+        if self._covering_layer() is not None:
+            for actor in self._static:
+                self.plotter.renderer.RemoveViewProp(actor)
 
     def _on_session_frame(self, frame: int) -> None:
         self.scene.show_frame(frame, self.session.selection)
-        if self.session.options["follow"]:
+        if self._frame_quats is not None and SENSOR_FRAMES in self.layers:
+            self.layers[SENSOR_FRAMES].show(self._frame_quats[frame])
+        if self.session.options["follow"] and self.scene.shown:
             self._follow(frame)
         self.render()
 
@@ -174,13 +252,23 @@ class View3D(QWidget):
 
     # -- picking --------------------------------------------------------------------------------
     def marker_at(self, x: float, y: float) -> str:
-        """Label of the visible marker under Qt widget position ``(x, y)``, or ""."""
+        """Label of the visible marker under Qt widget position ``(x, y)``, or "".
+
+        Off every marker, a click on a bone selects the bone's end nearer to the click (for a skeleton,
+        the joint that bone moves), so thin bones of a marker cloud or a skeleton are clickable too.
+        """
         doc = self.session.document
-        if doc is None or doc.body is None:
+        if doc is None or doc.body is None or not self.scene.shown:
             return ""
         xyz = np.array(doc.body.points[self.session.frame])
         xy = project_to_display(self.plotter.renderer, xyz)
-        hit = nearest_within(xy, *qt_to_display(self.plotter.interactor, x, y))
+        display = qt_to_display(self.plotter.interactor, x, y)
+        hit = nearest_within(xy, *display)
+        if hit is None:
+            bone = nearest_segment_within(xy, doc.body.edges, *display)
+            if bone is not None:
+                edge, t = bone
+                hit = int(doc.body.edges[edge][1 if t >= 0.5 else 0])
         return doc.body.labels[hit] if hit is not None else ""
 
     def sensor_at(self, x: float, y: float) -> str:

@@ -1,8 +1,8 @@
 """Menus, shortcuts and the dialogs behind them (open, recent, session files, exports).
 
 Shortcuts: Space play/pause, ←/→ one frame, Shift+←/→ one second, Home/End,
-Ctrl+O open, Ctrl+Shift+O open Xsens beside, L labels, F follow, 1/2/3 front/side/top,
-0 reset camera.  Dialog slots catch every error and show it as a dialog.
+Ctrl+O open, Ctrl+Shift+O open Xsens beside, L labels, F follow, T trajectory, 1/2/3 front/side/top,
+0 reset camera, Ctrl+1/2/3 the inspect/capture/retrieve workspaces.  Dialog slots catch every error and show it as a dialog.
 """
 
 from __future__ import annotations
@@ -11,12 +11,13 @@ from pathlib import Path
 from typing import Protocol
 
 from PySide6.QtCore import QObject, Qt
-from PySide6.QtGui import QAction, QKeySequence
+from PySide6.QtGui import QAction, QActionGroup, QKeySequence
 from PySide6.QtWidgets import QFileDialog, QMenu
 
 from app.ui.window import exports
 from app.state.session_file import SUFFIX, read_session_file, session_state, write_session_file
 from app.ui.settings import last_folder, recent_files
+from app.ui.window.workspaces import WORKSPACES
 
 
 
@@ -29,6 +30,7 @@ class ActionHost(Protocol):
     view3d: object       # app.ui.view3d.view.View3D
     plots: object        # app.ui.plots.panel.PlotsPanel
     settings: object     # QSettings
+    workspaces: object   # app.ui.window.workspaces.Workspaces
 
     def open_path(self, path) -> None: ...
     def show_error(self, message: str) -> None: ...
@@ -74,6 +76,16 @@ class WindowActions(QObject):
             self._add(view, f"Camera: {name}", lambda _=False, n=name: window.view3d.camera_preset(n), key)
         view.addSeparator()
         self._add(view, "Clear selection", lambda: session.set_selection(""), "Esc")
+        view.addSeparator()
+        spaces = view.addMenu("&Workspace")
+        group = QActionGroup(self)
+        self.workspace_actions = {}
+        for number, (name, text) in enumerate(WORKSPACES.items(), 1):
+            action = self._add(spaces, text, lambda _=False, n=name: window.workspaces.switch(n), f"Ctrl+{number}")
+            action.setCheckable(True)
+            group.addAction(action)
+            self.workspace_actions[name] = action
+        window.workspaces.changed.connect(lambda n: self.workspace_actions[n].setChecked(True))
 
         play = bar.addMenu("&Playback")
         self.play = self._add(play, "Play / pause", clock.toggle, "Space")

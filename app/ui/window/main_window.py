@@ -1,8 +1,15 @@
 """The main window: composes the session, the views and the actions; holds no logic of its own.
 
-Layout: the 3D view in the centre, the plots (with the Xsens overlay controls)
-docked right, the inspector docked left, the transport bar at the bottom.
-Docks, geometry, recent files and view options persist in QSettings.
+Layout: document tabs in the centre (the 3D view first; paired playback and the
+evaluation open as further tabs, so they never resize the window), docks around
+them arranged per workspace (:mod:`app.ui.window.workspaces`: inspect, capture,
+retrieve), the transport bar at the bottom.  Geometry, each workspace's dock
+arrangement, recent files and view options persist in QSettings.
+
+Where new UI goes: :meth:`MainWindow.add_dock` for a panel (named workspaces),
+:meth:`MainWindow.add_document` for a large view beside the 3D view, a
+:class:`~app.ui.view3d.layers.SceneLayer` for a drawing in the 3D view and
+:meth:`~app.ui.plots.panel.PlotsPanel.add_overlay` for one on the plots.
 """
 
 from __future__ import annotations
@@ -14,11 +21,14 @@ import gc
 from pyqtgraph.util.garbage_collector import GarbageCollector
 from PySide6.QtCore import QSettings, Qt
 from PySide6.QtGui import QCloseEvent, QDragEnterEvent, QDropEvent
-from PySide6.QtWidgets import QDockWidget, QMainWindow, QMessageBox, QToolBar, QVBoxLayout, QWidget
+from PySide6.QtWidgets import QDockWidget, QMainWindow, QMessageBox, QTabWidget, QToolBar, QVBoxLayout, QWidget
 
+from app.state.capture.model import CaptureState
+from app.state.retrieval.model import RetrievalState
 from app.ui.window.file_controller import FileController
 from app.ui.inspect.inspector import InspectorPanel
 from app.ui.playback.clock import PlaybackClock
+from app.ui.plots.live import LiveFollower
 from app.ui.plots.panel import PlotsPanel
 from app.ui.session import Session
 from app.ui.settings import app_settings, restore_options, save_options
@@ -26,8 +36,10 @@ from app.ui.inspect.sync_panel import SyncPanel
 from app.ui.playback.transport import TransportBar
 from app.ui.view3d.view import View3D
 from app.ui.window.actions import WindowActions
+from app.ui.window.workspaces import WORKSPACES, Workspaces
 
-STATE_VERSION = 1
+DEFAULT_SIZE = (1500, 900)  # shrunk to the screen's available area
+MINIMUM_SIZE = (1024, 640)
 
 
 class MainWindow(QMainWindow):
@@ -43,16 +55,27 @@ class MainWindow(QMainWindow):
         self._garbage = GarbageCollector(interval=1.0)
         self.settings = settings or app_settings()
         self.session = Session(self)
+        # the Qt-free state beside the session that the docks share (app.state; adapters in app.ui.models)
+        self.retrieval_state = RetrievalState()
+        self.capture_state = CaptureState()
         self.clock = PlaybackClock(self.session, self)
         self.files = FileController(self.session, self.settings, self)
         self.view3d = View3D(self.session)
         self.plots = PlotsPanel(self.session)
+        self.live_plots = LiveFollower(self.plots, self.capture_state)  # the plots follow a live preview
         self.sync = SyncPanel(self.session)
         self.inspector = InspectorPanel(self.session)
         self.transport = TransportBar(self.session, self.clock)
-        self.setCentralWidget(self.view3d)
-        self._dock("Plots", self._stack(self.sync, self.plots), Qt.DockWidgetArea.RightDockWidgetArea)
-        self._dock("Inspector", self.inspector, Qt.DockWidgetArea.LeftDockWidgetArea)
+        self.documents = QTabWidget()
+        self.documents.setDocumentMode(True)
+        self.documents.addTab(self.view3d, "3D view")
+        self.documents.tabBar().setAutoHide(True)  # no tab bar while the 3D view is the only document
+        self.setCentralWidget(self.documents)
+        self.workspaces = Workspaces(self, self.settings)
+        self.setDockOptions(QMainWindow.DockOption.AnimatedDocks | QMainWindow.DockOption.AllowTabbedDocks)
+        self.add_dock("Plots", self._stack(self.sync, self.plots), Qt.DockWidgetArea.RightDockWidgetArea,
+                      tuple(WORKSPACES))
+        self.add_dock("Inspector", self.inspector, Qt.DockWidgetArea.LeftDockWidgetArea, ("inspect",))
         bar = QToolBar("Playback")
         bar.setObjectName("playback")
         bar.setMovable(False)
@@ -77,25 +100,41 @@ class MainWindow(QMainWindow):
             layout.addWidget(widget, 1 if isinstance(widget, PlotsPanel) else 0)
         return holder
 
-    def _dock(self, title: str, widget: QWidget, area: Qt.DockWidgetArea) -> QDockWidget:
+    def add_dock(self, title: str, widget: QWidget, area: Qt.DockWidgetArea, workspaces) -> QDockWidget:
+        """Dock ``widget`` as ``title`` in ``area``, part of ``workspaces`` (names of :data:`WORKSPACES`).
+
+        A dock that shares an area with another of its workspaces is tabbed with it, so a workspace's
+        docks never stack up into slivers.
+        """
         dock = QDockWidget(title, self)
-        dock.setObjectName(title.lower())
+        dock.setObjectName(title.lower().replace(" ", "_"))
         dock.setWidget(widget)
         self.addDockWidget(area, dock)
+        for other, spaces in self.workspaces.docks.values():
+            if self.dockWidgetArea(other) == area and spaces & set(workspaces):
+                self.tabifyDockWidget(other, dock)
+                break
+        self.workspaces.add_dock(dock, workspaces)
         return dock
 
+    def add_document(self, title: str, widget: QWidget) -> int:
+        """Add ``widget`` as a document tab beside the 3D view (shown with :meth:`show_document`)."""
+        return self.documents.addTab(widget, title)
+
+    def show_document(self, widget: QWidget) -> None:
+        """Bring document ``widget`` to the front (the window keeps its size)."""
+        self.documents.setCurrentWidget(widget)
+
     def _restore_layout(self) -> None:
+        self.setMinimumSize(*MINIMUM_SIZE)
         geometry = self.settings.value("window/geometry")
-        if geometry is not None:
-            self.restoreGeometry(geometry)
-        else:
-            self.resize(1500, 900)
-        state = self.settings.value("window/state")
-        if state is not None:
-            self.restoreState(state, STATE_VERSION)
-        else:
-            self.resizeDocks([self.findChild(QDockWidget, "plots")], [620], Qt.Orientation.Horizontal)
-            self.resizeDocks([self.findChild(QDockWidget, "inspector")], [250], Qt.Orientation.Horizontal)
+        if geometry is None or not self.restoreGeometry(geometry):
+            screen = self.screen().availableGeometry() if self.screen() else None
+            width, height = DEFAULT_SIZE
+            if screen is not None:
+                width, height = min(width, screen.width()), min(height, screen.height())
+            self.resize(max(width, MINIMUM_SIZE[0]), max(height, MINIMUM_SIZE[1]))
+        self.workspaces.restore_last()
 
     def _on_session_motion(self) -> None:
         doc = self.session.document
@@ -121,19 +160,23 @@ class MainWindow(QMainWindow):
             self.open_path(path)
         event.acceptProposedAction()
 
-    def open_path(self, path: str | Path) -> None:
-        """Open a motion file (or a session file) as if chosen in File ▸ Open."""
+    def open_path(self, path: str | Path, as_document: bool = False) -> None:
+        """Open a motion file (or a session file) as if chosen in File ▸ Open.
+
+        ``as_document`` True opens an Xsens recording as the shown file even while a mocap file is shown
+        (a finished take); False lets it become that file's overlay, as a dropped recording does.
+        """
         if str(path).endswith(".xmodal.json"):
             self.actions_.open_session_file(path)
         else:
-            self.files.open(path)
+            self.files.open(path, as_document=as_document)
 
     # -- closing --------------------------------------------------------------------------------
     def closeEvent(self, event: QCloseEvent) -> None:  # noqa: N802 - Qt override
         self.clock.pause()
         self.files.shutdown()
         self.settings.setValue("window/geometry", self.saveGeometry())
-        self.settings.setValue("window/state", self.saveState(STATE_VERSION))
+        self.workspaces.save()
         save_options(self.settings, self.session)
         self.settings.sync()
         self.view3d.shutdown()

@@ -1,10 +1,13 @@
 """Adds the capture, retrieval, paired-playback and evaluation panels to a :class:`MainWindow`.
 
-``install_panels(window, session)`` docks them, adds a "Capture" and a
-"Retrieval" menu, wires them together (a finished recording becomes the
-retrieval panel's "last live recording"; a selected hit plays in the paired
-view) and shuts them down before the window closes, so no worker thread or
-serial port outlives it.  The main window itself stays composition only.
+``install_panels(window, session)`` docks the capture panel (capture
+workspace) and the retrieval panel (retrieve workspace), adds paired playback
+and the evaluation as document tabs beside the 3D view (they open there, never
+resizing the window), adds a "Capture" and a "Retrieval" menu, wires them
+together (a finished recording becomes the retrieval panel's "last live
+recording"; a selected hit plays in the paired view) and shuts them down before
+the window closes, so no worker thread or serial port outlives it.  The main
+window itself stays composition only.
 """
 
 from __future__ import annotations
@@ -12,9 +15,10 @@ from __future__ import annotations
 from pathlib import Path
 
 from PySide6.QtCore import QEvent, QObject, Qt
-from PySide6.QtWidgets import QDockWidget, QMainWindow
+from PySide6.QtWidgets import QMainWindow, QScrollArea
 
-from app.ui.capture.panel import CapturePanel
+from app.state.retrieval.model import RetrievalState
+from app.ui.capture.panel import PANEL_WIDTH_PX, CapturePanel
 from app.ui.retrieval.evaluation_view import EvaluationView
 from app.ui.retrieval.paired_playback import PairedPlaybackView
 from app.ui.retrieval.panel import RetrievalPanel
@@ -35,52 +39,55 @@ class _CloseWatcher(QObject):
         return False
 
 
-def _dock(window: QMainWindow, title: str, widget, area: Qt.DockWidgetArea, visible: bool = True) -> QDockWidget:
-    dock = QDockWidget(title, window)
-    dock.setObjectName(title.lower().replace(" ", "_"))
-    dock.setWidget(widget)
-    window.addDockWidget(area, dock)
-    dock.setVisible(visible)
-    return dock
-
-
 def install_panels(window: QMainWindow, session: Session) -> dict:
     """Create the panels, dock them into ``window`` and add their menus.
 
     Returns
     -------
     dict
-        ``capture``, ``retrieval``, ``paired``, ``evaluation`` (the widgets) and
-        ``docks`` (title -> QDockWidget).
+        ``capture``, ``retrieval``, ``paired``, ``evaluation`` (the widgets),
+        ``docks`` (title -> QDockWidget) and ``documents`` (title -> the document tab's widget).
     """
     settings = getattr(window, "settings", None)
     out_root = Path(settings.value("capture/folder", str(Path.home() / "xmodal-recordings"))) if settings \
         else Path.home() / "xmodal-recordings"
     open_path = getattr(window, "open_path", None)
-    capture = CapturePanel(getattr(window, "view3d", None), open_path, out_root)
+    capture = CapturePanel(getattr(window, "view3d", None), open_path, out_root,
+                           state=getattr(window, "capture_state", None))
     paired = PairedPlaybackView()
-    retrieval = RetrievalPanel(session, getattr(window, "plots", None), paired)
-    evaluation = EvaluationView(retrieval, paired)
-    capture.recordingFinished.connect(retrieval.set_last_recording)
-    left, right = Qt.DockWidgetArea.LeftDockWidgetArea, Qt.DockWidgetArea.RightDockWidgetArea
-    docks = {"Capture": _dock(window, "Capture", capture, left),
-             "Retrieval": _dock(window, "Retrieval", retrieval, left),
-             "Paired playback": _dock(window, "Paired playback", paired, Qt.DockWidgetArea.BottomDockWidgetArea,
-                                      visible=False),
-             "Evaluation": _dock(window, "Evaluation", evaluation, right, visible=False)}
-    window.tabifyDockWidget(docks["Capture"], docks["Retrieval"])
-    docks["Capture"].raise_()
-    retrieval.hitPlayed.connect(lambda: (docks["Paired playback"].show(), docks["Paired playback"].raise_()))
-    evaluation.cellPlayed.connect(lambda: (docks["Paired playback"].show(), docks["Paired playback"].raise_()))
+    state = getattr(window, "retrieval_state", None) or RetrievalState()
+    retrieval = RetrievalPanel(session, getattr(window, "plots", None), paired, state)
+    evaluation = EvaluationView(state)
+    capture.recordingFinished.connect(state.set_last_recording)
+    left = Qt.DockWidgetArea.LeftDockWidgetArea
+    capture_scroll = QScrollArea()  # a fixed width whatever the panel shows; scrolls when the window is short
+    capture_scroll.setWidget(capture)
+    capture_scroll.setWidgetResizable(True)
+    capture_scroll.setHorizontalScrollBarPolicy(Qt.ScrollBarPolicy.ScrollBarAlwaysOff)
+    capture_scroll.setFixedWidth(PANEL_WIDTH_PX)
+    docks = {"Capture": window.add_dock("Capture", capture_scroll, left, ("capture",)),
+             "Retrieval": window.add_dock("Retrieval", retrieval, left, ("retrieve",))}
+    window.add_document("Paired playback", paired)
+    window.add_document("Evaluation", evaluation)
+
+    def show_paired() -> None:
+        window.show_document(paired)
+
+    def show_evaluation() -> None:
+        window.show_document(evaluation)
+
+    retrieval.hitPlayed.connect(show_paired)
+    evaluation.cellPlayed.connect(show_paired)
     bar = window.menuBar()
     capture_menu = bar.addMenu("&Capture")
     capture_menu.addAction(docks["Capture"].toggleViewAction())
-    capture_menu.addAction("&Connect / disconnect", capture._on_connect_clicked)
+    capture_menu.addAction("&Connect / disconnect", capture.toggle_connection)
     capture_menu.addAction("&Record", capture.record)
     capture_menu.addAction("&Stop", capture.stop)
     retrieval_menu = bar.addMenu("&Retrieval")
-    for title in ("Retrieval", "Paired playback", "Evaluation"):
-        retrieval_menu.addAction(docks[title].toggleViewAction())
+    retrieval_menu.addAction(docks["Retrieval"].toggleViewAction())
+    retrieval_menu.addAction("&Paired playback", show_paired)
+    retrieval_menu.addAction("&Evaluation", show_evaluation)
     retrieval_menu.addSeparator()
     retrieval_menu.addAction("&Open library…", retrieval.choose_library)
     retrieval_menu.addAction("&Build library from folder…", retrieval.choose_build)
@@ -90,4 +97,4 @@ def install_panels(window: QMainWindow, session: Session) -> dict:
     if settings is not None:
         capture.stateChanged.connect(lambda _s: settings.setValue("capture/folder", str(capture.form.out_root)))
     return {"capture": capture, "retrieval": retrieval, "paired": paired, "evaluation": evaluation,
-            "docks": docks}
+            "docks": docks, "documents": {"Paired playback": paired, "Evaluation": evaluation}}
