@@ -4,7 +4,7 @@ Documents: 20 prototype random walks (d = 10, float32), each copy time-warped an
 noised, 20-60 frames by default (``--frames LO HI`` for longer ones).  Queries: a
 fresh warped, noised copy of a prototype, of the middle length.  Per library size:
 the one-off preparation (``DtwLibrary``), then the median time per query of exact
-top-k (``app.core.retrieval.rank``, k = 10) on the prepared library, on the plain
+top-k (``app.core.retrieval.ranking.ranking.rank``, k = 10) on the prepared library, on the plain
 list of arrays (prepared per query, up to 10⁴ documents), and of the lanes brute force
 on the prepared library (``distances_to`` + sort, on every core), with the top-k
 result checked against the brute force, and the median number of full DTWs.
@@ -25,7 +25,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from app.core.dtw import DtwLibrary, distances_to  # noqa: E402
-from app.core.retrieval import rank  # noqa: E402
+from app.core.retrieval.ranking import rank  # noqa: E402
 
 D, K, PROTOTYPES = 10, 10, 20
 

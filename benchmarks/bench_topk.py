@@ -10,7 +10,7 @@ queries, one core, float32, for
 * brute force, lanes: ``distances_to`` (8 documents per SIMD lane batch), then a
   stable sort, given the list of documents (packed per query) and given the prepared
   ``DtwLibrary`` (packed once: the fastest exhaustive path);
-* ``app.core.retrieval.rank(strategy="pruned")`` (LB_Kim / LB_Keogh pruning, early
+* ``app.core.retrieval.ranking.rank(strategy="pruned")`` (LB_Kim / LB_Keogh pruning, early
   abandoning) given the list (prepared per query) and given the prepared library;
 * ``rank(strategy="auto")`` on the prepared library: what ``xmodal query`` and the GUI
   run (on HDM05 it picks the exhaustive lanes search, see ``choose_strategy``);
@@ -39,7 +39,7 @@ from dtaidistance import dtw_ndim
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from app.core.dtw import DtwLibrary, distances_to, dtw_distance  # noqa: E402
-from app.core.retrieval import rank  # noqa: E402
+from app.core.retrieval.ranking import rank  # noqa: E402
 from app.io.library.hdm05_benchmark import build_database, simulated_queries  # noqa: E402
 
 K = 10

@@ -45,8 +45,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _benchmark_inputs(args, progress):
-    from app.core.retrieval_hdm05 import DATABASE_ACTORS, QUERY_ACTORS, paper_value
-    from app.core.retrieval_simulation import QuerySimulation
+    from app.core.retrieval.hdm05 import DATABASE_ACTORS, QUERY_ACTORS, paper_value
+    from app.core.retrieval.simulation import QuerySimulation
     from app.io.errors import MotionFileError
     from app.io.library.hdm05_benchmark import build_database, simulated_queries
     from app.paths import cache_dir

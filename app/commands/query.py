@@ -36,7 +36,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from app.core.retrieval import rank
+    from app.core.retrieval.ranking import rank
     from app.io.errors import MotionFileError
     from app.io.library import MotionLibrary
     from app.io.library.extract import file_features

@@ -1,6 +1,6 @@
 """All-pairs evaluation and batch queries on dask.distributed (a LocalCluster or a scheduler).
 
-The single-process path (:func:`app.core.retrieval.all_distances`, numba on
+The single-process path (:func:`app.core.retrieval.ranking.all_distances`, numba on
 every core) is the default and the fastest on one machine; this module is for
 libraries that outgrow it.  The work is split by queries: the documents are
 scattered to every worker once, each task computes the distances of a chunk
@@ -19,7 +19,7 @@ from contextlib import contextmanager
 
 import numpy as np
 
-from app.core.retrieval import Ranking, all_distances, rank
+from app.core.retrieval.ranking import Ranking, all_distances, rank
 
 
 @contextmanager
@@ -75,7 +75,7 @@ def _rank_many(queries, documents, k, band, normalization) -> list[Ranking]:
 
 def distributed_rank(client, queries, documents, k: int = 10, *, band: int | None = None,
                      normalization: str = "none", chunks_per_worker: int = 2) -> list[Ranking]:
-    """:func:`app.core.retrieval.rank` of every query (batch queries), spread over the workers."""
+    """:func:`app.core.retrieval.ranking.rank` of every query (batch queries), spread over the workers."""
     queries = [np.array(q) for q in queries]
     docs = client.scatter([np.array(d) for d in documents], broadcast=True, hash=False)
     futures = [client.submit(_rank_many, queries[part], docs, k, band, normalization, pure=False)

@@ -18,7 +18,7 @@ from PySide6.QtWidgets import (QComboBox, QFileDialog, QHBoxLayout, QLabel, QLin
                                QSplitter, QTableWidget, QTableWidgetItem, QVBoxLayout, QWidget)
 
 from app.core.features import FEATURE_SETS
-from app.core.retrieval_hdm05 import abbreviations
+from app.core.retrieval.hdm05 import abbreviations
 from app.ui import retrieval_evaluation as rev
 from app.ui import retrieval_search as rs
 from app.ui.tasks import TaskRunner

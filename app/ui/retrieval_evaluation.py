@@ -3,8 +3,8 @@
 The query set is the library's own documents of some actors (the HDM05
 protocol: mm and tr query the bd/bk/dg database); the database is everything
 else, so no query ever finds itself.  Distances come from
-:func:`app.core.retrieval.all_distances`, the measures from
-:func:`app.core.retrieval.evaluate` (the paper's Fig. 4).
+:func:`app.core.retrieval.ranking.all_distances`, the measures from
+:func:`app.core.retrieval.evaluation.evaluate` (the paper's Fig. 4).
 """
 
 from __future__ import annotations
@@ -13,8 +13,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from app.core.retrieval import Evaluation, all_distances, evaluate
-from app.core.retrieval_hdm05 import abbreviations
+from app.core.retrieval.evaluation import Evaluation, evaluate
+from app.core.retrieval.hdm05 import abbreviations
+from app.core.retrieval.ranking import all_distances
 from app.io.errors import MotionFileError
 from app.io.library.figure import write_figure
 from app.io.library.report import write_tables

@@ -2,7 +2,7 @@
 
 Every function taking ``state`` runs in a :class:`~app.ui.tasks.TaskRunner`
 worker and passes ``state.progress`` / ``state.should_stop`` on to the io
-layer.  Rankings go through :func:`app.core.retrieval.rank` on the library's
+layer.  Rankings go through :func:`app.core.retrieval.ranking.rank` on the library's
 prepared :class:`~app.core.dtw.DtwLibrary` (``FeatureCollection.dtw_library``,
 built once per feature set when the library is opened), so re-ranking for
 another feature set costs one search (milliseconds on HDM05-sized libraries).
@@ -20,7 +20,7 @@ from scipy.spatial.distance import cdist
 from app.core.dtw import warping_path
 from app.core.features import FEATURE_SETS
 from app.core.inertial import InertialRecording
-from app.core.retrieval import Ranking, rank
+from app.core.retrieval.ranking import Ranking, rank
 from app.io.errors import MotionFileError
 from app.io.library import IndexReport, MotionLibrary, index_folder
 from app.io.library.extract import recording_features

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from app.core.evaluation import (confusion_matrix, max_f_measure, mean_per_class, precision_recall_f,
+from app.core.retrieval.measures import (confusion_matrix, max_f_measure, mean_per_class, precision_recall_f,
                                  ranking_from_distances, true_match_counts, true_match_distribution)
 
 # Library: six documents, classes A A A B B C.  Two queries: one A, one B.

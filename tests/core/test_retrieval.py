@@ -1,4 +1,4 @@
-"""Ranking, evaluation, library features and simulated MTx queries (app.core.retrieval*)."""
+"""Ranking, evaluation, library features and simulated MTx queries (app.core.retrieval)."""
 
 import numpy as np
 import pytest
@@ -7,10 +7,11 @@ from scipy.spatial.transform import Rotation
 from app.core.demo import NOISE_FREE, generate_clip
 from app.core.dtw import distance_matrix
 from app.core.placements import PAPER_SENSORS
-from app.core.retrieval import all_distances, class_order, evaluate, rank
-from app.core.retrieval_features import fill_gaps, retrieval_features, to_rate
-from app.core.retrieval_hdm05 import abbreviations, paper_value
-from app.core.retrieval_simulation import QuerySimulation, remounted, simulate_mtx
+from app.core.retrieval.evaluation import class_order, evaluate
+from app.core.retrieval.features import fill_gaps, retrieval_features, to_rate
+from app.core.retrieval.hdm05 import abbreviations, paper_value
+from app.core.retrieval.ranking import all_distances, rank
+from app.core.retrieval.simulation import QuerySimulation, remounted, simulate_mtx
 
 
 def _walks(rng, n, length_range=(20, 60), d=4):
@@ -150,7 +151,7 @@ def test_abbreviations_and_paper_values():
 
 def test_rank_strategies_agree_and_auto_follows_the_measurements():
     from app.core.dtw import DtwLibrary
-    from app.core.retrieval import choose_strategy, rank
+    from app.core.retrieval.ranking import choose_strategy, rank
     rng = np.random.default_rng(7)
     docs = [np.cumsum(rng.normal(size=(int(rng.integers(20, 60)), 10)), axis=0) for _ in range(40)]
     query = np.cumsum(rng.normal(size=(35, 10)), axis=0)

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from app.core.retrieval import rank
+from app.core.retrieval.ranking import rank
 from app.io.distributed import dask_client, distributed_distances, distributed_rank
 from app.io.library import MotionLibrary, index_folder
 from app.io.library.evaluation_run import evaluate_library, queries_from_paths
@@ -52,7 +52,7 @@ def test_distance_matrix_chunks_are_stacked_in_query_order(client, library_and_q
     library, queries = library_and_queries
     docs = library.features("ghat").sequences
     many = queries.sequences["ghat"] * 3  # 9 queries over 4 chunks
-    from app.core.retrieval import all_distances
+    from app.core.retrieval.ranking import all_distances
     np.testing.assert_array_equal(distributed_distances(client)(many, docs), all_distances(many, docs))
 
 

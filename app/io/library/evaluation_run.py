@@ -9,8 +9,9 @@ from typing import Callable
 import numpy as np
 
 from app.core.features import FEATURE_SETS
-from app.core.retrieval import Evaluation, all_distances, evaluate
-from app.core.retrieval_hdm05 import abbreviations
+from app.core.retrieval.evaluation import Evaluation, evaluate
+from app.core.retrieval.hdm05 import abbreviations
+from app.core.retrieval.ranking import all_distances
 from app.io.errors import MotionFileError
 
 from .extract import file_features

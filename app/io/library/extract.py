@@ -10,7 +10,7 @@ import numpy as np
 
 from app.core.features import FEATURE_SETS
 from app.core.inertial import InertialRecording
-from app.core.retrieval_features import LIBRARY_RATE, retrieval_features
+from app.core.retrieval.features import LIBRARY_RATE, retrieval_features
 from app.io.errors import MotionFileError
 from app.io.loader import load_motion, sensors_of
 

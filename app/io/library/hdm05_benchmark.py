@@ -1,4 +1,4 @@
-"""The cross-modal HDM05 benchmark (protocol in :mod:`app.core.retrieval_hdm05`): files in, queries out."""
+"""The cross-modal HDM05 benchmark (protocol in :mod:`app.core.retrieval.hdm05`): files in, queries out."""
 
 from __future__ import annotations
 
@@ -7,9 +7,9 @@ from pathlib import Path
 import numpy as np
 
 from app.core.features import FEATURE_SETS
-from app.core.retrieval_features import LIBRARY_RATE
-from app.core.retrieval_hdm05 import DATABASE_ACTORS, QUERY_ACTORS
-from app.core.retrieval_simulation import QuerySimulation, simulate_mtx
+from app.core.retrieval.features import LIBRARY_RATE
+from app.core.retrieval.hdm05 import DATABASE_ACTORS, QUERY_ACTORS
+from app.core.retrieval.simulation import QuerySimulation, simulate_mtx
 from app.io.errors import MotionFileError
 from app.io.loader import load_motion, sensors_of
 

@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import Callable
 
 from app.core.features import FEATURE_SETS
-from app.core.retrieval_features import LIBRARY_RATE
+from app.core.retrieval.features import LIBRARY_RATE
 from app.io.errors import MotionFileError
 from app.io.xsens_detect import detect_xsens_format
 
@@ -104,7 +104,7 @@ def index_folder(root: str | Path, library: str | Path, *, rate: float | None = 
         Library folder: ``catalog.sqlite`` and ``features/``.
     rate : float, optional
         Common feature rate in Hz; default the library's, or 30 Hz for a new one
-        (see :mod:`app.core.retrieval_features`).
+        (see :mod:`app.core.retrieval.features`).
     feature_sets : sequence of str
     mapping : dict, optional
         Xsens device id -> body place, for Xsens trials.

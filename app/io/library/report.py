@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from app.core.features import FEATURE_SETS
-from app.core.retrieval import Evaluation
+from app.core.retrieval.evaluation import Evaluation
 
 SET_TITLES = {"a": "v_a", "ahat": "v_â", "ghat": "v_ĝ"}
 

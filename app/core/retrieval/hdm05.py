@@ -8,7 +8,7 @@ Real MTx recordings of HDM05 motions do not exist, so this benchmark:
   sensors from the skeleton (bone placements, ``resources/placements``);
 * **queries** -- the cut motions of actors ``mm`` and ``tr``, other people than
   the database's, turned into simulated MTx recordings
-  (:mod:`app.core.retrieval_simulation`: 100 Hz, data-sheet noise, random
+  (:mod:`app.core.retrieval.simulation`: 100 Hz, data-sheet noise, random
   mounting error per sensor).
 
 The HDM05 cut classes are not the paper's ten classes (Fig. 4 a).  Two of them

@@ -30,7 +30,7 @@ from app.core.demo.noise import MtxNoiseModel, simulate_unit
 from app.core.demo.sensors import EARTH_FIELD
 from app.core.differentiation import SavitzkyGolay
 from app.core.inertial import InertialRecording, SensorTrack
-from app.core.retrieval_features import fill_gaps
+from app.core.retrieval.features import fill_gaps
 from app.core.virtual_sensors import GRAVITY
 
 
