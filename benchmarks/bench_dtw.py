@@ -175,7 +175,7 @@ def compile_cost():
     with tempfile.TemporaryDirectory() as cache:
         env = dict(os.environ, NUMBA_CACHE_DIR=cache)
         # three starts: in a fresh NUMBA_CACHE_DIR the second start still recompiles, because
-        # app.core.dtw_cache only stamps a cache folder that already held kernels at import
+        # app.core.dtw.cache only stamps a cache folder that already held kernels at import
         runs = [subprocess.run([sys.executable, "-c", code], cwd=root, env=env, capture_output=True,
                                text=True, check=True).stdout.strip() for _ in range(3)]
     print(f"\ncompile cost (import + first calls of pair, matrix and top-k, float64): "

@@ -5,9 +5,9 @@ import pytest
 from dtaidistance import dtw_ndim
 
 from app.core.dtw import distance_matrix, dtw_distance, subsequence_dtw, warping_path
-from app.core.dtw_abandon import pair_cost_tail
-from app.core.dtw_kernels import band_offsets, pair_cost
-from app.core.dtw_lanes import WAVE_MIN_FRAMES, WAVE_MIN_ROWS
+from app.core.dtw.abandon import pair_cost_tail
+from app.core.dtw.kernels import band_offsets, pair_cost
+from app.core.dtw.lanes import WAVE_MIN_FRAMES, WAVE_MIN_ROWS
 
 
 def reference(a, b, band=None):
@@ -167,16 +167,16 @@ def test_bad_inputs_are_refused_in_words(bad, match):
 
 
 def test_stale_kernel_caches_are_dropped_when_any_dtw_source_changes(tmp_path, monkeypatch):
-    from app.core import dtw_cache
+    from app.core.dtw import cache as dtw_cache
     cache = tmp_path / "__pycache__"
     cache.mkdir()
-    (cache / "dtw_matrix.distance_matrix-1.py311.nbi").write_text("old")
-    (cache / "dtw_matrix.distance_matrix-1.py311.1.nbc").write_text("old")
-    (cache / "other.f-1.py311.nbi").write_text("keep")
+    (cache / "matrix.distance_matrix-1.py311.nbi").write_text("old")
+    (cache / "matrix.distance_matrix-1.py311.1.nbc").write_text("old")
+    (cache / "kernels.cpython-311.pyc").write_text("keep")  # not numba's: left alone
     monkeypatch.setattr(dtw_cache, "cache_folders", lambda: [cache])
     assert dtw_cache.drop_stale_caches() == 2  # no stamp yet: treated as stale
-    assert sorted(p.name for p in cache.iterdir()) == ["dtw-sources.sha256", "other.f-1.py311.nbi"]
-    (cache / "dtw_lanes.x-1.py311.nbi").write_text("fresh")
+    assert sorted(p.name for p in cache.iterdir()) == ["dtw-sources.sha256", "kernels.cpython-311.pyc"]
+    (cache / "lanes.x-1.py311.nbi").write_text("fresh")
     assert dtw_cache.drop_stale_caches() == 0  # same sources: the cache stays
     (cache / "dtw-sources.sha256").write_text("something else")
     assert dtw_cache.drop_stale_caches() == 1

@@ -9,7 +9,7 @@ small), each batch laid out ``(d, frames, LANES)`` and flattened, so the
 lanes of one frame are one contiguous vector.  Padding frames are zeros: a
 cell only depends on cells to its left and above, so columns past a
 document's end never influence its result.  The vector code itself is in
-:mod:`app.core.dtw_simd`.
+:mod:`app.core.dtw.simd`.
 """
 
 from __future__ import annotations
@@ -19,9 +19,9 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from app.core.dtw_kernels import FASTMATH, band_offsets
-from app.core.dtw_simd import LANES, chunk_costs, scan_lanes
-from app.core.dtw_wave import wave_lanes_cost
+from app.core.dtw.kernels import FASTMATH, band_offsets
+from app.core.dtw.simd import LANES, chunk_costs, scan_lanes
+from app.core.dtw.wave import wave_lanes_cost
 
 
 @dataclass(frozen=True)
@@ -142,7 +142,7 @@ def lanes_cost(q, flat, lengths, a, b, out):
     Two query rows are processed per pass over the document, in chunks of
     :data:`CHUNK` frames, so each document load serves two rows and the costs
     stay in L1; row ``i + 1`` of a chunk is scanned right after row ``i``.
-    Long queries against long documents go to :func:`app.core.dtw_wave.wave_lanes_cost`
+    Long queries against long documents go to :func:`app.core.dtw.wave.wave_lanes_cost`
     (:data:`WAVE_MIN_ROWS`, :data:`WAVE_MIN_FRAMES`).
     """
     per_dim = flat.shape[0] // q.shape[1]

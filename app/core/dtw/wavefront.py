@@ -14,12 +14,12 @@ before).  One step of the block is then
 eight independent cells per vector operation; the chain per step (a lane
 shift, a ``min``, an ``add``) is shorter than the throughput cost of the eight
 cells (dominated by ``vsqrtpd``).  The cell costs are the same operations in
-the same order as :func:`app.core.dtw_kernels._two_row_costs` (``fsub``,
+the same order as :func:`app.core.dtw.kernels._two_row_costs` (``fsub``,
 ``fma`` over the dimensions from zero, ``sqrt``), so results are bit-for-bit
 those of the row kernels.  Cells outside a lane's band (and the lanes of a
 partial last block) cost ``inf``, exactly the recurrence's boundary.
 
-Written as LLVM IR through a numba intrinsic, as :mod:`app.core.dtw_simd`
+Written as LLVM IR through a numba intrinsic, as :mod:`app.core.dtw.simd`
 explains; the dimension loop is unrolled for the paper's d = 10 and 15.
 """
 
@@ -29,7 +29,7 @@ from llvmlite import ir
 from numba.core import cgutils, types
 from numba.extending import intrinsic
 
-from app.core.dtw_simd import emit_per_dims
+from app.core.dtw.simd import emit_per_dims
 
 #: Rows per block (one per SIMD lane).
 WAVE = 8

@@ -19,8 +19,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from app.core.dtw_cache import drop_stale_caches
-from app.core.dtw_wave import wave_pair_cost
+from app.core.dtw.cache import drop_stale_caches
+from app.core.dtw.wave import wave_pair_cost
 
 drop_stale_caches()  # before any kernel below is loaded from the cache
 
@@ -72,7 +72,7 @@ def _row_costs(q, i, ct, lo, hi, cost):
         cost[j] = np.sqrt(cost[j])
 
 
-#: Columns per chunk of the row kernels (:func:`app.core.dtw_abandon.pair_cost_tail`): two rows of costs stay in L1.
+#: Columns per chunk of the row kernels (:func:`app.core.dtw.abandon.pair_cost_tail`): two rows of costs stay in L1.
 PAIR_CHUNK = 64
 
 
@@ -123,10 +123,10 @@ def pair_cost(q, ct, a, b, abandon):
 
     Returns ``inf`` as soon as a whole row exceeds ``abandon`` (early
     abandoning: costs only grow along a path); pass ``inf`` to disable.
-    Computed by the wavefront kernel (:mod:`app.core.dtw_wave`): eight query
+    Computed by the wavefront kernel (:mod:`app.core.dtw.wave`): eight query
     rows in SIMD lanes, which breaks the row scan's dependent ``min``/``add``
     chain; bit-for-bit the values of the row helpers below (:func:`_two_row_costs`,
-    :func:`_scan`), which :mod:`app.core.dtw_abandon` uses.
+    :func:`_scan`), which :mod:`app.core.dtw.abandon` uses.
     """
     return wave_pair_cost(q, ct, a, b, abandon)
 

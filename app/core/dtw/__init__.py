@@ -18,21 +18,21 @@ of dtaidistance, whose ``window`` equals ``band + 1``).
 * ``"n_plus_m"``: cost divided by ``n + m``, which does not depend on the path.
 
 Sequences are float64 or float32 (float32 in, float32 arithmetic).  Faster
-batch forms: :func:`app.core.dtw_matrix.distance_matrix`, one query against a
-library :func:`app.core.dtw_library.distances_to` and exact top-k search
-:func:`app.core.dtw_search.top_k`, re-exported here; both take a
-:class:`~app.core.dtw_library.DtwLibrary` prepared once for many queries.
+batch forms: :func:`app.core.dtw.matrix.distance_matrix`, one query against a
+library :func:`app.core.dtw.library.distances_to` and exact top-k search
+:func:`app.core.dtw.search.top_k`, re-exported here; both take a
+:class:`~app.core.dtw.library.DtwLibrary` prepared once for many queries.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from app.core import dtw_kernels as _k
-from app.core.dtw_inputs import as_sequence, check_band, check_normalization, common_dtype, divisor
-from app.core.dtw_library import DtwLibrary, distances_to
-from app.core.dtw_matrix import distance_matrix
-from app.core.dtw_search import SearchStats, top_k
+from app.core.dtw import kernels as _k
+from app.core.dtw.inputs import as_sequence, check_band, check_normalization, common_dtype, divisor
+from app.core.dtw.library import DtwLibrary, distances_to
+from app.core.dtw.matrix import distance_matrix
+from app.core.dtw.search import SearchStats, top_k
 
 __all__ = ["dtw_distance", "warping_path", "subsequence_dtw", "distance_matrix", "distances_to",
            "top_k", "SearchStats", "DtwLibrary"]

@@ -1,13 +1,13 @@
 """Keep numba's on-disk cache of the DTW kernels consistent with their sources.
 
 numba invalidates a cached function only when *its own* source file changes.
-The DTW kernels call each other across modules (``dtw_matrix`` inlines
-``dtw_lanes`` and ``dtw_simd``), so after an edit or an upgrade that touches
+The DTW kernels call each other across modules (``matrix`` inlines
+``lanes`` and ``simd``), so after an edit or an upgrade that touches
 one module, another module's cache would keep running the old machine code.
-:func:`drop_stale_caches` fingerprints every ``dtw*.py`` source together with
+:func:`drop_stale_caches` fingerprints every source of the package together with
 the numba version and, when the fingerprint differs from the one stored beside
 the cache, deletes the DTW cache files so they are rebuilt from the current
-sources.  It runs once, when :mod:`app.core.dtw_kernels` (imported first by
+sources.  It runs once, when :mod:`app.core.dtw.kernels` (imported first by
 every kernel module) is imported.
 """
 
@@ -26,7 +26,7 @@ _STAMP = "dtw-sources.sha256"
 def fingerprint() -> str:
     """Hash of every DTW source file and the numba version."""
     digest = hashlib.sha256(numba.__version__.encode())
-    for source in sorted(_SOURCES.glob("dtw*.py")):
+    for source in sorted(_SOURCES.glob("*.py")):
         digest.update(source.name.encode())
         digest.update(source.read_bytes())
     return digest.hexdigest()
@@ -40,7 +40,7 @@ def cache_folders() -> list[Path]:
     custom = os.environ.get("NUMBA_CACHE_DIR")
     if custom:
         from numba.core.caching import UserProvidedCacheLocator
-        subpath = UserProvidedCacheLocator.get_suitable_cache_subpath(str(_SOURCES / "dtw_kernels.py"))
+        subpath = UserProvidedCacheLocator.get_suitable_cache_subpath(str(_SOURCES / "kernels.py"))
         return [Path(custom) / subpath]
     return [_SOURCES / "__pycache__"]
 
@@ -59,7 +59,7 @@ def drop_stale_caches() -> int:
                 continue
         except OSError:
             pass
-        for cached in list(folder.glob("dtw*.nbi")) + list(folder.glob("dtw*.nbc")):
+        for cached in list(folder.glob("*.nbi")) + list(folder.glob("*.nbc")):
             try:
                 cached.unlink()
                 removed += 1
