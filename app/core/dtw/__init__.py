@@ -29,12 +29,13 @@ from __future__ import annotations
 import numpy as np
 
 from app.core.dtw import kernels as _k
+from app.core.dtw import reference
 from app.core.dtw.inputs import as_sequence, check_band, check_normalization, common_dtype, divisor
 from app.core.dtw.library import DtwLibrary, distances_to
 from app.core.dtw.matrix import distance_matrix
 from app.core.dtw.search import SearchStats, top_k
 
-__all__ = ["dtw_distance", "warping_path", "subsequence_dtw", "distance_matrix", "distances_to",
+__all__ = ["dtw_distance", "warping_path", "subsequence_dtw", "distance_matrix", "distances_to", "reference",
            "top_k", "SearchStats", "DtwLibrary"]
 
 

@@ -24,7 +24,11 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from app.core.dtw.kernels import FASTMATH, NO_BAND
+from app.core.dtw.kernels import NO_BAND
+
+#: Bounds need not be bit-exact (the search compares them with a slack), so they keep every fast flag but the
+#: ``inf``/``NaN`` ones.
+FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
 
 
 @njit(nogil=True, cache=True)

@@ -7,8 +7,10 @@ Euclidean distance between frame vectors, over the band
 
 Kernels are module-level ``@njit(nogil=True, cache=True)`` functions so a later
 process loads them from numba's cache (a kernel built by a factory never hits
-the cache).  ``fastmath`` omits ``nnan``/``ninf``: the recurrence relies on
-``+inf`` sentinels.  Ties between predecessors are always broken in the order
+the cache).  They compile with :data:`FASTMATH`, the exact flags of
+:mod:`app.core.dtw.target` (no ``nnan``/``ninf`` either: the recurrence relies on
+``+inf`` sentinels), and square and sum through :func:`~app.core.dtw.target.mul_add`,
+so every kernel rounds a cell cost the same way on any CPU.  Ties between predecessors are always broken in the order
 diagonal, vertical ``(i-1, j)``, horizontal ``(i, j-1)``, so the path length
 tracked by :func:`pair_cost_path_length` equals the length of the path that
 :func:`backtrack` returns.
@@ -20,12 +22,13 @@ import numpy as np
 from numba import njit
 
 from app.core.dtw.cache import drop_stale_caches
+from app.core.dtw.target import EXACT_FASTMATH, mul_add
 from app.core.dtw.wave import wave_pair_cost
 
 drop_stale_caches()  # before any kernel below is loaded from the cache
 
-#: LLVM fast-math flags that pay off without breaking ``inf`` arithmetic.
-FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
+#: LLVM fast-math flags of every exact kernel (nothing fused, reordered or approximated behind our back).
+FASTMATH = EXACT_FASTMATH
 
 #: Offset used for "no band": larger than any sequence length.
 NO_BAND = 1 << 40
@@ -67,7 +70,7 @@ def _row_costs(q, i, ct, lo, hi, cost):
         qk = q[i, k]
         for j in range(lo, end):
             diff = qk - ct[k, j]
-            cost[j] += diff * diff
+            cost[j] = mul_add(diff, diff, cost[j])
     for j in range(lo, end):
         cost[j] = np.sqrt(cost[j])
 
@@ -97,8 +100,8 @@ def _two_row_costs(q, i, ct, c0, c1, cost_a, cost_b):
             x = row[c0 + t]
             da = qa - x
             db = qb - x
-            cost_a[t] += da * da
-            cost_b[t] += db * db
+            cost_a[t] = mul_add(da, da, cost_a[t])
+            cost_b[t] = mul_add(db, db, cost_b[t])
     for t in range(width):
         cost_a[t] = np.sqrt(cost_a[t])
     for t in range(width):

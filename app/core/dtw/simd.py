@@ -15,8 +15,12 @@ from llvmlite import ir
 from numba.core import cgutils, types
 from numba.extending import intrinsic
 
-#: Documents per batch: 8 float64 fill one AVX-512 register (two AVX2 ones).
-LANES = 8
+from app.core.dtw.target import emit_mul_add, vector_bytes
+
+#: Documents per batch, chosen for the CPU numba compiles for (:mod:`app.core.dtw.target`):
+#: 8 float64 fill one AVX-512 register; LANES_BY_WIDTH gives the choice per register width.
+LANES_BY_WIDTH = {64: 8, 32: 8, 16: 8}
+LANES = LANES_BY_WIDTH[vector_bytes()]
 
 #: Feature dimensions with fully unrolled cost code (the paper's features).
 UNROLLED_DIMS = (10, 15)
@@ -117,8 +121,6 @@ def chunk_costs(typingctx, block, per_dim, qa, qb, c0, c1, cost_a, cost_b):
         suffix = f"v{LANES}f{elt.get_abi_size(context.target_data) * 8}"
         sqrt = cgutils.get_or_insert_function(builder.module, ir.FunctionType(vec_t, [vec_t]),
                                               f"llvm.sqrt.{suffix}")
-        fma = cgutils.get_or_insert_function(builder.module, ir.FunctionType(vec_t, [vec_t] * 3),
-                                             f"llvm.fma.{suffix}")
         acc_a = cgutils.alloca_once(builder, vec_t)
         acc_b = cgutils.alloca_once(builder, vec_t)
 
@@ -142,8 +144,8 @@ def chunk_costs(typingctx, block, per_dim, qa, qb, c0, c1, cost_a, cost_b):
                     qa_k, qb_k = query_values(k)
                     da = builder.fsub(qa_k, x)
                     db = builder.fsub(qb_k, x)
-                    builder.store(builder.call(fma, [da, da, builder.load(acc_a)]), acc_a)
-                    builder.store(builder.call(fma, [db, db, builder.load(acc_b)]), acc_b)
+                    builder.store(emit_mul_add(builder, da, da, builder.load(acc_a)), acc_a)
+                    builder.store(emit_mul_add(builder, db, db, builder.load(acc_b)), acc_b)
 
                 if isinstance(query_values, Hoisted):
                     for k in range(len(query_values.values)):

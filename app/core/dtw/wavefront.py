@@ -15,7 +15,8 @@ eight independent cells per vector operation; the chain per step (a lane
 shift, a ``min``, an ``add``) is shorter than the throughput cost of the eight
 cells (dominated by ``vsqrtpd``).  The cell costs are the same operations in
 the same order as :func:`app.core.dtw.kernels._two_row_costs` (``fsub``,
-``fma`` over the dimensions from zero, ``sqrt``), so results are bit-for-bit
+multiply-add over the dimensions from zero under the one rule of
+:mod:`app.core.dtw.target`, ``sqrt``), so results are bit-for-bit
 those of the row kernels.  Cells outside a lane's band (and the lanes of a
 partial last block) cost ``inf``, exactly the recurrence's boundary.
 
@@ -30,6 +31,7 @@ from numba.core import cgutils, types
 from numba.extending import intrinsic
 
 from app.core.dtw.simd import emit_per_dims
+from app.core.dtw.target import emit_mul_add
 
 #: Rows per block (one per SIMD lane).
 WAVE = 8
@@ -72,7 +74,6 @@ def wave_block(typingctx, doc, stride, qblock, prev, nxt, t0, t1, full0, full1, 
         zero_vec = ir.Constant(vec_t, [0.0] * WAVE)
         suffix = f"v{WAVE}f{width * 8}"
         sqrt = cgutils.get_or_insert_function(builder.module, ir.FunctionType(vec_t, [vec_t]), f"llvm.sqrt.{suffix}")
-        fma = cgutils.get_or_insert_function(builder.module, ir.FunctionType(vec_t, [vec_t] * 3), f"llvm.fma.{suffix}")
         dims = builder.udiv(cgutils.unpack_tuple(builder, arrays[2].shape)[0], ir.Constant(idx_t, WAVE))
 
         def const(value):
@@ -110,7 +111,7 @@ def wave_block(typingctx, doc, stride, qblock, prev, nxt, t0, t1, full0, full1, 
                     x = vload(doc_ptr, builder.add(builder.mul(k, stride_v), frame))
                     qk = query_values[k.constant] if isinstance(query_values, list) else query_values(k)
                     dk = builder.fsub(qk, x)
-                    return builder.call(fma, [dk, dk, acc])
+                    return emit_mul_add(builder, dk, dk, acc)
 
                 if isinstance(query_values, list):
                     acc = zero_vec
