@@ -7,8 +7,10 @@ Euclidean distance between frame vectors, over the band
 
 Kernels are module-level ``@njit(nogil=True, cache=True)`` functions so a later
 process loads them from numba's cache (a kernel built by a factory never hits
-the cache).  ``fastmath`` omits ``nnan``/``ninf``: the recurrence relies on
-``+inf`` sentinels.  Ties between predecessors are always broken in the order
+the cache).  They compile with :data:`FASTMATH`, the exact flags of
+:mod:`app.core.dtw.target` (no ``nnan``/``ninf`` either: the recurrence relies on
+``+inf`` sentinels), and square and sum through :func:`~app.core.dtw.target.mul_add`,
+so every kernel rounds a cell cost the same way on any CPU.  Ties between predecessors are always broken in the order
 diagonal, vertical ``(i-1, j)``, horizontal ``(i, j-1)``, so the path length
 tracked by :func:`pair_cost_path_length` equals the length of the path that
 :func:`backtrack` returns.
@@ -19,13 +21,14 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from app.core.dtw_cache import drop_stale_caches
-from app.core.dtw_wave import wave_pair_cost
+from app.core.dtw.cache import drop_stale_caches
+from app.core.dtw.target import EXACT_FASTMATH, mul_add
+from app.core.dtw.wave import wave_pair_cost
 
 drop_stale_caches()  # before any kernel below is loaded from the cache
 
-#: LLVM fast-math flags that pay off without breaking ``inf`` arithmetic.
-FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
+#: LLVM fast-math flags of every exact kernel (nothing fused, reordered or approximated behind our back).
+FASTMATH = EXACT_FASTMATH
 
 #: Offset used for "no band": larger than any sequence length.
 NO_BAND = 1 << 40
@@ -67,12 +70,12 @@ def _row_costs(q, i, ct, lo, hi, cost):
         qk = q[i, k]
         for j in range(lo, end):
             diff = qk - ct[k, j]
-            cost[j] += diff * diff
+            cost[j] = mul_add(diff, diff, cost[j])
     for j in range(lo, end):
         cost[j] = np.sqrt(cost[j])
 
 
-#: Columns per chunk of the row kernels (:func:`app.core.dtw_abandon.pair_cost_tail`): two rows of costs stay in L1.
+#: Columns per chunk of the row kernels (:func:`app.core.dtw.abandon.pair_cost_tail`): two rows of costs stay in L1.
 PAIR_CHUNK = 64
 
 
@@ -97,8 +100,8 @@ def _two_row_costs(q, i, ct, c0, c1, cost_a, cost_b):
             x = row[c0 + t]
             da = qa - x
             db = qb - x
-            cost_a[t] += da * da
-            cost_b[t] += db * db
+            cost_a[t] = mul_add(da, da, cost_a[t])
+            cost_b[t] = mul_add(db, db, cost_b[t])
     for t in range(width):
         cost_a[t] = np.sqrt(cost_a[t])
     for t in range(width):
@@ -123,10 +126,10 @@ def pair_cost(q, ct, a, b, abandon):
 
     Returns ``inf`` as soon as a whole row exceeds ``abandon`` (early
     abandoning: costs only grow along a path); pass ``inf`` to disable.
-    Computed by the wavefront kernel (:mod:`app.core.dtw_wave`): eight query
+    Computed by the wavefront kernel (:mod:`app.core.dtw.wave`): eight query
     rows in SIMD lanes, which breaks the row scan's dependent ``min``/``add``
     chain; bit-for-bit the values of the row helpers below (:func:`_two_row_costs`,
-    :func:`_scan`), which :mod:`app.core.dtw_abandon` uses.
+    :func:`_scan`), which :mod:`app.core.dtw.abandon` uses.
     """
     return wave_pair_cost(q, ct, a, b, abandon)
 
