@@ -1,7 +1,7 @@
 """Playback benchmark of the desktop window (run under Xvfb or on a desktop).
 
     xvfb-run -a -s "-screen 0 1600x1000x24" python benchmarks/bench_playback.py \
-        [FILE] [--seconds 10] [--size 1560x940]
+        [FILE] [--seconds 10] [--size 1600x1000] [--rounds 3]
 
 FILE defaults to ../shared/data/hdm05/c3d/HDM_bd_05-01_01_120.c3d (5,920 frames at
 120 Hz).  Prints
@@ -11,7 +11,15 @@ FILE defaults to ../shared/data/hdm05/c3d/HDM_bd_05-01_01_120.c3d (5,920 frames 
   (after the event loop ran), median and 95th percentile over 200 frame changes;
 * playback: ``--seconds`` of real playback at 1x: frames shown per second (the
   achieved render rate), frames dropped, and the drift, i.e. how far the frame
-  shown at the end is from ``elapsed x rate`` (keeping to the clock means ~0).
+  shown at the end is from ``elapsed x rate`` (keeping to the clock means ~0);
+* the peer: a bare pyvista ``QtInteractor`` of the same size drawing the same
+  points (one point actor, ``points[:] = xyz`` and one render per frame), the
+  least a frame change can cost with this GL, measured in the same run, rounds
+  interleaved with the window's, and the ratio window / bare.
+
+It ends with ``frame-to-screen median X ms, p95 Y ms, shown Z fps``: frame change
+until the 3D view is rendered and the plots are painted, over every round, and
+the frames shown per second during playback.
 """
 
 from __future__ import annotations
@@ -48,7 +56,8 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("file", nargs="?", type=Path, default=DEFAULT)
     parser.add_argument("--seconds", type=float, default=10.0)
-    parser.add_argument("--size", default="1560x940")
+    parser.add_argument("--size", default="1600x1000")
+    parser.add_argument("--rounds", type=int, default=3, help="interleaved rounds of window and bare-peer latency")
     args = parser.parse_args()
     if not args.file.exists():
         print(f"bench_playback: {args.file} not found", file=sys.stderr)
@@ -70,19 +79,28 @@ def main() -> int:
           f"opened in {time.perf_counter() - t0:.2f} s; window {width}x{height}, "
           f"platform {app.platformName()}")
 
-    sync, painted = [], []
+    peer = BarePeer(doc.body.points, width, height)
+    sync, painted, bare = [], [], []
     frames = np.linspace(0, doc.n_frames - 1, 200).astype(int)
-    for frame in frames:
-        start = time.perf_counter()
-        session.set_frame(int(frame))
-        sync.append(time.perf_counter() - start)
-        app.processEvents()
-        painted.append(time.perf_counter() - start)
-    sync_ms, painted_ms = np.array(sync) * 1e3, np.array(painted) * 1e3
+    for _round in range(args.rounds):  # interleaved: the window, then the bare peer, on the same frames
+        window.activateWindow()
+        for frame in frames:
+            start = time.perf_counter()
+            session.set_frame(int(frame))
+            sync.append(time.perf_counter() - start)
+            app.processEvents()
+            painted.append(time.perf_counter() - start)
+        bare += peer.run(frames, app)
+    peer.close()
+    sync_ms, painted_ms, bare_ms = np.array(sync) * 1e3, np.array(painted) * 1e3, np.array(bare) * 1e3
     print(f"latency, frame change -> 3D rendered + cursors moved: median {np.median(sync_ms):.1f} ms, "
           f"p95 {np.percentile(sync_ms, 95):.1f} ms")
     print(f"latency, frame change -> 3D rendered + plots painted: median {np.median(painted_ms):.1f} ms, "
-          f"p95 {np.percentile(painted_ms, 95):.1f} ms")
+          f"p95 {np.percentile(painted_ms, 95):.1f} ms (rounds: "
+          + ", ".join(f"{np.median(r):.1f}" for r in np.array_split(painted_ms, args.rounds)) + " ms)")
+    print(f"peer, bare pyvista QtInteractor {width}x{height} with the same {doc.body.points.shape[1]} points: "
+          f"median {np.median(bare_ms):.1f} ms, p95 {np.percentile(bare_ms, 95):.1f} ms; "
+          f"window / bare = {np.median(painted_ms) / np.median(bare_ms):.2f}")
 
     session.set_frame(0)
     app.processEvents()
@@ -99,8 +117,41 @@ def main() -> int:
           f"3D renders {window.view3d.renders - renders}")
     print(f"drift: last frame shown {last}, clock says {expected:.1f}: {last - expected:+.1f} frames "
           f"({(last - expected) / doc.rate * 1e3:+.0f} ms)")
+    print(f"load (uptime): {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f} {os.getloadavg()[2]:.2f}")
+    print(f"frame-to-screen median {np.median(painted_ms):.1f} ms, p95 {np.percentile(painted_ms, 95):.1f} ms, "
+          f"shown {shown / elapsed:.1f} fps")
     window.close()
     return 0
+
+
+class BarePeer:
+    """The least a frame change costs here: one pyvista point actor updated in place and rendered."""
+
+    def __init__(self, points: np.ndarray, width: int, height: int):
+        import pyvista as pv
+        from pyvistaqt import QtInteractor
+        self.points = np.nan_to_num(points)
+        self.plotter = QtInteractor(auto_update=False)
+        self.plotter.resize(width, height)
+        self.cloud = pv.PolyData(self.points[0].copy())
+        self.plotter.add_mesh(self.cloud, point_size=11, render_points_as_spheres=True)
+        self.plotter.show()
+        self.plotter.reset_camera()
+
+    def run(self, frames, app) -> list[float]:
+        times = []
+        self.plotter.activateWindow()
+        for frame in frames:
+            start = time.perf_counter()
+            self.cloud.points[:] = self.points[frame]
+            self.cloud.GetPoints().Modified()
+            self.plotter.render()
+            app.processEvents()
+            times.append(time.perf_counter() - start)
+        return times
+
+    def close(self) -> None:
+        self.plotter.close()
 
 
 if __name__ == "__main__":

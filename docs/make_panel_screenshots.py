@@ -1,15 +1,17 @@
-"""Screenshots of the capture, retrieval, paired-playback and evaluation panels for docs/panels.md (under Xvfb).
+"""Screenshots of the capture and retrieve workspaces for docs/panels.md, at 1280x720 (under Xvfb).
 
-    xvfb-run -a -s "-screen 0 1600x1000x24" python docs/make_panel_screenshots.py \
+    xvfb-run -a -s "-screen 0 1280x720x24" python docs/make_panel_screenshots.py \
         [--data ../shared/data] [--library DIR] [--capture-only]
 
-Writes docs/screenshots/capture_preview.png (connected to the demo device, not
-recording: live triads on the reference pose, scrolling plots, preview
-counters), capture_places.png (the "Body places…" dialog), capture_panel.png
-(recording: the take's counters and raw log), retrieval_panel.png
-(an HDM05 squat of actor mm as the query against the HDM05 cut library, the
-ranked table and the best hit in paired playback) and evaluation_view.png
-(actors mm and tr as queries against bd, bk, dg).  The HDM05 cut library is
+Writes docs/screenshots/capture_preview.png (capture workspace, connected to the
+demo device, not recording: live triads on the reference pose, the plots
+following the stream, preview counters), capture_places.png (the "Body places…"
+dialog), capture_panel.png (recording: the take's counters and raw log),
+capture_take_opened.png (after Stop: the take opened as its own document),
+retrieval_panel.png (retrieve workspace: an HDM05 squat of actor mm as the query
+against the HDM05 cut library, the ranked table), paired_playback.png (the best
+hit in the paired playback tab) and evaluation_view.png (the evaluation tab:
+actors mm and tr as queries against bd, bk, dg).  The HDM05 cut library is
 indexed into ``--library`` (a temporary folder by default).  Settings go to a
 temporary folder so the user's layout does not leak into the pictures.
 """
@@ -24,7 +26,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from PySide6.QtCore import QEventLoop, QSettings, Qt, QTimer  # noqa: E402
+from PySide6.QtCore import QEventLoop, QSettings, QTimer  # noqa: E402
 from PySide6.QtWidgets import QApplication  # noqa: E402
 
 from app.ui.event_wait import wait_until  # noqa: E402
@@ -38,8 +40,11 @@ def settle(ms: int = 400) -> None:
     loop.exec()
 
 
+SIZE = (1280, 720)
+
+
 def grab(window, name: str) -> Path:
-    window.resize(1600, 1000)  # long wrapped labels (paths) may have grown it past the screen
+    assert (window.width(), window.height()) == SIZE, (window.width(), window.height())  # never grown
     settle()
     path = OUT / name
     # grabWindow reads the X server's framebuffer, which holds the OpenGL views too (QWidget.grab does not).
@@ -52,7 +57,7 @@ def make_window(temp: Path):
     from app.ui.window.main_window import MainWindow
     from app.ui.window.panels import install_panels
     window = MainWindow()
-    window.resize(1600, 1000)
+    window.resize(*SIZE)
     window.move(0, 0)
     window.show()
     panels = getattr(window, "panels", None) or install_panels(window, window.session)  # the window has them
@@ -64,11 +69,7 @@ def capture_shot(temp: Path) -> None:
     from app.state.capture.device import DEMO_PORT
     window, panels = make_window(temp)
     capture = panels["capture"]
-    dock_type = type(panels["docks"]["Capture"])
-    panels["docks"]["Capture"].raise_()
-    window.findChild(dock_type, "inspector").hide()
-    window.findChild(dock_type, "plots").hide()  # no file is open: the live plots are in the panel
-    window.resizeDocks([panels["docks"]["Capture"]], [620], Qt.Orientation.Horizontal)
+    window.workspaces.switch("capture")
     capture.form.port_box.setCurrentText(DEMO_PORT)
     capture.connect_device()
     wait_until(lambda: capture.state == "connected")
@@ -86,6 +87,10 @@ def capture_shot(temp: Path) -> None:
     capture.stop()
     wait_until(lambda: capture.state == "connected" and capture.last_result is not None)
     capture.disconnect_device()
+    wait_until(lambda: capture.state == "idle" and window.session.document is not None
+               and not window.files.loader.busy)
+    window.session.set_time(3.0)
+    grab(window, "capture_take_opened.png")
     wait_until(lambda: capture.state == "idle")
     window.close()
 
@@ -96,11 +101,7 @@ def retrieval_shots(temp: Path, data: Path, library: Path) -> None:
     print(index_folder(cut, library).summary())
     window, panels = make_window(temp)
     retrieval, paired, evaluation = panels["retrieval"], panels["paired"], panels["evaluation"]
-    docks = panels["docks"]
-    window.findChild(type(docks["Retrieval"]), "inspector").hide()
-    window.findChild(type(docks["Retrieval"]), "plots").show()
-    docks["Retrieval"].raise_()
-    window.resizeDocks([docks["Retrieval"]], [560], Qt.Orientation.Horizontal)
+    window.workspaces.switch("retrieve")
     retrieval.open_library(library)
     wait_until(lambda: retrieval.opened is not None)
     window.files.open(cut / "squat1Reps" / "HDM_mm_squat1Reps_037_120.amc")
@@ -110,15 +111,13 @@ def retrieval_shots(temp: Path, data: Path, library: Path) -> None:
     retrieval.set_range(0.3, 1.6)  # the query: a time range selected in the plots
     retrieval.search()
     wait_until(lambda: done)
+    grab(window, "retrieval_panel.png")
     retrieval.table.select_row(1)
-    wait_until(lambda: paired.pair is not None)
-    window.resizeDocks([docks["Paired playback"]], [380], Qt.Orientation.Vertical)
+    wait_until(lambda: paired.pair is not None and window.documents.currentWidget() is paired)
     wait_until(lambda: paired.step > 40)
     paired.pause()
-    grab(window, "retrieval_panel.png")
-    docks["Evaluation"].show()
-    docks["Paired playback"].hide()
-    window.findChild(type(docks["Retrieval"]), "plots").hide()
+    grab(window, "paired_playback.png")
+    window.show_document(evaluation)
     evaluation.actors_edit.setText("mm, tr")
     finished = []
     evaluation.evaluated.connect(lambda: finished.append(1))
@@ -126,7 +125,6 @@ def retrieval_shots(temp: Path, data: Path, library: Path) -> None:
     wait_until(lambda: finished, 300)
     ev = evaluation.result.evaluations[evaluation.feature_set]
     evaluation.show_cell(list(ev.classes).index("squat1Reps"), list(ev.classes).index("squat1Reps"))
-    window.resizeDocks([docks["Evaluation"]], [1040], Qt.Orientation.Horizontal)
     grab(window, "evaluation_view.png")
     window.close()
 

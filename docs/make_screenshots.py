@@ -1,11 +1,11 @@
-"""Screenshots of the real window for docs/gui.md (run under Xvfb).
+"""Screenshots of the real window (inspect workspace, 1280x720) for docs/gui.md (run under Xvfb).
 
-    xvfb-run -a -s "-screen 0 1600x1000x24" python docs/make_screenshots.py [--data ../shared/data]
+    xvfb-run -a -s "-screen 0 1280x720x24" python docs/make_screenshots.py [--data ../shared/data]
 
 Writes docs/screenshots/*.png: the demo take with its Xsens overlay during the arm
 rotations (the paper's Fig. 3 motion), a selected marker with labels and its
-trajectory, and an HDM05 C3D take and an HDM05 AMC skeleton motion when the shared
-data is available.  Settings go to a temporary folder so the user's layout does not
+trajectory, an HDM05 C3D take and an HDM05 AMC skeleton motion when the shared
+data is available, and the demo's Xsens recording on its own (sensor frames).  Settings go to a temporary folder so the user's layout does not
 leak into the pictures.
 """
 
@@ -56,7 +56,7 @@ def main() -> int:
     from app.io.demo_files import ensure_demo_data
     from app.ui.window.main_window import MainWindow
     window = MainWindow()
-    window.resize(1560, 940)
+    window.resize(1280, 720)
     window.show()
     demo = ensure_demo_data()
     window.files.open(demo.c3d)
@@ -95,6 +95,11 @@ def main() -> int:
     # a skeleton: bones as tubes, joints as spheres (its ASF is found in hdm05/asf)
     shot_of(args.data / "hdm05" / "cut_amc" / "squat1Reps" / "HDM_mm_squat1Reps_037_120.amc", "hip", 0.5, "reset",
             "hdm05_amc_skeleton.png")
+    # an Xsens recording on its own: its sensors' frames on the reference pose, no empty floor
+    window.files.open(demo.xsens)
+    wait_until(lambda: session.document is not None and session.document.is_inertial and not window.files.loader.busy)
+    session.set_time(6.0)
+    grab(window, "inertial_only.png")
     window.close()
     return 0
 

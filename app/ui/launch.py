@@ -12,15 +12,18 @@ from __future__ import annotations
 
 import os
 import sys
+import time
 import traceback
 from pathlib import Path
+
+IMPORTED_AT = time.perf_counter()
 
 if getattr(sys, "frozen", False) and "NUMBA_CACHE_DIR" not in os.environ:
     # A frozen bundle's folder is read-only for the user; numba's cache must go to the user cache.
     from app.paths import cache_dir
     os.environ["NUMBA_CACHE_DIR"] = str(cache_dir() / "numba")
 
-from PySide6.QtCore import QTimer  # noqa: E402 - after NUMBA_CACHE_DIR
+from PySide6.QtCore import QEvent, QObject, QTimer  # noqa: E402 - after NUMBA_CACHE_DIR
 from PySide6.QtWidgets import QApplication, QMessageBox  # noqa: E402
 
 from app.ui.display_check import display_problem  # noqa: E402
@@ -78,6 +81,8 @@ def launch(argv: list[str]) -> int:
                                  "the terminal. Your files were not changed.")
 
     previous_hook, sys.excepthook = sys.excepthook, on_exception
+    if os.environ.get("XMODAL_STARTUP_REPORT"):
+        _report_startup(window)
     try:
         window.show()
         try:
@@ -89,6 +94,28 @@ def launch(argv: list[str]) -> int:
         return _smoke(app, window, failures)
     finally:
         sys.excepthook = previous_hook
+
+
+class _FirstPaint(QObject):
+    """Prints when ``watched`` is first painted (for benchmarks/bench_startup.py)."""
+
+    def __init__(self, what: str, parent: QObject):
+        super().__init__(parent)
+        self.what = what
+
+    def eventFilter(self, watched: QObject, event: QEvent) -> bool:  # noqa: N802 - Qt override
+        if event.type() == QEvent.Type.Paint:
+            watched.removeEventFilter(self)
+            print(f"xmodal startup: {self.what} {time.perf_counter() - IMPORTED_AT:.3f} s after import", flush=True)
+        return False
+
+
+def _report_startup(window) -> None:
+    """With XMODAL_STARTUP_REPORT set: print when the window and the 3D view are first painted and the data shown."""
+    window.installEventFilter(_FirstPaint("first paint of the window", window))
+    window.view3d.plotter.interactor.installEventFilter(_FirstPaint("first paint of the 3D view", window))
+    window.files.idle.connect(lambda: print(f"xmodal startup: files loaded and shown "
+                                            f"{time.perf_counter() - IMPORTED_AT:.3f} s after import", flush=True))
 
 
 def _smoke(app: QApplication, window, failures: list[str]) -> int:

@@ -253,3 +253,61 @@ def test_a_wrong_port_is_a_message_naming_it(qtbot, capture, tmp_path):
     capture.connect_button.click()
     qtbot.waitUntil(lambda: capture.state == "idle" and capture.message.text() != "", timeout=10_000)
     assert "ttyNOPE" in capture.message.text() and "no such serial port" in capture.message.text()
+
+
+def _record_a_take(qtbot, capture, samples: int = 120):
+    capture.record()
+    qtbot.waitUntil(lambda: capture.last_status is not None and capture.last_status.samples > samples,
+                    timeout=20_000)
+    capture.stop()
+    qtbot.waitUntil(lambda: capture.state == "connected" and capture.last_result is not None, timeout=30_000)
+
+
+def test_the_capture_dock_keeps_its_width_and_its_file_list_scrolls(qtbot, capture, window):
+    """Issue 12, point 5: Connect, Record, Stop and Disconnect never change the dock's width."""
+    window.workspaces.switch("capture")
+    dock = window.panels["docks"]["Capture"]
+    qtbot.waitUntil(dock.isVisible)
+    widths = [dock.width()]
+    _connect(qtbot, capture)
+    widths.append(dock.width())
+    _record_a_take(qtbot, capture)
+    widths.append(dock.width())
+    capture.disconnect_device()
+    qtbot.waitUntil(lambda: capture.state == "idle", timeout=10_000)
+    qtbot.wait(50)
+    widths.append(dock.width())
+    assert len(set(widths)) == 1, widths
+    assert capture.file_label.text().count("\n") >= 3  # the written files are listed ...
+    assert capture.files_view.height() <= capture.files_view.maximumHeight()  # ... in a scrolling box
+
+
+def test_a_finished_take_opens_as_its_own_document_and_the_plots_follow_the_preview(qtbot, capture, window, demo,
+                                                                                     wait_opened):
+    """Issue 12, points 4 and 5: no silent overlay on an unrelated file; the plots show the live stream."""
+    window.files.open(demo.c3d)
+    wait_opened(window)
+    _connect(qtbot, capture)
+    plots = window.plots
+    qtbot.waitUntil(lambda: plots.live and window.live_plots.ticks > 5, timeout=10_000)
+    x, y = plots.curves[("pitch", "thetaNonevirtual")].getData()
+    assert x is not None and len(x) > 10 and x.max() <= 0.0  # the newest samples, not the open file
+    assert plots.legend_names("pitch") == ["θ̃ measured", "θ measured"]
+    _record_a_take(qtbot, capture)
+    qtbot.waitUntil(lambda: window.session.document.path == capture.last_recording and not window.files.loader.busy,
+                    timeout=60_000)
+    assert window.session.overlay is None  # its own document, not drawn over the C3D file
+    assert window.capture_state.last_take.open_as_document
+    capture.disconnect_device()
+    qtbot.waitUntil(lambda: capture.state == "idle" and not plots.live, timeout=10_000)
+
+
+def test_record_against_the_open_file_draws_the_take_over_it(qtbot, capture, window, demo, wait_opened):
+    window.files.open(demo.c3d)
+    wait_opened(window)
+    capture.against_box.setChecked(True)
+    _connect(qtbot, capture)
+    _record_a_take(qtbot, capture)
+    qtbot.waitUntil(lambda: window.session.overlay is not None and not window.files.loader.busy, timeout=60_000)
+    assert window.session.document.path == Path(demo.c3d)
+    assert not window.capture_state.last_take.open_as_document

@@ -29,14 +29,15 @@ from PySide6.QtCore import Qt, Signal
 from PySide6.QtWidgets import (QCheckBox, QHBoxLayout, QLabel, QPlainTextEdit, QPushButton, QScrollArea, QSizePolicy,
                                QVBoxLayout, QWidget)
 
-from app.io.device_mapping import duplicates_message, valid_mapping
+from app.io.device_mapping import valid_mapping
 from app.state.capture import device as dev
 from app.state.capture.model import CaptureState, TakeFinished
+from app.ui.capture.body_places import PlacesMixin
 from app.ui.capture.form import CaptureForm
-from app.ui.capture.places import PlacesDialog, place_label
+from app.ui.capture.places import PlacesDialog
 from app.ui.capture.plots import LivePlots
 from app.ui.capture.preview import LivePreview
-from app.ui.settings import app_settings, save_places, saved_places
+from app.ui.settings import app_settings, saved_places
 from app.ui.workers.tasks import TaskRunner
 
 
@@ -44,7 +45,7 @@ PANEL_WIDTH_PX = 380  # the dock keeps this width in every state (Connect, Recor
 FILES_HEIGHT_PX = 96
 
 
-class CapturePanel(QWidget):
+class CapturePanel(PlacesMixin, QWidget):
     """Live capture; ``recordingFinished(folder)`` after a recording was written."""
 
     recordingFinished = Signal(str)
@@ -193,18 +194,6 @@ class CapturePanel(QWidget):
         self.model.set_connection(self.session, self._names())
         self.preview.begin(self.session, self._names())
 
-    def _device_ids(self) -> list[str]:
-        return [dev.device_id_text(d) for d in self.session.info.device_ids]
-
-    def _names(self) -> list[str]:
-        return [self.places.get(did, did) for did in self._device_ids()]
-
-    def _show_info(self) -> None:
-        lines = self.session.info.lines()
-        for k, did in enumerate(self._device_ids(), 1):
-            lines[k] += f"  → {place_label(self.places.get(did, '(no place)'))}"
-        self.info_text.setPlainText("\n".join(lines))
-
     def disconnect_device(self) -> None:
         if self.state == "connected":
             self.info_text.setPlainText("")
@@ -220,35 +209,6 @@ class CapturePanel(QWidget):
             self.message.setText(f"{port}: the device was lost ({reason}); everything received so far is kept")
             self.stop()
         # starting / stopping: the running task's callback looks at session.ended
-
-    # -- body places ----------------------------------------------------------------------------
-    def edit_places(self) -> None:
-        """Open the "Body places…" dialog (window-modal, the preview goes on)."""
-        if self.state != "connected":
-            return
-        dialog = PlacesDialog(self._device_ids(), self.session.info.product_codes, self.places,
-                              self.form.out_root, self)
-        dialog.accepted.connect(lambda: self.set_places(dialog.mapping()))
-        dialog.finished.connect(lambda _r: (setattr(self, "places_dialog", None), dialog.deleteLater()))
-        self.places_dialog = dialog
-        dialog.open()
-
-    def set_places(self, places: dict[str, str]) -> bool:
-        """Use ``places`` (device id -> place) for the preview and the next recordings; remembered for these
-        devices.  A place given twice is refused with a message."""
-        if self.state != "connected":
-            self.message.setText("the body places can change only while connected and not recording")
-            return False
-        problem = duplicates_message(places)
-        if problem:
-            self.message.setText(problem)
-            return False
-        self.places = {did: places[did] for did in self._device_ids() if places.get(did)}
-        save_places(self.settings, self._device_ids(), self.places)
-        self._show_info()
-        self.model.set_sensors(self._names())
-        self.preview.set_names(self._names())
-        return True
 
     # -- record / stop --------------------------------------------------------------------------
     def record(self) -> None:

@@ -26,8 +26,8 @@ from PySide6.QtWidgets import QLabel
 
 from app.io.mtx.recorder import Recorder, RecorderStatus
 from app.state.capture.live_signals import live_signals
-from app.ui.view3d.live_figure import LiveFigureLayer
 from app.ui.capture.plots import WINDOW_S, LivePlots
+from app.ui.view3d.live_figure import LiveFigureLayer
 
 LIVE_HZ = 30
 LIVE_LAYER = "live"  # the name of the live figure among the 3D view's layers

@@ -12,9 +12,11 @@ from __future__ import annotations
 from PySide6.QtCore import QObject, QTimer
 
 from app.state.capture.model import CaptureState
-from app.ui.plots.panel import LIVE_WINDOW_S as WINDOW_S
+from app.ui.plots.spec import PLOTS
 
 LIVE_HZ = 30
+LIVE_WINDOW_S = 10.0  # seconds of the live stream shown
+WINDOW_S = LIVE_WINDOW_S
 
 
 class LiveFollower(QObject):
@@ -46,3 +48,48 @@ class LiveFollower(QObject):
         if live is not None:
             self.plots.show_live(live)
             self.ticks += 1
+
+
+class LiveCurves:
+    """The part of :class:`~app.ui.plots.panel.PlotsPanel` that draws a live stream instead of the open file.
+
+    Expects the panel's ``sensor_box``, ``stack``, ``graphics``, ``cursors``, ``curves``, ``plots`` and its
+    legend and gap helpers.
+    """
+
+    def begin_live(self, names) -> None:
+        """Show the live stream of sensors ``names`` (body places) instead of the open file."""
+        self.live = True
+        self.sensor_box.blockSignals(True)
+        self.sensor_box.clear()
+        self.sensor_box.addItems([n.replace("_", " ") for n in names])
+        self.sensor_box.blockSignals(False)
+        self.stack.setCurrentWidget(self.graphics)
+        self._shade_gaps(None, 1.0)
+        for cursor in self.cursors:
+            cursor.setVisible(False)
+        for curve in self.curves.values():
+            curve.setData([], [])
+        self._names, self._overlay_in_legend = ("measured", "measured"), None
+        self._show_legends(False)
+        self.plots["pitch"].setXRange(-LIVE_WINDOW_S, 0.0, padding=0.01)
+
+    def show_live(self, live) -> None:
+        """Draw the chosen sensor of ``live`` (:class:`~app.state.capture.live_signals.LiveSignals`)."""
+        k = self.sensor_box.currentIndex()
+        if not self.live or not 0 <= k < live.acc.shape[1]:
+            return
+        for key, _title, _unit, curves in PLOTS:
+            for field, column, *_rest in curves:
+                values = getattr(live, field)[:, k]
+                self.curves[(key, f"{field}{column}virtual")].setData(
+                    live.times, values[:, column] if column is not None else values, connect="finite")
+
+    def end_live(self) -> None:
+        """Back to the open file."""
+        if not self.live:
+            return
+        self.live = False
+        for cursor in self.cursors:
+            cursor.setVisible(True)
+        self._on_session_motion()

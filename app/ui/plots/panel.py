@@ -20,24 +20,17 @@ import pyqtgraph as pg
 from PySide6.QtCore import Qt
 from PySide6.QtWidgets import QComboBox, QGraphicsItem, QHBoxLayout, QLabel, QStackedWidget, QVBoxLayout, QWidget
 
-from app.ui.session import Session
 from app.state.signals import SensorSignals
+from app.ui.plots.live import LIVE_WINDOW_S, LiveCurves
+from app.ui.plots.spec import PLOTS
+from app.ui.session import Session
+
+__all__ = ["LIVE_WINDOW_S", "PLOTS", "PlotsPanel"]
 
 pg.setConfigOptions(antialias=False, background="w", foreground="#222")
 
-# plot key, title, y label, curves: (signal field, column or None, legend name, colour, Xsens colour)
-PLOTS = (
-    ("pitch", "pitch", "°", (("theta_tilde", None, "θ̃", "#4f8fe8", "#0b2a66"),
-                                   ("theta", None, "θ", "#f5a623", "#8a3b00"))),
-    ("roll", "roll", "°", (("phi_tilde", None, "φ̃", "#4f8fe8", "#0b2a66"),
-                                 ("phi", None, "φ", "#f5a623", "#8a3b00"))),
-    ("acc", "local acceleration", "m/s²", (("acc", 0, "a_x", "#e36a6a", "#7a0000"),
-                                           ("acc", 1, "a_y", "#5cc15c", "#0b5a0b"),
-                                           ("acc", 2, "a_z", "#6a7ff0", "#0a1a80"))),
-)
 GAP_BRUSH = pg.mkBrush(220, 60, 60, 45)
 AXIS_WIDTH_PX = 62
-LIVE_WINDOW_S = 10.0  # seconds of the live stream shown
 MAX_GAP_SPANS = 300  # beyond this the shading is noise; the longest spans are kept
 EMPTY_TEXT = ("No file is open.\n\nOpen a C3D, ASF/AMC or Xsens file (File ▸ Open, or drop it on the window) "
               "to plot its sensors' pitch, roll and acceleration here.")
@@ -48,7 +41,7 @@ def _values(signals: SensorSignals, field: str, column: int | None) -> np.ndarra
     return values[:, column] if column is not None else values
 
 
-class PlotsPanel(QWidget):
+class PlotsPanel(LiveCurves, QWidget):
     """Signals of the session's current sensor, with a cursor synced both ways."""
 
     def __init__(self, session: Session, parent: QWidget | None = None):
@@ -234,44 +227,6 @@ class PlotsPanel(QWidget):
         doc = self.session.document
         if doc is not None and 0 <= index < len(doc.sensor_names):
             self.session.set_sensor(doc.sensor_names[index])
-
-    # -- the live stream (driven by app.ui.plots.live.LiveFollower) ----------------------------------
-    def begin_live(self, names) -> None:
-        """Show the live stream of sensors ``names`` (body places) instead of the open file."""
-        self.live = True
-        self.sensor_box.blockSignals(True)
-        self.sensor_box.clear()
-        self.sensor_box.addItems([n.replace("_", " ") for n in names])
-        self.sensor_box.blockSignals(False)
-        self.stack.setCurrentWidget(self.graphics)
-        self._shade_gaps(None, 1.0)
-        for cursor in self.cursors:
-            cursor.setVisible(False)
-        for curve in self.curves.values():
-            curve.setData([], [])
-        self._names, self._overlay_in_legend = ("measured", "measured"), None
-        self._show_legends(False)
-        self.plots["pitch"].setXRange(-LIVE_WINDOW_S, 0.0, padding=0.01)
-
-    def show_live(self, live) -> None:
-        """Draw the chosen sensor of ``live`` (:class:`~app.state.capture.live_signals.LiveSignals`)."""
-        k = self.sensor_box.currentIndex()
-        if not self.live or not 0 <= k < live.acc.shape[1]:
-            return
-        for key, _title, _unit, curves in PLOTS:
-            for field, column, *_rest in curves:
-                values = getattr(live, field)[:, k]
-                self.curves[(key, f"{field}{column}virtual")].setData(
-                    live.times, values[:, column] if column is not None else values, connect="finite")
-
-    def end_live(self) -> None:
-        """Back to the open file."""
-        if not self.live:
-            return
-        self.live = False
-        for cursor in self.cursors:
-            cursor.setVisible(True)
-        self._on_session_motion()
 
     # -- overlays: what other panels draw on the plots ----------------------------------------------
     def add_overlay(self, name: str, item: QGraphicsItem, plot: str = "pitch") -> QGraphicsItem:

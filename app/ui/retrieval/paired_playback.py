@@ -23,12 +23,12 @@ from pyvistaqt import QtInteractor
 from PySide6.QtCore import QEvent, QObject, Qt, QTimer, Signal
 from PySide6.QtWidgets import QHBoxLayout, QLabel, QPushButton, QSlider, QSplitter, QVBoxLayout, QWidget
 
-from app.ui.view3d.sensor_figure import SensorFigure
 from app.state.retrieval.pairs import PairData
-from app.ui.view3d.view import MULTI_SAMPLES
 from app.ui.view3d.camera import frame_points
 from app.ui.view3d.interaction import install_app_interaction
 from app.ui.view3d.scene import BodyScene
+from app.ui.view3d.sensor_figure import SensorFigure
+from app.ui.view3d.view import MULTI_SAMPLES
 
 VIEW_DIRECTION, VIEW_UP = (1, -1.2, 0.5), (0, 0, 1)  # the main view's "reset" preset
 # where SensorFigure draws its reference pose (metres): framed like a body of that size

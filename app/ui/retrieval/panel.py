@@ -29,9 +29,9 @@ from PySide6.QtWidgets import QCheckBox, QComboBox, QFormLayout, QHBoxLayout, QL
 
 from app.core.features import FEATURE_SETS
 from app.state.retrieval import search as rs
-from app.ui.retrieval.library import LibraryBox
-from app.state.retrieval.model import PairRequest, Results, RetrievalState
+from app.state.retrieval.model import Results, RetrievalState
 from app.state.retrieval.pairs import prepare_pair
+from app.ui.retrieval.library import LibraryBox
 from app.ui.retrieval.table import ALL, RankedTable
 from app.ui.workers.tasks import TaskRunner
 

@@ -19,10 +19,9 @@ from PySide6.QtWidgets import QToolTip, QVBoxLayout, QWidget
 
 from app.ui.session import Session
 from app.ui.view3d.camera import frame_points
-from app.ui.view3d.picking import nearest_segment_within, nearest_within, project_to_display, qt_to_display
 from app.ui.view3d.interaction import install_app_interaction
-from app.ui.view3d.layers import SceneLayer
-from app.ui.view3d.live_figure import LiveFigureLayer
+from app.ui.view3d.layer_host import SENSOR_FRAMES, LayerHost
+from app.ui.view3d.picking import nearest_segment_within, nearest_within, project_to_display, qt_to_display
 from app.ui.view3d.scene import BodyScene
 
 # MSAA costs ~4x fill rate; with software OpenGL (llvmpipe under Xvfb, remote desktops) it halved the
@@ -34,11 +33,10 @@ CLICK_SLOP_PX = 4  # a press and release closer than this is a click, not a came
 # Front and side look slightly down so the floor grid reads as a floor, not as a line.
 PRESETS = {"front": ((1, 0, 0.2), (0, 0, 1)), "side": ((0, -1, 0.2), (0, 0, 1)), "top": ((0, 0, 1), (1, 0, 0)),
            "reset": ((1, -1.2, 0.5), (0, 0, 1))}
-SENSOR_FRAMES = "sensor frames"  # the layer that draws an inertial-only document
 FRAME_MARGIN = 0.12  # of the view, around the body at the current frame: room to move before it leaves
 
 
-class View3D(QWidget):
+class View3D(LayerHost, QWidget):
     """3D view of the session's document (markers, bones, triads, selection)."""
 
     def __init__(self, session: Session, parent: QWidget | None = None):
@@ -59,8 +57,7 @@ class View3D(QWidget):
         self._press: QPoint | None = None
         self._follow_anchor: np.ndarray | None = None
         self.renders = 0
-        self.layers: dict[str, SceneLayer] = {}
-        self._frame_quats: np.ndarray | None = None  # (T, S, 4) of an inertial-only document
+        self._init_layers()
         self.plotter.interactor.installEventFilter(self)
         session.motionChanged.connect(self._on_session_motion)
         session.frameChanged.connect(self._on_session_frame)
@@ -86,65 +83,6 @@ class View3D(QWidget):
             self.camera_preset("reset")
         else:  # a layer covers the body (e.g. the live figure): it keeps the view
             self._apply_layers()
-
-    def _show_sensor_frames(self, doc) -> None:
-        """An inertial recording has no body and no positions: draw its sensors' frames on the reference pose
-        (a covering layer, so no empty floor), rotated by the recorded orientations frame by frame."""
-        if doc.body is None and doc.triads is None and doc.sensor_names:
-            self._frame_quats = np.stack([track.quat for track in doc.sensors.sensors], axis=1)  # (T, S, 4)
-            layer = self.add_layer(SENSOR_FRAMES, LiveFigureLayer(doc.sensor_names, prefix="frames"))
-            layer.show(self._frame_quats[self.session.frame])
-        else:
-            self._frame_quats = None
-            self.remove_layer(SENSOR_FRAMES, render=False)
-
-    # -- layers (what panels draw besides the document) ---------------------------------------
-    def add_layer(self, name: str, layer: SceneLayer) -> SceneLayer:
-        """Show ``layer`` under ``name`` (replacing a layer of that name); returns it."""
-        self.remove_layer(name, render=False)
-        self.layers[name] = layer
-        self._apply_layers()
-        return layer
-
-    def remove_layer(self, name: str, render: bool = True) -> None:
-        """Remove layer ``name`` (no-op if absent); a body it covered comes back, framed."""
-        layer = self.layers.pop(name, None)
-        if layer is None:
-            return
-        covered = layer.covers_body
-        if layer.attached:
-            layer.detach()
-        if covered:
-            self._apply_layers()
-            if self._covering_layer() is None and self.session.document is not None:
-                self.camera_preset("reset")
-        if render:
-            self.render()
-
-    def _covering_layer(self) -> SceneLayer | None:
-        """The covering layer shown: the highest priority, the latest added among equals."""
-        covering = [layer for layer in self.layers.values() if layer.covers_body]
-        return max(reversed(covering), key=lambda layer: layer.priority) if covering else None
-
-    def _apply_layers(self) -> None:
-        """Attach the layers to show (one covering layer at most), hide the document's actors under a covering
-        layer and take its camera; or show them again."""
-        cover = self._covering_layer()
-        for layer in self.layers.values():
-            show = not layer.covers_body or layer is cover
-            if show and not layer.attached:
-                layer.attach(self.plotter)
-            elif not show and layer.attached:
-                layer.detach()
-        self.scene.set_shown(cover is None)
-        renderer = self.plotter.renderer
-        for actor in self._static:
-            (renderer.RemoveViewProp if cover is not None else renderer.AddViewProp)(actor)
-        if cover is not None and cover.view is not None:
-            self.plotter.view_vector(cover.view.direction, viewup=cover.view.up)
-            self.plotter.reset_camera(bounds=cover.view.bounds)
-            self._follow_anchor = None
-        self.render()
 
     def _add_floor_and_axes(self) -> None:
         """A 0.5 m grid under the body and the world axes: created once, the grid's mesh refitted in place

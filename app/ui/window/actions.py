@@ -14,9 +14,9 @@ from PySide6.QtCore import QObject, Qt
 from PySide6.QtGui import QAction, QActionGroup, QKeySequence
 from PySide6.QtWidgets import QFileDialog, QMenu
 
-from app.ui.window import exports
 from app.state.session_file import SUFFIX, read_session_file, session_state, write_session_file
 from app.ui.settings import last_folder, recent_files
+from app.ui.window import exports
 from app.ui.window.workspaces import WORKSPACES
 
 

@@ -16,11 +16,11 @@ from pathlib import Path
 from PySide6.QtCore import QObject, QSettings, Signal
 
 from app.core.inertial import InertialRecording
-from app.state.signals import MeasuredOverlay, prepare_overlay
 from app.state.document import MotionDocument
-from app.ui.workers.file_loader import MEASURED, PRIMARY, FileLoader
+from app.state.signals import MeasuredOverlay, prepare_overlay
 from app.ui.session import Session
 from app.ui.settings import add_recent, set_last_folder
+from app.ui.workers.file_loader import MEASURED, PRIMARY, FileLoader
 
 
 class FileController(QObject):
@@ -29,6 +29,7 @@ class FileController(QObject):
     error = Signal(str)
     recentChanged = Signal(list)
     idle = Signal()  # no load is running and nothing is pending
+    loading = Signal(str)  # a load of this path started (the window shows it with a busy bar)
 
     def __init__(self, session: Session, settings: QSettings, parent: QObject | None = None):
         super().__init__(parent)
@@ -50,11 +51,13 @@ class FileController(QObject):
         that file's overlay unless ``as_document`` (then it replaces the mocap file, overlay and all)."""
         self._primary_loading = True
         self._as_document = bool(as_document)
+        self.loading.emit(str(path))
         self.loader.load(path, PRIMARY, prepare=partial(_beside, None if as_document else self._virtual(), None))
 
     def open_measured(self, path: str | Path, offset_s: float | None = None) -> None:
         """Open an Xsens recording to draw over the mocap file's virtual sensors."""
         self._measured_offset = offset_s
+        self.loading.emit(str(path))
         self.loader.load(path, MEASURED, prepare=partial(_beside, self._virtual(), offset_s))
 
     def _virtual(self) -> InertialRecording | None:

@@ -21,21 +21,22 @@ import gc
 from pyqtgraph.util.garbage_collector import GarbageCollector
 from PySide6.QtCore import QSettings, Qt
 from PySide6.QtGui import QCloseEvent, QDragEnterEvent, QDropEvent
-from PySide6.QtWidgets import QDockWidget, QMainWindow, QMessageBox, QTabWidget, QToolBar, QVBoxLayout, QWidget
+from PySide6.QtWidgets import (QDockWidget, QLabel, QMainWindow, QMessageBox, QProgressBar, QTabWidget, QToolBar,
+                               QVBoxLayout, QWidget)
 
 from app.state.capture.model import CaptureState
 from app.state.retrieval.model import RetrievalState
-from app.ui.window.file_controller import FileController
 from app.ui.inspect.inspector import InspectorPanel
+from app.ui.inspect.sync_panel import SyncPanel
 from app.ui.playback.clock import PlaybackClock
+from app.ui.playback.transport import TransportBar
 from app.ui.plots.live import LiveFollower
 from app.ui.plots.panel import PlotsPanel
 from app.ui.session import Session
 from app.ui.settings import app_settings, restore_options, save_options
-from app.ui.inspect.sync_panel import SyncPanel
-from app.ui.playback.transport import TransportBar
 from app.ui.view3d.view import View3D
 from app.ui.window.actions import WindowActions
+from app.ui.window.file_controller import FileController
 from app.ui.window.workspaces import WORKSPACES, Workspaces
 
 DEFAULT_SIZE = (1500, 900)  # shrunk to the screen's available area
@@ -87,6 +88,7 @@ class MainWindow(QMainWindow):
         from app.ui.window.panels import install_panels  # capture, retrieval, paired playback, evaluation (issue 6)
         self.panels = install_panels(self, self.session)
         self.files.error.connect(self.show_error)
+        self._build_status_bar()
         self.session.motionChanged.connect(self._on_session_motion)
         restore_options(self.settings, self.session)
         self._restore_layout()
@@ -135,6 +137,31 @@ class MainWindow(QMainWindow):
                 width, height = min(width, screen.width()), min(height, screen.height())
             self.resize(max(width, MINIMUM_SIZE[0]), max(height, MINIMUM_SIZE[1]))
         self.workspaces.restore_last()
+
+    def _build_status_bar(self) -> None:
+        """While files load (in a worker, after the window is painted) a busy bar names them."""
+        self.load_label = QLabel("")
+        self.load_bar = QProgressBar()
+        self.load_bar.setRange(0, 0)  # busy: a file read reports no steps
+        self.load_bar.setMaximumWidth(160)
+        self.load_bar.hide()
+        bar = self.statusBar()
+        bar.addWidget(self.load_label, 1)
+        bar.addPermanentWidget(self.load_bar)
+        self._loading: list[str] = []
+
+        def started(path: str) -> None:
+            self._loading.append(Path(path).name)
+            self.load_label.setText("opening " + ", ".join(self._loading) + " …")
+            self.load_bar.show()
+
+        def busy(running: bool) -> None:
+            if not running:
+                self._loading = []
+                self.load_label.setText("")
+                self.load_bar.hide()
+        self.files.loading.connect(started)
+        self.files.loader.busyChanged.connect(busy)
 
     def _on_session_motion(self) -> None:
         doc = self.session.document

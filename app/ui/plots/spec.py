@@ -1,0 +1,14 @@
+"""What the plots show: per plot its key, title, unit and curves (signal field, column, name, colours)."""
+
+from __future__ import annotations
+
+# plot key, title, y label, curves: (signal field, column or None, legend name, colour, Xsens colour)
+PLOTS = (
+    ("pitch", "pitch", "°", (("theta_tilde", None, "θ̃", "#4f8fe8", "#0b2a66"),
+                                   ("theta", None, "θ", "#f5a623", "#8a3b00"))),
+    ("roll", "roll", "°", (("phi_tilde", None, "φ̃", "#4f8fe8", "#0b2a66"),
+                                 ("phi", None, "φ", "#f5a623", "#8a3b00"))),
+    ("acc", "local acceleration", "m/s²", (("acc", 0, "a_x", "#e36a6a", "#7a0000"),
+                                           ("acc", 1, "a_y", "#5cc15c", "#0b5a0b"),
+                                           ("acc", 2, "a_z", "#6a7ff0", "#0a1a80"))),
+)
