@@ -31,7 +31,7 @@ def test_record_on_the_simulator_then_ranked_matches_and_paired_playback(qtbot, 
     panels = window.panels  # the window installs them
     capture, retrieval, paired = panels["capture"], panels["retrieval"], panels["paired"]
     capture.form.set_out_root(tmp_path / "takes")
-    with qtbot.waitSignal(retrieval.libraryChanged, timeout=30_000):
+    with qtbot.waitSignal(retrieval.libraryChanged, timeout=120_000):  # a cold numba cache compiles
         retrieval.open_library(demo_class_library)
     capture.form.port_box.setCurrentText(DEMO_PORT)
     capture.connect_button.click()

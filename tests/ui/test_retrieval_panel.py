@@ -51,12 +51,13 @@ def panels(window):
 
 
 def _open(qtbot, panel, library):
-    with qtbot.waitSignal(panel.libraryChanged, timeout=30_000):
+    # the first open compiles the search kernels when numba's cache is cold (a new checkout, a moved module)
+    with qtbot.waitSignal(panel.libraryChanged, timeout=120_000):
         panel.open_library(library)
 
 
 def _search(qtbot, panel):
-    with qtbot.waitSignal(panel.rankingChanged, timeout=30_000):
+    with qtbot.waitSignal(panel.rankingChanged, timeout=60_000):
         panel.search()
 
 

@@ -41,7 +41,7 @@ from app.ui.settings import app_settings, saved_places
 from app.ui.workers.tasks import TaskRunner
 
 
-PANEL_WIDTH_PX = 380  # the dock keeps this width in every state (Connect, Record, Stop used to resize it)
+PANEL_WIDTH_PX = 360  # the dock keeps this width in every state (Connect, Record, Stop used to resize it)
 FILES_HEIGHT_PX = 96
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from PySide6.QtWidgets import QDoubleSpinBox, QHBoxLayout, QLabel, QPushButton, QWidget
+from PySide6.QtWidgets import QDoubleSpinBox, QGridLayout, QLabel, QPushButton, QSizePolicy, QVBoxLayout, QWidget
 
 from app.ui.session import Session
 
@@ -32,13 +32,18 @@ class SyncPanel(QWidget):
         self.remove = QPushButton("Remove")
         self.remove.setToolTip("Stop drawing the Xsens recording")
         self.remove.clicked.connect(lambda: session.set_measured(None))
-        layout = QHBoxLayout(self)
+        self.source.setWordWrap(True)  # a long file name wraps; it never widens the plots' dock
+        self.source.setSizePolicy(QSizePolicy.Policy.Ignored, QSizePolicy.Policy.Preferred)
+        controls = QGridLayout()  # two short rows: the plots' dock stays narrow enough for a laptop screen
+        controls.addWidget(QLabel("Offset"), 0, 0)
+        controls.addWidget(self.offset, 0, 1)
+        controls.addWidget(self.estimate, 1, 0)
+        controls.addWidget(self.remove, 1, 1)
+        controls.setColumnStretch(1, 1)
+        layout = QVBoxLayout(self)
         layout.setContentsMargins(4, 0, 4, 0)
-        layout.addWidget(self.source, 1)
-        layout.addWidget(QLabel("Offset"))
-        layout.addWidget(self.offset)
-        layout.addWidget(self.estimate)
-        layout.addWidget(self.remove)
+        layout.addWidget(self.source)
+        layout.addLayout(controls)
         session.measuredChanged.connect(self._on_session_measured)
         session.offsetChanged.connect(self._on_session_offset)
         self._on_session_measured()
@@ -48,9 +53,9 @@ class SyncPanel(QWidget):
         for widget in (self.offset, self.estimate, self.remove):
             widget.setEnabled(overlay is not None)
         if overlay is None:
-            self.source.setText("Xsens overlay: none (File ▸ Open Xsens beside…)")
+            self.source.setText("Measured overlay: none (File ▸ Open Xsens beside…)")
         else:
-            self.source.setText(f"Xsens overlay: {Path(overlay.recording.provenance.source).name} "
+            self.source.setText(f"Measured overlay: {Path(overlay.recording.provenance.source).name} "
                                 f"(dashed)")
         self._on_session_offset(self.session.offset)
 

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pyqtgraph as pg
 from PySide6.QtCore import Qt, Signal
-from PySide6.QtWidgets import (QComboBox, QFileDialog, QHBoxLayout, QLabel, QLineEdit, QListWidget, QPushButton,
+from PySide6.QtWidgets import (QComboBox, QFileDialog, QGridLayout, QLabel, QLineEdit, QListWidget, QPushButton,
                                QSplitter, QTableWidget, QTableWidgetItem, QVBoxLayout, QWidget)
 
 from app.core.features import FEATURE_SETS
@@ -43,6 +43,8 @@ class EvaluationView(QWidget):
         self.run_button = QPushButton("Evaluate")
         self.run_button.clicked.connect(self.run)
         self.feature_box = QComboBox()
+        self.feature_box.setSizeAdjustPolicy(QComboBox.SizeAdjustPolicy.AdjustToMinimumContentsLengthWithIcon)
+        self.feature_box.setMinimumContentsLength(10)  # long set names elide; the view keeps its width
         for fs in FEATURE_SETS:
             self.feature_box.addItem(rs.FEATURE_LABELS.get(fs, fs), fs)
         self.feature_box.currentIndexChanged.connect(lambda _i: self._draw())
@@ -51,7 +53,7 @@ class EvaluationView(QWidget):
         self.status = QLabel("")
         self.status.setWordWrap(True)
         self.heat = pg.PlotWidget(background="w", title="confusion, top 10 (rows: query class)")
-        self.heat.setMinimumSize(280, 240)
+        self.heat.setMinimumSize(200, 180)
         self.heat.invertY(True)
         self.heat_image = pg.ImageItem(axisOrder="row-major")
         self.heat_image.setColorMap(pg.ColorMap([0.0, 1.0], [(255, 255, 255), (20, 20, 20)]))  # dark = large, as Fig. 4
@@ -64,10 +66,13 @@ class EvaluationView(QWidget):
         self.f_table.setHorizontalHeaderLabels(["class", *FEATURE_SETS])
         self.cell_list = QListWidget()
         self.cell_list.currentRowChanged.connect(self.play_listed)
-        head = QHBoxLayout()
-        for widget in (QLabel("Query actors:"), self.actors_edit, self.run_button, self.feature_box,
-                       self.export_button):
-            head.addWidget(widget)
+        head = QGridLayout()  # two rows, so the view fits beside the docks on a 1280-pixel screen
+        head.addWidget(QLabel("Query actors:"), 0, 0)
+        head.addWidget(self.actors_edit, 0, 1)
+        head.addWidget(self.run_button, 0, 2)
+        head.addWidget(self.feature_box, 1, 0, 1, 2)
+        head.addWidget(self.export_button, 1, 2)
+        head.setColumnStretch(1, 1)
         side = QSplitter(Qt.Orientation.Vertical)  # distribution above the max-F table, beside the heat map
         side.addWidget(self.bars)
         side.addWidget(self.f_table)

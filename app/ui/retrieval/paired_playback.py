@@ -94,14 +94,14 @@ class PairedPlaybackView(QWidget):
         super().__init__(parent)
         self.plotter: QtInteractor | None = None  # created by ensure_plotter() when first needed
         self.scene_holder = QWidget()
-        self.scene_holder.setMinimumWidth(200)
+        self.scene_holder.setMinimumWidth(160)
         holder_layout = QVBoxLayout(self.scene_holder)
         holder_layout.setContentsMargins(0, 0, 0, 0)
         self._refit_queued = self._creating = False
         self.cost_plot = pg.PlotWidget(background="w")
         self.cost_plot.setLabel("bottom", "query frame (library rate)")
         self.cost_plot.setLabel("left", "match frame")
-        self.cost_plot.setMinimumWidth(260)
+        self.cost_plot.setMinimumWidth(150)
         self.cost_image = pg.ImageItem(axisOrder="col-major")
         self.cost_image.setColorMap(pg.colormap.get("viridis"))
         self.cost_plot.addItem(self.cost_image)

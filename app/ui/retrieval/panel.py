@@ -75,6 +75,8 @@ class RetrievalPanel(QWidget):
         self.auto_box = QCheckBox("search when a recording stops")
         self.auto_box.setChecked(True)
         self.feature_box = QComboBox()
+        self.feature_box.setSizeAdjustPolicy(QComboBox.SizeAdjustPolicy.AdjustToMinimumContentsLengthWithIcon)
+        self.feature_box.setMinimumContentsLength(10)  # long set names elide; the view keeps its width
         for fs in FEATURE_SETS:
             self.feature_box.addItem(rs.FEATURE_LABELS.get(fs, fs), fs)
         self.feature_box.setCurrentIndex(list(FEATURE_SETS).index("ghat") if "ghat" in FEATURE_SETS else 0)
