@@ -47,6 +47,7 @@ def clip_library(tmp_path_factory) -> tuple[Path, Path]:
 
 @pytest.fixture
 def panels(window):
+    window.workspaces.switch("retrieve")  # the retrieval dock is shown in the retrieve workspace
     return window.panels  # MainWindow installs them (app.ui.window.panels.install_panels)
 
 
