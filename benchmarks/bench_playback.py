@@ -58,6 +58,7 @@ def main() -> int:
     parser.add_argument("--seconds", type=float, default=10.0)
     parser.add_argument("--size", default="1600x1000")
     parser.add_argument("--rounds", type=int, default=3, help="interleaved rounds of window and bare-peer latency")
+    parser.add_argument("--frames", type=int, default=200, help="frame changes per round")
     args = parser.parse_args()
     if not args.file.exists():
         print(f"bench_playback: {args.file} not found", file=sys.stderr)
@@ -81,7 +82,7 @@ def main() -> int:
 
     peer = BarePeer(doc.body.points, width, height)
     sync, painted, bare = [], [], []
-    frames = np.linspace(0, doc.n_frames - 1, 200).astype(int)
+    frames = np.linspace(0, doc.n_frames - 1, args.frames).astype(int)
     for _round in range(args.rounds):  # interleaved: the window, then the bare peer, on the same frames
         window.activateWindow()
         for frame in frames:
@@ -90,6 +91,7 @@ def main() -> int:
             sync.append(time.perf_counter() - start)
             app.processEvents()
             painted.append(time.perf_counter() - start)
+        print(f"round {_round + 1}: window median {np.median(painted[-len(frames):]) * 1e3:.1f} ms", flush=True)
         bare += peer.run(frames, app)
     peer.close()
     sync_ms, painted_ms, bare_ms = np.array(sync) * 1e3, np.array(painted) * 1e3, np.array(bare) * 1e3
