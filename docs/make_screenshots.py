@@ -96,7 +96,7 @@ def main() -> int:
     shot_of(args.data / "hdm05" / "cut_amc" / "squat1Reps" / "HDM_mm_squat1Reps_037_120.amc", "hip", 0.5, "reset",
             "hdm05_amc_skeleton.png")
     # an Xsens recording on its own: its sensors' frames on the reference pose, no empty floor
-    window.files.open(demo.xsens)
+    window.files.open(demo.xsens, as_document=True)  # its own document, not an overlay of the AMC shown
     wait_until(lambda: session.document is not None and session.document.is_inertial and not window.files.loader.busy)
     session.set_time(6.0)
     grab(window, "inertial_only.png")

@@ -41,7 +41,7 @@ from app.ui.settings import app_settings, saved_places
 from app.ui.workers.tasks import TaskRunner
 
 
-PANEL_WIDTH_PX = 360  # the dock keeps this width in every state (Connect, Record, Stop used to resize it)
+PANEL_WIDTH_PX = 400  # the dock keeps this width in every state (its content needs 379 px plus the scroll bar)
 FILES_HEIGHT_PX = 96
 
 

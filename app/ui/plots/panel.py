@@ -105,6 +105,7 @@ class PlotsPanel(LiveCurves, QWidget):
                 plot.setXLink(first)
             bottom = plot.getAxis("bottom")
             bottom.enableAutoSIPrefix(False)  # seconds on every linked plot, whatever the range
+            plot.getAxis("left").enableAutoSIPrefix(False)  # degrees and m/s², never "(x0.001)"
             if row == len(PLOTS) - 1:
                 plot.setLabel("bottom", "time (s)")
             for field, column, name, colour, dark in curves:
