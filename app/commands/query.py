@@ -1,4 +1,5 @@
-"""``xmodal query FILE --library LIB --set {a,ahat,ghat} [-k 10]``: the nearest documents of a motion."""
+"""``xmodal query FILE --library LIB --set {a,ahat,ghat} [-k 10] [--excerpts]``: the nearest documents of a
+motion, or with ``--excerpts`` the best excerpts of (long) documents and where they are."""
 
 from __future__ import annotations
 
@@ -30,6 +31,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--strategy", choices=("auto", "pruned", "exhaustive"), default="auto",
                         help="exact search: pruned (lower bounds, early abandoning) or exhaustive (SIMD lanes); "
                              "auto picks the faster for the library (docs/performance.md)")
+    parser.add_argument("--excerpts", action="store_true",
+                        help="find the k best non-overlapping excerpts of the documents (subsequence DTW, exact) "
+                             "with their times, instead of ranking whole documents")
+    parser.add_argument("--scheduler", metavar="ADDRESS",
+                        help="with --excerpts: search shards of the library on this dask scheduler")
+    parser.add_argument("--distributed", action="store_true",
+                        help="with --excerpts: search shards on a dask LocalCluster (one worker per core)")
     parser.add_argument("--mapping", type=Path, help="TOML mapping Xsens device ids to body places")
     parser.add_argument("--skeleton", help="ASF skeleton for an AMC query (default: found by name)")
     parser.add_argument("--placements", type=Path, help="virtual-sensor placement TOML (default: built-in HDM05)")
@@ -56,6 +64,9 @@ def run(args: argparse.Namespace) -> int:
     if args.feature_set not in extracted.sequences:
         raise MotionFileError(args.file, extracted.skipped[args.feature_set])
     query = extracted.sequences[args.feature_set]
+    if args.excerpts:
+        from app.commands.query_excerpts import print_excerpts
+        return print_excerpts(args, collection, query)
     start = time.perf_counter()
     try:
         result = rank(query, collection.dtw_library, args.k, band=args.band, normalization=args.normalization,

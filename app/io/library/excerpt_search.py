@@ -1,0 +1,52 @@
+"""Excerpt search in a motion library: where in its (long) documents a query motion happens."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from app.core.dtw.excerpts import Excerpt, ExcerptStats, find_excerpts
+
+from .library import FeatureCollection
+
+
+@dataclass(frozen=True)
+class ExcerptHit:
+    """An excerpt of a library document, in seconds at the library rate.
+
+    ``start_s`` is the time of the first matched frame, ``end_s`` the time just
+    after the last one (``(end + 1) / rate``), so ``end_s - start_s`` is the duration.
+    """
+
+    record: object  # DocumentRecord
+    excerpt: Excerpt
+    rate: float
+
+    @property
+    def start_s(self) -> float:
+        return self.excerpt.start / self.rate
+
+    @property
+    def end_s(self) -> float:
+        return (self.excerpt.end + 1) / self.rate
+
+    @property
+    def cost(self) -> float:
+        return self.excerpt.cost
+
+
+def search_excerpts(collection: FeatureCollection, query, k: int = 10, client=None) -> tuple[list[ExcerptHit],
+                                                                                              ExcerptStats | None]:
+    """The k best non-overlapping excerpts of the collection's documents for ``query`` (T, d) at its rate.
+
+    With a dask ``client`` the documents are searched in shards on its workers
+    (the same hits; no statistics come back then).
+    """
+    documents = collection.sequences
+    if client is not None:
+        from app.io.distributed_excerpts import distributed_excerpts
+        hits, stats = distributed_excerpts(client, query, documents, k), None
+    else:
+        hits, stats = find_excerpts(np.asarray(query, dtype=np.float64), documents, k)
+    return [ExcerptHit(collection.records[h.document], h, collection.rate) for h in hits], stats
