@@ -186,15 +186,30 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small cases, skip the cold-compile run")
     parser.add_argument("--rounds", type=int, default=5)
+    parser.add_argument("--only", default="compile,many,pair,matrix,topk",
+                        help="comma-separated sections to run (default: all)")
+    parser.add_argument("--matrix-rounds", type=int, default=1)
     args = parser.parse_args()
+    only = set(args.only.split(","))
     rng = np.random.default_rng(2024)
-    print(f"numba {numba.__version__}, {numba.config.NUMBA_NUM_THREADS} threads available, rounds={args.rounds}")
-    if not args.quick:
+    from app.core.dtw import target
+    from app.core.dtw.simd import LANES
+    info = target.describe()
+    print(f"numba {numba.__version__}, {numba.config.NUMBA_NUM_THREADS} threads available, rounds={args.rounds}; "
+          f"compiled for {info['cpu']} ({info['vector_bytes'] * 8}-bit vectors, "
+          f"{'fma' if info['fused_multiply_add'] else 'no fma'}), {LANES} documents per lane batch; "
+          "load average %.2f %.2f %.2f" % os.getloadavg())
+    if not args.quick and "compile" in only:
         compile_cost()
-    one_query_many(rng, 16 if args.quick else 48, args.rounds)
-    single_pair(rng, args.rounds)
-    evaluation_matrix(rng, 20 if args.quick else 100, 1)
-    top_k_search(rng, 500 if args.quick else 2000)
+    if "many" in only:
+        one_query_many(rng, 16 if args.quick else 48, args.rounds)
+    if "pair" in only:
+        single_pair(rng, args.rounds)
+    if "matrix" in only:
+        evaluation_matrix(rng, 20 if args.quick else 100, args.matrix_rounds)
+    if "topk" in only:
+        top_k_search(rng, 500 if args.quick else 2000)
+    print("load average %.2f %.2f %.2f" % os.getloadavg())
 
 
 if __name__ == "__main__":

@@ -76,3 +76,16 @@ def test_subsequence_equals_the_reference(dtype):
         q, y = walk(n, n, d, dtype), walk(m, m, d, dtype)
         assert subsequence_dtw(q, y) == tuple(x.item() if hasattr(x, "item") else x
                                               for x in reference.subsequence_match(q, y))
+
+
+def test_the_kernels_are_built_for_the_expected_target():
+    # set by tests/core/test_dtw_targets.py: proves numba honoured NUMBA_CPU_NAME / NUMBA_CPU_FEATURES
+    import os
+
+    from app.core.dtw import target
+    expected = os.environ.get("XMODAL_EXPECT_DTW_TARGET")
+    described = target.describe()
+    if expected:
+        fused, width = expected.split(",")
+        assert (described["fused_multiply_add"], described["vector_bytes"]) == (fused == "fma", int(width))
+    assert described["vector_bytes"] in (16, 32, 64)
