@@ -110,21 +110,24 @@ def coarse_tails(q, y, block):
     n, d = q.shape
     m = y.shape[0]
     nb = (m + block - 1) // block
-    lo = np.empty(d)
-    hi = np.empty(d)
+    qt = np.ascontiguousarray(q.T)
+    acc = np.empty(n)
     low = np.empty((n, nb))
     for J in range(nb):
         j0 = J * block
         j1 = min(m, j0 + block)
+        acc[:] = 0.0
         for k in range(d):
             a = b = y[j0, k]
             for j in range(j0 + 1, j1):
                 a = min(a, y[j, k])
                 b = max(b, y[j, k])
-            lo[k] = a
-            hi[k] = b
+            row = qt[k]
+            for i in range(n):  # across query rows: vectorised
+                e = max(max(row[i] - b, a - row[i]), 0.0)
+                acc[i] += e * e
         for i in range(n):
-            low[i, J] = box_distance(q[i], lo, hi)
+            low[i, J] = np.sqrt(acc[i])
     inf = np.inf
     rev = np.empty((n, nb))
     tails = np.zeros((n, nb))
