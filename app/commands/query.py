@@ -65,7 +65,7 @@ def run(args: argparse.Namespace) -> int:
         raise MotionFileError(args.file, extracted.skipped[args.feature_set])
     query = extracted.sequences[args.feature_set]
     if args.excerpts:
-        from app.commands.query_excerpts import print_excerpts
+        from app.commands._query_excerpts import print_excerpts
         return print_excerpts(args, collection, query)
     start = time.perf_counter()
     try:
