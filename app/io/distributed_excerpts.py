@@ -33,5 +33,7 @@ def distributed_excerpts(client, query, documents, k: int, shards_per_worker: in
     futures = []
     for shard in shards_by_frames([len(d) for d in documents], shards_per_worker * workers):
         part = [np.array(documents[i], dtype=np.float64) for i in shard]  # plain arrays: memory maps do not travel
-        futures.append(client.submit(_search_shard, query, part, list(shard), k, pure=False))
+        # scattered, not embedded in the task: a task carrying megabytes makes dask warn and resend it
+        futures.append(client.submit(_search_shard, query, client.scatter(part, hash=False), list(shard), k,
+                                     pure=False))
     return merge_excerpts(client.gather(futures), k)
