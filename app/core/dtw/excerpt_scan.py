@@ -82,16 +82,6 @@ def cell_cost(q, i, y, j):
 
 
 @njit(nogil=True, cache=True, fastmath=_BOUND_FASTMATH)
-def box_distance(x, lo, hi):
-    """Euclidean distance of frame ``x`` (d,) to the box ``[lo, hi]`` (d,)."""
-    sq = 0.0
-    for k in range(x.shape[0]):
-        e = max(max(x[k] - hi[k], lo[k] - x[k]), 0.0)
-        sq += e * e
-    return np.sqrt(sq)
-
-
-@njit(nogil=True, cache=True, fastmath=_BOUND_FASTMATH)
 def coarse_tails(q, y, block):
     """Lower bounds of the rest of a match, from subsequence DTW on a coarse grid of lower-bound costs.
 
