@@ -117,7 +117,7 @@ def test_hdm05_benchmark_on_a_subset(shared_data, tmp_path, capsys):
                 (subset / motion_class / path.name).symlink_to(path)  # the ASF is found beside the real file
     out = tmp_path / "out"
     assert main(["evaluate", "--benchmark", "hdm05", "--data", str(tmp_path / "hdm05"), "--library",
-                 str(tmp_path / "lib"), "--out", str(out), "--limit-per-class", "2"]) == 0
+                 str(tmp_path / "lib"), "--out", str(out), "--limit-per-class", "2", "--classical"]) == 0
     printed = capsys.readouterr().out
     assert "actors bd, bk, dg (18 documents)" in printed and "actors mm, tr (6 queries)" in printed
     assert "5° about a random axis and 2 cm" in printed

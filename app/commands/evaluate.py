@@ -2,7 +2,11 @@
 
 Either labelled queries against a library (``--queries … --library LIB``) or the
 cross-modal HDM05 benchmark (``--benchmark hdm05 --data DIR``: database = actors
-bd, bk, dg as virtual sensors; queries = actors mm, tr as simulated MTx).
+bd, bk, dg as virtual sensors; queries = actors mm, tr as simulated MTx).  The
+benchmark chooses its settings by leave-one-actor-out validation among the
+database actors, then reports once on the query actors
+(:mod:`app.io.library.protocol_run`); ``--classical`` runs the paper's setting
+(or ``--normalization``/``--band``) alone, as before.
 """
 
 from __future__ import annotations
@@ -17,7 +21,7 @@ HELP = "evaluate cross-modal retrieval like the paper's Fig. 4 (CSV, Markdown an
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    from app.commands.query import add_dtw_arguments
+    from app.commands.query import add_dtw_arguments, add_sensor_arguments
 
     parser.add_argument("--queries", nargs="+", metavar="PATH",
                         help="query files, folders of them (class from the name or folder) or a query library")
@@ -30,12 +34,28 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="feature sets (default: a ahat ghat)")
     parser.add_argument("--top", type=int, default=10, help="best-ranked documents for confusion/true matches")
     add_dtw_arguments(parser)
+    add_sensor_arguments(parser)
     parser.add_argument("--seed", type=int, default=0, help="benchmark: seed of the simulated mounting and noise")
     parser.add_argument("--mounting-deg", type=float, default=5.0,
                         help="benchmark: mounting rotation per sensor, degrees (default 5)")
     parser.add_argument("--mounting-cm", type=float, default=2.0,
                         help="benchmark: mounting displacement per sensor, cm (default 2)")
-    parser.add_argument("--limit-per-class", type=int, help="benchmark: at most this many queries per class")
+    parser.add_argument("--limit-per-class", type=int, help="benchmark --classical: at most this many queries per class")
+    parser.add_argument("--classical", action="store_true",
+                        help="benchmark: only the given setting (--normalization, --band), no validation")
+    parser.add_argument("--database-actors", nargs="+", metavar="ACTOR",
+                        help="benchmark: the database actors (default bd bk dg)")
+    parser.add_argument("--query-actors", nargs="+", metavar="ACTOR",
+                        help="benchmark: the query actors (default mm tr)")
+    parser.add_argument("--grid", choices=("full", "quick"), default="full",
+                        help="benchmark: the settings grid searched by validation (quick: 12 settings)")
+    parser.add_argument("--errors", choices=("benchmark", "realistic"), default="benchmark",
+                        help="benchmark: query sensor errors: the benchmark's (--mounting-deg/--mounting-cm) or "
+                             "realistic (±15° mounting, ±5 cm along the limb, wobble, the Neura walk's residuals)")
+    parser.add_argument("--walk", type=Path, metavar="DIR",
+                        help="benchmark: the Neura Sparse walk folder (default: xsens/neura_sparse_walk beside "
+                             "--data); its residuals and its real units as a query")
+    parser.add_argument("--no-degradation", action="store_true", help="benchmark: skip the degradation study")
     parser.add_argument("--distributed", action="store_true",
                         help="compute the distances on a dask LocalCluster (default: single process, all cores)")
     parser.add_argument("--scheduler", metavar="ADDRESS", help="compute on this dask scheduler (tcp://host:8786)")
@@ -70,6 +90,65 @@ def _benchmark_inputs(args, progress):
     return library, queries, lines, paper_value
 
 
+def _walk(args):
+    from app.io.errors import MotionFileError
+    from app.io.library.neura_walk import walk_folder
+
+    if args.walk is not None:
+        return walk_folder(args.walk)
+    try:
+        return walk_folder(args.data.parent)
+    except MotionFileError:
+        print("no Neura Sparse walk beside --data: no measured residuals, no real query (give --walk DIR)")
+        return None
+
+
+def _realistic_setup(walk):
+    from app.core.retrieval.simulation import QuerySimulation
+    from app.io.library.neura_walk import walk_residuals
+
+    residuals = walk_residuals(walk) if walk is not None else ()
+    return QuerySimulation(angle_deg=15.0, angle_uniform=True, offset_m=0.0, along_m=0.05, wobble_deg=3.0,
+                           wobble_m=0.005, residuals=residuals, residual_scale=1.0 if residuals else 0.0)
+
+
+def _validated_benchmark(args, progress) -> int:
+    from app.core.placements import PAPER_SENSORS
+    from app.core.retrieval.hdm05 import DATABASE_ACTORS, QUERY_ACTORS
+    from app.core.retrieval.simulation import QuerySimulation
+    from app.core.retrieval.validation import quick_grid, settings_grid
+    from app.io.errors import MotionFileError
+    from app.io.library.protocol_run import run_benchmark
+    from app.paths import cache_dir
+
+    if args.data is None:
+        raise MotionFileError("--benchmark hdm05", "needs --data DIR (the HDM05 folder with cut_amc/)")
+    walk = _walk(args)
+    sensors = tuple(args.sensors or PAPER_SENSORS)
+    setup = (_realistic_setup(walk) if args.errors == "realistic"
+             else QuerySimulation(angle_deg=args.mounting_deg, offset_m=args.mounting_cm / 100.0))
+    start = time.perf_counter()
+    result, written = run_benchmark(
+        args.data, cache_dir() / "hdm05-protocol", args.out,
+        database_actors=tuple(args.database_actors or DATABASE_ACTORS),
+        query_actors=tuple(args.query_actors or QUERY_ACTORS), setup=setup, seed=args.seed,
+        grid=quick_grid(sensors) if args.grid == "quick" else settings_grid(sensors), sensors=sensors, walk=walk,
+        run_degradation=not args.no_degradation, progress=progress)
+    best = result.chosen["best"]
+    print(f"database actors {' '.join(result.database_actors)} ({result.n_documents} documents), query actors "
+          f"{' '.join(result.query_actors)} ({result.n_queries} queries); {result.setup.describe()}")
+    print(f"validated {len(result.candidates)} settings by leave-one-actor-out on the database actors")
+    for name, c in result.chosen.items():
+        if name != "best":
+            print(f"{name:>16}: validation {c.score:.3f}  test {result.test[name].mean_max_f:.3f}  "
+                  f"({c.settings.describe()})")
+    print(f"chosen overall: {best.settings.describe()}: validation {best.score:.3f}, test "
+          f"{result.test['best'].mean_max_f:.3f}; classical test "
+          + ", ".join(f"{fs} {e.mean_max_f:.3f}" for fs, e in result.classical.items()))
+    print(f"{time.perf_counter() - start:.0f} s; wrote {len(written)} files to {args.out} (protocol.md)")
+    return 0
+
+
 def run(args: argparse.Namespace) -> int:
     from app.commands.index import terminal_progress
     from app.io.errors import MotionFileError
@@ -80,6 +159,8 @@ def run(args: argparse.Namespace) -> int:
 
     progress = terminal_progress(quiet=False)
     sets = tuple(fs for fs in FEATURE_SETS if fs in args.sets)
+    if args.benchmark and not args.classical:
+        return _validated_benchmark(args, progress)
     if args.benchmark:
         library, queries, setup, paper = _benchmark_inputs(args, progress)
     else:
@@ -90,11 +171,13 @@ def run(args: argparse.Namespace) -> int:
         mapping = load_device_mapping(args.mapping) if args.mapping else None
         placements = read_placements(args.placements) if args.placements else None
         queries = queries_from_paths(args.queries, library.rate, sets, mapping=mapping, placements=placements,
-                                     progress=progress)
+                                     progress=progress, sensors=args.sensors, level=args.level)
         setup, paper = [f"queries: {len(queries)} from {', '.join(args.queries)}",
                         f"library: {args.library} ({len(library.documents)} documents)"], None
     for name, problem in queries.failed.items():
         print(f"  query skipped {name}: {problem}")
+    if args.sensors:
+        setup.append(f"sensors compared: {', '.join(args.sensors)} (queries and library)")
     setup += [f"features at {library.rate:g} Hz; ranking distance: DTW, Euclidean local cost, normalization "
               f"{args.normalization!r}, band {args.band if args.band is not None else 'none'}; maximum F-measure "
               f"over the whole ranking (K = all documents); confusion and true matches over the top {args.top}"]
@@ -104,10 +187,11 @@ def run(args: argparse.Namespace) -> int:
         with dask_client(args.scheduler, workers=args.workers) as client:
             setup.append(f"computed on dask ({args.scheduler or 'LocalCluster'})")
             evaluations = evaluate_library(library, queries, sets, band=args.band, normalization=args.normalization,
-                                           top=args.top, distances=distributed_distances(client))
+                                           top=args.top, distances=distributed_distances(client),
+                                           sensors=args.sensors)
     else:
         evaluations = evaluate_library(library, queries, sets, band=args.band, normalization=args.normalization,
-                                       top=args.top)
+                                       top=args.top, sensors=args.sensors)
     seconds = time.perf_counter() - start
     written = write_evaluation(args.out, evaluations, queries, setup, paper,
                                title="xmodal evaluate" + (f" --benchmark {args.benchmark}" if args.benchmark else ""))

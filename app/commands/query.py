@@ -33,10 +33,26 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--mapping", type=Path, help="TOML mapping Xsens device ids to body places")
     parser.add_argument("--skeleton", help="ASF skeleton for an AMC query (default: found by name)")
     parser.add_argument("--placements", type=Path, help="virtual-sensor placement TOML (default: built-in HDM05)")
+    add_sensor_arguments(parser)
+
+
+def add_sensor_arguments(parser: argparse.ArgumentParser) -> None:
+    """--sensors, shared with ``xmodal evaluate``."""
+    from app.core.placements import PAPER_SENSORS
+
+    parser.add_argument("--sensors", nargs="+", choices=PAPER_SENSORS, metavar="PLACE",
+                        help="compare only these body places on both sides, e.g. hip left_lower_leg "
+                             f"right_lower_leg (default: all five: {' '.join(PAPER_SENSORS)})")
+    parser.add_argument("--level", action="store_true",
+                        help="turn each real unit into the library's sensor frame from its mean gravity direction "
+                             "(units strapped on in any orientation; the rotation about the vertical stays unknown)")
 
 
 def run(args: argparse.Namespace) -> int:
+    import numpy as np
+
     from app.core.retrieval.ranking import rank
+    from app.core.retrieval.settings import sensor_columns
     from app.io.errors import MotionFileError
     from app.io.library import MotionLibrary
     from app.io.library.extract import file_features
@@ -52,24 +68,34 @@ def run(args: argparse.Namespace) -> int:
     mapping = load_device_mapping(args.mapping) if args.mapping else None
     placements = read_placements(args.placements) if args.placements else None
     extracted = file_features(args.file, (args.feature_set,), library.rate, mapping=mapping,
-                              placements=placements, skeleton=args.skeleton)
+                              placements=placements, skeleton=args.skeleton, sensors=args.sensors, level=args.level)
     if args.feature_set not in extracted.sequences:
         raise MotionFileError(args.file, extracted.skipped[args.feature_set])
     query = extracted.sequences[args.feature_set]
+    documents = collection.dtw_library
+    if args.sensors:
+        columns = sensor_columns(args.feature_set, args.sensors)
+        documents = [np.ascontiguousarray(doc[:, columns]) for doc in collection.sequences]
     start = time.perf_counter()
     try:
-        result = rank(query, collection.dtw_library, args.k, band=args.band, normalization=args.normalization,
+        result = rank(query, documents, args.k, band=args.band, normalization=args.normalization,
                       strategy=args.strategy)
     except ValueError as exc:
         raise MotionFileError(args.file, str(exc)) from None
     seconds = time.perf_counter() - start
     print(f"query {args.file}: {len(query)} frames at {library.rate:g} Hz, set {args.feature_set}, "
-          f"normalization {args.normalization}, band {args.band if args.band is not None else 'none'}")
+          f"normalization {args.normalization}, band {args.band if args.band is not None else 'none'}, "
+          f"sensors {' '.join(args.sensors) if args.sensors else 'all five'}{', levelled' if args.level else ''}")
     print(f"{'rank':>4}  {'distance':>12}  {'class':<28} {'actor':<6} file")
     for position, (index, distance) in enumerate(zip(result.indices, result.distances), start=1):
         doc = collection.records[index]
         print(f"{position:>4}  {distance:>12.6g}  {doc.label or '-':<28} {doc.actor or '-':<6} {doc.path}")
     stats = result.stats
+    classes = {}
+    for index in result.indices:
+        label = collection.records[index].label or "-"
+        classes[label] = classes.get(label, 0) + 1
+    print("classes among them: " + ", ".join(f"{c} {n}" for c, n in sorted(classes.items(), key=lambda x: -x[1])))
     print(f"{stats.dtw_completed} full DTW of {stats.n_documents} documents ({stats.dtw_abandoned} abandoned, "
           f"{stats.pruned_by_query_envelope + stats.pruned_by_document_envelope} pruned by lower bounds), "
           f"{1000 * seconds:.1f} ms")

@@ -26,6 +26,7 @@ import numpy as np
 from app.core import resample
 from app.core.features import feature_matrix
 from app.core.inertial import InertialRecording
+from app.core.placements import PAPER_SENSORS
 
 LIBRARY_RATE = 30.0
 """Default common rate of a motion library, Hz (see the module docstring for why)."""
@@ -90,16 +91,19 @@ def to_rate(values: np.ndarray, rate_in: float, rate_out: float) -> np.ndarray:
 
 
 def retrieval_features(recording: InertialRecording, feature_set: str,
-                       rate: float = LIBRARY_RATE) -> tuple[np.ndarray, float]:
+                       rate: float = LIBRARY_RATE, order=PAPER_SENSORS) -> tuple[np.ndarray, float]:
     """The feature sequence of ``recording`` as the library stores it.
 
     Parameters
     ----------
     recording : InertialRecording
-        Real or virtual sensors with the paper's five body places.
+        Real or virtual sensors with the body places of ``order``.
     feature_set : {"a", "ahat", "ghat"}
     rate : float
         Target rate in Hz.
+    order : sequence of str
+        The sensors, in column order (the paper's five by default; fewer for
+        a query with a subset of sensors).
 
     Returns
     -------
@@ -108,5 +112,5 @@ def retrieval_features(recording: InertialRecording, feature_set: str,
     gap_fraction : float
         Share of the recording's frames that were interpolated.
     """
-    values, gaps = fill_gaps(feature_matrix(recording, feature_set))
+    values, gaps = fill_gaps(feature_matrix(recording, feature_set, order))
     return np.ascontiguousarray(to_rate(values, recording.rate, rate), dtype=np.float32), gaps

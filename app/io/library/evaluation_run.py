@@ -12,6 +12,7 @@ from app.core.features import FEATURE_SETS
 from app.core.retrieval.evaluation import Evaluation, evaluate
 from app.core.retrieval.hdm05 import abbreviations
 from app.core.retrieval.ranking import all_distances
+from app.core.retrieval.settings import sensor_columns
 from app.io.errors import MotionFileError
 
 from .extract import file_features
@@ -47,17 +48,18 @@ class QuerySet:
 
 
 def queries_from_paths(paths, rate: float, feature_sets=tuple(FEATURE_SETS), *, mapping=None, placements=None,
-                       progress=None, should_stop=None) -> QuerySet:
+                       progress=None, should_stop=None, sensors=None, level: bool = False) -> QuerySet:
     """Queries from motion files, folders of them (labels as for indexing) or libraries.
 
     A query that cannot be read, or lacks one of ``feature_sets``, is recorded
-    in ``failed`` and left out.
+    in ``failed`` and left out.  ``sensors`` and ``level`` as in
+    :func:`.extract.file_features` (a query library's columns are restricted to ``sensors``).
     """
     queries = QuerySet()
     items = []
     for path in map(Path, paths):
         if is_library(path):
-            _add_library(queries, MotionLibrary(path), rate, feature_sets)
+            _add_library(queries, MotionLibrary(path), rate, feature_sets, sensors)
         elif path.is_dir() and not (discover(path) == [path]):
             items += [(p, path) for p in discover(path)]
         else:
@@ -66,7 +68,8 @@ def queries_from_paths(paths, rate: float, feature_sets=tuple(FEATURE_SETS), *, 
         if should_stop is not None and should_stop():
             break
         try:
-            extracted = file_features(path, feature_sets, rate, mapping=mapping, placements=placements)
+            extracted = file_features(path, feature_sets, rate, mapping=mapping, placements=placements,
+                                      sensors=sensors, level=level)
             missing = [fs for fs in feature_sets if fs not in extracted.sequences]
             if missing:
                 raise MotionFileError(path, "; ".join(f"no {fs}: {extracted.skipped[fs]}" for fs in missing))
@@ -81,11 +84,13 @@ def queries_from_paths(paths, rate: float, feature_sets=tuple(FEATURE_SETS), *, 
     return queries
 
 
-def _add_library(queries: QuerySet, library: MotionLibrary, rate: float, feature_sets) -> None:
+def _add_library(queries: QuerySet, library: MotionLibrary, rate: float, feature_sets, sensors=None) -> None:
     if library.rate != rate:
         raise MotionFileError(library.folder, f"query library is at {library.rate:g} Hz, the library at {rate:g} Hz")
     collections = {fs: library.features(fs) for fs in feature_sets}
-    by_id = {fs: {r.id: s for r, s in zip(c.records, c.sequences)} for fs, c in collections.items()}
+    columns = {fs: sensor_columns(fs, sensors) if sensors else slice(None) for fs in feature_sets}
+    by_id = {fs: {r.id: np.ascontiguousarray(s[:, columns[fs]]) for r, s in zip(c.records, c.sequences)}
+             for fs, c in collections.items()}
     for record in library.documents:
         if all(record.id in by_id[fs] for fs in feature_sets):
             queries.add(record.path, record.label, record.actor, {fs: by_id[fs][record.id] for fs in feature_sets})
@@ -95,8 +100,13 @@ def _add_library(queries: QuerySet, library: MotionLibrary, rate: float, feature
 
 def evaluate_library(library: MotionLibrary, queries: QuerySet, feature_sets=tuple(FEATURE_SETS), *,
                      band: int | None = None, normalization: str = "none", top: int = 10,
-                     distances: DistanceFunction = all_distances) -> dict[str, Evaluation]:
-    """Feature set -> :class:`Evaluation` of ``queries`` against every document of ``library``."""
+                     distances: DistanceFunction = all_distances, sensors=None) -> dict[str, Evaluation]:
+    """Feature set -> :class:`Evaluation` of ``queries`` against every document of ``library``.
+
+    ``sensors`` compares only those body places: the documents' columns are
+    restricted to them, and the queries must hold exactly those (in that
+    order, as :func:`queries_from_paths` with the same ``sensors`` makes them).
+    """
     if not len(queries):
         raise MotionFileError(library.folder, "no query could be used" + "".join(
             f"; {name}: {why}" for name, why in list(queries.failed.items())[:5]))
@@ -105,7 +115,11 @@ def evaluate_library(library: MotionLibrary, queries: QuerySet, feature_sets=tup
         collection = library.features(fs)
         if not len(collection):
             raise MotionFileError(library.folder, f"holds no documents with the {fs} features")
-        matrix = distances(queries.sequences[fs], collection.sequences, band=band, normalization=normalization)
+        documents = collection.sequences
+        if sensors:
+            columns = sensor_columns(fs, sensors)
+            documents = [np.ascontiguousarray(doc[:, columns]) for doc in documents]
+        matrix = distances(queries.sequences[fs], documents, band=band, normalization=normalization)
         out[fs] = evaluate(matrix, queries.labels, collection.labels, top=top)
     return out
 

@@ -10,6 +10,7 @@ import numpy as np
 
 from app.core.features import FEATURE_SETS
 from app.core.inertial import InertialRecording
+from app.core.placements import PAPER_SENSORS
 from app.core.retrieval.features import LIBRARY_RATE, retrieval_features
 from app.io.errors import MotionFileError
 from app.io.loader import load_motion, sensors_of
@@ -76,8 +77,11 @@ def hash_of_motion(path: str | Path) -> str:
 
 
 def recording_features(recording: InertialRecording, feature_sets=tuple(FEATURE_SETS),
-                       rate: float = LIBRARY_RATE, source: str = "") -> ExtractedFeatures:
+                       rate: float = LIBRARY_RATE, source: str = "", sensors=None) -> ExtractedFeatures:
     """Feature sequences of ``recording`` for every set that it supports.
+
+    ``sensors`` (body places, in column order) restricts the features to a
+    subset of the paper's five, for a query with fewer units.
 
     Raises
     ------
@@ -87,7 +91,7 @@ def recording_features(recording: InertialRecording, feature_sets=tuple(FEATURE_
     sequences, skipped, gaps = {}, {}, 0.0
     for fs in feature_sets:
         try:
-            values, gap = retrieval_features(recording, fs, rate)
+            values, gap = retrieval_features(recording, fs, rate, tuple(sensors) if sensors else PAPER_SENSORS)
         except (KeyError, ValueError) as exc:
             skipped[fs] = str(exc.args[0]) if exc.args else str(exc)
             continue
@@ -103,11 +107,16 @@ def recording_features(recording: InertialRecording, feature_sets=tuple(FEATURE_
 
 
 def file_features(path: str | Path, feature_sets=tuple(FEATURE_SETS), rate: float = LIBRARY_RATE, *,
-                  mapping: dict | None = None, placements=None, skeleton=None) -> ExtractedFeatures:
+                  mapping: dict | None = None, placements=None, skeleton=None, sensors=None,
+                  level: bool = False) -> ExtractedFeatures:
     """Load any motion file (or Xsens trial folder) and compute its library features.
 
     Mocap goes through its virtual sensors (``placements``, default the built-in
     HDM05 ones); an Xsens trial needs ``mapping`` to name its body places.
+    ``sensors`` restricts the features to those body places; ``level`` turns
+    every unit into the library's sensor frame from its mean gravity direction
+    (:func:`app.core.retrieval.calibration.level_to_library`, for real units
+    strapped on in any orientation).
 
     Raises
     ------
@@ -118,5 +127,8 @@ def file_features(path: str | Path, feature_sets=tuple(FEATURE_SETS), rate: floa
     recording = sensors_of(motion, placements)
     if np.isnan(recording.rate) or recording.n_frames < 2:
         raise MotionFileError(path, "holds fewer than two frames")
-    extracted = recording_features(recording, feature_sets, rate, str(path))
+    if level:
+        from app.core.retrieval.calibration import level_to_library
+        recording = level_to_library(recording)[0]
+    extracted = recording_features(recording, feature_sets, rate, str(path), sensors)
     return replace(extracted, format=str(motion.provenance.format))  # the file's format, not "virtual"

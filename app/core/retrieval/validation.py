@@ -1,0 +1,186 @@
+"""Choosing retrieval settings honestly: leave one actor out, among the database actors only.
+
+The protocol (``xmodal evaluate --benchmark hdm05``):
+
+1. **Validation.** For every setting of a stated grid (:func:`settings_grid`) and
+   every database actor A: the simulated queries of A's motions against the
+   virtual-sensor documents of the *other* database actors; the score is the
+   averaged maximum F-measure (over classes, as Fig. 4 c), then averaged over
+   the held-out actors.  The per-dimension standardisation is fitted on the
+   documents of that fold only.  :func:`validate` is given the database actors'
+   motions and nothing else, so no number of a query actor can reach the choice.
+2. **Choice.** Per feature-set option the setting with the best validation score
+   (ties: the earlier, i.e. simpler, grid entry), and overall the best option.
+3. **Test, once.** The chosen settings against the query actors
+   (:func:`held_out_evaluation`), beside the classical setting (the paper's: 30 Hz,
+   raw units, no derivative, accumulated cost, no band).
+
+Cheap on two cores: raw features are resampled once per rate
+(:class:`~app.core.retrieval.settings.BaseFeatures` caches them); settings that
+differ only in ``normalization`` share one DTW run -- ``n_plus_m`` is the
+accumulated cost divided by ``n + m`` -- and only ``path_length`` needs its own
+kernel (it depends on the optimal path).
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from app.core.placements import PAPER_SENSORS
+from app.core.retrieval.evaluation import Evaluation, evaluate
+from app.core.retrieval.ranking import all_distances
+from app.core.retrieval.settings import RetrievalSettings, Standardiser, raw_sequence, sequences
+
+#: Feature-set options of the grid: (sets, weights).  Stacked sets are always standardised.
+SET_OPTIONS = ((("a",), (1.0,)), (("ahat",), (1.0,)), (("ghat",), (1.0,)),
+               (("ghat", "a"), (1.0, 0.5)), (("ghat", "a"), (1.0, 1.0)),
+               (("ahat", "a"), (1.0, 0.5)), (("ahat", "a"), (1.0, 1.0)), (("ghat", "ahat"), (1.0, 1.0)))
+RATES = (30.0, 15.0)
+DERIVATIVES = (0.0, 0.1)
+NORMALIZATIONS = ("none", "n_plus_m", "path_length")
+BANDS = (None, 0.5)
+
+CLASSICAL = RetrievalSettings(sets=("ghat",), weights=(1.0,))
+"""The paper's setting (per feature set: replace ``sets``)."""
+
+
+def settings_grid(sensors=tuple(PAPER_SENSORS), set_options=SET_OPTIONS, rates=RATES, derivatives=DERIVATIVES,
+                  normalizations=NORMALIZATIONS, bands=BANDS) -> list[RetrievalSettings]:
+    """Every combination, simplest first (classical values lead each axis)."""
+    grid = []
+    for (sets, weights), rate, deriv, band, norm in itertools.product(set_options, rates, derivatives, bands,
+                                                                     normalizations):
+        for standardise in ((True,) if len(sets) > 1 else (False, True)):
+            grid.append(RetrievalSettings(sets=sets, weights=weights, rate=rate, standardise=standardise,
+                                          derivative=deriv, normalization=norm, band_s=band, sensors=tuple(sensors)))
+    return grid
+
+
+@dataclass(frozen=True)
+class Motions:
+    """Labelled motions, each as clean virtual-sensor features and as a simulated query.
+
+    Attributes
+    ----------
+    labels, actors : (N,) str
+    documents : list of BaseFeatures
+        Virtual sensors (the library side).
+    queries : list of BaseFeatures
+        Simulated measured sensors of the same motions (the query side).
+    """
+
+    labels: np.ndarray
+    actors: np.ndarray
+    documents: list
+    queries: list
+
+    def of_actors(self, actors) -> "Motions":
+        keep = np.flatnonzero(np.isin(self.actors, list(actors)))
+        return Motions(self.labels[keep], self.actors[keep], [self.documents[i] for i in keep],
+                       [self.queries[i] for i in keep])
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """A setting and its validation scores (one per held-out database actor, then their mean)."""
+
+    settings: RetrievalSettings
+    fold_scores: tuple
+    score: float
+
+
+def _matrices(settings: RetrievalSettings, docs, queries, normalizations) -> dict:
+    """Normalization -> (Q, N) distances of one transform and band; one kernel run for none and n_plus_m."""
+    standardiser = Standardiser.fit([raw_sequence(b, settings) for b in docs], settings)
+    d_seq, q_seq = sequences(docs, settings, standardiser), sequences(queries, settings, standardiser)
+    out = {}
+    if {"none", "n_plus_m"} & set(normalizations):
+        cost = all_distances(q_seq, d_seq, band=settings.band, normalization="none")
+        out["none"] = cost
+        out["n_plus_m"] = cost / (np.array([len(q) for q in q_seq])[:, None] + np.array([len(d) for d in d_seq]))
+    if "path_length" in normalizations:
+        out["path_length"] = all_distances(q_seq, d_seq, band=settings.band, normalization="path_length")
+    return out
+
+
+def validate(grid, database: Motions, progress=None) -> list[Candidate]:
+    """Leave-one-actor-out scores of every setting of ``grid`` on ``database`` (database actors only)."""
+    actors = sorted(set(database.actors.tolist()))
+    if len(actors) < 2:
+        raise ValueError(f"leave-one-actor-out needs at least two database actors, got {actors}")
+    groups: dict = {}
+    for settings in grid:  # settings that differ only in normalization share their DTW runs
+        groups.setdefault(replace(settings, normalization="none"), []).append(settings)
+    scores = {s: [] for s in grid}
+    for done, (transform, members) in enumerate(groups.items(), start=1):
+        norms = [m.normalization for m in members]
+        for held_out in actors:
+            train = database.of_actors([a for a in actors if a != held_out])
+            test = database.of_actors([held_out])
+            matrices = _matrices(transform, train.documents, test.queries, norms)
+            for member in members:
+                result = evaluate(matrices[member.normalization], test.labels, train.labels)
+                scores[member].append(result.mean_max_f)
+        if progress is not None:
+            progress(done, len(groups), f"validated {transform.describe()}")
+    return [Candidate(s, tuple(scores[s]), float(np.mean(scores[s]))) for s in grid]
+
+
+def choose(candidates: list[Candidate]) -> dict[str, Candidate]:
+    """Best candidate per feature-set option (keyed by its name), and ``"best"`` overall; ties: earliest."""
+    out: dict[str, Candidate] = {}
+    for c in candidates:
+        if c.settings.name not in out or c.score > out[c.settings.name].score:
+            out[c.settings.name] = c
+    out["best"] = max(out.values(), key=lambda c: c.score)  # max keeps the first of equal scores
+    return out
+
+
+def held_out_evaluation(settings: RetrievalSettings, database: Motions, queries: Motions, top: int = 10,
+                    document_subset=None) -> Evaluation:
+    """The one evaluation on the query actors: their simulated queries against the database documents.
+
+    ``document_subset`` (indices into ``database``) restricts the library, e.g.
+    to the balanced variant; the standardisation is fitted on the documents used.
+    """
+    docs, labels = database.documents, database.labels
+    if document_subset is not None:
+        docs, labels = [docs[i] for i in document_subset], labels[np.asarray(document_subset)]
+    matrix = _matrices(settings, docs, queries.queries, [settings.normalization])[settings.normalization]
+    return evaluate(matrix, queries.labels, labels, top=top)
+
+
+def balanced_subset(labels, actors, per_class: int = 10, seed: int = 0) -> tuple[np.ndarray, dict]:
+    """At most ``per_class`` documents per class, drawn round-robin over the actors (random order per actor).
+
+    Returns
+    -------
+    indices : (n,) int64
+        Sorted indices of the kept documents.
+    short : dict of str to int
+        Classes with fewer than ``per_class`` documents and how many they have (flagged in reports).
+    """
+    labels, actors = np.asarray(labels), np.asarray(actors)
+    rng = np.random.default_rng(seed)
+    kept, short = [], {}
+    for label in sorted(set(labels.tolist())):
+        pools = [list(rng.permutation(np.flatnonzero((labels == label) & (actors == a))))
+                 for a in sorted(set(actors[labels == label].tolist()))]
+        chosen = []
+        while len(chosen) < per_class and any(pools):
+            for pool in pools:
+                if pool and len(chosen) < per_class:
+                    chosen.append(int(pool.pop(0)))
+        if len(chosen) < per_class:
+            short[label] = len(chosen)
+        kept += chosen
+    return np.array(sorted(kept), dtype=np.int64), short
+
+
+def quick_grid(sensors=tuple(PAPER_SENSORS)) -> list[RetrievalSettings]:
+    """A small grid for tests and quick looks: single sets, 30 Hz, standardisation and two normalizations."""
+    return settings_grid(sensors, set_options=SET_OPTIONS[:3], rates=(30.0,), derivatives=(0.0,),
+                         normalizations=("none", "n_plus_m"), bands=(None,))
