@@ -129,3 +129,47 @@ def test_hdm05_benchmark_on_a_subset(shared_data, tmp_path, capsys):
     assert np.all((values > 0) & (values <= 1))
     # three very different classes: far better than the 1/3 chance level in v_ĝ
     assert values[2] > 0.6
+
+
+def test_query_and_evaluate_with_a_subset_of_sensors(clips, library, tmp_path, capsys):
+    query = clips / "squat" / "squat_2.c3d"
+    walk = ["hip", "left_lower_leg", "right_lower_leg"]
+    assert main(["query", str(query), "--library", str(library), "--set", "ghat", "-k", "3", "--sensors", *walk]) == 0
+    out = capsys.readouterr().out
+    rows = _rows(out)
+    assert rows[0][4] == str(query.resolve()) and float(rows[0][1]) == 0.0  # itself, on three sensors
+    assert "sensors hip left_lower_leg right_lower_leg" in out and "classes among them: squat" in out
+    three = [float(r[1]) for r in rows]
+    assert main(["query", str(query), "--library", str(library), "--set", "ghat", "-k", "3"]) == 0
+    five = [float(r[1]) for r in _rows(capsys.readouterr().out)]
+    assert three[1] < five[1]  # fewer sensors, fewer terms in every local cost
+    result = tmp_path / "eval3"
+    assert main(["evaluate", "--queries", str(clips), "--library", str(library), "--out", str(result),
+                 "--sets", "ghat", "--sensors", *walk]) == 0
+    assert "sensors compared: hip, left_lower_leg, right_lower_leg" in (result / "evaluation.md").read_text("utf-8")
+
+
+@pytest.mark.data
+def test_hdm05_validated_protocol_on_a_subset(shared_data, tmp_path, capsys):
+    """Settings chosen by leave-one-actor-out on the database actors, reported once, another split."""
+    source = shared_data / "hdm05" / "cut_amc"
+    subset = tmp_path / "hdm05" / "cut_amc"
+    for motion_class in ("squat1Reps", "jogLeftCircle4StepsRstart", "rotateArmsBothBackward1Reps"):
+        (subset / motion_class).mkdir(parents=True)
+        for actor in ("bd", "bk", "dg", "mm", "tr"):
+            for path in sorted((source / motion_class).glob(f"HDM_{actor}_*.amc"))[:2]:
+                (subset / motion_class / path.name).symlink_to(path)
+    out = tmp_path / "out"
+    assert main(["evaluate", "--benchmark", "hdm05", "--data", str(tmp_path / "hdm05"), "--out", str(out),
+                 "--grid", "quick", "--no-degradation", "--database-actors", "bk", "tr", "dg",
+                 "--query-actors", "bd", "--walk", str(shared_data / "xsens" / "neura_sparse_walk")]) == 0
+    printed = capsys.readouterr().out
+    assert "validated 12 settings by leave-one-actor-out" in printed and "chosen overall: " in printed
+    with open(out / "validation.csv", encoding="utf-8") as handle:
+        rows = list(csv.reader(handle))
+    # one fold per database actor and none for the query actor
+    assert rows[0][-3:] == ["held_out_bk", "held_out_dg", "held_out_tr"] and len(rows) == 13
+    text = (out / "protocol.md").read_text(encoding="utf-8")
+    for part in ("**chosen overall:", "classical test", "Balanced variant", "as a query", "three sensors"):
+        assert part in text
+    assert (out / "chosen" / "fig4.png").stat().st_size > 0 and (out / "classical" / "max_f.csv").is_file()
