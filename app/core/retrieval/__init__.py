@@ -4,7 +4,11 @@
 * :mod:`.ranking` -- exact top-k ranking and full distance matrices over :mod:`app.core.dtw`;
 * :mod:`.measures` -- confusion, true matches, precision/recall/F per rank, maximum F-measure (pure numpy);
 * :mod:`.evaluation` -- :class:`~.evaluation.Evaluation`: the measures of one feature set (Fig. 4);
-* :mod:`.simulation` -- simulated MTx queries (mounting, placement, wobble, noise);
+* :mod:`.simulation` -- simulated MTx queries (mounting, placement along the limb, wobble, measured residuals, noise);
+* :mod:`.sensor_errors` -- soft-tissue wobble, residuals of real units measured against their virtual twins;
+* :mod:`.calibration` -- real units levelled into the library's sensor frames from their mean gravity direction;
+* :mod:`.settings` -- retrieval settings as data (sets, rate, standardisation, derivative, sensors, DTW options);
+* :mod:`.validation` -- the settings grid, leave-one-actor-out validation, the choice, the one test, balanced libraries;
 * :mod:`.hdm05` -- the HDM05 cross-modal benchmark protocol as data.
 
 Nothing is imported here, so loading :mod:`.features` (the indexer, the window) does not load numba.

@@ -16,11 +16,10 @@ import numpy as np
 
 from app.core.features import FEATURE_SETS
 from app.core.placements import PAPER_SENSORS
-from app.core.retrieval.evaluation import Evaluation
 from app.core.retrieval.settings import RetrievalSettings
 from app.core.retrieval.simulation import QuerySimulation
-from app.core.retrieval.validation import (CLASSICAL, Candidate, Motions, balanced_subset, choose, settings_grid,
-                                           held_out_evaluation, validate)
+from app.core.retrieval.validation import (CLASSICAL, Motions, balanced_subset, choose, held_out_evaluation,
+                                           settings_grid, validate)
 from app.io.errors import MotionFileError
 
 from .hdm05_motions import CutMotions
@@ -75,6 +74,10 @@ def load_split(motions: CutMotions, database_actors, query_actors, setup: QueryS
         if actor not in known:
             raise MotionFileError(motions.paths[0].parents[1], f"has no cut motions of actor {actor!r} "
                                                                f"(actors: {', '.join(sorted(known))})")
+    if len(set(database_actors)) < 2:
+        raise MotionFileError("--database-actors", "leave-one-actor-out validation needs at least two database actors")
+    if not query_actors:
+        raise MotionFileError("--query-actors", "needs at least one query actor")
     if set(database_actors) & set(query_actors):
         raise MotionFileError("--query-actors", "an actor cannot be both in the database and among the queries")
     out = []
@@ -146,6 +149,3 @@ def degradation(motions: CutMotions, database_actors, query_actors, settings: di
                 out[kind][name].append(held_out_evaluation(s, database, queries, top).mean_max_f)
     return out
 
-
-__all__ = ["ProtocolResult", "Candidate", "Evaluation", "run_protocol", "degradation", "error_levels",
-           "classical_settings", "load_split"]
