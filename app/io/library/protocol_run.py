@@ -30,6 +30,7 @@ from .neura_walk import WALK_SENSORS, walk_query, walk_residuals
 from .protocol_report import protocol_markdown, write_protocol_tables
 
 LEVELS = (0.0, 1.0, 2.0)
+WINDOW_S = 2.0  # about four walking steps, the length of the HDM05 jogging and sneaking cuts
 
 
 def _fixed_settings(result: ProtocolResult) -> dict:
@@ -63,7 +64,19 @@ def _subset_lines(result, motions, database_actors, query_actors) -> list[str]:
     return lines + [""]
 
 
-def _neura_lines(result, motions, database_actors, walk, k: int = 10) -> list[str]:
+def _ranked(s, docs, query_raw) -> np.ndarray:
+    """Distances of one raw query sequence to ``docs`` under settings ``s`` (standardised on ``docs``)."""
+    standardiser = Standardiser.fit([raw_sequence(b, s) for b in docs], s)
+    d_seq = sequences(docs, s, standardiser)
+    q_seq = [standardiser.apply(query_raw, s)]
+    dist = all_distances(q_seq, d_seq, band=s.band, normalization="none" if s.normalization == "n_plus_m"
+                         else s.normalization)[0]
+    if s.normalization == "n_plus_m":
+        dist = dist / (len(q_seq[0]) + np.array([len(d) for d in d_seq]))
+    return dist
+
+
+def _neura_lines(result, motions, database_actors, walk, k: int = 10, window_s: float = WINDOW_S) -> list[str]:
     query, angles = walk_query(walk)
     db_idx = np.flatnonzero(np.isin(motions.actors, list(database_actors)))
     docs, labels = motions.documents(db_idx), motions.labels[db_idx]
@@ -73,19 +86,21 @@ def _neura_lines(result, motions, database_actors, walk, k: int = 10) -> list[st
              f"(turned by {', '.join(f'{n} {a:.0f}°' for n, a in angles.items())}); the rotation about the "
              f"vertical of each unit stays unknown, so roll φ is only approximate. Library: the database actors' "
              f"documents restricted to the same three sensors. HDM05 has no plain walking class; the nearest are "
-             f"jogging (JL) and sneaking (S2S).", "", f"| settings | the {k} nearest documents (class codes) |",
-             "|---|---|"]
+             f"jogging (JL) and sneaking (S2). The whole take is one long query against short documents; the last "
+             f"column ranks consecutive {window_s:g} s windows of it instead (each window's nearest document).", "",
+             f"| settings | the {k} nearest documents to the whole take | nearest class of each {window_s:g} s window |",
+             "|---|---|---|"]
     for name, s in _fixed_settings(result).items():
         s = replace(s, sensors=WALK_SENSORS)
-        standardiser = Standardiser.fit([raw_sequence(b, s) for b in docs], s)
-        d_seq = sequences(docs, s, standardiser)
-        q_seq = [standardiser.apply(raw_sequence(query, s), s)]
-        norm = "none" if s.normalization == "n_plus_m" else s.normalization
-        dist = all_distances(q_seq, d_seq, band=s.band, normalization=norm)[0]
-        if s.normalization == "n_plus_m":
-            dist = dist / (len(q_seq[0]) + np.array([len(d) for d in d_seq]))
-        order = np.argsort(dist, kind="stable")[:k]
-        lines.append(f"| {name} | " + " ".join(codes[labels[i]] for i in order) + " |")
+        raw = raw_sequence(query, s)
+        order = np.argsort(_ranked(s, docs, raw), kind="stable")[:k]
+        step = int(round(window_s * s.rate))
+        tally: dict = {}
+        for start in range(0, len(raw) - step + 1, step):
+            nearest = labels[int(np.argmin(_ranked(s, docs, raw[start:start + step])))]
+            tally[codes[nearest]] = tally.get(codes[nearest], 0) + 1
+        windows = ", ".join(f"{c} {n}" for c, n in sorted(tally.items(), key=lambda x: -x[1]))
+        lines.append(f"| {name} | " + " ".join(codes[labels[i]] for i in order) + f" | {windows} |")
     legend = ", ".join(f"{c} = {n}" for n, c in codes.items())
     return lines + ["", f"Codes: {legend}.", ""]
 
