@@ -79,11 +79,11 @@ class QuerySimulation:
     def describe(self) -> str:
         """One sentence for reports."""
         angle = (f"uniform in ±{self.angle_deg:g}°" if self.angle_uniform else f"{self.angle_deg:g}°")
+        offset = f" and {100 * self.offset_m:g} cm in a random direction" if self.offset_m else ""
         parts = [f"simulated MTx: virtual sensors resampled to {self.rate:g} Hz, MTx data-sheet noise model "
                  f"(acc {self.noise.acc_noise_density} m/s²/√Hz, gyro {self.noise.gyr_noise_density_dps} °/s/√Hz, "
                  f"biases, {self.noise.dynamic_rms_deg}° RMS dynamic orientation error), and per sensor a random "
-                 f"mounting rotation {angle} about a random axis and {100 * self.offset_m:g} cm in a random "
-                 f"direction"]
+                 f"mounting rotation {angle} about a random axis{offset}"]
         if self.along_m:
             parts.append(f"placement along the limb uniform in ±{100 * self.along_m:g} cm")
         if self.wobble_deg or self.wobble_m:
