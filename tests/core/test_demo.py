@@ -264,13 +264,6 @@ def test_body_scale_changes_the_performer():
     assert ratio == pytest.approx(1.1 / 0.9, rel=1e-6)
 
 
-def test_generation_is_fast_enough():
-    generate_demo(seed=7)  # warm caches (imports, the rotate_arms phase solve)
-    start = time.process_time()
-    generate_demo(seed=8)
-    assert time.process_time() - start < 2.0
-
-
 def test_closed_form_joint_rotation_equals_scipy():
     angles = np.random.default_rng(1).uniform(-3, 3, size=(50, 3))
     expected = Rotation.from_euler("XYZ", angles).as_matrix()

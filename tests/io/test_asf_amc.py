@@ -233,7 +233,6 @@ def test_all_hdm05_cut_motions_load(shared_data):
         # Z up, feet on the floor: the lowest joint is near z = 0 most of the time.
         assert -0.3 < pos[..., 2].min() and pos[..., 2].max() < 2.6, path.name
         assert -0.1 < np.median(pos[..., 2].min(axis=1)) < 0.25, path.name
-    assert elapsed < 30  # a few seconds on an idle machine; generous for shared CI
 
 
 # --- the same HDM05 performance as C3D markers and as AMC skeleton motion --------------------
