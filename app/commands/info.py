@@ -29,6 +29,15 @@ def _gap_summary(missing: np.ndarray, names) -> list[str]:
     return lines
 
 
+def _placements_line(labels) -> str:
+    """Which built-in sensor placements the markers fit (marker-set recognition)."""
+    from app.io.placement_choice import choose_placements, needs_message
+    chosen = choose_placements(labels)
+    if chosen is None:
+        return "sensor placements: " + needs_message(labels, shown=4)
+    return f"sensor placements: {chosen.name} ({len(chosen.names)} sensors: {', '.join(chosen.names)})"
+
+
 def describe(motion) -> list[str]:
     """Human-readable lines describing ``motion``."""
     from app.core.inertial import InertialRecording
@@ -48,6 +57,7 @@ def describe(motion) -> list[str]:
             lines.append(f"  warning: the header declares {declared} frames but the file holds "
                          f"{motion.n_frames} (cut short?)")
         lines.append(f"  markers ({motion.n_markers}): {' '.join(motion.labels)}")
+        lines.append("  " + _placements_line(motion.labels))
         body = _gap_summary(motion.gaps, motion.labels)
     elif isinstance(motion, InertialRecording):
         sensors = [s.name + (f" [{s.device_id}]" if s.device_id and s.device_id != s.name else "")

@@ -55,7 +55,7 @@ def _standardise(x: np.ndarray) -> np.ndarray:
 
 
 def estimate_time_offset(real: InertialRecording, virtual: InertialRecording, *, signal_kind: str = "acc",
-                         max_lag_s: float | None = None, sensors=None) -> TimeOffset:
+                         max_lag_s: float | None = None, sensors=None, window: slice | None = None) -> TimeOffset:
     """Time offset between two recordings by cross-correlation.
 
     Parameters
@@ -68,9 +68,19 @@ def estimate_time_offset(real: InertialRecording, virtual: InertialRecording, *,
         Search only offsets within ± this many seconds.
     sensors : sequence of str, optional
         Sensor names to use; default all names both recordings have.
+    window : slice, optional
+        Frames of ``virtual`` to match (a fit window); the offset is still
+        relative to the start of the whole virtual recording.
     """
     from scipy import signal  # ~1 s to import: on first use, not at window start-up
 
+    shift_s = 0.0
+    if window is not None:
+        window = range(virtual.n_frames)[window]
+        if len(window) < 2:
+            raise ValueError("the fit window holds fewer than two frames")
+        shift_s = window.start / virtual.rate
+        virtual = virtual[window.start:window.stop]
     rate = virtual.rate
     real = real.resample(rate)
     names = [n for n in (sensors or virtual.names) if n in real.names]
@@ -86,8 +96,8 @@ def estimate_time_offset(real: InertialRecording, virtual: InertialRecording, *,
     # Normalise by the overlap so long offsets with little overlap do not win by chance.
     overlap = np.minimum(n_v, lags + n_r) - np.maximum(0, lags)
     valid = overlap >= max(10, 0.25 * min(n_r, n_v))
-    if max_lag_s is not None:
-        valid &= np.abs(lags) <= max_lag_s * rate
+    if max_lag_s is not None:  # the bound is on the offset to the whole virtual recording
+        valid &= np.abs(lags + shift_s * rate) <= max_lag_s * rate
     score = np.where(valid, total / np.maximum(overlap, 1) / len(names), -np.inf)
     best = int(np.argmax(score))
     shift = float(lags[best])
@@ -96,7 +106,7 @@ def estimate_time_offset(real: InertialRecording, virtual: InertialRecording, *,
         denom = y0 - 2 * y1 + y2
         if denom < 0:  # parabolic refinement to a fraction of a sample
             shift += 0.5 * (y0 - y2) / denom
-    return TimeOffset(offset=shift / rate, score=float(score[best]))
+    return TimeOffset(offset=shift / rate + shift_s, score=float(score[best]))
 
 
 def shift_onto(real: InertialRecording, virtual: InertialRecording, offset: float) -> InertialRecording:
@@ -115,8 +125,8 @@ def shift_onto(real: InertialRecording, virtual: InertialRecording, offset: floa
                              provenance=real.provenance.derived(time_offset_s=offset))
 
 
-def estimate_mounting(real: SensorTrack, virtual: SensorTrack, *,
-                      with_rates: bool = False) -> tuple[np.ndarray, float]:
+def estimate_mounting(real: SensorTrack, virtual: SensorTrack, *, with_rates: bool = False,
+                      frames=None) -> tuple[np.ndarray, float]:
     """Constant rotation ``M`` with ``x_virtual = M[x_real]`` for body-fixed vectors.
 
     Both tracks must be on the same time base (see :func:`shift_onto`).  Uses
@@ -126,9 +136,14 @@ def estimate_mounting(real: SensorTrack, virtual: SensorTrack, *,
 
     ĝ alone is the default because it is exactly what pitch and roll depend
     on, and over a trial with varied postures it fixes all three degrees of
-    freedom.  Rates of turn derived from mocap are much noisier than gyros: on
-    the real Neura Sparse walk they disagree with the MTw gyros by ~50 % RMS
-    and pull the fit 11-20° away from the ĝ solution (docs/validation.md).
+    freedom.  On the real Neura Sparse walk the rates of turn of the Vicon
+    segments differ from the MTw gyros by 43-51 % RMS even after the best
+    rotation (the two frames do not move rigidly together: soft tissue and the
+    Vicon segments' axial rotation), and adding them moves the fit 4-22° from
+    the ĝ solution and makes held-out pitch/roll worse (docs/validation.md).
+
+    ``frames`` (a slice or boolean mask over the common time base) restricts
+    the fit to a fit window, so agreement can be scored on other frames.
 
     Returns
     -------
@@ -137,6 +152,8 @@ def estimate_mounting(real: SensorTrack, virtual: SensorTrack, *,
     rms_deg : float
         RMS angle between ``M[ĝ_real]`` and ``ĝ_virtual`` in degrees (fit quality).
     """
+    if frames is not None:
+        real, virtual = real.take(frames), virtual.take(frames)
     if real.has_orientation and virtual.has_orientation:
         up_r, up_v = gravity_direction(real), gravity_direction(virtual)
     else:

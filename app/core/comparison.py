@@ -1,9 +1,19 @@
-"""Comparing two inertial recordings of the same motion, sensor by sensor.
+"""Comparing two inertial tracks of the same motion: one sensor's agreement.
 
-Used to validate virtual sensors against real ones (docs/validation.md) and by
-``xmodal align``: the recordings are put on one time base (offset by
-cross-correlation), each sensor's constant mounting rotation is removed, and
-pitch/roll and accelerations are compared.
+Used to validate virtual sensors against real ones (docs/validation.md) and,
+through :mod:`app.core.calibration`, by ``xmodal align`` and the calibration
+view.  Both tracks are on one time base; a constant mounting rotation (fitted
+on some frames, see :func:`app.core.alignment.estimate_mounting`) is removed
+from ``other`` and the agreement is measured on the scored frames:
+
+* RMS of Δθ and Δφ (pitch and roll from ĝ, degrees);
+* the naive baseline: Δθ and Δφ without any mounting, less their mean over the
+  scored frames (a constant offset fitted on the very frames it is scored on);
+* the non-rigid residual: the RMS rotation no constant mounting and heading
+  explain (degrees);
+* the correlation of the local accelerations, axis by axis;
+* the RMS difference of the rates of turn (rad/s, and relative to the
+  reference's RMS rate).
 """
 
 from __future__ import annotations
@@ -13,100 +23,141 @@ from dataclasses import dataclass
 import numpy as np
 
 from app.core import rotations
-from app.core.alignment import (apply_mounting, estimate_heading, estimate_mounting, estimate_time_offset,
-                                shift_onto)
+from app.core.alignment import apply_mounting, estimate_heading, estimate_mounting
 from app.core.features import gravity_direction, pitch_roll
-from app.core.inertial import InertialRecording, SensorTrack
+from app.core.inertial import SensorTrack
 
 
 @dataclass(frozen=True)
 class SensorComparison:
-    """Agreement of one sensor pair; angles in degrees."""
+    """Agreement of one sensor pair; angles in degrees, rates in rad/s.
+
+    ``mounting_axis`` is the unit axis of the removed mounting rotation in the
+    reference sensor's frame; ``mounting_change_deg`` how far the mountings of
+    different fit windows (folds) lie apart (NaN with a single fit).
+    """
 
     name: str
     rms_pitch_deg: float
     rms_roll_deg: float
     mounting_deg: float
-    raw_pitch_deg: float
-    raw_roll_deg: float
+    baseline_pitch_deg: float
+    baseline_roll_deg: float
     spread_deg: float
     acc_correlation: tuple[float, float, float] | None = None
-
-
-def _rms_deg(a: np.ndarray, b: np.ndarray) -> float:
-    d = np.degrees(a - b)
-    return float(np.sqrt(np.nanmean(d ** 2)))
-
-
-def compare_tracks(reference: SensorTrack, other: SensorTrack, *, correlate_acc: bool = False,
-                   with_rates: bool = False) -> SensorComparison:
-    """θ/φ agreement of ``other`` with ``reference`` after removing their constant mounting rotation.
-
-    Both tracks must share one time base; ``with_rates`` as in
-    :func:`app.core.alignment.estimate_mounting`.
-    """
-    mounting, _ = estimate_mounting(other, reference, with_rates=with_rates)
-    aligned = apply_mounting(other, mounting)
-    theta_r, phi_r = pitch_roll(gravity_direction(reference))
-    theta_o, phi_o = pitch_roll(gravity_direction(aligned))
-    theta_raw, phi_raw = pitch_roll(gravity_direction(other))
-    angle = float(np.degrees(2 * np.arccos(min(1.0, abs(mounting[0])))))
-    # How rigidly the two frames move together: RMS of what constant mounting and heading rotations
-    # cannot explain (the heading differs between an Xsens and a mocap world frame).
-    heading = np.broadcast_to(estimate_heading(aligned, reference), aligned.quat.shape)
-    residual = rotations.angle_between(rotations.multiply(heading, reference.quat), aligned.quat)
-    spread = float(np.degrees(np.sqrt(np.nanmean(residual ** 2))))
-    corr = None
-    if correlate_acc:
-        ok = np.isfinite(reference.acc).all(axis=1) & np.isfinite(aligned.acc).all(axis=1)
-        corr = tuple(float(np.corrcoef(reference.acc[ok, i], aligned.acc[ok, i])[0, 1]) for i in range(3))
-    return SensorComparison(reference.name, _rms_deg(theta_r, theta_o), _rms_deg(phi_r, phi_o), angle,
-                            _rms_deg(theta_r, theta_raw), _rms_deg(phi_r, phi_raw), spread, corr)
+    gyr_rms: float = float("nan")
+    gyr_relative: float = float("nan")
+    mounting_axis: tuple[float, float, float] = (float("nan"),) * 3
+    mounting_change_deg: float = float("nan")
+    n_scored: int = 0
 
 
 @dataclass(frozen=True)
-class RealVsVirtual:
-    """Result of :func:`real_vs_virtual`."""
+class TrackErrors:
+    """Per-frame differences of one sensor pair on the scored frames (pooled over folds by
+    :func:`summarise`)."""
 
-    offset_s: float
-    offset_score: float
-    sensors: list[SensorComparison]
+    pitch_deg: np.ndarray
+    roll_deg: np.ndarray
+    baseline_pitch_deg: np.ndarray
+    baseline_roll_deg: np.ndarray
+    residual_deg: np.ndarray
+    acc: tuple[np.ndarray, np.ndarray]
+    gyr: tuple[np.ndarray, np.ndarray]
+    mounting: np.ndarray
 
 
-def align_recordings(real: InertialRecording, virtual: InertialRecording, *, signal_kind: str = "gyr",
-                     max_lag_s: float | None = 2.0) -> RealVsVirtual:
-    """Offset, mounting and agreement of every sensor the two recordings share.
+def _frames(n: int, frames) -> np.ndarray:
+    """Boolean mask of ``n`` frames from None (all), a slice, indices or a mask."""
+    if frames is None:
+        return np.ones(n, dtype=bool)
+    mask = np.zeros(n, dtype=bool)
+    mask[frames] = True
+    return mask
+
+
+def track_errors(reference: SensorTrack, other: SensorTrack, *, fit=None, score=None,
+                 mounting: np.ndarray | None = None, with_rates: bool = False) -> TrackErrors:
+    """Differences between ``other`` (mounting removed) and ``reference`` on the scored frames.
 
     Parameters
     ----------
-    real : InertialRecording
-        Measured units, named by body place like ``virtual``'s sensors.
-    virtual : InertialRecording
-        Virtual sensors of the mocap recording (the time reference).
-    signal_kind : {"gyr", "acc"}
-        Magnitude signal for the time-offset cross-correlation.
-    max_lag_s : float or None
-        Largest offset searched, seconds.
+    reference, other : SensorTrack
+        The same T frames on one time base (``other`` is usually the real unit).
+    fit, score : slice, index array or boolean mask, optional
+        Frames the mounting is fitted on and frames that are scored (default: all).
+    mounting : (4,) float, optional
+        A mounting found elsewhere (e.g. on a calibration trial); then ``fit`` is unused.
+    with_rates : bool
+        Fit the mounting on ĝ and the rates of turn together.
     """
-    names = [n for n in virtual.names if n in real.names]
-    if not names:
-        raise ValueError(f"{real.provenance.source} and {virtual.provenance.source} share no sensor names "
-                         f"({list(real.names)} vs {list(virtual.names)}); map device ids to body places")
-    real, virtual = real.select(names), virtual.select(names)
-    offset = estimate_time_offset(real, virtual, signal_kind=signal_kind, max_lag_s=max_lag_s)
-    on_virtual = shift_onto(real, virtual, offset.offset)
-    comparisons = [compare_tracks(virtual.sensor(n), on_virtual.sensor(n), correlate_acc=True) for n in names]
-    return RealVsVirtual(offset.offset, offset.score, comparisons)
+    n = reference.n_frames
+    score_mask = _frames(n, score)
+    if mounting is None:
+        mounting, _ = estimate_mounting(other, reference, with_rates=with_rates, frames=_frames(n, fit))
+    aligned = apply_mounting(other, mounting)
+    ref, ali, raw = (t.take(score_mask) for t in (reference, aligned, other))
+    theta_r, phi_r = pitch_roll(gravity_direction(ref))
+    theta_o, phi_o = pitch_roll(gravity_direction(ali))
+    theta_raw, phi_raw = pitch_roll(gravity_direction(raw))
+    base_t, base_p = np.degrees(theta_raw - theta_r), np.degrees(phi_raw - phi_r)
+    with np.errstate(invalid="ignore"):
+        base_t, base_p = base_t - np.nanmean(base_t), base_p - np.nanmean(base_p)
+    # How rigidly the two frames move together: what constant mounting and heading rotations cannot
+    # explain (the heading differs between an Xsens and a mocap world frame).
+    heading = np.broadcast_to(estimate_heading(ali, ref), ali.quat.shape)
+    residual = np.degrees(rotations.angle_between(rotations.multiply(heading, ref.quat), ali.quat))
+    return TrackErrors(np.degrees(theta_o - theta_r), np.degrees(phi_o - phi_r), base_t, base_p, residual,
+                       (ref.acc, ali.acc), (ref.gyr, ali.gyr), np.asarray(mounting, dtype=float))
+
+
+def _rms(x: np.ndarray) -> float:
+    return float(np.sqrt(np.nanmean(np.square(x)))) if np.isfinite(x).any() else float("nan")
+
+
+def summarise(name: str, parts: list[TrackErrors]) -> SensorComparison:
+    """One :class:`SensorComparison` from the scored frames of one or more fits (folds)."""
+    cat = lambda get: np.concatenate([get(p) for p in parts])  # noqa: E731 - tiny local helper
+    acc_r, acc_o = cat(lambda p: p.acc[0]), cat(lambda p: p.acc[1])
+    ok = np.isfinite(acc_r).all(axis=1) & np.isfinite(acc_o).all(axis=1)
+    corr = tuple(float(np.corrcoef(acc_r[ok, i], acc_o[ok, i])[0, 1]) if ok.sum() > 2 else float("nan")
+                 for i in range(3))
+    gyr_r, gyr_o = cat(lambda p: p.gyr[0]), cat(lambda p: p.gyr[1])
+    ok = np.isfinite(gyr_r).all(axis=1) & np.isfinite(gyr_o).all(axis=1)
+    gyr_rms = _rms(np.linalg.norm(gyr_o[ok] - gyr_r[ok], axis=1)) if ok.any() else float("nan")
+    gyr_scale = _rms(np.linalg.norm(gyr_r[ok], axis=1)) if ok.any() else float("nan")
+    first = parts[0].mounting
+    angle = float(np.degrees(2 * np.arccos(min(1.0, abs(first[0])))))
+    vec = rotations.rotation_vector(first[None])[0]
+    axis = tuple(float(v) for v in vec / np.linalg.norm(vec)) if np.linalg.norm(vec) > 0 else (0.0, 0.0, 1.0)
+    change = (max(float(np.degrees(rotations.angle_between(first[None], p.mounting[None])[0])) for p in parts[1:])
+              if len(parts) > 1 else float("nan"))
+    return SensorComparison(name, _rms(cat(lambda p: p.pitch_deg)), _rms(cat(lambda p: p.roll_deg)), angle,
+                            _rms(cat(lambda p: p.baseline_pitch_deg)), _rms(cat(lambda p: p.baseline_roll_deg)),
+                            _rms(cat(lambda p: p.residual_deg)), corr, gyr_rms,
+                            gyr_rms / gyr_scale if gyr_scale else float("nan"), axis, change,
+                            int(sum(np.isfinite(p.pitch_deg).sum() for p in parts)))
+
+
+def compare_tracks(reference: SensorTrack, other: SensorTrack, *, fit=None, score=None,
+                   with_rates: bool = False) -> SensorComparison:
+    """θ/φ agreement of ``other`` with ``reference`` after removing their constant mounting rotation
+    (fitted on ``fit``, scored on ``score``; both default to every frame)."""
+    return summarise(reference.name, [track_errors(reference, other, fit=fit, score=score,
+                                                   with_rates=with_rates)])
 
 
 def markdown_table(rows: list[SensorComparison]) -> list[str]:
-    """Markdown tables of comparisons: angles, then accelerations if compared."""
-    lines = ["| sensor | RMS Δθ (°) | RMS Δφ (°) | mounting removed (°) | before removal Δθ / Δφ (°) "
-             "| non-rigid residual (°) |", "|---|---|---|---|---|---|"]
+    """Markdown table of comparisons: θ/φ, baseline, mounting, residual, accelerations, rates of turn."""
+    lines = ["| sensor | RMS Δθ (°) | RMS Δφ (°) | naive baseline Δθ / Δφ (°) | mounting (°, axis) "
+             "| non-rigid residual (°) | r(a_x) r(a_y) r(a_z) | rate of turn RMS (rad/s, rel.) |",
+             "|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        lines.append(f"| {r.name} | {r.rms_pitch_deg:.2f} | {r.rms_roll_deg:.2f} | {r.mounting_deg:.1f} "
-                     f"| {r.raw_pitch_deg:.1f} / {r.raw_roll_deg:.1f} | {r.spread_deg:.1f} |")
-    if rows and rows[0].acc_correlation is not None:
-        lines += ["", "| sensor | r(a_x) | r(a_y) | r(a_z) |", "|---|---|---|---|"]
-        lines += [f"| {r.name} | " + " | ".join(f"{c:.3f}" for c in r.acc_correlation) + " |" for r in rows]
+        axis = " ".join(f"{v:+.2f}" for v in r.mounting_axis)
+        acc = " ".join(f"{c:.2f}" for c in r.acc_correlation) if r.acc_correlation else "-"
+        change = f" (folds {r.mounting_change_deg:.1f}° apart)" if np.isfinite(r.mounting_change_deg) else ""
+        lines.append(f"| {r.name} | {r.rms_pitch_deg:.2f} | {r.rms_roll_deg:.2f} "
+                     f"| {r.baseline_pitch_deg:.2f} / {r.baseline_roll_deg:.2f} "
+                     f"| {r.mounting_deg:.1f} [{axis}]{change} | {r.spread_deg:.1f} | {acc} "
+                     f"| {r.gyr_rms:.2f} ({r.gyr_relative:.0%}) |")
     return lines

@@ -10,7 +10,7 @@ holds the parsed, validated form and turns axis pairs into frames.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -92,6 +92,8 @@ class PlacementSet:
     kind: str
     sensors: tuple
     source: str = ""
+    #: marker -> the marker that stands in for it when a file lacks it (Plug-in Gait's SACR for LPSI/RPSI)
+    substitutes: dict = field(default_factory=dict, compare=False)
 
     def __post_init__(self):
         if self.kind not in ("markers", "bones"):
@@ -103,6 +105,31 @@ class PlacementSet:
     @property
     def names(self) -> tuple[str, ...]:
         return tuple(s.name for s in self.sensors)
+
+    @property
+    def markers(self) -> tuple[str, ...]:
+        """Every marker the set needs (empty for bone placements), in first-use order."""
+        names = [m for s in self.sensors if isinstance(s, MarkerPlacement) for m in s.markers]
+        return tuple(dict.fromkeys(names))
+
+    def missing_markers(self, labels) -> tuple[str, ...]:
+        """Markers this set needs that ``labels`` lacks, after substitutes."""
+        have = set(labels)
+        return tuple(m for m in self.markers if m not in have and self.substitutes.get(m) not in have)
+
+    def for_labels(self, labels) -> "PlacementSet":
+        """The set with each missing marker replaced by its substitute where ``labels`` has that one."""
+        have = set(labels)
+        swap = {m: sub for m, sub in self.substitutes.items() if m not in have and sub in have}
+        if not swap or self.kind != "markers":
+            return self
+        rename = lambda names: tuple(swap.get(n, n) for n in names)  # noqa: E731 - tiny local helper
+        sensors = tuple(replace(s, origin=rename(s.origin),
+                                primary=replace(s.primary, start=rename(s.primary.start), end=rename(s.primary.end)),
+                                secondary=replace(s.secondary, start=rename(s.secondary.start),
+                                                  end=rename(s.secondary.end)))
+                        for s in self.sensors)
+        return replace(self, sensors=sensors)
 
 
 def frame_from_axes(primary: np.ndarray, secondary: np.ndarray, primary_axis: str,

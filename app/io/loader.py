@@ -83,17 +83,38 @@ def load_motion(path: str | Path, *, skeleton: str | Path | None = None, rate: f
 
 def sensors_of(motion: Motion, placements: PlacementSet | None = None) -> InertialRecording:
     """The inertial view of any motion: a real recording as it is, mocap
-    through its virtual sensors (the built-in HDM05 placements by default)."""
+    through its virtual sensors.
+
+    Without ``placements`` a marker motion gets the first built-in marker set
+    its labels fit (HDM05 41 markers, Vicon segments, Plug-in Gait; see
+    :mod:`app.io.placement_choice`) and a skeleton motion the HDM05 bones.
+
+    Raises
+    ------
+    MotionFileError
+        When no placement set fits the markers, naming what each set needs.
+    """
     if isinstance(motion, InertialRecording):
         return motion
-    if placements is None:
+    if isinstance(motion, MarkerMotion):
+        from app.io.placement_choice import choose_placements, needs_message
+        if placements is None:
+            placements = choose_placements(motion.labels)
+            if placements is None:
+                raise MotionFileError(motion.provenance.source, needs_message(motion.labels))
+        elif placements.missing_markers(motion.labels):
+            raise MotionFileError(motion.provenance.source, needs_message(motion.labels, [placements]))
+        placements = placements.for_labels(motion.labels)
+    elif placements is None:
         from app.io.placements import builtin_placements
-        placements = builtin_placements("markers" if isinstance(motion, MarkerMotion) else "bones")
+        placements = builtin_placements("bones")
     try:
         return virtual_sensors(motion, placements)
     except KeyError as exc:
         raise MotionFileError(motion.provenance.source,
                               f"cannot place the virtual sensors of {placements.name!r}: {exc.args[0]}") from None
+    except ValueError as exc:  # bone placements for markers or the other way round
+        raise MotionFileError(motion.provenance.source, str(exc)) from None
 
 
 def describe_kind(motion: Motion) -> str:

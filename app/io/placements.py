@@ -90,7 +90,11 @@ def read_placements(path: str | Path) -> PlacementSet:
         if missing:
             raise MotionFileError(path, f"order names sensors that are not defined: {missing}")
         sensors = tuple(by_name[n] for n in order)
-    return PlacementSet(str(meta.get("name", path.stem)), kind, sensors, source=str(path))
+    substitutes = meta.get("substitutes", {})
+    if not isinstance(substitutes, dict) or not all(isinstance(v, str) for v in substitutes.values()):
+        raise MotionFileError(path, "[placement] substitutes must be a table of marker = \"other marker\"")
+    return PlacementSet(str(meta.get("name", path.stem)), kind, sensors, source=str(path),
+                        substitutes=dict(substitutes))
 
 
 def builtin_placements(kind: str) -> PlacementSet:
