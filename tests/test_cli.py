@@ -92,8 +92,10 @@ def test_align_finds_the_simulated_units_on_the_demo_take(capsys):
     paths = ensure_demo_data()
     assert main(["align", str(paths.xsens), str(paths.c3d)]) == 0
     out = capsys.readouterr().out
-    offset_ms = float(out.split("time offset:")[1].split("ms")[0])
-    assert abs(offset_ms) < 5
+    # two folds by default: each half of the take fitted on the other
+    offsets = [float(part.split("ms")[0]) for part in out.split("time offset (fit ")[1:] for part in [part[3:]]]
+    assert len(offsets) == 2 and all(abs(o) < 5 for o in offsets)
+    assert "scored on the other" in out
     rows = [line for line in out.splitlines() if line.startswith("| left_lower_arm")]
     pitch_rms = float(rows[0].split("|")[2])
     assert pitch_rms < 3.0  # the MTx model's orientation error is ~2° RMS in dynamic phases
@@ -104,3 +106,30 @@ def test_info_on_an_asf_describes_the_skeleton(shared_data, capsys):
     assert main(["info", str(shared_data / "hdm05" / "asf" / "HDM_bd.asf")]) == 0
     out = capsys.readouterr().out
     assert "bones (31)" in out and "lradius" in out and "no motion" in out
+
+
+@pytest.mark.data
+def test_the_vicon_take_gets_its_placements_and_the_units_their_places_by_themselves(shared_data, tmp_path, capsys):
+    walk = shared_data / "xsens" / "neura_sparse_walk"
+    vicon = walk / "S02-Trial-Walk-1-vicon.c3d"
+    assert main(["info", str(vicon)]) == 0
+    assert "sensor placements: Vicon segments" in capsys.readouterr().out
+    assert main(["export-sensors", str(vicon), "--out", str(tmp_path / "virtual")]) == 0
+    names = sorted(p.name for p in (tmp_path / "virtual").iterdir())
+    assert len(names) == 9 and "S02-Trial-Walk-1-vicon-left_ankle.txt" in names
+    capsys.readouterr()
+    assert main(["align", str(walk), str(vicon), "--score-window", "11.19:20.74", "--fit-window", "11.19:15.96"]) == 0
+    out = capsys.readouterr().out
+    assert "00B40BA5 -> left_lower_leg" in out and "scored on the other 478 frames of 1119-2073" in out
+    rows = [line for line in out.splitlines() if line.startswith("| ") and "sensor" not in line]
+    assert len(rows) == 9
+    assert main(["align", str(walk), str(vicon), "--fit-window", "30:40"]) == 2
+    assert "fewer than two frames" in capsys.readouterr().err
+
+
+def test_a_marker_file_that_fits_no_placements_says_what_they_need(tmp_path, capsys):
+    path = tmp_path / "odd.c3d"
+    write_c3d(MarkerMotion(np.zeros((30, 2, 3)) + 1.0, ("HEAD", "TOE"), 100.0, Provenance("t", "test")), path)
+    assert main(["export-sensors", str(path), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert "odd.c3d" in err and "fit none of the sensor placements" in err and "MIDPEL" in err

@@ -22,13 +22,34 @@ def test_marker_and_bone_sensors_of_one_performance_agree(shared_data):
         assert rows[leg].rms_pitch_deg < 4 and rows[leg].rms_roll_deg < 10
 
 
-def test_real_xsens_units_agree_with_vicon_virtual_sensors(shared_data):
+def test_real_xsens_units_agree_with_vicon_virtual_sensors_on_held_out_walking(shared_data):
     walk = shared_data / "xsens" / "neura_sparse_walk"
     result = real_vs_virtual(walk, walk / "S02-Trial-Walk-1-vicon.c3d")
-    # The data's README reports ~30 ms lag between IMU and Vicon.
-    assert -0.06 < result.offset_s < 0.0 and result.offset_score > 0.8
-    for row in result.sensors:
-        assert row.rms_pitch_deg < 3.0, row
-        assert row.rms_roll_deg < 4.0, row
-        # Along the limb (x) and out of it (z) the accelerations follow each other clearly.
-        assert row.acc_correlation[0] > 0.6 and row.acc_correlation[2] > 0.6, row
+    assert "two folds on frames 1119-2073" in result.protocol
+    # The data's README reports ~30 ms lag between IMU and Vicon; each half finds about 20 ms.
+    assert all(-0.04 < f.offset_s < 0.0 and f.offset_score > 0.8 for f in result.folds)
+    rows = {r.name: r for r in result.sensors}
+    assert set(rows) == {"hip", "left_upper_leg", "right_upper_leg", "left_lower_leg", "right_lower_leg",
+                         "left_ankle", "right_ankle", "left_foot", "right_foot"}
+    # docs/validation.md: held-out pitch 1.4-3.5°, roll 1.5-5.5°; the bar (pelvis 2°, shanks 3°) is not met.
+    for row in rows.values():
+        assert row.rms_pitch_deg < 4.0 and row.rms_roll_deg < 6.0, row
+        assert row.n_scored == 955, row
+        # Along the limb (x) and out of it (z) the accelerations follow each other.
+        assert row.acc_correlation[0] > 0.4 and row.acc_correlation[2] > 0.6, row
+    for name in ("hip", "left_lower_leg", "right_lower_leg"):
+        assert rows[name].rms_pitch_deg < 2.5 and rows[name].rms_roll_deg < 4.2, rows[name]
+    # A constant offset of θ/φ cannot stand in for the mounting of a limb unit.
+    assert rows["left_lower_leg"].baseline_pitch_deg > 10 * rows["left_lower_leg"].rms_pitch_deg
+
+
+def test_rates_of_turn_are_not_a_convention_lag_or_unit_error(shared_data):
+    from app.validation import neura_pair, walking_window
+    from app.validation_rates import rates_of_turn
+    walk = shared_data / "xsens" / "neura_sparse_walk"
+    rows = rates_of_turn(*neura_pair(walk, walk / "S02-Trial-Walk-1-vicon.c3d"), walking_window(walk))
+    for row in rows:
+        assert 0.85 < row["ratio"] < 1.2 and abs(row["best_lag"]) <= 1, row  # units and timing are right
+        assert row["real_self"] < 0.15, row  # each gyro agrees with its own unit's orientation
+        assert row["local"] < 0.7 and row["local"] < row["global"] and row["local"] < row["conjugate"], row
+        assert row["lowpass_2hz"] < row["local"], row  # part of the disagreement is above 2 Hz

@@ -16,6 +16,10 @@ HELP = ("find the time offset and sensor mountings between a real Xsens recordin
         "and how well pitch, roll, accelerations and rates of turn agree on held-out frames")
 
 
+RATES = {"none": False, "all": True, "agreeing": "agreeing"}
+MOUNTING_DATA = {"none": "ĝ", "all": "ĝ and the rates of turn", "agreeing": "ĝ and the agreeing rates of turn"}
+
+
 def window(text: str) -> tuple[float, float]:
     """``START:END`` in seconds (either may be empty: the start or end of the take)."""
     try:
@@ -41,8 +45,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--calibration", nargs=2, metavar=("REAL", "MOCAP"),
                         help="fit the mountings on a separate calibration trial (e.g. a static pose) "
                              "and score the whole score window")
-    parser.add_argument("--with-rates", action="store_true",
-                        help="fit the mountings on ĝ and the rates of turn together (default: ĝ only)")
+    parser.add_argument("--rates", choices=("none", "all", "agreeing"), default="none",
+                        help="fit the mountings on ĝ only (none, the default), on ĝ and all rates of turn, or on ĝ "
+                             "and the rates where they agree (across the vertical, inliers of the ĝ fit)")
     parser.add_argument("--signal", choices=("gyr", "acc"), default="gyr",
                         help="magnitude signal to cross-correlate for the time offset (default: gyr)")
     parser.add_argument("--max-lag", type=float, default=2.0, help="largest offset searched, seconds (default 2)")
@@ -90,10 +95,10 @@ def run(args: argparse.Namespace) -> int:
             cal_real, cal_virtual, _ = _pair(args, args.calibration[0], args.calibration[1], mapping)
             calibration = (cal_real, cal_virtual)
         result = align_recordings(real, virtual, score=score, fit=fit, calibration=calibration,
-                                  signal_kind=args.signal, max_lag_s=args.max_lag, with_rates=args.with_rates)
+                                  signal_kind=args.signal, max_lag_s=args.max_lag, with_rates=RATES[args.rates])
     except ValueError as exc:
         raise MotionFileError(args.real, str(exc)) from None
-    print(f"protocol: {result.protocol}; mountings on {'ĝ and rates of turn' if args.with_rates else 'ĝ'}")
+    print(f"protocol: {result.protocol}; mountings on {MOUNTING_DATA[args.rates]}")
     for k, fold in enumerate(result.folds, start=1):
         print(f"time offset (fit {k}): {fold.offset_s * 1000:.1f} ms (a real sample at t belongs to mocap time "
               f"t + offset; peak score {fold.offset_score:.2f})")

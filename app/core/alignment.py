@@ -54,6 +54,29 @@ def _standardise(x: np.ndarray) -> np.ndarray:
     return x / std if std > 0 else x
 
 
+def _pearson_by_lag(window: np.ndarray, values: np.ndarray, lags: np.ndarray, signal) -> np.ndarray:
+    """Pearson correlation of ``window`` and ``values`` over their overlap, for every lag of
+    :func:`scipy.signal.correlation_lags` (window index ``l`` meets ``values[l - lag]``).
+
+    Both sides are standardised on the overlap itself, so a stretch that merely moves more, or a
+    short overlap at the edge, does not win (gaps count as zeros)."""
+    b = np.where(np.isfinite(window), window, 0.0)
+    a = np.where(np.isfinite(values), values, 0.0)
+    n_v, n_r = len(b), len(a)
+    cross = signal.correlate(b, a, mode="full", method="fft")
+    cum = lambda x: np.concatenate([[0.0], np.cumsum(x)])  # noqa: E731 - tiny local helper
+    sb, sbb, sa, saa = cum(b), cum(b * b), cum(a), cum(a * a)
+    lo, hi = np.maximum(0, lags), np.minimum(n_v, n_r + lags)
+    n = np.maximum(hi - lo, 1)
+    mean_b, mean_a = (sb[hi] - sb[lo]) / n, (sa[hi - lags] - sa[lo - lags]) / n
+    var_b = (sbb[hi] - sbb[lo]) / n - mean_b ** 2
+    var_a = (saa[hi - lags] - saa[lo - lags]) / n - mean_a ** 2
+    denom = np.sqrt(np.maximum(var_b, 0) * np.maximum(var_a, 0))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        r = (cross / n - mean_a * mean_b) / denom
+    return np.where(denom > 1e-12, r, 0.0)
+
+
 def estimate_time_offset(real: InertialRecording, virtual: InertialRecording, *, signal_kind: str = "acc",
                          max_lag_s: float | None = None, sensors=None, window: slice | None = None) -> TimeOffset:
     """Time offset between two recordings by cross-correlation.
@@ -87,15 +110,17 @@ def estimate_time_offset(real: InertialRecording, virtual: InertialRecording, *,
     if not names:
         raise ValueError(f"{real.provenance.source} and {virtual.provenance.source} share no sensor names")
     n_r, n_v = real.n_frames, virtual.n_frames
-    total = np.zeros(n_r + n_v - 1)
-    for name in names:
-        a = _standardise(_magnitude(real.sensor(name), signal_kind))
-        b = _standardise(_magnitude(virtual.sensor(name), signal_kind))
-        total += signal.correlate(b, a, mode="full", method="fft")
     lags = signal.correlation_lags(n_v, n_r, mode="full")
     # Normalise by the overlap so long offsets with little overlap do not win by chance.
     overlap = np.minimum(n_v, lags + n_r) - np.maximum(0, lags)
-    valid = overlap >= max(10, 0.25 * min(n_r, n_v))
+    total = np.zeros(n_r + n_v - 1)
+    for name in names:
+        a, b = _magnitude(real.sensor(name), signal_kind), _magnitude(virtual.sensor(name), signal_kind)
+        if window is not None:  # a short fit window: a true correlation on each overlap
+            total += _pearson_by_lag(b, a, lags, signal) * overlap
+        else:
+            total += signal.correlate(_standardise(b), _standardise(a), mode="full", method="fft")
+    valid = overlap >= max(10, (0.5 if window is not None else 0.25) * min(n_r, n_v))
     if max_lag_s is not None:  # the bound is on the offset to the whole virtual recording
         valid &= np.abs(lags + shift_s * rate) <= max_lag_s * rate
     score = np.where(valid, total / np.maximum(overlap, 1) / len(names), -np.inf)
@@ -125,14 +150,36 @@ def shift_onto(real: InertialRecording, virtual: InertialRecording, offset: floa
                              provenance=real.provenance.derived(time_offset_s=offset))
 
 
-def estimate_mounting(real: SensorTrack, virtual: SensorTrack, *, with_rates: bool = False,
+def _agreeing_rates(up_r, up_v, gyr_r, gyr_v, first: Rotation, scale: float, rounds: int = 3):
+    """Rates of turn where real and virtual agree: the parts across each frame's own up direction
+    (the rate about the vertical is where mocap segments and units disagree most) and, of those, the
+    samples within a quarter of the median rate of the current fit (re-fitted ``rounds`` times)."""
+    across_r = gyr_r - (gyr_r * up_r).sum(axis=1, keepdims=True) * up_r
+    across_v = gyr_v - (gyr_v * up_v).sum(axis=1, keepdims=True) * up_v
+    ok = np.isfinite(across_r).all(axis=1) & np.isfinite(across_v).all(axis=1)
+    ok_up = np.isfinite(up_r).all(axis=1) & np.isfinite(up_v).all(axis=1)
+    rot, keep = first, ok
+    for _ in range(rounds):
+        err = np.full(len(ok), np.inf)
+        err[ok] = np.linalg.norm(rot.apply(across_r[ok]) - across_v[ok], axis=1)
+        keep = err < 0.25 * scale
+        if keep.sum() < 3:
+            break
+        rot, _ = Rotation.align_vectors(np.vstack([up_v[ok_up], across_v[keep] / scale]),
+                                        np.vstack([up_r[ok_up], across_r[keep] / scale]))
+    return across_r[keep] / scale, across_v[keep] / scale
+
+
+def estimate_mounting(real: SensorTrack, virtual: SensorTrack, *, with_rates: bool | str = False,
                       frames=None) -> tuple[np.ndarray, float]:
     """Constant rotation ``M`` with ``x_virtual = M[x_real]`` for body-fixed vectors.
 
     Both tracks must be on the same time base (see :func:`shift_onto`).  Uses
     the up direction (from orientations when both have them, otherwise from
     the accelerations) and, if ``with_rates``, also the rates of turn scaled
-    by their median magnitude.
+    by their median magnitude (``with_rates="agreeing"``: only the rates across
+    the up direction, and only where they agree with the ĝ fit, see
+    :func:`_agreeing_rates`).
 
     ĝ alone is the default because it is exactly what pitch and roll depend
     on, and over a trial with varied postures it fixes all three degrees of
@@ -160,7 +207,14 @@ def estimate_mounting(real: SensorTrack, virtual: SensorTrack, *, with_rates: bo
         up_r, up_v = acceleration_direction(real), acceleration_direction(virtual)
     vec_r, vec_v = [up_r], [up_v]
     gyr_scale = np.nanmedian(np.linalg.norm(virtual.gyr, axis=1)) if np.isfinite(virtual.gyr).any() else 0
-    if with_rates and gyr_scale and np.isfinite(real.gyr).any():
+    if with_rates == "agreeing" and gyr_scale and np.isfinite(real.gyr).any():
+        ok = np.isfinite(up_r).all(axis=1) & np.isfinite(up_v).all(axis=1)
+        if ok.sum() >= 3:
+            first, _ = Rotation.align_vectors(up_v[ok], up_r[ok])
+            more_r, more_v = _agreeing_rates(up_r, up_v, real.gyr, virtual.gyr, first, gyr_scale)
+            vec_r.append(more_r)
+            vec_v.append(more_v)
+    elif with_rates and gyr_scale and np.isfinite(real.gyr).any():
         # Rates of turn fix the heading about the up axis that ĝ alone leaves weakly determined.
         vec_r.append(real.gyr / gyr_scale)
         vec_v.append(virtual.gyr / gyr_scale)

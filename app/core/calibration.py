@@ -82,7 +82,7 @@ def _fit_mountings(real_on: InertialRecording, virtual: InertialRecording, names
 
 def calibrate(real: InertialRecording, virtual: InertialRecording, *, fit: slice | None = None,
               signal_kind: str = "gyr", max_lag_s: float | None = 2.0,
-              with_rates: bool = False) -> tuple[float, float, dict]:
+              with_rates: bool | str = False) -> tuple[float, float, dict]:
     """Time offset (s), its correlation score and every shared unit's mounting, fitted on ``fit``."""
     names = shared_names(real, virtual)
     real, virtual = real.select(names), virtual.select(names)
@@ -94,7 +94,7 @@ def calibrate(real: InertialRecording, virtual: InertialRecording, *, fit: slice
 def align_recordings(real: InertialRecording, virtual: InertialRecording, *, score: slice | None = None,
                      fit: slice | None = None, calibration: tuple[InertialRecording, InertialRecording] | None = None,
                      signal_kind: str = "gyr", max_lag_s: float | None = 2.0,
-                     with_rates: bool = False) -> RealVsVirtual:
+                     with_rates: bool | str = False) -> RealVsVirtual:
     """Offset, mounting and held-out agreement of every body place the two recordings share.
 
     Parameters

@@ -77,7 +77,7 @@ def _frames(n: int, frames) -> np.ndarray:
 
 
 def track_errors(reference: SensorTrack, other: SensorTrack, *, fit=None, score=None,
-                 mounting: np.ndarray | None = None, with_rates: bool = False) -> TrackErrors:
+                 mounting: np.ndarray | None = None, with_rates: bool | str = False) -> TrackErrors:
     """Differences between ``other`` (mounting removed) and ``reference`` on the scored frames.
 
     Parameters
@@ -140,7 +140,7 @@ def summarise(name: str, parts: list[TrackErrors]) -> SensorComparison:
 
 
 def compare_tracks(reference: SensorTrack, other: SensorTrack, *, fit=None, score=None,
-                   with_rates: bool = False) -> SensorComparison:
+                   with_rates: bool | str = False) -> SensorComparison:
     """θ/φ agreement of ``other`` with ``reference`` after removing their constant mounting rotation
     (fitted on ``fit``, scored on ``score``; both default to every frame)."""
     return summarise(reference.name, [track_errors(reference, other, fit=fit, score=score,

@@ -75,3 +75,66 @@ def test_shift_onto_leaves_frames_outside_the_real_recording_empty():
     assert shifted.n_frames == virtual.n_frames
     assert np.isnan(shifted.sensor("body").acc[: int(RATE) - 1]).all()
     assert np.isfinite(shifted.sensor("body").acc[int(RATE) + 1: int(3 * RATE)]).all()
+
+
+def _pair(seed=0, start_s=3.217):
+    virtual = _virtual(seed=seed)
+    mount = Rotation.from_euler("xyz", [10, -25, 40], degrees=True)
+    return virtual, _as_real(virtual, mount, Rotation.from_euler("z", 73, degrees=True), start_s=start_s), mount
+
+
+def test_offset_found_on_a_fit_window_is_relative_to_the_whole_take():
+    virtual, real, _ = _pair()
+    whole = estimate_time_offset(real, virtual, signal_kind="gyr").offset
+    part = estimate_time_offset(real, virtual, signal_kind="gyr", window=slice(1200, 1800)).offset
+    assert abs(whole - 3.217) < 0.004 and abs(part - 3.217) < 0.004
+    assert abs(estimate_time_offset(real, virtual, signal_kind="gyr", window=slice(1200, 1800),
+                                    max_lag_s=1.0).offset) <= 1.0  # the bound holds for the whole take
+
+
+def test_two_folds_score_each_half_with_settings_from_the_other():
+    from app.core.calibration import align_recordings
+    virtual, real, mount = _pair()
+    result = align_recordings(real, virtual, score=slice(600, 2000), max_lag_s=5.0)
+    assert len(result.folds) == 2 and "two folds" in result.protocol
+    assert all(abs(f.offset_s - 3.217) < 0.005 for f in result.folds)
+    row = result.sensors[0]
+    assert row.rms_pitch_deg < 1.0 and row.rms_roll_deg < 1.0 and row.mounting_change_deg < 1.0
+    assert abs(row.mounting_deg - np.degrees(mount.magnitude())) < 1.0
+    assert row.n_scored == 1400 and row.gyr_relative < 0.1 and row.spread_deg < 1.0
+
+
+def test_fit_window_and_calibration_trial():
+    from app.core.calibration import align_recordings
+    virtual, real, mount = _pair()
+    result = align_recordings(real, virtual, fit=slice(400, 1000), max_lag_s=5.0)
+    assert len(result.folds) == 1 and result.sensors[0].n_scored == virtual.n_frames - 600 - np.isnan(
+        shift_onto(real, virtual, result.offset_s).sensor("body").acc[:, 0]).sum()
+    assert result.sensors[0].rms_roll_deg < 1.0
+    other_virtual, other_real, _ = _pair(seed=3, start_s=1.5)  # another take, same strapping
+    result = align_recordings(real, virtual, calibration=(other_real, other_virtual), max_lag_s=5.0)
+    assert "calibration trial" in result.protocol and result.sensors[0].rms_pitch_deg < 1.0
+    quat = result.mountings["body"]
+    assert np.degrees((Rotation.from_quat(quat, scalar_first=True).inv() * mount).magnitude()) < 1.0
+
+
+def test_agreeing_rates_recover_the_mounting_of_a_rigid_body():
+    virtual, real, mount = _pair()
+    on_virtual = shift_onto(real, virtual, 3.217)
+    quat, _ = estimate_mounting(on_virtual.sensor("body"), virtual.sensor("body"), with_rates="agreeing")
+    assert np.degrees((Rotation.from_quat(quat, scalar_first=True).inv() * mount).magnitude()) < 0.5
+
+
+def test_windows_in_seconds_and_bad_windows():
+    import pytest
+
+    from app.core.calibration import align_recordings, window_frames
+    assert window_frames((11.19, 20.74), 100.0, 2503) == slice(1119, 2074)
+    assert window_frames((5.0, float("inf")), 100.0, 2503) == slice(500, 2503)
+    with pytest.raises(ValueError, match="fewer than two frames"):
+        window_frames((30.0, 40.0), 100.0, 2503)
+    virtual, real, _ = _pair()
+    with pytest.raises(ValueError, match="nothing is left to score"):
+        align_recordings(real, virtual, score=slice(100, 200), fit=slice(0, 400))
+    with pytest.raises(ValueError, match="share no sensor names"):
+        align_recordings(real.renamed({"body": "other"}), virtual)

@@ -1,0 +1,108 @@
+"""Why the rates of turn of Vicon segments and real gyros disagree: each suspect measured.
+
+For every unit with a virtual counterpart, on one window and after the time
+offset (rate-of-turn cross-correlation on that window):
+
+* **units**: ratio of the RMS rate magnitudes (real / virtual);
+* **lag**: the extra shift of the virtual rates (in frames) that minimises the
+  vector error after the best rotation;
+* **frame / sign / quaternion convention / local vs global**: the relative
+  vector error ``RMS|R ω_real − ω_virtual| / RMS|ω_virtual|`` after the best
+  constant rotation ``R`` (any proper rotation, so axis permutations and sign
+  pairs are covered), for the virtual rates as computed (body frame), as global
+  rates ``q[ω]``, and from the conjugated quaternions (the other convention);
+* **the gyros themselves**: real gyro against the body rate of the real
+  unit's own quaternions;
+* **differentiation / bandwidth**: the error after a 2 Hz low-pass of both;
+* **rigidity**: the error with the ĝ mounting, split into the rate about the
+  vertical (which ĝ cannot see) and the horizontal rate, and the angle between
+  the mounting fitted on ĝ and the one fitted on ω alone.
+
+Low-pass: :func:`scipy.signal.butter` / :func:`scipy.signal.filtfilt`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from app.core import rotations
+from app.core.alignment import estimate_mounting, estimate_time_offset, shift_onto
+from app.core.calibration import shared_names
+from app.core.features import gravity_direction
+from app.core.inertial import InertialRecording
+from app.core.virtual_sensors import body_rate
+
+
+def _lowpass(x: np.ndarray, rate: float, cutoff_hz: float) -> np.ndarray:
+    from scipy.signal import butter, filtfilt
+    b, a = butter(2, cutoff_hz / (rate / 2))
+    return filtfilt(b, a, np.nan_to_num(x), axis=0)
+
+
+def _relative(a: np.ndarray, b: np.ndarray) -> float:
+    """RMS |a - b| / RMS |b| over frames where both are finite."""
+    ok = np.isfinite(a).all(axis=1) & np.isfinite(b).all(axis=1)
+    return float(np.sqrt(np.mean(np.sum((a[ok] - b[ok]) ** 2, axis=1)) / np.mean(np.sum(b[ok] ** 2, axis=1))))
+
+
+def _best_rotation(source: np.ndarray, target: np.ndarray) -> tuple[Rotation, float]:
+    ok = np.isfinite(source).all(axis=1) & np.isfinite(target).all(axis=1)
+    rot, _ = Rotation.align_vectors(target[ok], source[ok])
+    return rot, _relative(rot.apply(source[ok]), target[ok])
+
+
+def _rms(x: np.ndarray) -> float:
+    return float(np.sqrt(np.nanmean(np.sum(np.square(x), axis=-1))))
+
+
+def rates_of_turn(real: InertialRecording, virtual: InertialRecording, window: slice) -> list[dict]:
+    """One row of measurements (see the module docstring) per shared body place."""
+    names = shared_names(real, virtual)
+    real, virtual = real.select(names), virtual.select(names)
+    offset = estimate_time_offset(real, virtual, signal_kind="gyr", window=window).offset
+    on_virtual = shift_onto(real, virtual, offset)
+    rows = []
+    for name in names:
+        r, v = on_virtual.sensor(name), virtual.sensor(name)
+        rate = virtual.rate
+        g_r, g_v = np.array(r.gyr[window]), np.array(v.gyr[window])
+        q_v = v.quat[window]
+        m_up = Rotation.from_quat(estimate_mounting(r, v, frames=window)[0], scalar_first=True)
+        rot_w, local = _best_rotation(g_r, g_v)
+        lags = range(-5, 6)
+        lag_err = [_best_rotation(g_r, np.roll(np.array(v.gyr), k, axis=0)[window])[1] for k in lags]
+        up = gravity_direction(v)[window]
+        err = m_up.apply(np.nan_to_num(g_r)) - g_v
+        vertical = (err * up).sum(axis=1)
+        horizontal = err - vertical[:, None] * up
+        rows.append({
+            "name": name,
+            "ratio": _rms(g_r) / _rms(g_v),
+            "best_lag": int(list(lags)[int(np.argmin(lag_err))]),
+            "with_up_mounting": _relative(m_up.apply(np.nan_to_num(g_r)), g_v),
+            "local": local,
+            "global": _best_rotation(g_r, rotations.rotate(q_v, g_v))[1],
+            "conjugate": _best_rotation(g_r, body_rate(rotations.conjugate(v.quat), rate)[window])[1],
+            "real_self": _relative(body_rate(r.quat, rate)[window], g_r),
+            "lowpass_2hz": _best_rotation(_lowpass(g_r, rate, 2.0), _lowpass(g_v, rate, 2.0))[1],
+            "vertical": float(np.sqrt(np.mean(vertical ** 2))) / _rms(g_v),
+            "horizontal": _rms(horizontal) / _rms(g_v),
+            "mounting_gap_deg": float(np.degrees((rot_w.inv() * m_up).magnitude())),
+        })
+    return rows
+
+
+def rate_table(rows: list[dict]) -> list[str]:
+    """Markdown of :func:`rates_of_turn`: relative errors in per cent."""
+    lines = ["| unit | RMS ratio real/virtual | best extra lag (frames) | error, ĝ mounting (vertical / horizontal) "
+             "| best rotation: body rates / global rates / conjugate quaternions | gyro vs own quaternion "
+             "| best rotation, 2 Hz low-pass | ĝ fit vs ω fit (°) |",
+             "|---|---|---|---|---|---|---|---|"]
+    pct = lambda x: f"{100 * x:.0f} %"  # noqa: E731 - tiny local helper
+    for r in rows:
+        lines.append(f"| {r['name']} | {r['ratio']:.2f} | {r['best_lag']:+d} | {pct(r['with_up_mounting'])} "
+                     f"({pct(r['vertical'])} / {pct(r['horizontal'])}) | {pct(r['local'])} / {pct(r['global'])} / "
+                     f"{pct(r['conjugate'])} | {pct(r['real_self'])} | {pct(r['lowpass_2hz'])} "
+                     f"| {r['mounting_gap_deg']:.1f} |")
+    return lines
