@@ -81,12 +81,14 @@ def _fit_mountings(real_on: InertialRecording, virtual: InertialRecording, names
 
 
 def calibrate(real: InertialRecording, virtual: InertialRecording, *, fit: slice | None = None,
-              signal_kind: str = "gyr", max_lag_s: float | None = 2.0,
-              with_rates: bool | str = False) -> tuple[float, float, dict]:
-    """Time offset (s), its correlation score and every shared unit's mounting, fitted on ``fit``."""
+              signal_kind: str = "gyr", max_lag_s: float | None = 2.0, with_rates: bool | str = False,
+              offset_window: slice | None = None) -> tuple[float, float, dict]:
+    """Time offset (s), its correlation score and every shared unit's mounting, fitted on ``fit``
+    (the offset on ``offset_window`` if given: a static pose has no rate of turn to match)."""
     names = shared_names(real, virtual)
     real, virtual = real.select(names), virtual.select(names)
-    offset = estimate_time_offset(real, virtual, signal_kind=signal_kind, max_lag_s=max_lag_s, window=fit)
+    offset = estimate_time_offset(real, virtual, signal_kind=signal_kind, max_lag_s=max_lag_s,
+                                  window=offset_window if offset_window is not None else fit)
     on_virtual = shift_onto(real, virtual, offset.offset)
     return offset.offset, offset.score, _fit_mountings(on_virtual, virtual, names, fit, with_rates)
 
@@ -94,7 +96,7 @@ def calibrate(real: InertialRecording, virtual: InertialRecording, *, fit: slice
 def align_recordings(real: InertialRecording, virtual: InertialRecording, *, score: slice | None = None,
                      fit: slice | None = None, calibration: tuple[InertialRecording, InertialRecording] | None = None,
                      signal_kind: str = "gyr", max_lag_s: float | None = 2.0,
-                     with_rates: bool | str = False) -> RealVsVirtual:
+                     with_rates: bool | str = False, offset_window: slice | None = None) -> RealVsVirtual:
     """Offset, mounting and held-out agreement of every body place the two recordings share.
 
     Parameters
@@ -115,8 +117,12 @@ def align_recordings(real: InertialRecording, virtual: InertialRecording, *, sco
         magnitudes do not depend on the mounting).
     signal_kind, max_lag_s
         As in :func:`app.core.alignment.estimate_time_offset`.
-    with_rates : bool
-        Fit mountings on ĝ and the rates of turn together.
+    with_rates : bool or "agreeing"
+        Fit mountings on ĝ and the rates of turn together (see
+        :func:`app.core.alignment.estimate_mounting`).
+    offset_window : slice, optional
+        Frames the time offset is found on instead of the fit window (for a
+        static-pose fit window, whose rates of turn are all zero).
     """
     names = shared_names(real, virtual)
     real, virtual = real.select(names), virtual.select(names)
@@ -157,7 +163,8 @@ def align_recordings(real: InertialRecording, virtual: InertialRecording, *, sco
     done, parts, mountings = [], {n: [] for n in names}, None
     for fit_frames, score_frames in folds:
         offset, quality, fitted = calibrate(real, virtual, fit=fit_frames, signal_kind=signal_kind,
-                                            max_lag_s=max_lag_s, with_rates=with_rates)
+                                            max_lag_s=max_lag_s, with_rates=with_rates,
+                                            offset_window=offset_window)
         mountings = mountings or fitted
         on_virtual = shift_onto(real, virtual, offset)
         for n in names:

@@ -59,3 +59,16 @@ def needs_message(labels, sets=None, shown: int = 6) -> str:
         parts.append(f"{placements.name} needs {listed}")
     return ("its markers fit none of the sensor placements (" + "; ".join(parts) +
             "); choose a placement file for this marker set (--placements, or Sensor placements… in the window)")
+
+
+def chosen_placements(motion) -> PlacementSet | None:
+    """The placements :func:`app.io.loader.sensors_of` uses for ``motion`` by default (None for a
+    real recording or a marker file that fits no set)."""
+    from app.core.motion import MarkerMotion
+    from app.core.skeleton import SkeletonMotion
+    from app.io.placements import builtin_placements
+    if isinstance(motion, MarkerMotion):
+        return choose_placements(motion.labels)
+    if isinstance(motion, SkeletonMotion):
+        return builtin_placements("bones")
+    return None

@@ -7,7 +7,9 @@ indexes arrays:
 * the body as points and edges (the 41-marker drawing edges of
   ``resources/markersets/hdm05_41.toml`` for C3D, the ASF bone hierarchy for AMC),
 * the sensors (virtual for mocap, real for an Xsens recording) and the end points
-  of their coordinate triads,
+  of their coordinate triads; a marker file whose labels fit no sensor placements
+  still opens, with its markers drawn, no sensors and a ``notice`` saying what the
+  placements need (:mod:`app.io.placement_choice`),
 * per sensor the plotted signals (:class:`~app.state.signals.SensorSignals`).
 
 Nothing here imports Qt; documents are immutable and may be read from any thread.
@@ -26,6 +28,7 @@ import numpy as np
 from app.core import rotations
 from app.core.inertial import InertialRecording
 from app.core.motion import MarkerMotion
+from app.core.placements import PlacementSet
 from app.core.skeleton import SkeletonMotion
 from app.paths import resource
 from app.state.signals import SensorSignals, signals_of
@@ -61,18 +64,20 @@ class MotionDocument:
 
     path: Path
     motion: Motion
-    sensors: InertialRecording
+    sensors: InertialRecording | None  # None: a marker file no sensor placements fit
     body: BodyGeometry | None
     triads: np.ndarray | None  # (T, S, 4, 3): origin, then the ends of the x, y, z axes, metres
     signals: dict[str, SensorSignals]
+    placements: PlacementSet | None = None  # what the virtual sensors were placed with
+    notice: str = ""  # why there are no virtual sensors
 
     @property
     def rate(self) -> float:
-        return self.sensors.rate
+        return self.motion.rate
 
     @property
     def n_frames(self) -> int:
-        return self.sensors.n_frames
+        return self.motion.n_frames
 
     @property
     def kind(self) -> str:
@@ -82,18 +87,25 @@ class MotionDocument:
 
     @property
     def sensor_names(self) -> tuple[str, ...]:
-        return self.sensors.names
+        return self.sensors.names if self.sensors is not None else ()
 
     @property
     def is_inertial(self) -> bool:
         return isinstance(self.motion, InertialRecording)
 
 
+MARKER_SETS = ("hdm05_41.toml", "vicon_segments.toml", "plug_in_gait.toml")
+
+
 @lru_cache(maxsize=1)
 def marker_edges_by_label() -> tuple[tuple[str, str], ...]:
-    """The drawing edges of the HDM05 41-marker set, by label."""
-    data = tomllib.loads(resource("markersets", "hdm05_41.toml").read_text(encoding="utf-8"))
-    return tuple((a, b) for a, b in data["markerset"]["edges"])
+    """The drawing edges of every known marker set (``resources/markersets``), by label; a file
+    draws the edges whose two markers it has."""
+    edges: dict[tuple[str, str], None] = {}
+    for name in MARKER_SETS:
+        data = tomllib.loads(resource("markersets", name).read_text(encoding="utf-8"))
+        edges.update({(a, b): None for a, b in data["markerset"]["edges"]})
+    return tuple(edges)
 
 
 def body_of(motion: Motion) -> BodyGeometry | None:
@@ -125,16 +137,34 @@ def triads_of(sensors: InertialRecording) -> np.ndarray | None:
     return out
 
 
-def document_from_motion(path: str | Path, motion: Motion) -> MotionDocument:
-    """Build the document of an already loaded motion (virtual sensors for mocap)."""
-    from app.io.loader import sensors_of
+def document_from_motion(path: str | Path, motion: Motion,
+                         placements: PlacementSet | None = None) -> MotionDocument:
+    """Build the document of an already loaded motion (virtual sensors for mocap).
 
-    sensors = sensors_of(motion)
+    ``placements`` default: the built-in set the markers fit (HDM05 bones for a
+    skeleton).  A marker file that fits none, or not the given set, opens
+    without sensors and with a ``notice`` saying which markers are needed.
+    """
+    from app.io.errors import MotionFileError
+    from app.io.loader import sensors_of
+    from app.io.placement_choice import chosen_placements
+
+    notice = ""
+    try:
+        sensors = sensors_of(motion, placements)
+        placements = placements or chosen_placements(motion)
+    except MotionFileError as exc:
+        if not isinstance(motion, MarkerMotion):
+            raise
+        sensors, notice = None, f"no virtual sensors: {exc.problem}"
     body = body_of(motion)
+    if sensors is None:
+        return MotionDocument(path=Path(path), motion=motion, sensors=None, body=body, triads=None, signals={},
+                              placements=placements, notice=notice)
     if body is not None and body.points.shape[0] != sensors.n_frames:  # never expected; guards the views
         raise ValueError(f"{path}: {body.points.shape[0]} body frames but {sensors.n_frames} sensor frames")
     return MotionDocument(path=Path(path), motion=motion, sensors=sensors, body=body,
-                          triads=triads_of(sensors), signals=signals_of(sensors))
+                          triads=triads_of(sensors), signals=signals_of(sensors), placements=placements)
 
 
 def load_document(path: str | Path) -> MotionDocument:

@@ -97,6 +97,8 @@ class Session(QObject):
                 raise ValueError("open a mocap file (C3D or ASF/AMC) first; the Xsens recording is drawn over "
                                  "its virtual sensors")
             virtual = self.document.sensors
+            if virtual is None:
+                raise ValueError(f"{self.document.notice}; choose Calibration ▸ Sensor placements… first")
             if offset_s is None:
                 offset_s = estimate_offset(recording, virtual)
             self.overlay = overlay_at(recording, virtual, offset_s)

@@ -40,6 +40,9 @@ class FileController(QObject):
         self._pending_state: dict | None = None
         self._measured_offset: float | None = None
         self._primary_loading = False
+        #: called with (path, recording, offset or None) when Xsens units named by device id are opened
+        #: beside a take whose sensors have body-place names (app.ui.calibration asks for the places)
+        self.places_needed = None
 
     def open(self, path: str | Path) -> None:
         """Open ``path`` as the shown file (an Xsens recording beside a mocap file becomes its overlay)."""
@@ -102,6 +105,14 @@ class FileController(QObject):
             return
         if shown is None or shown.is_inertial:
             raise ValueError("an Xsens recording is drawn beside a mocap file; open a C3D or AMC file first")
+        if self.places_needed is not None and shown.sensors is not None \
+                and not set(recording.names) & set(shown.sensor_names):
+            self.places_needed(path, recording, offset_s)
+            return
+        self.apply_measured(path, recording, offset_s)
+
+    def apply_measured(self, path: str, recording: InertialRecording, offset_s: float | None) -> None:
+        """Draw ``recording`` (named by body place) over the shown take."""
         self.session.set_measured(recording, offset_s)
         self.measured_path = path
         self._apply_pending_state()

@@ -85,9 +85,13 @@ def install_panels(window: QMainWindow, session: Session) -> dict:
     retrieval_menu.addAction("&Open library…", retrieval.choose_library)
     retrieval_menu.addAction("&Build library from folder…", retrieval.choose_build)
     retrieval_menu.addAction("&Search", retrieval.search)
-    panels = [capture, retrieval, evaluation, paired]
+    from app.ui.calibration.install import install_calibration  # sensor placements, device places (issue 11)
+    calibration = install_calibration(window)
+    window.tabifyDockWidget(docks["Evaluation"], calibration["dock"])
+    panels = [capture, retrieval, evaluation, paired, calibration["panel"], calibration["controller"]]
     window.installEventFilter(_CloseWatcher(window, panels))
     if settings is not None:
         capture.stateChanged.connect(lambda _s: settings.setValue("capture/folder", str(capture.form.out_root)))
+    docks["Calibration"] = calibration["dock"]
     return {"capture": capture, "retrieval": retrieval, "paired": paired, "evaluation": evaluation,
-            "docks": docks}
+            "calibration": calibration["panel"], "places": calibration["controller"], "docks": docks}

@@ -1,0 +1,174 @@
+"""The calibration view: time offset, per-unit mounting and held-out agreement of the real units.
+
+The same protocol and numbers as ``xmodal align`` (:func:`app.state.calibration.calibrate_overlay`
+→ :func:`app.core.calibration.align_recordings`): the user picks where the
+settings come from -- two folds of the score window, a fit window (typed, or
+the range shown on the plots), the stillest second of the take (a static pose)
+or a separate calibration trial -- and sees the agreement on the frames that
+were not fitted: RMS Δθ/Δφ beside the naive baseline, the mounting (angle and
+axis), the non-rigid residual, acceleration correlation and rate-of-turn RMS.
+The work runs off the GUI thread (:class:`~app.ui.workers.tasks.TaskRunner`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from PySide6.QtCore import Signal
+from PySide6.QtWidgets import (QComboBox, QDoubleSpinBox, QFormLayout, QHBoxLayout, QHeaderView, QLabel,
+                               QPushButton, QTableWidget, QTableWidgetItem, QVBoxLayout, QWidget)
+
+from app.state.calibration import CALIBRATION_TRIAL, FIT_WINDOW, FOLDS, STATIC_POSE, calibrate_overlay
+from app.ui.session import Session
+from app.ui.workers.tasks import TaskRunner
+
+MODES = ((FOLDS, "two folds of the score window"), (FIT_WINDOW, "fit window"),
+         (STATIC_POSE, "static pose (stillest second)"), (CALIBRATION_TRIAL, "calibration trial"))
+RATES = (("ĝ only", False), ("ĝ and rates of turn", True), ("ĝ and agreeing rates", "agreeing"))
+COLUMNS = ("unit", "RMS Δθ °", "RMS Δφ °", "baseline Δθ / Δφ °", "mounting °", "axis", "non-rigid °",
+           "r(a) x y z", "ω RMS rad/s")
+
+
+def _seconds() -> QDoubleSpinBox:
+    box = QDoubleSpinBox()
+    box.setRange(0.0, 1e5)
+    box.setDecimals(2)
+    box.setSuffix(" s")
+    return box
+
+
+class CalibrationPanel(QWidget):
+    """Calibrate the shown overlay against the document's virtual sensors; ``calibrated(result)`` after."""
+
+    calibrated = Signal(object)
+
+    def __init__(self, session: Session, plots=None, parent: QWidget | None = None):
+        super().__init__(parent)
+        self.session, self.plots = session, plots
+        self.calibration_trial = None  # (real, virtual) of a separate trial, set by choose_trial
+        self.result = None
+        self.errors: list[str] = []
+        self.tasks = TaskRunner(self)
+        self.mode_box = QComboBox()
+        self.mode_box.addItems([label for _, label in MODES])
+        self.rates_box = QComboBox()
+        self.rates_box.addItems([label for label, _ in RATES])
+        self.fit_start, self.fit_end, self.score_start, self.score_end = (_seconds() for _ in range(4))
+        self.plots_button = QPushButton("Fit window = range shown on the plots")
+        self.plots_button.clicked.connect(self.fit_to_plots)
+        self.trial_label = QLabel("no calibration trial")
+        self.run_button = QPushButton("Calibrate")
+        self.run_button.clicked.connect(self.run)
+        self.summary = QLabel("Open a mocap take and its Xsens units, then Calibrate.")
+        self.summary.setWordWrap(True)
+        self.table = QTableWidget(0, len(COLUMNS))
+        self.table.setHorizontalHeaderLabels(COLUMNS)
+        self.table.verticalHeader().setVisible(False)
+        self.table.horizontalHeader().setSectionResizeMode(QHeaderView.ResizeMode.ResizeToContents)
+        form = QFormLayout()
+        form.addRow("settings from", self.mode_box)
+        form.addRow("mounting on", self.rates_box)
+        form.addRow("fit window", self._pair(self.fit_start, self.fit_end))
+        form.addRow("", self.plots_button)
+        form.addRow("score window", self._pair(self.score_start, self.score_end))
+        form.addRow("calibration trial", self.trial_label)
+        layout = QVBoxLayout(self)
+        layout.addLayout(form)
+        layout.addWidget(self.run_button)
+        layout.addWidget(self.summary)
+        layout.addWidget(self.table, 1)
+        session.motionChanged.connect(self._on_motion)
+        self._on_motion()
+
+    @staticmethod
+    def _pair(first: QWidget, second: QWidget) -> QWidget:
+        holder = QWidget()
+        row = QHBoxLayout(holder)
+        row.setContentsMargins(0, 0, 0, 0)
+        row.addWidget(first)
+        row.addWidget(QLabel("to"))
+        row.addWidget(second)
+        return holder
+
+    # -- choices ---------------------------------------------------------------------------------
+    def _on_motion(self) -> None:
+        duration = self.session.n_frames / self.session.rate if self.session.document else 0.0
+        for box in (self.fit_start, self.fit_end, self.score_start, self.score_end):
+            box.setMaximum(max(duration, 0.01))
+        self.score_start.setValue(0.0)
+        self.score_end.setValue(duration)
+        self.fit_start.setValue(0.0)
+        self.fit_end.setValue(duration / 2)
+
+    def set_mode(self, mode: str) -> None:
+        self.mode_box.setCurrentIndex([m for m, _ in MODES].index(mode))
+
+    def set_rates(self, index: int) -> None:
+        self.rates_box.setCurrentIndex(index)
+
+    def set_windows(self, score_s=None, fit_s=None) -> None:
+        """Score and fit windows in seconds from the start of the take."""
+        if score_s is not None:
+            self.score_start.setValue(score_s[0])
+            self.score_end.setValue(score_s[1])
+        if fit_s is not None:
+            self.fit_start.setValue(fit_s[0])
+            self.fit_end.setValue(fit_s[1])
+
+    def fit_to_plots(self) -> None:
+        """Use the time range the plots show (zoom them onto the stretch to fit on)."""
+        if self.plots is None or not getattr(self.plots, "plots", None):
+            return
+        start, end = next(iter(self.plots.plots.values())).viewRange()[0]
+        self.set_windows(fit_s=(max(0.0, start), end))
+        self.set_mode(FIT_WINDOW)
+
+    def set_calibration_trial(self, real, virtual, label: str) -> None:
+        self.calibration_trial = (real, virtual)
+        self.trial_label.setText(label)
+        self.set_mode(CALIBRATION_TRIAL)
+
+    # -- running ---------------------------------------------------------------------------------
+    def run(self) -> None:
+        doc, overlay = self.session.document, self.session.overlay
+        if doc is None or doc.sensors is None or overlay is None:
+            self._fail("open a mocap take with virtual sensors and its Xsens units beside it first")
+            return
+        mode = MODES[self.mode_box.currentIndex()][0]
+        real = overlay.recording.select([n for n in overlay.recording.names if n in doc.sensor_names])
+        kwargs = dict(mode=mode, score_s=(self.score_start.value(), self.score_end.value()),
+                      fit_s=(self.fit_start.value(), self.fit_end.value()), calibration=self.calibration_trial,
+                      with_rates=RATES[self.rates_box.currentIndex()][1])
+        self.summary.setText("calibrating…")
+        self.run_button.setEnabled(False)
+        self.tasks.start(lambda _state: calibrate_overlay(real, doc.sensors, **kwargs), on_done=self._show,
+                         on_error=self._fail, what=str(doc.path))
+
+    def _fail(self, message: str) -> None:
+        self.errors.append(message)
+        self.run_button.setEnabled(True)
+        self.summary.setText(message)
+
+    def _show(self, result) -> None:
+        self.result = result
+        self.run_button.setEnabled(True)
+        offsets = ", ".join(f"{f.offset_s * 1000:.1f} ms" for f in result.folds)
+        self.summary.setText(f"Time offset {offsets} (a real sample at t belongs to mocap time t + offset). "
+                             f"{result.protocol[0].upper()}{result.protocol[1:]}.")
+        self.table.setRowCount(len(result.sensors))
+        for row, r in enumerate(result.sensors):
+            change = f" ({r.mounting_change_deg:.1f} apart)" if np.isfinite(r.mounting_change_deg) else ""
+            cells = (r.name.replace("_", " "), f"{r.rms_pitch_deg:.2f}", f"{r.rms_roll_deg:.2f}",
+                     f"{r.baseline_pitch_deg:.2f} / {r.baseline_roll_deg:.2f}", f"{r.mounting_deg:.1f}{change}",
+                     " ".join(f"{v:+.2f}" for v in r.mounting_axis), f"{r.spread_deg:.1f}",
+                     " ".join(f"{c:.2f}" for c in r.acc_correlation), f"{r.gyr_rms:.2f} ({r.gyr_relative:.0%})")
+            for col, text in enumerate(cells):
+                self.table.setItem(row, col, QTableWidgetItem(text))
+        self.calibrated.emit(result)
+
+    def rows(self) -> list[list[str]]:
+        """The table's texts (for tests and exports)."""
+        return [[self.table.item(r, c).text() for c in range(self.table.columnCount())]
+                for r in range(self.table.rowCount())]
+
+    def shutdown(self) -> None:
+        self.tasks.shutdown()

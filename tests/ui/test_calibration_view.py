@@ -1,0 +1,77 @@
+"""The Vicon take in the window: its placements by themselves, the units' places proposed and remembered,
+the calibration view's numbers equal to `xmodal align`'s, and a file no placements fit still drawn."""
+
+import numpy as np
+import pytest
+
+from app.core.motion import MarkerMotion, Provenance
+from app.io.c3d import write_c3d
+
+pytestmark = pytest.mark.data
+
+
+def _open_walk(window, qtbot, wait_opened, walk):
+    window.open_path(walk / "S02-Trial-Walk-1-vicon.c3d")
+    wait_opened(window)
+    assert window.session.document.placements.name.startswith("Vicon segments")
+    window.files.open_measured(walk)
+    controller = window.panels["places"]
+    qtbot.waitUntil(lambda: controller.dialog is not None and controller.dialog.isVisible(), timeout=120_000)
+    return controller
+
+
+def test_vicon_take_units_placed_and_calibrated(make_window, qtbot, wait_opened, shared_data):
+    from app.core.calibration import align_recordings, window_frames
+    from app.io.xsens_trial import load_device_mapping
+    walk = shared_data / "xsens" / "neura_sparse_walk"
+    window = make_window()
+    controller = _open_walk(window, qtbot, wait_opened, walk)
+    dialog = controller.dialog
+    assert dialog.mapping() == load_device_mapping("neura_sparse")  # proposed right, no path typed
+    assert "same samples as 00B40C44" in dialog.table.item(dialog.device_ids.index("00B40C49"), 2).text()
+    dialog.set_place("00B40C45", "hip")
+    dialog._accept()
+    assert dialog.isVisible() and "hip is given to" in dialog.problem.text()  # a place twice is refused
+    dialog.set_place("00B40C45", "left_upper_leg")
+    dialog.save_to(window.settings.fileName() + ".devices.toml")
+    assert load_device_mapping(window.settings.fileName() + ".devices.toml") == dialog.mapping()
+    dialog._accept()
+    wait_opened(window, overlay=True)
+    assert set(window.session.overlay.signals) == set(load_device_mapping("neura_sparse").values())
+    panel = window.panels["calibration"]
+    panel.set_windows(score_s=(11.19, 20.74))
+    panel.run()
+    qtbot.waitUntil(lambda: panel.result is not None, timeout=120_000)
+    rows = {r[0]: r for r in panel.rows()}
+    assert len(rows) == 9 and "two folds" in panel.summary.text().lower()
+    doc = window.session.document
+    expected = align_recordings(window.session.overlay.recording, doc.sensors,
+                                score=window_frames((11.19, 20.74), doc.rate, doc.n_frames))
+    for row in expected.sensors:  # the same numbers as `xmodal align`
+        assert rows[row.name.replace("_", " ")][1] == f"{row.rms_pitch_deg:.2f}"
+        assert rows[row.name.replace("_", " ")][2] == f"{row.rms_roll_deg:.2f}"
+    # Opened again, the same devices get their remembered places without a dialog.
+    second = make_window()
+    second.open_path(walk / "S02-Trial-Walk-1-vicon.c3d")
+    wait_opened(second)
+    second.files.open_measured(walk)
+    wait_opened(second, overlay=True)
+    assert second.panels["places"].dialog is None
+
+
+def test_placements_menu_and_a_file_no_placements_fit(make_window, qtbot, wait_opened, tmp_path):
+    path = tmp_path / "odd.c3d"
+    rng = np.random.default_rng(0)
+    write_c3d(MarkerMotion(rng.normal(0, 0.2, (60, 3, 3)) + 1.0, ("LASI", "RASI", "TOE"), 100.0,
+                           Provenance("t", "test")), path)
+    window = make_window()
+    window.open_path(path)
+    wait_opened(window)
+    doc = window.session.document
+    assert doc.sensors is None and doc.body.points.shape[1] == 3 and "LPSI (or SACR)" in doc.notice
+    assert window.view3d.scene.actors  # the markers are drawn
+    controller = window.panels["places"]
+    controller.choose_placements()
+    dialog = controller.dialog
+    assert "lacks" in dialog.list.item(0).text()
+    window.close()
