@@ -143,6 +143,10 @@ def install_calibration(window: QMainWindow) -> dict:
     dock.setObjectName("calibration")
     dock.setWidget(panel)
     window.addDockWidget(Qt.DockWidgetArea.RightDockWidgetArea, dock)
+    plots = window.findChild(QDockWidget, "plots")
+    if plots is not None:  # a tab beside the plots: the table gets the full height
+        window.tabifyDockWidget(plots, dock)
+        plots.raise_()
     dock.setVisible(False)
     controller = PlacesController(window, panel)
     menu = window.menuBar().addMenu("Cali&bration")

@@ -14,8 +14,10 @@ from __future__ import annotations
 
 import numpy as np
 from PySide6.QtCore import Signal
-from PySide6.QtWidgets import (QComboBox, QDoubleSpinBox, QFormLayout, QHBoxLayout, QHeaderView, QLabel,
-                               QPushButton, QTableWidget, QTableWidgetItem, QVBoxLayout, QWidget)
+from PySide6.QtWidgets import (QCheckBox, QComboBox, QDoubleSpinBox, QFormLayout, QHBoxLayout, QHeaderView,
+                               QLabel, QPushButton, QTableWidget, QTableWidgetItem, QVBoxLayout, QWidget)
+
+from app.core.alignment import apply_mounting
 
 from app.state.calibration import CALIBRATION_TRIAL, FIT_WINDOW, FOLDS, STATIC_POSE, calibrate_overlay
 from app.ui.session import Session
@@ -24,7 +26,7 @@ from app.ui.workers.tasks import TaskRunner
 MODES = ((FOLDS, "two folds of the score window"), (FIT_WINDOW, "fit window"),
          (STATIC_POSE, "static pose (stillest second)"), (CALIBRATION_TRIAL, "calibration trial"))
 RATES = (("ĝ only", False), ("ĝ and rates of turn", True), ("ĝ and agreeing rates", "agreeing"))
-COLUMNS = ("unit", "RMS Δθ °", "RMS Δφ °", "baseline Δθ / Δφ °", "mounting °", "axis", "non-rigid °",
+COLUMNS = ("unit", "Δθ °", "Δφ °", "baseline Δθ/Δφ", "mounting ° (folds apart)", "axis", "non-rigid °",
            "r(a) x y z", "ω RMS rad/s")
 
 
@@ -56,6 +58,9 @@ class CalibrationPanel(QWidget):
         self.plots_button = QPushButton("Fit window = range shown on the plots")
         self.plots_button.clicked.connect(self.fit_to_plots)
         self.trial_label = QLabel("no calibration trial")
+        self.mounted_box = QCheckBox("draw the units in the virtual sensors' frames (mounting removed)")
+        self.mounted_box.setChecked(True)
+        self._mounted = None  # (overlay recording with mountings removed, the recording as read)
         self.run_button = QPushButton("Calibrate")
         self.run_button.clicked.connect(self.run)
         self.summary = QLabel("Open a mocap take and its Xsens units, then Calibrate.")
@@ -73,6 +78,7 @@ class CalibrationPanel(QWidget):
         form.addRow("calibration trial", self.trial_label)
         layout = QVBoxLayout(self)
         layout.addLayout(form)
+        layout.addWidget(self.mounted_box)
         layout.addWidget(self.run_button)
         layout.addWidget(self.summary)
         layout.addWidget(self.table, 1)
@@ -134,7 +140,8 @@ class CalibrationPanel(QWidget):
             self._fail("open a mocap take with virtual sensors and its Xsens units beside it first")
             return
         mode = MODES[self.mode_box.currentIndex()][0]
-        real = overlay.recording.select([n for n in overlay.recording.names if n in doc.sensor_names])
+        recording = self.recording_as_read()
+        real = recording.select([n for n in recording.names if n in doc.sensor_names])
         kwargs = dict(mode=mode, score_s=(self.score_start.value(), self.score_end.value()),
                       fit_s=(self.fit_start.value(), self.fit_end.value()), calibration=self.calibration_trial,
                       with_rates=RATES[self.rates_box.currentIndex()][1])
@@ -156,14 +163,34 @@ class CalibrationPanel(QWidget):
                              f"{result.protocol[0].upper()}{result.protocol[1:]}.")
         self.table.setRowCount(len(result.sensors))
         for row, r in enumerate(result.sensors):
-            change = f" ({r.mounting_change_deg:.1f} apart)" if np.isfinite(r.mounting_change_deg) else ""
+            change = f" ({r.mounting_change_deg:.1f})" if np.isfinite(r.mounting_change_deg) else ""
             cells = (r.name.replace("_", " "), f"{r.rms_pitch_deg:.2f}", f"{r.rms_roll_deg:.2f}",
-                     f"{r.baseline_pitch_deg:.2f} / {r.baseline_roll_deg:.2f}", f"{r.mounting_deg:.1f}{change}",
-                     " ".join(f"{v:+.2f}" for v in r.mounting_axis), f"{r.spread_deg:.1f}",
+                     f"{r.baseline_pitch_deg:.1f}/{r.baseline_roll_deg:.1f}", f"{r.mounting_deg:.1f}{change}",
+                     " ".join(f"{v:+.1f}" for v in r.mounting_axis), f"{r.spread_deg:.1f}",
                      " ".join(f"{c:.2f}" for c in r.acc_correlation), f"{r.gyr_rms:.2f} ({r.gyr_relative:.0%})")
+            cells = cells[:7] + (" ".join(f"{c:.2f}" for c in r.acc_correlation),) + cells[8:]
             for col, text in enumerate(cells):
                 self.table.setItem(row, col, QTableWidgetItem(text))
+        if self.mounted_box.isChecked() and result.mountings:
+            self.draw_mounted(result)
         self.calibrated.emit(result)
+
+    def recording_as_read(self):
+        """The overlay's recording before this view removed mountings from it."""
+        recording = self.session.overlay.recording
+        if self._mounted is not None and recording is self._mounted[0]:
+            return self._mounted[1]
+        return recording
+
+    def draw_mounted(self, result) -> None:
+        """Show the overlay with each unit's mounting (of the first fit) removed and the fitted offset,
+        so the plots compare like with like."""
+        raw = self.recording_as_read()
+        tracks = [apply_mounting(t, result.mountings[t.name]) if t.name in result.mountings else t
+                  for t in raw.sensors]
+        mounted = type(raw)(tuple(tracks), raw.rate, raw.provenance.derived(mountings_removed=True))
+        self._mounted = (mounted, raw)
+        self.session.set_measured(mounted, result.offset_s)
 
     def rows(self) -> list[list[str]]:
         """The table's texts (for tests and exports)."""

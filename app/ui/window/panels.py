@@ -87,7 +87,6 @@ def install_panels(window: QMainWindow, session: Session) -> dict:
     retrieval_menu.addAction("&Search", retrieval.search)
     from app.ui.calibration.install import install_calibration  # sensor placements, device places (issue 11)
     calibration = install_calibration(window)
-    window.tabifyDockWidget(docks["Evaluation"], calibration["dock"])
     panels = [capture, retrieval, evaluation, paired, calibration["panel"], calibration["controller"]]
     window.installEventFilter(_CloseWatcher(window, panels))
     if settings is not None:
