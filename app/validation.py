@@ -83,7 +83,7 @@ def _section(title: str, result: RealVsVirtual) -> list[str]:
 
 def report(data: Path) -> str:
     """Every validation on the real data folder, as Markdown."""
-    from app.validation_rates import rate_table, rates_of_turn
+    from app.validation_rates import lean_model, lean_table, rate_table, rates_of_turn
     hdm = data / "hdm05"
     lines = ["### 1. HDM_dg_06-03_03_120: marker-based vs bone-based virtual sensors (in-sample, 202 frames)", ""]
     lines += markdown_table(markers_vs_bones(hdm / "c3d" / "HDM_dg_06-03_03_120.c3d",
@@ -99,7 +99,10 @@ def report(data: Path) -> str:
     whole = real_vs_virtual(walk, walk / VICON, score=slice(None))
     lines += _section("### 4. The whole 25 s take (36 % movement), two folds", whole)
     lines += ["", "### 5. Rates of turn: Vicon segments vs gyros on the walking window", ""]
-    lines += rate_table(rates_of_turn(*neura_pair(walk, walk / VICON), window))
+    pair = neura_pair(walk, walk / VICON)
+    lines += rate_table(rates_of_turn(*pair, window))
+    lines += ["", "### 6. Held-out Δθ/Δφ less what follows sustained horizontal acceleration", ""]
+    lines += lean_table(lean_model(*pair, window))
     return "\n".join(lines)
 
 

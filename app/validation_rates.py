@@ -106,3 +106,53 @@ def rate_table(rows: list[dict]) -> list[str]:
                      f"{pct(r['conjugate'])} | {pct(r['real_self'])} | {pct(r['lowpass_2hz'])} "
                      f"| {r['mounting_gap_deg']:.1f} |")
     return lines
+
+
+def lean_model(real: InertialRecording, virtual: InertialRecording, window: slice) -> list[dict]:
+    """How much of the held-out Δθ/Δφ follows sustained horizontal acceleration (turns, speed changes).
+
+    Two folds of ``window`` as in :func:`app.core.calibration.align_recordings`;
+    on the fit half, Δθ and Δφ are regressed (least squares, with a constant)
+    on the virtual sensor's horizontal acceleration low-passed at 1 Hz and
+    expressed in the sensor frame; the fitted model is applied to the other
+    half.  An orientation filter that takes part of a sustained acceleration
+    for gravity leans by an amount proportional to it, so a large drop points
+    at the inclination of the units (or of the Vicon segments) during turns.
+    """
+    from app.core.alignment import apply_mounting
+    from app.core.features import pitch_roll
+    frames = range(virtual.n_frames)[window]
+    middle = frames.start + len(frames) // 2
+    halves = (slice(frames.start, middle), slice(middle, frames.stop))
+    names = shared_names(real, virtual)
+    pooled = {n: [[], [], [], []] for n in names}
+    for fit, score in (halves, halves[::-1]):
+        offset = estimate_time_offset(real.select(names), virtual.select(names), signal_kind="gyr",
+                                      window=fit).offset
+        on_virtual = shift_onto(real.select(names), virtual.select(names), offset)
+        for name in names:
+            r, v = on_virtual.sensor(name), virtual.sensor(name)
+            aligned = apply_mounting(r, estimate_mounting(r, v, frames=fit)[0])
+            theta_v, phi_v = pitch_roll(gravity_direction(v))
+            theta_r, phi_r = pitch_roll(gravity_direction(aligned))
+            horizontal = np.array(v.global_acc)
+            horizontal[:, 2] = 0.0
+            local = rotations.rotate_inverse(v.quat, _lowpass(horizontal, virtual.rate, 1.0))
+            design = np.column_stack([local, np.ones(len(local))])
+            for k, diff in enumerate((np.degrees(theta_r - theta_v), np.degrees(phi_r - phi_v))):
+                ok = np.isfinite(diff[fit]) & np.isfinite(design[fit]).all(axis=1)
+                coef, *_ = np.linalg.lstsq(design[fit][ok], diff[fit][ok], rcond=None)
+                pooled[name][k].append(diff[score])
+                pooled[name][2 + k].append(diff[score] - design[score] @ coef)
+    rms = lambda parts: float(np.sqrt(np.nanmean(np.concatenate(parts) ** 2)))  # noqa: E731
+    return [{"name": n, "theta": rms(p[0]), "phi": rms(p[1]), "theta_lean": rms(p[2]), "phi_lean": rms(p[3])}
+            for n, p in pooled.items()]
+
+
+def lean_table(rows: list[dict]) -> list[str]:
+    """Markdown of :func:`lean_model`."""
+    lines = ["| unit | held-out RMS Δθ / Δφ (°) | less the lean model fitted on the other half (°) |",
+             "|---|---|---|"]
+    lines += [f"| {r['name']} | {r['theta']:.2f} / {r['phi']:.2f} | {r['theta_lean']:.2f} / {r['phi_lean']:.2f} |"
+              for r in rows]
+    return lines
