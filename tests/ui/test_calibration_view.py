@@ -70,6 +70,7 @@ def test_placements_menu_and_a_file_no_placements_fit(make_window, qtbot, wait_o
     doc = window.session.document
     assert doc.sensors is None and doc.body.points.shape[1] == 3 and "LPSI (or SACR)" in doc.notice
     assert window.view3d.scene.actors  # the markers are drawn
+    assert "fit none of the sensor placements" in window.errors[-1] and "odd.c3d" in window.errors[-1]
     controller = window.panels["places"]
     controller.choose_placements()
     dialog = controller.dialog

@@ -36,6 +36,13 @@ class PlacesController(QObject):
         self.units = None  # (path, recording named by device id, offset) of the units shown or asked about
         self.dialog = None  # the open places or placements dialog
         self.files.places_needed = self.places_needed
+        self.session.motionChanged.connect(self._say_why_no_sensors)
+
+    def _say_why_no_sensors(self) -> None:
+        """A marker file no placements fit is drawn; a dialog says which markers the placements need."""
+        doc = self.session.document
+        if doc is not None and doc.notice:
+            self.window.show_error(f"{doc.path}: {doc.notice}")
 
     # -- device places ---------------------------------------------------------------------------
     def remembered(self, device_ids) -> dict | None:
