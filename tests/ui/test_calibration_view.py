@@ -6,9 +6,7 @@ import pytest
 
 from app.core.motion import MarkerMotion, Provenance
 from app.io.c3d import write_c3d
-
-pytestmark = pytest.mark.data
-
+from app.paths import resource
 
 def _open_walk(window, qtbot, wait_opened, walk):
     window.open_path(walk / "S02-Trial-Walk-1-vicon.c3d")
@@ -20,6 +18,7 @@ def _open_walk(window, qtbot, wait_opened, walk):
     return controller
 
 
+@pytest.mark.data
 def test_vicon_take_units_placed_and_calibrated(make_window, qtbot, wait_opened, shared_data):
     from app.core.calibration import align_recordings, window_frames
     from app.io.xsens_trial import load_device_mapping
@@ -76,3 +75,26 @@ def test_placements_menu_and_a_file_no_placements_fit(make_window, qtbot, wait_o
     dialog = controller.dialog
     assert "lacks" in dialog.list.item(0).text()
     window.close()
+
+
+def test_sensor_placements_dialog_rebuilds_the_virtual_sensors(make_window, wait_opened, demo, tmp_path):
+    window = make_window()
+    window.open_path(demo.c3d)
+    wait_opened(window)
+    controller = window.panels["places"]
+    controller.choose_placements()
+    dialog = controller.dialog
+    texts = [dialog.list.item(i).text() for i in range(dialog.list.count())]
+    assert texts[0].startswith("HDM05 41 markers — fits") and "lacks" in texts[1]
+    broken = tmp_path / "broken.toml"
+    broken.write_text("[placement]\nkind = 'markers'\n", encoding="utf-8")
+    assert not dialog.add_file(broken) and "broken.toml" in dialog.problem.text()
+    own = tmp_path / "two.toml"
+    text = resource("placements", "hdm05_markers.toml").read_text(encoding="utf-8")
+    own.write_text(text.replace('order = ["hip", "left_lower_arm", "right_lower_arm", "left_lower_leg", '
+                                '"right_lower_leg"]', 'order = ["hip", "left_lower_leg"]')
+                   .replace('name = "HDM05 41 markers"', 'name = "two sensors"'), encoding="utf-8")
+    assert dialog.add_file(own)
+    dialog._accept()
+    assert window.session.document.sensor_names == ("hip", "left_lower_leg")
+    assert window.session.document.placements.name == "two sensors"
