@@ -133,3 +133,14 @@ def test_a_marker_file_that_fits_no_placements_says_what_they_need(tmp_path, cap
     assert main(["export-sensors", str(path), "--out", str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err
     assert "odd.c3d" in err and "fit none of the sensor placements" in err and "MIDPEL" in err
+
+
+def test_align_with_a_calibration_trial_scores_the_whole_take(capsys):
+    from app.io.demo_files import ensure_demo_data
+    paths = ensure_demo_data()
+    assert main(["align", str(paths.xsens), str(paths.c3d), "--calibration", str(paths.xsens), str(paths.c3d),
+                 "--score-window", "2:20"]) == 0
+    out = capsys.readouterr().out
+    assert "mountings fitted on the calibration trial" in out and "time offset (fit 1)" in out
+    rows = [line for line in out.splitlines() if line.startswith("| left_lower_arm")]
+    assert float(rows[0].split("|")[2]) < 3.0
