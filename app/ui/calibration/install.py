@@ -19,6 +19,7 @@ from PySide6.QtCore import QObject, Qt
 from PySide6.QtWidgets import QDockWidget, QFileDialog, QMainWindow
 
 from app.state.calibration import mapping_key, placement_choices, propose_places
+from app.state.signals import prepare_overlay
 from app.ui.calibration.panel import CalibrationPanel
 from app.ui.calibration.places_dialog import DevicePlacesDialog
 from app.ui.calibration.placements_dialog import PlacementsDialog
@@ -89,11 +90,23 @@ class PlacesController(QObject):
         self._apply(mapping)
 
     def _apply(self, mapping: dict) -> None:
+        """Rename the units by ``mapping`` and draw them; the overlay is prepared off the GUI thread."""
         path, recording, offset_s = self.units
-        try:
-            self.files.apply_measured(path, recording.renamed(mapping), offset_s)
-        except ValueError as exc:
-            self.window.show_error(f"{path}: {exc}")
+        renamed = recording.renamed(mapping)
+        virtual = self.session.document.sensors
+
+        def prepare(_state):
+            try:
+                return prepare_overlay(renamed, virtual, offset_s), virtual, None
+            except ValueError as exc:
+                return None, virtual, str(exc)
+
+        def done(prepared) -> None:
+            try:  # the controller recomputes it if the shown file changed meanwhile
+                self.files.apply_measured(path, renamed, offset_s, prepared)
+            except ValueError as exc:
+                self.window.show_error(f"{path}: {exc}")
+        self.tasks.start(prepare, on_done=done, on_error=self.window.show_error, what=path)
 
     # -- placements and calibration trial -------------------------------------------------------
     def choose_placements(self) -> None:
@@ -144,17 +157,16 @@ class PlacesController(QObject):
 
 
 def install_calibration(window: QMainWindow) -> dict:
-    """The Calibration dock (hidden until asked for) and menu; returns ``panel``, ``controller``, ``dock``."""
+    """The Calibration dock and menu; returns ``panel``, ``controller``, ``dock``.
+
+    The dock belongs to the inspect workspace and is tabbed behind the plots (same area), so the
+    agreement table gets the full height and the plots stay in front until it is asked for.
+    """
     panel = CalibrationPanel(window.session, getattr(window, "plots", None))
-    dock = QDockWidget("Calibration", window)
-    dock.setObjectName("calibration")
-    dock.setWidget(panel)
-    window.addDockWidget(Qt.DockWidgetArea.RightDockWidgetArea, dock)
+    dock = window.add_dock("Calibration", panel, Qt.DockWidgetArea.RightDockWidgetArea, ("inspect",))
     plots = window.findChild(QDockWidget, "plots")
-    if plots is not None:  # a tab beside the plots: the table gets the full height
-        window.tabifyDockWidget(plots, dock)
+    if plots is not None:
         plots.raise_()
-    dock.setVisible(False)
     controller = PlacesController(window, panel)
     menu = window.menuBar().addMenu("Cali&bration")
     menu.addAction("Sensor &placements…", controller.choose_placements)

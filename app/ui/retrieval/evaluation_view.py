@@ -1,9 +1,10 @@
 """The evaluation view: confusion heat map, per-class maximum F-measure, true-match distribution.
 
-Runs :func:`app.state.retrieval.evaluation.evaluate_actors` on the retrieval
-panel's open library in a worker.  A click on a heat-map cell lists the
+Runs :func:`app.state.retrieval.evaluation.evaluate_actors` on the open library
+of the window's :class:`~app.state.retrieval.model.RetrievalState` in a worker.  A click on a heat-map cell lists the
 queries of that row's class and their hits of that column's class among the
-top ten; choosing one plays the pair in the paired view.  Export writes the
+top ten; choosing one asks the retrieval state to play the pair
+(:meth:`~app.state.retrieval.model.RetrievalState.request_pair`), which the paired view shows.  Export writes the
 Fig. 4-like PNG and the CSV tables.
 """
 
@@ -14,13 +15,14 @@ from pathlib import Path
 import numpy as np
 import pyqtgraph as pg
 from PySide6.QtCore import Qt, Signal
-from PySide6.QtWidgets import (QComboBox, QFileDialog, QHBoxLayout, QLabel, QLineEdit, QListWidget, QPushButton,
+from PySide6.QtWidgets import (QComboBox, QFileDialog, QGridLayout, QLabel, QLineEdit, QListWidget, QPushButton,
                                QSplitter, QTableWidget, QTableWidgetItem, QVBoxLayout, QWidget)
 
 from app.core.features import FEATURE_SETS
 from app.core.retrieval.hdm05 import abbreviations
 from app.state.retrieval import evaluation as rev
 from app.state.retrieval import search as rs
+from app.state.retrieval.model import PairRequest, RetrievalState
 from app.ui.workers.tasks import TaskRunner
 
 
@@ -30,9 +32,9 @@ class EvaluationView(QWidget):
     cellPlayed = Signal()
     evaluated = Signal()
 
-    def __init__(self, retrieval, paired=None, parent: QWidget | None = None):
+    def __init__(self, retrieval: RetrievalState, parent: QWidget | None = None):
         super().__init__(parent)
-        self.retrieval, self.paired = retrieval, paired
+        self.retrieval = retrieval
         self.tasks = TaskRunner(self)
         self.result: rev.EvaluationResult | None = None
         self.pairs: list[tuple[int, int, int]] = []
@@ -41,6 +43,8 @@ class EvaluationView(QWidget):
         self.run_button = QPushButton("Evaluate")
         self.run_button.clicked.connect(self.run)
         self.feature_box = QComboBox()
+        self.feature_box.setSizeAdjustPolicy(QComboBox.SizeAdjustPolicy.AdjustToMinimumContentsLengthWithIcon)
+        self.feature_box.setMinimumContentsLength(10)  # long set names elide; the view keeps its width
         for fs in FEATURE_SETS:
             self.feature_box.addItem(rs.FEATURE_LABELS.get(fs, fs), fs)
         self.feature_box.currentIndexChanged.connect(lambda _i: self._draw())
@@ -49,7 +53,7 @@ class EvaluationView(QWidget):
         self.status = QLabel("")
         self.status.setWordWrap(True)
         self.heat = pg.PlotWidget(background="w", title="confusion, top 10 (rows: query class)")
-        self.heat.setMinimumSize(280, 240)
+        self.heat.setMinimumSize(200, 180)
         self.heat.invertY(True)
         self.heat_image = pg.ImageItem(axisOrder="row-major")
         self.heat_image.setColorMap(pg.ColorMap([0.0, 1.0], [(255, 255, 255), (20, 20, 20)]))  # dark = large, as Fig. 4
@@ -62,10 +66,13 @@ class EvaluationView(QWidget):
         self.f_table.setHorizontalHeaderLabels(["class", *FEATURE_SETS])
         self.cell_list = QListWidget()
         self.cell_list.currentRowChanged.connect(self.play_listed)
-        head = QHBoxLayout()
-        for widget in (QLabel("Query actors:"), self.actors_edit, self.run_button, self.feature_box,
-                       self.export_button):
-            head.addWidget(widget)
+        head = QGridLayout()  # two rows, so the view fits beside the docks on a 1280-pixel screen
+        head.addWidget(QLabel("Query actors:"), 0, 0)
+        head.addWidget(self.actors_edit, 0, 1)
+        head.addWidget(self.run_button, 0, 2)
+        head.addWidget(self.feature_box, 1, 0, 1, 2)
+        head.addWidget(self.export_button, 1, 2)
+        head.setColumnStretch(1, 1)
         side = QSplitter(Qt.Orientation.Vertical)  # distribution above the max-F table, beside the heat map
         side.addWidget(self.bars)
         side.addWidget(self.f_table)
@@ -87,7 +94,7 @@ class EvaluationView(QWidget):
         return self.feature_box.currentData()
 
     def run(self) -> None:
-        opened = self.retrieval.opened
+        opened = self.retrieval.library
         if opened is None:
             self.status.setText("open or build a library first (retrieval panel)")
             return
@@ -156,12 +163,13 @@ class EvaluationView(QWidget):
 
     def play_listed(self, index: int) -> None:
         """Play pair ``index`` of the listed cell in the paired view."""
-        if not 0 <= index < len(self.pairs) or self.paired is None:
+        if not 0 <= index < len(self.pairs):
             return
         q, d, _rank = self.pairs[index]
         collection = self.result.collections[self.feature_set]
         query = rs.Query(collection.records[q].path, None, 0, {self.feature_set: collection.sequences[q]}, {})
-        self.retrieval.play_pair(query, collection.records[d], collection.sequences[d], self.feature_set)
+        self.retrieval.request_pair(PairRequest(query, collection.records[d], collection.sequences[d],
+                                                self.feature_set))
         self.cellPlayed.emit()
 
     def choose_export(self) -> None:

@@ -23,11 +23,12 @@ from pyvistaqt import QtInteractor
 from PySide6.QtCore import QEvent, QObject, Qt, QTimer, Signal
 from PySide6.QtWidgets import QHBoxLayout, QLabel, QPushButton, QSlider, QSplitter, QVBoxLayout, QWidget
 
-from app.ui.view3d.sensor_figure import SensorFigure
 from app.state.retrieval.pairs import PairData
-from app.ui.view3d.view import MULTI_SAMPLES
 from app.ui.view3d.camera import frame_points
+from app.ui.view3d.interaction import install_app_interaction
 from app.ui.view3d.scene import BodyScene
+from app.ui.view3d.sensor_figure import SensorFigure
+from app.ui.view3d.view import MULTI_SAMPLES
 
 VIEW_DIRECTION, VIEW_UP = (1, -1.2, 0.5), (0, 0, 1)  # the main view's "reset" preset
 # where SensorFigure draws its reference pose (metres): framed like a body of that size
@@ -93,14 +94,14 @@ class PairedPlaybackView(QWidget):
         super().__init__(parent)
         self.plotter: QtInteractor | None = None  # created by ensure_plotter() when first needed
         self.scene_holder = QWidget()
-        self.scene_holder.setMinimumWidth(200)
+        self.scene_holder.setMinimumWidth(160)
         holder_layout = QVBoxLayout(self.scene_holder)
         holder_layout.setContentsMargins(0, 0, 0, 0)
         self._refit_queued = self._creating = False
         self.cost_plot = pg.PlotWidget(background="w")
         self.cost_plot.setLabel("bottom", "query frame (library rate)")
         self.cost_plot.setLabel("left", "match frame")
-        self.cost_plot.setMinimumWidth(260)
+        self.cost_plot.setMinimumWidth(150)
         self.cost_image = pg.ImageItem(axisOrder="col-major")
         self.cost_image.setColorMap(pg.colormap.get("viridis"))
         self.cost_plot.addItem(self.cost_image)
@@ -148,6 +149,7 @@ class PairedPlaybackView(QWidget):
             finally:
                 self._creating = False
             plotter.setAcceptDrops(False)
+            self._style = install_app_interaction(plotter)  # VTK's own keys off, as in the main view
             for column in (0, 1):
                 plotter.subplot(0, column)
                 plotter.set_background("white", top="#dde6ef")
