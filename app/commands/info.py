@@ -57,6 +57,10 @@ def describe(motion) -> list[str]:
             lines.append(f"  warning: the header declares {declared} frames but the file holds "
                          f"{motion.n_frames} (cut short?)")
         lines.append(f"  markers ({motion.n_markers}): {' '.join(motion.labels)}")
+        outputs = prov.details.get("model_outputs") or {}
+        if outputs:  # Plug-in Gait angles etc. stored as points: not positions, so not markers
+            kinds = ", ".join(f"{kind}s" for kind in dict.fromkeys(outputs.values()))
+            lines.append(f"  model outputs left out ({len(outputs)}; {kinds}): {' '.join(outputs)}")
         lines.append("  " + _placements_line(motion.labels))
         body = _gap_summary(motion.gaps, motion.labels)
     elif isinstance(motion, InertialRecording):

@@ -2,7 +2,9 @@
 
 :func:`read_c3d` returns a :class:`~app.core.motion.MarkerMotion` in metres
 with subject prefixes stripped from the labels and every missing sample as
-NaN; :func:`write_c3d` writes one back so that reading it reproduces the
+NaN; model outputs stored as points (Plug-in Gait joint angles, forces, ...;
+:func:`app.io.c3d_labels.split_points`) are left out of it and named in its
+provenance; :func:`write_c3d` writes one back so that reading it reproduces the
 motion to float32 precision.  :func:`read_c3d_header` answers "what is in
 this file" without reading the frames.
 
@@ -22,7 +24,7 @@ import numpy as np
 
 from app.core.motion import LENGTH_UNITS, MarkerMotion, Provenance
 from app.io.c3d_binary import C3dLayout, inspect_c3d
-from app.io.c3d_labels import clean_labels, declared_units, normalise_units, raw_point_labels, subjects
+from app.io.c3d_labels import clean_labels, declared_units, normalise_units, raw_point_labels, split_points, subjects
 from app.io.errors import MotionFileError
 
 
@@ -60,13 +62,35 @@ def _point_units(layout: C3dLayout) -> tuple[str, bool]:
     return "mm", True  # the C3D default when a writer leaves the parameter empty
 
 
+def _points(layout: C3dLayout, n_points: int) -> tuple[list[int], tuple[str, ...], dict[str, str]]:
+    """(marker columns, marker labels, model output name -> kind) of the first ``n_points`` points."""
+    raw = raw_point_labels(layout.parameters, n_points)
+    markers, outputs = split_points(layout.parameters, raw)
+    output_names = clean_labels([raw[i] for i in outputs])
+    return markers, clean_labels([raw[i] for i in markers]), dict(zip(output_names, outputs.values()))
+
+
+def _model_outputs_text(outputs: dict[str, str]) -> str:
+    """e.g. '11 model outputs (angles)'; '' without any."""
+    if not outputs:
+        return ""
+    kinds = ", ".join(f"{kind}s" for kind in dict.fromkeys(outputs.values()))
+    return f"{len(outputs)} model output{'s' if len(outputs) != 1 else ''} ({kinds})"
+
+
+def _no_marker_points(layout: C3dLayout, outputs: dict[str, str]) -> None:
+    other = " and ".join(part for part in (_model_outputs_text(outputs), _what_else(layout)) if part)
+    raise MotionFileError(layout.path, "the file holds no 3D marker points" + (f" (only {other})" if other else ""))
+
+
 def _summary(layout: C3dLayout) -> dict:
     raw = raw_point_labels(layout.parameters, layout.n_points)
     names = subjects(layout.parameters, raw)
     units, assumed = _point_units(layout) if layout.n_points else ("", False)
+    _, labels, outputs = _points(layout, layout.n_points)
     return {
         "frames": layout.n_frames, "declared_frames": layout.declared_frames,
-        "rate": _point_rate(layout), "labels": clean_labels(raw), "units": units,
+        "rate": _point_rate(layout), "labels": labels, "model_outputs": outputs, "units": units,
         "units_assumed": assumed, "first_frame": layout.first_frame,
         "n_points": layout.n_points, "raw_labels": tuple(raw), "subjects": names,
         "other_content": _what_else(layout), "processor": layout.processor,
@@ -80,7 +104,8 @@ def read_c3d_header(path: str | Path) -> dict:
     -------
     dict
         ``frames`` (int), ``rate`` (Hz), ``labels`` (tuple of str, as
-        :func:`read_c3d` names them), ``units`` (``"mm"``/``"cm"``/``"m"`` as
+        :func:`read_c3d` names them: markers only), ``model_outputs`` (dict, name -> kind such as
+        ``"angle"``, of the points that are model outputs), ``units`` (``"mm"``/``"cm"``/``"m"`` as
         stored, ``""`` without points), ``first_frame`` (int, zero-based),
         plus ``declared_frames`` (more than ``frames`` when the data stops
         early on a frame boundary), ``n_points``, ``raw_labels``, ``subjects``, ``units_assumed``,
@@ -104,7 +129,9 @@ def read_c3d(path: str | Path) -> MarkerMotion:
         ``positions`` (T, M, 3) in metres (``units="m"``), NaN where a marker
         is missing (negative residual, all coordinates exactly zero, or NaN);
         labels without subject prefixes; ``rate`` = POINT:RATE in Hz;
-        ``first_frame`` from the header.  Analog data is ignored.
+        ``first_frame`` from the header.  Analog data is ignored; points that
+        are model outputs are left out and named in
+        ``provenance.details["model_outputs"]`` (name -> kind).
 
     Raises
     ------
@@ -113,10 +140,9 @@ def read_c3d(path: str | Path) -> MarkerMotion:
         or with units other than mm/cm/m.
     """
     layout = inspect_c3d(path)
-    if layout.n_points == 0 or _first_number(layout.param("POINT", "USED"), 1) == 0:
-        other = _what_else(layout)
-        raise MotionFileError(layout.path, "the file holds no 3D marker points"
-                              + (f" (only {other})" if other else ""))
+    markers, _, outputs = _points(layout, layout.n_points)
+    if not markers or _first_number(layout.param("POINT", "USED"), 1) == 0:
+        _no_marker_points(layout, outputs)
     if layout.n_frames == 0:
         raise MotionFileError(layout.path, "the file holds no frames of 3D marker points")
     info = _summary(layout)
@@ -131,19 +157,25 @@ def read_c3d(path: str | Path) -> MarkerMotion:
     if points.shape[2] < layout.n_frames:
         raise MotionFileError(layout.path, f"the file is truncated: {points.shape[2]} of {layout.n_frames} "
                                            "frames could be read")
-    positions = np.transpose(points[:3], (2, 1, 0))  # (T, M, 3)
+    if points.shape[1] != layout.n_points:  # ezc3d read another number of points than the header says
+        markers, labels, outputs = _points(layout, points.shape[1])
+    else:
+        labels, outputs = info["labels"], info["model_outputs"]
+    if not markers:
+        _no_marker_points(layout, outputs)
+    # model outputs (angles in degrees, forces...) are not positions: drawn, they would sit at the origin
+    positions = np.transpose(points[:3, markers], (2, 1, 0))  # (T, M, 3)
     missing = (np.isnan(positions).any(axis=2) | np.all(positions == 0.0, axis=2)
-               | (residuals[0].T < 0))
+               | (residuals[0][markers].T < 0))
     positions = np.where(missing[:, :, None], np.nan, positions) * LENGTH_UNITS[info["units"]]
-    labels = info["labels"] if points.shape[1] == layout.n_points else \
-        clean_labels(raw_point_labels(layout.parameters, points.shape[1]))
     first_frame = int(c3d["header"]["points"]["first_frame"])
     names = info["subjects"]
     provenance = Provenance(
         source=str(layout.path), format="c3d", subject=", ".join(names) or None,
         details={"first_frame": first_frame, "file_units": info["units"], "units_assumed": info["units_assumed"],
                  "raw_labels": info["raw_labels"], "subjects": names, "missing_fraction": float(missing.mean()),
-                 "other_content": info["other_content"], "declared_frames": layout.declared_frames})
+                 "other_content": info["other_content"], "declared_frames": layout.declared_frames,
+                 "model_outputs": outputs})
     return MarkerMotion(positions=positions, labels=labels, rate=info["rate"], provenance=provenance,
                         first_frame=first_frame, units="m")
 

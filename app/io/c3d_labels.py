@@ -1,7 +1,15 @@
-"""Marker names and subject names from C3D parameters.
+"""Marker names, model outputs and subject names from C3D parameters.
 
 Vicon writes ``Subject:MARKER`` labels; xmodal matches markers by the name
 after the last colon, so ``Bastian:LFHD`` and ``Male:LFHD`` are both ``LFHD``.
+
+A C3D "point" is not always a marker: Vicon Nexus and Plug-in Gait also store
+model outputs (joint angles in degrees, forces, moments, powers, scalars) as
+points, three numbers per frame, and list their labels in POINT:ANGLES,
+POINT:FORCES, ... (:data:`MODEL_OUTPUT_GROUPS`).  Read as positions they would
+sit near the origin, far from the body; :func:`split_points` keeps them apart.
+Modelled markers (POINT:MODELED_MARKERS, e.g. joint centres) are positions and
+stay markers.
 """
 
 from __future__ import annotations
@@ -14,6 +22,47 @@ _UNIT_ALIASES = {
     "cm": "cm", "centimeter": "cm", "centimeters": "cm", "centimetre": "cm", "centimetres": "cm",
     "m": "m", "meter": "m", "meters": "m", "metre": "m", "metres": "m",
 }
+
+
+# POINT parameters that list labels of model outputs (as Vicon Nexus / Plug-in Gait write them), and what
+# each output is.  Only the labels listed there are taken out: a label that merely looks like an angle
+# ("LKneeAngles") stays a marker when the file does not say otherwise.
+MODEL_OUTPUT_GROUPS = {"ANGLES": "angle", "FORCES": "force", "MOMENTS": "moment", "POWERS": "power",
+                       "SCALARS": "scalar", "REACTIONS": "reaction"}
+
+
+def _short(label: str) -> str:
+    return label.rsplit(":", 1)[1] if ":" in label and label.rsplit(":", 1)[1] else label
+
+
+def split_points(parameters: dict, raw: list[str]) -> tuple[list[int], dict[int, str]]:
+    """Which points are markers and which are model outputs.
+
+    Parameters
+    ----------
+    parameters : dict
+        The file's parameters, ``{"GROUP": {"NAME": [values]}}``.
+    raw : list of str
+        Every point's label as stored (:func:`raw_point_labels`).
+
+    Returns
+    -------
+    markers : list of int
+        Point columns that are marker positions, in file order.
+    outputs : dict
+        Point column -> kind (``"angle"``, ``"force"``, ...) of every model output, matched by the name
+        after the subject prefix, so ``Sub:LKneeAngles`` in POINT:LABELS matches ``LKneeAngles`` in
+        POINT:ANGLES and the other way round.
+    """
+    point = parameters.get("POINT", {})
+    kinds: dict[str, str] = {}
+    for group, kind in MODEL_OUTPUT_GROUPS.items():
+        for label in point.get(group, []) or []:
+            name = _short(str(label).strip())
+            if name:
+                kinds.setdefault(name, kind)
+    outputs = {i: kinds[_short(label)] for i, label in enumerate(raw) if label and _short(label) in kinds}
+    return [i for i in range(len(raw)) if i not in outputs], outputs
 
 
 def raw_point_labels(parameters: dict, n_points: int) -> list[str]:
