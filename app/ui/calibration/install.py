@@ -34,6 +34,7 @@ class PlacesController(QObject):
         self.window, self.panel = window, panel
         self.session, self.settings, self.files = window.session, window.settings, window.files
         self.tasks = TaskRunner(self)
+        self.overlay_tasks = TaskRunner(self)  # its own runner: a trial load must not cancel an overlay
         self.units = None  # (path, recording named by device id, offset) of the units shown or asked about
         self.dialog = None  # the open places or placements dialog
         self.files.places_needed = self.places_needed
@@ -106,7 +107,7 @@ class PlacesController(QObject):
                 self.files.apply_measured(path, renamed, offset_s, prepared)
             except ValueError as exc:
                 self.window.show_error(f"{path}: {exc}")
-        self.tasks.start(prepare, on_done=done, on_error=self.window.show_error, what=path)
+        self.overlay_tasks.start(prepare, on_done=done, on_error=self.window.show_error, what=path)
 
     # -- placements and calibration trial -------------------------------------------------------
     def choose_placements(self) -> None:
@@ -153,6 +154,7 @@ class PlacesController(QObject):
 
     def shutdown(self) -> None:
         self.tasks.shutdown()
+        self.overlay_tasks.shutdown()
 
 
 
