@@ -114,6 +114,9 @@ class Session(QObject):
         if self.document is None or self.document.is_inertial:
             raise ValueError("open a mocap file (C3D or ASF/AMC) first; the Xsens recording is drawn over "
                              "its virtual sensors")
+        if self.document.sensors is None:
+            # a marker file no placements fit: its markers are drawn, but there is nothing to overlay onto
+            raise ValueError(f"{self.document.notice}; choose Calibration ▸ Sensor placements… first")
 
     def set_offset(self, offset_s: float) -> None:
         """Shift the overlay to ``offset_s`` seconds (no-op without an overlay)."""

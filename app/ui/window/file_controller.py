@@ -45,6 +45,9 @@ class FileController(QObject):
         self._measured_offset: float | None = None
         self._primary_loading = False
         self._as_document = False  # the latest primary load replaces the shown file even if it is inertial
+        #: called with (path, recording, offset or None) when Xsens units named by device id are opened
+        #: beside a take whose sensors have body-place names (app.ui.calibration asks for the places)
+        self.places_needed = None
 
     def open(self, path: str | Path, as_document: bool = False) -> None:
         """Open ``path`` as the shown file; an Xsens recording opened while a mocap file is shown becomes
@@ -119,12 +122,27 @@ class FileController(QObject):
             return
         if shown is None or shown.is_inertial:
             raise ValueError("an Xsens recording is drawn beside a mocap file; open a C3D or AMC file first")
+        if self.places_needed is not None and shown.sensors is not None \
+                and not set(recording.names) & set(shown.sensor_names):
+            self.places_needed(path, recording, offset_s)  # the overlay prepared in the worker failed: no names
+            return
+        self.apply_measured(path, recording, offset_s, prepared)
+
+    def apply_measured(self, path: str, recording: InertialRecording, offset_s: float | None,
+                       prepared: tuple | None = None) -> None:
+        """Draw ``recording`` (named by body place) over the shown take.
+
+        ``prepared`` is ``(overlay, virtual, problem)`` from the loader's worker (see :func:`_beside`); it is
+        used when it was computed over the sensors still shown, else the overlay is computed here.
+        """
+        shown = self.session.document
         overlay, virtual, problem = prepared if prepared is not None else (None, None, None)
-        if virtual is shown.sensors and problem is not None:
+        current = shown is not None and virtual is not None and virtual is shown.sensors
+        if current and problem is not None:
             raise ValueError(problem)
-        if virtual is shown.sensors and overlay is not None:
+        if current and overlay is not None:
             self.session.set_overlay(overlay, virtual)  # computed in the loader's worker
-        else:  # the shown file changed while it loaded (or a session restore): compute it now
+        else:  # the shown file changed while it loaded, a session restore, or renamed units: compute it now
             self.session.set_measured(recording, offset_s)
         self.measured_path = path
         self._apply_pending_state()

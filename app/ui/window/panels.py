@@ -45,8 +45,9 @@ def install_panels(window: QMainWindow, session: Session) -> dict:
     Returns
     -------
     dict
-        ``capture``, ``retrieval``, ``paired``, ``evaluation`` (the widgets),
-        ``docks`` (title -> QDockWidget) and ``documents`` (title -> the document tab's widget).
+        ``capture``, ``retrieval``, ``paired``, ``evaluation``, ``calibration`` (the widgets), ``places``
+        (the calibration's places controller), ``docks`` (title -> QDockWidget) and ``documents``
+        (title -> the document tab's widget).
     """
     settings = getattr(window, "settings", None)
     out_root = Path(settings.value("capture/folder", str(Path.home() / "xmodal-recordings"))) if settings \
@@ -92,9 +93,13 @@ def install_panels(window: QMainWindow, session: Session) -> dict:
     retrieval_menu.addAction("&Open library…", retrieval.choose_library)
     retrieval_menu.addAction("&Build library from folder…", retrieval.choose_build)
     retrieval_menu.addAction("&Search", retrieval.search)
-    panels = [capture, retrieval, evaluation, paired]
+    from app.ui.calibration.install import install_calibration  # sensor placements, device places (issue 11)
+    calibration = install_calibration(window)
+    panels = [capture, retrieval, evaluation, paired, calibration["panel"], calibration["controller"]]
     window.installEventFilter(_CloseWatcher(window, panels))
     if settings is not None:
         capture.stateChanged.connect(lambda _s: settings.setValue("capture/folder", str(capture.form.out_root)))
+    docks["Calibration"] = calibration["dock"]
     return {"capture": capture, "retrieval": retrieval, "paired": paired, "evaluation": evaluation,
-            "docks": docks, "documents": {"Paired playback": paired, "Evaluation": evaluation}}
+            "calibration": calibration["panel"], "places": calibration["controller"], "docks": docks,
+            "documents": {"Paired playback": paired, "Evaluation": evaluation}}

@@ -68,7 +68,9 @@ class Workspaces(QObject):
         if state is None or not self.window.restoreState(state, STATE_VERSION):
             for dock, spaces in self.docks.values():
                 dock.setVisible(name in spaces)
-        for dock in self.docks_of(name):  # a dock of this workspace closed by hand stays closed
+        # a dock of this workspace closed by hand stays closed; raised last to first, so of docks tabbed
+        # together the one registered first (the plots before the calibration view) is in front
+        for dock in reversed(self.docks_of(name)):
             if dock.isVisible():
                 dock.raise_()
         self.settings.setValue("workspace/current", name)
