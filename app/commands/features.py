@@ -42,10 +42,28 @@ def _features_of(path: str, args) -> tuple[np.ndarray, np.ndarray]:
     return recording.times, values
 
 
+def output_names(paths: list[str]) -> list[str]:
+    """One distinct name per input: its stem, with its folder's name in front where stems repeat
+    (``A/x.c3d``, ``B/x.amc`` -> ``A-x``, ``B-x``), and ``-2``, ``-3`` after that if needed, so no
+    input's features overwrite another's."""
+    stems = [Path(p).stem for p in paths]
+    names = [s if stems.count(s) == 1 else f"{Path(p).resolve().parent.name}-{s}" for p, s in zip(paths, stems)]
+    out: list[str] = []
+    for name in names:
+        candidate, k = name, 1
+        while candidate in out:
+            k += 1
+            candidate = f"{name}-{k}"
+        out.append(candidate)
+    return out
+
+
 def write_csv(out: Path, times: np.ndarray, values: np.ndarray, names: list[str]) -> None:
-    """CSV with a ``time`` column in seconds, then one column per feature; NaN as empty."""
+    """CSV with a ``time`` column in seconds, then one column per feature; NaN as empty
+    (written atomically: a reader never sees half a file)."""
+    from app.io.atomic import atomic_write
     table = np.column_stack([times, values])
-    with open(out, "w", encoding="utf-8", newline="") as handle:
+    with atomic_write(out, newline="") as handle:
         handle.write(",".join(["time"] + names) + "\n")
         for row in table:
             handle.write(",".join("" if not np.isfinite(v) else f"{v:.9g}" for v in row) + "\n")
@@ -61,17 +79,25 @@ def run(args: argparse.Namespace) -> int:
     results = {}
     for path in args.files:
         results[path] = _features_of(path, args)
+    from app.io.atomic import commit, temporary_path
     out.parent.mkdir(parents=True, exist_ok=True)
+    keys = dict(zip(results, output_names(list(results))))
     if out.suffix.lower() == ".npz":
         arrays = {"names": np.array(names), "feature_set": np.array(args.feature_set)}
         for path, (times, values) in results.items():
-            key = Path(path).stem
-            arrays[key], arrays[f"{key}__time"] = values, times
-        np.savez_compressed(out, **arrays)
-        print(f"wrote {out} ({len(results)} feature matrices, {len(names)} columns)")
+            arrays[keys[path]], arrays[f"{keys[path]}__time"] = values, times
+        tmp = temporary_path(out, ".part.npz")  # numpy appends .npz to any other name
+        try:
+            np.savez_compressed(tmp, **arrays)
+            commit(tmp, out)
+        except BaseException:
+            tmp.unlink(missing_ok=True)
+            raise
+        print(f"wrote {out} ({len(results)} feature matrices, {len(names)} columns: "
+              f"{', '.join(keys.values())})")
         return 0
     for path, (times, values) in results.items():
-        target = out if len(results) == 1 else out.with_name(f"{out.stem}-{Path(path).stem}.csv")
+        target = out if len(results) == 1 else out.with_name(f"{out.stem}-{keys[path]}.csv")
         write_csv(target, times, values, names)
         print(f"wrote {target} ({values.shape[0]} frames x {values.shape[1]} features)")
     return 0

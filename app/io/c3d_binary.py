@@ -20,22 +20,12 @@ import struct
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+from app.io.c3d_params import ezc3d_frame_layout, parse_parameters
 from app.io.errors import MotionFileError
 
 BLOCK = 512
 C3D_KEY = 0x50
 PROCESSORS = {84: "intel", 85: "dec", 86: "mips"}
-# Parameter data types: -1 char, 1 byte, 2 int16, 4 float32.
-_TYPE_SIZES = {-1: 1, 1: 1, 2: 2, 4: 4}
-# Parameters ezc3d reads as numbers or as text; a corrupted type byte here makes it crash.
-_NUMERIC = {"POINT": {"USED", "FRAMES", "DATA_START", "SCALE", "RATE"},
-            "ANALOG": {"USED", "RATE", "SCALE", "OFFSET", "GEN_SCALE", "BITS"},
-            "ROTATION": {"USED", "RATE", "RATIO", "DATA_START"},
-            "EVENT": {"USED", "TIMES"},
-            "FORCE_PLATFORM": {"USED", "TYPE", "CORNERS", "ORIGIN", "CHANNEL", "ZERO", "CAL_MATRIX"}}
-_TEXT = {"POINT": {"LABELS", "DESCRIPTIONS", "UNITS"}, "ANALOG": {"LABELS", "DESCRIPTIONS", "UNITS"},
-         "ROTATION": {"LABELS", "DESCRIPTIONS"}}
-
 
 @dataclass(frozen=True)
 class C3dLayout:
@@ -117,80 +107,6 @@ def _float_reader(processor: str):
     return lambda raw: struct.unpack("<f", raw)[0]
 
 
-def _text(raw: bytes) -> str:
-    # Some writers pad with NUL instead of spaces; C3D text is 8-bit, Latin-1 is the usual guess.
-    return raw.decode("latin-1").split("\x00")[0].strip()
-
-
-def _decode_value(kind: int, dims: tuple[int, ...], raw: bytes, endian: str, read_float):
-    if kind == -1:
-        if len(dims) <= 1:
-            return [_text(raw)]
-        width = dims[0]
-        if width == 0:  # an empty string array, e.g. DESCRIPTIONS with dims (0, n)
-            return []
-        return [_text(raw[i:i + width]) for i in range(0, len(raw), width)]
-    if kind == 1:
-        return list(raw)
-    if kind == 2:
-        return list(struct.unpack(f"{endian}{len(raw) // 2}h", raw))
-    return [read_float(raw[i:i + 4]) for i in range(0, len(raw), 4)]
-
-
-def _parse_parameters(section: bytes, processor: str) -> dict:
-    """Decode the parameter section into ``{"GROUP": {"NAME": [values]}}``."""
-    endian = ">" if processor == "mips" else "<"
-    read_float = _float_reader(processor)
-    group_names: dict[int, str] = {}
-    params: dict[int, dict[str, list]] = {}
-    kinds: dict[tuple[int, str], int] = {}
-    pos = 4
-    while pos + 2 <= len(section):
-        name_len = abs(struct.unpack("b", section[pos:pos + 1])[0])
-        group_id = struct.unpack("b", section[pos + 1:pos + 2])[0]
-        if name_len == 0:
-            break
-        raw_name = section[pos + 2:pos + 2 + name_len]
-        if not all(0x20 <= c <= 0x7E or c >= 0xA0 for c in raw_name):
-            raise ValueError(f"a parameter name holds non-printable bytes ({raw_name[:16]!r})")
-        name = raw_name.decode("latin-1").strip().upper()
-        here = pos + 2 + name_len
-        (next_offset,) = struct.unpack(f"{endian}h", section[here:here + 2])
-        body = here + 2
-        # ezc3d believes the declared sizes and crashes or hangs when they overrun the record,
-        # so a record's content must end before the next record starts (or the section ends).
-        record_end = min(here + next_offset, len(section)) if next_offset > 0 else len(section)
-        if group_id < 0:
-            group_names[-group_id] = name
-            content_end = body + 1 + section[body]
-        else:
-            kind = struct.unpack("b", section[body:body + 1])[0]
-            if kind not in _TYPE_SIZES:
-                raise ValueError(f"parameter {name} has unknown data type {kind}")
-            n_dims = section[body + 1]
-            dims = tuple(section[body + 2:body + 2 + n_dims])
-            count = 1
-            for d in dims:
-                count *= d
-            start = body + 2 + n_dims
-            raw = section[start:start + count * _TYPE_SIZES[kind]]
-            content_end = start + len(raw) + 1 + section[start + len(raw)]
-            if len(raw) != count * _TYPE_SIZES[kind]:
-                content_end = len(section) + 1
-            params.setdefault(group_id, {})[name] = _decode_value(kind, dims, raw, endian, read_float)
-            kinds[group_id, name] = kind
-        if content_end > record_end:
-            raise ValueError(f"{'group' if group_id < 0 else 'parameter'} {name} overruns its record")
-        if next_offset <= 0:
-            break
-        pos = here + next_offset
-    for (gid, name), kind in kinds.items():
-        group = group_names.get(gid, "")
-        if (kind == -1 and name in _NUMERIC.get(group, ())) or (kind != -1 and name in _TEXT.get(group, ())):
-            raise ValueError(f"parameter {group}:{name} has the wrong data type")
-    return {group_names.get(gid, f"GROUP{gid}"): values for gid, values in params.items()}
-
-
 def _read_prefix(path: Path) -> tuple[bytes, int]:
     """The header block and the file size, or a MotionFileError saying why not."""
     if not path.exists():
@@ -210,6 +126,19 @@ def _read_prefix(path: Path) -> tuple[bytes, int]:
     if header[1] != C3D_KEY:
         raise MotionFileError(path, "not a C3D file (the header lacks the C3D signature byte 0x50)")
     return header, size
+
+
+def _check_frame_layout(layout: C3dLayout, ezc3d_analog_per_frame: int, data_block: int) -> None:
+    """Refuse frame layouts that ezc3d would read differently from the header, or without end."""
+    # ezc3d reads the frames with the parameters' analog layout (``ezc3d_analog_per_frame``), which may
+    # differ from the header's (Kistler.c3d): harmless, it stops at the end of the file either way.
+    if layout.n_frames and (layout.bytes_per_frame or ezc3d_analog_per_frame or "ROTATION" in layout.parameters) and \
+            not 2 <= data_block <= layout.file_size // BLOCK + 1:
+        raise MotionFileError(layout.path, f"damaged C3D file: the frame data starts at block {data_block}, "
+                                           "outside the file")
+    if not layout.bytes_per_frame and "ROTATION" in layout.parameters and layout.n_frames * 64 > layout.file_size:
+        raise MotionFileError(layout.path, f"damaged C3D file: {layout.n_frames} rotation frames cannot fit in "
+                                           f"{layout.file_size} bytes")
 
 
 def inspect_c3d(path: str | Path) -> C3dLayout:
@@ -243,9 +172,14 @@ def inspect_c3d(path: str | Path) -> C3dLayout:
     (data_block,) = struct.unpack(f"{endian}H", header[16:18])
     header_rate = read_float(header[20:24])
     try:
-        parameters = _parse_parameters(section, processor)
-    except (struct.error, IndexError, KeyError, ValueError) as exc:
-        raise MotionFileError(path, f"damaged C3D file: the parameter section cannot be decoded ({exc})") from exc
+        parameters, _ = parse_parameters(section, endian, read_float)
+        ez_points, ez_channels, ez_per_frame = ezc3d_frame_layout(parameters, n_points, analog_per_frame,
+                                                                  header_rate)
+    except (struct.error, IndexError, KeyError, ValueError, OverflowError) as exc:
+        raise MotionFileError(path, f"damaged C3D file: the parameter section cannot be decoded ({exc})") from None
+    if ez_points != n_points:
+        raise MotionFileError(path, f"damaged C3D file: the header counts {n_points} points, POINT:USED "
+                                    f"{ez_points}")
 
     point = parameters.get("POINT", {})
     frames_param = point.get("FRAMES")
@@ -261,6 +195,7 @@ def inspect_c3d(path: str | Path) -> C3dLayout:
                        declared_frames=n_frames, header_rate=float(header_rate),
                        scale=scale, data_offset=max(data_block - 1, 0) * BLOCK, file_size=size,
                        parameters=parameters)
+    _check_frame_layout(layout, ez_channels * ez_per_frame, data_block)
     if layout.bytes_per_frame and layout.frames_on_disk < n_frames:
         data_bytes = size - layout.data_offset
         if data_bytes > 0 and data_bytes % layout.bytes_per_frame == 0:

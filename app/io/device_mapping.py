@@ -14,6 +14,7 @@ import json
 from pathlib import Path
 
 from app.core.placements import PAPER_SENSORS
+from app.io.atomic import write_text_atomic
 from app.io.errors import MotionFileError
 from app.io.xsens_trial import load_device_mapping
 
@@ -95,7 +96,7 @@ def write_device_mapping(path, mapping: dict[str, str], title: str = "xmodal liv
     path = Path(path)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(device_mapping_toml(mapping, title), encoding="utf-8")
+        write_text_atomic(path, device_mapping_toml(mapping, title))
     except OSError as exc:
         raise MotionFileError(path, f"the device mapping cannot be written ({exc.strerror or exc})") from None
     return path

@@ -36,12 +36,10 @@ def session_state(session: Session, measured_path: str | None, camera: dict | No
 
 
 def write_session_file(path: str | Path, state: dict) -> Path:
-    """Write ``state`` to ``path`` (atomically: a temporary file renamed into place)."""
+    """Write ``state`` to ``path`` (atomically: a unique temporary file, fsync, rename, fsync of the folder)."""
     path = Path(path)
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(state, indent=2), encoding="utf-8")
-    tmp.replace(path)
-    return path
+    from app.io.atomic import write_text_atomic
+    return write_text_atomic(path, json.dumps(state, indent=2))
 
 
 def read_session_file(path: str | Path) -> dict:

@@ -53,6 +53,15 @@ CREATE TABLE IF NOT EXISTS failures (path TEXT PRIMARY KEY, content_hash TEXT NO
 CATALOG_NAME = "catalog.sqlite"
 
 
+class CatalogDamaged(Exception):
+    """The catalog file is not a usable catalog (SQLite damage, missing tables, bad meta values)."""
+
+
+def damaged(problem: str) -> str:
+    """The one wording of every damaged-library message (so the user always learns the repair)."""
+    return f"library damaged: {problem} \u2014 run xmodal index again"
+
+
 @dataclass(frozen=True)
 class DocumentRecord:
     """One document of the library (a row of ``documents``).
@@ -89,17 +98,45 @@ class Catalog:
     ----------
     folder : path
         The library folder (created if missing).
+
+    Raises
+    ------
+    CatalogDamaged
+        The file exists but is not a readable catalog.
     """
 
     def __init__(self, folder: str | Path):
         self.folder = Path(folder)
         self.folder.mkdir(parents=True, exist_ok=True)
         self._db = sqlite3.connect(self.folder / CATALOG_NAME)
-        self._db.execute("PRAGMA foreign_keys = ON")
-        with self._db:
-            self._db.executescript(_SCHEMA)
-            self._db.execute("INSERT OR IGNORE INTO meta VALUES ('schema', ?)", (SCHEMA_VERSION,))
-            self._db.execute("INSERT OR IGNORE INTO meta VALUES ('generation', '0')")
+        try:
+            self._db.execute("PRAGMA foreign_keys = ON")
+            with self._db:
+                self._db.executescript(_SCHEMA)
+                self._db.execute("INSERT OR IGNORE INTO meta VALUES ('schema', ?)", (SCHEMA_VERSION,))
+                self._db.execute("INSERT OR IGNORE INTO meta VALUES ('generation', '0')")
+            self.check()
+        except (sqlite3.DatabaseError, CatalogDamaged) as exc:
+            self._db.close()
+            raise CatalogDamaged(f"{CATALOG_NAME} cannot be read ({str(exc)[:80]})") from None
+
+    def check(self) -> None:
+        """Read every table once and check the meta values, so damage shows here and not in the
+        middle of a query: :class:`CatalogDamaged` or :class:`sqlite3.DatabaseError`."""
+        status = self._db.execute("PRAGMA quick_check").fetchone()
+        if not status or status[0] != "ok":
+            raise CatalogDamaged(f"integrity check failed: {str(status and status[0])[:60]}")
+        self.documents()
+        for table in ("segments", "failures"):
+            self._db.execute(f"SELECT * FROM {table}").fetchall()
+        rate, generation = self.get("rate"), self.get("generation", "0")
+        try:
+            if rate is not None and not (0 < float(rate) < float("inf")):
+                raise ValueError
+        except ValueError:
+            raise CatalogDamaged(f"the stored rate {rate[:20]!r} is not a positive number") from None
+        if not generation.isdigit():
+            raise CatalogDamaged(f"the stored generation {generation[:20]!r} is not a number")
 
     def close(self) -> None:
         self._db.close()

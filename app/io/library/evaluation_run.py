@@ -11,6 +11,7 @@ import numpy as np
 from app.core.features import FEATURE_SETS
 from app.core.retrieval import Evaluation, all_distances, evaluate
 from app.core.retrieval_hdm05 import abbreviations
+from app.io.atomic import write_text_atomic
 from app.io.errors import MotionFileError
 
 from .extract import file_features
@@ -116,7 +117,7 @@ def write_evaluation(out: str | Path, evaluations: dict[str, Evaluation], querie
     first = next(iter(evaluations.values()))
     codes = abbreviations([str(c) for c in first.classes])
     written = write_tables(out, evaluations, queries.names, queries.labels, paper)
-    (out / "evaluation.md").write_text(markdown(evaluations, setup, paper, codes), encoding="utf-8")
+    write_text_atomic(out / "evaluation.md", markdown(evaluations, setup, paper, codes))
     written.append(out / "evaluation.md")
     written.append(write_figure(out / "fig4.png", evaluations, codes, title))
     return written

@@ -14,6 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
+from app.io.atomic import atomic_write
+
 
 _MATH_TITLES = {"a": r"$v_a$", "ahat": r"$v_{\hat{a}}$", "ghat": r"$v_{\hat{g}}$"}
 
@@ -93,5 +95,6 @@ def write_figure(path: str | Path, evaluations: dict, codes: dict, title: str = 
         fig.suptitle(title, fontsize=10, x=0.01, ha="left")
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, bbox_inches="tight")
+    with atomic_write(path, "wb") as handle:
+        fig.savefig(handle, format="png", bbox_inches="tight")
     return path

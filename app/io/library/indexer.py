@@ -16,16 +16,23 @@ between files: what was done so far is kept.
 
 from __future__ import annotations
 
+import os
+import sqlite3
+import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Callable
+
+import numpy as np
 
 from app.core.features import FEATURE_SETS
 from app.core.retrieval_features import LIBRARY_RATE
 from app.io.errors import MotionFileError
 from app.io.xsens_detect import detect_xsens_format
 
-from .catalog import Catalog, DocumentRecord
+from .catalog import CATALOG_NAME, Catalog, CatalogDamaged, DocumentRecord
+from .isolation import probe_native_reader
+from .lock import library_writer
 from .extract import file_features, hash_of_motion
 from .labels import parse_labels
 from .store import open_feature_file, remove_other_generations, write_generation
@@ -44,11 +51,13 @@ class IndexReport:
     failed: dict = field(default_factory=dict)  # path -> problem
     stopped: bool = False
     rate: float = LIBRARY_RATE
+    repaired: str = ""  # what was wrong with a damaged library this run rebuilt
 
     def summary(self) -> str:
         text = (f"{len(self.added)} added, {len(self.updated)} updated, {len(self.unchanged)} unchanged, "
                 f"{len(self.removed)} removed, {len(self.failed)} failed")
-        return text + (" (stopped early; the rest is not indexed)" if self.stopped else "")
+        text += " (stopped early; the rest is not indexed)" if self.stopped else ""
+        return text + (f"; the damaged library was rebuilt ({self.repaired[:120]})" if self.repaired else "")
 
 
 def discover(root: str | Path) -> list[Path]:
@@ -127,6 +136,47 @@ def index_folder(root: str | Path, library: str | Path, *, rate: float | None = 
     root, library = Path(root), Path(library)
     if not root.exists():
         raise MotionFileError(root, "no such folder or file to index")
+    with library_writer(library):
+        repaired = _repair_if_damaged(library)
+        report = _index_locked(root, library, rate, feature_sets, mapping, placements, progress, should_stop,
+                               select)
+        report.repaired = repaired
+    return report
+
+
+def _store_is_sound(library: Path) -> bool:
+    """Whether every feature file of the current generation opens and covers its catalog rows."""
+    with Catalog(library) as catalog:
+        generation = catalog.generation
+        for fs in catalog.feature_sets():
+            rows = catalog.segments(fs).values()
+            store = open_feature_file(library, fs, generation)
+            if any(start < 0 or stop > len(store) or stop < start for start, stop in rows):
+                return False
+            if not np.isfinite(store).all():
+                return False
+    return True
+
+
+def _repair_if_damaged(library: Path) -> str:
+    """Move a damaged catalog (and its feature files) aside so this run rebuilds the library from its
+    sources; returns what was wrong ("" for a sound library).  The damaged files are kept, renamed
+    ``*.damaged``, never deleted: they may still be worth a look."""
+    try:
+        if not (library / CATALOG_NAME).exists() or _store_is_sound(library):
+            return ""
+        problem = "the feature store does not match the catalog"
+    except (CatalogDamaged, sqlite3.DatabaseError, OSError, ValueError) as exc:
+        problem = str(exc)
+    stamp = time.strftime("%Y%m%dT%H%M%S")
+    for path in [library / CATALOG_NAME, *sorted((library / "features").glob("*.npy"))]:
+        if path.exists():
+            os.replace(path, path.with_name(f"{path.name}.{stamp}.damaged"))
+    return problem
+
+
+def _index_locked(root: Path, library: Path, rate, feature_sets, mapping, placements, progress, should_stop,
+                  select) -> IndexReport:
     report = IndexReport()
     with Catalog(library) as catalog:
         if rate is not None and catalog.rate is not None and float(rate) != catalog.rate:
@@ -159,6 +209,7 @@ def index_folder(root: str | Path, library: str | Path, *, rate: float | None = 
                     report.unchanged.append(key)
                     message = f"unchanged: {path}"
                 else:
+                    probe_native_reader(path)  # a file that crashes ezc3d fails alone, the run goes on
                     extracted = file_features(path, feature_sets, rate, mapping=mapping, placements=placements)
                     labels = parse_labels(path, root if root.is_dir() else None)
                     frames = len(next(iter(extracted.sequences.values())))
@@ -195,5 +246,5 @@ def index_folder(root: str | Path, library: str | Path, *, rate: float | None = 
                         for r in kept]
         forget = [p for p in done_paths if p not in failures] + report.removed
         catalog.commit_generation(rate, generation, [replace(r, id=None) for r in kept], segments, failures, forget)
-    remove_other_generations(library, generation)
+        remove_other_generations(library, generation)
     return report

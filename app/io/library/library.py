@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sqlite3
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -12,7 +13,7 @@ from app.core.dtw import DtwLibrary
 from app.core.features import FEATURE_SETS
 from app.io.errors import MotionFileError
 
-from .catalog import CATALOG_NAME, Catalog, DocumentRecord
+from .catalog import CATALOG_NAME, Catalog, CatalogDamaged, DocumentRecord, damaged
 from .store import open_feature_file
 
 
@@ -83,12 +84,15 @@ class MotionLibrary:
         if not is_library(self.folder):
             raise MotionFileError(self.folder, "is not a motion library (no catalog.sqlite); "
                                                "make one with: xmodal index DIR --out LIB")
-        with Catalog(self.folder) as catalog:
-            self.rate = catalog.rate
-            self.generation = catalog.generation
-            self.documents: list[DocumentRecord] = catalog.documents()
-            self._segments = {fs: catalog.segments(fs) for fs in FEATURE_SETS}
-            self.failures = catalog.failures()
+        try:
+            with Catalog(self.folder) as catalog:
+                self.rate = catalog.rate
+                self.generation = catalog.generation
+                self.documents: list[DocumentRecord] = catalog.documents()
+                self._segments = {fs: catalog.segments(fs) for fs in FEATURE_SETS}
+                self.failures = catalog.failures()
+        except (CatalogDamaged, sqlite3.DatabaseError) as exc:
+            raise MotionFileError(self.folder, damaged(str(exc))) from None
         if self.rate is None:
             raise MotionFileError(self.folder, "the library was never completely written; index it again")
 
@@ -103,11 +107,13 @@ class MotionLibrary:
         try:
             store = open_feature_file(self.folder, feature_set, self.generation)
         except (OSError, ValueError) as exc:
-            raise MotionFileError(self.folder, str(exc)) from None
+            raise MotionFileError(self.folder, damaged(str(exc))) from None
         sequences = [store[segments[d.id][0]:segments[d.id][1]] for d in records]
-        if any(len(s) != d.frames for s, d in zip(sequences, records)):
-            raise MotionFileError(self.folder, f"the {feature_set} feature store does not match the catalog; "
-                                               "index the library again")
+        if any(len(s) != d.frames or segments[d.id][0] < 0 for s, d in zip(sequences, records)):
+            raise MotionFileError(self.folder, damaged(f"the {feature_set} feature store does not match the catalog"))
+        if not np.isfinite(store).all():  # features are finite by construction; NaN/inf means damage
+            raise MotionFileError(self.folder, damaged(f"the {feature_set} feature store holds values that are "
+                                                       "not numbers"))
         rows = np.array([segments[d.id] for d in records], dtype=np.int64)
         adjacent = bool(np.all(rows[1:, 0] == rows[:-1, 1]))
         store_rows = None

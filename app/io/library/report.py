@@ -20,12 +20,13 @@ import numpy as np
 
 from app.core.features import FEATURE_SETS
 from app.core.retrieval import Evaluation
+from app.io.atomic import atomic_write
 
 SET_TITLES = {"a": "v_a", "ahat": "v_â", "ghat": "v_ĝ"}
 
 
 def _csv(path: Path, header, rows) -> Path:
-    with open(path, "w", encoding="utf-8", newline="") as handle:
+    with atomic_write(path, newline="") as handle:
         writer = csv.writer(handle)
         writer.writerow(header)
         writer.writerows(rows)

@@ -14,10 +14,11 @@ instruction, and four significant digits more than the features' own accuracy
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
+
+from app.io.atomic import commit, temporary_path
 
 STORE_DTYPE = np.float32
 
@@ -58,34 +59,54 @@ def write_generation(folder: str | Path, generation: int, feature_sets, sequence
         if total == 0:
             continue  # numpy cannot map an empty array; no document has this set
         target = feature_file(folder, fs, generation)
-        partial = target.with_suffix(".partial")
-        out = np.lib.format.open_memmap(partial, mode="w+", dtype=STORE_DTYPE, shape=(total, dims.pop()))
-        row = 0
-        for k, a in arrays:
-            out[row:row + len(a)] = a
-            segments[k][fs] = (row, row + len(a))
-            row += len(a)
-        out.flush()
-        del out
-        os.replace(partial, target)
+        partial = temporary_path(target, ".partial")  # unique per run: never another run's file
+        try:
+            out = np.lib.format.open_memmap(partial, mode="w+", dtype=STORE_DTYPE, shape=(total, dims.pop()))
+            row = 0
+            for k, a in arrays:
+                out[row:row + len(a)] = a
+                segments[k][fs] = (row, row + len(a))
+                row += len(a)
+            out.flush()
+            del out
+            commit(partial, target)  # fsync, rename, fsync of the folder
+        except BaseException:
+            partial.unlink(missing_ok=True)
+            raise
     return segments
 
 
 def open_feature_file(folder: str | Path, feature_set: str, generation: int) -> np.ndarray:
-    """The store array of ``feature_set``, memory-mapped read-only (T_total, d) float32."""
+    """The store array of ``feature_set``, memory-mapped read-only (T_total, d) float32.
+
+    Raises
+    ------
+    FileNotFoundError
+        The file is missing.
+    ValueError
+        The file is empty, its ``.npy`` header is damaged, or it does not hold a 2-D float32
+        array of the size its header says (numpy would otherwise map a short file and fail later).
+    """
     path = feature_file(folder, feature_set, generation)
-    if not path.exists():
-        raise FileNotFoundError(f"{path}: the feature store file is missing (re-index the library)")
+    if not path.is_file():
+        raise FileNotFoundError(f"the feature store file {path.name} is missing")
     if path.stat().st_size == 0:
-        raise ValueError(f"{path}: the feature store file is empty")
-    return np.load(path, mmap_mode="r")
+        raise ValueError(f"the feature store file {path.name} is empty")
+    try:
+        array = np.load(path, mmap_mode="r", allow_pickle=False)
+    except (ValueError, OSError, EOFError, SyntaxError) as exc:
+        raise ValueError(f"the feature store file {path.name} cannot be opened ({str(exc)[:80]})") from None
+    if not isinstance(array, np.ndarray) or array.ndim != 2 or array.dtype != STORE_DTYPE:
+        raise ValueError(f"the feature store file {path.name} does not hold a 2-D float32 table")
+    return array
 
 
 def remove_other_generations(folder: str | Path, keep: int) -> None:
-    """Delete store files (and partial writes) of every generation but ``keep``."""
+    """Delete store files (and partial writes) of every generation but ``keep``; call it only
+    while holding the writer lock (:mod:`.lock`), so no other run's partial file is in use."""
     features = Path(folder) / "features"
     if not features.is_dir():
         return
     for path in features.iterdir():
-        if path.suffix == ".partial" or (path.suffix == ".npy" and not path.stem.endswith(f".g{keep}")):
+        if path.name.endswith(".partial") or (path.suffix == ".npy" and not path.stem.endswith(f".g{keep}")):
             path.unlink(missing_ok=True)

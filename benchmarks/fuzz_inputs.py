@@ -1,0 +1,217 @@
+"""Run the fuzz corpus (:mod:`fuzz_corpus`) through the ``xmodal`` command and count the outcomes.
+
+Run from the repository root::
+
+    python benchmarks/fuzz_inputs.py --cases 2000          # the full corpus, spread over the families
+    python benchmarks/fuzz_inputs.py --cases 100 --family amc_asf --keep /tmp/bad   # keep failing cases
+
+Each case is a folder of files, one of them mutated, and the command line that
+reads it (``xmodal info FILE``, ``replay LOG``, ``query``/``index`` on a damaged
+library).  Outcomes: ``accepted`` (exit 0 or replay's 1 "no sample"), ``refused``
+(exit 2, one line of at most 300 characters naming the file, nothing before it),
+and the defects ``segfault`` (any signal), ``exit3``, ``hang`` (over ``--timeout``
+seconds), ``long`` (a message over 300 characters or over one line), ``warnings``
+(anything printed before the error, e.g. a numpy RuntimeWarning), ``wrong_file``
+(the message does not name the case's file), ``other`` (any other exit status).
+
+``--mode exec`` (default) starts ``python -m app ARGS`` for every case, exactly
+what a user runs.  ``--mode fork`` forks each case from one interpreter that has
+already imported xmodal and calls the same ``app.main.main(ARGS)`` in the
+child (its own process, so a segfault kills only the child), which saves the
+~1.5 s of numpy/scipy imports per case; use it for quick rounds.  Every case
+runs with its address space limited to ``--memory`` GB, so a reader that
+allocates by what a file claims shows as ``exit3`` (MemoryError), not a
+swapping machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import collections
+import os
+import resource
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(REPO))
+sys.path.insert(0, str(REPO / "benchmarks"))
+
+import fuzz_corpus  # noqa: E402
+
+OUTCOMES = ("accepted", "refused", "segfault", "exit3", "hang", "long", "warnings", "wrong_file", "other")
+MAX_MESSAGE = 300
+
+
+def classify(case, returncode: int | None, stderr: str) -> str:
+    """The outcome of one case from its exit status and standard error."""
+    if returncode is None:
+        return "hang"
+    if returncode < 0 or returncode >= 128:
+        return "segfault"
+    if returncode == 3:
+        return "exit3"
+    lines = [line for line in stderr.splitlines() if line.strip()]
+    if returncode == 0 or (returncode == 1 and case.argv[0] == "replay"):
+        return "warnings" if any("Warning" in line for line in lines) else "accepted"
+    if returncode != 2:
+        return "other"
+    if case.argv[0] == "index":  # index prints progress lines; the error is the last one
+        lines = lines[-1:]
+    if len(lines) != 1:
+        return "warnings" if len(lines) > 1 and "error" in lines[-1] else "long"
+    if len(lines[0]) > MAX_MESSAGE:
+        return "long"
+    names = [Path(a).name for a in case.argv[1:] if "{dir}" in a or "/" in a]
+    return "refused" if any(n and n in lines[0] for n in names) else "wrong_file"
+
+
+def _limit_memory(gigabytes: float) -> None:
+    limit = int(gigabytes * 2**30)
+    resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+
+
+def _materialise(case, folder: Path) -> list[str]:
+    for name, data in case.files.items():
+        (folder / name).write_bytes(data)
+    if case.special is not None:
+        case.special(folder)
+    return [a.replace("{dir}", str(folder)) for a in case.argv]
+
+
+def run_exec(case, folder: Path, timeout: float, memory: float) -> tuple[int | None, str]:
+    argv = _materialise(case, folder)
+    try:
+        done = subprocess.run([sys.executable, "-m", "app", *argv], cwd=REPO, stdin=subprocess.DEVNULL,
+                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, timeout=timeout,
+                              preexec_fn=lambda: _limit_memory(memory))
+    except subprocess.TimeoutExpired:
+        return None, ""
+    return done.returncode, done.stderr.decode("utf-8", "replace")
+
+
+def run_fork(case, folder: Path, timeout: float, memory: float) -> tuple[int | None, str]:
+    argv = _materialise(case, folder)
+    err_path = folder / ".stderr"
+    pid = os.fork()
+    if pid == 0:
+        code = 1
+        try:
+            _limit_memory(memory)
+            out = os.open(os.devnull, os.O_WRONLY)
+            err = os.open(err_path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC)
+            os.dup2(out, 1)
+            os.dup2(err, 2)
+            from app.main import main
+            try:
+                code = main(argv)
+            except SystemExit as exc:
+                code = exc.code if isinstance(exc.code, int) else 1
+            except BaseException:  # noqa: BLE001 -- what `python -m app` does with an uncaught exception
+                import traceback
+                traceback.print_exc()
+                code = 1
+            sys.stdout.flush()
+            sys.stderr.flush()
+        finally:
+            os._exit(code)
+    deadline = time.monotonic() + timeout
+    while True:
+        done, status = os.waitpid(pid, os.WNOHANG)
+        if done:
+            break
+        if time.monotonic() > deadline:
+            os.kill(pid, 9)
+            os.waitpid(pid, 0)
+            return None, ""
+        time.sleep(0.01)
+    code = -os.WTERMSIG(status) if os.WIFSIGNALED(status) else os.WEXITSTATUS(status)
+    return code, err_path.read_text("utf-8", "replace") if err_path.exists() else ""
+
+
+def build_library(src: dict, folder: Path) -> None:
+    """A small library of three HDM05 cut AMC files (with their ASF) for the library family."""
+    docs = folder / "docs"
+    (docs / "asf").mkdir(parents=True)
+    cut = fuzz_corpus.DATA / "hdm05" / "cut_amc"
+    for path in sorted(cut.rglob("HDM_dg_*.amc"), key=lambda p: p.stat().st_size)[:3]:
+        shutil.copy(path, docs / path.name)
+    shutil.copy(fuzz_corpus.DATA / "hdm05" / "asf" / "HDM_dg.asf", docs / "asf" / "HDM_dg.asf")
+    subprocess.run([sys.executable, "-m", "app", "index", str(docs), "--out", str(folder / "lib"), "--quiet"],
+                   cwd=REPO, check=True, stdout=subprocess.DEVNULL)
+    src["library"], src["library_query"] = folder / "lib", sorted(docs.glob("*.amc"))[0]
+
+
+def cases(families: list[str], total: int, seed: int, src: dict):
+    per = max(total // len(families), 1)
+    for family in families:
+        for number in range(per):
+            yield fuzz_corpus.FAMILIES[family](src, seed, number)
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--cases", type=int, default=400, help="total cases, spread evenly over the families")
+    parser.add_argument("--family", action="append", choices=sorted(fuzz_corpus.FAMILIES),
+                        help="only these families (repeatable)")
+    parser.add_argument("--seed", type=int, default=10)
+    parser.add_argument("--mode", choices=("exec", "fork"), default="exec")
+    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--timeout", type=float, default=60.0, help="seconds before a case counts as a hang")
+    parser.add_argument("--memory", type=float, default=4.0, help="address-space limit per case, GB")
+    parser.add_argument("--keep", type=Path, help="copy the folder of every defective case here")
+    args = parser.parse_args()
+    families = args.family or list(fuzz_corpus.FAMILIES)
+    src = fuzz_corpus.sources()
+    work = Path(tempfile.mkdtemp(prefix="xmodal-fuzz-"))
+    if "library" in families:
+        build_library(src, work / "library-source")
+    if args.mode == "fork":
+        import app.commands.info  # noqa: F401 -- the imports every case would repeat
+        import app.io.loader  # noqa: F401
+        import app.main  # noqa: F401
+    runner = run_fork if args.mode == "fork" else run_exec
+    counts: dict = collections.defaultdict(collections.Counter)
+    defects = []
+    start = time.perf_counter()
+
+    def one(case):
+        folder = work / f"{case.family}-{case.number}"
+        folder.mkdir()
+        code, stderr = runner(case, folder, args.timeout, args.memory)
+        outcome = classify(case, code, stderr)
+        if outcome not in ("accepted", "refused") and args.keep:
+            shutil.copytree(folder, args.keep / folder.name, symlinks=True, dirs_exist_ok=True)
+        shutil.rmtree(folder, ignore_errors=True)
+        return case, outcome, code, stderr
+
+    with ThreadPoolExecutor(args.jobs) as pool:  # threads only wait for the child processes
+        for case, outcome, code, stderr in pool.map(one, cases(families, args.cases, args.seed, src)):
+            counts[case.family][outcome] += 1
+            if outcome not in ("accepted", "refused"):
+                defects.append((case, outcome, code, stderr))
+    shutil.rmtree(work, ignore_errors=True)
+    seconds = time.perf_counter() - start
+    width = max(len(f) for f in families) + 2
+    print(f"{'family':<{width}}{'cases':>6}" + "".join(f"{o:>11}" for o in OUTCOMES))
+    total = collections.Counter()
+    for family in families:
+        row = counts[family]
+        total.update(row)
+        print(f"{family:<{width}}{sum(row.values()):>6}" + "".join(f"{row[o]:>11}" for o in OUTCOMES))
+    print(f"{'all':<{width}}{sum(total.values()):>6}" + "".join(f"{total[o]:>11}" for o in OUTCOMES))
+    print(f"{sum(total.values())} cases in {seconds:.0f} s (mode {args.mode}, {args.jobs} jobs, seed {args.seed}); "
+          f"load {os.getloadavg()[0]:.1f}")
+    for case, outcome, code, stderr in defects[:40]:
+        last = (stderr.strip().splitlines() or [""])[-1]
+        print(f"  {outcome:<10} {case.family} #{case.number} ({case.what[:70]}) exit {code}: {last[:160]}")
+    return 1 if defects else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
