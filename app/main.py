@@ -13,6 +13,7 @@ import importlib
 import os
 import pkgutil
 import sys
+import warnings
 
 import app.commands
 from app import __version__
@@ -58,6 +59,18 @@ def _open_window(argv: list[str]) -> int:
     return gui.launch(argv)
 
 
+def _report_warnings(caught) -> None:
+    """Warnings of a command that succeeded, one short line each (at most three), instead of
+    Python's two-line dump with a source line."""
+    seen = []
+    for item in caught:
+        text = " ".join(str(item.message).split())[:200]
+        if text not in seen:
+            seen.append(text)
+    for text in seen[:3]:
+        print(f"xmodal: note: {text}", file=sys.stderr)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run xmodal; returns the process exit code."""
     argv = sys.argv[1:] if argv is None else list(argv)
@@ -72,8 +85,14 @@ def main(argv: list[str] | None = None) -> int:
         return _open_window([])
     from app.io.errors import MotionFileError
     try:
-        return int(args._run(args) or 0)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("default")
+            code = int(args._run(args) or 0)
+        _report_warnings(caught)
+        return code
     except MotionFileError as exc:
+        # The error says what is wrong with the file; numerical warnings met on the way
+        # (nan in a damaged file, say) would only bury it, so they are dropped.
         print(f"xmodal: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

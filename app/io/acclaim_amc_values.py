@@ -20,9 +20,10 @@ from pathlib import Path
 import numpy as np
 
 from app.core.skeleton import Skeleton
-from app.io.acclaim_text import AcclaimText, Line
-from app.io.errors import MotionFileError
+from app.io.acclaim_text import MAX_VALUE, AcclaimText, Line
+from app.io.errors import MotionFileError, short_quote
 
+MAX_FRAME = 2**31 - 1  # frame numbers are stored as int32 downstream (first_frame)
 _FRAME_LINE = re.compile(r"^[ \t]*\d+[ \t]*\r?$", re.M)
 
 
@@ -115,9 +116,11 @@ def _parse_regular(body: str, skeleton: Skeleton):
             for k in range(n):
                 values[b][:, k] = np.fromiter(map(float, tokens[offset + 1 + k::width]), float, n_frames)
             offset += 1 + n
-    except ValueError:
+    except (ValueError, OverflowError):
         return None
-    if not np.array_equal(frames, frames[0] + np.arange(n_frames)):
+    if not all(np.all(np.abs(v) <= MAX_VALUE) for v in values):
+        return None  # the slow path names the line of the nan, inf or absurd value
+    if frames[0] > MAX_FRAME or not np.array_equal(frames, frames[0] + np.arange(n_frames)):
         return None
     return int(frames[0]), values
 
@@ -130,7 +133,9 @@ def _parse_lines(text: AcclaimText, first_line: int, skeleton: Skeleton, fully_s
         if line.number < first_line or line.tokens[0].startswith(":"):
             continue
         if len(line.tokens) == 1 and line.tokens[0].isdigit():
-            number = int(line.tokens[0])
+            number = int(line.tokens[0]) if len(line.tokens[0]) <= 12 else MAX_FRAME + 1
+            if number > MAX_FRAME:
+                text.fail(line, f"frame number {short_quote(line.tokens[0])} is beyond {MAX_FRAME}")
             if frames and number != frames[-1][0] + 1:
                 text.fail(line, f"frame {number} follows frame {frames[-1][0]}; frame numbers "
                                 "must count up by one")

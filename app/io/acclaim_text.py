@@ -10,7 +10,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from app.io.errors import MotionFileError
+from app.io.errors import MotionFileError, check_regular_file, short_quote
+
+# No angle (degrees) or length (ASF units) in a motion file comes near this; beyond it, trigonometry and
+# products lose all precision or overflow, so such a value is damage.
+MAX_VALUE = 1e9
 
 
 @dataclass(frozen=True)
@@ -24,6 +28,7 @@ class Line:
 def read_latin1(path: str | Path, kind: str) -> str:
     """Whole file as text; MotionFileError when it is missing or unreadable."""
     path = Path(path)
+    check_regular_file(path, f"a {kind} file")
     try:
         return path.read_bytes().decode("latin-1")
     except FileNotFoundError:
@@ -59,10 +64,14 @@ class AcclaimText:
         if len(values) != count:
             self.fail(line, f"expected {count} number{'s' if count != 1 else ''}, found {len(values)}")
         try:
-            return [float(v) for v in values]
+            numbers = [float(v) for v in values]
         except ValueError:
             bad = next(v for v in values if not _is_float(v))
-            self.fail(line, f"{bad!r} is not a number")
+            self.fail(line, f"{short_quote(bad)} is not a number")
+        for v, number in zip(values, numbers):
+            if not abs(number) <= MAX_VALUE:  # also catches nan
+                self.fail(line, f"{short_quote(v)} is not a usable value (not finite, or beyond {MAX_VALUE:g})")
+        return numbers
 
     def sections(self) -> dict[str, list[Line]]:
         """``{":keyword": lines}``; words after the keyword on its own line

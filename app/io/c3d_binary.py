@@ -21,7 +21,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from app.io.c3d_params import ezc3d_frame_layout, parse_parameters
-from app.io.errors import MotionFileError
+from app.io.errors import MotionFileError, check_regular_file
 
 BLOCK = 512
 C3D_KEY = 0x50
@@ -113,6 +113,7 @@ def _read_prefix(path: Path) -> tuple[bytes, int]:
         raise MotionFileError(path, "the file does not exist")
     if path.is_dir():
         raise MotionFileError(path, "this is a folder, not a C3D file")
+    check_regular_file(path, "a C3D file")
     try:
         size = path.stat().st_size
         with path.open("rb") as fh:

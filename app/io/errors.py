@@ -2,7 +2,28 @@
 
 from __future__ import annotations
 
+import re
+import stat
 from pathlib import Path
+
+MAX_MESSAGE = 300  # characters of "path: problem", the most a user should have to read
+MAX_QUOTE = 40  # characters of a quoted bad token
+_QUOTED = re.compile(r"'([^'\n]{%d,})'" % (MAX_QUOTE + 1))
+
+
+def short_quote(token: object) -> str:
+    """``repr`` of a token from a file, cut to :data:`MAX_QUOTE` characters (a damaged file can hold a
+    "number" megabytes long)."""
+    text = repr(str(token))
+    return text if len(text) <= MAX_QUOTE else text[:MAX_QUOTE - 4] + "...'"
+
+
+def _shorten(path: str, problem: str) -> str:
+    """The problem with long quoted tokens cut and the whole message kept within MAX_MESSAGE."""
+    problem = " ".join(problem.split())  # one line, whatever a library put in its message
+    problem = _QUOTED.sub(lambda m: short_quote(m.group(1)), problem)
+    room = max(MAX_MESSAGE - len(path) - 2, 60)
+    return problem if len(problem) <= room else problem[:room - 3] + "..."
 
 
 class MotionFileError(Exception):
@@ -18,8 +39,26 @@ class MotionFileError(Exception):
 
     def __init__(self, path: str | Path, problem: str):
         self.path = str(path)
-        self.problem = problem
-        super().__init__(f"{self.path}: {problem}")
+        self.problem = _shorten(self.path, str(problem))
+        super().__init__(f"{self.path}: {self.problem}")
+
+
+def check_regular_file(path: str | Path, what: str = "the file") -> int:
+    """The size in bytes of ``path``; :class:`MotionFileError` when it is missing, a folder, or not a
+    regular file (a FIFO or device would block or never end, so it is refused before it is opened)."""
+    path = Path(path)
+    try:
+        info = path.stat()
+    except FileNotFoundError:
+        raise MotionFileError(path, f"{what} does not exist") from None
+    except OSError as exc:
+        raise MotionFileError(path, f"{what} cannot be read ({exc.strerror or exc})") from None
+    if stat.S_ISDIR(info.st_mode):
+        raise MotionFileError(path, f"expected {what} but this is a folder")
+    if not stat.S_ISREG(info.st_mode):
+        kind = "a FIFO" if stat.S_ISFIFO(info.st_mode) else "a device or socket"
+        raise MotionFileError(path, f"expected {what} but this is {kind}, not a regular file")
+    return info.st_size
 
 
 def read_toml(path: str | Path, what: str) -> dict:
@@ -28,6 +67,7 @@ def read_toml(path: str | Path, what: str) -> dict:
     import tomllib
 
     path = Path(path)
+    check_regular_file(path, what)
     try:
         return tomllib.loads(path.read_text(encoding="utf-8"))
     except OSError as exc:

@@ -22,7 +22,7 @@ from app.core.motion import MarkerMotion
 from app.core.placements import PlacementSet
 from app.core.skeleton import SkeletonMotion
 from app.core.virtual_sensors import virtual_sensors
-from app.io.errors import MotionFileError
+from app.io.errors import MotionFileError, check_regular_file
 
 Motion = MarkerMotion | SkeletonMotion | InertialRecording
 
@@ -52,9 +52,14 @@ def load_motion(path: str | Path, *, skeleton: str | Path | None = None, rate: f
     path = Path(path)
     if not path.exists():
         raise MotionFileError(path, "no such file or folder")
+    if rate is not None and not 0 < rate < float("inf"):
+        raise MotionFileError(path, f"the rate given for it ({rate:g} Hz) is not a positive number")
     if path.is_dir():
         from app.io.xsens_trial import read_xsens_trial
         return read_xsens_trial(path, mapping, rate=rate)
+    check_regular_file(path, "a motion file")  # before anything opens it: a FIFO would block
+    if skeleton is not None:
+        check_regular_file(skeleton, "an ASF skeleton file")
     suffix = path.suffix.lower()
     if suffix == ".c3d":
         from app.io.c3d import read_c3d

@@ -6,6 +6,8 @@ settings ``.csv``), so :func:`detect_xsens_format` reads the first lines.
 
 from __future__ import annotations
 
+import os
+import stat
 from pathlib import Path
 
 _SNIFF_BYTES = 8192
@@ -26,6 +28,8 @@ def detect_xsens_format(path) -> str | None:
         file is not one of these (or cannot be read).
     """
     try:
+        if not stat.S_ISREG(os.stat(path).st_mode):
+            return None  # a FIFO or device would block the read
         with open(path, "rb") as handle:
             head = handle.read(_SNIFF_BYTES)
     except OSError:

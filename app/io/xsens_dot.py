@@ -90,7 +90,7 @@ def read_xsens_dot(path, *, rate: float | None = None, name: str | None = None) 
             raise UnknownRateError(path, "the sampling rate is unknown: no OutputRate line and no SampleTimeFine "
                                          "values; pass it explicitly, e.g. read_xsens_dot(path, rate=60.0)")
         found, rate_source = float(rate), "argument"
-    counter, signals, dropped = place_on_grid(counter, signals)
+    counter, signals, dropped = place_on_grid(counter, signals, path)
     quat, free = signals[:, :4], signals[:, 4:]
     acc = rotate_inverse(quat, free + GRAVITY)
     nan3 = np.full_like(acc, np.nan)

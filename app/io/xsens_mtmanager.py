@@ -157,7 +157,7 @@ def read_mtmanager(path, *, rate: float | None = None, name: str | None = None) 
     signals = np.hstack([_vectors(table, ACC), _vectors(table, GYR), _vectors(table, MAG), quat])
     if keep is not None:
         signals = signals[keep]
-        counter, signals, dropped = place_on_grid(counter, signals)
+        counter, signals, dropped = place_on_grid(counter, signals, path)
     device_id = device_id_from_header(header) or device_id_from_filename(path)
     sensor_name = name or header.get(BODY_PLACE_KEY) or device_id or path.stem
     track = SensorTrack(name=sensor_name, acc=signals[:, 0:3], gyr=signals[:, 3:6], mag=signals[:, 6:9],

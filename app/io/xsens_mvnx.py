@@ -27,7 +27,7 @@ import numpy as np
 from app.core.inertial import InertialRecording, SensorTrack
 from app.core.motion import Provenance
 from app.core.rotations import rotate_inverse
-from app.io.errors import MotionFileError
+from app.io.errors import MotionFileError, check_regular_file, short_quote
 from app.io.xsens_names import body_place
 from app.io.xsens_table import place_on_grid
 
@@ -52,6 +52,30 @@ def _parse(path: Path) -> ET.Element:
         raise MotionFileError(path, f"cannot be read ({exc.strerror or exc})") from None
     except ET.ParseError as exc:
         raise MotionFileError(path, f"is not valid XML ({exc})") from None
+    except (LookupError, ValueError, UnicodeError) as exc:  # e.g. encoding="UTF-1" in the XML declaration
+        raise MotionFileError(path, f"cannot be decoded ({exc})") from None
+
+
+def _index(path: Path, frame, default: int) -> int:
+    """A frame's ``index`` attribute as a whole number from 0 to 2**31 - 1."""
+    text = frame.get("index")
+    if text is None:
+        return default
+    if not text.strip().isdigit() or len(text.strip()) > 10 or int(text) >= 2**31:
+        raise MotionFileError(path, f"frame index {short_quote(text)} is not a whole number from 0 to {2**31 - 1}")
+    return int(text)
+
+
+def _number(path: Path, element, name: str, *, positive: bool = False) -> float:
+    text = element.get(name)
+    try:
+        value = float(text)
+    except (TypeError, ValueError):
+        raise MotionFileError(path, f"{name}={short_quote(text)} is not a number") from None
+    if not np.isfinite(value) or (positive and value <= 0):
+        raise MotionFileError(path, f"{name}={short_quote(text)} is not a {'positive ' if positive else ''}"
+                                    "finite number")
+    return value
 
 
 def _frames(path: Path, subject, n_sensors: int) -> tuple[np.ndarray, dict[str, np.ndarray]]:
@@ -71,13 +95,16 @@ def _frames(path: Path, subject, n_sensors: int) -> tuple[np.ndarray, dict[str, 
             try:
                 row = np.array(text.split(), dtype=float)
             except ValueError:
-                raise MotionFileError(path, f"frame {frame.get('index')}: {name} holds a value that is not a "
-                                            "number") from None
+                raise MotionFileError(path, f"frame {short_quote(frame.get('index'))}: {name} holds a value that "
+                                            "is not a number") from None
+            if not np.isfinite(row).all():
+                raise MotionFileError(path, f"frame {short_quote(frame.get('index'))}: {name} holds a value that "
+                                            "is not finite")
             if row.size != width * n_sensors:
-                raise MotionFileError(path, f"frame {frame.get('index')}: {name} has {row.size} values, "
+                raise MotionFileError(path, f"frame {short_quote(frame.get('index'))}: {name} has {row.size} values, "
                                             f"expected {width} for each of {n_sensors} sensors")
             data[name].append(row.reshape(n_sensors, width))
-        indices.append(int(frame.get("index", len(indices))))
+        indices.append(_index(path, frame, len(indices)))
     if not indices:
         raise MotionFileError(path, "has no frames of type 'normal' (no recorded samples)")
     stacked = {}
@@ -103,14 +130,15 @@ def read_mvnx(path) -> InertialRecording:
         global.
     """
     path = Path(path)
-    if not path.exists() or path.stat().st_size == 0:
-        raise MotionFileError(path, "does not exist" if not path.exists() else "is empty")
+    if check_regular_file(path, "an MVNX file") == 0:
+        raise MotionFileError(path, "is empty")
     root = _parse(path)
     if _local(root.tag) != "mvnx":
         raise MotionFileError(path, f"is not an MVNX file (root element <{_local(root.tag)}>)")
     subject = next(iter(_children(root, "subject")), None)
     if subject is None or subject.get("frameRate") is None:
         raise MotionFileError(path, "has no <subject frameRate=...>; the sampling rate is unknown")
+    rate = _number(path, subject, "frameRate", positive=True)
     sensors_el = next(iter(_children(subject, "sensors")), None)
     labels = [s.get("label") for s in _children(sensors_el, "sensor")] if sensors_el is not None else []
     if not labels:
@@ -134,7 +162,7 @@ def read_mvnx(path) -> InertialRecording:
         gyr = data["sensorAngularVelocity"][:, k] if "sensorAngularVelocity" in data else nan3
         mag = data["sensorMagneticField"][:, k] if "sensorMagneticField" in data else nan3
         block = np.hstack([acc, gyr, mag, quat, nan3 if free is None else free])[order][keep]
-        grid, block, dropped = place_on_grid(counter[keep], block)
+        grid, block, dropped = place_on_grid(counter[keep], block, path)
         tracks.append(SensorTrack(name=body_place(label), acc=block[:, 0:3], gyr=block[:, 3:6],
                                   mag=block[:, 6:9], quat=block[:, 9:13], counter=grid, device_id=label,
                                   global_acc=None if free is None else block[:, 13:16]))
@@ -144,6 +172,6 @@ def read_mvnx(path) -> InertialRecording:
                "configuration": subject.get("configuration"), "recording_date": subject.get("recDate"),
                "acc_source": "sensorAcceleration" if "sensorAcceleration" in data
                else "sensorFreeAcceleration + (0, 0, 9.81) rotated into the sensor frame"}
-    return InertialRecording(sensors=tuple(tracks), rate=float(subject.get("frameRate")),
+    return InertialRecording(sensors=tuple(tracks), rate=rate,
                              provenance=Provenance(source=str(path), format="mvnx",
                                                    subject=subject.get("label"), details=details))

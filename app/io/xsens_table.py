@@ -16,9 +16,10 @@ from pathlib import Path
 
 import numpy as np
 
-from app.io.errors import MotionFileError
+from app.io.errors import MotionFileError, check_regular_file, short_quote
 
 COUNTER_MODULUS = 65536  # Xsens PacketCounter / Counter are 16-bit and wrap
+MAX_MISSING_PER_SAMPLE = 16  # more missing samples per sample present than this is a damaged counter
 _RATE_PATTERN = re.compile(r"([0-9]+(?:\.[0-9]*)?)\s*Hz", re.IGNORECASE)
 _MISSING = {"", "nan", "-nan", "n/a", "na"}
 
@@ -67,6 +68,7 @@ def read_lines(path: Path) -> list[str]:
     UTF-8 (with or without BOM) is tried first; Xsens tools on Windows may
     write Latin-1 comments, which is the fallback.
     """
+    check_regular_file(path, "an Xsens text export")
     try:
         raw = Path(path).read_bytes()
     except OSError as exc:
@@ -119,7 +121,7 @@ def parse_table(path: Path, lines: list[str], header_index: int, sep: str) -> Te
                 truncated = True  # the recorder stopped mid-line; keep the complete samples
                 break
             raise MotionFileError(path, f"line {line_no} has {len(cells)} values, expected {n_cols} "
-                                        f"({', '.join(columns)})")
+                                        f"(one per column: {', '.join(columns[:4])}, ...)")
         row = []
         for col, cell in zip(columns, cells):
             cell = cell.strip()
@@ -127,10 +129,14 @@ def parse_table(path: Path, lines: list[str], header_index: int, sep: str) -> Te
                 row.append(np.nan)
                 continue
             try:
-                row.append(float(cell))
+                value = float(cell)
             except ValueError:
-                raise MotionFileError(path, f"line {line_no}, column {col}: {cell!r} is not a number"
-                                      ) from None
+                raise MotionFileError(path, f"line {line_no}, column {col[:40]}: {short_quote(cell)} "
+                                            "is not a number") from None
+            if value in (np.inf, -np.inf):
+                raise MotionFileError(path, f"line {line_no}, column {col[:40]}: {short_quote(cell)} "
+                                            "is not a finite number")
+            row.append(value)
         rows.append(row)
         numbers.append(line_no)
     if not rows:
@@ -169,6 +175,12 @@ def unwrap_counter(path: Path, raw: np.ndarray, line_numbers: np.ndarray,
     if not np.isfinite(raw).all():
         bad = int(line_numbers[np.flatnonzero(~np.isfinite(raw))[0]])
         raise MotionFileError(path, f"line {bad}: the sample counter is empty")
+    top = modulus if modulus is not None else 2**31
+    wrong = (raw < 0) | (raw >= top) | (raw != np.floor(raw))
+    if wrong.any():
+        k = int(np.flatnonzero(wrong)[0])
+        raise MotionFileError(path, f"line {int(line_numbers[k])}: the sample counter {raw[k]:.12g} is not a "
+                                    f"whole number from 0 to {top - 1}")
     raw = raw.astype(np.int64)
     steps = np.diff(raw)
     if modulus is not None:
@@ -187,7 +199,7 @@ def unwrap_counter(path: Path, raw: np.ndarray, line_numbers: np.ndarray,
     return counter[keep], keep
 
 
-def place_on_grid(counter: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
+def place_on_grid(counter: np.ndarray, values: np.ndarray, path=None) -> tuple[np.ndarray, np.ndarray, int]:
     """Put samples on a uniform counter grid; missing samples become NaN rows.
 
     Parameters
@@ -195,6 +207,9 @@ def place_on_grid(counter: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, 
     counter : (N,) int64
         Strictly increasing unwrapped counter.
     values : (N, C) float
+    path : path, optional
+        The file, named in the :class:`MotionFileError` raised when the counter spans more than
+        ``MAX_MISSING_PER_SAMPLE`` missing samples per sample held (ValueError without a path).
 
     Returns
     -------
@@ -204,6 +219,15 @@ def place_on_grid(counter: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, 
     dropped : int
         ``M - N``, the number of samples missing by the counter.
     """
+    span = int(counter[-1] - counter[0]) + 1
+    if span > MAX_MISSING_PER_SAMPLE * len(counter) + COUNTER_MODULUS:
+        # memory bounded by the file: each missing sample becomes a row, so a counter that claims
+        # millions of lost samples between a few lines is damage, not a recording
+        problem = (f"the sample counter spans {span} samples but the file holds {len(counter)}; "
+                   "the counter is damaged")
+        if path is None:
+            raise ValueError(problem)
+        raise MotionFileError(path, problem)
     grid = np.arange(counter[0], counter[-1] + 1, dtype=np.int64)
     out = np.full((len(grid), values.shape[1]), np.nan)
     out[counter - counter[0]] = values

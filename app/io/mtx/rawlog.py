@@ -24,7 +24,7 @@ from typing import Iterator
 from app.io.xbus.constants import MID
 from app.io.xbus.frames import build_frame
 
-from app.io.errors import MotionFileError
+from app.io.errors import MotionFileError, check_regular_file
 
 LOG_SUFFIX = ".xbus"
 
@@ -108,6 +108,7 @@ def iter_log_chunks(path, chunk_size: int = 1 << 20) -> Iterator[bytes]:
     Raises MotionFileError naming the file when it cannot be read.
     """
     path = Path(path)
+    check_regular_file(path, "a raw Xbus log")
     try:
         handle = open(path, "rb")
     except OSError as exc:

@@ -90,6 +90,7 @@ class CounterUnwrapper:
         self.dropped = 0
         self.gaps: list[tuple[int, int]] = []
         self.max_gaps = max_gaps
+        self.duplicates = 0  # samples dropped by :meth:`unwrap_dedup` as repeated
         self._last: int | None = None
 
     def unwrap(self, raw: np.ndarray) -> np.ndarray:
@@ -109,6 +110,40 @@ class CounterUnwrapper:
                 self.gaps.append((int(out[j] - steps[j]), int(steps[j] - 1)))
         self._last = int(out[-1])
         return out
+
+
+    def unwrap_dedup(self, raw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Like :meth:`unwrap` for a log read back: a counter that repeats or jumps back (by more
+        than half the 16-bit range forward) is a duplicated sample, not a wrap, so it is dropped
+        and counted in ``duplicates`` instead of becoming ~65,000 "dropped" samples.
+
+        Returns
+        -------
+        counter : (m,) int64
+            Unwrapped counters of the samples kept.
+        keep : (n,) bool
+            False for the duplicates.
+        """
+        raw = np.asarray(raw, dtype=np.int64) % COUNTER_MODULUS
+        keep = np.ones(raw.size, dtype=bool)
+        out = np.empty(raw.size, dtype=np.int64)
+        last = self._last
+        for k, value in enumerate(raw.tolist()):
+            if last is None:
+                last = value - 1
+            step = (value - last) % COUNTER_MODULUS
+            if step == 0 or step > COUNTER_MODULUS // 2:
+                keep[k] = False
+                self.duplicates += 1
+                continue
+            if step > 1:
+                self.dropped += step - 1
+                if len(self.gaps) < self.max_gaps:
+                    self.gaps.append((last, step - 1))
+            last += step
+            out[k] = last
+        self._last = last
+        return out[keep], keep
 
 
 def block_from_batch(batch: MtDataBatch, counter: np.ndarray, received: float) -> SampleBlock:
