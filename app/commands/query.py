@@ -6,7 +6,7 @@ import argparse
 import time
 from pathlib import Path
 
-from app.core.dtw_inputs import NORMALIZATIONS
+from app.core.dtw.inputs import NORMALIZATIONS
 from app.core.features import FEATURE_SETS
 
 HELP = "rank the documents of a motion library by DTW distance to a query recording (exact)"
@@ -36,7 +36,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from app.core.retrieval import rank
+    from app.core.retrieval.ranking import rank
     from app.io.errors import MotionFileError
     from app.io.library import MotionLibrary
     from app.io.library.extract import file_features
