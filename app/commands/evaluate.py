@@ -48,12 +48,12 @@ def _benchmark_inputs(args, progress):
     from app.core.retrieval.hdm05 import DATABASE_ACTORS, QUERY_ACTORS, paper_value
     from app.core.retrieval.simulation import QuerySimulation
     from app.io.errors import MotionFileError
-    from app.io.library.hdm05_benchmark import build_database, simulated_queries
+    from app.io.library.hdm05_benchmark import benchmark_library_folder, build_database, simulated_queries
     from app.paths import cache_dir
 
     if args.data is None:
         raise MotionFileError("--benchmark hdm05", "needs --data DIR (the HDM05 folder with cut_amc/)")
-    folder = args.library or cache_dir() / "hdm05-benchmark-library"
+    folder = args.library or benchmark_library_folder(args.data, cache_dir())  # one per data folder
     library, report = build_database(args.data, folder, progress=progress)
     print(f"database {folder}: {report.summary()}")
     setup = QuerySimulation(angle_deg=args.mounting_deg, offset_m=args.mounting_cm / 100.0)

@@ -32,6 +32,9 @@ def run(args: argparse.Namespace) -> int:
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stop.set())
     recorder = Recorder(args.port, args.out, rate=args.rate, mapping=mapping, baudrate=args.baud)
+    if recorder.renamed:
+        print(f"{args.out} holds a take already; recording into {recorder.out} instead (nothing is overwritten)",
+              file=sys.stderr)
     info = recorder.start()
     for line in info.lines():
         print(line, file=sys.stderr)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 from pathlib import Path
 
 import numpy as np
@@ -34,12 +35,38 @@ def _actor_of(path: Path) -> str:
     return parse_labels(path).actor
 
 
+def benchmark_library_folder(data, cache: str | Path) -> Path:
+    """The cached benchmark library for the data folder ``data``: one folder per data folder, keyed by
+    its real path and its contents (name, size and modification time of every AMC and ASF file), so a
+    second copy of the data, or changed data, never reuses another's documents."""
+    root = Path(data).resolve()
+    digest = hashlib.sha256(str(root).encode())
+    for path in sorted(root.rglob("*")):
+        if path.suffix.lower() in (".amc", ".asf") and path.is_file():
+            info = path.stat()
+            digest.update(f"\0{path.relative_to(root)}\0{info.st_size}\0{info.st_mtime_ns}".encode())
+    return Path(cache) / f"hdm05-benchmark-library-{digest.hexdigest()[:16]}"
+
+
 def build_database(data, library: str | Path, *, rate: float = LIBRARY_RATE, actors=DATABASE_ACTORS,
                    progress=None, should_stop=None) -> tuple[MotionLibrary, IndexReport]:
-    """Index the cut motions of ``actors`` (virtual sensors from the skeleton) into ``library``."""
-    report = index_folder(cut_folder(data), library, rate=rate, progress=progress, should_stop=should_stop,
+    """Index the cut motions of ``actors`` (virtual sensors from the skeleton) into ``library``.
+
+    Raises
+    ------
+    MotionFileError
+        ``library`` also holds documents from outside ``data`` (they would count as matches).
+    """
+    folder = cut_folder(data)
+    report = index_folder(folder, library, rate=rate, progress=progress, should_stop=should_stop,
                           select=lambda p: _actor_of(p) in actors)
-    return MotionLibrary(library), report
+    database = MotionLibrary(library)
+    inside = str(folder.resolve()).rstrip("/") + "/"
+    strangers = [d.path for d in database.documents if not d.path.startswith(inside)]
+    if strangers:
+        raise MotionFileError(library, f"holds {len(strangers)} documents from outside {folder} (e.g. "
+                                       f"{Path(strangers[0]).name}); build the benchmark in a new library folder")
+    return database, report
 
 
 def simulated_queries(data, *, rate: float = LIBRARY_RATE, actors=QUERY_ACTORS, setup=QuerySimulation(),

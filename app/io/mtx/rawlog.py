@@ -35,7 +35,7 @@ class RawLogWriter:
     Parameters
     ----------
     path : str or Path
-        The log file; created, or truncated if it exists.
+        The log file; created (an existing file is refused, never truncated).
     configuration_payload : bytes
         Payload of the Configuration message, written first as a frame.
     sync_interval : float
@@ -51,7 +51,11 @@ class RawLogWriter:
         self._last_sync = time.monotonic()
         try:
             self.path.parent.mkdir(parents=True, exist_ok=True)
-            self._fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+            # O_EXCL: a raw log is never replaced (the recorder picks a free take name first)
+            self._fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644)
+        except FileExistsError:
+            raise MotionFileError(self.path, "a raw log of this name exists already; it is not overwritten "
+                                             "(record into a new take)") from None
         except OSError as exc:
             raise MotionFileError(self.path, f"the raw log cannot be created ({exc.strerror or exc})") from None
         self.write(build_frame(MID.CONFIGURATION, configuration_payload))

@@ -75,6 +75,25 @@ class RecordResult:
         return out
 
 
+def free_take_folder(out: str | Path) -> Path:
+    """``out`` if it does not exist or is an empty folder, else the first free ``out-2``, ``out-3``, ...
+
+    A take is a folder named like its files, so recording into an existing take would replace its
+    raw log and exports; the next free name keeps both takes.
+    """
+    out = Path(out)
+
+    def free(path: Path) -> bool:
+        return not path.exists() or (path.is_dir() and not any(path.iterdir()))
+
+    if free(out):
+        return out
+    number = 2
+    while not free(out.with_name(f"{out.name}-{number}")):
+        number += 1
+    return out.with_name(f"{out.name}-{number}")
+
+
 class Recorder:
     """A recording from the device on ``port`` into the folder ``out``.
 
@@ -96,7 +115,8 @@ class Recorder:
     def __init__(self, port: str, out, *, rate: float = 100.0, mapping: dict[str, str] | None = None,
                  baudrate: int | None = None, keep_samples: bool = False, **session_options):
         self.port = port
-        self.out = Path(out)
+        self.requested_out = Path(out)
+        self.out = free_take_folder(self.requested_out)  # never into an existing take: nothing is overwritten
         self.rate = rate
         self.mapping = mapping
         self.session_options = dict(session_options, baudrate=baudrate)
@@ -126,6 +146,11 @@ class Recorder:
                        keep_samples=keep_samples)
         recorder.session, recorder.info, recorder.owns_session = session, session.info, False
         return recorder
+
+    @property
+    def renamed(self) -> bool:
+        """True when the requested take folder was taken and the recording went to the next free name."""
+        return self.out != self.requested_out
 
     @property
     def log_path(self) -> Path:

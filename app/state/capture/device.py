@@ -123,9 +123,11 @@ def bus_order_mapping(info: DeviceInfo) -> dict[str, str]:
 
 
 def start_recording(state, session: MtxSession, out: Path, mapping: dict[str, str]) -> Recorder:
-    """Write the mapping into the take folder, open its raw log and record from the next frame on."""
-    write_device_mapping(Path(out) / PLACES_FILE, mapping, title=f"{Path(out).name}, {session.port_name}")
+    """Write the mapping into the take folder, open its raw log and record from the next frame on.
+    An existing take is never touched: the recorder picks the next free folder name
+    (``recorder.out``, ``recorder.renamed``)."""
     recorder = Recorder.on_stream(session, out, mapping=mapping)
+    write_device_mapping(recorder.out / PLACES_FILE, mapping, title=f"{recorder.out.name}, {session.port_name}")
     recorder.start()
     return recorder
 

@@ -238,7 +238,8 @@ class CapturePanel(QWidget):
 
     def _on_recording_started(self, recorder) -> None:
         self.recorder = recorder
-        self.file_label.setText(f"writing {recorder.log_path}")
+        taken = f" ({recorder.requested_out.name} exists; new take)" if recorder.renamed else ""
+        self.file_label.setText(f"writing {recorder.log_path}{taken}")
         self._set_state("recording")
         self.preview.recorder = recorder
         if self.session.ended:  # lost while starting
