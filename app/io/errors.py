@@ -6,7 +6,8 @@ import re
 import stat
 from pathlib import Path
 
-MAX_MESSAGE = 300  # characters of "path: problem", the most a user should have to read
+MAX_MESSAGE = 300  # characters of "xmodal: error: path: problem", the most a user should have to read
+_PREFIX = len("xmodal: error: ")
 MAX_QUOTE = 40  # characters of a quoted bad token
 _QUOTED = re.compile(r"'([^'\n]{%d,})'" % (MAX_QUOTE + 1))
 
@@ -22,7 +23,7 @@ def _shorten(path: str, problem: str) -> str:
     """The problem with long quoted tokens cut and the whole message kept within MAX_MESSAGE."""
     problem = " ".join(problem.split())  # one line, whatever a library put in its message
     problem = _QUOTED.sub(lambda m: short_quote(m.group(1)), problem)
-    room = max(MAX_MESSAGE - len(path) - 2, 60)
+    room = max(MAX_MESSAGE - _PREFIX - len(path) - 2, 60)
     return problem if len(problem) <= room else problem[:room - 3] + "..."
 
 
