@@ -86,7 +86,7 @@ def _rate(path: Path, header: dict[str, str], table: TextTable, counter: np.ndar
                                 "SampleTimeFine values; pass it explicitly, e.g. read_mtmanager(path, rate=100.0)")
 
 
-def _orientation(table: TextTable) -> tuple[np.ndarray, str]:
+def _orientation(table: TextTable, path=None) -> tuple[np.ndarray, str]:
     n = len(table.values)
     for names in (QUAT_CURRENT, QUAT_LEGACY):
         if table.has(*names):
@@ -95,6 +95,13 @@ def _orientation(table: TextTable) -> tuple[np.ndarray, str]:
             return quat, "quaternion"
     if table.has(*MATRIX):
         matrices = table.block(MATRIX).reshape(n, 3, 3)
+        ok = np.isfinite(matrices).all(axis=(1, 2))
+        det = np.ones(n)
+        det[ok] = np.linalg.det(matrices[ok])
+        bad = np.flatnonzero(ok & ~((det > 0.5) & (det < 1.5)))  # a rotation has determinant 1
+        if bad.size:
+            raise MotionFileError(path or "the export", f"line {int(table.line_numbers[bad[0]])}: the rotation "
+                                  f"matrix Mat[i][j] is not a rotation (determinant {det[bad[0]]:.3g})")
         return from_matrices(matrices), "rotation matrix"
     return np.full((n, 4), np.nan), "none"
 
@@ -153,7 +160,7 @@ def read_mtmanager(path, *, rate: float | None = None, name: str | None = None) 
         counter, keep = unwrap_counter(path, table.column(counter_col), table.line_numbers)
         values = values[keep]
     found_rate, rate_source = _rate(path, header, table, counter, keep, rate)
-    quat, orientation_source = _orientation(table)
+    quat, orientation_source = _orientation(table, path)
     signals = np.hstack([_vectors(table, ACC), _vectors(table, GYR), _vectors(table, MAG), quat])
     if keep is not None:
         signals = signals[keep]
