@@ -77,8 +77,9 @@ def test_every_kind_of_real_file_gives_features(shared_data, tmp_path):
     out = tmp_path / "f.npz"
     assert main(["features", *map(str, files), "--set", "ghat", "--out", str(out)]) == 0
     data = np.load(out)
-    c3d, amc = data["HDM_dg_06-03_03_120"], None
-    assert c3d.shape[1] == 10  # both inputs share a stem: the later one wins, so check via CSV below
+    # both inputs share a stem: each is stored, named with its folder in front
+    c3d, amc = data["c3d-HDM_dg_06-03_03_120"], data["amc-HDM_dg_06-03_03_120"]
+    assert c3d.shape[1] == 10 and amc.shape == (202, 10)
     assert main(["features", str(files[1]), "--set", "ghat", "--out", str(tmp_path / "amc.csv")]) == 0
     amc = np.genfromtxt(tmp_path / "amc.csv", delimiter=",", skip_header=1)[:, 1:]
     assert amc.shape == (202, 10) and np.isfinite(amc).all()

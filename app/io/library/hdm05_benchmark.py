@@ -61,8 +61,8 @@ def build_database(data, library: str | Path, *, rate: float = LIBRARY_RATE, act
     report = index_folder(folder, library, rate=rate, progress=progress, should_stop=should_stop,
                           select=lambda p: _actor_of(p) in actors)
     database = MotionLibrary(library)
-    inside = str(folder.resolve()).rstrip("/") + "/"
-    strangers = [d.path for d in database.documents if not d.path.startswith(inside)]
+    this_run = set(report.added) | set(report.updated) | set(report.unchanged)  # found in ``folder`` now
+    strangers = [d.path for d in database.documents if d.path not in this_run]
     if strangers:
         raise MotionFileError(library, f"holds {len(strangers)} documents from outside {folder} (e.g. "
                                        f"{Path(strangers[0]).name}); build the benchmark in a new library folder")
