@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from app.core.inertial import InertialRecording
+from app.io.atomic import commit, temporary_path
 from app.io.errors import MotionFileError
 from app.io.xsens_mtmanager import ACC, BODY_PLACE_KEY, GYR, MAG, QUAT_CURRENT
 from app.io.xsens_table import COUNTER_MODULUS
@@ -97,10 +98,16 @@ class MtManagerStream:
         One file each, in this order.
     rate : float
         Sampling rate, Hz (the header's Update Rate).
+    atomic : bool
+        Write each file under a unique temporary name and rename it into place on :meth:`close`
+        (fsync'd, folder fsync'd), so an existing export of the same name is replaced only by a
+        complete one and :meth:`discard` never removes it (:func:`write_mtmanager`).  The live
+        recorder streams without it, so its exports are on disk while it records.
     """
 
-    def __init__(self, folder, *, stem: str, sensors, rate: float):
+    def __init__(self, folder, *, stem: str, sensors, rate: float, atomic: bool = False):
         self.folder = Path(folder)
+        self.atomic = atomic
         try:
             self.folder.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
@@ -110,8 +117,11 @@ class MtManagerStream:
             raise MotionFileError(self.folder, f"sensor names {[s.name for s in sensors]} give clashing file names")
         self.paths = tuple(self.folder / name for name in names)
         self._files = []
+        self._writing = self.paths
         try:
-            for path, sensor in zip(self.paths, sensors):
+            if atomic:
+                self._writing = tuple(temporary_path(path) for path in self.paths)
+            for path, sensor in zip(self._writing, sensors):
                 handle = self._open(path)
                 self._files.append(handle)
                 self._put(path, handle, "\n".join(_header(rate, sensor) + ["\t".join(COLUMNS)]) + "\n")
@@ -155,8 +165,25 @@ class MtManagerStream:
                 handle.close()
             except OSError as exc:
                 failed = failed or MotionFileError(path, f"cannot be written ({exc.strerror or exc})")
+        if failed is None and self.atomic:
+            try:
+                for temporary, path in zip(self._writing, self.paths):
+                    commit(temporary, path)
+            except OSError as exc:
+                failed = MotionFileError(self.folder, f"the exports cannot be renamed into place "
+                                                      f"({exc.strerror or exc})")
         if failed is not None:
+            if self.atomic:
+                self._remove(self._writing)
             raise failed
+
+    @staticmethod
+    def _remove(paths) -> None:
+        for path in paths:
+            try:
+                path.unlink(missing_ok=True)
+            except OSError:
+                pass
 
     def discard(self) -> None:
         """Close and remove the files (nothing was recorded, or they broke off)."""
@@ -165,17 +192,16 @@ class MtManagerStream:
                 handle.close()
             except OSError:
                 pass  # the file goes anyway
-        for path in self.paths:
-            try:
-                path.unlink(missing_ok=True)
-            except OSError:
-                pass
+        self._remove(self._writing)  # with atomic, only the temporary files: an older export stays
 
     def __enter__(self) -> "MtManagerStream":
         return self
 
-    def __exit__(self, *_exc) -> None:
-        self.close()
+    def __exit__(self, exc_type, *_exc) -> None:
+        if exc_type is not None and self.atomic:
+            self.discard()  # a failed whole-recording write leaves the older exports as they were
+        else:
+            self.close()
 
 
 def write_mtmanager(recording: InertialRecording, folder, *, stem: str) -> list[Path]:
@@ -196,7 +222,7 @@ def write_mtmanager(recording: InertialRecording, folder, *, stem: str) -> list[
         The files, in sensor order; :func:`app.io.xsens_trial.read_xsens_trial`
         on them gives the same sensors, names and numbers (to 9 digits).
     """
-    with MtManagerStream(folder, stem=stem, sensors=recording.sensors, rate=recording.rate) as out:
+    with MtManagerStream(folder, stem=stem, sensors=recording.sensors, rate=recording.rate, atomic=True) as out:
         for k, track in enumerate(recording.sensors):
             # Counters of a trial are shared, so keep them; without one, number the frames.
             counter = track.counter if track.counter is not None else np.arange(track.n_frames)
