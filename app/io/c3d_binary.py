@@ -197,6 +197,11 @@ def inspect_c3d(path: str | Path) -> C3dLayout:
                        scale=scale, data_offset=max(data_block - 1, 0) * BLOCK, file_size=size,
                        parameters=parameters)
     _check_frame_layout(layout, ez_channels * ez_per_frame, data_block)
+    if "ROTATION" in parameters and not (ez_points or ez_channels) and not (frames_param and frames_param[0]) \
+            and last_1based + 1 < first_1based:
+        # ezc3d counts last - first + 1 frames as an unsigned number: a wrap-around, 2**64 empty frames
+        raise MotionFileError(path, f"damaged C3D file: the header's last frame {last_1based} comes before "
+                                    f"its first frame {first_1based}")
     if layout.bytes_per_frame and layout.frames_on_disk < n_frames:
         data_bytes = size - layout.data_offset
         if data_bytes > 0 and data_bytes % layout.bytes_per_frame == 0:

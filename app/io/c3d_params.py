@@ -168,7 +168,10 @@ def ezc3d_frame_layout(parameters: dict, header_points: int, header_analog_per_f
         values = parameters.get(group, {}).get(name)
         return values[0] if values else default
 
-    points = int(first("POINT", "USED", 0)) & 0xFFFF
+    for group in ("POINT", "ANALOG", "ROTATION"):
+        if first(group, "USED", 0) < 0:  # ezc3d casts it to size_t: 2**64 - 1 points or channels
+            raise ValueError(f"{group}:USED is negative")
+    points = int(first("POINT", "USED", 0))
     point_rate = float(first("POINT", "RATE", 0.0))
     per_frame = header_analog_per_frame
     if point_rate == 0 or point_rate != point_rate:
@@ -180,7 +183,7 @@ def ezc3d_frame_layout(parameters: dict, header_points: int, header_analog_per_f
         per_frame = int(ratio)
     if per_frame < 0:
         raise ValueError("ANALOG:RATE is negative")
-    channels = int(first("ANALOG", "USED", 0)) & 0xFFFF
+    channels = int(first("ANALOG", "USED", 0))
     if channels and "SHADOW" not in parameters:
         if len(_values(parameters, "ANALOG", "SCALE")) < channels:
             raise ValueError(f"ANALOG:SCALE has fewer entries than the {channels} channels of ANALOG:USED")
@@ -195,4 +198,7 @@ def ezc3d_frame_layout(parameters: dict, header_points: int, header_analog_per_f
             raise ValueError("the ROTATION group has neither RATIO nor RATE")
         if rotation["DATA_START"][0] < 1:
             raise ValueError("ROTATION:DATA_START is not a block number")
+        if not points and not channels and first("POINT", "FRAMES", 0) < 0:
+            # no point or analog bytes per frame: ezc3d would loop 2**64 times over empty frames
+            raise ValueError("POINT:FRAMES is negative in a file of rotations only")
     return points, channels, per_frame

@@ -223,7 +223,8 @@ def _index_locked(root: Path, library: Path, rate, feature_sets, mapping, placem
                         skipped = ", ".join(f"{fs}: {why}" for fs, why in extracted.skipped.items())
                         message += f" (without {skipped})"
             except Exception as exc:  # noqa: BLE001 -- one broken file must never end the run
-                problem = exc.problem if isinstance(exc, MotionFileError) else f"{type(exc).__name__}: {exc}"
+                problem = exc.problem if isinstance(exc, MotionFileError) else \
+                    MotionFileError(path, f"{type(exc).__name__}: {exc}").problem  # one short line
                 failures[key] = (digest, problem)
                 report.failed[key] = problem
                 message = f"failed: {path}: {problem}"
