@@ -134,6 +134,19 @@ def run_fork(case, folder: Path, timeout: float, memory: float) -> tuple[int | N
     return code, err_path.read_text("utf-8", "replace") if err_path.exists() else ""
 
 
+def preload() -> None:
+    """Import, once, what every case would import again (the commands and the readers), so a forked
+    case costs its own work only."""
+    import importlib
+
+    import app.main
+    app.main.build_parser()  # imports every command module
+    for name in ("ezc3d", "app.io.c3d", "app.io.amc", "app.io.asf", "app.io.xsens_mtmanager", "app.io.xsens_dot",
+                 "app.io.xsens_mvnx", "app.io.xsens_trial", "app.io.mtx.replay", "app.io.xsens_writer",
+                 "app.io.library", "app.io.library.extract", "app.core.dtw", "app.core.retrieval.ranking"):
+        importlib.import_module(name)
+
+
 def build_library(src: dict, folder: Path) -> None:
     """A small library of three HDM05 cut AMC files (with their ASF) for the library family."""
     docs = folder / "docs"
@@ -172,9 +185,7 @@ def main() -> int:
     if "library" in families:
         build_library(src, work / "library-source")
     if args.mode == "fork":
-        import app.commands.info  # noqa: F401 -- the imports every case would repeat
-        import app.io.loader  # noqa: F401
-        import app.main  # noqa: F401
+        preload()
     runner = run_fork if args.mode == "fork" else run_exec
     counts: dict = collections.defaultdict(collections.Counter)
     defects = []
