@@ -1,4 +1,4 @@
-"""Run the fuzz corpus (:mod:`fuzz_corpus`) through the ``xmodal`` command and count the outcomes.
+"""Run the fuzz corpus (:mod:`fuzz_corpus`, :mod:`fuzz_faults`) through the ``xmodal`` command and count the outcomes.
 
 Run from the repository root::
 
@@ -43,6 +43,9 @@ sys.path.insert(0, str(REPO))
 sys.path.insert(0, str(REPO / "benchmarks"))
 
 import fuzz_corpus  # noqa: E402
+import fuzz_faults  # noqa: E402
+
+FAMILIES = {**fuzz_corpus.FAMILIES, **fuzz_faults.FAULT_FAMILIES}
 
 OUTCOMES = ("accepted", "refused", "segfault", "exit3", "hang", "long", "warnings", "wrong_file", "other")
 MAX_MESSAGE = 300
@@ -164,13 +167,13 @@ def cases(families: list[str], total: int, seed: int, src: dict):
     per = max(total // len(families), 1)
     for family in families:
         for number in range(per):
-            yield fuzz_corpus.FAMILIES[family](src, seed, number)
+            yield FAMILIES[family](src, seed, number)
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--cases", type=int, default=400, help="total cases, spread evenly over the families")
-    parser.add_argument("--family", action="append", choices=sorted(fuzz_corpus.FAMILIES),
+    parser.add_argument("--family", action="append", choices=sorted(FAMILIES),
                         help="only these families (repeatable)")
     parser.add_argument("--seed", type=int, default=10)
     parser.add_argument("--mode", choices=("exec", "fork"), default="exec")
@@ -179,7 +182,7 @@ def main() -> int:
     parser.add_argument("--memory", type=float, default=4.0, help="address-space limit per case, GB")
     parser.add_argument("--keep", type=Path, help="copy the folder of every defective case here")
     args = parser.parse_args()
-    families = args.family or list(fuzz_corpus.FAMILIES)
+    families = args.family or list(FAMILIES)
     src = fuzz_corpus.sources()
     work = Path(tempfile.mkdtemp(prefix="xmodal-fuzz-"))
     if "library" in families:
