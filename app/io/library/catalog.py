@@ -123,7 +123,7 @@ class Catalog:
     def check(self) -> None:
         """Read every table once and check the meta values, so damage shows here and not in the
         middle of a query: :class:`CatalogDamaged` or :class:`sqlite3.DatabaseError`."""
-        status = self._db.execute("PRAGMA quick_check").fetchone()
+        status = self._db.execute("PRAGMA integrity_check").fetchone()
         if not status or status[0] != "ok":
             raise CatalogDamaged(f"integrity check failed: {str(status and status[0])[:60]}")
         self.documents()

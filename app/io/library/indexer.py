@@ -138,8 +138,16 @@ def index_folder(root: str | Path, library: str | Path, *, rate: float | None = 
         raise MotionFileError(root, "no such folder or file to index")
     with library_writer(library):
         repaired = _repair_if_damaged(library)
-        report = _index_locked(root, library, rate, feature_sets, mapping, placements, progress, should_stop,
-                               select)
+        try:
+            report = _index_locked(root, library, rate, feature_sets, mapping, placements, progress,
+                                   should_stop, select)
+        except (sqlite3.DatabaseError, CatalogDamaged) as exc:
+            # damage that reading did not show (SQLite meets some bad pages only when writing):
+            # set the catalog aside and index from scratch, once
+            repaired = str(exc)
+            _set_aside(library)
+            report = _index_locked(root, library, rate, feature_sets, mapping, placements, progress,
+                                   should_stop, select)
         report.repaired = repaired
     return report
 
@@ -168,11 +176,16 @@ def _repair_if_damaged(library: Path) -> str:
         problem = "the feature store does not match the catalog"
     except (CatalogDamaged, sqlite3.DatabaseError, OSError, ValueError) as exc:
         problem = str(exc)
+    _set_aside(library)
+    return problem
+
+
+def _set_aside(library: Path) -> None:
+    """Rename the catalog and the feature files ``*.<time>.damaged``."""
     stamp = time.strftime("%Y%m%dT%H%M%S")
     for path in [library / CATALOG_NAME, *sorted((library / "features").glob("*.npy"))]:
         if path.exists():
             os.replace(path, path.with_name(f"{path.name}.{stamp}.damaged"))
-    return problem
 
 
 def _index_locked(root: Path, library: Path, rate, feature_sets, mapping, placements, progress, should_stop,
