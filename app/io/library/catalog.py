@@ -116,7 +116,7 @@ class Catalog:
                 self._db.execute("INSERT OR IGNORE INTO meta VALUES ('schema', ?)", (SCHEMA_VERSION,))
                 self._db.execute("INSERT OR IGNORE INTO meta VALUES ('generation', '0')")
             self.check()
-        except (sqlite3.DatabaseError, CatalogDamaged) as exc:
+        except (sqlite3.DatabaseError, CatalogDamaged, UnicodeDecodeError) as exc:  # bytes changed in text
             self._db.close()
             raise CatalogDamaged(f"{CATALOG_NAME} cannot be read ({str(exc)[:80]})") from None
 

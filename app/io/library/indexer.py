@@ -141,7 +141,7 @@ def index_folder(root: str | Path, library: str | Path, *, rate: float | None = 
         try:
             report = _index_locked(root, library, rate, feature_sets, mapping, placements, progress,
                                    should_stop, select)
-        except (sqlite3.DatabaseError, CatalogDamaged) as exc:
+        except (sqlite3.DatabaseError, CatalogDamaged, UnicodeDecodeError) as exc:
             # damage that reading did not show (SQLite meets some bad pages only when writing):
             # set the catalog aside and index from scratch, once
             repaired = str(exc)

@@ -91,7 +91,7 @@ class MotionLibrary:
                 self.documents: list[DocumentRecord] = catalog.documents()
                 self._segments = {fs: catalog.segments(fs) for fs in FEATURE_SETS}
                 self.failures = catalog.failures()
-        except (CatalogDamaged, sqlite3.DatabaseError) as exc:
+        except (CatalogDamaged, sqlite3.DatabaseError, ValueError) as exc:  # ValueError: undecodable text
             raise MotionFileError(self.folder, damaged(str(exc))) from None
         if self.rate is None:
             raise MotionFileError(self.folder, "the library was never completely written; index it again")

@@ -94,7 +94,7 @@ def open_feature_file(folder: str | Path, feature_set: str, generation: int) -> 
         raise ValueError(f"the feature store file {path.name} is empty")
     try:
         array = np.load(path, mmap_mode="r", allow_pickle=False)
-    except (ValueError, OSError, EOFError, SyntaxError) as exc:
+    except Exception as exc:  # noqa: BLE001 -- numpy's header parser raises Value/Syntax/Token/EOF errors
         raise ValueError(f"the feature store file {path.name} cannot be opened ({str(exc)[:80]})") from None
     if not isinstance(array, np.ndarray) or array.ndim != 2 or array.dtype != STORE_DTYPE:
         raise ValueError(f"the feature store file {path.name} does not hold a 2-D float32 table")
