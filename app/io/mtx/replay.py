@@ -187,8 +187,10 @@ def replay_log(path, mapping: dict[str, str] | None = None, chunk_size: int = 1 
 
     for chunk in iter_log_chunks(path, chunk_size):
         handle(parser.feed(chunk))
-    report.unfinished_bytes = parser.pending
-    handle(parser.flush())
+    pending = parser.pending
+    last = parser.flush()  # frames held back only to judge a false start inside them are complete
+    report.unfinished_bytes = max(pending - sum(len(m.to_bytes()) for m in last), 0)
+    handle(last)
     decoder.decode()
     report.checksum_errors, report.bytes_skipped = parser.stats.checksum_errors, parser.stats.bytes_skipped
     report.rejected_frames = parser.stats.rejected
