@@ -12,6 +12,7 @@ and the index run goes on with everything it has read so far.
 
 from __future__ import annotations
 
+import faulthandler
 import os
 import signal
 import subprocess
@@ -33,6 +34,7 @@ def _probe_with_fork(path: str, timeout: float) -> int | None:
     if pid == 0:  # the child: read, say nothing, leave without running the parent's cleanup
         code = 0
         try:
+            faulthandler.disable()  # a crash here is the expected, reported outcome: no dump of it
             devnull = os.open(os.devnull, os.O_WRONLY)
             os.dup2(devnull, 1)
             os.dup2(devnull, 2)
