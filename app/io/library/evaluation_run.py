@@ -13,6 +13,7 @@ from app.core.retrieval.evaluation import Evaluation, evaluate
 from app.core.retrieval.hdm05 import abbreviations
 from app.core.retrieval.ranking import all_distances
 from app.core.retrieval.settings import sensor_columns
+from app.io.atomic import write_text_atomic
 from app.io.errors import MotionFileError
 
 from .extract import file_features
@@ -131,7 +132,7 @@ def write_evaluation(out: str | Path, evaluations: dict[str, Evaluation], querie
     first = next(iter(evaluations.values()))
     codes = abbreviations([str(c) for c in first.classes])
     written = write_tables(out, evaluations, queries.names, queries.labels, paper)
-    (out / "evaluation.md").write_text(markdown(evaluations, setup, paper, codes), encoding="utf-8")
+    write_text_atomic(out / "evaluation.md", markdown(evaluations, setup, paper, codes))
     written.append(out / "evaluation.md")
     written.append(write_figure(out / "fig4.png", evaluations, codes, title))
     return written
