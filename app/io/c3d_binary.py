@@ -137,9 +137,18 @@ def _check_frame_layout(layout: C3dLayout, ezc3d_analog_per_frame: int, data_blo
             not 2 <= data_block <= layout.file_size // BLOCK + 1:
         raise MotionFileError(layout.path, f"damaged C3D file: the frame data starts at block {data_block}, "
                                            "outside the file")
-    if not layout.bytes_per_frame and "ROTATION" in layout.parameters and layout.n_frames * 64 > layout.file_size:
-        raise MotionFileError(layout.path, f"damaged C3D file: {layout.n_frames} rotation frames cannot fit in "
-                                           f"{layout.file_size} bytes")
+    if "ROTATION" in layout.parameters:
+        # ezc3d reads every rotation of every frame (a 4x4 matrix and a reliability: 17 values, RATIO per
+        # frame) from ROTATION:DATA_START without checking the end of the file: a short file aborts it.
+        rotation = layout.parameters["ROTATION"]
+        used = max(int(rotation["USED"][0]), 0)
+        ratio = max(int((rotation.get("RATIO") or [1])[0]), 1)
+        value_bytes = 4 if layout.scale < 0 else 2
+        end = (int(rotation["DATA_START"][0]) - 1) * BLOCK + max(layout.declared_frames, layout.n_frames) \
+            * ratio * used * 17 * value_bytes
+        if end > layout.file_size:
+            raise MotionFileError(layout.path, f"damaged C3D file: {layout.declared_frames} frames of {used} "
+                                               f"rotations end at byte {end}, beyond its {layout.file_size} bytes")
 
 
 def inspect_c3d(path: str | Path) -> C3dLayout:

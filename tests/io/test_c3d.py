@@ -213,3 +213,17 @@ def test_write_keeps_the_given_name_and_reports_failures(tmp_path):
     assert "x.c3d" in str(info.value)
     with pytest.raises(ValueError):
         write_c3d(_synthetic(), tmp_path / "bad.c3d", units="inch")
+
+
+@pytest.mark.parametrize("cut", [160_980, 399_618, 470_000])
+def test_a_rotation_file_cut_short_is_refused_before_ezc3d_reads_it(shared_data, tmp_path, cut):
+    """ezc3d reads rotations past the end of the file and aborts the process (fuzz seed 2026,
+    C3DRotationExample cut short): the layout check must refuse it first, naming where the data ends."""
+    from app.io.c3d_binary import inspect_c3d
+    data = (shared_data / "c3d_misc" / "C3DRotationExample.c3d").read_bytes()
+    short = tmp_path / "short.c3d"
+    short.write_bytes(data[:cut])
+    with pytest.raises(MotionFileError, match=r"21 rotations end at byte 488080, beyond its \d+ bytes") as err:
+        inspect_c3d(short)
+    assert "short.c3d" in str(err.value)
+    inspect_c3d(shared_data / "c3d_misc" / "C3DRotationExample.c3d")  # the whole file still passes
