@@ -5,4 +5,13 @@ devices) → ``app.core`` (numpy, scipy, numba).  ``tests/test_layers.py``
 enforces that ``app.core`` and ``app.io`` never load Qt.
 """
 
+import os as _os
+
 __version__ = "0.1.0"
+
+if "NUMBA_CACHE_DIR" not in _os.environ:
+    # One numba cache for every entry point (window, commands, frozen build, tests), set before numba is
+    # imported: beside the sources it would be read-only in a system-wide install and in a frozen bundle.
+    from app.paths import cache_root as _cache_root
+
+    _os.environ["NUMBA_CACHE_DIR"] = str(_cache_root() / "numba")

@@ -10,18 +10,12 @@ an exception in a slot, a load that never finished); packagers run it on frozen 
 
 from __future__ import annotations
 
-import os
 import sys
 import traceback
 from pathlib import Path
 
-if getattr(sys, "frozen", False) and "NUMBA_CACHE_DIR" not in os.environ:
-    # A frozen bundle's folder is read-only for the user; numba's cache must go to the user cache.
-    from app.paths import cache_dir
-    os.environ["NUMBA_CACHE_DIR"] = str(cache_dir() / "numba")
-
-from PySide6.QtCore import QTimer  # noqa: E402 - after NUMBA_CACHE_DIR
-from PySide6.QtWidgets import QApplication, QMessageBox  # noqa: E402
+from PySide6.QtCore import QTimer
+from PySide6.QtWidgets import QApplication, QMessageBox
 
 SMOKE_PLAY_S = 1.0
 SMOKE_TIMEOUT_S = 120.0
