@@ -8,7 +8,8 @@ import sys
 import threading
 from pathlib import Path
 
-HELP = "serve a simulated Xsens MTx (or an Xbus Master with several MTx) on a pseudo-terminal"
+HELP = ("serve a simulated Xsens MTx (or an Xbus Master with several MTx) on a pseudo-terminal for other "
+        "programs (Linux, macOS); inside xmodal the port xmodalsim://demo is the same simulator on every OS")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -33,11 +34,17 @@ def run(args: argparse.Namespace) -> int:
     import tempfile
 
     from app.io.mtx.faults import FaultPlan
-    from app.io.mtx.pty_server import PtySimulator
+    from app.io.mtx.pty_server import PtySimulator, pty_supported
     from app.io.mtx.signals import load_signals
     from app.io.mtx.simulator import VirtualDevice
     from app.io.xbus.constants import period_for_rate
 
+    if not pty_supported():
+        print("xmodal: error: simulate-mtx serves the simulator on a pseudo-terminal, which this system does not "
+              "have (Linux and macOS do); xmodal itself reaches the same simulator as the port xmodalsim://demo "
+              "(e.g. xmodal record --port xmodalsim://demo --out TAKE, or the capture panel's demo device)",
+              file=sys.stderr)
+        return 2
     try:
         period_for_rate(args.rate)
     except ValueError as exc:

@@ -13,9 +13,9 @@ Configuration round trips, writing the exports) and returns plain objects.
   that running stream (no GoToConfig, no gap in the preview) and
   :func:`stop_recording` detaches it; the session goes on measuring.
 * :class:`DemoDevice` is the "demo device" entry: the project's Xbus Master
-  simulator (:class:`~app.io.mtx.pty_server.PtySimulator`) on a pseudo-terminal,
-  driven by the demo performer (or any motion file), so the whole path works
-  without hardware.
+  simulator served in this process as the pyserial URL ``xmodalsim://…``
+  (:mod:`app.io.mtx.protocol_xmodalsim`), driven by the demo performer (or any
+  motion file), so the whole path works without hardware on every OS.
 """
 
 from __future__ import annotations
@@ -43,7 +43,7 @@ class CaptureRequest:
     Attributes
     ----------
     port : str
-        Serial device path, or a :class:`DemoDevice`'s pty.
+        Serial device path, or a :class:`DemoDevice`'s ``xmodalsim://`` URL.
     baudrate : int or None
         None searches the rates of :data:`app.io.mtx.port.PROBE_BAUDRATES`.
     expect_master : bool or None
@@ -136,7 +136,7 @@ def stop_recording(state, recorder: Recorder) -> RecordResult:
 
 
 class DemoDevice:
-    """The simulated Xbus Master with five MTx (or one MTx) on a pty, measuring the demo performer.
+    """The simulated Xbus Master with five MTx (or one MTx) in this process, measuring the demo performer.
 
     Parameters
     ----------
@@ -150,13 +150,13 @@ class DemoDevice:
 
     def __init__(self, n_sensors: int = 5, motion=None, rate: float = 100.0):
         # the simulator and its signal model (scipy, the demo performer) load here, in the worker, not at start-up
-        from app.io.mtx.pty_server import PtySimulator
+        from app.io.mtx.protocol_xmodalsim import serve
         from app.io.mtx.signals import load_signals
         from app.io.mtx.simulator import VirtualDevice
 
         signals = load_signals(motion, rate, n_sensors)
         self.device = VirtualDevice(signals, xbus_master=n_sensors > 1)
-        self.simulator = PtySimulator(self.device).start()
+        self.simulator = serve(self.device)
 
     @property
     def port(self) -> str:
@@ -166,7 +166,7 @@ class DemoDevice:
         return self.device.mapping()
 
     def unplug(self) -> None:
-        """Close the pty: for the host the port vanishes, as when a USB cable is pulled."""
+        """Stop the simulator: for the host the port vanishes, as when a USB cable is pulled."""
         self.simulator.stop()
 
     stop = unplug

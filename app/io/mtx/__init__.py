@@ -16,10 +16,18 @@ recorder        : :class:`Recorder`: session + raw log + MT Manager exports
 signals         : motion file / demo -> device-rate signals with the MTx noise model
 simulator       : :class:`VirtualDevice`: virtual MTx / Xbus Master (+ simulator_config, sample_encoder)
 faults          : :class:`FaultPlan`: corrupt, lost, error reply, disconnect
-pty_server      : :class:`PtySimulator`: a virtual device on a pseudo-terminal
+simulator_thread: the simulator's device loop, shared by its two transports:
+protocol_xmodalsim: the pyserial URL ``xmodalsim://NAME``, the simulator in this process (every OS)
+pty_server      : :class:`PtySimulator`: the simulator on a pseudo-terminal, for other programs (POSIX)
 """
 
 from importlib import import_module
+
+import serial
+
+# pyserial looks up ``xmodalsim://`` as ``<package>.protocol_xmodalsim`` in these packages.
+if __name__ not in serial.protocol_handler_packages:
+    serial.protocol_handler_packages.append(__name__)
 
 # Loaded on first use (PEP 562): the signal model pulls in scipy.signal and the demo performer (~1 s),
 # which the desktop window should not pay before it shows.

@@ -10,7 +10,6 @@ texts that say what to do (for a permission problem: which group grants access).
 from __future__ import annotations
 
 import errno
-import grp
 import os
 from pathlib import Path
 
@@ -36,8 +35,10 @@ def available_ports() -> list[str]:
 def _group_hint(path: str) -> str:
     """Which group owns ``path`` and how to join it (Linux: usually ``dialout``)."""
     try:
+        import grp  # POSIX only; a permission problem on Windows never gets here
+
         group = grp.getgrgid(os.stat(path).st_gid).gr_name
-    except (OSError, KeyError):
+    except (ImportError, OSError, KeyError):
         group = "dialout"
     return (f"your user may not open it; it belongs to the group '{group}': add yourself with "
             f"'sudo usermod -aG {group} $USER' and log in again")
@@ -49,6 +50,8 @@ def describe_open_error(path: str, exc: BaseException) -> str:
     text = str(exc)
     if code in (errno.EACCES, errno.EPERM) or "Permission denied" in text:
         return _group_hint(path)
+    if "://" in path:  # a pyserial URL: its handler says what is wrong
+        return f"cannot be opened ({text})"
     if code == errno.ENOENT or "No such file" in text or not Path(path).exists():
         ports = available_ports()
         listing = ", ".join(ports) if ports else "none"
@@ -65,7 +68,7 @@ def open_port(path: str, baudrate: int = 115200, *, timeout: float = 0.05,
     Parameters
     ----------
     path : str
-        ``/dev/ttyUSB0``, ``COM3``, a pseudo-terminal, or a pyserial URL.
+        ``/dev/ttyUSB0``, ``COM3``, a pseudo-terminal, or a pyserial URL (``xmodalsim://demo``).
     baudrate : int
         bd.
     timeout : float
