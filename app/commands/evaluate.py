@@ -71,13 +71,19 @@ def _benchmark_inputs(args, progress):
 
 
 def run(args: argparse.Namespace) -> int:
+    import sys
+
     from app.commands.index import terminal_progress
+    from app.io.distributed import dask_missing
     from app.io.errors import MotionFileError
     from app.io.library import MotionLibrary
     from app.io.library.evaluation_run import evaluate_library, queries_from_paths, write_evaluation
     from app.io.placements import read_placements
     from app.io.xsens_trial import load_device_mapping
 
+    if (args.distributed or args.scheduler) and dask_missing():  # said before any data is read
+        print(f"xmodal: error: {dask_missing()}", file=sys.stderr)
+        return 2
     progress = terminal_progress(quiet=False)
     sets = tuple(fs for fs in FEATURE_SETS if fs in args.sets)
     if args.benchmark:

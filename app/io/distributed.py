@@ -15,11 +15,26 @@ shared between two calls with the same data, and the scheduler may release them
 
 from __future__ import annotations
 
+import importlib.util
 from contextlib import contextmanager
 
 import numpy as np
 
 from app.core.retrieval.ranking import Ranking, all_distances, rank
+
+
+#: What to say when dask is asked for but not installed (it is the optional extra ``xmodal[cluster]``).
+MISSING_DASK = ("dask.distributed is not installed; it comes with the extra xmodal[cluster] "
+                "(pip install 'xmodal[cluster]'), or run without --distributed/--scheduler")
+
+
+def dask_missing() -> str | None:
+    """:data:`MISSING_DASK` when ``distributed`` cannot be imported here, else None (nothing is imported)."""
+    try:
+        found = importlib.util.find_spec("distributed") is not None
+    except (ImportError, ValueError):
+        found = False
+    return None if found else MISSING_DASK
 
 
 @contextmanager
