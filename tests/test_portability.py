@@ -41,7 +41,7 @@ sys.meta_path.insert(0, PosixOnly())
 
 def every_module() -> list[str]:
     names = [m.name for m in pkgutil.walk_packages(app.__path__, "app.") if m.name != "app.__main__"]
-    assert len(names) > 100 and "app.ui.main_window" in names, "the walk found too few modules"
+    assert len(names) > 100 and "app.ui.window.main_window" in names, "the walk found too few modules"
     return names
 
 
