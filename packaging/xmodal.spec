@@ -1,34 +1,82 @@
 # PyInstaller spec for a one-folder build of xmodal (Linux; the same spec works on Windows/macOS).
 #
-#   python -m pip install pyinstaller
+#   python -m pip install -e '.[packaging]'        # or the wheel: pip install 'xmodal-….whl[packaging]'
 #   pyinstaller --noconfirm --distpath build/dist --workpath build/work packaging/xmodal.spec
 #   build/dist/xmodal/xmodal --smoke-test          # under a display, or xvfb-run -a
 #
-# The bundle holds resources/ (marker sets, placements, device maps) where app.paths looks for it
-# (sys._MEIPASS/resources).  numba's cache goes to the user cache (app.ui.launch sets NUMBA_CACHE_DIR),
+# .ci/run builds it from the installed wheel and runs --smoke-test and `xmodal info FILE` on the bundle.
+#
+# What goes in: xmodal's own modules (the subcommands, readers and panels are imported by name at run time,
+# so they are listed), the VTK modules the window loads (below: pyvista resolves VTK classes lazily with
+# importlib, which PyInstaller cannot follow), the data files as the package app.resources, and the icon.
+# What stays out: dask (the [cluster] extra), the benchmark peers, the test tools, other Qt bindings.
+# numba's cache goes to the user cache (app/__init__.py sets NUMBA_CACHE_DIR for every entry point),
 # because the bundle folder is not writable for users.
+import sys
 from pathlib import Path
 
-from PyInstaller.utils.hooks import collect_submodules
-
 ROOT = Path(SPECPATH).resolve().parent
+ICONS = ROOT / "resources" / "icons"
 
-hidden = (collect_submodules("app.commands")   # subcommands are discovered with pkgutil at run time
-          + collect_submodules("app.ui")         # imported lazily by app.main
-          + collect_submodules("app.io")         # readers are imported by file type
-          + ["vtkmodules.all", "vtkmodules.util.data_model", "vtkmodules.util.execution_model"])
+# The VTK modules a window session loads (measured: every app module imported, the window opened on the demo
+# take and played, then the vtkmodules.* in sys.modules), plus the geometry/legacy-IO filters pyvista's
+# PolyData methods and screenshots reach.  Not vtkmodules.all, nor the `vtk` shim (which imports it, and which
+# pyvista._vtk names): that is all of VTK, 560 MB.
+VTK_MODULES = """
+vtkChartsCore vtkCommonColor vtkCommonCore vtkCommonDataModel vtkCommonExecutionModel vtkCommonMath
+vtkCommonMisc vtkCommonSystem vtkCommonTransforms vtkFiltersCore vtkFiltersGeneral vtkFiltersGeometry
+vtkFiltersExtraction vtkFiltersModeling vtkFiltersPython vtkFiltersSources vtkFiltersHybrid vtkIOCore vtkIOImage
+vtkIOLegacy vtkIOXML vtkImagingCore vtkImagingMath vtkImagingSources vtkInteractionStyle vtkInteractionWidgets
+vtkParallelCore vtkPythonContext2D vtkRenderingAnnotation vtkRenderingContext2D vtkRenderingContextOpenGL2
+vtkRenderingCore vtkRenderingFreeType vtkRenderingHyperTreeGrid vtkRenderingLabel vtkRenderingMatplotlib
+vtkRenderingOpenGL2 vtkRenderingUI vtkRenderingVolume vtkRenderingVolumeOpenGL2 vtkViewsContext2D vtkViewsCore
+""".split()
+VTK_HELPERS = ["vtkmodules.util.data_model", "vtkmodules.util.execution_model", "vtkmodules.util.numpy_support",
+               "vtkmodules.util.vtkAlgorithm", "vtkmodules.util.pickle_support",
+               "vtkmodules.numpy_interface.dataset_adapter"]
+
+
+def app_modules() -> list[str]:
+    """Every module of the app package, from the source files (subcommands are discovered with pkgutil, the
+    window and readers are imported by name at run time, so the import analysis alone would miss them)."""
+    names = []
+    for path in sorted((ROOT / "app").rglob("*.py")):
+        parts = path.relative_to(ROOT).with_suffix("").parts
+        if "__pycache__" not in parts and parts[-1] != "__main__":
+            names.append(".".join(parts[:-1] if parts[-1] == "__init__" else parts))
+    return names
+
+
+hidden = app_modules() + [f"vtkmodules.{name}" for name in VTK_MODULES] + VTK_HELPERS
 
 a = Analysis(
     [str(ROOT / "packaging" / "xmodal_entry.py")],
     pathex=[str(ROOT)],
-    datas=[(str(ROOT / "resources"), "resources")],
+    # the data files as the package app.resources, as a wheel installs them (app/paths.py finds them with
+    # importlib.resources); the package's __init__ is added to the archive below
+    datas=[(str(ROOT / "resources"), "app/resources"), (str(ROOT / "packaging" / "xmodal.desktop"), ".")],
     hiddenimports=hidden,
     hookspath=[str(ROOT / "packaging" / "hooks")],
-    # not matplotlib: pyvista.plotting.colors imports it at import time
-    excludes=["tkinter", "PyQt5", "PyQt6", "IPython", "pytest", "hypothesis", "dask",
-              "distributed", "tslearn", "dtaidistance", "trame"],
+    # not matplotlib: pyvista.plotting.colors imports it at import time (only its Agg backend is used)
+    excludes=["tkinter", "_tkinter", "PyQt5", "PyQt6", "PySide2", "IPython", "jupyter", "notebook", "pytest",
+              "hypothesis", "dask", "distributed", "tslearn", "dtaidistance", "sklearn", "pandas", "trame",
+              "trame_vtk", "vtk", "vtkmodules.all", "vtkmodules.web", "vtkmodules.qt", "matplotlib.backends.backend_qtagg",
+              "matplotlib.backends.backend_tkagg", "matplotlib.backends.backend_webagg", "importlinter",
+              "PyInstaller"],
     noarchive=False,
 )
+# app.resources is a package of the installed distribution (setup.py maps it to resources/); in a checkout it
+# has no folder under app/, so the archive gets its __init__ here unless the analysis found an installed one.
+if not any(name == "app.resources" for name, *_ in a.pure):
+    a.pure.append(("app.resources", str(ROOT / "resources" / "__init__.py"), "PYMODULE"))
+# no compiled caches or the icon renderer's inputs twice
+a.datas = [entry for entry in a.datas if "__pycache__" not in entry[0]]
+
 pyz = PYZ(a.pure)
-exe = EXE(pyz, a.scripts, [], exclude_binaries=True, name="xmodal", console=True, strip=False, upx=False)
-coll = COLLECT(exe, a.binaries, a.datas, strip=False, upx=False, name="xmodal")
+# strip: the VTK and llvmlite libraries carry their symbol tables (a third of VTK's size); Linux only (macOS signs, Windows has no strip)
+STRIP = sys.platform.startswith("linux")
+exe = EXE(pyz, a.scripts, [], exclude_binaries=True, name="xmodal", console=True, strip=STRIP, upx=False,
+          # Windows shows the ICO on the executable, macOS converts the PNG; Linux desktops use the .desktop entry
+          icon=str(ICONS / ("xmodal.ico" if sys.platform == "win32" else "xmodal-256.png"))
+          if sys.platform in ("win32", "darwin") else None)
+coll = COLLECT(exe, a.binaries, a.datas, strip=STRIP, upx=False, name="xmodal")

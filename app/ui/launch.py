@@ -15,6 +15,7 @@ import traceback
 from pathlib import Path
 
 from PySide6.QtCore import QTimer
+from PySide6.QtGui import QIcon
 from PySide6.QtWidgets import QApplication, QMessageBox
 
 SMOKE_PLAY_S = 1.0
@@ -27,7 +28,17 @@ def _application() -> QApplication:
     app.setApplicationName("xmodal")
     app.setOrganizationName("xmodal")
     app.setDesktopFileName("xmodal")
+    app.setWindowIcon(_icon())
     return app
+
+
+def _icon() -> QIcon:
+    """The window icon, every rendered size of resources/icons/xmodal.svg (the desktop picks one)."""
+    from app.paths import resources_dir
+    icon = QIcon()
+    for png in sorted((resources_dir() / "icons").glob("xmodal-*.png")):
+        icon.addFile(str(png))
+    return icon
 
 
 def _open_initial(window, path: str | None) -> None:
