@@ -12,6 +12,8 @@
 # What stays out: dask (the [cluster] extra), the benchmark peers, the test tools, other Qt bindings.
 # numba's cache goes to the user cache (app/__init__.py sets NUMBA_CACHE_DIR for every entry point),
 # because the bundle folder is not writable for users.
+import shutil
+import subprocess
 import sys
 from pathlib import Path
 
@@ -73,10 +75,30 @@ if not any(name == "app.resources" for name, *_ in a.pure):
 a.datas = [entry for entry in a.datas if "__pycache__" not in entry[0]]
 
 pyz = PYZ(a.pure)
-# strip: the VTK and llvmlite libraries carry their symbol tables (a third of VTK's size); Linux only (macOS signs, Windows has no strip)
-STRIP = sys.platform.startswith("linux")
-exe = EXE(pyz, a.scripts, [], exclude_binaries=True, name="xmodal", console=True, strip=STRIP, upx=False,
+# Strip the symbol tables of VTK and llvmlite (a third of VTK's size), Linux only: PyInstaller's own strip=True
+# strips everything, which breaks the libraries auditwheel patched (numpy's OpenBLAS: "ELF load command
+# address/offset not page-aligned"), and on macOS it would break the signatures.
+def stripped(entries):
+    if not sys.platform.startswith("linux") or shutil.which("strip") is None:
+        return entries
+    out = []
+    for dest, src, kind in entries:
+        name = Path(dest).name
+        if kind in ("BINARY", "EXTENSION") and (name.startswith(("libvtk", "vtk")) or name == "libllvmlite.so"):
+            copy = Path(workpath) / "stripped" / dest
+            if not copy.exists() or copy.stat().st_mtime < Path(src).stat().st_mtime:
+                copy.parent.mkdir(parents=True, exist_ok=True)
+                shutil.copy2(src, copy)
+                subprocess.run(["strip", "--strip-unneeded", str(copy)], check=True)
+            src = str(copy)
+        out.append((dest, src, kind))
+    return out
+
+
+a.binaries = stripped(a.binaries)
+
+exe = EXE(pyz, a.scripts, [], exclude_binaries=True, name="xmodal", console=True, strip=False, upx=False,
           # Windows shows the ICO on the executable, macOS converts the PNG; Linux desktops use the .desktop entry
           icon=str(ICONS / ("xmodal.ico" if sys.platform == "win32" else "xmodal-256.png"))
           if sys.platform in ("win32", "darwin") else None)
-coll = COLLECT(exe, a.binaries, a.datas, strip=STRIP, upx=False, name="xmodal")
+coll = COLLECT(exe, a.binaries, a.datas, strip=False, upx=False, name="xmodal")
