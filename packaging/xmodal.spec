@@ -56,7 +56,8 @@ a = Analysis(
     pathex=[str(ROOT)],
     # the data files as the package app.resources, as a wheel installs them (app/paths.py finds them with
     # importlib.resources); the package's __init__ is added to the archive below
-    datas=[(str(ROOT / "resources"), "app/resources"), (str(ROOT / "packaging" / "xmodal.desktop"), ".")],
+    datas=[(str(ROOT / "resources"), "app/resources"), (str(ROOT / "packaging" / "xmodal.desktop"), "."),
+           (str(ROOT / "packaging" / "install-desktop-entry.sh"), ".")],
     hiddenimports=hidden,
     hookspath=[str(ROOT / "packaging" / "hooks")],
     # not matplotlib: pyvista.plotting.colors imports it at import time (only its Agg backend is used)
