@@ -18,12 +18,8 @@ from pathlib import Path
 
 IMPORTED_AT = time.perf_counter()
 
-if getattr(sys, "frozen", False) and "NUMBA_CACHE_DIR" not in os.environ:
-    # A frozen bundle's folder is read-only for the user; numba's cache must go to the user cache.
-    from app.paths import cache_dir
-    os.environ["NUMBA_CACHE_DIR"] = str(cache_dir() / "numba")
-
-from PySide6.QtCore import QEvent, QObject, QTimer  # noqa: E402 - after NUMBA_CACHE_DIR
+from PySide6.QtCore import QEvent, QObject, QTimer  # noqa: E402 - after the start time
+from PySide6.QtGui import QIcon  # noqa: E402
 from PySide6.QtWidgets import QApplication, QMessageBox  # noqa: E402
 
 from app.ui.display_check import display_problem  # noqa: E402
@@ -38,7 +34,17 @@ def _application() -> QApplication:
     app.setApplicationName("xmodal")
     app.setOrganizationName("xmodal")
     app.setDesktopFileName("xmodal")
+    app.setWindowIcon(_icon())
     return app
+
+
+def _icon() -> QIcon:
+    """The window icon, every rendered size of resources/icons/xmodal.svg (the desktop picks one)."""
+    from app.paths import resources_dir
+    icon = QIcon()
+    for png in sorted((resources_dir() / "icons").glob("xmodal-*.png")):
+        icon.addFile(str(png))
+    return icon
 
 
 def _open_initial(window, path: str | None) -> None:
