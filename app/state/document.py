@@ -156,7 +156,13 @@ def document_from_motion(path: str | Path, motion: Motion,
     except MotionFileError as exc:
         if not isinstance(motion, MarkerMotion):
             raise
-        sensors, notice = None, f"no virtual sensors: {exc.problem}"
+        # the error line is cut to 300 characters for a terminal; the window can say what every set lacks
+        from app.io.placement_choice import needs_message
+        sensors = None
+        problem = exc.problem
+        if problem.startswith("its markers fit none"):
+            problem = needs_message(motion.labels, [placements] if placements else None)
+        notice = f"no virtual sensors: {problem}"
     body = body_of(motion)
     if sensors is None:
         return MotionDocument(path=Path(path), motion=motion, sensors=None, body=body, triads=None, signals={},
