@@ -29,46 +29,11 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from app.core.dtw.kernels import FASTMATH, _row_costs
+from app.core.dtw.kernels import FASTMATH
+from app.core.dtw.kernels import subsequence_last_row as last_row  # the brute force: one DP for both
 from app.core.dtw.target import mul_add
 
 _BOUND_FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}  # bounds are compared with a slack
-
-
-@njit(nogil=True, cache=True)
-def last_row(q, ct):
-    """``S`` (m,) and ``starts`` (m,) int64 of subsequence DTW of ``q`` (n, d) in ``ct`` (d, m, transposed)."""
-    n = q.shape[0]
-    m = ct.shape[1]
-    inf = np.inf
-    prev = np.full(m + 1, inf, dtype=q.dtype)
-    cur = np.full(m + 1, inf, dtype=q.dtype)
-    start_prev = np.zeros(m + 1, dtype=np.int64)
-    start_cur = np.zeros(m + 1, dtype=np.int64)
-    cost = np.empty(m, dtype=q.dtype)
-    for i in range(n):
-        _row_costs(q, np.uint64(i), ct, np.uint64(0), np.uint64(m - 1), cost)
-        if i == 0:
-            for j in range(m):
-                prev[j + 1] = cost[j]
-                start_prev[j + 1] = j
-            continue
-        cur[0] = inf
-        for j in range(m):
-            diag = prev[j]
-            up = prev[j + 1]
-            left = cur[j]
-            if diag <= up and diag <= left:
-                best, first = diag, start_prev[j]
-            elif up <= left:
-                best, first = up, start_prev[j + 1]
-            else:
-                best, first = left, start_cur[j]
-            cur[j + 1] = cost[j] + best
-            start_cur[j + 1] = first
-        prev, cur = cur, prev
-        start_prev, start_cur = start_cur, start_prev
-    return prev[1:].copy(), start_prev[1:].copy()
 
 
 @njit(nogil=True, cache=True, fastmath=FASTMATH)

@@ -225,11 +225,12 @@ def backtrack(acc):
 
 
 @njit(nogil=True, cache=True, fastmath=FASTMATH)
-def subsequence_cost(q, ct):
-    """Best match of ``q`` (n, d) anywhere in ``ct`` (d, m): ``(start, end, cost)``.
+def subsequence_last_row(q, ct):
+    """Last row of subsequence DTW of ``q`` (n, d) in ``ct`` (d, m, transposed).
 
-    Start and end column are free (``D(0, j) = c(0, j)``; the result is the
-    minimum of the last row); the start is carried along the optimal path.
+    Start and end column are free (``D(0, j) = c(0, j)``); the start is carried
+    along the optimal path.  Returns ``S`` (m,), the cost of the best match
+    ending at each column, and ``starts`` (m,) int64, where that match begins.
     """
     n = q.shape[0]
     m = ct.shape[1]
@@ -260,8 +261,16 @@ def subsequence_cost(q, ct):
             start_cur[j + 1] = first
         prev, cur = cur, prev
         start_prev, start_cur = start_cur, start_prev
+    return prev[1:].copy(), start_prev[1:].copy()
+
+
+@njit(nogil=True, cache=True, fastmath=FASTMATH)
+def subsequence_cost(q, ct):
+    """Best match of ``q`` (n, d) anywhere in ``ct`` (d, m): ``(start, end, cost)``, the
+    minimum of :func:`subsequence_last_row` (the first such end on ties)."""
+    last, starts = subsequence_last_row(q, ct)
     end = 0
-    for j in range(1, m):
-        if prev[j + 1] < prev[end + 1]:
+    for j in range(1, last.shape[0]):
+        if last[j] < last[end]:
             end = j
-    return start_prev[end + 1], end, prev[end + 1]
+    return starts[end], end, last[end]
