@@ -6,7 +6,9 @@
 Opens the Vicon C3D (its placements are recognised), opens the Xsens folder beside it, takes the
 proposed device places (the dialog is captured too), and runs the calibration view on the walking
 window with two folds.  Writes docs/screenshots/neura_{places,overlay,calibration,mounted}_<size>.png (the last: the plots after the
-mountings were removed from the overlay).
+mountings were removed from the overlay).  With ``--library LIB`` (an index of HDM05's cut_amc,
+``xmodal index ../shared/data/hdm05/cut_amc --out LIB``) it also queries the library with the real units
+(hip and shanks, levelled) in the retrieve workspace: neura_query_<size>.png (issue 14).
 """
 
 from __future__ import annotations
@@ -39,6 +41,7 @@ def main() -> int:
     parser = argparse.ArgumentParser()
     parser.add_argument("--data", type=Path, default=ROOT.parent / "shared" / "data")
     parser.add_argument("--size", default="1600x1000")
+    parser.add_argument("--library", type=Path, help="also query this library with the real units")
     args = parser.parse_args()
     width, height = (int(v) for v in args.size.split("x"))
     tmp = tempfile.mkdtemp(prefix="xmodal-shots-")
@@ -75,6 +78,15 @@ def main() -> int:
     from PySide6.QtWidgets import QDockWidget
     window.findChild(QDockWidget, "plots").raise_()
     shot(window, f"neura_mounted_{args.size}.png")
+    if args.library:
+        window.workspaces.switch("retrieve")
+        retrieval = window.panels["retrieval"]
+        retrieval.open_library(args.library)
+        wait_until(lambda: retrieval.opened is not None, timeout_s=300)
+        retrieval.set_source("measured")
+        retrieval.search()
+        wait_until(lambda: retrieval.ranking is not None, timeout_s=300)
+        shot(window, f"neura_query_{args.size}.png")
     window.close()
     return 0
 

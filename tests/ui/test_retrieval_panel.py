@@ -288,3 +288,45 @@ def _ndc(renderer, points: np.ndarray) -> np.ndarray:
     m = np.array([[matrix.GetElement(i, j) for j in range(4)] for i in range(4)])
     clip = np.column_stack([points, np.ones(len(points))]) @ m.T
     return clip[:, :3] / clip[:, 3:4]
+
+
+@pytest.mark.data
+def test_real_units_drawn_over_a_take_query_the_library_on_the_places_they_have(qtbot, window, panels, clip_library,
+                                                                               wait_opened, shared_data):
+    """The Neura walk's MTw units (hip, thighs, shanks, feet: no forearm units) as the query: levelled, ranked
+    on hip and shanks only, the classes that come back named, and a hit plays beside the take."""
+    import json
+
+    from app.io.xsens_trial import load_device_mapping, read_xsens_trial
+    from app.state.calibration import mapping_key
+    root, library = clip_library
+    walk = shared_data / "xsens" / "neura_sparse_walk"
+    panel = panels["retrieval"]
+    _open(qtbot, panel, library)
+    window.open_path(walk / "S02-Trial-Walk-1-vicon.c3d")
+    wait_opened(window)
+    panel.set_source("measured")
+    assert panel.level_box.isVisible()
+    panel.search()
+    assert "open an Xsens recording beside the take first" in panel.errors[-1]
+    mapping = load_device_mapping("neura_sparse")  # remembered, as if given once in the places dialog
+    window.settings.setValue(mapping_key(read_xsens_trial(walk).names), json.dumps(mapping))
+    window.files.open_measured(walk)
+    wait_opened(window, overlay=True)
+    _search(qtbot, panel)
+    query = panel.query
+    assert query.sensors == ("hip", "left_lower_leg", "right_lower_leg") and query.levelled
+    status = panel.status.text()
+    assert status.startswith("real units beside S02-Trial-Walk-1-vicon.c3d: 12 ranked")
+    assert "sensors hip, left_lower_leg, right_lower_leg only" in status and "levelled" in status
+    top = [panel.table.text(r, 2) for r in range(10)]
+    assert all(f"{c} {top.count(c)}" in status for c in set(top))  # the classes that come back, counted
+    panel.level_box.setChecked(False)  # not levelled: another query, other distances
+    before = panel.ranking.distances.copy()
+    _search(qtbot, panel)
+    assert not panel.query.levelled and not np.allclose(panel.ranking.distances, before)
+    with qtbot.waitSignal(panel.hitPlayed, timeout=60_000):
+        panel.table.select_row(0)
+    pair = panels["paired"].pair
+    assert pair.query_document.path.name == "S02-Trial-Walk-1-vicon.c3d"
+    assert pair.alignment.cost.shape[0] == len(query.sequences[panel.feature_set])

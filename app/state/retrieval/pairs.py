@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from app.state.document import MotionDocument, load_document
-from app.state.retrieval.search import Alignment, Query, align
+from app.state.retrieval.search import Alignment, Query, align, document_columns
 
 
 @dataclass(frozen=True)
@@ -66,12 +66,13 @@ def prepare_pair(state, query: Query, query_document: MotionDocument | None, que
     record : DocumentRecord
         The hit.
     match_sequence : (m, d) float32
-        The hit's feature sequence in ``feature_set``.
+        The hit's feature sequence in ``feature_set`` (all five sensors; the query's columns are taken).
     """
     if query_document is None:
         query_document = load_document(query_path)
     match_document = load_document(record.path)
-    alignment = align(query.sequences[feature_set], match_sequence, rate)
+    alignment = align(query.sequences[feature_set], document_columns(query, feature_set, match_sequence),
+                      rate)
     query_label = f"query: {query_document.path.name}" + (f" from frame {query.start_frame}"
                                                           if query.start_frame else "")
     match_label = f"match: {record.name} ({record.label}, {record.actor}), DTW {alignment.distance:.2f}"

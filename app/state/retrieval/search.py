@@ -20,7 +20,10 @@ from scipy.spatial.distance import cdist
 from app.core.dtw import warping_path
 from app.core.features import FEATURE_SETS
 from app.core.inertial import InertialRecording
+from app.core.placements import PAPER_SENSORS
+from app.core.retrieval.calibration import level_to_library
 from app.core.retrieval.ranking import Ranking, rank
+from app.core.retrieval.settings import sensor_columns
 from app.io.errors import MotionFileError
 from app.io.library import IndexReport, MotionLibrary, index_folder
 from app.io.library.extract import recording_features
@@ -98,9 +101,15 @@ class Query:
     start_frame : int
         First frame of ``recording`` in the motion it was cut from.
     sequences : dict of str to (T, d) float32
-        At the library rate, per feature set it supports.
+        At the library rate, per feature set it supports; the columns of ``sensors`` only.
     skipped : dict of str to str
         Feature set -> why it is missing.
+    sensors : tuple of str
+        The body places compared, in the library's column order: all five, or the subset the
+        recording has (e.g. hip and shanks of a lower-body setup).
+    levelled : dict of str to float
+        Unit -> degrees it was turned to the library's sensor frame from its mean gravity
+        (:func:`~app.core.retrieval.calibration.level_to_library`); empty when not levelled.
     """
 
     name: str
@@ -108,15 +117,40 @@ class Query:
     start_frame: int
     sequences: dict
     skipped: dict
+    sensors: tuple = tuple(PAPER_SENSORS)
+    levelled: dict = field(default_factory=dict)
+
+    @property
+    def all_sensors(self) -> bool:
+        return tuple(self.sensors) == tuple(PAPER_SENSORS)
+
+    def describe(self) -> str:
+        """Which sensors the query compares, for the status line (empty with all five, not levelled)."""
+        parts = [] if self.all_sensors else [f"sensors {', '.join(self.sensors)} only"]
+        if self.levelled:
+            parts.append("real units levelled by their mean gravity")
+        return "; ".join(parts)
 
 
-def make_query(recording: InertialRecording, name: str, rate: float, frames: tuple[int, int] | None = None) -> Query:
+def present_sensors(recording: InertialRecording) -> tuple:
+    """The paper's body places that ``recording`` has, in the library's column order."""
+    names = set(recording.names)
+    return tuple(s for s in PAPER_SENSORS if s in names)
+
+
+def make_query(recording: InertialRecording, name: str, rate: float, frames: tuple[int, int] | None = None,
+               level: bool = False) -> Query:
     """The :class:`Query` of ``recording`` (optionally only ``frames`` = (start, stop)).
+
+    A recording with only some of the five body places (real setups often lack the forearm
+    units) compares those places only: :func:`rank_query` restricts the library's columns to
+    them.  ``level`` turns every unit into the library's sensor frame by its mean gravity, for
+    real units strapped on in any orientation (pitch right, roll as far as the axes happen to lie).
 
     Raises
     ------
     MotionFileError
-        The recording (or range) gives no feature set (e.g. too short, sensors missing).
+        The recording (or range) gives no feature set (too short, or none of the five places).
     """
     start = 0
     if frames is not None:
@@ -124,8 +158,15 @@ def make_query(recording: InertialRecording, name: str, rate: float, frames: tup
         if stop - start < 2:
             raise MotionFileError(name, "the selected time range is shorter than two frames")
         recording = recording[start:stop]
-    extracted = recording_features(recording, rate=rate, source=name)
-    return Query(name, recording, start, dict(extracted.sequences), dict(extracted.skipped))
+    sensors = present_sensors(recording)
+    if not sensors:
+        raise MotionFileError(name, f"has none of the body places {', '.join(PAPER_SENSORS)} (its sensors: "
+                                    f"{', '.join(recording.names)[:120]}); name them with a device mapping")
+    levelled = {}
+    if level:
+        recording, levelled = level_to_library(recording)
+    extracted = recording_features(recording, rate=rate, source=name, sensors=sensors)
+    return Query(name, recording, start, dict(extracted.sequences), dict(extracted.skipped), sensors, levelled)
 
 
 def query_from_path(state, path, rate: float) -> Query:
@@ -134,13 +175,52 @@ def query_from_path(state, path, rate: float) -> Query:
     return make_query(recording, str(path), rate)
 
 
+def query_of_document(state, document, frames, rate: float) -> Query:
+    """The open document's sensors (or ``frames`` of them) as the query (worker)."""
+    return make_query(document.sensors, str(document.path), rate, frames)
+
+
+def query_of_units(state, recording: InertialRecording, name: str, rate: float, level: bool) -> Query:
+    """Real units (an overlay's recording) as the query, named by the take they were recorded with (worker)."""
+    return make_query(recording, name, rate, level=level)
+
+
+def document_columns(query: Query, feature_set: str, sequence: np.ndarray) -> np.ndarray:
+    """A library document's ``sequence`` with the columns ``query`` compares (all of them for all five)."""
+    if query.all_sensors:
+        return sequence
+    return np.ascontiguousarray(sequence[:, sensor_columns(feature_set, query.sensors)])
+
+
 def rank_query(state, query: Query, collection) -> Ranking:
-    """Every document of ``collection`` ranked for ``query`` (nearest first)."""
+    """Every document of ``collection`` ranked for ``query`` (nearest first), on the query's sensors."""
     fs = collection.feature_set
     if fs not in query.sequences:
         why = query.skipped.get(fs, "not computed")
         raise MotionFileError(query.name, f"has no {fs} features ({why}); choose another feature set")
-    return rank(query.sequences[fs], collection.dtw_library, k=len(collection))
+    if query.all_sensors:
+        documents = collection.dtw_library
+    else:
+        documents = [document_columns(query, fs, doc) for doc in collection.sequences]
+    return rank(query.sequences[fs], documents, k=len(collection))
+
+
+def search_worker(state, query: Query | None, make: tuple, collection) -> tuple[Query, Ranking]:
+    """Worker: make the query (``make`` = (function, *args)) unless it is cached, then rank ``collection``."""
+    if query is None:
+        fn, *args = make
+        query = fn(state, *args)
+    return query, rank_query(state, query, collection)
+
+
+def classes_among(records, indices) -> str:
+    """``"classes among the 10 best: hop 7, jog 3"``: how often each class comes back, most first."""
+    counts: dict[str, int] = {}
+    for index in indices:
+        label = records[index].label or "unlabelled"
+        counts[label] = counts.get(label, 0) + 1
+    tally = ", ".join(f"{label} {n}" for label, n in sorted(counts.items(), key=lambda item: (-item[1], item[0])))
+    return f"classes among the {len(indices)} best: {tally}"
 
 
 @dataclass(frozen=True)

@@ -36,7 +36,7 @@ from app.ui.retrieval.table import ALL, RankedTable
 from app.ui.workers.tasks import TaskRunner
 
 SOURCES = {"current": "the current file", "range": "time range selected in the plots",
-           "recording": "the last live recording"}
+           "recording": "the last live recording", "measured": "the real units drawn over the file"}
 
 
 class RetrievalPanel(QWidget):
@@ -74,6 +74,13 @@ class RetrievalPanel(QWidget):
         self.source_box.currentIndexChanged.connect(self._on_source_changed)
         self.auto_box = QCheckBox("search when a recording stops")
         self.auto_box.setChecked(True)
+        self.level_box = QCheckBox("level real units by their mean gravity")
+        self.level_box.setToolTip("Turn each real unit into the library's sensor frame from its mean gravity "
+                                  "direction (units strapped on in any orientation); the turn about the "
+                                  "vertical stays unknown")
+        self.level_box.setChecked(True)
+        self.level_box.setVisible(False)  # only for the real-units source
+        self.level_box.toggled.connect(lambda _on: setattr(self, "_query_key", None))
         self.feature_box = QComboBox()
         self.feature_box.setSizeAdjustPolicy(QComboBox.SizeAdjustPolicy.AdjustToMinimumContentsLengthWithIcon)
         self.feature_box.setMinimumContentsLength(10)  # long set names elide; the view keeps its width
@@ -99,6 +106,7 @@ class RetrievalPanel(QWidget):
         form = QFormLayout()
         form.addRow("Query:", self.source_box)
         form.addRow("", self.auto_box)
+        form.addRow("", self.level_box)
         form.addRow("Features:", self.feature_box)
         form.addRow("Filter:", filters)
         layout = QVBoxLayout(self)
@@ -178,6 +186,7 @@ class RetrievalPanel(QWidget):
             self.plots.add_overlay("query range", self.region, "pitch")
         if self.region is not None:
             self.region.setVisible(self.source == "range")
+        self.level_box.setVisible(self.source == "measured")
 
     def set_range(self, start_s: float, stop_s: float) -> None:
         """Select the query's time range (seconds) as if dragged in the plots."""
@@ -214,16 +223,24 @@ class RetrievalPanel(QWidget):
                 return self._error("no live recording yet: record one in the capture panel")
             key, what = ("recording", self.last_recording), self.last_recording
             make = (rs.query_from_path, self.last_recording, rate)
+        elif self.source == "measured":
+            overlay = self.session.overlay
+            if doc is None or overlay is None:
+                return self._error("open an Xsens recording beside the take first (File ▸ Open Xsens folder "
+                                   "beside…); its real units are the query")
+            level = self.level_box.isChecked()
+            key, what = ("measured", id(overlay), level), str(overlay.recording.provenance.source)
+            make = (rs.query_of_units, overlay.recording, str(doc.path), rate, level)
         else:
             if doc is None:
                 return self._error("open a file first; it is the query")
             frames = self._range_frames() if self.source == "range" else None
             key, what = (self.source, id(doc), frames), str(doc.path)
-            make = (_query_of_document, doc, frames, rate)
+            make = (rs.query_of_document, doc, frames, rate)
         query = self.query if key == self._query_key else None
         self.status.setText(f"searching {len(collection)} documents …")
-        self.search_tasks.start(_search, query, make, collection, on_done=lambda r, k=key: self._on_ranked(r, k),
-                                on_error=self._error, what=what)
+        self.search_tasks.start(rs.search_worker, query, make, collection,
+                                on_done=lambda r, k=key: self._on_ranked(r, k), on_error=self._error, what=what)
 
     def _on_ranked(self, result, key) -> None:
         query, ranking = result
@@ -235,8 +252,11 @@ class RetrievalPanel(QWidget):
         self.table.show_ranking(ranking.indices, ranking.distances, collection.records)
         self._apply_filter()
         best = collection.records[ranking.indices[0]] if len(ranking.indices) else None
-        self.status.setText(f"{Path(self.query.name).name}: {len(ranking.indices)} ranked by "
-                            f"{rs.FEATURE_LABELS[self.feature_set]}; best {best.name if best else '-'}")
+        what = ("real units beside " if self.source == "measured" else "") + Path(self.query.name).name
+        compared = self.query.describe()
+        self.status.setText(f"{what}: {len(ranking.indices)} ranked by {rs.FEATURE_LABELS[self.feature_set]}"
+                            + (f" ({compared})" if compared else "") + f"; best {best.name if best else '-'}; "
+                            + rs.classes_among(collection.records, ranking.indices[:10]))
         self.rankingChanged.emit()
 
     def _apply_filter(self, *_args) -> None:
@@ -277,14 +297,3 @@ class RetrievalPanel(QWidget):
         for runner in (self.search_tasks, self.pair_tasks):
             runner.shutdown()
 
-
-def _query_of_document(state, document, frames, rate: float) -> rs.Query:
-    return rs.make_query(document.sensors, str(document.path), rate, frames)
-
-
-def _search(state, query, make, collection):
-    """Worker: make the query if it is not cached, then rank the library for it."""
-    if query is None:
-        fn, *args = make
-        query = fn(state, *args)
-    return query, rs.rank_query(state, query, collection)
