@@ -74,7 +74,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--rounds", type=int, default=3)
     args = parser.parse_args()
-    grid = [s for s in settings_grid() if s.sets == ("ghat",) and s.band_s is None and s.normalization != "path_length"]
+    grid = [s for s in settings_grid() if s.sets == ("ghat",) and s.band_s is None and s.normalization != "path_length"
+            and not s.feedback]  # the naive peer has no feedback
     database = synthetic_database()
     validate(grid[:2], database)  # compile the kernels outside the timing
     times = {"xmodal": [], "naive": []}

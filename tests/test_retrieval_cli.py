@@ -164,11 +164,12 @@ def test_hdm05_validated_protocol_on_a_subset(shared_data, tmp_path, capsys):
                  "--grid", "quick", "--no-degradation", "--database-actors", "bk", "tr", "dg",
                  "--query-actors", "bd", "--walk", str(shared_data / "xsens" / "neura_sparse_walk")]) == 0
     printed = capsys.readouterr().out
-    assert "validated 12 settings by leave-one-actor-out" in printed and "chosen overall: " in printed
+    assert "validated 24 settings by leave-one-actor-out" in printed and "chosen overall: " in printed
     with open(out / "validation.csv", encoding="utf-8") as handle:
         rows = list(csv.reader(handle))
     # one fold per database actor and none for the query actor
-    assert rows[0][-3:] == ["held_out_bk", "held_out_dg", "held_out_tr"] and len(rows) == 13
+    assert rows[0][-3:] == ["held_out_bk", "held_out_dg", "held_out_tr"] and len(rows) == 25
+    assert rows[0][7:9] == ["feedback_documents", "feedback_weight"]
     text = (out / "protocol.md").read_text(encoding="utf-8")
     for part in ("**chosen overall:", "classical test", "Balanced variant", "as a query", "three sensors"):
         assert part in text

@@ -10,12 +10,14 @@ from app.core.demo import NOISE_FREE, generate_clip
 from app.core.features import feature_matrix, gravity_direction
 from app.core.placements import PAPER_SENSORS
 from app.core.retrieval.calibration import HDM05_UPRIGHT_UP, level_to_library
+from app.core.retrieval.feedback import nearest, with_feedback
 from app.core.retrieval.ranking import all_distances
 from app.core.retrieval.sensor_errors import apply_residual, measured_residuals, wobble
-from app.core.retrieval.settings import BaseFeatures, RetrievalSettings, Standardiser, raw_sequence, sensor_columns
+from app.core.retrieval.settings import (BaseFeatures, RetrievalSettings, Standardiser, raw_sequence, sensor_columns,
+                                         sequences)
 from app.core.retrieval.simulation import QuerySimulation, simulate_mtx
 from app.core.retrieval.validation import (Motions, _matrices, balanced_subset, choose, quick_grid, settings_grid,
-                                           held_out_evaluation, validate)
+                                           held_out_evaluation, query_distances, validate)
 
 WALK = ("hip", "left_lower_leg", "right_lower_leg")
 
@@ -76,7 +78,7 @@ def test_validation_sees_the_database_actors_only_and_chooses_per_option():
     database = motions.of_actors(["p", "q", "r"])
     grid = quick_grid()
     candidates = validate(grid, database)
-    assert len(candidates) == len(grid) == 12
+    assert len(candidates) == len(grid) == 24
     assert all(len(c.fold_scores) == 3 and 0 < c.score <= 1 for c in candidates)
     chosen = choose(candidates)
     assert set(chosen) == {"v_a", "v_â", "v_ĝ", "best"}
@@ -94,7 +96,7 @@ def test_validation_sees_the_database_actors_only_and_chooses_per_option():
 
 def test_the_grid_states_every_axis_and_stacked_sets_are_standardised():
     grid = settings_grid(WALK)
-    assert len(grid) == len(set(grid)) == 264
+    assert len(grid) == len(set(grid)) == 264 * 17  # 17 feedback choices (off, 4 m x 4 weights)
     assert all(s.standardise for s in grid if len(s.sets) > 1)
     assert all(s.sensors == WALK for s in grid)
     assert grid[0] == RetrievalSettings(sets=("a",), sensors=WALK)  # the classical setting leads
@@ -153,3 +155,63 @@ def test_levelling_turns_the_mean_up_direction_onto_the_library_axis():
     for name in PAPER_SENSORS:
         up = gravity_direction(levelled.sensor(name)).mean(axis=0)
         np.testing.assert_allclose(up / np.linalg.norm(up), HDM05_UPRIGHT_UP[name], atol=1e-6)
+
+
+def test_feedback_adds_the_mean_distance_to_the_nearest_documents():
+    rng = np.random.default_rng(0)
+    dq = rng.uniform(1, 2, (4, 6))
+    dd = rng.uniform(0.5, 1.5, (6, 6))
+    np.fill_diagonal(dd, 0.0)
+    out = with_feedback(dq, dd, 2, 0.5)
+    for q in range(4):
+        top = np.argsort(dq[q], kind="stable")[:2]
+        for x in range(6):
+            assert out[q, x] == pytest.approx(dq[q, x] + 0.5 * (dd[top[0], x] + dd[top[1], x]) / 2)
+    # rows per query (what one query computes) give the same as the whole document matrix
+    rows = dd[nearest(dq, 2)]
+    np.testing.assert_array_equal(with_feedback(dq, rows, 2, 0.5), out)
+    np.testing.assert_array_equal(with_feedback(dq[1], rows[1:2], 2, 0.5), out[1])
+    # m = 1 keeps the nearest document first; weight 0 or m 0 is plain ranking
+    assert np.all(np.argmin(with_feedback(dq, dd, 1, 4.0), axis=1) == np.argmin(dq, axis=1))
+    np.testing.assert_array_equal(with_feedback(dq, dd, 0, 0.0), dq)
+    with pytest.raises(ValueError, match="1 to 6"):
+        with_feedback(dq, dd, 7, 1.0)
+    with pytest.raises(ValueError, match="both positive, or both 0"):
+        RetrievalSettings(feedback=2)
+
+
+def test_one_query_with_feedback_equals_its_row_of_the_matrix_evaluation():
+    motions = _motions()
+    docs, queries = motions.documents[:15], motions.queries[:3]
+    s = RetrievalSettings(sets=("ghat",), standardise=True, normalization="n_plus_m", feedback=2, feedback_weight=1.0)
+    matrices, doc_matrices = _matrices(s, docs, queries, ["n_plus_m"], documents_too=True)
+    expected = with_feedback(matrices["n_plus_m"], doc_matrices["n_plus_m"], 2, 1.0)
+    for k, base in enumerate(queries):
+        np.testing.assert_allclose(query_distances(s, docs, raw_sequence(base, s)), expected[k], rtol=1e-6)
+    # the document matrix is DTW under the same settings
+    standardiser = Standardiser.fit([raw_sequence(b, s) for b in docs], s)
+    d_seq = sequences(docs, s, standardiser)
+    np.testing.assert_allclose(doc_matrices["n_plus_m"], all_distances(d_seq, d_seq, normalization="n_plus_m"),
+                               rtol=1e-5)
+
+
+def test_the_grid_has_a_feedback_axis_and_validation_scores_it_from_shared_runs():
+    grid = settings_grid()
+    assert len(grid) == 264 * 17 and grid[0].feedback == 0
+    assert {(s.feedback, s.feedback_weight) for s in grid} >= {(0, 0.0), (1, 0.5), (5, 4.0)}
+    motions = _motions()
+    database = motions.of_actors(["p", "q", "r"])
+    small = quick_grid()
+    candidates = {c.settings: c.score for c in validate(small, database)}
+    assert len(candidates) == 24
+    with_fb = [s for s in small if s.feedback]
+    # each feedback setting scored on its own gives the score the shared run gave it
+    for s in with_fb[:2]:
+        alone = validate([s], database)[0].score
+        assert alone == pytest.approx(candidates[s])
+    # held-out evaluation applies the feedback: it differs from the same setting without
+    s = with_fb[-1]
+    queries = motions.of_actors(["s", "t"])
+    plain = held_out_evaluation(replace(s, feedback=0, feedback_weight=0.0), database, queries)
+    fed = held_out_evaluation(s, database, queries)
+    assert not np.allclose(plain.max_f, fed.max_f) or plain.mean_max_f == 1.0

@@ -17,7 +17,11 @@ into the sequences DTW compares, and how DTW compares them:
 * ``sensors`` -- the body places used (a subset of the paper's five: a query or
   library that has fewer sensors);
 * ``normalization``, ``band`` -- as in :mod:`app.core.dtw` (``band`` in seconds
-  here, so it means the same at every rate).
+  here, so it means the same at every rate);
+* ``feedback``, ``feedback_weight`` -- pseudo-relevance feedback
+  (:mod:`app.core.retrieval.feedback`): the query's ``feedback`` nearest
+  documents re-rank the rest by their own distances, weighted by
+  ``feedback_weight`` (0 = off).
 
 Pure numpy.
 """
@@ -47,10 +51,14 @@ class RetrievalSettings:
     normalization: str = "none"
     band_s: float | None = None
     sensors: tuple = tuple(PAPER_SENSORS)
+    feedback: int = 0
+    feedback_weight: float = 0.0
 
     def __post_init__(self):
         if len(self.weights) != len(self.sets):
             raise ValueError(f"{len(self.sets)} feature sets but {len(self.weights)} weights")
+        if self.feedback < 0 or self.feedback_weight < 0 or (self.feedback == 0) != (self.feedback_weight == 0):
+            raise ValueError(f"feedback {self.feedback} with weight {self.feedback_weight}: both positive, or both 0")
 
     @property
     def name(self) -> str:
@@ -66,9 +74,11 @@ class RetrievalSettings:
     def describe(self) -> str:
         """One line for reports."""
         band = "no band" if self.band_s is None else f"band {self.band_s:g} s ({self.band} frames)"
+        feedback = (f"feedback from the {self.feedback} nearest × {self.feedback_weight:g}" if self.feedback
+                    else "no feedback")
         return (f"{self.name}, {self.rate:g} Hz, {'standardised' if self.standardise else 'raw units'}, "
                 f"{'derivative τ = %g s' % self.derivative if self.derivative else 'no derivative'}, "
-                f"normalization {self.normalization}, {band}, "
+                f"normalization {self.normalization}, {band}, {feedback}, "
                 + ("all five sensors" if tuple(self.sensors) == tuple(PAPER_SENSORS)
                    else f"sensors {', '.join(self.sensors)}"))
 

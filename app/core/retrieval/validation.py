@@ -19,7 +19,9 @@ Cheap on two cores: raw features are resampled once per rate
 (:class:`~app.core.retrieval.settings.BaseFeatures` caches them); settings that
 differ only in ``normalization`` share one DTW run -- ``n_plus_m`` is the
 accumulated cost divided by ``n + m`` -- and only ``path_length`` needs its own
-kernel (it depends on the optimal path).
+kernel (it depends on the optimal path).  Settings that differ only in the
+pseudo-relevance feedback (:mod:`app.core.retrieval.feedback`) share those runs
+too, plus one document x document matrix per fold.
 """
 
 from __future__ import annotations
@@ -31,6 +33,7 @@ import numpy as np
 
 from app.core.placements import PAPER_SENSORS
 from app.core.retrieval.evaluation import Evaluation, evaluate
+from app.core.retrieval.feedback import nearest, with_feedback
 from app.core.retrieval.ranking import all_distances
 from app.core.retrieval.settings import RetrievalSettings, Standardiser, raw_sequence, sequences
 
@@ -42,20 +45,23 @@ RATES = (30.0, 15.0)
 DERIVATIVES = (0.0, 0.1)
 NORMALIZATIONS = ("none", "n_plus_m", "path_length")
 BANDS = (None, 0.5)
+#: (m nearest documents, weight w) of the pseudo-relevance feedback; (0, 0) = off.
+FEEDBACKS = ((0, 0.0),) + tuple((m, w) for m in (1, 2, 3, 5) for w in (0.5, 1.0, 2.0, 4.0))
 
 CLASSICAL = RetrievalSettings(sets=("ghat",), weights=(1.0,))
 """The paper's setting (per feature set: replace ``sets``)."""
 
 
 def settings_grid(sensors=tuple(PAPER_SENSORS), set_options=SET_OPTIONS, rates=RATES, derivatives=DERIVATIVES,
-                  normalizations=NORMALIZATIONS, bands=BANDS) -> list[RetrievalSettings]:
+                  normalizations=NORMALIZATIONS, bands=BANDS, feedbacks=FEEDBACKS) -> list[RetrievalSettings]:
     """Every combination, simplest first (classical values lead each axis)."""
     grid = []
-    for (sets, weights), rate, deriv, band, norm in itertools.product(set_options, rates, derivatives, bands,
-                                                                     normalizations):
+    for (sets, weights), rate, deriv, band, norm, (m, w) in itertools.product(
+            set_options, rates, derivatives, bands, normalizations, feedbacks):
         for standardise in ((True,) if len(sets) > 1 else (False, True)):
             grid.append(RetrievalSettings(sets=sets, weights=weights, rate=rate, standardise=standardise,
-                                          derivative=deriv, normalization=norm, band_s=band, sensors=tuple(sensors)))
+                                          derivative=deriv, normalization=norm, band_s=band, sensors=tuple(sensors),
+                                          feedback=m, feedback_weight=w))
     return grid
 
 
@@ -92,18 +98,35 @@ class Candidate:
     score: float
 
 
-def _matrices(settings: RetrievalSettings, docs, queries, normalizations) -> dict:
-    """Normalization -> (Q, N) distances of one transform and band; one kernel run for none and n_plus_m."""
-    standardiser = Standardiser.fit([raw_sequence(b, settings) for b in docs], settings)
-    d_seq, q_seq = sequences(docs, settings, standardiser), sequences(queries, settings, standardiser)
+def _normalised(q_seq, d_seq, band, normalizations) -> dict:
+    """Normalization -> (Q, N) distances; one kernel run for none and n_plus_m."""
     out = {}
     if {"none", "n_plus_m"} & set(normalizations):
-        cost = all_distances(q_seq, d_seq, band=settings.band, normalization="none")
+        cost = all_distances(q_seq, d_seq, band=band, normalization="none")
         out["none"] = cost
         out["n_plus_m"] = cost / (np.array([len(q) for q in q_seq])[:, None] + np.array([len(d) for d in d_seq]))
     if "path_length" in normalizations:
-        out["path_length"] = all_distances(q_seq, d_seq, band=settings.band, normalization="path_length")
+        out["path_length"] = all_distances(q_seq, d_seq, band=band, normalization="path_length")
     return out
+
+
+def _matrices(settings: RetrievalSettings, docs, queries, normalizations, documents_too: bool = False):
+    """Normalization -> (Q, N) distances of one transform and band; with ``documents_too`` also
+    normalization -> (N, N) document x document distances (for the feedback), as a second dict."""
+    standardiser = Standardiser.fit([raw_sequence(b, settings) for b in docs], settings)
+    d_seq, q_seq = sequences(docs, settings, standardiser), sequences(queries, settings, standardiser)
+    out = _normalised(q_seq, d_seq, settings.band, normalizations)
+    if not documents_too:
+        return out
+    return out, _normalised(d_seq, d_seq, settings.band, normalizations)
+
+
+def _scored(member: RetrievalSettings, matrices: dict, doc_matrices: dict | None) -> np.ndarray:
+    """The (Q, N) ranking distances of ``member``: its normalization, then its feedback."""
+    matrix = matrices[member.normalization]
+    if member.feedback:
+        matrix = with_feedback(matrix, doc_matrices[member.normalization], member.feedback, member.feedback_weight)
+    return matrix
 
 
 def validate(grid, database: Motions, progress=None) -> list[Candidate]:
@@ -112,17 +135,19 @@ def validate(grid, database: Motions, progress=None) -> list[Candidate]:
     if len(actors) < 2:
         raise ValueError(f"leave-one-actor-out needs at least two database actors, got {actors}")
     groups: dict = {}
-    for settings in grid:  # settings that differ only in normalization share their DTW runs
-        groups.setdefault(replace(settings, normalization="none"), []).append(settings)
+    for settings in grid:  # settings that differ only in normalization or feedback share their DTW runs
+        groups.setdefault(replace(settings, normalization="none", feedback=0, feedback_weight=0.0), []).append(settings)
     scores = {s: [] for s in grid}
     for done, (transform, members) in enumerate(groups.items(), start=1):
-        norms = [m.normalization for m in members]
+        norms = sorted({m.normalization for m in members})
+        feedback = any(m.feedback for m in members)
         for held_out in actors:
             train = database.of_actors([a for a in actors if a != held_out])
             test = database.of_actors([held_out])
-            matrices = _matrices(transform, train.documents, test.queries, norms)
+            matrices, doc_matrices = _matrices(transform, train.documents, test.queries, norms, documents_too=True) \
+                if feedback else (_matrices(transform, train.documents, test.queries, norms), None)
             for member in members:
-                result = evaluate(matrices[member.normalization], test.labels, train.labels)
+                result = evaluate(_scored(member, matrices, doc_matrices), test.labels, train.labels)
                 scores[member].append(result.mean_max_f)
         if progress is not None:
             progress(done, len(groups), f"validated {transform.describe()}")
@@ -149,8 +174,25 @@ def held_out_evaluation(settings: RetrievalSettings, database: Motions, queries:
     docs, labels = database.documents, database.labels
     if document_subset is not None:
         docs, labels = [docs[i] for i in document_subset], labels[np.asarray(document_subset)]
-    matrix = _matrices(settings, docs, queries.queries, [settings.normalization])[settings.normalization]
-    return evaluate(matrix, queries.labels, labels, top=top)
+    if settings.feedback:
+        matrices, doc_matrices = _matrices(settings, docs, queries.queries, [settings.normalization], True)
+    else:
+        matrices, doc_matrices = _matrices(settings, docs, queries.queries, [settings.normalization]), None
+    return evaluate(_scored(settings, matrices, doc_matrices), queries.labels, labels, top=top)
+
+
+def query_distances(settings: RetrievalSettings, docs, query_raw: np.ndarray) -> np.ndarray:
+    """(N,) ranking distances of one raw query sequence to ``docs`` under ``settings`` (standardised on
+    ``docs``; with feedback, ``settings.feedback`` x N more DTW runs, not the whole document matrix)."""
+    standardiser = Standardiser.fit([raw_sequence(b, settings) for b in docs], settings)
+    d_seq = sequences(docs, settings, standardiser)
+    q_seq = [standardiser.apply(query_raw, settings)]
+    dist = _normalised(q_seq, d_seq, settings.band, [settings.normalization])[settings.normalization][0]
+    if not settings.feedback:
+        return dist
+    top = nearest(dist, settings.feedback)[0]
+    rows = _normalised([d_seq[i] for i in top], d_seq, settings.band, [settings.normalization])
+    return with_feedback(dist, rows[settings.normalization][None], settings.feedback, settings.feedback_weight)
 
 
 def balanced_subset(labels, actors, per_class: int = 10, seed: int = 0) -> tuple[np.ndarray, dict]:
@@ -183,4 +225,4 @@ def balanced_subset(labels, actors, per_class: int = 10, seed: int = 0) -> tuple
 def quick_grid(sensors=tuple(PAPER_SENSORS)) -> list[RetrievalSettings]:
     """A small grid for tests and quick looks: single sets, 30 Hz, standardisation and two normalizations."""
     return settings_grid(sensors, set_options=SET_OPTIONS[:3], rates=(30.0,), derivatives=(0.0,),
-                         normalizations=("none", "n_plus_m"), bands=(None,))
+                         normalizations=("none", "n_plus_m"), bands=(None,), feedbacks=((0, 0.0), (1, 1.0)))

@@ -27,15 +27,18 @@ def grid_statement(candidates) -> str:
     settings = [c.settings for c in candidates]
 
     def values(attr, fmt):
-        return ", ".join(fmt(v) for v in dict.fromkeys(getattr(s, attr) for s in settings))
+        def get(s):
+            return (s.feedback, s.feedback_weight) if attr == "feedback_pair" else getattr(s, attr)
+        return ", ".join(fmt(v) for v in dict.fromkeys(get(s) for s in settings))
     names = ", ".join(dict.fromkeys(s.name for s in settings))
     return (f"{len(settings)} settings: feature sets {{{names}}} (stacked sets always standardised) × rate "
             f"{{{values('rate', lambda r: f'{r:g}')}}} Hz × per-dimension standardisation "
             f"{{{values('standardise', lambda b: 'on' if b else 'off')}}} × derivative τ "
             f"{{{values('derivative', lambda d: f'{d:g}')}}} s × Sakoe-Chiba band "
             f"{{{values('band_s', lambda b: 'none' if b is None else f'{b:g} s')}}} × normalization "
-            f"{{{values('normalization', str)}}}; step pattern (1,0), (0,1), (1,1) with unit weights throughout "
-            f"(the only one the DTW kernels implement)")
+            f"{{{values('normalization', str)}}} × pseudo-relevance feedback (m nearest, weight) "
+            f"{{{values('feedback_pair', lambda f: 'off' if not f[0] else f'{f[0]}, {f[1]:g}')}}}; step pattern "
+            f"(1,0), (0,1), (1,1) with unit weights throughout")
 
 
 def _chosen_rows(result: ProtocolResult):
@@ -114,11 +117,11 @@ def write_protocol_tables(out: str | Path, result: ProtocolResult) -> list[Path]
     with open(out / "validation.csv", "w", encoding="utf-8", newline="") as handle:
         writer = csv.writer(handle)
         writer.writerow(["settings", "sets", "rate", "standardise", "derivative_s", "normalization", "band_s",
-                         "validation"] + [f"held_out_{a}" for a in actors])
+                         "feedback_documents", "feedback_weight", "validation"] + [f"held_out_{a}" for a in actors])
         for c in result.candidates:
             s = c.settings
             writer.writerow([s.name, "+".join(s.sets), s.rate, s.standardise, s.derivative, s.normalization,
-                             "" if s.band_s is None else s.band_s, f"{c.score:.4f}"]
+                             "" if s.band_s is None else s.band_s, s.feedback, s.feedback_weight, f"{c.score:.4f}"]
                             + [f"{v:.4f}" for v in c.fold_scores])
     with open(out / "chosen.csv", "w", encoding="utf-8", newline="") as handle:
         writer = csv.writer(handle)

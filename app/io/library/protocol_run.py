@@ -18,9 +18,8 @@ import numpy as np
 from app.core.features import FEATURE_SETS
 from app.core.placements import PAPER_SENSORS
 from app.core.retrieval.hdm05 import abbreviations, paper_value
-from app.core.retrieval.ranking import all_distances
-from app.core.retrieval.settings import SET_TITLES, Standardiser, raw_sequence, sequences
-from app.core.retrieval.validation import Motions, held_out_evaluation
+from app.core.retrieval.settings import SET_TITLES, raw_sequence
+from app.core.retrieval.validation import Motions, held_out_evaluation, query_distances
 
 from .degradation_figure import write_degradation_figure
 from .evaluation_run import QuerySet, write_evaluation
@@ -64,18 +63,6 @@ def _subset_lines(result, motions, database_actors, query_actors) -> list[str]:
     return lines + [""]
 
 
-def _ranked(s, docs, query_raw) -> np.ndarray:
-    """Distances of one raw query sequence to ``docs`` under settings ``s`` (standardised on ``docs``)."""
-    standardiser = Standardiser.fit([raw_sequence(b, s) for b in docs], s)
-    d_seq = sequences(docs, s, standardiser)
-    q_seq = [standardiser.apply(query_raw, s)]
-    dist = all_distances(q_seq, d_seq, band=s.band, normalization="none" if s.normalization == "n_plus_m"
-                         else s.normalization)[0]
-    if s.normalization == "n_plus_m":
-        dist = dist / (len(q_seq[0]) + np.array([len(d) for d in d_seq]))
-    return dist
-
-
 def _neura_lines(result, motions, database_actors, walk, k: int = 10, window_s: float = WINDOW_S) -> list[str]:
     query, angles = walk_query(walk)
     db_idx = np.flatnonzero(np.isin(motions.actors, list(database_actors)))
@@ -93,11 +80,11 @@ def _neura_lines(result, motions, database_actors, walk, k: int = 10, window_s: 
     for name, s in _fixed_settings(result).items():
         s = replace(s, sensors=WALK_SENSORS)
         raw = raw_sequence(query, s)
-        order = np.argsort(_ranked(s, docs, raw), kind="stable")[:k]
+        order = np.argsort(query_distances(s, docs, raw), kind="stable")[:k]
         step = int(round(window_s * s.rate))
         tally: dict = {}
         for start in range(0, len(raw) - step + 1, step):
-            nearest = labels[int(np.argmin(_ranked(s, docs, raw[start:start + step])))]
+            nearest = labels[int(np.argmin(query_distances(s, docs, raw[start:start + step])))]
             tally[codes[nearest]] = tally.get(codes[nearest], 0) + 1
         windows = ", ".join(f"{c} {n}" for c, n in sorted(tally.items(), key=lambda x: -x[1]))
         lines.append(f"| {name} | " + " ".join(codes[labels[i]] for i in order) + f" | {windows} |")
