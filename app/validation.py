@@ -9,6 +9,9 @@
    (:mod:`app.core.calibration`: two folds by default).
 3. :mod:`app.validation_rates` -- why the rates of turn of the Vicon segments
    and the gyros disagree.
+4. :mod:`app.validation_frames` -- which Vicon axis the leg units' roll
+   follows (chosen on the fit halves), two units on one shank against each
+   other, and the pelvis unit re-fused with its own gyro.
 
 ``python -m app.validation [DATA]`` prints all of it as Markdown.
 """
@@ -103,7 +106,21 @@ def report(data: Path) -> str:
     lines += rate_table(rates_of_turn(*pair, window))
     lines += ["", "### 6. Held-out Δθ/Δφ less what follows sustained horizontal acceleration", ""]
     lines += lean_table(lean_model(*pair, window))
+    lines += _frames_sections(walk, pair, window)
     return "\n".join(lines)
+
+
+def _frames_sections(walk: Path, pair, window: slice) -> list[str]:
+    from app.validation_frames import (axis_table, floor_table, refused_errors, refused_table,
+                                       roll_axis_candidates, same_shank_floor)
+    placements = read_placements(resource("placements", "vicon_segments.toml"))
+    rows = roll_axis_candidates(pair[0], load_motion(walk / VICON), placements, window)
+    return ["", "### 7. Which Vicon y axis the leg units' roll follows (bold: chosen on the fit halves)", "",
+            *axis_table(rows),
+            "", "### 8. Two real units on one shank against each other (held out)", "",
+            *floor_table(same_shank_floor(pair[0], window)),
+            "", "### 9. The pelvis unit with its orientation re-fused from its own gyro (held out)", "",
+            *refused_table(refused_errors(*pair, window))]
 
 
 if __name__ == "__main__":

@@ -31,14 +31,19 @@ def test_real_xsens_units_agree_with_vicon_virtual_sensors_on_held_out_walking(s
     rows = {r.name: r for r in result.sensors}
     assert set(rows) == {"hip", "left_upper_leg", "right_upper_leg", "left_lower_leg", "right_lower_leg",
                          "left_ankle", "right_ankle", "left_foot", "right_foot"}
-    # docs/validation.md: held-out pitch 1.4-3.5°, roll 1.5-5.5°; the issue's bar (pelvis 2°, shanks 3°) is not met.
+    # docs/validation.md: held-out pitch 1.5-3.6°, roll 1.5-5.5°.
     for row in rows.values():
         assert row.rms_pitch_deg < 4.0 and row.rms_roll_deg < 6.0, row
         assert row.n_scored == 955, row
         # Along the limb (x) and out of it (z) the accelerations follow each other.
         assert row.acc_correlation[0] > 0.4 and row.acc_correlation[2] > 0.6, row
-    for name in ("hip", "left_lower_leg", "right_lower_leg"):
-        assert rows[name].rms_pitch_deg < 2.5 and rows[name].rms_roll_deg < 4.2, rows[name]
+    # The issue's bar for the shanks (LowLeg2) is met: 2.26 / 1.51° and 2.41 / 1.80°.  With the shank
+    # segment's own y axis (the previous vicon_segments.toml) roll was 3.7 / 3.9°.
+    for name in ("left_lower_leg", "right_lower_leg"):
+        assert rows[name].rms_pitch_deg <= 3.0 and rows[name].rms_roll_deg <= 2.5, rows[name]
+        assert rows[name].spread_deg < 5.0, rows[name]  # the non-rigid residual was 9-10° before
+    # ...the pelvis' is not (2.07 / 3.14°, section 9: the unit does not turn with the Vicon pelvis).
+    assert rows["hip"].rms_pitch_deg < 2.5 and rows["hip"].rms_roll_deg < 3.6, rows["hip"]
     # A constant offset of θ/φ cannot stand in for the mounting of a limb unit.
     assert rows["left_lower_leg"].baseline_pitch_deg > 10 * rows["left_lower_leg"].rms_pitch_deg
 
@@ -53,3 +58,6 @@ def test_rates_of_turn_are_not_a_convention_lag_or_unit_error(shared_data):
         assert row["real_self"] < 0.15, row  # each gyro agrees with its own unit's orientation
         assert row["local"] < 0.7 and row["local"] < row["global"] and row["local"] < row["conjugate"], row
         assert row["lowpass_2hz"] < row["local"], row  # part of the disagreement is above 2 Hz
+    # With the shank units' y along the foot's axis their rates agree to 25-35 % (53-61 % before).
+    shanks = [r for r in rows if r["name"] in ("left_lower_leg", "right_lower_leg", "left_ankle", "right_ankle")]
+    assert len(shanks) == 4 and all(r["local"] < 0.4 for r in shanks), shanks

@@ -12,7 +12,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("file", help="C3D, AMC or Xsens recording (or a folder of Xsens exports)")
     parser.add_argument("--out", required=True, type=Path, help="folder for the exports (created)")
     parser.add_argument("--skeleton", help="ASF skeleton for AMC files (default: found by name)")
-    parser.add_argument("--placements", type=Path, help="sensor placement TOML (default: built-in HDM05)")
+    parser.add_argument("--placements", type=Path, help="sensor placement TOML (default: the built-in set the markers fit, e.g. Vicon segments)")
     parser.add_argument("--mapping", type=Path, help="TOML mapping Xsens device ids to body places")
     parser.add_argument("--rate", type=float, help="resample to this rate in Hz (default: the file's)")
     parser.add_argument("--stem", help="start of the file names (default: the input's name)")
