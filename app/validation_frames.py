@@ -178,7 +178,8 @@ def refused_errors(real: InertialRecording, virtual: InertialRecording, window: 
 def axis_table(rows: list[dict]) -> list[str]:
     """Markdown: one line per leg unit, one column per candidate y axis (fit halves → held out)."""
     segments = list(dict.fromkeys(r["segment"] for r in rows))
-    lines = ["| unit | " + " | ".join(f"{s}'s y: Δφ fit halves → held out Δθ / Δφ (°)" for s in segments) + " |",
+    heads = " | ".join(f"{s}'s y: Δφ fit halves → held out Δθ / Δφ (°)" for s in segments)
+    lines = [f"| unit | {heads} |",
              "|---|" + "---|" * len(segments)]
     for name in dict.fromkeys(r["sensor"] for r in rows):
         cells = []

@@ -184,10 +184,10 @@ def estimate_mounting(real: SensorTrack, virtual: SensorTrack, *, with_rates: bo
     ĝ alone is the default because it is exactly what pitch and roll depend
     on, and over a trial with varied postures it fixes all three degrees of
     freedom.  On the real Neura Sparse walk the rates of turn of the Vicon
-    segments differ from the MTw gyros by 43-51 % RMS even after the best
-    rotation (the two frames do not move rigidly together: soft tissue and the
-    Vicon segments' axial rotation), and adding them moves the fit 4-22° from
-    the ĝ solution and makes held-out pitch/roll worse (docs/validation.md).
+    segments differ from the MTw gyros by 25-35 % RMS (shanks) to 56-69 %
+    (thighs) even after the best rotation (the two frames do not move rigidly
+    together: soft tissue, straps and the Vicon segments' axial rotation), and
+    adding them does not improve held-out pitch/roll (docs/validation.md, 3).
 
     ``frames`` (a slice or boolean mask over the common time base) restricts
     the fit to a fit window, so agreement can be scored on other frames.
