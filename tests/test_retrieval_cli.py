@@ -75,6 +75,26 @@ def test_query_normalization_is_a_parameter(clips, library, capsys):
         assert results["n_plus_m"][path] == pytest.approx(cost / (own + frames[path]), rel=1e-4)  # 6 printed digits
 
 
+def test_query_with_feedback_adds_the_nearest_documents_distances(clips, library, capsys):
+    """d'(q, x) = d(q, x) + w * d(y, x), y the query's nearest document (m = 1): from the printed distances."""
+    query = clips / "rotate_arms" / "rotate_arms_0.c3d"
+    common = ["--library", str(library), "--set", "ghat", "-k", "9", "--normalization", "n_plus_m"]
+    assert main(["query", str(query), *common]) == 0
+    plain = {r[4]: float(r[1]) for r in _rows(capsys.readouterr().out)}
+    nearest = min(plain, key=plain.get)
+    assert main(["query", nearest, *common]) == 0
+    from_nearest = {r[4]: float(r[1]) for r in _rows(capsys.readouterr().out)}
+    assert main(["query", str(query), *common, "--feedback", "1", "--feedback-weight", "2"]) == 0
+    out = capsys.readouterr().out
+    assert "feedback from the 1 nearest x 2" in out and "18 full DTW of 9 documents" in out
+    fed = {r[4]: float(r[1]) for r in _rows(out)}
+    for path, value in fed.items():
+        assert value == pytest.approx(plain[path] + 2 * from_nearest[path], rel=1e-4, abs=1e-5)
+    assert list(fed) == sorted(fed, key=fed.get)
+    assert main(["query", str(query), *common, "--feedback", "1", "--excerpts"]) == 2
+    assert "leave it out with --excerpts" in capsys.readouterr().err
+
+
 def test_query_errors_name_the_file(library, tmp_path, capsys):
     missing = tmp_path / "nope.c3d"
     assert main(["query", str(missing), "--library", str(library), "--set", "a"]) == 2

@@ -48,7 +48,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--query-actors", nargs="+", metavar="ACTOR",
                         help="benchmark: the query actors (default mm tr)")
     parser.add_argument("--grid", choices=("full", "quick"), default="full",
-                        help="benchmark: the settings grid searched by validation (quick: 12 settings)")
+                        help="benchmark: the settings grid searched by validation (quick: 24 settings)")
     parser.add_argument("--errors", choices=("benchmark", "realistic"), default="benchmark",
                         help="benchmark: query sensor errors: the benchmark's (--mounting-deg/--mounting-cm) or "
                              "realistic (±15° mounting, ±5 cm along the limb, wobble, the Neura walk's residuals)")

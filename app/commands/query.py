@@ -21,6 +21,14 @@ def add_dtw_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--band", type=int, help="Sakoe-Chiba radius in frames at the library rate (default: none)")
 
 
+def add_feedback_arguments(parser: argparse.ArgumentParser) -> None:
+    """--feedback and --feedback-weight (pseudo-relevance feedback, app.core.retrieval.feedback)."""
+    parser.add_argument("--feedback", type=int, default=0, metavar="M",
+                        help="re-rank by the query's M nearest documents' own distances (default 0: off)")
+    parser.add_argument("--feedback-weight", type=float, default=1.0, metavar="W",
+                        help="with --feedback: weight of their mean distance (default 1)")
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("file", metavar="FILE", help="query: C3D, AMC, Xsens export or a folder of Xsens exports")
     parser.add_argument("--library", required=True, type=Path, metavar="LIB", help="library made by xmodal index")
@@ -28,6 +36,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="feature set to compare")
     parser.add_argument("-k", type=int, default=10, help="how many documents (default 10)")
     add_dtw_arguments(parser)
+    add_feedback_arguments(parser)
     parser.add_argument("--strategy", choices=("auto", "pruned", "exhaustive"), default="auto",
                         help="exact search: pruned (lower bounds, early abandoning) or exhaustive (SIMD lanes); "
                              "auto picks the faster for the library (docs/performance.md)")
@@ -69,6 +78,9 @@ def run(args: argparse.Namespace) -> int:
 
     if args.k < 1:
         raise MotionFileError(args.library, f"-k must be at least 1, not {args.k}")
+    if args.feedback < 0 or args.feedback_weight <= 0:
+        raise MotionFileError(args.library, f"--feedback {args.feedback} --feedback-weight {args.feedback_weight}: "
+                                            "M must be >= 0 and W > 0")
     library = MotionLibrary(args.library)
     collection = library.features(args.feature_set)
     if not len(collection):
@@ -83,22 +95,30 @@ def run(args: argparse.Namespace) -> int:
     if args.excerpts:
         if args.sensors:  # the excerpt index holds every sensor's columns; a subset would compare unlike rows
             raise MotionFileError(args.library, "--excerpts compares all sensors; leave out --sensors")
+        if args.feedback:
+            raise MotionFileError(args.library, "--feedback ranks whole documents; leave it out with --excerpts")
         from app.commands._query_excerpts import print_excerpts
         return print_excerpts(args, collection, query)
-    documents = collection.dtw_library
+    documents, arrays = collection.dtw_library, collection.sequences
     if args.sensors:
         columns = sensor_columns(args.feature_set, args.sensors)
-        documents = [np.ascontiguousarray(doc[:, columns]) for doc in collection.sequences]
+        documents = arrays = [np.ascontiguousarray(doc[:, columns]) for doc in collection.sequences]
     start = time.perf_counter()
     try:
-        result = rank(query, documents, args.k, band=args.band, normalization=args.normalization,
-                      strategy=args.strategy)
+        if args.feedback:
+            from app.core.retrieval.feedback import rank_with_feedback
+            result = rank_with_feedback(query, documents, arrays, args.k, min(args.feedback, len(arrays)),
+                                        args.feedback_weight, band=args.band, normalization=args.normalization)
+        else:
+            result = rank(query, documents, args.k, band=args.band, normalization=args.normalization,
+                          strategy=args.strategy)
     except ValueError as exc:
         raise MotionFileError(args.file, str(exc)) from None
     seconds = time.perf_counter() - start
     print(f"query {args.file}: {len(query)} frames at {library.rate:g} Hz, set {args.feature_set}, "
           f"normalization {args.normalization}, band {args.band if args.band is not None else 'none'}, "
-          f"sensors {' '.join(args.sensors) if args.sensors else 'all five'}{', levelled' if args.level else ''}")
+          f"sensors {' '.join(args.sensors) if args.sensors else 'all five'}{', levelled' if args.level else ''}"
+          + (f", feedback from the {args.feedback} nearest x {args.feedback_weight:g}" if args.feedback else ""))
     print(f"{'rank':>4}  {'distance':>12}  {'class':<28} {'actor':<6} file")
     for position, (index, distance) in enumerate(zip(result.indices, result.distances), start=1):
         doc = collection.records[index]

@@ -71,3 +71,43 @@ def with_feedback(query_distances: np.ndarray, document_distances: np.ndarray, m
         raise ValueError(f"feedback rows {rows.shape}, expected {(d2.shape[0], m, d2.shape[1])}")
     out = d2 + weight * rows.mean(axis=1)
     return out[0] if single else out
+
+
+def rank_with_feedback(query: np.ndarray, documents, sequences, k: int, m: int, weight: float, *,
+                       band: int | None = None, normalization: str = "none"):
+    """The ``k`` nearest documents of one query after feedback from its ``m`` nearest (exact).
+
+    Parameters
+    ----------
+    query : (n, d) array
+    documents : DtwLibrary or sequence of (m_i, d) arrays
+        As for :func:`app.core.retrieval.ranking.rank`.
+    sequences : sequence of (m_i, d) arrays
+        The same documents as arrays (the ``m`` nearest become queries themselves).
+    k, m, weight, band, normalization
+        See :func:`with_feedback` and :func:`~app.core.retrieval.ranking.rank`.
+
+    Returns
+    -------
+    Ranking
+        Distances are the feedback distances ``d'``; ``(m + 1) x N`` DTW runs.
+    """
+    from app.core.dtw import SearchStats
+    from app.core.retrieval.ranking import Ranking, rank
+
+    n = len(sequences)
+
+    def row(x):
+        ranked = rank(x, documents, k=n, band=band, normalization=normalization, strategy="exhaustive")
+        out = np.empty(n)
+        out[ranked.indices] = ranked.distances
+        return out
+
+    direct = row(query)
+    top = nearest(direct, m)[0]
+    scored = with_feedback(direct, np.stack([row(sequences[i]) for i in top])[None], m, weight)
+    order = np.argsort(scored, kind="stable")[:k]
+    runs = n * (m + 1)
+    stats = SearchStats(n_documents=n, pruned_by_query_envelope=0, pruned_by_document_envelope=0, dtw_started=runs,
+                        dtw_abandoned=0, bounds=f"none (feedback from the {m} nearest: {runs} DTW runs)")
+    return Ranking(order, scored[order], stats)
