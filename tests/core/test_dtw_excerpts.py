@@ -37,6 +37,21 @@ def test_pruned_equals_brute_force_on_random_walks(seed):
     assert stats.cells <= stats.cells_brute_force + sum(len(x) for x in docs)
 
 
+@pytest.mark.parametrize("seed", range(6))
+def test_pruning_from_the_first_document_with_the_exact_kth_cost(seed):
+    # tau = the brute force's k-th cost from the start: every document is scanned under the tightest
+    # threshold allowed, so the bounds prune as hard as they ever can, and the hits must still be identical
+    rng = np.random.default_rng(100 + seed)
+    d = int(rng.integers(2, 8))
+    docs = walks(rng, rng.integers(200, 700, 4), d)
+    q = docs[1][100:140] + rng.normal(scale=0.3, size=(40, d))
+    k = int(rng.integers(2, 9))
+    want = brute_force_excerpts(q, docs, k)
+    got, stats = find_excerpts(q, docs, k, block=int(rng.integers(2, 12)), tau=want[-1].cost)
+    assert got == want
+    assert stats.cells < stats.cells_brute_force // 2
+
+
 def test_hits_do_not_overlap_and_an_embedded_copy_is_found_first():
     rng = np.random.default_rng(4)
     docs = walks(rng, [400, 300], 10)

@@ -65,38 +65,44 @@ def coarse_tails(q, y, block):
     n, d = q.shape
     m = y.shape[0]
     nb = (m + block - 1) // block
-    qt = np.ascontiguousarray(q.T)
-    acc = np.empty(n)
-    low = np.empty((n, nb))
+    lower = np.empty((d, nb))
+    upper = np.empty((d, nb))
     for J in range(nb):
         j0 = J * block
         j1 = min(m, j0 + block)
-        acc[:] = 0.0
         for k in range(d):
             a = b = y[j0, k]
             for j in range(j0 + 1, j1):
                 a = min(a, y[j, k])
                 b = max(b, y[j, k])
-            row = qt[k]
-            for i in range(n):  # across query rows: vectorised
-                e = max(max(row[i] - b, a - row[i]), 0.0)
-                acc[i] += e * e
-        for i in range(n):
-            low[i, J] = np.sqrt(acc[i])
-    inf = np.inf
-    rev = np.empty((n, nb))
+            lower[k, J] = a
+            upper[k, J] = b
+    low = np.empty((n, nb))
+    for i in range(n):
+        row = low[i]
+        row[:] = 0.0
+        for k in range(d):
+            x = q[i, k]
+            lo_k = lower[k]
+            up_k = upper[k]
+            for J in range(nb):  # along the document's blocks: long, contiguous, vectorised
+                e = min(max(x, lo_k[J]), up_k[J]) - x  # to the nearest point of the box
+                row[J] += e * e
+        for J in range(nb):
+            row[J] = np.sqrt(row[J])
+    rev = np.empty((n, nb + 1))  # a column of inf past the last block: no range tests in the loop
+    rev[:, nb] = np.inf
     tails = np.zeros((n, nb))
-    for i in range(n - 1, -1, -1):
+    rev[n - 1, :nb] = low[n - 1]  # the match may end in any block
+    for i in range(n - 2, -1, -1):
+        here = rev[i]
+        below = rev[i + 1]
+        tail = tails[i]
+        cost = low[i]
         for J in range(nb - 1, -1, -1):
-            right = rev[i, J + 1] if J + 1 < nb else inf
-            if i == n - 1:
-                rev[i, J] = low[i, J]  # the match may end in this block
-                continue
-            down = rev[i + 1, J]
-            diag = rev[i + 1, J + 1] if J + 1 < nb else inf
-            tails[i, J] = min(down, min(diag, right))
-            rev[i, J] = low[i, J] + tails[i, J]
-    return tails, rev[0].copy()
+            tail[J] = min(below[J], min(below[J + 1], here[J + 1]))
+            here[J] = cost[J] + tail[J]
+    return tails, rev[0, :nb].copy()
 
 
 @njit(nogil=True, cache=True)
