@@ -10,8 +10,9 @@ unvaried copy is an archive document).  Per query and round, brute force
 (:func:`app.core.dtw.excerpts.brute_force_excerpts`, the full DP with
 vectorised cell costs) and pruned (:func:`~app.core.dtw.excerpts.find_excerpts`)
 run back to back on one core; the hits must be identical.  Printed: medians
-and spread over rounds, the ratio, the share of cells computed, and ``uptime``
-load before and after.  ``--distributed`` also searches the archive sharded on
+and spread over rounds of wall time and of process CPU time (on a shared
+machine the CPU time is what one core spent), the ratios, the share of cells
+computed, and ``uptime`` load before and after.  ``--distributed`` also searches the archive sharded on
 a dask LocalCluster and checks the hits against the single-process ones.
 """
 
@@ -78,31 +79,40 @@ def main() -> int:
     brute_force_excerpts(qs[0][1][:20], docs[:1], 2)
     print(f"{load()}; {args.rounds} rounds, interleaved, one core, k = {args.k}")
     times = {name: ([], []) for name, _ in qs}
+    cpu = {name: ([], []) for name, _ in qs}  # process CPU time: what one core spent, whatever the neighbours do
     fractions = {}
     for r in range(args.rounds):
         for name, q in qs:
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             want = brute_force_excerpts(q, docs, args.k)
-            t1 = time.perf_counter()
+            t1, c1 = time.perf_counter(), time.process_time()
             got, stats = find_excerpts(q, docs, args.k)
-            t2 = time.perf_counter()
+            t2, c2 = time.perf_counter(), time.process_time()
             if got != want:
                 print(f"MISMATCH for {name}: {got} vs {want}")
                 return 1
             times[name][0].append(t1 - t0)
             times[name][1].append(t2 - t1)
+            cpu[name][0].append(c1 - c0)
+            cpu[name][1].append(c2 - c1)
             fractions[name] = stats.cell_fraction
-    print(f"{'query':<52} {'frames':>6} {'brute s':>8} {'pruned s':>9} {'spread':>13} {'ratio':>6} {'cells':>6}")
-    ratios, pruned_all = [], []
+    print(f"{'query':<52} {'frames':>6} {'brute s':>8} {'pruned s':>9} {'spread':>13} {'ratio':>6} "
+          f"{'cpu brute':>9} {'cpu pruned':>10} {'cpu ratio':>9} {'cells':>6}")
+    ratios, pruned_all, cpu_ratios, cpu_all = [], [], [], []
     for name, q in qs:
         brute, pruned = (np.median(x) for x in times[name])
+        brute_cpu, pruned_cpu = (np.median(x) for x in cpu[name])
         ratios.append(brute / pruned)
+        cpu_ratios.append(brute_cpu / pruned_cpu)
         pruned_all.extend(times[name][1])
+        cpu_all.extend(cpu[name][1])
         print(f"{name:<52} {len(q):>6} {brute:>8.3f} {pruned:>9.3f} "
               f"{min(times[name][1]):>6.3f}-{max(times[name][1]):<6.3f} {brute / pruned:>5.1f}x "
-              f"{100 * fractions[name]:>5.1f}%")
-    print(f"median ratio {np.median(ratios):.1f}x (min {min(ratios):.1f}x); pruned median "
+              f"{brute_cpu:>9.3f} {pruned_cpu:>10.3f} {brute_cpu / pruned_cpu:>8.1f}x {100 * fractions[name]:>5.1f}%")
+    print(f"wall: median ratio {np.median(ratios):.1f}x (min {min(ratios):.1f}x); pruned median "
           f"{np.median(pruned_all):.3f} s, max {max(pruned_all):.3f} s per query; hits identical; {load()}")
+    print(f"cpu:  median ratio {np.median(cpu_ratios):.1f}x (min {min(cpu_ratios):.1f}x); pruned median "
+          f"{np.median(cpu_all):.3f} s, max {max(cpu_all):.3f} s CPU per query")
     if args.distributed:
         from app.io.distributed import dask_client
         from app.io.distributed_excerpts import distributed_excerpts
