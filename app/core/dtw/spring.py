@@ -112,20 +112,39 @@ class StreamingMatcher:
                     self.end_cost, self.end_start, self.history)
         self.samples += len(frames)
 
-    def ranking(self, window: int) -> list[Recognition]:
-        """Classes by their best match ending in the last ``window`` samples (and starting inside it)."""
+    def best_matches(self, window: int, recent: int | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Each template's best match lying in the last ``window`` samples, ending in the last ``recent``.
+
+        ``recent`` None: anywhere in the window.  Returns ``(score, start, end)``,
+        each (n_templates,): cost per template frame (inf: no match) and the
+        match's first and last sample numbers of the stream (inclusive).
+        """
         window = min(int(window), self.history, self.samples)
+        n = len(self.labels)
         if window <= 0:
-            return []
+            return np.full(n, np.inf), np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64)
         first = self.samples - window
         slots = np.arange(first, self.samples) % self.history
         costs = self.end_cost[:, slots] / self.lengths[:, None]
         costs[self.end_start[:, slots] < first] = np.inf  # the match must lie within the window
+        if recent is not None:
+            costs[:, :max(0, window - int(recent))] = np.inf
+        best = np.argmin(costs, axis=1)
+        rows = np.arange(n)
+        return costs[rows, best], self.end_start[rows, slots[best]], first + best
+
+    def ranking(self, window: int, recent: int | None = None) -> list[Recognition]:
+        """Classes by their best match in the last ``window`` samples (starting inside it).
+
+        ``recent``: only matches ending in the last ``recent`` samples count
+        (what is being performed now, not a while ago).
+        """
+        scores, starts, ends = self.best_matches(window, recent)
         best = {}
-        for k in range(len(self.labels)):
-            s = int(np.argmin(costs[k]))
-            score = float(costs[k, s])
-            if np.isfinite(score) and (self.labels[k] not in best or score < best[self.labels[k]].score):
-                best[self.labels[k]] = Recognition(self.labels[k], score, k, int(self.end_start[k, slots[s]]),
-                                                   first + s)
+        for k in np.argsort(scores, kind="stable"):
+            score = float(scores[k])
+            if not np.isfinite(score):
+                break
+            if self.labels[k] not in best:
+                best[self.labels[k]] = Recognition(self.labels[k], score, int(k), int(starts[k]), int(ends[k]))
         return sorted(best.values(), key=lambda r: (r.score, r.label))

@@ -13,7 +13,8 @@ has no hyphen because pyserial turns it into a module name.)
 an unregistered NAME starts a device on the demo performer for as long as the
 port is open, with the URL's query choosing it:
 ``xmodalsim://demo?sensors=1&rate=100&baud=115200`` (so ``xmodal record --port
-xmodalsim://demo`` works without hardware on any system).  Written here because
+xmodalsim://demo`` works without hardware on any system); ``motion=walk,squat``
+has the performer do those motion classes in turn instead of the whole demo take.  Written here because
 pyserial's own ``loop://`` only echoes.
 """
 
@@ -123,7 +124,7 @@ def serve(device, faults=None, *, name: str | None = None, **options) -> Loopbac
 
 def _demo_for(name: str, query: dict[str, list[str]]) -> LoopbackSimulator:
     """An unregistered NAME: a device on the demo performer, chosen by the URL's query."""
-    from .signals import load_signals
+    from .signals import class_signals, load_signals
     from .simulator import VirtualDevice
 
     def number(key, default, kind):
@@ -132,12 +133,17 @@ def _demo_for(name: str, query: dict[str, list[str]]) -> LoopbackSimulator:
         except ValueError:
             raise SerialException(f"{SCHEME}://{name}: {key} must be a number, not {query[key][0]!r}") from None
 
-    unknown = set(query) - {"sensors", "rate", "baud"}
+    unknown = set(query) - {"sensors", "rate", "baud", "motion"}
     if unknown:
         raise SerialException(f"{SCHEME}://{name}: unknown option {sorted(unknown)[0]!r} "
-                              "(known: sensors, rate, baud)")
+                              "(known: sensors, rate, baud, motion)")
     sensors, rate, baud = number("sensors", 5, int), number("rate", 100.0, float), number("baud", 115200, int)
-    device = VirtualDevice(load_signals(None, rate, sensors), xbus_master=sensors > 1, baudrate=baud)
+    motion = query.get("motion", [""])[0]
+    try:  # motion=walk,squat: the performer does these classes in turn (looped), else the whole demo take
+        signals = class_signals(motion.split(","), rate, sensors) if motion else load_signals(None, rate, sensors)
+    except ValueError as exc:
+        raise SerialException(f"{SCHEME}://{name}: {exc}") from None
+    device = VirtualDevice(signals, xbus_master=sensors > 1, baudrate=baud)
     return LoopbackSimulator(device, name=f"{name}-{next(_NAMES)}").start()
 
 
@@ -151,7 +157,7 @@ class Serial(SerialBase):
             raise SerialException("Port is already open.")
         parts = urllib.parse.urlsplit(self._port)
         if parts.scheme != SCHEME or not parts.netloc:
-            raise SerialException(f"expected {SCHEME}://NAME[?sensors=N&rate=HZ&baud=BD], not {self._port!r}")
+            raise SerialException(f"expected {SCHEME}://NAME[?sensors=N&rate=HZ&baud=BD&motion=CLASS,...], not {self._port!r}")
         with _REGISTRY_LOCK:
             sim = _REGISTRY.get(parts.netloc)
         self._owned = sim is None

@@ -135,6 +135,47 @@ def synthetic_signals(n_sensors: int = 5, n_frames: int = 1000, rate: float = 10
     return SensorSignals(names, float(rate), acc, gyr, mag, quat, "synthetic rotations")
 
 
+def class_signals(motion_classes, rate: float = 100.0, n_sensors: int = 5, *, seed: int = 0,
+                  noise: bool = True) -> SensorSignals:
+    """The demo performer doing ``motion_classes`` (names of :data:`~app.core.demo.MOTION_CLASSES`), in order.
+
+    Only the moving part of each clip is kept (a clip starts and ends with
+    standing still, which every class shares), so looping the signals repeats
+    the movement and a device switched to them performs that class from its
+    first sample on (:meth:`~app.io.mtx.simulator.VirtualDevice.perform`).
+    The same ``seed`` gives the same performer (body proportions) for every class.
+
+    Raises
+    ------
+    ValueError
+        An unknown class name (the message lists the known ones).
+    """
+    from app.core.demo import MOTION_CLASSES
+    from app.core.demo.body import make_body
+    from app.core.demo.generate import generate_take
+    from app.core.demo.motions import make_movement
+    from app.core.demo.noise import NOISE_FREE
+
+    names = [motion_classes] if isinstance(motion_classes, str) else list(motion_classes)
+    unknown = [n for n in names if n not in MOTION_CLASSES]
+    if unknown or not names:
+        raise ValueError(f"unknown motion class {(unknown or [''])[0]!r}; choose from {', '.join(MOTION_CLASSES)}")
+    body = make_body(1.0, seed=seed)
+    parts = []
+    for k, name in enumerate(names):
+        take = generate_take([make_movement(name, body, seed=seed + k)], body=body, seed=seed + k, rate=rate,
+                             noise=MtxNoiseModel() if noise else NOISE_FREE)
+        segment = take.segments[0]
+        first, last = (int(round(t * rate)) for t in (segment.active_start_s, segment.active_stop_s))
+        parts.append(_frames(signals_from_recording(take.inertial, rate, n_sensors, noise=None), first, last))
+    joined = {name: np.concatenate([getattr(p, name) for p in parts]) for name in ("acc", "gyr", "mag", "quat")}
+    return SensorSignals(parts[0].names, float(rate), source="demo performer: " + ", ".join(names), **joined)
+
+
+def _frames(signals: SensorSignals, first: int, last: int) -> SensorSignals:
+    return replace(signals, **{name: getattr(signals, name)[first:last] for name in ("acc", "gyr", "mag", "quat")})
+
+
 def load_signals(path=None, rate: float = 100.0, n_sensors: int = 5, *, noise: bool = True, seed: int = 0,
                  skeleton=None) -> SensorSignals:
     """Signals from a motion file (C3D, AMC, Xsens export) or, with ``path=None``, the demo performer.

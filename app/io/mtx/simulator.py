@@ -13,6 +13,7 @@ and in-process tests can call :meth:`handle` / :meth:`due_samples` directly.
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass
 
 from app.io.xbus import messages as xm
@@ -83,6 +84,9 @@ class VirtualDevice:
         self.state = "config"
         self.counter = counter_start % (1 << 16)
         self.signal_position = 0
+        self._next_signals: SensorSignals | None = None  # set by perform() (any thread), taken by the device loop
+        self._switch_lock = threading.Lock()
+        self.switched_at: int | None = None  # sample counter of the first sample of the last perform()
         self._pending_baud: int | None = None
         self._event_at = 0.0
         self._encoder: SampleEncoder | None = None
@@ -148,8 +152,30 @@ class VirtualDevice:
     def period_s(self) -> float:
         return 1.0 / self.rate_hz
 
+    def perform(self, signals: SensorSignals) -> None:
+        """Measure ``signals`` from the next sample on (thread-safe: the device loop takes them over).
+
+        The demo device switches what the performer does this way (e.g. to
+        another motion class); ``switched_at`` then holds the sample counter of
+        the first sample of the new signals.  They must have the same units.
+        """
+        if signals.names != self.signals.names:
+            raise ValueError(f"the device has the units {self.signals.names}, not {signals.names}")
+        with self._switch_lock:
+            self._next_signals = signals
+
+    def _take_new_signals(self) -> None:
+        with self._switch_lock:
+            signals, self._next_signals = self._next_signals, None
+        self.signals, self.signal_position = signals, 0
+        self.switched_at = self.counter
+        if self._encoder is not None:  # drop the frames encoded ahead from the old signals
+            self._encoder = SampleEncoder(signals, self._encoder.layout, 0, self.counter)
+
     def due_samples(self, now: float) -> list[tuple[int, bytes]]:
         """(counter, frame) of every sample whose deadline has passed."""
+        if self._next_signals is not None:
+            self._take_new_signals()
         out = []
         while self.measuring and self.next_deadline <= now:
             self._k += 1

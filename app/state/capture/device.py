@@ -157,8 +157,18 @@ class DemoDevice:
         from app.io.mtx.simulator import VirtualDevice
 
         signals = load_signals(motion, rate, n_sensors)
+        self.rate, self.n_sensors = rate, n_sensors
         self.device = VirtualDevice(signals, xbus_master=n_sensors > 1)
         self.simulator = serve(self.device)
+
+    def perform(self, motion_classes, seed: int = 0) -> None:
+        """The performer does ``motion_classes`` (a class name or several, looped) from the next sample on.
+
+        Builds the signals (a second or so: call it off the GUI thread);
+        ``self.device.switched_at`` is the sample counter of the switch once the device took them.
+        """
+        from app.io.mtx.signals import class_signals
+        self.device.perform(class_signals(motion_classes, self.rate, self.n_sensors, seed=seed))
 
     @property
     def port(self) -> str:

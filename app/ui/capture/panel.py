@@ -27,22 +27,28 @@ from pathlib import Path
 
 from PySide6.QtCore import Qt, Signal
 from PySide6.QtWidgets import (QCheckBox, QHBoxLayout, QLabel, QPlainTextEdit, QPushButton, QScrollArea, QSizePolicy,
-                               QVBoxLayout, QWidget)
+                               QTabWidget, QVBoxLayout, QWidget)
 
 from app.io.device_mapping import valid_mapping
 from app.state.capture import device as dev
 from app.state.capture.model import CaptureState, TakeFinished
+from app.state.capture.recognition import RecognitionState
+from app.state.retrieval.model import RetrievalState
 from app.ui.capture.body_places import PlacesMixin
 from app.ui.capture.form import CaptureForm
+from app.ui.capture.live_ranking import LiveRankingView
 from app.ui.capture.places import PlacesDialog
 from app.ui.capture.plots import LivePlots
 from app.ui.capture.preview import LivePreview
+from app.ui.capture.recognition import LiveRecognition
 from app.ui.settings import app_settings, saved_places
 from app.ui.workers.tasks import TaskRunner
 
 
 PANEL_WIDTH_PX = 400  # the dock keeps this width in every state (its content needs 379 px plus the scroll bar)
 FILES_HEIGHT_PX = 96
+INFO_HEIGHT_PX = 80  # device ids of five MTx; more scroll (at 1280x720 the plots need the height)
+LIVE_MIN_HEIGHT_PX = 300  # plots or ranking: the scroll area scrolls rather than squeezing them
 
 
 class CapturePanel(PlacesMixin, QWidget):
@@ -52,7 +58,7 @@ class CapturePanel(PlacesMixin, QWidget):
     stateChanged = Signal(str)
 
     def __init__(self, view3d=None, open_path=None, out_root: Path | None = None, parent: QWidget | None = None,
-                 settings=None, state: CaptureState | None = None):
+                 settings=None, state: CaptureState | None = None, retrieval: RetrievalState | None = None):
         super().__init__(parent)
         self.view3d = view3d
         self.open_path = open_path
@@ -78,7 +84,7 @@ class CapturePanel(PlacesMixin, QWidget):
             buttons.addWidget(button)
         self.info_text = QPlainTextEdit()
         self.info_text.setReadOnly(True)
-        self.info_text.setMaximumHeight(110)
+        self.info_text.setMaximumHeight(INFO_HEIGHT_PX)
         self.info_text.setPlaceholderText("Connect to see the device ids, product codes, firmware and body places")
         self.counters = QLabel("not connected")
         self.file_label = QLabel("")
@@ -97,6 +103,16 @@ class CapturePanel(PlacesMixin, QWidget):
             label.setWordWrap(True)
             label.setSizePolicy(QSizePolicy.Policy.Ignored, QSizePolicy.Policy.Preferred)
         self.plots = LivePlots()
+        # live recognition: the last seconds ranked against the retrieval panel's open library (issue 15)
+        self.recognition_state = RecognitionState()
+        self.recognition = LiveRecognition(self.model, retrieval if retrieval is not None else RetrievalState(),
+                                           self.recognition_state, self)
+        self.ranking_view = LiveRankingView(self.recognition_state)
+        self.ranking_view.featureSetChosen.connect(self.recognition.set_feature_set)
+        self.live_tabs = QTabWidget()  # plots and ranking share the panel's height instead of splitting it
+        self.live_tabs.addTab(self.plots, "Live signals")
+        self.live_tabs.addTab(self.ranking_view, "Live ranking")
+        self.live_tabs.setMinimumHeight(LIVE_MIN_HEIGHT_PX)
         layout = QVBoxLayout(self)
         layout.addWidget(self.form)
         layout.addLayout(buttons)
@@ -105,7 +121,7 @@ class CapturePanel(PlacesMixin, QWidget):
         layout.addWidget(self.counters)
         layout.addWidget(self.files_view)
         layout.addWidget(self.message)
-        layout.addWidget(self.plots, 1)
+        layout.addWidget(self.live_tabs, 1)
         self.preview = LivePreview(self.plots, self.counters, view3d, self)
         self.preview.lost.connect(self._on_lost)
         self.state = "idle"
@@ -279,6 +295,7 @@ class CapturePanel(PlacesMixin, QWidget):
     def shutdown(self) -> None:
         """Stop a recording (keeping its data), close the port and join every worker."""
         self.preview.timer.stop()
+        self.recognition.shutdown()
         self.runner.shutdown()  # a take being started or stopped is finished (or discarded: stopped) here
         if self.state == "recording" and self.recorder is not None:
             try:

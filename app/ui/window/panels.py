@@ -53,10 +53,10 @@ def install_panels(window: QMainWindow, session: Session) -> dict:
     out_root = Path(settings.value("capture/folder", str(Path.home() / "xmodal-recordings"))) if settings \
         else Path.home() / "xmodal-recordings"
     open_path = getattr(window, "open_path", None)
-    capture = CapturePanel(getattr(window, "view3d", None), open_path, out_root,
-                           state=getattr(window, "capture_state", None))
-    paired = PairedPlaybackView()
     state = getattr(window, "retrieval_state", None) or RetrievalState()
+    capture = CapturePanel(getattr(window, "view3d", None), open_path, out_root,
+                           state=getattr(window, "capture_state", None), retrieval=state)
+    paired = PairedPlaybackView()
     retrieval = RetrievalPanel(session, getattr(window, "plots", None), paired, state)
     evaluation = EvaluationView(state)
     capture.recordingFinished.connect(state.set_last_recording)

@@ -1,0 +1,183 @@
+"""Live recognition without Qt: the newest seconds of a device stream ranked against a motion library.
+
+:class:`LiveRecognizer` turns device samples into the library's feature
+sequence at the library's rate (:class:`~app.core.retrieval.stream_features.StreamFeatures`)
+and advances a streaming subsequence-DTW matcher (SPRING,
+:class:`~app.core.dtw.spring.StreamingMatcher`) by every new frame: bounded
+work per sample, whatever the window, and no recomputation of the window at
+each step.  Every ``step_s`` of stream time it ranks the library's classes.
+
+The templates are *snippets* of the library's documents: ``snippet_s`` long,
+one every ``stride_s`` of each document.  A whole document cannot be the
+template: a clip holds standing still before and after the movement (a live
+performer moving on does not), and it may be longer than the searched window.
+A snippet's best match must lie within the last ``window_s`` seconds (so a
+snippet may be performed up to ``window_s / snippet_s`` times slower) and end
+within the newest step: the ranking says what is performed *now*, so a
+movement that stopped a few seconds ago leaves it at the next step instead of
+lingering for the whole window.  A class scores its best snippet's cost per
+frame; the excerpts are the best snippets themselves (document, where in it,
+where in the stream).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from app.core.dtw.spring import StreamingMatcher
+from app.core.placements import PAPER_SENSORS
+from app.core.retrieval.stream_features import StreamFeatures, feature_columns
+
+
+@dataclass(frozen=True)
+class RecognitionSettings:
+    """Seconds: searched window, ranking period, snippet length and spacing; excerpts listed."""
+
+    window_s: float = 3.0
+    step_s: float = 0.5
+    snippet_s: float = 0.5  # 1 s snippets needed ~1 s of a new movement, 0.5 s ones about 0.7 s (benchmark)
+    stride_s: float = 0.15
+    excerpts: int = 5
+
+
+@dataclass(frozen=True)
+class ExcerptMatch:
+    """A library snippet matched in the stream.
+
+    ``document_start_s``/``document_end_s``: where in the document (s);
+    ``stream_start_s``/``stream_end_s``: where in the stream, seconds before the ranking's newest frame (<= 0).
+    """
+
+    label: str
+    document: str
+    score: float
+    document_start_s: float
+    document_end_s: float
+    stream_start_s: float
+    stream_end_s: float
+
+
+@dataclass(frozen=True)
+class LiveRanking:
+    """The ranking at one step.
+
+    Attributes
+    ----------
+    classes : tuple of (str, float)
+        Class label and score (DTW cost per snippet frame), best first.
+    excerpts : tuple of ExcerptMatch
+    stream_s : float
+        Stream time of the newest frame ranked, seconds since recognition started.
+    counter : int
+        The device's (unwrapped) sample counter at that frame.
+    received : float
+        ``time.monotonic()`` when the newest device sample used arrived (NaN when unknown).
+    """
+
+    classes: tuple
+    excerpts: tuple
+    stream_s: float
+    counter: int
+    received: float = float("nan")
+
+    @property
+    def top(self) -> str | None:
+        return self.classes[0][0] if self.classes else None
+
+
+class LiveRecognizer:
+    """SPRING over library snippets, fed with device samples, ranked every step.
+
+    Parameters
+    ----------
+    collection : FeatureCollection
+        The library's documents of one feature set (records and (T, d) sequences, the paper's five sensors).
+    library_rate, device_rate : float
+        Hz.
+    sensors : sequence of str
+        Body places of the device's units, in bus order (a subset of the paper's five is allowed).
+    settings : RecognitionSettings
+
+    Raises
+    ------
+    ValueError
+        The library has no documents, or the sensors are not the library's.
+    """
+
+    def __init__(self, collection, library_rate: float, device_rate: float, sensors,
+                 settings: RecognitionSettings = RecognitionSettings()):
+        if not len(collection):
+            raise ValueError(f"the library holds no documents with the {collection.feature_set} features")
+        # units on places the library has no features of (not one of the paper's five) are left out
+        self.units = [k for k, s in enumerate(sensors) if s in PAPER_SENSORS]
+        if not self.units:
+            raise ValueError(f"none of the units ({', '.join(sensors) or 'none'}) is on a body place the library "
+                             f"knows ({', '.join(PAPER_SENSORS)}); set the body places")
+        columns = feature_columns(collection.feature_set, [sensors[k] for k in self.units])
+        self.feature_set, self.settings = collection.feature_set, settings
+        self.library_rate, self.device_rate = float(library_rate), float(device_rate)
+        self.window = max(1, int(round(settings.window_s * self.library_rate)))
+        self.step = max(1, int(round(settings.step_s * self.library_rate)))
+        length = max(2, int(round(settings.snippet_s * self.library_rate)))
+        stride = max(1, int(round(settings.stride_s * self.library_rate)))
+        templates, labels, self.snippets = [], [], []  # snippets: (record, first frame, frames)
+        for record, sequence in zip(collection.records, collection.sequences):
+            n = len(sequence)
+            for first in range(0, max(1, n - length + 1), stride):
+                piece = np.asarray(sequence[first:first + length], dtype=np.float64)[:, columns]
+                templates.append(piece)
+                labels.append(record.label or record.name)
+                self.snippets.append((record, first, len(piece)))
+        self.matcher = StreamingMatcher(templates, labels, history=self.window)
+        self.features = StreamFeatures(self.feature_set, self.device_rate, self.library_rate)
+        self.last_counter: int | None = None
+        self._first_counter: int | None = None
+
+    @property
+    def template_rows(self) -> int:
+        """Frames of all snippets: the matcher's work per stream frame is this times the feature width."""
+        return int(self.matcher.lengths.sum())
+
+    def feed(self, counter, acc, quat, received=None) -> list[LiveRanking]:
+        """Add device samples (counter (n,), acc (n, D, 3), quat (n, D, 4)); returns the rankings of the steps
+        completed by them, oldest first (several when the caller fell behind, none within a step)."""
+        counter = np.asarray(counter, dtype=np.int64)
+        if not len(counter):
+            return []
+        if self._first_counter is None:
+            self._first_counter = int(counter[0])
+        self.last_counter = int(counter[-1])
+        arrived = float(received[-1]) if received is not None and len(received) else float("nan")
+        frames = self.features.push(counter, np.asarray(acc)[:, self.units], np.asarray(quat)[:, self.units])
+        rankings = []
+        while len(frames):
+            take = self.step - self.matcher.samples % self.step
+            self.matcher.push(frames[:take])
+            frames = frames[take:]
+            if self.matcher.samples % self.step == 0:
+                rankings.append(self.ranking(arrived))
+        return rankings
+
+    def feed_block(self, block) -> list[LiveRanking]:
+        """:meth:`feed` with the samples of a :class:`~app.io.mtx.samples.SampleBlock` not fed yet."""
+        keep = block.counter > self.last_counter if self.last_counter is not None else slice(None)
+        return self.feed(block.counter[keep], block.acc[keep], block.quat[keep], block.received[keep])
+
+    def ranking(self, received: float = float("nan")) -> LiveRanking:
+        """The classes and excerpts of the stream so far (matches in the window, ending in the newest step)."""
+        matcher, rate = self.matcher, self.library_rate
+        ranked = matcher.ranking(self.window, recent=self.step)
+        scores, starts, ends = matcher.best_matches(self.window, recent=self.step)
+        excerpts = []
+        for k in np.argsort(scores, kind="stable")[:self.settings.excerpts]:
+            if not np.isfinite(scores[k]):
+                break
+            record, first, frames = self.snippets[k]
+            excerpts.append(ExcerptMatch(record.label or record.name, record.name, float(scores[k]), first / rate,
+                                         (first + frames) / rate, (starts[k] - matcher.samples + 1) / rate,
+                                         (ends[k] - matcher.samples + 1) / rate))
+        stream_s = (matcher.samples - 1) / rate
+        counter = (self._first_counter or 0) + int(round(stream_s * self.device_rate))
+        return LiveRanking(tuple((r.label, r.score) for r in ranked), tuple(excerpts), stream_s, counter, received)

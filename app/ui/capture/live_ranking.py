@@ -1,0 +1,110 @@
+"""The capture panel's "Live ranking": classes by distance and the best excerpts, updated every step.
+
+Subscribes to a :class:`~app.state.capture.recognition.RecognitionState`
+through its Qt adapter (:class:`~app.ui.models.ModelSignals`) and shows what it
+holds; the only thing it changes is the feature set, through
+``featureSetChosen``.  With nothing to rank it says what to do (open a
+library, connect a device).
+"""
+
+from __future__ import annotations
+
+from PySide6.QtCore import Qt, Signal
+from PySide6.QtWidgets import (QAbstractItemView, QComboBox, QHBoxLayout, QHeaderView, QLabel, QSizePolicy,
+                               QTableWidget, QTableWidgetItem, QVBoxLayout, QWidget)
+
+from app.state.retrieval.search import FEATURE_LABELS
+from app.ui.models import ModelSignals
+
+CLASS_ROWS = 6
+
+
+def _table(headers) -> QTableWidget:
+    table = QTableWidget(0, len(headers))
+    table.setHorizontalHeaderLabels(headers)
+    table.verticalHeader().setVisible(False)
+    table.setEditTriggers(QAbstractItemView.EditTrigger.NoEditTriggers)
+    table.setSelectionMode(QAbstractItemView.SelectionMode.NoSelection)
+    table.horizontalHeader().setSectionResizeMode(0, QHeaderView.ResizeMode.Stretch)
+    for column in range(1, len(headers)):
+        table.horizontalHeader().setSectionResizeMode(column, QHeaderView.ResizeMode.ResizeToContents)
+    return table
+
+
+class LiveRankingView(QWidget):
+    """Ranked classes (distance = DTW cost per frame) and top excerpts of the newest live ranking."""
+
+    featureSetChosen = Signal(str)
+
+    def __init__(self, state, parent: QWidget | None = None):
+        super().__init__(parent)
+        self.state = state
+        self.signals = ModelSignals(state, self)
+        self.status = QLabel(state.status)
+        self.status.setWordWrap(True)
+        self.status.setSizePolicy(QSizePolicy.Policy.Ignored, QSizePolicy.Policy.Preferred)
+        self.set_box = QComboBox()
+        self.set_box.setToolTip("Feature set compared with the library")
+        for key, label in FEATURE_LABELS.items():
+            self.set_box.addItem(label, key)
+        self.set_box.currentIndexChanged.connect(
+            lambda _i: self.featureSetChosen.emit(self.set_box.currentData()))
+        self.classes = _table(["class", "distance"])
+        self.excerpts = _table(["excerpt (library document)", "in it", "distance"])
+        header = QHBoxLayout()
+        header.addWidget(QLabel("Features:"))
+        header.addWidget(self.set_box, 1)
+        layout = QVBoxLayout(self)
+        layout.setContentsMargins(0, 0, 0, 0)
+        layout.addLayout(header)
+        layout.addWidget(self.status)
+        layout.addWidget(self.classes, 3)
+        layout.addWidget(self.excerpts, 2)
+        self.signals.changed.connect(self._on_state)
+        self._show_feature_set(state.feature_set)
+        self.show_ranking(state.ranking)
+
+    def _on_state(self, event: str, value) -> None:
+        if event == "ranking":
+            self.show_ranking(value)
+        elif event == "status":
+            self.status.setText(value)
+        elif event == "feature_set":
+            self._show_feature_set(value)
+
+    def _show_feature_set(self, feature_set) -> None:
+        index = self.set_box.findData(feature_set)
+        if index >= 0 and index != self.set_box.currentIndex():
+            self.set_box.blockSignals(True)
+            self.set_box.setCurrentIndex(index)
+            self.set_box.blockSignals(False)
+
+    def show_ranking(self, ranking) -> None:
+        classes = ranking.classes[:CLASS_ROWS] if ranking is not None else ()
+        self.classes.setRowCount(len(classes))
+        for row, (label, score) in enumerate(classes):
+            self._set(self.classes, row, 0, label)
+            self._set(self.classes, row, 1, f"{score:.3g}")
+        excerpts = ranking.excerpts if ranking is not None else ()
+        self.excerpts.setRowCount(len(excerpts))
+        for row, hit in enumerate(excerpts):
+            self._set(self.excerpts, row, 0, hit.document, f"{hit.label}: matched {hit.stream_start_s:+.1f} … "
+                                                            f"{hit.stream_end_s:+.1f} s before now")
+            self._set(self.excerpts, row, 1, f"{hit.document_start_s:.1f}–{hit.document_end_s:.1f} s")
+            self._set(self.excerpts, row, 2, f"{hit.score:.3g}")
+
+    @staticmethod
+    def _set(table: QTableWidget, row: int, column: int, text: str, tip: str = "") -> None:
+        item = table.item(row, column)
+        if item is None:
+            item = QTableWidgetItem()
+            if column:
+                item.setTextAlignment(Qt.AlignmentFlag.AlignRight | Qt.AlignmentFlag.AlignVCenter)
+            table.setItem(row, column, item)
+        item.setText(text)
+        item.setToolTip(tip)
+
+    @property
+    def top_class(self) -> str | None:
+        item = self.classes.item(0, 0) if self.classes.rowCount() else None
+        return item.text() if item is not None else None

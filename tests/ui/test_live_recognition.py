@@ -1,0 +1,80 @@
+"""Live recognition in the capture panel: the demo device performs one class, then another, and the live
+ranking's top class follows within the issue's second (issue 15)."""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+
+from app.core.demo import generate_clip
+from app.io.c3d import write_c3d
+from app.io.library import index_folder
+from app.state.capture.device import DEMO_PORT
+from app.state.capture.recognition import NO_LIBRARY
+
+pytestmark = pytest.mark.gui
+CLASSES = ("rotate_arms", "walk", "jumping_jack", "squat", "punch", "kick")
+
+
+@pytest.fixture(scope="module")
+def class_library(tmp_path_factory):
+    """Two 8 s clips per class of the demo performer (other performers than the demo device's)."""
+    root = tmp_path_factory.mktemp("clips")
+    for number, motion_class in enumerate(CLASSES, 1):
+        for take in range(2):
+            path = root / motion_class / f"HDM_bd_{motion_class}_{number:03d}_{take}_120.c3d"
+            path.parent.mkdir(parents=True, exist_ok=True)
+            write_c3d(generate_clip(motion_class, seed=number + 100 * take, duration=8.0).markers, path)
+    library = tmp_path_factory.mktemp("library")
+    index_folder(root, library)
+    return library
+
+
+def _wait_for_top(qtbot, state, motion_class: str, after_counter: int, timeout: int):
+    """The first published ranking at or after ``after_counter`` whose top class is ``motion_class``."""
+    found = []
+
+    def check():
+        found[:] = [r for r in list(state.history) if r.counter >= after_counter and r.top == motion_class][:1]
+        return bool(found)
+
+    qtbot.waitUntil(check, timeout=timeout)
+    return found[0]
+
+
+def test_the_top_class_follows_the_performed_class_within_a_second(qtbot, window, class_library):
+    capture, retrieval = window.panels["capture"], window.panels["retrieval"]
+    view = capture.ranking_view
+    assert view.status.text() == NO_LIBRARY and view.classes.rowCount() == 0  # says what to do
+    with qtbot.waitSignal(retrieval.libraryChanged, timeout=120_000):
+        retrieval.open_library(class_library)
+    capture.live_tabs.setCurrentWidget(view)
+    capture.form.port_box.setCurrentText(DEMO_PORT)
+    capture.connect_button.click()
+    qtbot.waitUntil(lambda: capture.state == "connected", timeout=30_000)
+    qtbot.waitUntil(lambda: capture.recognition.recognizer is not None, timeout=120_000)
+    rate = capture.session.configuration.sample_rate_hz
+    device = capture.demo.device
+    state = capture.recognition_state
+    capture.demo.perform("squat")
+    qtbot.waitUntil(lambda: device.switched_at is not None, timeout=10_000)
+    first = device.switched_at
+    # squat is recognised (after the window has filled with it) ...
+    _wait_for_top(qtbot, state, "squat", first + int(3 * rate), timeout=30_000)
+    assert view.top_class is not None and view.excerpts.rowCount() > 0
+    # ... then the performer switches to circling the arms
+    switch_wall = time.monotonic()
+    capture.demo.perform("rotate_arms")
+    qtbot.waitUntil(lambda: device.switched_at != first, timeout=10_000)
+    switched = device.switched_at
+    ranking = _wait_for_top(qtbot, state, "rotate_arms", switched, timeout=30_000)
+    latency_stream_s = (ranking.counter - switched) / rate  # performed time until a ranking shows it on top
+    latency_wall_s = time.monotonic() - switch_wall  # up to the test seeing it (includes the 0.5 s polling)
+    print(f"\nswitch -> top class: {latency_stream_s:.2f} s of stream; seen by the test {latency_wall_s:.2f} s "
+          f"after perform(); {capture.recognition.steps} steps published")
+    assert latency_stream_s <= 1.0, f"the top class changed {latency_stream_s:.2f} s after the switch"
+    qtbot.waitUntil(lambda: view.top_class == state.ranking.top, timeout=5_000)  # the view shows the newest
+    capture.disconnect_device()
+    qtbot.waitUntil(lambda: capture.state == "idle", timeout=30_000)
+    qtbot.waitUntil(lambda: "Connect a device" in view.status.text(), timeout=5_000)
