@@ -40,6 +40,7 @@ class RecognitionSettings:
     snippet_s: float = 0.5  # 1 s snippets needed ~1 s of a new movement, 0.5 s ones about 0.7 s (benchmark)
     stride_s: float = 0.15
     excerpts: int = 5
+    still: float = 0.0  # leave out snippets moving less than this share of their document's liveliest (0: keep all)
 
 
 @dataclass(frozen=True)
@@ -125,8 +126,12 @@ class LiveRecognizer:
         templates, labels, self.snippets = [], [], []  # snippets: (record, first frame, frames)
         for record, sequence in zip(collection.records, collection.sequences):
             n = len(sequence)
-            for first in range(0, max(1, n - length + 1), stride):
-                piece = np.asarray(sequence[first:first + length], dtype=np.float64)[:, columns]
+            pieces = [(first, np.asarray(sequence[first:first + length], dtype=np.float64)[:, columns])
+                      for first in range(0, max(1, n - length + 1), stride)]
+            motion = np.array([piece.std(axis=0).sum() for _first, piece in pieces])
+            for (first, piece), moving in zip(pieces, motion):
+                if moving < settings.still * motion.max():
+                    continue  # standing still, as clips begin and end: every class has it, it tells none apart
                 templates.append(piece)
                 labels.append(record.label or record.name)
                 self.snippets.append((record, first, len(piece)))

@@ -23,6 +23,7 @@ def _table(headers) -> QTableWidget:
     table = QTableWidget(0, len(headers))
     table.setHorizontalHeaderLabels(headers)
     table.verticalHeader().setVisible(False)
+    table.verticalHeader().setDefaultSectionSize(22)  # six classes fit at 1280x720
     table.setEditTriggers(QAbstractItemView.EditTrigger.NoEditTriggers)
     table.setSelectionMode(QAbstractItemView.SelectionMode.NoSelection)
     table.horizontalHeader().setSectionResizeMode(0, QHeaderView.ResizeMode.Stretch)
@@ -63,6 +64,11 @@ class LiveRankingView(QWidget):
         self.signals.changed.connect(self._on_state)
         self._show_feature_set(state.feature_set)
         self.show_ranking(state.ranking)
+
+    def hasHeightForWidth(self) -> bool:  # noqa: N802 - Qt override
+        # the wrapped status line would make the panel's scroll area size the whole panel by preferred
+        # heights (tables and all) and scroll at 1280x720; the tables take the height there is instead
+        return False
 
     def _on_state(self, event: str, value) -> None:
         if event == "ranking":

@@ -48,7 +48,7 @@ from app.ui.workers.tasks import TaskRunner
 PANEL_WIDTH_PX = 400  # the dock keeps this width in every state (its content needs 379 px plus the scroll bar)
 FILES_HEIGHT_PX = 96
 INFO_HEIGHT_PX = 80  # device ids of five MTx; more scroll (at 1280x720 the plots need the height)
-LIVE_MIN_HEIGHT_PX = 300  # plots or ranking: the scroll area scrolls rather than squeezing them
+LIVE_MIN_HEIGHT_PX = 280  # plots or ranking: the scroll area scrolls rather than squeezing them
 
 
 class CapturePanel(PlacesMixin, QWidget):
@@ -113,6 +113,9 @@ class CapturePanel(PlacesMixin, QWidget):
         self.live_tabs.addTab(self.plots, "Live signals")
         self.live_tabs.addTab(self.ranking_view, "Live ranking")
         self.live_tabs.setMinimumHeight(LIVE_MIN_HEIGHT_PX)
+        # the word-wrapped labels make the scroll area size the panel by its preferred height, which
+        # the plots' would push below the window at 1280x720: the live tabs take the height that is left
+        self.live_tabs.setSizePolicy(QSizePolicy.Policy.Preferred, QSizePolicy.Policy.Ignored)
         layout = QVBoxLayout(self)
         layout.addWidget(self.form)
         layout.addLayout(buttons)
@@ -132,6 +135,7 @@ class CapturePanel(PlacesMixin, QWidget):
         self.places_dialog: PlacesDialog | None = None
         self.last_result = None
         self.last_recording: Path | None = None
+        self._set_files("")
         self._set_state("idle")
 
     @property
@@ -148,6 +152,8 @@ class CapturePanel(PlacesMixin, QWidget):
     def _set_state(self, state: str) -> None:
         self.state = state
         self.form.lock(state != "idle")
+        # connected, the settings cannot change and the device text names them: the live views get the height
+        self.form.setVisible(state in ("idle", "connecting"))
         self.connect_button.setText("Connect" if state in ("idle", "connecting") else "Disconnect")
         self.connect_button.setEnabled(state in ("idle", "connected"))
         self.record_button.setEnabled(state == "connected")
@@ -155,6 +161,11 @@ class CapturePanel(PlacesMixin, QWidget):
         self.places_button.setEnabled(state == "connected")
         self.model.set_state(state)
         self.stateChanged.emit(state)
+
+    def _set_files(self, text: str) -> None:
+        """The take's files; the box takes no height while there is nothing to list."""
+        self.file_label.setText(text)
+        self.files_view.setVisible(bool(text))
 
     def _fail(self, message: str) -> None:
         self.message.setText(message)
@@ -192,7 +203,7 @@ class CapturePanel(PlacesMixin, QWidget):
             self.message.setText("choose at least one output (calibrated data, orientation)")
             return
         self.message.setText("")
-        self.file_label.setText("")
+        self._set_files("")
         self.info_text.setPlainText(f"connecting to {request.port} …")
         self._set_state("connecting")
         demo = self.form.demo_sensors if self.form.is_demo else None
@@ -234,7 +245,7 @@ class CapturePanel(PlacesMixin, QWidget):
             return
         out = dev.recording_folder(self.form.out_root)
         self.message.setText("")
-        self.file_label.setText(f"starting {out} …")
+        self._set_files(f"starting {out} …")
         self.preview.last_status = None
         self._set_state("starting")
         self.runner.start(dev.start_recording, self.session, out, dict(self.places),
@@ -244,7 +255,7 @@ class CapturePanel(PlacesMixin, QWidget):
     def _on_recording_started(self, recorder) -> None:
         self.recorder = recorder
         taken = f" ({recorder.requested_out.name} exists; new take)" if recorder.renamed else ""
-        self.file_label.setText(f"writing {recorder.log_path}{taken}")
+        self._set_files(f"writing {recorder.log_path}{taken}")
         self.model.set_take(str(recorder.out))
         self._set_state("recording")
         self.preview.recorder = recorder
@@ -253,7 +264,7 @@ class CapturePanel(PlacesMixin, QWidget):
 
     def _on_record_failed(self, message: str) -> None:
         self.message.setText(message)
-        self.file_label.setText("")
+        self._set_files("")
         self._back_to_preview()
 
     def stop(self) -> None:
@@ -274,7 +285,7 @@ class CapturePanel(PlacesMixin, QWidget):
 
     def _on_stopped(self, result) -> None:
         self.last_result = result
-        self.file_label.setText("\n".join(result.lines()))
+        self._set_files("\n".join(result.lines()))
         self._back_to_preview()
         out = self.recorder.out
         if result.exports:
