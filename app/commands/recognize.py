@@ -1,59 +1,119 @@
-"""``xmodal recognize FILE --library LIB --set a``: live recognition, replaying a recording as a stream.
+"""``xmodal recognize (FILE | --port PORT) --library LIB --set a``: live recognition, printed as it runs.
 
-The recording's features are fed to a streaming subsequence-DTW matcher
-(SPRING, :mod:`app.core.dtw.spring`) with every library document as a template,
-``--step`` seconds at a time; after each step the classes are ranked by their
-best match within the last ``--window`` seconds and the running ranking is
-printed, one line per step.  This is what the capture panel does while a
-device previews or records.
+The last ``--window`` seconds are ranked against the library's classes every
+``--step`` seconds by the same :class:`~app.state.capture.recognizer.LiveRecognizer`
+as the capture panel's "Live ranking" (streaming subsequence DTW, SPRING, over
+snippets of the library's documents; a class's score is its best snippet's
+cost per frame among the matches ending in the newest step).  From ``--port``
+(a serial port or ``xmodalsim://demo?motion=walk,squat``) the device streams
+live and each line is printed when its step is complete; a FILE is replayed
+as a stream, as fast as it is computed.  One line per step: seconds, then the
+best classes with their scores.
 """
 
 from __future__ import annotations
 
 import argparse
+import signal
+import sys
+import threading
+import time
 from pathlib import Path
 
 from app.core.features import FEATURE_SETS
 
-HELP = "recognise motions while a recording plays (streaming subsequence DTW against the library's classes)"
+HELP = "recognise motions live from a device (or a recording played as a stream) against a library's classes"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("file", metavar="FILE", help="recording to replay: C3D, AMC, Xsens export or folder")
+    parser.add_argument("file", nargs="?", metavar="FILE", help="recording to replay: C3D, AMC, Xsens export or "
+                                                                  "folder (or give --port)")
+    parser.add_argument("--port", help="recognise live from this serial port or xmodalsim:// URL instead")
     parser.add_argument("--library", required=True, type=Path, metavar="LIB", help="library made by xmodal index")
     parser.add_argument("--set", dest="feature_set", required=True, choices=sorted(FEATURE_SETS))
     parser.add_argument("--window", type=float, default=3.0, help="seconds searched at each step (default 3)")
     parser.add_argument("--step", type=float, default=0.5, help="seconds between rankings (default 0.5)")
     parser.add_argument("--top", type=int, default=3, help="classes printed per line (default 3)")
     parser.add_argument("--skeleton", help="ASF skeleton for an AMC file (default: found by name)")
+    parser.add_argument("--rate", type=float, default=100.0, help="device rate in Hz with --port (default 100)")
+    parser.add_argument("--baud", type=int, help="baud rate with --port (default: searched)")
+    parser.add_argument("--mapping", type=Path, help="TOML mapping device ids to body places with --port "
+                                                     "(default: bus order hip, left/right lower arm, left/right lower leg)")
+    parser.add_argument("--duration", type=float, help="with --port: stop after this many seconds (default: Ctrl-C)")
+
+
+def _line(ranking, top: int, rate: float) -> str:
+    """Seconds of stream ranked (up to the end of the newest frame), then the best classes."""
+    shown = "  ".join(f"{label} {score:.3g}" for label, score in ranking.classes[:top]) or "-"
+    return f"{ranking.stream_s + 1 / rate:7.1f} s  {shown}"
 
 
 def run(args: argparse.Namespace) -> int:
-    from app.core.dtw.spring import StreamingMatcher
     from app.io.errors import MotionFileError
     from app.io.library import MotionLibrary
-    from app.io.library.extract import file_features
+    from app.state.capture.recognizer import RecognitionSettings
 
+    if (args.file is None) == (args.port is None):
+        raise MotionFileError(args.file or "recognize", "give either a FILE to replay or --port to read live")
     if args.window <= 0 or args.step <= 0 or args.top < 1:
-        raise MotionFileError(args.file, "--window and --step must be positive and --top at least 1")
+        raise MotionFileError(args.file or args.port, "--window and --step must be positive and --top at least 1")
     library = MotionLibrary(args.library)
     collection = library.features(args.feature_set)
     if not len(collection):
         raise MotionFileError(args.library, f"holds no documents with the {args.feature_set} features")
+    settings = RecognitionSettings(window_s=args.window, step_s=args.step)
+    if args.port is None:
+        return _replay(args, library, collection, settings)
+    return _live(args, library, collection, settings)
+
+
+def _replay(args, library, collection, settings) -> int:
+    from app.core.placements import PAPER_SENSORS
+    from app.io.errors import MotionFileError
+    from app.io.library.extract import file_features
+    from app.state.capture.recognizer import LiveRecognizer
+
     extracted = file_features(args.file, (args.feature_set,), library.rate, skeleton=args.skeleton)
     if args.feature_set not in extracted.sequences:
         raise MotionFileError(args.file, extracted.skipped[args.feature_set])
     stream = extracted.sequences[args.feature_set]
-    rate = library.rate
-    window = max(1, int(round(args.window * rate)))
-    step = max(1, int(round(args.step * rate)))
-    labels = [r.label or r.name for r in collection.records]
-    matcher = StreamingMatcher(collection.sequences, labels, history=window)
-    print(f"replaying {args.file}: {len(stream) / rate:.1f} s at {rate:g} Hz against {len(collection)} templates "
-          f"of {len(set(labels))} classes; last {args.window:g} s every {args.step:g} s (score = cost per frame)")
-    for start in range(0, len(stream), step):
-        matcher.push(stream[start:start + step])
-        ranking = matcher.ranking(window)[:args.top]
-        shown = "  ".join(f"{r.label} {r.score:.3g}" for r in ranking) or "-"
-        print(f"{matcher.samples / rate:7.1f} s  {shown}")
+    recognizer = LiveRecognizer(collection, library.rate, library.rate, PAPER_SENSORS, settings)
+    print(f"replaying {args.file}: {len(stream) / library.rate:.1f} s at {library.rate:g} Hz against "
+          f"{len(recognizer.snippets)} snippets of {len(collection)} documents; last {args.window:g} s every "
+          f"{args.step:g} s (score = cost per frame)")
+    for ranking in recognizer.feed_frames(stream):
+        print(_line(ranking, args.top, library.rate))
+    return 0
+
+
+def _live(args, library, collection, settings) -> int:
+    from app.io.mtx.session import device_id_text
+    from app.io.xsens_trial import load_device_mapping
+    from app.state.capture import device as dev
+    from app.state.capture.recognition import prepare, recognize_step
+
+    session = dev.connect(None, dev.CaptureRequest(args.port, args.baud, None, args.rate))
+    stop = threading.Event()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.set())
+    try:
+        ids = [device_id_text(d) for d in session.info.device_ids]
+        mapping = load_device_mapping(args.mapping) if args.mapping else dev.bus_order_mapping(session.info)
+        places = [mapping.get(i, i) for i in ids]
+        rate = session.configuration.sample_rate_hz
+        try:
+            recognizer = prepare(None, collection, library.rate, rate, places, settings)
+        except ValueError as exc:
+            raise dev.MtxPortError(args.port, str(exc)) from None
+        print(f"recognising live from {args.port} ({len(ids)} units: {', '.join(places)}; {rate:g} Hz) against "
+              f"{len(recognizer.snippets)} snippets of {len(collection)} documents; last {args.window:g} s every "
+              f"{args.step:g} s (score = cost per frame); Ctrl-C stops", file=sys.stderr)
+        deadline = time.monotonic() + args.duration if args.duration else float("inf")
+        while not stop.wait(args.step / 2) and time.monotonic() < deadline:
+            for ranking in recognize_step(None, recognizer, session.buffer):
+                print(_line(ranking, args.top, library.rate), flush=True)
+            if session.ended:
+                raise dev.MtxPortError(args.port, f"the device was lost ({session.ended})")
+    finally:
+        session.close()
     return 0

@@ -31,3 +31,24 @@ def test_ranking_follows_the_performed_class():
         top = matcher.ranking(30)[0]  # the window of the last movement
         assert top.label == name and matcher.samples - 30 <= top.start <= top.end < matcher.samples
     assert sorted(r.label for r in matcher.ranking(90)) == ["jump", "squat", "wave"]  # each class once
+
+
+def test_recent_keeps_only_matches_ending_in_the_newest_samples_and_equals_a_brute_force():
+    rng = np.random.default_rng(4)
+    templates = [rng.normal(size=(int(n), 3)).cumsum(0) for n in (5, 9, 14)]
+    stream = rng.normal(size=(80, 3)).cumsum(0)
+    matcher = StreamingMatcher(templates, ["a", "b", "a"], history=40)
+    matcher.push(stream)
+    scores, starts, ends = matcher.best_matches(30, recent=6)
+    for k, q in enumerate(templates):
+        cost, first = last_row(q, np.ascontiguousarray(stream.T))
+        ok = [e for e in range(74, 80) if first[e] >= 50]  # ends in the last 6, starts in the last 30
+        best = min(ok, key=lambda e: (cost[e], e)) if ok else None
+        if best is None:
+            assert scores[k] == np.inf
+        else:
+            assert scores[k] == cost[best] / len(q) and (starts[k], ends[k]) == (first[best], best)
+    ranked = matcher.ranking(30, recent=6)
+    assert [r.label for r in ranked] == sorted({"a", "b"}, key=lambda x: min(
+        s for s, lab in zip(scores, ["a", "b", "a"]) if lab == x))
+    assert all(74 <= r.end < 80 for r in ranked)

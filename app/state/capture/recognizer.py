@@ -156,13 +156,20 @@ class LiveRecognizer:
         self.last_counter = int(counter[-1])
         arrived = float(received[-1]) if received is not None and len(received) else float("nan")
         frames = self.features.push(counter, np.asarray(acc)[:, self.units], np.asarray(quat)[:, self.units])
+        return self.feed_frames(frames, arrived)
+
+    def feed_frames(self, frames, received: float = float("nan")) -> list[LiveRanking]:
+        """Add feature frames (m, d) at the library rate (a recording's own features, say); rankings as :meth:`feed`."""
+        frames = np.asarray(frames, dtype=np.float64)
+        if self._first_counter is None:
+            self._first_counter = 0
         rankings = []
         while len(frames):
             take = self.step - self.matcher.samples % self.step
             self.matcher.push(frames[:take])
             frames = frames[take:]
             if self.matcher.samples % self.step == 0:
-                rankings.append(self.ranking(arrived))
+                rankings.append(self.ranking(received))
         return rankings
 
     def feed_block(self, block) -> list[LiveRanking]:

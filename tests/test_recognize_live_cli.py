@@ -1,0 +1,48 @@
+"""xmodal recognize --port: the running class ranking, live from a device (the demo device here)."""
+
+from pathlib import Path
+
+import pytest
+
+from app.core.demo import generate_clip
+from app.io.c3d import write_c3d
+from app.main import main
+
+CLASSES = ("squat", "jumping_jack", "rotate_arms")
+
+
+@pytest.fixture(scope="module")
+def library(tmp_path_factory) -> Path:
+    root = tmp_path_factory.mktemp("live") / "clips"
+    for number, motion_class in enumerate(CLASSES, 1):
+        (root / motion_class).mkdir(parents=True)
+        write_c3d(generate_clip(motion_class, seed=number, duration=8.0).markers,
+                  root / motion_class / f"{motion_class}_{number}.c3d")
+    lib = root.parent / "lib"
+    assert main(["index", str(root), "--out", str(lib), "--quiet"]) == 0
+    return lib
+
+
+def test_recognize_from_the_demo_device_prints_a_line_per_step_with_the_performed_class(library, capsys):
+    assert main(["recognize", "--port", "xmodalsim://demo?motion=jumping_jack", "--library", str(library),
+                 "--set", "a", "--duration", "4"]) == 0
+    captured = capsys.readouterr()
+    assert "recognising live from xmodalsim://demo" in captured.err and "3 s every 0.5 s" in captured.err
+    lines = [line.split() for line in captured.out.splitlines()]
+    times = [float(x[0]) for x in lines]
+    assert len(lines) >= 6 and times == [0.5 * (k + 1) for k in range(len(lines))]  # every step, none skipped
+    scores = [float(x[3]) for x in lines]
+    assert all(s >= 0 for s in scores)
+    tops = [x[2] for x in lines]
+    assert tops.count("jumping_jack") > len(tops) / 2, tops
+
+
+@pytest.mark.parametrize("args, says", [
+    (["--port", "xmodalsim://demo?motion=moonwalk"], "unknown motion class 'moonwalk'"),
+    (["some.c3d", "--port", "xmodalsim://demo"], "either a FILE"),
+    ([], "either a FILE"),
+])
+def test_recognize_refuses_bad_input_in_one_line(library, capsys, args, says):
+    assert main(["recognize", *args, "--library", str(library), "--set", "a", "--duration", "1"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and says in err[0], err
