@@ -38,7 +38,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--rate", type=float, default=100.0, help="device rate in Hz with --port (default 100)")
     parser.add_argument("--baud", type=int, help="baud rate with --port (default: searched)")
     parser.add_argument("--mapping", type=Path, help="TOML mapping device ids to body places with --port "
-                                                     "(default: bus order hip, left/right lower arm, left/right lower leg)")
+                                                     "(default: by bus order, hip first)")
     parser.add_argument("--duration", type=float, help="with --port: stop after this many seconds (default: Ctrl-C)")
 
 

@@ -157,7 +157,8 @@ class Serial(SerialBase):
             raise SerialException("Port is already open.")
         parts = urllib.parse.urlsplit(self._port)
         if parts.scheme != SCHEME or not parts.netloc:
-            raise SerialException(f"expected {SCHEME}://NAME[?sensors=N&rate=HZ&baud=BD&motion=CLASS,...], not {self._port!r}")
+            raise SerialException(f"expected {SCHEME}://NAME[?sensors=N&rate=HZ&baud=BD&motion=CLASS,...], "
+                                  f"not {self._port!r}")
         with _REGISTRY_LOCK:
             sim = _REGISTRY.get(parts.netloc)
         self._owned = sim is None
