@@ -139,7 +139,10 @@ class StreamingMatcher:
         ``recent``: only matches ending in the last ``recent`` samples count
         (what is being performed now, not a while ago).
         """
-        scores, starts, ends = self.best_matches(window, recent)
+        return self.rank_classes(*self.best_matches(window, recent))
+
+    def rank_classes(self, scores, starts, ends) -> list[Recognition]:
+        """Classes by their best template of :meth:`best_matches`' result (ties: the first template)."""
         best = {}
         for k in np.argsort(scores, kind="stable"):
             score = float(scores[k])

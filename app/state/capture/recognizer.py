@@ -180,8 +180,8 @@ class LiveRecognizer:
     def ranking(self, received: float = float("nan")) -> LiveRanking:
         """The classes and excerpts of the stream so far (matches in the window, ending in the newest step)."""
         matcher, rate = self.matcher, self.library_rate
-        ranked = matcher.ranking(self.window, recent=self.step)
         scores, starts, ends = matcher.best_matches(self.window, recent=self.step)
+        ranked = matcher.rank_classes(scores, starts, ends)
         excerpts = []
         for k in np.argsort(scores, kind="stable")[:self.settings.excerpts]:
             if not np.isfinite(scores[k]):
