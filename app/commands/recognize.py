@@ -4,7 +4,7 @@ The last ``--window`` seconds are ranked against the library's classes every
 ``--step`` seconds by the same :class:`~app.state.capture.recognizer.LiveRecognizer`
 as the capture panel's "Live ranking" (streaming subsequence DTW, SPRING, over
 snippets of the library's documents; a class's score is its best snippet's
-cost per frame among the matches ending in the newest step).  From ``--port``
+cost per frame among the matches ending in the last 0.1 s).  From ``--port``
 (a serial port or ``xmodalsim://demo?motion=walk,squat``) the device streams
 live and each line is printed when its step is complete; a FILE is replayed
 as a stream, as fast as it is computed.  One line per step: seconds, then the

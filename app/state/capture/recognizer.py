@@ -13,9 +13,13 @@ template: a clip holds standing still before and after the movement (a live
 performer moving on does not), and it may be longer than the searched window.
 A snippet's best match must lie within the last ``window_s`` seconds (so a
 snippet may be performed up to ``window_s / snippet_s`` times slower) and end
-within the newest step: the ranking says what is performed *now*, so a
-movement that stopped a few seconds ago leaves it at the next step instead of
-lingering for the whole window.  A class scores its best snippet's cost per
+within the last ``recent_s`` (0.1 s): the ranking says what is performed
+*now*, so a movement that stopped leaves it at the next step instead of
+lingering for the whole window.  (Counting matches that end anywhere in the
+newest 0.5 s step let the old movement's last match win for up to half a
+second after a switch: over 120 switches between the demo performer's
+classes 21 took longer than 1 s to reach the top, none with 0.1 s, which also
+ranked the performed class first more often, 96 % against 88 % of the steps.)  A class scores its best snippet's cost per
 frame; the excerpts are the best snippets themselves (document, where in it,
 where in the stream).
 """
@@ -40,6 +44,7 @@ class RecognitionSettings:
     snippet_s: float = 0.5  # 1 s snippets needed ~1 s of a new movement, 0.5 s ones about 0.7 s (benchmark)
     stride_s: float = 0.15
     excerpts: int = 5
+    recent_s: float = 0.1  # a match must end this close to the newest frame (0.5 s: 21 of 120 switches > 1 s)
     still: float = 0.0  # leave out snippets moving less than this share of their document's liveliest (0: keep all)
 
 
@@ -121,6 +126,7 @@ class LiveRecognizer:
         self.library_rate, self.device_rate = float(library_rate), float(device_rate)
         self.window = max(1, int(round(settings.window_s * self.library_rate)))
         self.step = max(1, int(round(settings.step_s * self.library_rate)))
+        self.recent = max(1, min(self.step, int(round(settings.recent_s * self.library_rate))))
         length = max(2, int(round(settings.snippet_s * self.library_rate)))
         stride = max(1, int(round(settings.stride_s * self.library_rate)))
         templates, labels, self.snippets = [], [], []  # snippets: (record, first frame, frames)
@@ -180,7 +186,7 @@ class LiveRecognizer:
     def ranking(self, received: float = float("nan")) -> LiveRanking:
         """The classes and excerpts of the stream so far (matches in the window, ending in the newest step)."""
         matcher, rate = self.matcher, self.library_rate
-        scores, starts, ends = matcher.best_matches(self.window, recent=self.step)
+        scores, starts, ends = matcher.best_matches(self.window, recent=self.recent)
         ranked = matcher.rank_classes(scores, starts, ends)
         excerpts = []
         for k in np.argsort(scores, kind="stable")[:self.settings.excerpts]:
