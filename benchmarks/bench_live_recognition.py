@@ -12,7 +12,7 @@ class (mocap C3D -> virtual sensors, as ``tests/ui/test_live_recognition.py``).
   become 15 library frames, each advances every snippet's column once, then the ranking;
 * **peer, brute-force window DTW**: the same snippets, subsequence DTW recomputed over the whole 3 s window
   (90 frames) at every step (the project's row kernel, :func:`app.core.dtw.excerpt_scan.last_row`), ranked the
-  same way (best match per snippet starting in the window and ending in the newest step).
+  same way (best match per snippet starting in the window and ending in the last 0.1 s).
 
 ``--scale k`` repeats the library's documents k times (with noise) to show how the work grows.  Interleaved
 rounds; medians and spread per step; the ratio peer / SPRING; and how often both put the same class on top
@@ -71,11 +71,11 @@ def window_dtw_ranking(recognizer, window_frames: np.ndarray):
     from app.core.dtw.excerpt_scan import last_row
 
     y = np.ascontiguousarray(window_frames.T)
-    n, step = y.shape[1], recognizer.step
+    n, recent = y.shape[1], recognizer.recent
     best = {}
     for k, q in enumerate(recognizer.matcher_templates):
         cost, starts = last_row(q, y)
-        tail = cost[n - step:] / len(q)  # ends in the newest step; a start anywhere in the window
+        tail = cost[n - recent:] / len(q)  # ends in the newest 0.1 s; a start anywhere in the window
         j = int(np.argmin(tail))
         label = recognizer.matcher.labels[k]
         if label not in best or tail[j] < best[label]:
@@ -232,7 +232,7 @@ def run_gui(args) -> None:
     worker = measure(args.seconds)
     print(f"  recognition in its worker       event-loop gap max {worker[0]:6.1f} ms, p99 {worker[1]:5.1f} ms; "
           f"{load()}")
-    stream_lat, process_lat, missed = [], [], 0
+    stream_lat, wall_lat, process_lat, missed = [], [], [], 0
     for a, b in pairs:
         device.perform(signals[a])
         spin(4.0)
@@ -250,18 +250,25 @@ def run_gui(args) -> None:
                   f"{newest}, switch at {switched}, tops {[r.top for _t, r in published]})")
             continue
         stream_lat.append((hit[1].counter - switched) / rate)
-        print(f"    {a} -> {b}: {stream_lat[-1]:.2f} s of stream until {b} is on top")
+        block = capture.session.buffer.snapshot()
+        arrived = block.received[block.counter == switched]  # the first sample of the new movement
+        wall_lat.append(hit[0] - float(arrived[0]) if len(arrived) else np.nan)
+        print(f"    {a} -> {b}: {stream_lat[-1]:.2f} s of stream until {b} is on top; on screen "
+              f"{wall_lat[-1]:.2f} s after its first sample arrived")
     lat = np.array(stream_lat + [np.inf] * missed)
     proc = 1e3 * np.array(process_lat)
     print(f"  movement -> top class (stream time): median {np.median(lat):.2f} s, max {lat.max():.2f} s (inf: never), "
           f"{(lat <= 1.0).sum()}/{len(pairs)} within 1 s, {missed} never within 2.5 s")
+    wall = np.array(wall_lat)
+    print(f"  movement -> top class published (wall, first sample of the movement arriving -> the ranking "
+          f"published): median {np.nanmedian(wall):.2f} s, max {np.nanmax(wall):.2f} s")
     print(f"  newest sample -> ranking published (wall): median {np.median(proc):.0f} ms, p90 "
           f"{np.percentile(proc, 90):.0f} ms, max {proc.max():.0f} ms (n={len(proc)}); {load()}")
     # peer: the same steps on the GUI thread (the recogniser's timer stopped, one of ours calls the step)
     capture.recognition.timer.stop()
     recognizer, buffer = capture.recognition.recognizer, capture.session.buffer
     inline = QTimer()
-    inline.setInterval(round(1000 * capture.recognition_state.settings.step_s))
+    inline.setInterval(capture.recognition.timer.interval())  # the same polling as the worker
     inline.timeout.connect(lambda: capture.recognition_state.publish(rec.recognize_step(None, recognizer, buffer)))
     inline.start()
     gui_thread = measure(args.seconds)

@@ -3,10 +3,14 @@
 :class:`LiveRecognition` listens to the window's capture state (a device
 streams, its body places) and retrieval state (the open library).  With both
 it prepares a :class:`~app.state.capture.recognizer.LiveRecognizer` in a
-worker, then a 0.5 s ``QTimer`` (the ranking period) starts one
+worker, then a 0.1 s ``QTimer`` starts one
 :func:`~app.state.capture.recognition.recognize_step` at a time in its own
 :class:`~app.ui.workers.tasks.TaskRunner` (the project's one worker
-mechanism), so the GUI thread only publishes the result.  A tick that finds
+mechanism), so the GUI thread only publishes the result.  The ranking itself
+is made every 0.5 s of stream (the recogniser counts the samples); polling
+five times as often only feeds the samples sooner, so a completed step is
+published within ~0.1 s instead of waiting up to a whole period for the next
+tick.  A tick that finds
 the previous step still running does nothing: the next step takes every
 sample since, so work never piles up.  A result computed for a library, a
 feature set or a connection that has changed since is dropped (the runner
@@ -20,6 +24,8 @@ from PySide6.QtCore import QObject, QTimer
 from app.state.capture import recognition as rec
 from app.ui.workers.tasks import TaskRunner
 
+POLL_MS = 100  # new samples are fed this often; rankings still come every step of stream time
+
 
 class LiveRecognition(QObject):
     """Keeps ``state`` (a :class:`~app.state.capture.recognition.RecognitionState`) ranked while a device streams."""
@@ -32,7 +38,7 @@ class LiveRecognition(QObject):
         self.steps = 0  # steps whose result was published
         self._generation = 0
         self.timer = QTimer(self)
-        self.timer.setInterval(round(1000 * state.settings.step_s))
+        self.timer.setInterval(min(POLL_MS, round(1000 * state.settings.step_s)))
         self.timer.timeout.connect(self.tick)
         self._unsubscribe = [capture_state.subscribe(self._on_change), retrieval_state.subscribe(self._on_change)]
         self.rebuild()
