@@ -10,6 +10,7 @@ import pytest
 from app.core.demo import generate_clip
 from app.io.c3d import write_c3d
 from app.io.library import index_folder
+from app.io.mtx.signals import class_signals
 from app.state.capture.device import DEMO_PORT
 from app.state.capture.recognition import NO_LIBRARY
 
@@ -63,16 +64,19 @@ def test_the_top_class_follows_the_performed_class_within_a_second(qtbot, window
     # squat is recognised (after the window has filled with it) ...
     _wait_for_top(qtbot, state, "squat", first + int(3 * rate), timeout=30_000)
     assert view.top_class is not None and view.excerpts.rowCount() > 0
-    # ... then the performer switches to circling the arms
-    switch_wall = time.monotonic()
-    capture.demo.perform("rotate_arms")
+    # ... then the performer switches to circling the arms (signals made first: the switch itself is instant)
+    circles = class_signals("rotate_arms", rate, 5)
+    device.perform(circles)
     qtbot.waitUntil(lambda: device.switched_at != first, timeout=10_000)
     switched = device.switched_at
     ranking = _wait_for_top(qtbot, state, "rotate_arms", switched, timeout=30_000)
+    seen = time.monotonic()
     latency_stream_s = (ranking.counter - switched) / rate  # performed time until a ranking shows it on top
-    latency_wall_s = time.monotonic() - switch_wall  # up to the test seeing it (includes the 0.5 s polling)
+    block = capture.session.buffer.snapshot()
+    arrived = block.received[block.counter == switched]
+    latency_wall_s = seen - float(arrived[0]) if len(arrived) else float("nan")  # includes the test's polling
     print(f"\nswitch -> top class: {latency_stream_s:.2f} s of stream; seen by the test {latency_wall_s:.2f} s "
-          f"after perform(); {capture.recognition.steps} steps published")
+          f"after the first sample of the new movement arrived; {capture.recognition.steps} steps published")
     assert latency_stream_s <= 1.0, f"the top class changed {latency_stream_s:.2f} s after the switch"
     qtbot.waitUntil(lambda: view.top_class == state.ranking.top, timeout=5_000)  # the view shows the newest
     capture.disconnect_device()
