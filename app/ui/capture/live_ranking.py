@@ -1,5 +1,8 @@
 """The capture panel's "Live ranking": classes by distance and the best excerpts, updated every step.
 
+:class:`LiveTabs` puts it beside the live plots and owns the
+:class:`~app.ui.capture.recognition.LiveRecognition` that feeds it.
+
 Subscribes to a :class:`~app.state.capture.recognition.RecognitionState`
 through its Qt adapter (:class:`~app.ui.models.ModelSignals`) and shows what it
 holds; the only thing it changes is the feature set, through
@@ -11,9 +14,11 @@ from __future__ import annotations
 
 from PySide6.QtCore import Qt, Signal
 from PySide6.QtWidgets import (QAbstractItemView, QComboBox, QHBoxLayout, QHeaderView, QLabel, QSizePolicy,
-                               QTableWidget, QTableWidgetItem, QVBoxLayout, QWidget)
+                               QTableWidget, QTableWidgetItem, QTabWidget, QVBoxLayout, QWidget)
 
+from app.state.capture.recognition import RecognitionState
 from app.state.retrieval.search import FEATURE_LABELS
+from app.ui.capture.recognition import LiveRecognition
 from app.ui.models import ModelSignals
 
 CLASS_ROWS = 6
@@ -114,3 +119,22 @@ class LiveRankingView(QWidget):
     def top_class(self) -> str | None:
         item = self.classes.item(0, 0) if self.classes.rowCount() else None
         return item.text() if item is not None else None
+
+
+class LiveTabs(QTabWidget):
+    """The capture panel's "Live signals" (``plots``) and "Live ranking" tabs, and the recognition behind them.
+
+    The two share the panel's height instead of splitting it (at 1280x720 neither would have room).
+    """
+
+    def __init__(self, plots: QWidget, capture_state, retrieval_state, parent: QWidget | None = None):
+        super().__init__(parent)
+        self.state = RecognitionState()
+        self.recognition = LiveRecognition(capture_state, retrieval_state, self.state, self)
+        self.ranking_view = LiveRankingView(self.state)
+        self.ranking_view.featureSetChosen.connect(self.recognition.set_feature_set)
+        self.addTab(plots, "Live signals")
+        self.addTab(self.ranking_view, "Live ranking")
+        # the word-wrapped labels make the panel's scroll area size it by its preferred height, which the
+        # plots' would push below the window at 1280x720: the tabs take the height that is left instead
+        self.setSizePolicy(QSizePolicy.Policy.Preferred, QSizePolicy.Policy.Ignored)

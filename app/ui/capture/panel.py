@@ -27,20 +27,18 @@ from pathlib import Path
 
 from PySide6.QtCore import Qt, Signal
 from PySide6.QtWidgets import (QCheckBox, QHBoxLayout, QLabel, QPlainTextEdit, QPushButton, QScrollArea, QSizePolicy,
-                               QTabWidget, QVBoxLayout, QWidget)
+                               QVBoxLayout, QWidget)
 
 from app.io.device_mapping import valid_mapping
 from app.state.capture import device as dev
 from app.state.capture.model import CaptureState, TakeFinished
-from app.state.capture.recognition import RecognitionState
 from app.state.retrieval.model import RetrievalState
 from app.ui.capture.body_places import PlacesMixin
 from app.ui.capture.form import CaptureForm
-from app.ui.capture.live_ranking import LiveRankingView
+from app.ui.capture.live_ranking import LiveTabs
 from app.ui.capture.places import PlacesDialog
 from app.ui.capture.plots import LivePlots
 from app.ui.capture.preview import LivePreview
-from app.ui.capture.recognition import LiveRecognition
 from app.ui.settings import app_settings, saved_places
 from app.ui.workers.tasks import TaskRunner
 
@@ -103,19 +101,10 @@ class CapturePanel(PlacesMixin, QWidget):
             label.setWordWrap(True)
             label.setSizePolicy(QSizePolicy.Policy.Ignored, QSizePolicy.Policy.Preferred)
         self.plots = LivePlots()
-        # live recognition: the last seconds ranked against the retrieval panel's open library (issue 15)
-        self.recognition_state = RecognitionState()
-        self.recognition = LiveRecognition(self.model, retrieval if retrieval is not None else RetrievalState(),
-                                           self.recognition_state, self)
-        self.ranking_view = LiveRankingView(self.recognition_state)
-        self.ranking_view.featureSetChosen.connect(self.recognition.set_feature_set)
-        self.live_tabs = QTabWidget()  # plots and ranking share the panel's height instead of splitting it
-        self.live_tabs.addTab(self.plots, "Live signals")
-        self.live_tabs.addTab(self.ranking_view, "Live ranking")
+        self.live_tabs = LiveTabs(self.plots, self.model, retrieval if retrieval is not None else RetrievalState())
         self.live_tabs.setMinimumHeight(LIVE_MIN_HEIGHT_PX)
-        # the word-wrapped labels make the scroll area size the panel by its preferred height, which
-        # the plots' would push below the window at 1280x720: the live tabs take the height that is left
-        self.live_tabs.setSizePolicy(QSizePolicy.Policy.Preferred, QSizePolicy.Policy.Ignored)
+        self.recognition, self.ranking_view = self.live_tabs.recognition, self.live_tabs.ranking_view
+        self.recognition_state = self.live_tabs.state
         layout = QVBoxLayout(self)
         layout.addWidget(self.form)
         layout.addLayout(buttons)
