@@ -3,11 +3,14 @@
     xvfb-run -a -s "-screen 0 1600x1000x24" python benchmarks/bench_startup.py [--rounds 5]
 
 Runs ``python -m app`` (the demo data) with ``XMODAL_STARTUP_REPORT=1``, which makes
-the window print when it is first painted, when the 3D view is, and when the
-files are loaded and shown; the time is wall time since the process was started
-(interpreter start and imports included).  The peer, in the same run, rounds
-interleaved: ``python -c "import PySide6.QtWidgets, pyvista, pyvistaqt"``, what any
-window of this stack pays before it can paint.  Prints medians, spread and the load.
+the window print when it is first painted (its shell: title, menu bar, status bar
+with the start-up progress), when it is composed (every view, dock and menu
+built), when the 3D view is first painted and when the files are loaded and
+shown; the time is wall time since the process was started (interpreter start and
+imports included).  The peers, in the same run, rounds interleaved:
+``python -c "import PySide6.QtWidgets"`` (the least any Qt window pays before it
+can paint) and ``python -c "import PySide6.QtWidgets, pyvista, pyvistaqt"`` (what
+a window that imports its 3D stack first pays).  Prints medians, spread and the load.
 """
 
 from __future__ import annotations
@@ -23,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
-MARKS = ("first paint of the window", "first paint of the 3D view", "files loaded and shown")
+MARKS = ("first paint of the window", "window composed", "first paint of the 3D view", "files loaded and shown")
 TIMEOUT_S = 120.0
 
 
@@ -46,9 +49,9 @@ def one_window_run() -> dict[str, float]:
     return seen
 
 
-def one_import_run() -> float:
+def one_import_run(modules: str) -> float:
     start = time.perf_counter()
-    subprocess.run([sys.executable, "-c", "import PySide6.QtWidgets, pyvista, pyvistaqt"], check=True, cwd=ROOT)
+    subprocess.run([sys.executable, "-c", f"import {modules}"], check=True, cwd=ROOT)
     return time.perf_counter() - start
 
 
@@ -56,10 +59,11 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rounds", type=int, default=5)
     args = parser.parse_args()
-    runs, imports = [], []
+    runs, qt, imports = [], [], []
     for _ in range(args.rounds):
         runs.append(one_window_run())
-        imports.append(one_import_run())
+        qt.append(one_import_run("PySide6.QtWidgets"))
+        imports.append(one_import_run("PySide6.QtWidgets, pyvista, pyvistaqt"))
     for mark in MARKS:
         values = np.array([r[mark] for r in runs if mark in r])
         if len(values):
@@ -67,10 +71,11 @@ def main() -> int:
                   f"{len(values)} runs)")
         else:
             print(f"{mark}: never seen")
-    imports = np.array(imports)
     first = np.array([r.get(MARKS[0], np.nan) for r in runs])
-    print(f"peer, importing PySide6.QtWidgets + pyvista + pyvistaqt: median {np.median(imports):.2f} s; "
-          f"first paint / peer = {np.nanmedian(first) / np.median(imports):.2f}")
+    for name, values in (("PySide6.QtWidgets", np.array(qt)), ("PySide6.QtWidgets + pyvista + pyvistaqt",
+                                                                np.array(imports))):
+        print(f"peer, importing {name}: median {np.median(values):.2f} s (min {values.min():.2f}, "
+              f"max {values.max():.2f}); first paint / peer = {np.nanmedian(first) / np.median(values):.2f}")
     load = os.getloadavg()
     print(f"load (uptime): {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
     return 0

@@ -20,7 +20,7 @@ IMPORTED_AT = time.perf_counter()
 
 from PySide6.QtCore import QEvent, QObject, QTimer  # noqa: E402 - after the start time
 from PySide6.QtGui import QIcon  # noqa: E402
-from PySide6.QtWidgets import QApplication, QMessageBox  # noqa: E402
+from PySide6.QtWidgets import QApplication, QMessageBox, QWidget  # noqa: E402
 
 from app.ui.display_check import display_problem  # noqa: E402
 
@@ -47,16 +47,6 @@ def _icon() -> QIcon:
     return icon
 
 
-def _open_initial(window, path: str | None) -> None:
-    if path is not None:
-        window.open_path(path)
-        return
-    from app.io.demo_files import ensure_demo_data
-    demo = ensure_demo_data()
-    window.files.open(demo.c3d)
-    window.files.open_measured(demo.xsens)
-
-
 def _parse(argv: list[str]) -> tuple[bool, str | None]:
     smoke = bool(argv) and argv[0] == "--smoke-test"
     rest = argv[1:] if smoke else argv
@@ -74,7 +64,9 @@ def launch(argv: list[str]) -> int:
         return 2
     app = _application()
     from app.ui.window.main_window import MainWindow
-    window = MainWindow()
+    from app.ui.window.startup import Startup
+    window = MainWindow(compose=False)  # the shell: paints at once; Startup builds the rest after
+    startup = Startup(window, path)
     failures: list[str] = []
 
     def on_exception(kind, value, tb):  # an exception in a slot: a dialog, not a dead window
@@ -88,43 +80,52 @@ def launch(argv: list[str]) -> int:
 
     previous_hook, sys.excepthook = sys.excepthook, on_exception
     if os.environ.get("XMODAL_STARTUP_REPORT"):
-        _report_startup(window)
+        _report_startup(app, window, startup)
     try:
         window.show()
-        try:
-            _open_initial(window, path)
-        except Exception as exc:  # the demo data could not be written, for instance
-            window.show_error(f"could not prepare the demo data: {exc}")
+        startup.start_when_shown()
         if not smoke:
             return app.exec()
-        return _smoke(app, window, failures)
+        return _smoke(app, window, startup, failures)
     finally:
+        startup.shutdown()
         sys.excepthook = previous_hook
 
 
 class _FirstPaint(QObject):
-    """Prints when ``watched`` is first painted (for benchmarks/bench_startup.py)."""
+    """Prints when ``window`` (any widget in it) is first painted (for benchmarks/bench_startup.py)."""
 
-    def __init__(self, what: str, parent: QObject):
+    def __init__(self, what: str, window: QWidget, parent: QObject):
         super().__init__(parent)
-        self.what = what
+        self.what, self.window = what, window
 
     def eventFilter(self, watched: QObject, event: QEvent) -> bool:  # noqa: N802 - Qt override
-        if event.type() == QEvent.Type.Paint:
+        if event.type() == QEvent.Type.Paint and isinstance(watched, QWidget) and \
+                (watched is self.window or self.window.isAncestorOf(watched)):
+            QApplication.instance().removeEventFilter(self)
             watched.removeEventFilter(self)
-            print(f"xmodal startup: {self.what} {time.perf_counter() - IMPORTED_AT:.3f} s after import", flush=True)
+            _report(self.what)
         return False
 
 
-def _report_startup(window) -> None:
-    """With XMODAL_STARTUP_REPORT set: print when the window and the 3D view are first painted and the data shown."""
-    window.installEventFilter(_FirstPaint("first paint of the window", window))
-    window.view3d.plotter.interactor.installEventFilter(_FirstPaint("first paint of the 3D view", window))
-    window.files.idle.connect(lambda: print(f"xmodal startup: files loaded and shown "
-                                            f"{time.perf_counter() - IMPORTED_AT:.3f} s after import", flush=True))
+def _report(what: str) -> None:
+    print(f"xmodal startup: {what} {time.perf_counter() - IMPORTED_AT:.3f} s after import", flush=True)
 
 
-def _smoke(app: QApplication, window, failures: list[str]) -> int:
+def _report_startup(app: QApplication, window, startup) -> None:
+    """With XMODAL_STARTUP_REPORT set: print when the window, the whole window and the 3D view are first
+    painted and when the data is shown."""
+    app.installEventFilter(_FirstPaint("first paint of the window", window, window))
+
+    def composed():
+        _report("window composed")
+        window.view3d.plotter.interactor.installEventFilter(_FirstPaint("first paint of the 3D view",
+                                                                        window.view3d, window))
+        window.files.idle.connect(lambda: _report("files loaded and shown"))
+    startup.composed.connect(composed)
+
+
+def _smoke(app: QApplication, window, startup, failures: list[str]) -> int:
     """Wait for the loads, play SMOKE_PLAY_S seconds, close; 0 only if nothing failed."""
     result = {"code": 1, "why": "timed out waiting for the files to load"}
 
@@ -156,9 +157,14 @@ def _smoke(app: QApplication, window, failures: list[str]) -> int:
     def when_idle():
         if not window.files.loader.busy:
             QTimer.singleShot(0, start_playing)
-    window.files.idle.connect(when_idle)
-    if not window.files.loader.busy:
-        QTimer.singleShot(0, start_playing)
+
+    def when_ready():
+        if not window.composed:  # the start-up failed (it showed why): start_playing reports it
+            QTimer.singleShot(0, start_playing)
+            return
+        window.files.idle.connect(when_idle)
+        when_idle()
+    startup.ready.connect(when_ready)
     QTimer.singleShot(int(SMOKE_TIMEOUT_S * 1000), app.quit)
     app.exec()
     window.close()

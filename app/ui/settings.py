@@ -6,10 +6,12 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from PySide6.QtCore import QSettings
 
-from app.ui.session import DEFAULT_OPTIONS, Session
+if TYPE_CHECKING:  # the session pulls in scipy; the start-up window reads its settings before that loads
+    from app.ui.session import Session
 
 MAX_RECENT = 10
 
@@ -43,6 +45,7 @@ def save_options(settings: QSettings, session: Session) -> None:
 
 def restore_options(settings: QSettings, session: Session) -> None:
     """Apply the saved view options; unknown or malformed entries are ignored."""
+    from app.ui.session import DEFAULT_OPTIONS
     raw = settings.value("view/options", "{}")
     try:
         saved = json.loads(raw) if isinstance(raw, str) else {}

@@ -14,53 +14,95 @@ Where new UI goes: :meth:`MainWindow.add_dock` for a panel (named workspaces),
 
 from __future__ import annotations
 
+import gc
 from pathlib import Path
 
-import gc
-
-from pyqtgraph.util.garbage_collector import GarbageCollector
 from PySide6.QtCore import QSettings, Qt
 from PySide6.QtGui import QCloseEvent, QDragEnterEvent, QDropEvent
-from PySide6.QtWidgets import (QDockWidget, QLabel, QMainWindow, QMessageBox, QProgressBar, QTabWidget, QToolBar,
-                               QVBoxLayout, QWidget)
+from PySide6.QtWidgets import QDockWidget, QLabel, QMainWindow, QMessageBox, QProgressBar, QVBoxLayout, QWidget
 
-from app.state.capture.model import CaptureState
-from app.state.retrieval.model import RetrievalState
-from app.ui.inspect.inspector import InspectorPanel
-from app.ui.inspect.sync_panel import SyncPanel
-from app.ui.playback.clock import PlaybackClock
-from app.ui.playback.transport import TransportBar
-from app.ui.plots.live import LiveFollower
-from app.ui.plots.panel import PlotsPanel
-from app.ui.session import Session
 from app.ui.settings import app_settings, restore_options, save_options
-from app.ui.view3d.view import View3D
-from app.ui.window.actions import WindowActions
-from app.ui.window.file_controller import FileController
-from app.ui.window.workspaces import WORKSPACES, Workspaces
 
 DEFAULT_SIZE = (1500, 900)  # shrunk to the screen's available area
 MINIMUM_SIZE = (1024, 640)
+# What the composed window is built from (VTK, pyqtgraph, scipy, numba: seconds of imports).  The shell
+# window imports none of them, so it paints at once; app.ui.window.startup imports them in a worker.
+COMPOSITION_MODULES = (("pyqtgraph", "the plots"), ("app.ui.session", "the session"),
+                       ("app.ui.plots.panel", "the plots"), ("app.ui.view3d.view", "the 3D view (VTK)"),
+                       ("app.ui.window.actions", "the menus"), ("app.ui.window.file_controller", "the file reader"),
+                       ("app.ui.window.panels", "the capture and retrieval panels"))
 
 
 class MainWindow(QMainWindow):
-    """xmodal's inspector window."""
+    """xmodal's inspector window.
 
-    def __init__(self, settings: QSettings | None = None):
+    ``MainWindow()`` is the whole window.  ``MainWindow(compose=False)`` is its shell (title, size,
+    an empty menu bar, a status bar with a progress bar and a "starting" note) that paints at once;
+    :meth:`compose` (or its stages, :data:`COMPOSE_STAGES`, one event each) builds the rest.
+    """
+
+    COMPOSE_STAGES = ("the session and the file reader", "the 3D view and the plots", "the menus and panels")
+
+    def __init__(self, settings: QSettings | None = None, compose: bool = True):
         super().__init__()
         self.setWindowTitle("xmodal")
         self.setAcceptDrops(True)
+        self.settings = settings or app_settings()
+        self.composed = False
+        self.closed = False
+        self.error_box: QMessageBox | None = None
+        self.errors: list[str] = []
+        self.starting = QLabel("Starting xmodal …")  # the central widget until the 3D view replaces it
+        self.starting.setAlignment(Qt.AlignmentFlag.AlignCenter)
+        self.setCentralWidget(self.starting)
+        self.menuBar()  # empty until composed, so the content does not shift down when the menus arrive
+        self._build_status_bar()
+        self._restore_geometry()
+        if compose:
+            self.compose()
+
+    def compose(self) -> None:
+        """Build every view, dock and panel (all stages at once)."""
+        for stage in range(len(self.COMPOSE_STAGES)):
+            self.compose_stage(stage)
+
+    def compose_stage(self, stage: int) -> None:
+        """Build stage ``stage`` of :data:`COMPOSE_STAGES` (in order; the last one leaves the window whole)."""
+        (self._compose_state, self._compose_views, self._compose_panels)[stage]()
+
+    def _compose_state(self) -> None:
+        from pyqtgraph.util.garbage_collector import GarbageCollector
+
+        from app.state.capture.model import CaptureState
+        from app.state.retrieval.model import RetrievalState
+        from app.ui.playback.clock import PlaybackClock
+        from app.ui.session import Session
+        from app.ui.window.file_controller import FileController
+
         # Python's cyclic GC runs in whichever thread happens to allocate; in a loader thread it would
         # destroy dead Qt objects (old plot items, closed widgets) off the GUI thread, which deadlocked
         # (gdb: ~QObject in the worker waiting for the GIL).  Collect on a GUI-thread timer instead.
         self._garbage = GarbageCollector(interval=1.0)
-        self.settings = settings or app_settings()
         self.session = Session(self)
         # the Qt-free state beside the session that the docks share (app.state; adapters in app.ui.models)
         self.retrieval_state = RetrievalState()
         self.capture_state = CaptureState()
         self.clock = PlaybackClock(self.session, self)
         self.files = FileController(self.session, self.settings, self)
+        self.files.loading.connect(self._on_loading)
+        self.files.loader.busyChanged.connect(self._on_busy)
+
+    def _compose_views(self) -> None:
+        from PySide6.QtWidgets import QTabWidget, QToolBar
+
+        from app.ui.inspect.inspector import InspectorPanel
+        from app.ui.inspect.sync_panel import SyncPanel
+        from app.ui.playback.transport import TransportBar
+        from app.ui.plots.live import LiveFollower
+        from app.ui.plots.panel import PlotsPanel
+        from app.ui.view3d.view import View3D
+        from app.ui.window.workspaces import WORKSPACES, Workspaces
+
         self.view3d = View3D(self.session)
         self.plots = PlotsPanel(self.session)
         self.live_plots = LiveFollower(self.plots, self.capture_state)  # the plots follow a live preview
@@ -71,7 +113,8 @@ class MainWindow(QMainWindow):
         self.documents.setDocumentMode(True)
         self.documents.addTab(self.view3d, "3D view")
         self.documents.tabBar().setAutoHide(True)  # no tab bar while the 3D view is the only document
-        self.setCentralWidget(self.documents)
+        self.setCentralWidget(self.documents)  # deletes the "starting" note
+        self.starting = None
         self.workspaces = Workspaces(self, self.settings)
         self.setDockOptions(QMainWindow.DockOption.AnimatedDocks | QMainWindow.DockOption.AllowTabbedDocks)
         self.add_dock("Plots", self._stack(self.sync, self.plots), Qt.DockWidgetArea.RightDockWidgetArea,
@@ -82,16 +125,18 @@ class MainWindow(QMainWindow):
         bar.setMovable(False)
         bar.addWidget(self.transport)
         self.addToolBar(Qt.ToolBarArea.BottomToolBarArea, bar)
-        self.error_box: QMessageBox | None = None
-        self.errors: list[str] = []
+
+    def _compose_panels(self) -> None:
+        from app.ui.window.actions import WindowActions
+        from app.ui.window.panels import install_panels  # capture, retrieval, paired playback, evaluation
+
         self.actions_ = WindowActions(self)
-        from app.ui.window.panels import install_panels  # capture, retrieval, paired playback, evaluation (issue 6)
         self.panels = install_panels(self, self.session)
         self.files.error.connect(self.show_error)
-        self._build_status_bar()
         self.session.motionChanged.connect(self._on_session_motion)
         restore_options(self.settings, self.session)
-        self._restore_layout()
+        self.workspaces.restore_last()
+        self.composed = True
 
     @staticmethod
     def _stack(*widgets: QWidget) -> QWidget:
@@ -99,7 +144,7 @@ class MainWindow(QMainWindow):
         layout = QVBoxLayout(holder)
         layout.setContentsMargins(0, 0, 0, 0)
         for widget in widgets:
-            layout.addWidget(widget, 1 if isinstance(widget, PlotsPanel) else 0)
+            layout.addWidget(widget, 1 if widget is widgets[-1] else 0)  # the last (the plots) takes the room
         return holder
 
     def add_dock(self, title: str, widget: QWidget, area: Qt.DockWidgetArea, workspaces) -> QDockWidget:
@@ -127,7 +172,7 @@ class MainWindow(QMainWindow):
         """Bring document ``widget`` to the front (the window keeps its size)."""
         self.documents.setCurrentWidget(widget)
 
-    def _restore_layout(self) -> None:
+    def _restore_geometry(self) -> None:
         self.setMinimumSize(*MINIMUM_SIZE)
         geometry = self.settings.value("window/geometry")
         if geometry is None or not self.restoreGeometry(geometry):
@@ -136,10 +181,10 @@ class MainWindow(QMainWindow):
             if screen is not None:
                 width, height = min(width, screen.width()), min(height, screen.height())
             self.resize(max(width, MINIMUM_SIZE[0]), max(height, MINIMUM_SIZE[1]))
-        self.workspaces.restore_last()
 
     def _build_status_bar(self) -> None:
-        """While files load (in a worker, after the window is painted) a busy bar names them."""
+        """While the window starts and while files load (in workers, after the window is painted) a bar
+        says what is going on."""
         self.load_label = QLabel("")
         self.load_bar = QProgressBar()
         self.load_bar.setRange(0, 0)  # busy: a file read reports no steps
@@ -150,18 +195,26 @@ class MainWindow(QMainWindow):
         bar.addPermanentWidget(self.load_bar)
         self._loading: list[str] = []
 
-        def started(path: str) -> None:
-            self._loading.append(Path(path).name)
-            self.load_label.setText("opening " + ", ".join(self._loading) + " …")
-            self.load_bar.show()
+    def show_progress(self, done: int, total: int, message: str) -> None:
+        """Start-up progress in the status bar (``total`` 0: busy); the "starting" note says it too."""
+        self.load_bar.setRange(0, total)
+        self.load_bar.setValue(done)
+        self.load_bar.show()
+        self.load_label.setText(message)
+        if self.starting is not None:
+            self.starting.setText(f"Starting xmodal: {message}")
 
-        def busy(running: bool) -> None:
-            if not running:
-                self._loading = []
-                self.load_label.setText("")
-                self.load_bar.hide()
-        self.files.loading.connect(started)
-        self.files.loader.busyChanged.connect(busy)
+    def _on_loading(self, path: str) -> None:
+        self._loading.append(Path(path).name)
+        self.load_label.setText("opening " + ", ".join(self._loading) + " …")
+        self.load_bar.setRange(0, 0)
+        self.load_bar.show()
+
+    def _on_busy(self, running: bool) -> None:
+        if not running:
+            self._loading = []
+            self.load_label.setText("")
+            self.load_bar.hide()
 
     def _on_session_motion(self) -> None:
         doc = self.session.document
@@ -178,7 +231,7 @@ class MainWindow(QMainWindow):
 
     # -- drag and drop --------------------------------------------------------------------------
     def dragEnterEvent(self, event: QDragEnterEvent) -> None:  # noqa: N802 - Qt override
-        if event.mimeData().hasUrls():
+        if self.composed and event.mimeData().hasUrls():
             event.acceptProposedAction()
 
     def dropEvent(self, event: QDropEvent) -> None:  # noqa: N802 - Qt override
@@ -200,9 +253,14 @@ class MainWindow(QMainWindow):
 
     # -- closing --------------------------------------------------------------------------------
     def closeEvent(self, event: QCloseEvent) -> None:  # noqa: N802 - Qt override
+        self.closed = True  # a start-up still under way stops composing
+        self.settings.setValue("window/geometry", self.saveGeometry())
+        if not self.composed:  # closed while starting: nothing else to save or stop yet
+            self.settings.sync()
+            super().closeEvent(event)
+            return
         self.clock.pause()
         self.files.shutdown()
-        self.settings.setValue("window/geometry", self.saveGeometry())
         self.workspaces.save()
         save_options(self.settings, self.session)
         self.settings.sync()
