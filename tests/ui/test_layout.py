@@ -39,6 +39,11 @@ def _check_layout(window) -> None:
     if plots.isVisible() and plots.stack.currentWidget() is plots.graphics:
         for key, plot in plots.plots.items():
             assert plot.getViewBox().height() >= MIN_PLOT_HEIGHT_PX, (key, plot.getViewBox().height())
+        width = plots.graphics.viewport().width()
+        for key, legend in plots.legends.items():  # every legend entry whole, none cut at the panel's edge
+            for _sample, label in legend.items:
+                text = label.item.mapRectToScene(label.item.boundingRect())
+                assert text.left() >= 0 and text.right() <= width, (key, label.text, text, width)
 
 
 def test_every_workspace_fits_1280x720_and_documents_open_inside(qtbot, demo_window):

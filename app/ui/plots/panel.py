@@ -31,6 +31,7 @@ pg.setConfigOptions(antialias=False, background="w", foreground="#222")
 
 GAP_BRUSH = pg.mkBrush(220, 60, 60, 45)
 AXIS_WIDTH_PX = 62
+LEGEND_MARGIN_PX = 24  # the layout's and the legend's own margins around a row of entries
 MAX_GAP_SPANS = 300  # beyond this the shading is noise; the longest spans are kept
 EMPTY_TEXT = ("No file is open.\n\nOpen a C3D, ASF/AMC or Xsens file (File ▸ Open, or drop it on the window) "
               "to plot its sensors' pitch, roll and acceleration here.")
@@ -86,8 +87,9 @@ class PlotsPanel(LiveCurves, QWidget):
         for row, (key, title, unit, curves) in enumerate(PLOTS):
             # No plot title: titles are LabelItems inside the layout, and twice a test run stalled in a
             # LabelItem resize loop; the axis label carries the name instead.
-            legend = pg.LegendItem(colCount=2 * len(curves), labelTextSize="8pt", verSpacing=-6,
-                                   horSpacing=12)  # a row above the plot: never on the curves
+            # a row above the plot, never on the curves; 7 pt so that the six acceleration entries fit
+            # 1280x720 in one row; where they do not, _fit_legends puts the overlay's in a second row
+            legend = pg.LegendItem(colCount=2 * len(curves), labelTextSize="7pt", verSpacing=-6, horSpacing=6)
             self.graphics.addItem(legend, row=2 * row, col=0)
             self.legends[key] = legend
             plot = self.graphics.addPlot(row=2 * row + 1, col=0)
@@ -186,6 +188,20 @@ class PlotsPanel(LiveCurves, QWidget):
                 for field, column, *_rest in curves:
                     curve = self.curves[(key, f"{field}{column}{source}")]
                     legend.addItem(curve, f"{curve.opts['name']} {own if source == 'virtual' else over}")
+        self._fit_legends()
+
+    def _fit_legends(self) -> None:
+        """All of a legend's entries in one row where they fit the panel's width, else two rows."""
+        room = self.graphics.width() - LEGEND_MARGIN_PX
+        for legend in self.legends.values():
+            entries = len(legend.items)
+            one_row = sum(sample.boundingRect().width() + label.item.boundingRect().width() + 2 * legend.layout
+                          .horizontalSpacing() for sample, label in legend.items)
+            legend.setColumnCount(max(entries, 1) if one_row <= room else max((entries + 1) // 2, 1))
+
+    def resizeEvent(self, event) -> None:  # noqa: N802 - Qt override
+        super().resizeEvent(event)
+        self._fit_legends()  # only the column count: plot widths do not depend on it (no resize loop)
 
     def legend_names(self, key: str) -> list[str]:
         """The entries of plot ``key``'s legend, in order."""
