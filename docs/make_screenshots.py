@@ -2,7 +2,8 @@
 
     xvfb-run -a -s "-screen 0 1280x720x24" python docs/make_screenshots.py [--data ../shared/data]
 
-Writes docs/screenshots/*.png: the demo take with its Xsens overlay during the arm
+Writes docs/screenshots/*.png: the window while it starts (the shell, progress in
+the status bar), the demo take with its Xsens overlay during the arm
 rotations (the paper's Fig. 3 motion), a selected marker with labels and its
 trajectory, an HDM05 C3D take and an HDM05 AMC skeleton motion when the shared
 data is available, and the demo's Xsens recording on its own (sensor frames).  Settings go to a temporary folder so the user's layout does not
@@ -55,13 +56,22 @@ def main() -> int:
     app = QApplication(sys.argv[:1])
     from app.io.demo_files import ensure_demo_data
     from app.ui.window.main_window import MainWindow
-    window = MainWindow()
+    from app.ui.window.startup import Startup
+    # the way `xmodal` starts: the shell paints, the rest loads after it with progress, then the demo data
+    window = MainWindow(compose=False)
     window.resize(1280, 720)
+    startup = Startup(window, None)
+    steps: list[str] = []
+    startup.runner.progress.connect(lambda _done, _total, message: steps.append(message))
     window.show()
+    startup.start_when_shown()
+    wait_until(lambda: any("3D view" in step for step in steps) or window.composed)
+    settle(app)
+    window.screen().grabWindow(window.winId()).save(str(OUT / "startup.png"), "PNG")
+    print(OUT / "startup.png")
+    wait_until(lambda: window.composed and window.session.overlay is not None and not window.files.loader.busy)
+    startup.shutdown()
     demo = ensure_demo_data()
-    window.files.open(demo.c3d)
-    window.files.open_measured(demo.xsens)
-    wait_until(lambda: window.session.overlay is not None and not window.files.loader.busy)
     session = window.session
     session.set_sensor("left_lower_arm")
     session.set_time(6.0)  # inside the arm rotations (the paper's Fig. 3 motion, first in the take)

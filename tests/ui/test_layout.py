@@ -39,6 +39,9 @@ def _check_layout(window) -> None:
     if plots.isVisible() and plots.stack.currentWidget() is plots.graphics:
         for key, plot in plots.plots.items():
             assert plot.getViewBox().height() >= MIN_PLOT_HEIGHT_PX, (key, plot.getViewBox().height())
+            axis = plot.getAxis("left")  # its rotated label within the plot's height, not up into the legend
+            label, box = axis.label.mapRectToScene(axis.label.boundingRect()), plot.sceneBoundingRect()
+            assert label.top() >= box.top() - 1 and label.bottom() <= box.bottom() + 1, (key, label, box)
         width = plots.graphics.viewport().width()
         for key, legend in plots.legends.items():  # every legend entry whole, none cut at the panel's edge
             for _sample, label in legend.items:
@@ -81,3 +84,26 @@ def test_each_workspace_remembers_its_arrangement(qtbot, make_window):
     assert not second.panels["docks"]["Retrieval"].isVisible()
     second.workspaces.switch("capture")
     assert second.panels["docks"]["Capture"].isVisible() and not second.findChild(QDockWidget, "inspector").isVisible()
+
+
+def test_paired_playback_and_the_evaluation_take_the_plots_room(qtbot, window):
+    """At 1280x720 the documents got a third of the width beside the retrieval panel and the plots; in front,
+    they take the plots' room, and the plots come back with the 3D view (also after a workspace switch)."""
+    window.resize(1280, 720)
+    qtbot.waitUntil(lambda: window.size().width() == 1280)
+    window.workspaces.switch("retrieve")
+    plots_dock = window.workspaces.docks["plots"][0]
+    qtbot.waitUntil(plots_dock.isVisible)
+    for document in (window.panels["paired"], window.panels["evaluation"]):
+        window.show_document(document)
+        qtbot.waitUntil(lambda: not plots_dock.isVisible())
+        qtbot.waitUntil(lambda d=document: d.width() > window.width() // 2)
+        _check_layout(window)
+    window.workspaces.switch("inspect")  # with the evaluation in front
+    window.workspaces.switch("retrieve")
+    assert not plots_dock.isVisible()
+    window.show_document(window.view3d)
+    qtbot.waitUntil(plots_dock.isVisible)
+    window.workspaces.switch("inspect")
+    window.workspaces.switch("retrieve")
+    qtbot.waitUntil(plots_dock.isVisible)  # no arrangement was saved with the plots hidden by the rule

@@ -6,7 +6,8 @@ and the evaluation as document tabs beside the 3D view (they open there, never
 resizing the window), adds a "Capture" and a "Retrieval" menu, wires them
 together (a finished recording becomes the retrieval panel's "last live
 recording"; a selected hit plays in the paired view) and shuts them down before
-the window closes, so no worker thread or serial port outlives it.  The main
+the window closes, so no worker thread or serial port outlives it.  Paired
+playback and the evaluation take the plots' room while they are in front.  The main
 window itself stays composition only.
 """
 
@@ -37,6 +38,38 @@ class _CloseWatcher(QObject):
             for panel in self.panels:
                 panel.shutdown()
         return False
+
+
+def _documents_take_the_plots_room(window: QMainWindow) -> None:
+    """While paired playback or the evaluation is the front document, the plots dock is hidden.
+
+    At 1280x720 the retrieval panel and the plots left the documents a third of the width: the
+    confusion matrix lost its last classes and the path figure its axis label.  Back on the 3D view the
+    plots come back, unless they were hidden by hand before.
+    """
+    documents = getattr(window, "documents", None)
+    docks = getattr(getattr(window, "workspaces", None), "docks", {})
+    if documents is None or "plots" not in docks:
+        return
+    plots_dock, first = docks["plots"][0], documents.widget(0)
+    hidden_by_us = []
+
+    def apply(*_args) -> None:
+        if documents.currentWidget() is not first:
+            if plots_dock.isVisible():
+                hidden_by_us[:] = [True]
+                plots_dock.hide()
+        elif hidden_by_us:
+            hidden_by_us.clear()
+            plots_dock.show()
+
+    def before_save() -> None:  # a saved arrangement never has the plots hidden by this rule
+        if hidden_by_us:
+            hidden_by_us.clear()
+            plots_dock.show()
+    documents.currentChanged.connect(apply)
+    window.workspaces.changed.connect(apply)
+    window.workspaces.aboutToSave.connect(before_save)
 
 
 def install_panels(window: QMainWindow, session: Session) -> dict:
@@ -77,6 +110,7 @@ def install_panels(window: QMainWindow, session: Session) -> dict:
     def show_evaluation() -> None:
         window.show_document(evaluation)
 
+    _documents_take_the_plots_room(window)
     retrieval.hitPlayed.connect(show_paired)
     evaluation.cellPlayed.connect(show_paired)
     bar = window.menuBar()

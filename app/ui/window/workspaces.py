@@ -24,9 +24,11 @@ STATE_VERSION = 2  # of the saved dock arrangements; older ones are ignored
 
 
 class Workspaces(QObject):
-    """The named dock arrangements of ``window``; ``changed(name)`` after a switch."""
+    """The named dock arrangements of ``window``; ``changed(name)`` after a switch, ``aboutToSave()``
+    before an arrangement is saved (to undo a dock hidden only for a while)."""
 
     changed = Signal(str)
+    aboutToSave = Signal()
 
     def __init__(self, window: QMainWindow, settings: QSettings):
         super().__init__(window)
@@ -53,6 +55,7 @@ class Workspaces(QObject):
     def save(self) -> None:
         """Remember the current arrangement under the current workspace's name."""
         if self.current:
+            self.aboutToSave.emit()
             self.settings.setValue(self._key(self.current), self.window.saveState(STATE_VERSION))
             self.settings.setValue("workspace/current", self.current)
 
