@@ -35,6 +35,9 @@ def _check_layout(window) -> None:
                 rect = _rect_in_window(window, control)
                 assert inside.contains(rect), (control.objectName() or type(control).__name__, control.text()
                                                 if hasattr(control, "text") else "", rect)
+    readout = window.transport.readout  # the frame and time read-out whole ("… / 46.967 s" lost its unit)
+    assert readout.width() >= readout.fontMetrics().horizontalAdvance(readout.text()), (readout.text(),
+                                                                                        readout.width())
     plots = window.plots
     if plots.isVisible() and plots.stack.currentWidget() is plots.graphics:
         for key, plot in plots.plots.items():

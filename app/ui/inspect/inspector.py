@@ -22,6 +22,7 @@ class InspectorPanel(QWidget):
         self.kind.setWordWrap(True)
         self.selection = QLabel("none (click a marker)")
         self.coordinates = QLabel("—")
+        self.coordinates.setWordWrap(True)  # "x … y … z … m" is wider than the dock at 1280x720
         self.missing = QLabel("—")
         self.missing.setWordWrap(True)
         self.setMaximumWidth(340)  # a read-out; the 3D view and the plots need the room

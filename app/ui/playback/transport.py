@@ -12,6 +12,8 @@ from PySide6.QtWidgets import QCheckBox, QDoubleSpinBox, QHBoxLayout, QLabel, QS
 from app.ui.playback.clock import PlaybackClock
 from app.ui.session import SPEED_RANGE, Session
 
+READOUT_MIN_PX = 230
+
 
 def _button(icon: QStyle.StandardPixmap, tip: str, slot) -> QToolButton:
     button = QToolButton()
@@ -40,7 +42,8 @@ class TransportBar(QWidget):
         self.slider.setToolTip("Timeline: drag to seek")
         self.slider.valueChanged.connect(session.set_frame)
         self.readout = QLabel()
-        self.readout.setMinimumWidth(230)
+        self.readout.setMinimumWidth(READOUT_MIN_PX)
+        self._readout_frames = -1
         self.readout.setTextInteractionFlags(Qt.TextInteractionFlag.TextSelectableByMouse)
         self.speed = QDoubleSpinBox()
         self.speed.setRange(*SPEED_RANGE)
@@ -83,8 +86,12 @@ class TransportBar(QWidget):
         self.slider.setValue(frame)
         self.slider.blockSignals(False)
         n, rate = self.session.n_frames, self.session.rate
-        self.readout.setText(f"frame {frame + 1 if n else 0} / {n}   {frame / rate:7.3f} s / "
-                             f"{max(n - 1, 0) / rate:.3f} s")
+        text = f"frame {{}} / {n}   {{:7.3f}} s / {max(n - 1, 0) / rate:.3f} s"
+        if n != self._readout_frames:  # room for the widest read-out of this file, so none is cut off
+            self._readout_frames = n
+            widest = self.readout.fontMetrics().horizontalAdvance(text.format(n, max(n - 1, 0) / rate))
+            self.readout.setMinimumWidth(max(READOUT_MIN_PX, widest + 8))
+        self.readout.setText(text.format(frame + 1 if n else 0, frame / rate))
 
     def _on_session_option(self, name: str, value) -> None:
         widget = {"speed": self.speed, "loop": self.loop}.get(name)
