@@ -288,3 +288,33 @@ def _ndc(renderer, points: np.ndarray) -> np.ndarray:
     m = np.array([[matrix.GetElement(i, j) for j in range(4)] for i in range(4)])
     clip = np.column_stack([points, np.ones(len(points))]) @ m.T
     return clip[:, :3] / clip[:, 3:4]
+
+
+def test_building_in_the_window_is_xmodal_index_in_a_worker(qtbot, panels, tmp_path, monkeypatch):
+    """Issue 12: the window's build runs the indexer `xmodal index` runs (app.io.library.index_folder), off the
+    GUI thread, and writes the same library from the same folder."""
+    import argparse
+    import threading
+
+    import app.state.retrieval.search as rs
+    from app.commands import index as index_command
+
+    calls = []
+
+    def spy(*args, **kwargs):
+        calls.append(threading.current_thread() is threading.main_thread())
+        return index_folder(*args, **kwargs)
+    monkeypatch.setattr(rs, "index_folder", spy)
+    root = write_clips(tmp_path / "clips", classes=("squat", "kick"), actors=("bd",), per_actor=2, duration=4.0)
+    panel = panels["retrieval"]
+    with qtbot.waitSignal(panel.libraryChanged, timeout=120_000):
+        panel.build_library(root, tmp_path / "window-lib")
+    assert calls == [False], "the window's build ran index_folder once, in a worker thread"
+    parser = argparse.ArgumentParser()
+    index_command.add_arguments(parser)
+    assert index_command.run(parser.parse_args([str(root), "--out", str(tmp_path / "cli-lib"), "--quiet"])) == 0
+    window_lib, cli_lib = MotionLibrary(tmp_path / "window-lib"), MotionLibrary(tmp_path / "cli-lib")
+    assert len(window_lib.documents) == len(cli_lib.documents) == 4
+    assert [(d.path, d.content_hash, d.frames) for d in window_lib.documents] == \
+        [(d.path, d.content_hash, d.frames) for d in cli_lib.documents]
+    assert window_lib.rate == cli_lib.rate
