@@ -330,6 +330,8 @@ def test_real_units_drawn_over_a_take_query_the_library_on_the_places_they_have(
     pair = panels["paired"].pair
     assert pair.query_document.path.name == "S02-Trial-Walk-1-vicon.c3d"
     assert pair.alignment.cost.shape[0] == len(query.sequences[panel.feature_set])
+
+
 def test_building_in_the_window_is_xmodal_index_in_a_worker(qtbot, panels, tmp_path, monkeypatch):
     """Issue 12: the window's build runs the indexer `xmodal index` runs (app.io.library.index_folder), off the
     GUI thread, and writes the same library from the same folder."""
