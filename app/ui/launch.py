@@ -123,6 +123,8 @@ def _report_startup(app: QApplication, window, startup) -> None:
                                                                         window.view3d, window))
         window.files.idle.connect(lambda: _report("files loaded and shown"))
     startup.composed.connect(composed)
+    startup.runner.progress.connect(lambda _d, _t, message: _report(f"step: {message}"))
+    startup.stage.connect(lambda message: _report(f"step: {message}"))
 
 
 def _smoke(app: QApplication, window, startup, failures: list[str]) -> int:

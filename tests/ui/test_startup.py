@@ -141,3 +141,25 @@ def test_a_window_closed_while_starting_stops_composing(qtbot):
         assert window.closed and not window.composed and not hasattr(window, "files")
     finally:
         startup.shutdown()
+
+
+def test_startup_on_the_demo_data_applies_it_only_to_the_whole_window(qtbot, demo):
+    """The demo files start loading before the last stage; their results reach a composed window only."""
+    from app.ui.window.main_window import MainWindow
+    from app.ui.window.startup import Startup
+
+    window = MainWindow(compose=False)
+    startup = Startup(window, None)
+    at_composed = []
+    startup.composed.connect(lambda: at_composed.append((window.session.document, window.files.loader.busy)))
+    try:
+        window.show()
+        startup.start_when_shown()
+        qtbot.waitUntil(lambda: window.composed and window.session.overlay is not None
+                        and not window.files.loader.busy, timeout=120_000)
+        assert at_composed == [(None, True)], at_composed  # reading, nothing applied before composed
+        assert window.session.document.path.name == demo.c3d.name and not window.errors
+        assert not window.load_bar.isVisible() and window.load_label.text() == ""
+    finally:
+        startup.shutdown()
+        window.close()

@@ -11,7 +11,8 @@ the process starting.  :class:`Startup` then
 2. builds the window on the GUI thread, one stage per event
    (:attr:`~app.ui.window.main_window.MainWindow.COMPOSE_STAGES`), the progress bar
    advancing between them;
-3. opens the file asked for (or the demo take with its Xsens recording) in the file
+3. opens the file asked for (or the demo take with its Xsens recording, started before
+   the last stage so that its read overlaps the panels' construction) in the file
    loader's own workers, and emits ``ready``.
 
 A window closed while starting stops at the next step.  A start-up that fails
@@ -68,6 +69,7 @@ class Startup(QObject):
 
     composed = Signal()
     ready = Signal()
+    stage = Signal(str)  # a composition stage about to be built (for the start-up report)
 
     def __init__(self, window: MainWindow, path: str | None):
         super().__init__(window)
@@ -122,18 +124,30 @@ class Startup(QObject):
         stages = MainWindow.COMPOSE_STAGES
         if stage < len(stages):
             window.show_progress(len(COMPOSITION_MODULES) + 1 + stage, self._steps, f"building {stages[stage]} …")
+            self.stage.emit(f"building {stages[stage]}")
             QTimer.singleShot(0, lambda: self._build(stage))
             return
-        window.show_progress(self._steps, self._steps, "")
-        window.load_bar.hide()
+        if not window.files.loader.busy:  # else the bar now says which files are being read
+            window.show_progress(self._steps, self._steps, "")
+            window.load_bar.hide()
         self.composed.emit()
         self._open()
 
     def _build(self, stage: int) -> None:
         if self.window.closed:
             return
+        if stage == len(MainWindow.COMPOSE_STAGES) - 1 and self.path is None:
+            # The demo files start loading before the last stage, so the loader's workers read them while
+            # the panels are built.  Safe: this stage runs in this same event, so no result is applied (they
+            # are queued signals) before the window is whole.
+            self._open_demo()
         self.window.compose_stage(stage)
         self._compose(stage + 1)
+
+    def _open_demo(self) -> None:
+        if self.demo is not None and not self._problem:
+            self.window.files.open(self.demo.c3d)
+            self.window.files.open_measured(self.demo.xsens)
 
     def _open(self) -> None:
         window = self.window
@@ -141,9 +155,6 @@ class Startup(QObject):
             window.show_error(self._problem)
         elif self.path is not None:
             window.open_path(self.path)
-        elif self.demo is not None:
-            window.files.open(self.demo.c3d)
-            window.files.open_measured(self.demo.xsens)
         self.ready.emit()
 
     def shutdown(self) -> None:
