@@ -6,6 +6,8 @@ measured-over-virtual overlay shows.  ``launch([FILE])`` opens FILE instead.
 ``launch(["--smoke-test", FILE?])`` opens the demo data (or FILE), plays one
 second, closes and returns 0, or non-zero if anything went wrong (an error dialog,
 an exception in a slot, a load that never finished); packagers run it on frozen builds.
+The window's shell paints first; :class:`~app.ui.window.startup.Startup` builds the rest
+after it, with progress in the status bar.
 """
 
 from __future__ import annotations

@@ -6,6 +6,11 @@ them arranged per workspace (:mod:`app.ui.window.workspaces`: inspect, capture,
 retrieve), the transport bar at the bottom.  Geometry, each workspace's dock
 arrangement, recent files and view options persist in QSettings.
 
+Start-up: ``MainWindow(compose=False)`` is the shell that paints before anything heavy
+is imported; :mod:`app.ui.window.startup` imports :data:`COMPOSITION_MODULES` in a
+worker and calls :meth:`MainWindow.compose_stage` for each stage.  ``MainWindow()``
+(tests, scripts) composes at once.
+
 Where new UI goes: :meth:`MainWindow.add_dock` for a panel (named workspaces),
 :meth:`MainWindow.add_document` for a large view beside the 3D view, a
 :class:`~app.ui.view3d.layers.SceneLayer` for a drawing in the 3D view and
