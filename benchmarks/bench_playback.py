@@ -6,16 +6,21 @@
 FILE defaults to ../shared/data/hdm05/c3d/HDM_bd_05-01_01_120.c3d (5,920 frames at
 120 Hz).  Prints
 
-* latency: time from ``session.set_frame`` until the 3D view has rendered and the
-  plot cursors moved (synchronous slots), and until the plots are painted too
-  (after the event loop ran), median and 95th percentile over 200 frame changes;
+* latency: time from ``session.set_frame`` until the views have taken the frame
+  (synchronous slots: points written, a 3D render asked for, cursors moved), and
+  until the screen is up to date (after the event loop ran: the 3D view rendered
+  and painted, the plots painted), median and 95th percentile over ``--frames``
+  frame changes per round;
 * playback: ``--seconds`` of real playback at 1x: frames shown per second (the
   achieved render rate), frames dropped, and the drift, i.e. how far the frame
   shown at the end is from ``elapsed x rate`` (keeping to the clock means ~0);
-* the peer: a bare pyvista ``QtInteractor`` of the same size drawing the same
-  points (one point actor, ``points[:] = xyz`` and one render per frame), the
-  least a frame change can cost with this GL, measured in the same run, rounds
-  interleaved with the window's, and the ratio window / bare.
+* the peers, measured in the same run, rounds interleaved with the window's, on
+  the same frames and at the 3D view's size: ``bare VTK``, an off-screen pyvista
+  plotter drawing the same points (one point actor, ``points[:] = xyz``, one
+  render and the read-back of its pixels per frame), the least a frame costs
+  with this GL at this size; and ``QtInteractor``, pyvistaqt's ``QOpenGLWidget``
+  in a window of that size doing the same and painting it (what the 3D view was
+  before it rendered off screen: the window / peer ratios show what is left).
 
 It ends with ``frame-to-screen median X ms, p95 Y ms, shown Z fps``: frame change
 until the 3D view is rendered and the plots are painted, over every round, and
@@ -80,29 +85,40 @@ def main() -> int:
           f"opened in {time.perf_counter() - t0:.2f} s; window {width}x{height}, "
           f"platform {app.platformName()}")
 
-    peer = BarePeer(doc.body.points, width, height)
-    sync, painted, bare = [], [], []
+    run_loop(200)
+    view = window.view3d.plotter.interactor
+    vw, vh = view.width(), view.height()
+    peers = {"bare VTK": BareVTK(doc.body.points, *view.device_size()),
+             "QtInteractor": QtPeer(doc.body.points, vw, vh)}
+    sync, painted, peer_ms = [], [], {name: [] for name in peers}
     frames = np.linspace(0, doc.n_frames - 1, args.frames).astype(int)
-    for _round in range(args.rounds):  # interleaved: the window, then the bare peer, on the same frames
+    for _round in range(args.rounds):  # interleaved: the window, then each peer, on the same frames
         window.activateWindow()
+        run_loop(50)
         for frame in frames:
             start = time.perf_counter()
             session.set_frame(int(frame))
             sync.append(time.perf_counter() - start)
             app.processEvents()
             painted.append(time.perf_counter() - start)
-        print(f"round {_round + 1}: window median {np.median(painted[-len(frames):]) * 1e3:.1f} ms", flush=True)
-        bare += peer.run(frames, app)
-    peer.close()
-    sync_ms, painted_ms, bare_ms = np.array(sync) * 1e3, np.array(painted) * 1e3, np.array(bare) * 1e3
-    print(f"latency, frame change -> 3D rendered + cursors moved: median {np.median(sync_ms):.1f} ms, "
-          f"p95 {np.percentile(sync_ms, 95):.1f} ms")
+        line = f"round {_round + 1}: window median {np.median(painted[-len(frames):]) * 1e3:.1f} ms"
+        for name, peer in peers.items():
+            peer_ms[name] += peer.run(frames, app)
+            line += f", {name} {np.median(peer_ms[name][-len(frames):]) * 1e3:.1f} ms"
+        print(line, flush=True)
+    for peer in peers.values():
+        peer.close()
+    sync_ms, painted_ms = np.array(sync) * 1e3, np.array(painted) * 1e3
+    print(f"latency, frame change -> scene updated, 3D render asked for, cursors moved: median "
+          f"{np.median(sync_ms):.1f} ms, p95 {np.percentile(sync_ms, 95):.1f} ms")
     print(f"latency, frame change -> 3D rendered + plots painted: median {np.median(painted_ms):.1f} ms, "
           f"p95 {np.percentile(painted_ms, 95):.1f} ms (rounds: "
           + ", ".join(f"{np.median(r):.1f}" for r in np.array_split(painted_ms, args.rounds)) + " ms)")
-    print(f"peer, bare pyvista QtInteractor {width}x{height} with the same {doc.body.points.shape[1]} points: "
-          f"median {np.median(bare_ms):.1f} ms, p95 {np.percentile(bare_ms, 95):.1f} ms; "
-          f"window / bare = {np.median(painted_ms) / np.median(bare_ms):.2f}")
+    for name, times in peer_ms.items():
+        times = np.array(times) * 1e3
+        print(f"peer, {name} {vw}x{vh} with the same {doc.body.points.shape[1]} points: "
+              f"median {np.median(times):.1f} ms, p95 {np.percentile(times, 95):.1f} ms; "
+              f"window / peer = {np.median(painted_ms) / np.median(times):.2f}")
 
     session.set_frame(0)
     app.processEvents()
@@ -126,14 +142,46 @@ def main() -> int:
     return 0
 
 
-class BarePeer:
-    """The least a frame change costs here: one pyvista point actor updated in place and rendered."""
+class BareVTK:
+    """The least a frame costs with this GL: one off-screen point actor updated in place, rendered, read back."""
+
+    def __init__(self, points: np.ndarray, width: int, height: int):
+        import pyvista as pv
+        from vtkmodules.vtkCommonCore import vtkUnsignedCharArray
+        self.points = np.nan_to_num(points)
+        self.plotter = pv.Plotter(off_screen=True, window_size=(width, height))
+        self.plotter.render_window.SetMultiSamples(0)  # as the window (XMODAL_MSAA unset)
+        self.plotter.set_background("white")
+        self.cloud = pv.PolyData(self.points[0].copy())
+        self.plotter.add_mesh(self.cloud, point_size=11, render_points_as_spheres=True)
+        self.plotter.show(auto_close=False, interactive=False)
+        self.plotter.reset_camera()
+        self.pixels = vtkUnsignedCharArray()
+
+    def run(self, frames, _app) -> list[float]:
+        window, times = self.plotter.render_window, []
+        width, height = window.GetSize()
+        for frame in frames:
+            start = time.perf_counter()
+            self.cloud.points[:] = self.points[frame]
+            self.cloud.GetPoints().Modified()
+            window.Render()
+            window.GetRGBACharPixelData(0, 0, width - 1, height - 1, 0, self.pixels)
+            times.append(time.perf_counter() - start)
+        return times
+
+    def close(self) -> None:
+        self.plotter.close()
+
+
+class QtPeer:
+    """pyvistaqt's ``QtInteractor`` (a ``QOpenGLWidget``) in its own window of the 3D view's size."""
 
     def __init__(self, points: np.ndarray, width: int, height: int):
         import pyvista as pv
         from pyvistaqt import QtInteractor
         self.points = np.nan_to_num(points)
-        self.plotter = QtInteractor(auto_update=False)
+        self.plotter = QtInteractor(auto_update=False, multi_samples=0)
         self.plotter.resize(width, height)
         self.cloud = pv.PolyData(self.points[0].copy())
         self.plotter.add_mesh(self.cloud, point_size=11, render_points_as_spheres=True)
@@ -143,6 +191,7 @@ class BarePeer:
     def run(self, frames, app) -> list[float]:
         times = []
         self.plotter.activateWindow()
+        run_loop(50)
         for frame in frames:
             start = time.perf_counter()
             self.cloud.points[:] = self.points[frame]

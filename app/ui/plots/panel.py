@@ -10,7 +10,8 @@ plot, never on the data; all plots show seconds ("time (s)", no SI rescaling, so
 a short file never switches one plot to ms).  Without a file the panel says
 what to do instead of showing empty axes.
 Curves are created once per document and only get new data when the sensor or
-the overlay changes; during playback only the cursors move.
+the overlay changes; during playback only the cursors move, and a move repaints
+only the strips they leave and enter, from cached pixmaps of the curves and axes.
 """
 
 from __future__ import annotations
@@ -34,6 +35,14 @@ AXIS_WIDTH_PX = 62
 MAX_GAP_SPANS = 300  # beyond this the shading is noise; the longest spans are kept
 EMPTY_TEXT = ("No file is open.\n\nOpen a C3D, ASF/AMC or Xsens file (File ▸ Open, or drop it on the window) "
               "to plot its sensors' pitch, roll and acceleration here.")
+
+
+class FrameCursor(pg.InfiniteLine):
+    """The frame cursor of a plot.  It is added with ``ignoreBounds``, so its moves cannot change the plot's
+    range; telling the view box anyway made every frame change recompute the auto-range over all curves."""
+
+    def informViewBoundsChanged(self) -> None:  # noqa: N802 - pyqtgraph override
+        pass
 
 
 def _values(signals: SensorSignals, field: str, column: int | None) -> np.ndarray:
@@ -118,7 +127,11 @@ class PlotsPanel(LiveCurves, QWidget):
                     # Cached as a pixmap: a moving cursor then repaints from the cache, not the whole path.
                     curve.curve.setCacheMode(QGraphicsItem.CacheMode.DeviceCoordinateCache)
                     self.curves[(key, f"{field}{column}{source}")] = curve
-            cursor = pg.InfiniteLine(pos=0.0, angle=90, movable=True, pen=pg.mkPen("#444", width=1.5),
+            for side in ("left", "bottom"):
+                # Cached as pixmaps: the axes draw the grid over the whole plot, so without a cache every
+                # cursor move replayed all ticks and grid lines of six axes (~10 ms a frame, llvmpipe host).
+                plot.getAxis(side).setCacheMode(QGraphicsItem.CacheMode.DeviceCoordinateCache)
+            cursor = FrameCursor(pos=0.0, angle=90, movable=True, pen=pg.mkPen("#444", width=1.5),
                                      hoverPen=pg.mkPen("#ff8c00", width=3))
             cursor.setZValue(20)
             cursor.sigPositionChanged.connect(self._on_cursor_moved)

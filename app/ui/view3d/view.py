@@ -1,7 +1,11 @@
-"""The 3D view: a pyvistaqt ``QtInteractor`` driven by the session.
+"""The 3D view: a pyvista plotter driven by the session, shown as an image in a raster widget.
 
-``auto_update=False``: the view renders exactly once per session change, so the
-session (and the playback clock behind it) sets the pace.  Click a marker to
+VTK renders off screen and the widget paints the image
+(:mod:`app.ui.view3d.raster_plotter`): a ``QOpenGLWidget`` would make the whole
+window OpenGL-composited, and with software OpenGL every repaint of the window
+then cost more than the 3D render itself.  Each session change asks for a render,
+done at the view's next paint: the session (and the playback clock behind it)
+sets the pace, and changes between two paints cost one render.  Click a marker to
 select it; hover a sensor triad to see its name; camera presets front, side,
 top and reset; the camera follows the body (View ▸ Follow, on by default).
 VTK's own keys are off (:mod:`app.ui.view3d.interaction`).
@@ -13,7 +17,6 @@ import os
 
 import numpy as np
 import pyvista as pv
-from pyvistaqt import QtInteractor
 from PySide6.QtCore import QEvent, QObject, QPoint
 from PySide6.QtWidgets import QToolTip, QVBoxLayout, QWidget
 
@@ -22,6 +25,7 @@ from app.ui.view3d.camera import frame_points
 from app.ui.view3d.interaction import install_app_interaction
 from app.ui.view3d.layer_host import SENSOR_FRAMES, LayerHost
 from app.ui.view3d.picking import nearest_segment_within, nearest_within, project_to_display, qt_to_display
+from app.ui.view3d.raster_plotter import RasterPlotter
 from app.ui.view3d.scene import BodyScene
 
 # MSAA costs ~4x fill rate; with software OpenGL (llvmpipe under Xvfb, remote desktops) it halved the
@@ -42,8 +46,8 @@ class View3D(LayerHost, QWidget):
     def __init__(self, session: Session, parent: QWidget | None = None):
         super().__init__(parent)
         self.session = session
-        self.plotter = QtInteractor(self, auto_update=False, multi_samples=MULTI_SAMPLES)
-        self.plotter.setAcceptDrops(False)  # drops go to the main window, which opens files
+        self.plotter = RasterPlotter(self, multi_samples=MULTI_SAMPLES)
+        self.plotter.interactor.setAcceptDrops(False)  # drops go to the main window, which opens files
         layout = QVBoxLayout(self)
         layout.setContentsMargins(0, 0, 0, 0)
         layout.addWidget(self.plotter.interactor)
@@ -56,7 +60,6 @@ class View3D(LayerHost, QWidget):
         self._floor_mesh = None
         self._press: QPoint | None = None
         self._follow_anchor: np.ndarray | None = None
-        self.renders = 0
         self._init_layers()
         self.plotter.interactor.installEventFilter(self)
         session.motionChanged.connect(self._on_session_motion)
@@ -142,8 +145,13 @@ class View3D(LayerHost, QWidget):
         self.render()
 
     def render(self) -> None:
-        self.renders += 1
-        self.plotter.render()
+        """Show the scene's changes: rendered at the view's next paint, once for all changes before it."""
+        self.plotter.interactor.request_render()
+
+    @property
+    def renders(self) -> int:
+        """Renders of the 3D view so far."""
+        return self.plotter.interactor.frames
 
     # -- camera ---------------------------------------------------------------------------------
     def camera_preset(self, name: str) -> None:
@@ -166,9 +174,10 @@ class View3D(LayerHost, QWidget):
         if self._follow_anchor is not None:
             delta = centre - self._follow_anchor
             delta[2] = 0.0  # follow across the floor; bobbing up and down would shake the view
-            camera = self.plotter.camera
-            camera.position = tuple(np.add(camera.position, delta))
-            camera.focal_point = tuple(np.add(camera.focal_point, delta))
+            camera = self.plotter.renderer.GetActiveCamera()  # VTK's setters: pyvista's re-clip on each
+            camera.SetPosition(*np.add(camera.GetPosition(), delta))
+            camera.SetFocalPoint(*np.add(camera.GetFocalPoint(), delta))
+            self.plotter.renderer.ResetCameraClippingRange()
         self._follow_anchor = centre
 
     def camera_state(self) -> dict:
