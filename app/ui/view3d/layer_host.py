@@ -67,6 +67,7 @@ class LayerHost:
         """Attach the layers to show (one covering layer at most), hide the document's actors under a covering
         layer and take its camera; or show them again."""
         cover = self._covering_layer()
+        self._clip_bounds = None  # other actors are drawn: the follow camera's clipping bounds change
         for layer in self.layers.values():
             show = not layer.covers_body or layer is cover
             if show and not layer.attached:

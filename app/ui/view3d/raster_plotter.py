@@ -157,6 +157,11 @@ class RasterView(QWidget):
         if not self._painting:  # rendered outside a paint (a camera drag, a screenshot): show it
             self.update()
 
+    @property
+    def render_pending(self) -> bool:
+        """True from :meth:`request_render` until the render it asked for is done."""
+        return self._stale
+
     def request_render(self) -> None:
         """Render at the next paint (once, whatever else is requested before it)."""
         self._stale = True

@@ -40,6 +40,25 @@ PRESETS = {"front": ((1, 0, 0.2), (0, 0, 1)), "side": ((0, -1, 0.2), (0, 0, 1)),
 FRAME_MARGIN = 0.12  # of the view, around the body at the current frame: room to move before it leaves
 
 
+def floor_grid(size: float, centre: tuple, spacing: float = 0.5) -> pv.PolyData:
+    """A square grid of lines on z = 0, ``size`` metres wide around ``centre``, one line per ``spacing``.
+
+    Long lines rather than a plane's wireframe: a wireframe draws every square's four edges, so each
+    inner edge twice, and with software GL the floor then cost a third of a frame's render.
+    """
+    ticks = np.arange(-size / 2, size / 2 + spacing / 2, spacing)
+    n, half = len(ticks), size / 2
+    points = np.zeros((4 * n, 3))
+    points[0:n, 0], points[n:2 * n, 0] = ticks, ticks  # lines along y
+    points[0:n, 1], points[n:2 * n, 1] = -half, half
+    points[2 * n:3 * n, 1], points[3 * n:, 1] = ticks, ticks  # lines along x
+    points[2 * n:3 * n, 0], points[3 * n:, 0] = -half, half
+    points[:, :2] += centre[:2]
+    starts = np.r_[np.arange(n), np.arange(2 * n, 3 * n)]
+    lines = np.column_stack([np.full(2 * n, 2), starts, starts + n]).ravel()
+    return pv.PolyData(points, lines=lines)
+
+
 class View3D(LayerHost, QWidget):
     """3D view of the session's document (markers, bones, triads, selection)."""
 
@@ -60,6 +79,7 @@ class View3D(LayerHost, QWidget):
         self._floor_mesh = None
         self._press: QPoint | None = None
         self._follow_anchor: np.ndarray | None = None
+        self._clip_bounds: tuple | None = None  # see _scene_bounds
         self._init_layers()
         self.plotter.interactor.installEventFilter(self)
         session.motionChanged.connect(self._on_session_motion)
@@ -70,6 +90,7 @@ class View3D(LayerHost, QWidget):
     # -- session -> view ------------------------------------------------------------------------
     def _on_session_motion(self) -> None:
         doc = self.session.document
+        self._clip_bounds = None
         if doc is None:
             self._frame_quats = None
             self.remove_layer(SENSOR_FRAMES, render=False)
@@ -101,13 +122,12 @@ class View3D(LayerHost, QWidget):
         if self._floor_key == (size, centre):
             return
         self._floor_key = (size, centre)
-        floor = pv.Plane(center=centre, direction=(0, 0, 1), i_size=size, j_size=size,
-                         i_resolution=int(size * 2), j_resolution=int(size * 2))  # 0.5 m squares
+        floor = floor_grid(size, centre)  # 0.5 m squares
         if self._static:
             self._floor_mesh.copy_from(floor)
             return
         self._floor_mesh = floor
-        self._static.append(self.plotter.add_mesh(floor, style="wireframe", color="#b8c0c8", line_width=1,
+        self._static.append(self.plotter.add_mesh(floor, color="#b8c0c8", line_width=1,
                                                   pickable=False, reset_camera=False, name="floor"))
         for axis, colour in enumerate(("#e02828", "#28be28", "#2850f0")):
             end = np.zeros(3)
@@ -177,8 +197,24 @@ class View3D(LayerHost, QWidget):
             camera = self.plotter.renderer.GetActiveCamera()  # VTK's setters: pyvista's re-clip on each
             camera.SetPosition(*np.add(camera.GetPosition(), delta))
             camera.SetFocalPoint(*np.add(camera.GetFocalPoint(), delta))
-            self.plotter.renderer.ResetCameraClippingRange()
+            self.plotter.renderer.ResetCameraClippingRange(self._scene_bounds())
         self._follow_anchor = centre
+
+    def _scene_bounds(self) -> tuple:
+        """(xmin, xmax, ymin, ymax, zmin, zmax), metres: what is drawn now and the body over the whole take.
+
+        Given to the clipping-range reset while the camera follows: VTK's own reset walks every actor's
+        bounds, which cost ~2-4 ms a frame here.  Computed once per document and layer change; the take's
+        extent (with room for the triads and marker sizes) covers every frame the camera will follow to.
+        """
+        if self._clip_bounds is None:
+            bounds = np.array(self.plotter.renderer.ComputeVisiblePropBounds(), float).reshape(3, 2)
+            xyz = self.session.document.body.points.reshape(-1, 3)
+            if np.isfinite(xyz).any():
+                bounds[:, 0] = np.fmin(bounds[:, 0], np.nanmin(xyz, axis=0) - 0.5)
+                bounds[:, 1] = np.fmax(bounds[:, 1], np.nanmax(xyz, axis=0) + 0.5)
+            self._clip_bounds = tuple(bounds.ravel())
+        return self._clip_bounds
 
     def camera_state(self) -> dict:
         """Camera position, focal point and view-up (metres), JSON-ready."""
