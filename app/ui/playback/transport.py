@@ -40,7 +40,6 @@ class TransportBar(QWidget):
         self.slider.setToolTip("Timeline: drag to seek")
         self.slider.valueChanged.connect(session.set_frame)
         self.readout = QLabel()
-        self.readout.setMinimumWidth(230)
         self.readout.setTextInteractionFlags(Qt.TextInteractionFlag.TextSelectableByMouse)
         self.speed = QDoubleSpinBox()
         self.speed.setRange(*SPEED_RANGE)
@@ -71,6 +70,10 @@ class TransportBar(QWidget):
 
     def _on_session_motion(self) -> None:
         n = self.session.n_frames
+        # A fixed width for the widest text of this document: a read-out whose width followed its digits
+        # re-laid out and repainted the whole bar at every frame.
+        widest = self._text(max(n - 1, 0)).translate(str.maketrans("0123456789", "8888888888"))
+        self.readout.setFixedWidth(max(230, self.readout.fontMetrics().horizontalAdvance(widest) + 8))
         self.slider.blockSignals(True)
         self.slider.setRange(0, max(n - 1, 0))
         self.slider.setValue(self.session.frame)
@@ -82,9 +85,11 @@ class TransportBar(QWidget):
         self.slider.blockSignals(True)
         self.slider.setValue(frame)
         self.slider.blockSignals(False)
+        self.readout.setText(self._text(frame))
+
+    def _text(self, frame: int) -> str:
         n, rate = self.session.n_frames, self.session.rate
-        self.readout.setText(f"frame {frame + 1 if n else 0} / {n}   {frame / rate:7.3f} s / "
-                             f"{max(n - 1, 0) / rate:.3f} s")
+        return f"frame {frame + 1 if n else 0} / {n}   {frame / rate:7.3f} s / {max(n - 1, 0) / rate:.3f} s"
 
     def _on_session_option(self, name: str, value) -> None:
         widget = {"speed": self.speed, "loop": self.loop}.get(name)

@@ -32,6 +32,8 @@ are not forwarded at all: the window's shortcuts own them
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pyvista as pv
 from PySide6.QtCore import QEvent, Qt
@@ -58,10 +60,16 @@ class RasterPlotter(pv.Plotter):
 
     interactor = None  # the RasterView showing the renders (declared here: pyvista freezes new attributes)
 
-    def __init__(self, parent: QWidget | None = None, multi_samples: int = 0):
-        super().__init__(off_screen=True)
+    def __init__(self, parent: QWidget | None = None, multi_samples: int = 0, **kwargs):
+        # Inside a running Qt GUI plotting is possible: skip pyvista's probe (a throw-away OpenGL context,
+        # ~200 ms at start-up on this machine).  ALLOW_PLOTTING is pyvista's documented switch for it.
+        os.environ.setdefault("ALLOW_PLOTTING", "true")
+        super().__init__(off_screen=True, **kwargs)  # kwargs: pv.Plotter's, e.g. shape=(1, 2)
         self.render_window.SetMultiSamples(multi_samples)
         self.render_window.SetAlphaBitPlanes(1)  # the frame keeps its alpha: the backdrop shows through
+        # No copy into a display buffer nobody shows: the pixels are read from the render buffer itself
+        # (14 -> 9.5 ms per render with llvmpipe at 700x900, load 5.6).
+        self.render_window.SetSwapBuffers(0)
         self._first_time = False  # render() is a no-op until show(), which an embedded plotter never calls
         self.iren.initialize()
         self.interactor = RasterView(self, parent)
