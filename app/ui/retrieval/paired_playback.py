@@ -1,6 +1,6 @@
 """Query and match side by side, played in lockstep along the DTW warping path.
 
-Left the query, right the match, in one ``QtInteractor`` with two renderers
+Left the query, right the match, in one plotter with two renderers
 (bodies drawn by the main view's :class:`~app.ui.view3d.scene.BodyScene`;
 an inertial recording without a body gets triads on the reference pose,
 :class:`~app.ui.view3d.sensor_figure.SensorFigure`).  Below, the local cost matrix with
@@ -8,7 +8,8 @@ the warping path over it; the cursor on the path is the current step, and a
 click on the matrix moves playback to the nearest path cell.  Actors are built
 once per pair; a step only rewrites points.
 
-The ``QtInteractor`` (a VTK render window with two renderers, and from its
+The plotter (an off-screen VTK render window with two renderers, shown as an image,
+:mod:`app.ui.view3d.raster_plotter`, so the window stays raster; from its
 first show an OpenGL context) is created only when the view is first shown or
 given a pair, not with the window; until then its place holds an empty widget.  Each side frames every pose it will play
 (:func:`~app.ui.view3d.camera.frame_points`), and again when the view is resized
@@ -19,13 +20,13 @@ from __future__ import annotations
 
 import numpy as np
 import pyqtgraph as pg
-from pyvistaqt import QtInteractor
 from PySide6.QtCore import QEvent, QObject, Qt, QTimer, Signal
 from PySide6.QtWidgets import QHBoxLayout, QLabel, QPushButton, QSlider, QSplitter, QVBoxLayout, QWidget
 
 from app.state.retrieval.pairs import PairData
 from app.ui.view3d.camera import frame_points
 from app.ui.view3d.interaction import install_app_interaction
+from app.ui.view3d.raster_plotter import RasterPlotter
 from app.ui.view3d.scene import BodyScene
 from app.ui.view3d.sensor_figure import SensorFigure
 from app.ui.view3d.view import MULTI_SAMPLES
@@ -92,7 +93,7 @@ class PairedPlaybackView(QWidget):
 
     def __init__(self, parent: QWidget | None = None):
         super().__init__(parent)
-        self.plotter: QtInteractor | None = None  # created by ensure_plotter() when first needed
+        self.plotter: RasterPlotter | None = None  # created by ensure_plotter() when first needed
         self.scene_holder = QWidget()
         self.scene_holder.setMinimumWidth(160)
         holder_layout = QVBoxLayout(self.scene_holder)
@@ -137,18 +138,17 @@ class PairedPlaybackView(QWidget):
         self.setMinimumHeight(300)
 
     # -- the 3D views, created on demand ----------------------------------------------------------
-    def ensure_plotter(self) -> QtInteractor | None:
-        """The two-renderer ``QtInteractor``, created on the first call (None while being created)."""
+    def ensure_plotter(self) -> RasterPlotter | None:
+        """The two-renderer plotter, created on the first call (None while being created)."""
         if self.plotter is None and not self._creating:
             # The first OpenGL widget of a top-level window (a floating dock, the view on its own) makes Qt
             # re-create that window, which shows this view again: showEvent must not create a second one.
             self._creating = True
             try:
-                plotter = QtInteractor(self.scene_holder, shape=(1, 2), auto_update=False,
-                                       multi_samples=MULTI_SAMPLES)
+                plotter = RasterPlotter(self.scene_holder, multi_samples=MULTI_SAMPLES, shape=(1, 2))
             finally:
                 self._creating = False
-            plotter.setAcceptDrops(False)
+            plotter.interactor.setAcceptDrops(False)
             self._style = install_app_interaction(plotter)  # VTK's own keys off, as in the main view
             for column in (0, 1):
                 plotter.subplot(0, column)
