@@ -36,8 +36,13 @@ def test_a_frame_change_adds_no_actor_and_sets_no_curve_data(qtbot, demo_window,
     assert {key: plot.viewRange() for key, plot in plots.plots.items()} == ranges  # no re-ranging
 
 
-def test_the_window_has_no_opengl_widget(demo_window):
+def test_the_window_has_no_opengl_widget_even_after_the_paired_view_showed(qtbot, demo_window):
     """A QOpenGLWidget anywhere makes Qt composite the whole window through OpenGL on every repaint."""
+    assert demo_window.findChildren(QOpenGLWidget) == []
+    paired = demo_window.panels["paired"]
+    demo_window.show_document(paired)
+    qtbot.waitUntil(lambda: paired.plotter is not None)  # its 3D views exist once it has been shown
+    demo_window.show_document(demo_window.view3d)
     assert demo_window.findChildren(QOpenGLWidget) == []
 
 
