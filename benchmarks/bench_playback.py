@@ -129,7 +129,8 @@ def main() -> int:
     elapsed = time.perf_counter() - start
     shown, dropped, last = window.clock.ticks, window.clock.dropped, session.frame
     window.clock.pause()
-    expected = elapsed * doc.rate
+    expected = elapsed * doc.rate  # from frame 0; a take shorter than --seconds wraps (loop) or stops at its end
+    expected = expected % doc.n_frames if session.options["loop"] else min(expected, doc.n_frames - 1)
     print(f"playback {elapsed:.2f} s at 1x: {shown} frames shown = {shown / elapsed:.1f} per second "
           f"(data rate {doc.rate:g} Hz), {dropped} dropped ({dropped / max(shown + dropped, 1):.0%}), "
           f"3D renders {window.view3d.renders - renders}")
