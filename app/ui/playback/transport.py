@@ -70,10 +70,12 @@ class TransportBar(QWidget):
 
     def _on_session_motion(self) -> None:
         n = self.session.n_frames
-        # A fixed width for the widest text of this document: a read-out whose width followed its digits
-        # re-laid out and repainted the whole bar at every frame.
+        # A fixed size, wide enough for this document's widest text: a label that is not fixed in both
+        # directions invalidates the layouts up to the main window's (docks and all) at every setText,
+        # ~3.5 ms a frame here.
         widest = self._text(max(n - 1, 0)).translate(str.maketrans("0123456789", "8888888888"))
-        self.readout.setFixedWidth(max(230, self.readout.fontMetrics().horizontalAdvance(widest) + 8))
+        self.readout.setFixedSize(max(230, self.readout.fontMetrics().horizontalAdvance(widest) + 8),
+                                  self.readout.sizeHint().height())
         self.slider.blockSignals(True)
         self.slider.setRange(0, max(n - 1, 0))
         self.slider.setValue(self.session.frame)
