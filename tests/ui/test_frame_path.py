@@ -117,3 +117,16 @@ def test_a_drag_turns_the_camera_and_the_wheel_zooms(qtbot, demo_window):
     QApplication.sendEvent(widget, wheel)
     zoomed = view.camera_state()
     assert np.linalg.norm(np.subtract(zoomed["position"], zoomed["focal_point"])) < distance
+
+
+def test_nothing_drawn_is_translucent_with_a_selection_and_its_path(qtbot, demo_window):
+    """One translucent actor turns on VTK's order-independent translucency: several passes over the whole view."""
+    view, session = demo_window.view3d, demo_window.session
+    session.set_option("trajectory", True)
+    session.set_selection(session.document.body.labels[3])
+    assert view.scene.actors["trajectory"].GetVisibility()
+    renderer = view.plotter.renderer
+    props = [renderer.GetViewProps().GetItemAsObject(i) for i in range(renderer.GetViewProps().GetNumberOfItems())]
+    opacities = [prop.GetProperty().GetOpacity() for prop in props
+                 if prop.GetVisibility() and hasattr(prop, "GetProperty") and hasattr(prop.GetProperty(), "GetOpacity")]
+    assert opacities and min(opacities) == 1.0

@@ -34,6 +34,10 @@ from app.state.document import MotionDocument
 MARKER_COLOR = "#3b82c4"
 BONE_COLOR = "#9aa4b1"
 SELECTED_COLOR = "#ffb000"
+# The selected marker's path: the selection colour as 80 % opaque over white would look, but drawn opaque.
+# One translucent actor switches VTK's order-independent translucency on (several full-window passes): with
+# software GL it doubled the frame while a marker was selected (25.6 -> 12.7 ms, load 3).
+TRAJECTORY_COLOR = "#ffc033"
 TRIAD_RGB = np.array([[230, 40, 40], [40, 190, 40], [40, 90, 240]], dtype=np.uint8)
 JOINT_COLOR = "#2f6db5"
 SKELETON_BONE_COLOR = "#94a0ae"  # shaded tubes read darker than this: close to the marker edges' grey
@@ -117,7 +121,7 @@ class BodyScene:
                 name="selected", reset_camera=False)
             self.trajectory = pv.PolyData(np.zeros((2, 3)), lines=np.array([2, 0, 1]))
             self.actors["trajectory"] = self.plotter.add_mesh(
-                self.trajectory, color=SELECTED_COLOR, line_width=2, opacity=0.8, name="trajectory",
+                self.trajectory, color=TRAJECTORY_COLOR, line_width=2, name="trajectory",
                 reset_camera=False)
             self.visible = np.zeros(n, bool)
             self.actors["selected"].SetVisibility(False)
