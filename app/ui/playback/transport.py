@@ -12,8 +12,6 @@ from PySide6.QtWidgets import QCheckBox, QDoubleSpinBox, QHBoxLayout, QLabel, QS
 from app.ui.playback.clock import PlaybackClock
 from app.ui.session import SPEED_RANGE, Session
 
-READOUT_MIN_PX = 230
-
 
 def _button(icon: QStyle.StandardPixmap, tip: str, slot) -> QToolButton:
     button = QToolButton()
@@ -42,8 +40,6 @@ class TransportBar(QWidget):
         self.slider.setToolTip("Timeline: drag to seek")
         self.slider.valueChanged.connect(session.set_frame)
         self.readout = QLabel()
-        self.readout.setMinimumWidth(READOUT_MIN_PX)
-        self._readout_frames = -1
         self.readout.setTextInteractionFlags(Qt.TextInteractionFlag.TextSelectableByMouse)
         self.speed = QDoubleSpinBox()
         self.speed.setRange(*SPEED_RANGE)
@@ -74,6 +70,12 @@ class TransportBar(QWidget):
 
     def _on_session_motion(self) -> None:
         n = self.session.n_frames
+        # A fixed size, wide enough for this document's widest text: a label that is not fixed in both
+        # directions invalidates the layouts up to the main window's (docks and all) at every setText,
+        # ~3.5 ms a frame here.
+        widest = self._text(max(n - 1, 0)).translate(str.maketrans("0123456789", "8888888888"))
+        self.readout.setFixedSize(max(230, self.readout.fontMetrics().horizontalAdvance(widest) + 8),
+                                  self.readout.sizeHint().height())
         self.slider.blockSignals(True)
         self.slider.setRange(0, max(n - 1, 0))
         self.slider.setValue(self.session.frame)
@@ -85,13 +87,11 @@ class TransportBar(QWidget):
         self.slider.blockSignals(True)
         self.slider.setValue(frame)
         self.slider.blockSignals(False)
+        self.readout.setText(self._text(frame))
+
+    def _text(self, frame: int) -> str:
         n, rate = self.session.n_frames, self.session.rate
-        text = f"frame {{}} / {n}   {{:7.3f}} s / {max(n - 1, 0) / rate:.3f} s"
-        if n != self._readout_frames:  # room for the widest read-out of this file, so none is cut off
-            self._readout_frames = n
-            widest = self.readout.fontMetrics().horizontalAdvance(text.format(n, max(n - 1, 0) / rate))
-            self.readout.setMinimumWidth(max(READOUT_MIN_PX, widest + 8))
-        self.readout.setText(text.format(frame + 1 if n else 0, frame / rate))
+        return f"frame {frame + 1 if n else 0} / {n}   {frame / rate:7.3f} s / {max(n - 1, 0) / rate:.3f} s"
 
     def _on_session_option(self, name: str, value) -> None:
         widget = {"speed": self.speed, "loop": self.loop}.get(name)

@@ -1,7 +1,11 @@
-"""The 3D view: a pyvistaqt ``QtInteractor`` driven by the session.
+"""The 3D view: a pyvista plotter driven by the session, shown as an image in a raster widget.
 
-``auto_update=False``: the view renders exactly once per session change, so the
-session (and the playback clock behind it) sets the pace.  Click a marker to
+VTK renders off screen and the widget paints the image
+(:mod:`app.ui.view3d.raster_plotter`): a ``QOpenGLWidget`` would make the whole
+window OpenGL-composited, and with software OpenGL every repaint of the window
+then cost more than the 3D render itself.  Each session change asks for a render,
+done at the view's next paint: the session (and the playback clock behind it)
+sets the pace, and changes between two paints cost one render.  Click a marker to
 select it; hover a sensor triad to see its name; camera presets front, side,
 top and reset; the camera follows the body (View ▸ Follow, on by default).
 VTK's own keys are off (:mod:`app.ui.view3d.interaction`).
@@ -13,7 +17,6 @@ import os
 
 import numpy as np
 import pyvista as pv
-from pyvistaqt import QtInteractor
 from PySide6.QtCore import QEvent, QObject, QPoint
 from PySide6.QtWidgets import QToolTip, QVBoxLayout, QWidget
 
@@ -22,6 +25,7 @@ from app.ui.view3d.camera import frame_points
 from app.ui.view3d.interaction import install_app_interaction
 from app.ui.view3d.layer_host import SENSOR_FRAMES, LayerHost
 from app.ui.view3d.picking import nearest_segment_within, nearest_within, project_to_display, qt_to_display
+from app.ui.view3d.raster_plotter import RasterPlotter
 from app.ui.view3d.scene import BodyScene
 
 # MSAA costs ~4x fill rate; with software OpenGL (llvmpipe under Xvfb, remote desktops) it halved the
@@ -36,14 +40,33 @@ PRESETS = {"front": ((1, 0, 0.2), (0, 0, 1)), "side": ((0, -1, 0.2), (0, 0, 1)),
 FRAME_MARGIN = 0.12  # of the view, around the body at the current frame: room to move before it leaves
 
 
+def floor_grid(size: float, centre: tuple, spacing: float = 0.5) -> pv.PolyData:
+    """A square grid of lines on z = 0, ``size`` metres wide around ``centre``, one line per ``spacing``.
+
+    Long lines rather than a plane's wireframe: a wireframe draws every square's four edges, so each
+    inner edge twice, and with software GL the floor then cost a third of a frame's render.
+    """
+    ticks = np.arange(-size / 2, size / 2 + spacing / 2, spacing)
+    n, half = len(ticks), size / 2
+    points = np.zeros((4 * n, 3))
+    points[0:n, 0], points[n:2 * n, 0] = ticks, ticks  # lines along y
+    points[0:n, 1], points[n:2 * n, 1] = -half, half
+    points[2 * n:3 * n, 1], points[3 * n:, 1] = ticks, ticks  # lines along x
+    points[2 * n:3 * n, 0], points[3 * n:, 0] = -half, half
+    points[:, :2] += centre[:2]
+    starts = np.r_[np.arange(n), np.arange(2 * n, 3 * n)]
+    lines = np.column_stack([np.full(2 * n, 2), starts, starts + n]).ravel()
+    return pv.PolyData(points, lines=lines)
+
+
 class View3D(LayerHost, QWidget):
     """3D view of the session's document (markers, bones, triads, selection)."""
 
     def __init__(self, session: Session, parent: QWidget | None = None):
         super().__init__(parent)
         self.session = session
-        self.plotter = QtInteractor(self, auto_update=False, multi_samples=MULTI_SAMPLES)
-        self.plotter.setAcceptDrops(False)  # drops go to the main window, which opens files
+        self.plotter = RasterPlotter(self, multi_samples=MULTI_SAMPLES)
+        self.plotter.interactor.setAcceptDrops(False)  # drops go to the main window, which opens files
         layout = QVBoxLayout(self)
         layout.setContentsMargins(0, 0, 0, 0)
         layout.addWidget(self.plotter.interactor)
@@ -56,7 +79,7 @@ class View3D(LayerHost, QWidget):
         self._floor_mesh = None
         self._press: QPoint | None = None
         self._follow_anchor: np.ndarray | None = None
-        self.renders = 0
+        self._clip_bounds: tuple | None = None  # see _scene_bounds
         self._init_layers()
         self.plotter.interactor.installEventFilter(self)
         session.motionChanged.connect(self._on_session_motion)
@@ -67,6 +90,7 @@ class View3D(LayerHost, QWidget):
     # -- session -> view ------------------------------------------------------------------------
     def _on_session_motion(self) -> None:
         doc = self.session.document
+        self._clip_bounds = None
         if doc is None:
             self._frame_quats = None
             self.remove_layer(SENSOR_FRAMES, render=False)
@@ -98,13 +122,12 @@ class View3D(LayerHost, QWidget):
         if self._floor_key == (size, centre):
             return
         self._floor_key = (size, centre)
-        floor = pv.Plane(center=centre, direction=(0, 0, 1), i_size=size, j_size=size,
-                         i_resolution=int(size * 2), j_resolution=int(size * 2))  # 0.5 m squares
+        floor = floor_grid(size, centre)  # 0.5 m squares
         if self._static:
             self._floor_mesh.copy_from(floor)
             return
         self._floor_mesh = floor
-        self._static.append(self.plotter.add_mesh(floor, style="wireframe", color="#b8c0c8", line_width=1,
+        self._static.append(self.plotter.add_mesh(floor, color="#b8c0c8", line_width=1,
                                                   pickable=False, reset_camera=False, name="floor"))
         for axis, colour in enumerate(("#e02828", "#28be28", "#2850f0")):
             end = np.zeros(3)
@@ -142,8 +165,13 @@ class View3D(LayerHost, QWidget):
         self.render()
 
     def render(self) -> None:
-        self.renders += 1
-        self.plotter.render()
+        """Show the scene's changes: rendered at the view's next paint, once for all changes before it."""
+        self.plotter.interactor.request_render()
+
+    @property
+    def renders(self) -> int:
+        """Renders of the 3D view so far."""
+        return self.plotter.interactor.frames
 
     # -- camera ---------------------------------------------------------------------------------
     def camera_preset(self, name: str) -> None:
@@ -166,10 +194,27 @@ class View3D(LayerHost, QWidget):
         if self._follow_anchor is not None:
             delta = centre - self._follow_anchor
             delta[2] = 0.0  # follow across the floor; bobbing up and down would shake the view
-            camera = self.plotter.camera
-            camera.position = tuple(np.add(camera.position, delta))
-            camera.focal_point = tuple(np.add(camera.focal_point, delta))
+            camera = self.plotter.renderer.GetActiveCamera()  # VTK's setters: pyvista's re-clip on each
+            camera.SetPosition(*np.add(camera.GetPosition(), delta))
+            camera.SetFocalPoint(*np.add(camera.GetFocalPoint(), delta))
+            self.plotter.renderer.ResetCameraClippingRange(self._scene_bounds())
         self._follow_anchor = centre
+
+    def _scene_bounds(self) -> tuple:
+        """(xmin, xmax, ymin, ymax, zmin, zmax), metres: what is drawn now and the body over the whole take.
+
+        Given to the clipping-range reset while the camera follows: VTK's own reset walks every actor's
+        bounds, which cost ~2-4 ms a frame here.  Computed once per document and layer change; the take's
+        extent (with room for the triads and marker sizes) covers every frame the camera will follow to.
+        """
+        if self._clip_bounds is None:
+            bounds = np.array(self.plotter.renderer.ComputeVisiblePropBounds(), float).reshape(3, 2)
+            xyz = self.session.document.body.points.reshape(-1, 3)
+            if np.isfinite(xyz).any():
+                bounds[:, 0] = np.fmin(bounds[:, 0], np.nanmin(xyz, axis=0) - 0.5)
+                bounds[:, 1] = np.fmax(bounds[:, 1], np.nanmax(xyz, axis=0) + 0.5)
+            self._clip_bounds = tuple(bounds.ravel())
+        return self._clip_bounds
 
     def camera_state(self) -> dict:
         """Camera position, focal point and view-up (metres), JSON-ready."""
