@@ -27,6 +27,8 @@ class PairData:
     alignment : Alignment
     query_label, match_label : str
         Titles above the two views.
+    match_start : int
+        First frame of the aligned part of ``match_document`` (an excerpt of a long take starts later).
     """
 
     query_document: MotionDocument
@@ -35,6 +37,7 @@ class PairData:
     alignment: Alignment
     query_label: str
     match_label: str
+    match_start: int = 0
 
     @property
     def steps(self) -> int:
@@ -45,7 +48,7 @@ class PairData:
         i, j = self.alignment.path[int(np.clip(step, 0, self.steps - 1))]
         rate = self.alignment.rate
         qf = self.query_start + round(i * self.query_document.rate / rate)
-        mf = round(j * self.match_document.rate / rate)
+        mf = self.match_start + round(j * self.match_document.rate / rate)
         return (int(min(qf, self.query_document.n_frames - 1)), int(min(mf, self.match_document.n_frames - 1)))
 
     def step_near(self, i: float, j: float) -> int:

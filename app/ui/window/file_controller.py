@@ -57,6 +57,11 @@ class FileController(QObject):
         self.loading.emit(str(path))
         self.loader.load(path, PRIMARY, prepare=partial(_beside, None if as_document else self._virtual(), None))
 
+    def open_at(self, path: str | Path, seconds: float) -> None:
+        """Open ``path`` as the shown file and go to ``seconds`` once shown (an excerpt of a long take)."""
+        self._pending_state = {"time_s": float(seconds)}
+        self.open(path, as_document=True)
+
     def open_measured(self, path: str | Path, offset_s: float | None = None) -> None:
         """Open an Xsens recording to draw over the mocap file's virtual sensors."""
         self._measured_offset = offset_s
@@ -154,7 +159,10 @@ class FileController(QObject):
         self._pending_state = None
         if state.get("sensor"):
             self.session.set_sensor(state["sensor"])
-        self.session.set_frame(int(state.get("frame", 0)))
+        if "time_s" in state:
+            self.session.set_time(state["time_s"])
+        else:
+            self.session.set_frame(int(state.get("frame", 0)))
         self.session.set_selection(state.get("selection", ""))
         for name, value in (state.get("options") or {}).items():
             self.session.set_option(name, value)

@@ -78,6 +78,8 @@ def install_panels(window: QMainWindow, session: Session) -> dict:
         window.show_document(evaluation)
 
     retrieval.hitPlayed.connect(show_paired)
+    if hasattr(window, "files"):
+        retrieval.openAtRequested.connect(window.files.open_at)
     evaluation.cellPlayed.connect(show_paired)
     bar = window.menuBar()
     capture_menu = bar.addMenu("&Capture")

@@ -1,0 +1,95 @@
+"""Excerpt search for the retrieval panel, without Qt: the k best excerpts of long takes, and their pairs.
+
+The search is :func:`app.io.library.excerpt_search.search_excerpts` (exact
+subsequence DTW, free start and end in each document).  A hit plays against
+the query along the DTW path of the query and the excerpt's frames only:
+``document[start:end + 1]``.  That path is the subsequence match's own path,
+shifted by ``start`` (every path from ``(0, start)`` to ``(n - 1, end)`` is a
+path of the full DTW of the cut, and the match minimises over them), so its
+cost equals the excerpt's cost up to the rounding of the local costs.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from app.core.dtw.excerpts import find_excerpts
+from app.io.errors import MotionFileError
+from app.io.library.excerpt_search import ExcerptHit, search_excerpts
+from app.state.document import MotionDocument, load_document
+from app.state.retrieval.pairs import PairData
+from app.state.retrieval.search import Alignment, Query, align, document_columns
+
+EXCERPTS_K = 10  # hits the panel asks for: a screenful, and the pruned search stays cheap
+
+
+def query_sequence(query: Query, feature_set: str) -> np.ndarray:
+    """The query's (T, d) features of ``feature_set``, or a one-line error naming the query."""
+    if feature_set not in query.sequences:
+        why = query.skipped.get(feature_set, "not computed")
+        raise MotionFileError(query.name, f"has no {feature_set} features ({why}); choose another feature set")
+    return query.sequences[feature_set]
+
+
+def excerpts_of_query(query: Query, collection, k: int = EXCERPTS_K) -> list[ExcerptHit]:
+    """The ``k`` best non-overlapping excerpts of ``collection``'s documents for ``query``, cheapest first.
+
+    A query with only some of the five body places compares those columns of every document
+    (as :func:`~app.state.retrieval.search.rank_query` does).
+    """
+    fs = collection.feature_set
+    sequence = query_sequence(query, fs)
+    if query.all_sensors:
+        hits, _stats = search_excerpts(collection, sequence, k)
+        return hits
+    documents = [document_columns(query, fs, doc) for doc in collection.sequences]
+    found, _stats = find_excerpts(np.asarray(sequence, dtype=np.float64), documents, k)
+    return [ExcerptHit(collection.records[h.document], h, collection.rate) for h in found]
+
+
+def excerpt_worker(state, query: Query | None, make: tuple, collection, k: int = EXCERPTS_K
+                   ) -> tuple[Query, list[ExcerptHit]]:
+    """Worker: make the query (``make`` = (function, *args)) unless cached, then find its excerpts."""
+    if query is None:
+        fn, *args = make
+        query = fn(state, *args)
+    return query, excerpts_of_query(query, collection, k)
+
+
+def excerpt_alignment(query: Query, feature_set: str, match_sequence: np.ndarray, hit: ExcerptHit,
+                      rate: float) -> Alignment:
+    """DTW of the query against the excerpt's frames (library rate): path (0, 0) to (n-1, end-start).
+
+    Parameters
+    ----------
+    match_sequence : (m, d) float
+        The whole document's features (all five sensors; the query's columns are taken).
+    hit : ExcerptHit
+        ``hit.excerpt.start .. end`` are frames of ``match_sequence``.
+    """
+    cut = document_columns(query, feature_set, match_sequence)[hit.excerpt.start:hit.excerpt.end + 1]
+    return align(query_sequence(query, feature_set), cut, rate)
+
+
+def match_frame(hit: ExcerptHit, document_rate: float) -> int:
+    """The frame of the hit's document (at its own rate) where the excerpt starts."""
+    return int(round(hit.start_s * document_rate))
+
+
+def prepare_excerpt_pair(state, query: Query, query_document: MotionDocument | None, query_path: str | None,
+                         hit: ExcerptHit, match_sequence: np.ndarray, feature_set: str, rate: float) -> PairData:
+    """Load the hit's long take (and the query's file unless shown) and align the query with the excerpt (worker).
+
+    The pair's ``match_start`` is the excerpt's first frame in the take, so playback
+    shows the take from there along the path.
+    """
+    if query_document is None:
+        query_document = load_document(query_path)
+    match_document = load_document(hit.record.path)
+    alignment = excerpt_alignment(query, feature_set, match_sequence, hit, rate)
+    query_label = f"query: {query_document.path.name}" + (f" from frame {query.start_frame}"
+                                                          if query.start_frame else "")
+    match_label = (f"excerpt {hit.start_s:.2f}–{hit.end_s:.2f} s of {hit.record.name} "
+                   f"({hit.record.label}), DTW {alignment.distance:.2f}")
+    return PairData(query_document, match_document, query.start_frame, alignment, query_label, match_label,
+                    match_frame(hit, match_document.rate))
