@@ -31,21 +31,19 @@ from PySide6.QtCore import Signal
 from PySide6.QtWidgets import QCheckBox, QComboBox, QFormLayout, QHBoxLayout, QLabel, QPushButton, QVBoxLayout, QWidget
 
 from app.core.features import FEATURE_SETS
-from app.state.retrieval import excerpts as rx
 from app.state.retrieval import search as rs
 from app.state.retrieval.model import Results, RetrievalState
 from app.state.retrieval.pairs import prepare_pair
-from app.ui.retrieval.excerpt_table import ExcerptTable
+from app.ui.retrieval.excerpt_mode import ExcerptMode
 from app.ui.retrieval.library import LibraryBox
 from app.ui.retrieval.table import ALL, RankedTable
 from app.ui.workers.tasks import TaskRunner
 
 SOURCES = {"current": "the current file", "range": "time range selected in the plots",
            "recording": "the last live recording", "measured": "the real units drawn over the file"}
-MODES = {"documents": "whole documents", "excerpts": f"the {rx.EXCERPTS_K} best excerpts of long takes"}
 
 
-class RetrievalPanel(QWidget):
+class RetrievalPanel(ExcerptMode, QWidget):
     """Library, query and ranked hits of one window."""
 
     libraryChanged = Signal()
@@ -69,7 +67,6 @@ class RetrievalPanel(QWidget):
         self.search_tasks, self.pair_tasks = TaskRunner(self), TaskRunner(self)
         self._query_key = None
         self.ranking = None
-        self.excerpt_hits: list = []
         self.errors: list[str] = []
         self.region: pg.LinearRegionItem | None = None
         self._build_widgets()
@@ -96,10 +93,7 @@ class RetrievalPanel(QWidget):
             self.feature_box.addItem(rs.FEATURE_LABELS.get(fs, fs), fs)
         self.feature_box.setCurrentIndex(list(FEATURE_SETS).index("ghat") if "ghat" in FEATURE_SETS else 0)
         self.feature_box.currentIndexChanged.connect(lambda _i: self.search() if self.query else None)
-        self.mode_box = QComboBox()
-        for key, text in MODES.items():
-            self.mode_box.addItem(text, key)
-        self.mode_box.currentIndexChanged.connect(self._on_mode_changed)
+        self.build_excerpt_widgets()
         self.search_button = QPushButton("Search")
         self.search_button.clicked.connect(self.search)
         self.class_box, self.actor_box = QComboBox(), QComboBox()
@@ -112,10 +106,6 @@ class RetrievalPanel(QWidget):
         self.status.setWordWrap(True)
         self.table = RankedTable()
         self.table.hitSelected.connect(self.play_hit)
-        self.excerpts = ExcerptTable()
-        self.excerpts.hitSelected.connect(self.play_excerpt)
-        self.excerpts.openRequested.connect(self.open_excerpt)
-        self.excerpts.setVisible(False)
         filters = QHBoxLayout()
         filters.addWidget(self.class_box, 1)
         filters.addWidget(self.actor_box, 1)
@@ -179,6 +169,7 @@ class RetrievalPanel(QWidget):
             box.addItems([ALL, *sorted(values)])
             box.blockSignals(False)
         self._query_key = None  # queries are at the library's rate
+        self.show_excerpts([])
         self.state.set_library(opened)
         self.libraryChanged.emit()
 
@@ -190,20 +181,6 @@ class RetrievalPanel(QWidget):
     @property
     def feature_set(self) -> str:
         return self.feature_box.currentData()
-
-    @property
-    def mode(self) -> str:
-        return self.mode_box.currentData()
-
-    def set_mode(self, key: str) -> None:
-        """Find ``"documents"`` (rank whole documents) or ``"excerpts"`` (the best excerpts of long takes)."""
-        self.mode_box.setCurrentIndex(list(MODES).index(key))
-
-    def _on_mode_changed(self, _index: int) -> None:
-        self.table.setVisible(self.mode == "documents")
-        self.excerpts.setVisible(self.mode == "excerpts")
-        for box in (self.class_box, self.actor_box):
-            box.setEnabled(self.mode == "documents")  # the filters hide ranked rows; k excerpts are few
 
     def set_source(self, key: str) -> None:
         self.source_box.setCurrentIndex(list(SOURCES).index(key))
@@ -270,23 +247,10 @@ class RetrievalPanel(QWidget):
             make = (rs.query_of_document, doc, frames, rate)
         query = self.query if key == self._query_key else None
         if self.mode == "excerpts":
-            self.status.setText(f"finding excerpts in {len(collection)} documents …")
-            return self.search_tasks.start(rx.excerpt_worker, query, make, collection, on_error=self._error,
-                                           on_done=lambda r, k=key: self._on_excerpts(r, k), what=what)
+            return self.search_excerpts(query, make, collection, key, what)
         self.status.setText(f"searching {len(collection)} documents …")
         self.search_tasks.start(rs.search_worker, query, make, collection,
                                 on_done=lambda r, k=key: self._on_ranked(r, k), on_error=self._error, what=what)
-
-    def _on_excerpts(self, result, key) -> None:
-        query, hits = result
-        self._query_key = key
-        self.excerpt_hits = hits
-        self.state.set_query(query)
-        self.excerpts.show_hits(hits)
-        best = f"best {hits[0].record.name} {hits[0].start_s:.2f}–{hits[0].end_s:.2f} s" if hits else "none found"
-        self.status.setText(f"{Path(query.name).name}: {len(hits)} excerpts by subsequence DTW on "
-                            f"{rs.FEATURE_LABELS[self.feature_set]}; {best}")
-        self.rankingChanged.emit()
 
     def _on_ranked(self, result, key) -> None:
         query, ranking = result
@@ -327,26 +291,6 @@ class RetrievalPanel(QWidget):
                               feature_set or self.feature_set,
                               self.opened.library.rate, on_done=self._on_pair_ready, on_error=self._error,
                               what=record.path)
-
-    def play_excerpt(self, row: int) -> None:
-        """Align the query with excerpt hit ``row`` and play both, the take from the excerpt's start."""
-        if self.query is None or self.paired is None or not 0 <= row < len(self.excerpt_hits):
-            return
-        hit = self.excerpt_hits[row]
-        collection = self.opened.collections[self.feature_set]
-        doc = self.session.document
-        shown = doc if doc is not None and str(doc.path) == self.query.name else None
-        self.status.setText(f"aligning with {hit.record.name} {hit.start_s:.2f}–{hit.end_s:.2f} s …")
-        self.pair_tasks.start(rx.prepare_excerpt_pair, self.query, shown, self.query.name, hit,
-                              collection.sequences[hit.excerpt.document], self.feature_set,
-                              self.opened.library.rate, on_done=self._on_pair_ready, on_error=self._error,
-                              what=hit.record.path)
-
-    def open_excerpt(self, row: int) -> None:
-        """Ask for excerpt hit ``row``'s take to be opened as the shown file, at the excerpt's start."""
-        if 0 <= row < len(self.excerpt_hits):
-            hit = self.excerpt_hits[row]
-            self.openAtRequested.emit(hit.record.path, hit.start_s)
 
     def _on_pair_ready(self, pair) -> None:
         self.paired.show_pair(pair)

@@ -1,0 +1,103 @@
+"""The retrieval panel's excerpt search: the k best excerpts of long takes, played against the query from the
+excerpt's start, and the long take opened at the excerpt."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PySide6.QtCore import Qt
+
+from app.core.demo import generate_clip, generate_take, make_body, make_movement
+from app.io.c3d import write_c3d
+from app.io.library import MotionLibrary, index_folder
+from app.io.library.excerpt_search import search_excerpts
+
+pytestmark = pytest.mark.gui
+
+
+def write_long_take(path: Path, classes=("jumping_jack", "squat", "rotate_arms"), seconds: float = 5.0,
+                    seed: int = 7) -> Path:
+    """One C3D of ``classes`` played in order by one demo performer."""
+    body = make_body(1.0, seed=seed)
+    movements = [make_movement(c, body, seconds, seed=seed + n) for n, c in enumerate(classes)]
+    path.parent.mkdir(parents=True, exist_ok=True)
+    write_c3d(generate_take(movements, body=body, seed=seed).markers, path)
+    return path
+
+
+@pytest.fixture(scope="module")
+def take_library(tmp_path_factory) -> tuple[Path, Path, Path]:
+    root = tmp_path_factory.mktemp("takes")
+    long_take = write_long_take(root / "long" / "long_take.c3d")  # jumping jack, squat, rotate arms; 5 s each
+    for number, motion_class in enumerate(("squat", "jumping_jack"), start=1):
+        (root / motion_class).mkdir()
+        write_c3d(generate_clip(motion_class, seed=20 + number, duration=4.0).markers,
+                  root / motion_class / f"{motion_class}_{number}.c3d")
+    query = tmp_path_factory.mktemp("query") / "squat_query.c3d"  # not in the library
+    write_c3d(generate_clip("squat", seed=11, duration=4.0).markers, query)
+    library = tmp_path_factory.mktemp("library")
+    index_folder(root, library)
+    return long_take, query, library
+
+
+def _find_excerpts(qtbot, window, take_library, wait_opened):
+    long_take, query, library = take_library
+    window.workspaces.switch("retrieve")
+    panel = window.panels["retrieval"]
+    with qtbot.waitSignal(panel.libraryChanged, timeout=120_000):
+        panel.open_library(library)
+    window.files.open(query)
+    wait_opened(window)
+    panel.set_mode("excerpts")
+    assert panel.excerpts.isVisible() and not panel.table.isVisible()
+    with qtbot.waitSignal(panel.rankingChanged, timeout=60_000):
+        panel.search()
+    return panel
+
+
+def test_excerpt_hits_are_the_libraries_with_their_times(qtbot, window, take_library, wait_opened):
+    panel = _find_excerpts(qtbot, window, take_library, wait_opened)
+    collection = MotionLibrary(take_library[2]).features(panel.feature_set)
+    expected, _ = search_excerpts(collection, panel.query.sequences[panel.feature_set], 10)
+    hits = panel.excerpts.hits
+    assert [(h.record.path, h.excerpt) for h in hits] == [(h.record.path, h.excerpt) for h in expected]
+    table = panel.excerpts
+    assert table.row_count() == len(expected) == 10  # the long take holds several non-overlapping excerpts
+    for row, hit in enumerate(expected):
+        assert table.text(row, 0) == str(row + 1) and float(table.text(row, 1)) == pytest.approx(hit.cost, abs=1e-3)
+        start, end = map(float, table.text(row, 3).split("–"))
+        assert (start, end) == (pytest.approx(hit.start_s, abs=0.005), pytest.approx(hit.end_s, abs=0.005))
+        assert table.text(row, 4) == Path(hit.record.path).name and table.text(row, 2) == hit.record.label
+    assert hits[0].record.name == "long_take.c3d" or hits[0].record.label == "squat"
+    assert "excerpts by subsequence DTW" in panel.status.text()
+
+
+def test_an_excerpt_plays_from_its_start_and_opens_the_take_there(qtbot, window, take_library, wait_opened):
+    panel = _find_excerpts(qtbot, window, take_library, wait_opened)
+    paired = window.panels["paired"]
+    row = next(r for r, h in enumerate(panel.excerpts.hits) if h.record.name == "long_take.c3d" and h.start_s > 1)
+    hit = panel.excerpts.hits[row]
+    with qtbot.waitSignal(panel.hitPlayed, timeout=30_000):
+        panel.excerpts.select_row(row)
+    pair = paired.pair
+    assert pair.match_document.path.name == "long_take.c3d" and "excerpt" in paired.title.text()
+    path = pair.alignment.path
+    assert tuple(path[0]) == (0, 0) and path[-1, 1] == hit.excerpt.end - hit.excerpt.start
+    rate = pair.match_document.rate
+    assert pair.match_start == round(hit.start_s * rate)
+    frames = np.array([pair.frames_at(s) for s in range(pair.steps)])
+    assert frames[0, 1] == pair.match_start and frames[:, 1].max() <= round(hit.end_s * rate)
+    paired.pause()
+    paired.set_step(0)
+    assert paired.frames[1] == pair.match_start  # the take is shown at the excerpt's first frame
+    right = paired._sides[1].scene.markers.points
+    assert np.allclose(right, pair.match_document.body.points[pair.match_start])
+    # open the long take at the excerpt (the button acts on the selected row)
+    assert panel.excerpts.open_button.isEnabled()
+    qtbot.mouseClick(panel.excerpts.open_button, Qt.MouseButton.LeftButton)
+    qtbot.waitUntil(lambda: window.session.document is not None
+                    and window.session.document.path.name == "long_take.c3d" and not window.files.loader.busy,
+                    timeout=60_000)
+    assert window.session.frame == round(hit.start_s * window.session.rate) > 0
