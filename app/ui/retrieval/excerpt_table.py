@@ -74,7 +74,7 @@ class ExcerptTable(QWidget):
         self.view.setSelectionMode(QAbstractItemView.SelectionMode.SingleSelection)
         self.view.setEditTriggers(QAbstractItemView.EditTrigger.NoEditTriggers)
         self.view.verticalHeader().setVisible(False)
-        self.view.horizontalHeader().setSectionResizeMode(QHeaderView.ResizeMode.ResizeToContents)
+        self.view.horizontalHeader().setSectionResizeMode(QHeaderView.ResizeMode.Interactive)  # sized per search
         self.view.horizontalHeader().setStretchLastSection(True)
         self.view.setContextMenuPolicy(Qt.ContextMenuPolicy.CustomContextMenu)
         self.view.customContextMenuRequested.connect(self._context_menu)
@@ -101,6 +101,14 @@ class ExcerptTable(QWidget):
         """Show ``hits`` (cheapest first)."""
         self.model.set_hits(hits)
         self.open_button.setEnabled(False)
+        # widths from the texts, a long class name capped so that the file keeps some room
+        metrics, header = self.view.fontMetrics(), self.view.horizontalHeader().fontMetrics()
+        padding = metrics.horizontalAdvance("00")
+        for col in range(len(COLUMNS) - 1):
+            widest = max((metrics.horizontalAdvance(self.model.text(r, col)) for r in range(len(self.hits))),
+                         default=0)
+            width = max(widest, header.horizontalAdvance(COLUMNS[col])) + padding
+            self.view.setColumnWidth(col, min(width, 7 * metrics.horizontalAdvance("M")) if col == 2 else width)
 
     def row_count(self) -> int:
         return self.model.rowCount()
