@@ -32,8 +32,10 @@ from PySide6.QtWidgets import (QCheckBox, QHBoxLayout, QLabel, QPlainTextEdit, Q
 from app.io.device_mapping import valid_mapping
 from app.state.capture import device as dev
 from app.state.capture.model import CaptureState, TakeFinished
+from app.state.retrieval.model import RetrievalState
 from app.ui.capture.body_places import PlacesMixin
 from app.ui.capture.form import CaptureForm
+from app.ui.capture.live_ranking import LiveTabs
 from app.ui.capture.places import PlacesDialog
 from app.ui.capture.plots import LivePlots
 from app.ui.capture.preview import LivePreview
@@ -43,6 +45,8 @@ from app.ui.workers.tasks import TaskRunner
 
 PANEL_WIDTH_PX = 400  # the dock keeps this width in every state (its content needs 379 px plus the scroll bar)
 FILES_HEIGHT_PX = 96
+INFO_HEIGHT_PX = 80  # device ids of five MTx; more scroll (at 1280x720 the plots need the height)
+LIVE_MIN_HEIGHT_PX = 280  # plots or ranking: the scroll area scrolls rather than squeezing them
 
 
 class CapturePanel(PlacesMixin, QWidget):
@@ -52,7 +56,7 @@ class CapturePanel(PlacesMixin, QWidget):
     stateChanged = Signal(str)
 
     def __init__(self, view3d=None, open_path=None, out_root: Path | None = None, parent: QWidget | None = None,
-                 settings=None, state: CaptureState | None = None):
+                 settings=None, state: CaptureState | None = None, retrieval: RetrievalState | None = None):
         super().__init__(parent)
         self.view3d = view3d
         self.open_path = open_path
@@ -78,7 +82,7 @@ class CapturePanel(PlacesMixin, QWidget):
             buttons.addWidget(button)
         self.info_text = QPlainTextEdit()
         self.info_text.setReadOnly(True)
-        self.info_text.setMaximumHeight(110)
+        self.info_text.setMaximumHeight(INFO_HEIGHT_PX)
         self.info_text.setPlaceholderText("Connect to see the device ids, product codes, firmware and body places")
         self.counters = QLabel("not connected")
         self.file_label = QLabel("")
@@ -97,6 +101,10 @@ class CapturePanel(PlacesMixin, QWidget):
             label.setWordWrap(True)
             label.setSizePolicy(QSizePolicy.Policy.Ignored, QSizePolicy.Policy.Preferred)
         self.plots = LivePlots()
+        self.live_tabs = LiveTabs(self.plots, self.model, retrieval if retrieval is not None else RetrievalState())
+        self.live_tabs.setMinimumHeight(LIVE_MIN_HEIGHT_PX)
+        self.recognition, self.ranking_view = self.live_tabs.recognition, self.live_tabs.ranking_view
+        self.recognition_state = self.live_tabs.state
         layout = QVBoxLayout(self)
         layout.addWidget(self.form)
         layout.addLayout(buttons)
@@ -105,7 +113,7 @@ class CapturePanel(PlacesMixin, QWidget):
         layout.addWidget(self.counters)
         layout.addWidget(self.files_view)
         layout.addWidget(self.message)
-        layout.addWidget(self.plots, 1)
+        layout.addWidget(self.live_tabs, 1)
         self.preview = LivePreview(self.plots, self.counters, view3d, self)
         self.preview.lost.connect(self._on_lost)
         self.state = "idle"
@@ -116,6 +124,7 @@ class CapturePanel(PlacesMixin, QWidget):
         self.places_dialog: PlacesDialog | None = None
         self.last_result = None
         self.last_recording: Path | None = None
+        self._set_files("")
         self._set_state("idle")
 
     @property
@@ -132,6 +141,8 @@ class CapturePanel(PlacesMixin, QWidget):
     def _set_state(self, state: str) -> None:
         self.state = state
         self.form.lock(state != "idle")
+        # connected, the settings cannot change and the device text names them: the live views get the height
+        self.form.setVisible(state in ("idle", "connecting"))
         self.connect_button.setText("Connect" if state in ("idle", "connecting") else "Disconnect")
         self.connect_button.setEnabled(state in ("idle", "connected"))
         self.record_button.setEnabled(state == "connected")
@@ -139,6 +150,11 @@ class CapturePanel(PlacesMixin, QWidget):
         self.places_button.setEnabled(state == "connected")
         self.model.set_state(state)
         self.stateChanged.emit(state)
+
+    def _set_files(self, text: str) -> None:
+        """The take's files; the box takes no height while there is nothing to list."""
+        self.file_label.setText(text)
+        self.files_view.setVisible(bool(text))
 
     def _fail(self, message: str) -> None:
         self.message.setText(message)
@@ -176,7 +192,7 @@ class CapturePanel(PlacesMixin, QWidget):
             self.message.setText("choose at least one output (calibrated data, orientation)")
             return
         self.message.setText("")
-        self.file_label.setText("")
+        self._set_files("")
         self.info_text.setPlainText(f"connecting to {request.port} …")
         self._set_state("connecting")
         demo = self.form.demo_sensors if self.form.is_demo else None
@@ -218,7 +234,7 @@ class CapturePanel(PlacesMixin, QWidget):
             return
         out = dev.recording_folder(self.form.out_root)
         self.message.setText("")
-        self.file_label.setText(f"starting {out} …")
+        self._set_files(f"starting {out} …")
         self.preview.last_status = None
         self._set_state("starting")
         self.runner.start(dev.start_recording, self.session, out, dict(self.places),
@@ -228,7 +244,7 @@ class CapturePanel(PlacesMixin, QWidget):
     def _on_recording_started(self, recorder) -> None:
         self.recorder = recorder
         taken = f" ({recorder.requested_out.name} exists; new take)" if recorder.renamed else ""
-        self.file_label.setText(f"writing {recorder.log_path}{taken}")
+        self._set_files(f"writing {recorder.log_path}{taken}")
         self.model.set_take(str(recorder.out))
         self._set_state("recording")
         self.preview.recorder = recorder
@@ -237,7 +253,7 @@ class CapturePanel(PlacesMixin, QWidget):
 
     def _on_record_failed(self, message: str) -> None:
         self.message.setText(message)
-        self.file_label.setText("")
+        self._set_files("")
         self._back_to_preview()
 
     def stop(self) -> None:
@@ -258,7 +274,7 @@ class CapturePanel(PlacesMixin, QWidget):
 
     def _on_stopped(self, result) -> None:
         self.last_result = result
-        self.file_label.setText("\n".join(result.lines()))
+        self._set_files("\n".join(result.lines()))
         self._back_to_preview()
         out = self.recorder.out
         if result.exports:
@@ -279,6 +295,7 @@ class CapturePanel(PlacesMixin, QWidget):
     def shutdown(self) -> None:
         """Stop a recording (keeping its data), close the port and join every worker."""
         self.preview.timer.stop()
+        self.recognition.shutdown()
         self.runner.shutdown()  # a take being started or stopped is finished (or discarded: stopped) here
         if self.state == "recording" and self.recorder is not None:
             try:
