@@ -72,6 +72,13 @@ def test_excerpt_hits_are_the_libraries_with_their_times(qtbot, window, take_lib
         assert table.text(row, 4) == Path(hit.record.path).name and table.text(row, 2) == hit.record.label
     assert hits[0].record.name == "long_take.c3d" or hits[0].record.label == "squat"
     assert "excerpts by subsequence DTW" in panel.status.text()
+    assert not panel.class_box.isEnabled()  # the filters are for rankings
+    panel.set_mode("documents")
+    assert panel.table.isVisible() and not panel.excerpts.isVisible() and panel.class_box.isEnabled()
+    panel.set_mode("excerpts")
+    with qtbot.waitSignal(panel.libraryChanged, timeout=120_000):  # another library: its hits would index it
+        panel.open_library(take_library[2])
+    assert panel.excerpts.row_count() == 0 and panel.excerpt_hits == []
 
 
 def test_an_excerpt_plays_from_its_start_and_opens_the_take_there(qtbot, window, take_library, wait_opened):
