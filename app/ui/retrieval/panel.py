@@ -8,6 +8,9 @@
   re-ranks (one search on the prepared library).
 * The ranked table, filtered by class or actor; selecting a row aligns the
   hit with the query and plays both in the paired view.
+* Or, with "Find: excerpts", the k best excerpts of the library's (long) takes
+  (:class:`~app.ui.retrieval.excerpt_table.ExcerptTable`): a chosen excerpt plays
+  against the query from its start, and "Open at excerpt" opens the take there.
 
 What the panel finds lives in the window's
 :class:`~app.state.retrieval.model.RetrievalState` (library, query, results,
@@ -31,6 +34,7 @@ from app.core.features import FEATURE_SETS
 from app.state.retrieval import search as rs
 from app.state.retrieval.model import Results, RetrievalState
 from app.state.retrieval.pairs import prepare_pair
+from app.ui.retrieval.excerpt_mode import ExcerptMode
 from app.ui.retrieval.library import LibraryBox
 from app.ui.retrieval.table import ALL, RankedTable
 from app.ui.workers.tasks import TaskRunner
@@ -39,12 +43,13 @@ SOURCES = {"current": "the current file", "range": "time range selected in the p
            "recording": "the last live recording", "measured": "the real units drawn over the file"}
 
 
-class RetrievalPanel(QWidget):
+class RetrievalPanel(ExcerptMode, QWidget):
     """Library, query and ranked hits of one window."""
 
     libraryChanged = Signal()
     rankingChanged = Signal()
     hitPlayed = Signal()
+    openAtRequested = Signal(str, float)  # a take to open as the shown file, at this time (s)
 
     def __init__(self, session, plots=None, paired=None, state: RetrievalState | None = None,
                  parent: QWidget | None = None):
@@ -88,6 +93,7 @@ class RetrievalPanel(QWidget):
             self.feature_box.addItem(rs.FEATURE_LABELS.get(fs, fs), fs)
         self.feature_box.setCurrentIndex(list(FEATURE_SETS).index("ghat") if "ghat" in FEATURE_SETS else 0)
         self.feature_box.currentIndexChanged.connect(lambda _i: self.search() if self.query else None)
+        self.build_excerpt_widgets()
         self.search_button = QPushButton("Search")
         self.search_button.clicked.connect(self.search)
         self.class_box, self.actor_box = QComboBox(), QComboBox()
@@ -108,13 +114,14 @@ class RetrievalPanel(QWidget):
         form.addRow("", self.auto_box)
         form.addRow("", self.level_box)
         form.addRow("Features:", self.feature_box)
+        form.addRow("Find:", self.mode_box)
         form.addRow("Filter:", filters)
         layout = QVBoxLayout(self)
         layout.addWidget(self.library_box)
         layout.addLayout(form)
-        for widget in (self.search_button, self.status, self.table):
+        for widget in (self.search_button, self.status, self.table, self.excerpts):
             layout.addWidget(widget)
-        layout.setStretchFactor(self.table, 1)
+            layout.setStretchFactor(widget, int(widget in (self.table, self.excerpts)))
 
     # -- library (the LibraryBox does the work; these keep the panel's interface) ----------------
     @property
@@ -162,6 +169,7 @@ class RetrievalPanel(QWidget):
             box.addItems([ALL, *sorted(values)])
             box.blockSignals(False)
         self._query_key = None  # queries are at the library's rate
+        self.show_excerpts([])
         self.state.set_library(opened)
         self.libraryChanged.emit()
 
@@ -238,6 +246,8 @@ class RetrievalPanel(QWidget):
             key, what = (self.source, id(doc), frames), str(doc.path)
             make = (rs.query_of_document, doc, frames, rate)
         query = self.query if key == self._query_key else None
+        if self.mode == "excerpts":
+            return self.search_excerpts(query, make, collection, key, what)
         self.status.setText(f"searching {len(collection)} documents …")
         self.search_tasks.start(rs.search_worker, query, make, collection,
                                 on_done=lambda r, k=key: self._on_ranked(r, k), on_error=self._error, what=what)
