@@ -3,7 +3,8 @@
     xvfb-run -a -s "-screen 0 1600x1000x24" python benchmarks/bench_library_build.py \
         [FOLDER] [--rounds 2]
 
-FOLDER defaults to ../shared/data/hdm05/cut_amc (287 HDM05 motions).  Each round,
+FOLDER defaults to ../shared/data/hdm05/cut_amc (287 HDM05 motions).  ``--cold`` gives every process an
+empty numba cache of its own (a first start after installing: both compile every kernel).  Each round,
 interleaved, indexes FOLDER into a fresh library twice: with ``python -m app index
 FOLDER --out LIB --quiet`` (the peer) and in the window (``RetrievalPanel.build_library``
 in a ``MainWindow``, in its own process too, so both pay the same start-up), and
@@ -55,16 +56,23 @@ window.close()
 '''
 
 
-def cli_round(folder: Path, out: Path) -> float:
+def _env(numba_cache: Path | None) -> dict:
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    if numba_cache is not None:
+        env["NUMBA_CACHE_DIR"] = str(numba_cache)
+    return env
+
+
+def cli_round(folder: Path, out: Path, numba_cache: Path | None = None) -> float:
     start = time.perf_counter()
     subprocess.run([sys.executable, "-m", "app", "index", str(folder), "--out", str(out), "--quiet"], cwd=ROOT,
-                   check=True, stdout=subprocess.DEVNULL)
+                   check=True, stdout=subprocess.DEVNULL, env=_env(numba_cache))
     return time.perf_counter() - start
 
 
-def window_round(folder: Path, out: Path, settings: Path) -> tuple[float, float]:
+def window_round(folder: Path, out: Path, settings: Path, numba_cache: Path | None = None) -> tuple[float, float]:
     result = subprocess.run([sys.executable, "-c", WINDOW_SCRIPT, str(folder), str(out), str(settings)], cwd=ROOT,
-                            check=True, capture_output=True, text=True, env=dict(os.environ, PYTHONPATH=str(ROOT)))
+                            check=True, capture_output=True, text=True, env=_env(numba_cache))
     words = result.stdout.split()
     return float(words[words.index("indexed") + 1]), float(words[words.index("ready") + 1])
 
@@ -73,6 +81,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("folder", nargs="?", type=Path, default=DEFAULT)
     parser.add_argument("--rounds", type=int, default=2)
+    parser.add_argument("--cold", action="store_true", help="an empty numba cache for every process")
     args = parser.parse_args()
     if not args.folder.is_dir():
         print(f"bench_library_build: {args.folder} not found", file=sys.stderr)
@@ -80,8 +89,9 @@ def main() -> int:
     temp = Path(tempfile.mkdtemp(prefix="xmodal-bench-build-"))
     cli, indexed, ready = [], [], []
     for k in range(args.rounds):
-        cli.append(cli_round(args.folder, temp / f"cli{k}"))
-        a, b = window_round(args.folder, temp / f"win{k}", temp / f"settings{k}")
+        cold = (lambda name: temp / f"numba-{name}{k}") if args.cold else (lambda name: None)
+        cli.append(cli_round(args.folder, temp / f"cli{k}", cold("cli")))
+        a, b = window_round(args.folder, temp / f"win{k}", temp / f"settings{k}", cold("win"))
         indexed.append(a)
         ready.append(b)
         print(f"round {k + 1}: xmodal index {cli[-1]:.1f} s (process), window indexed {a:.1f} s, "
