@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from app.core.demo import generate_clip, generate_take, make_body, make_movement
+from app.core.demo import generate_clip, generate_sequence
 from app.core.dtw.excerpts import find_excerpts
 from app.core.retrieval.settings import sensor_columns
 from app.io.c3d import write_c3d
@@ -22,12 +22,11 @@ from app.state.retrieval.search import make_query
 LONG_TAKE = ("jumping_jack", "squat", "rotate_arms")  # 5 s each: the squat is at 5-10 s
 
 
-def write_long_take(path: Path, classes=LONG_TAKE, seconds: float = 5.0, seed: int = 7) -> Path:
+def write_long_take(path: Path, classes=LONG_TAKE, seconds: float = 5.0,
+                    seed: int = 7) -> Path:
     """One C3D of ``classes`` played in order by one demo performer."""
-    body = make_body(1.0, seed=seed)
-    movements = [make_movement(c, body, seconds, seed=seed + n) for n, c in enumerate(classes)]
     path.parent.mkdir(parents=True, exist_ok=True)
-    write_c3d(generate_take(movements, body=body, seed=seed).markers, path)
+    write_c3d(generate_sequence(classes, seconds=seconds, seed=seed).markers, path)
     return path
 
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from PySide6.QtCore import Qt
 
-from app.core.demo import generate_clip, generate_take, make_body, make_movement
+from app.core.demo import generate_clip, generate_sequence
 from app.io.c3d import write_c3d
 from app.io.library import MotionLibrary, index_folder
 from app.io.library.excerpt_search import search_excerpts
@@ -20,10 +20,8 @@ pytestmark = pytest.mark.gui
 def write_long_take(path: Path, classes=("jumping_jack", "squat", "rotate_arms"), seconds: float = 5.0,
                     seed: int = 7) -> Path:
     """One C3D of ``classes`` played in order by one demo performer."""
-    body = make_body(1.0, seed=seed)
-    movements = [make_movement(c, body, seconds, seed=seed + n) for n, c in enumerate(classes)]
     path.parent.mkdir(parents=True, exist_ok=True)
-    write_c3d(generate_take(movements, body=body, seed=seed).markers, path)
+    write_c3d(generate_sequence(classes, seconds=seconds, seed=seed).markers, path)
     return path
 
 

@@ -9,10 +9,10 @@ noise model (:mod:`.noise`).  Entry points are in :mod:`.generate`.
 
 from app.core.demo.body import BodyModel, make_body
 from app.core.demo.generate import (DEMO_SEQUENCE, DemoTake, LabelledSegment, SimulationDetails,
-                                    generate_clip, generate_demo, generate_take)
+                                    generate_clip, generate_demo, generate_sequence, generate_take)
 from app.core.demo.motions import MOTION_CLASSES, make_movement
 from app.core.demo.noise import NOISE_FREE, MtxNoiseModel
 
 __all__ = ["BodyModel", "make_body", "DEMO_SEQUENCE", "DemoTake", "LabelledSegment", "SimulationDetails",
-           "generate_clip", "generate_demo", "generate_take", "MOTION_CLASSES", "make_movement",
+           "generate_clip", "generate_demo", "generate_sequence", "generate_take", "MOTION_CLASSES", "make_movement",
            "NOISE_FREE", "MtxNoiseModel"]

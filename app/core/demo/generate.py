@@ -229,3 +229,13 @@ def generate_demo(seed: int = 0, *, actor_scale: float = 1.0, rate: float = 100.
         spare = int(np.random.default_rng(seeds[1]).integers(300, 1500))
         options["counter_start"] = COUNTER_MODULUS - spare
     return generate_take(movements, body=body, seed=seed, rate=rate, **options)
+
+
+def generate_sequence(classes: Sequence[str], *, seconds: float = 5.0, seed: int = 0, **options) -> DemoTake:
+    """One performer playing ``classes`` in order, ``seconds`` each (an unsegmented take, e.g. for excerpt search).
+
+    ``options`` are passed to :func:`generate_take`.
+    """
+    body = make_body(1.0, seed=seed)
+    movements = [make_movement(c, body, seconds, seed=seed + n) for n, c in enumerate(classes)]
+    return generate_take(movements, body=body, seed=seed, **options)
