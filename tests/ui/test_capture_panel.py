@@ -292,7 +292,7 @@ def test_a_finished_take_opens_as_its_own_document_and_the_plots_follow_the_prev
     qtbot.waitUntil(lambda: plots.live and window.live_plots.ticks > 5, timeout=10_000)
     x, y = plots.curves[("pitch", "thetaNonevirtual")].getData()
     assert x is not None and len(x) > 10 and x.max() <= 0.0  # the newest samples, not the open file
-    assert plots.legend_names("pitch") == ["θ̃ measured", "θ measured"]
+    assert plots.legend_names("pitch") == ["θ̃ (â) measured", "θ (ĝ) measured"]
     _record_a_take(qtbot, capture)
     qtbot.waitUntil(lambda: window.session.document.path == capture.last_recording and not window.files.loader.busy,
                     timeout=60_000)

@@ -138,15 +138,15 @@ def test_plot_legends_list_the_measured_curves_only_with_an_overlay(qtbot, sessi
     plots = PlotsPanel(session)
     qtbot.addWidget(plots)
     plots._on_session_motion()  # the panel came after the document: catch up as on motionChanged
-    assert plots.legend_names("pitch") == ["θ̃ virtual", "θ virtual"]
+    assert plots.legend_names("pitch") == ["θ̃ (â) virtual", "θ (ĝ) virtual"]
     assert plots.legend_names("acc") == ["a_x virtual", "a_y virtual", "a_z virtual"]
     with qtbot.waitSignal(session.measuredChanged):
         session.set_measured(demo_xsens)
-    assert plots.legend_names("pitch") == ["θ̃ virtual", "θ virtual", "θ̃ measured", "θ measured"]
-    assert plots.legend_names("roll")[2:] == ["φ̃ measured", "φ measured"]
+    assert plots.legend_names("pitch") == ["θ̃ (â) virtual", "θ (ĝ) virtual", "θ̃ (â) measured", "θ (ĝ) measured"]
+    assert plots.legend_names("roll")[2:] == ["φ̃ (â) measured", "φ (ĝ) measured"]
     assert len(plots.legend_names("acc")) == 6
     session.set_measured(None)
-    assert plots.legend_names("roll") == ["φ̃ virtual", "φ virtual"]
+    assert plots.legend_names("roll") == ["φ̃ (â) virtual", "φ (ĝ) virtual"]
 
 
 def test_plots_name_a_real_recording_measured_use_seconds_and_say_what_to_do_when_empty(qtbot, demo_xsens):
@@ -160,7 +160,7 @@ def test_plots_name_a_real_recording_measured_use_seconds_and_say_what_to_do_whe
     assert plots.stack.currentWidget() is plots.empty and "Open a C3D" in plots.empty.text()
     session.set_document(document_from_motion("take", demo_xsens))  # an Xsens recording on its own
     assert plots.stack.currentWidget() is plots.graphics
-    assert plots.legend_names("pitch") == ["θ̃ measured", "θ measured"]
+    assert plots.legend_names("pitch") == ["θ̃ (â) measured", "θ (ĝ) measured"]
     for key, plot in plots.plots.items():
         assert plot.legend is None  # no legend inside the data area
         assert not plot.getAxis("bottom").autoSIPrefix  # never "ms" on one plot and "s" on another
