@@ -6,7 +6,7 @@ from scipy import signal
 
 from app.core.features import feature_matrix
 from app.core.retrieval.features import _CUTOFF_OF_NEW_RATE
-from app.core.retrieval.stream_features import StreamFeatures, feature_columns, sample_features
+from app.core.retrieval.stream_features import StreamFeatures, sample_features
 from app.io.mtx.signals import synthetic_signals
 
 
@@ -52,10 +52,3 @@ def test_a_dropped_sample_is_bridged_on_the_time_axis():
     frames = stream.push(np.arange(101)[keep], signals.acc[keep], signals.quat[keep])
     assert len(frames) == 101  # the lost times are interpolated, not squeezed out
     assert np.allclose(frames[keep], signals.acc[keep, 0])
-
-
-def test_columns_of_a_subset_of_the_papers_sensors():
-    assert feature_columns("a", ["right_lower_arm", "hip"]).tolist() == [6, 7, 8, 0, 1, 2]
-    assert feature_columns("ghat", ["left_lower_leg"]).tolist() == [6, 7]
-    with pytest.raises(ValueError, match="no features of"):
-        feature_columns("a", ["head"])

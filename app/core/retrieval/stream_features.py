@@ -22,26 +22,7 @@ import numpy as np
 
 from app.core import rotations
 from app.core.features import FEATURE_SETS, UP, pitch_roll
-from app.core.placements import PAPER_SENSORS
 from app.core.retrieval.features import _CUTOFF_OF_NEW_RATE
-
-_PER_SENSOR = {"a": 3, "ahat": 2, "ghat": 2}
-
-
-def feature_columns(feature_set: str, sensors) -> np.ndarray:
-    """Columns of a library sequence (the paper's five sensors) that belong to ``sensors``, in their order.
-
-    Raises
-    ------
-    ValueError
-        A sensor is not one of :data:`~app.core.placements.PAPER_SENSORS`.
-    """
-    width = _PER_SENSOR[feature_set]
-    unknown = [s for s in sensors if s not in PAPER_SENSORS]
-    if unknown:
-        raise ValueError(f"the library has no features of {unknown} (its sensors: {', '.join(PAPER_SENSORS)})")
-    return np.array([PAPER_SENSORS.index(s) * width + j for s in sensors for j in range(width)], dtype=np.int64)
-
 
 def sample_features(feature_set: str, acc: np.ndarray, quat: np.ndarray) -> np.ndarray:
     """Per-sample features of D sensors, the columns of :func:`~app.core.features.feature_matrix`.

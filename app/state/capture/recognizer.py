@@ -32,7 +32,8 @@ import numpy as np
 
 from app.core.dtw.spring import StreamingMatcher
 from app.core.placements import PAPER_SENSORS
-from app.core.retrieval.stream_features import StreamFeatures, feature_columns
+from app.core.retrieval.settings import sensor_columns
+from app.core.retrieval.stream_features import StreamFeatures
 
 
 @dataclass(frozen=True)
@@ -121,7 +122,7 @@ class LiveRecognizer:
         if not self.units:
             raise ValueError(f"none of the units ({', '.join(sensors) or 'none'}) is on a body place the library "
                              f"knows ({', '.join(PAPER_SENSORS)}); set the body places")
-        columns = feature_columns(collection.feature_set, [sensors[k] for k in self.units])
+        columns = sensor_columns(collection.feature_set, [sensors[k] for k in self.units])
         self.feature_set, self.settings = collection.feature_set, settings
         self.library_rate, self.device_rate = float(library_rate), float(device_rate)
         self.window = max(1, int(round(settings.window_s * self.library_rate)))

@@ -14,21 +14,12 @@ from __future__ import annotations
 import numpy as np
 
 from app.core.dtw.excerpts import find_excerpts
-from app.io.errors import MotionFileError
 from app.io.library.excerpt_search import ExcerptHit, search_excerpts
 from app.state.document import MotionDocument, load_document
 from app.state.retrieval.pairs import PairData
-from app.state.retrieval.search import Alignment, Query, align, document_columns
+from app.state.retrieval.search import Alignment, Query, align, document_columns, made_query, query_sequence
 
 EXCERPTS_K = 10  # hits the panel asks for: a screenful, and the pruned search stays cheap
-
-
-def query_sequence(query: Query, feature_set: str) -> np.ndarray:
-    """The query's (T, d) features of ``feature_set``, or a one-line error naming the query."""
-    if feature_set not in query.sequences:
-        why = query.skipped.get(feature_set, "not computed")
-        raise MotionFileError(query.name, f"has no {feature_set} features ({why}); choose another feature set")
-    return query.sequences[feature_set]
 
 
 def excerpts_of_query(query: Query, collection, k: int = EXCERPTS_K) -> list[ExcerptHit]:
@@ -49,10 +40,9 @@ def excerpts_of_query(query: Query, collection, k: int = EXCERPTS_K) -> list[Exc
 
 def excerpt_worker(state, query: Query | None, make: tuple, collection, k: int = EXCERPTS_K
                    ) -> tuple[Query, list[ExcerptHit]]:
-    """Worker: make the query (``make`` = (function, *args)) unless cached, then find its excerpts."""
-    if query is None:
-        fn, *args = make
-        query = fn(state, *args)
+    """Worker: make the query unless cached (:func:`~app.state.retrieval.search.made_query`), then find its
+    excerpts."""
+    query = made_query(state, query, make)
     return query, excerpts_of_query(query, collection, k)
 
 

@@ -192,24 +192,36 @@ def document_columns(query: Query, feature_set: str, sequence: np.ndarray) -> np
     return np.ascontiguousarray(sequence[:, sensor_columns(feature_set, query.sensors)])
 
 
+def query_sequence(query: Query, feature_set: str) -> np.ndarray:
+    """The query's (T, d) features of ``feature_set``, or a one-line error naming the query."""
+    if feature_set not in query.sequences:
+        why = query.skipped.get(feature_set, "not computed")
+        raise MotionFileError(query.name, f"has no {feature_set} features ({why}); choose another feature set")
+    return query.sequences[feature_set]
+
+
 def rank_query(state, query: Query, collection) -> Ranking:
     """Every document of ``collection`` ranked for ``query`` (nearest first), on the query's sensors."""
     fs = collection.feature_set
-    if fs not in query.sequences:
-        why = query.skipped.get(fs, "not computed")
-        raise MotionFileError(query.name, f"has no {fs} features ({why}); choose another feature set")
+    sequence = query_sequence(query, fs)
     if query.all_sensors:
         documents = collection.dtw_library
     else:
         documents = [document_columns(query, fs, doc) for doc in collection.sequences]
-    return rank(query.sequences[fs], documents, k=len(collection))
+    return rank(sequence, documents, k=len(collection))
+
+
+def made_query(state, query: Query | None, make: tuple) -> Query:
+    """``query``, or when it is not cached the query ``make`` = (function, *args) makes (worker)."""
+    if query is not None:
+        return query
+    fn, *args = make
+    return fn(state, *args)
 
 
 def search_worker(state, query: Query | None, make: tuple, collection) -> tuple[Query, Ranking]:
-    """Worker: make the query (``make`` = (function, *args)) unless it is cached, then rank ``collection``."""
-    if query is None:
-        fn, *args = make
-        query = fn(state, *args)
+    """Worker: make the query unless it is cached (:func:`made_query`), then rank ``collection``."""
+    query = made_query(state, query, make)
     return query, rank_query(state, query, collection)
 
 
