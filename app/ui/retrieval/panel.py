@@ -2,10 +2,11 @@
 
 * Library: open one, or build one from a folder (progress bar, cancel; files
   that could not be read are listed): :class:`~app.ui.retrieval.library.LibraryBox`.
-* Query: the current file, the time range selected in the plots (a region
-  item the panel draws on the window's pitch plot through the plots' overlay API), or the last live recording.
-  Its feature sequences are computed once; the feature-set selector only
-  re-ranks (one search on the prepared library).
+* Query: the current file, the time range selected in the plots, the last
+  live recording or the real units drawn over the file
+  (:class:`~app.ui.retrieval.query_source.QuerySource`).  Its feature
+  sequences are computed once; the feature-set selector only re-ranks (one
+  search on the prepared library).
 * The ranked table, filtered by class or actor; selecting a row aligns the
   hit with the query and plays both in the paired view.
 * Or, with "Find: excerpts", the k best excerpts of the library's (long) takes
@@ -28,7 +29,7 @@ from pathlib import Path
 
 import pyqtgraph as pg
 from PySide6.QtCore import Signal
-from PySide6.QtWidgets import QCheckBox, QComboBox, QFormLayout, QHBoxLayout, QLabel, QPushButton, QVBoxLayout, QWidget
+from PySide6.QtWidgets import QComboBox, QFormLayout, QHBoxLayout, QLabel, QPushButton, QVBoxLayout, QWidget
 
 from app.core.features import FEATURE_SETS
 from app.state.retrieval import search as rs
@@ -36,11 +37,9 @@ from app.state.retrieval.model import Results, RetrievalState
 from app.state.retrieval.pairs import prepare_pair
 from app.ui.retrieval.excerpt_mode import ExcerptMode
 from app.ui.retrieval.library import LibraryBox
+from app.ui.retrieval.query_source import QuerySource, QueryUnavailable
 from app.ui.retrieval.table import ALL, RankedTable
 from app.ui.workers.tasks import TaskRunner
-
-SOURCES = {"current": "the current file", "range": "time range selected in the plots",
-           "recording": "the last live recording", "measured": "the real units drawn over the file"}
 
 
 class RetrievalPanel(ExcerptMode, QWidget):
@@ -68,24 +67,14 @@ class RetrievalPanel(ExcerptMode, QWidget):
         self._query_key = None
         self.ranking = None
         self.errors: list[str] = []
-        self.region: pg.LinearRegionItem | None = None
         self._build_widgets()
-        session.motionChanged.connect(self._on_session_motion)
 
     def _build_widgets(self) -> None:
-        self.source_box = QComboBox()
-        for key, text in SOURCES.items():
-            self.source_box.addItem(text, key)
-        self.source_box.currentIndexChanged.connect(self._on_source_changed)
-        self.auto_box = QCheckBox("search when a recording stops")
-        self.auto_box.setChecked(True)
-        self.level_box = QCheckBox("level real units by their mean gravity")
-        self.level_box.setToolTip("Turn each real unit into the library's sensor frame from its mean gravity "
-                                  "direction (units strapped on in any orientation); the turn about the "
-                                  "vertical stays unknown")
-        self.level_box.setChecked(True)
-        self.level_box.setVisible(False)  # only for the real-units source
-        self.level_box.toggled.connect(lambda _on: setattr(self, "_query_key", None))
+        self.query_source = QuerySource(self.session, self.plots, self)
+        self.query_source.stale.connect(self._forget_query)
+        # the source rows under the names the panel always had (tests, scripts)
+        self.source_box, self.auto_box = self.query_source.source_box, self.query_source.auto_box
+        self.level_box = self.query_source.level_box
         self.feature_box = QComboBox()
         self.feature_box.setSizeAdjustPolicy(QComboBox.SizeAdjustPolicy.AdjustToMinimumContentsLengthWithIcon)
         self.feature_box.setMinimumContentsLength(10)  # long set names elide; the view keeps its width
@@ -110,9 +99,7 @@ class RetrievalPanel(ExcerptMode, QWidget):
         filters.addWidget(self.class_box, 1)
         filters.addWidget(self.actor_box, 1)
         form = QFormLayout()
-        form.addRow("Query:", self.source_box)
-        form.addRow("", self.auto_box)
-        form.addRow("", self.level_box)
+        self.query_source.add_rows(form)
         form.addRow("Features:", self.feature_box)
         form.addRow("Find:", self.mode_box)
         form.addRow("Filter:", filters)
@@ -176,46 +163,30 @@ class RetrievalPanel(ExcerptMode, QWidget):
     # -- query and ranking ----------------------------------------------------------------------
     @property
     def source(self) -> str:
-        return self.source_box.currentData()
+        return self.query_source.source
+
+    @property
+    def region(self) -> pg.LinearRegionItem | None:
+        """The query's time range item on the pitch plot (None until "range" is first chosen)."""
+        return self.query_source.region
 
     @property
     def feature_set(self) -> str:
         return self.feature_box.currentData()
 
     def set_source(self, key: str) -> None:
-        self.source_box.setCurrentIndex(list(SOURCES).index(key))
-
-    def _on_source_changed(self, _index: int) -> None:
-        if self.source == "range" and self.region is None and self.plots is not None:
-            doc = self.session.document
-            end = doc.n_frames / doc.rate if doc else 1.0
-            self.region = pg.LinearRegionItem(values=(0.25 * end, 0.5 * end), brush=pg.mkBrush(80, 160, 80, 50))
-            self.region.setZValue(-5)
-            self.plots.add_overlay("query range", self.region, "pitch")
-        if self.region is not None:
-            self.region.setVisible(self.source == "range")
-        self.level_box.setVisible(self.source == "measured")
+        self.query_source.set_source(key)
 
     def set_range(self, start_s: float, stop_s: float) -> None:
         """Select the query's time range (seconds) as if dragged in the plots."""
-        self.set_source("range")
-        if self.region is not None:
-            self.region.setRegion((start_s, stop_s))
-
-    def _range_frames(self) -> tuple[int, int] | None:
-        if self.region is None:
-            return None
-        rate = self.session.rate
-        lo, hi = self.region.getRegion()
-        return round(lo * rate), round(hi * rate) + 1
+        self.query_source.set_range(start_s, stop_s)
 
     def set_last_recording(self, folder: str) -> None:
         """A recording stopped: make it the query (and search, if asked and a library is open)."""
         self.state.set_last_recording(folder)
 
-    def _on_session_motion(self) -> None:
-        if self.source in ("current", "range"):
-            self._query_key = None
+    def _forget_query(self) -> None:
+        self._query_key = None
 
     def search(self) -> None:
         """Rank the library for the chosen query and feature set (off the GUI thread)."""
@@ -224,27 +195,10 @@ class RetrievalPanel(ExcerptMode, QWidget):
         collection = self.opened.collections.get(self.feature_set)
         if collection is None:
             return self._error(f"{self.opened.folder}: no document has the {self.feature_set} features")
-        rate = self.opened.library.rate
-        doc = self.session.document
-        if self.source == "recording":
-            if not self.last_recording:
-                return self._error("no live recording yet: record one in the capture panel")
-            key, what = ("recording", self.last_recording), self.last_recording
-            make = (rs.query_from_path, self.last_recording, rate)
-        elif self.source == "measured":
-            overlay = self.session.overlay
-            if doc is None or overlay is None:
-                return self._error("open an Xsens recording beside the take first (File ▸ Open Xsens folder "
-                                   "beside…); its real units are the query")
-            level = self.level_box.isChecked()
-            key, what = ("measured", id(overlay), level), str(overlay.recording.provenance.source)
-            make = (rs.query_of_units, overlay.recording, str(doc.path), rate, level)
-        else:
-            if doc is None:
-                return self._error("open a file first; it is the query")
-            frames = self._range_frames() if self.source == "range" else None
-            key, what = (self.source, id(doc), frames), str(doc.path)
-            make = (rs.query_of_document, doc, frames, rate)
+        try:
+            key, what, make = self.query_source.spec(self.opened.library.rate, self.last_recording)
+        except QueryUnavailable as error:
+            return self._error(str(error))
         query = self.query if key == self._query_key else None
         if self.mode == "excerpts":
             return self.search_excerpts(query, make, collection, key, what)

@@ -1,0 +1,140 @@
+"""Where the retrieval panel's query comes from: the shown file, a time range of it, a recording or real units.
+
+:class:`QuerySource` owns the "Query:" rows of the retrieval panel (the source
+selector, "search when a recording stops", "level real units…") and the time
+range item it draws on the window's pitch plot through the plots' overlay API
+(:meth:`~app.ui.plots.panel.PlotsPanel.add_overlay`).  It turns the chosen
+source into what :func:`app.state.retrieval.search.search_worker` needs to make
+the query off the GUI thread (:meth:`QuerySource.spec`), and says when a cached
+query no longer matches what the source would give (``stale``): another motion
+shown for "current"/"range", levelling switched for "measured".  The panel
+(:mod:`app.ui.retrieval.panel`) keeps the cache and runs the search.
+"""
+
+from __future__ import annotations
+
+import pyqtgraph as pg
+from PySide6.QtCore import QObject, Signal
+from PySide6.QtWidgets import QCheckBox, QComboBox, QFormLayout
+
+from app.state.retrieval import search as rs
+
+SOURCES = {"current": "the current file", "range": "time range selected in the plots",
+           "recording": "the last live recording", "measured": "the real units drawn over the file"}
+
+
+class QueryUnavailable(Exception):
+    """The chosen source cannot give a query now; the message says what to do (shown in the status line)."""
+
+
+class QuerySource(QObject):
+    """The query's source rows of one retrieval panel.
+
+    Parameters
+    ----------
+    session
+        The window's :class:`~app.ui.session.Session` (its document, overlay and rate).
+    plots
+        The window's plots panel (for the time range item), or None (no "range" item is drawn).
+    parent
+        The owning Qt object (the panel).
+    """
+
+    stale = Signal()  # a query made earlier from this source would differ now
+
+    def __init__(self, session, plots=None, parent: QObject | None = None):
+        super().__init__(parent)
+        self.session, self.plots = session, plots
+        self.region: pg.LinearRegionItem | None = None  # drawn when "range" is first chosen
+        self.source_box = QComboBox()
+        for key, text in SOURCES.items():
+            self.source_box.addItem(text, key)
+        self.source_box.currentIndexChanged.connect(self._on_source_changed)
+        self.auto_box = QCheckBox("search when a recording stops")
+        self.auto_box.setChecked(True)
+        self.level_box = QCheckBox("level real units by their mean gravity")
+        self.level_box.setToolTip("Turn each real unit into the library's sensor frame from its mean gravity "
+                                  "direction (units strapped on in any orientation); the turn about the "
+                                  "vertical stays unknown")
+        self.level_box.setChecked(True)
+        self.level_box.setVisible(False)  # only for the real-units source
+        self.level_box.toggled.connect(lambda _on: self.stale.emit())
+        session.motionChanged.connect(self._on_session_motion)
+
+    def add_rows(self, form: QFormLayout) -> None:
+        """Put the source rows into the panel's form (one form: the labels line up with the panel's own rows)."""
+        form.addRow("Query:", self.source_box)
+        form.addRow("", self.auto_box)
+        form.addRow("", self.level_box)
+
+    @property
+    def source(self) -> str:
+        """The chosen source: a key of :data:`SOURCES`."""
+        return self.source_box.currentData()
+
+    def set_source(self, key: str) -> None:
+        self.source_box.setCurrentIndex(list(SOURCES).index(key))
+
+    def set_range(self, start_s: float, stop_s: float) -> None:
+        """Select the query's time range (seconds) as if dragged in the plots."""
+        self.set_source("range")
+        if self.region is not None:
+            self.region.setRegion((start_s, stop_s))
+
+    def _on_source_changed(self, _index: int) -> None:
+        if self.source == "range" and self.region is None and self.plots is not None:
+            doc = self.session.document
+            end = doc.n_frames / doc.rate if doc else 1.0
+            self.region = pg.LinearRegionItem(values=(0.25 * end, 0.5 * end), brush=pg.mkBrush(80, 160, 80, 50))
+            self.region.setZValue(-5)
+            self.plots.add_overlay("query range", self.region, "pitch")
+        if self.region is not None:
+            self.region.setVisible(self.source == "range")
+        self.level_box.setVisible(self.source == "measured")
+
+    def _on_session_motion(self) -> None:
+        if self.source in ("current", "range"):
+            self.stale.emit()
+
+    def _range_frames(self) -> tuple[int, int] | None:
+        """The selected range as frames ``(start, stop)`` of the shown motion (stop exclusive), or None."""
+        if self.region is None:
+            return None
+        rate = self.session.rate
+        lo, hi = self.region.getRegion()
+        return round(lo * rate), round(hi * rate) + 1
+
+    def spec(self, rate: float, last_recording: str | None) -> tuple[tuple, str, tuple]:
+        """What makes the query of the chosen source, at the library's ``rate`` (Hz).
+
+        Returns
+        -------
+        key : tuple
+            Names the query: equal keys make equal queries (the panel's cache key).
+        what : str
+            The file or folder the query comes from (named in a worker's error).
+        make : tuple
+            ``(function, *args)`` that makes the :class:`~app.state.retrieval.search.Query`.
+
+        Raises
+        ------
+        QueryUnavailable
+            Nothing to make the query from (no file, recording or real units yet).
+        """
+        doc = self.session.document
+        if self.source == "recording":
+            if not last_recording:
+                raise QueryUnavailable("no live recording yet: record one in the capture panel")
+            return ("recording", last_recording), last_recording, (rs.query_from_path, last_recording, rate)
+        if self.source == "measured":
+            overlay = self.session.overlay
+            if doc is None or overlay is None:
+                raise QueryUnavailable("open an Xsens recording beside the take first (File ▸ Open Xsens folder "
+                                       "beside…); its real units are the query")
+            level = self.level_box.isChecked()
+            return (("measured", id(overlay), level), str(overlay.recording.provenance.source),
+                    (rs.query_of_units, overlay.recording, str(doc.path), rate, level))
+        if doc is None:
+            raise QueryUnavailable("open a file first; it is the query")
+        frames = self._range_frames() if self.source == "range" else None
+        return (self.source, id(doc), frames), str(doc.path), (rs.query_of_document, doc, frames, rate)
