@@ -18,16 +18,17 @@ Everything that blocks on the port or the disk runs in the panel's
 with a message naming it, and a recording still writes everything received.
 Body places (device id → place) come from what was last chosen for the same
 devices, else the demo device's mapping or the bus order, and are edited in
-"Body places…" (:class:`~app.ui.capture.places.PlacesDialog`).
+"Body places…" (:class:`~app.ui.capture.places.PlacesDialog`).  The device
+text, counters, the take's files and the message line are
+:class:`~app.ui.capture.status.CaptureStatus`.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from PySide6.QtCore import Qt, Signal
-from PySide6.QtWidgets import (QCheckBox, QHBoxLayout, QLabel, QPlainTextEdit, QPushButton, QScrollArea, QSizePolicy,
-                               QVBoxLayout, QWidget)
+from PySide6.QtCore import Signal
+from PySide6.QtWidgets import QCheckBox, QHBoxLayout, QPushButton, QVBoxLayout, QWidget
 
 from app.io.device_mapping import valid_mapping
 from app.state.capture import device as dev
@@ -39,13 +40,12 @@ from app.ui.capture.live_ranking import LiveTabs
 from app.ui.capture.places import PlacesDialog
 from app.ui.capture.plots import LivePlots
 from app.ui.capture.preview import LivePreview
+from app.ui.capture.status import CaptureStatus
 from app.ui.settings import app_settings, saved_places
 from app.ui.workers.tasks import TaskRunner
 
 
 PANEL_WIDTH_PX = 400  # the dock keeps this width in every state (its content needs 379 px plus the scroll bar)
-FILES_HEIGHT_PX = 96
-INFO_HEIGHT_PX = 80  # device ids of five MTx; more scroll (at 1280x720 the plots need the height)
 LIVE_MIN_HEIGHT_PX = 280  # plots or ranking: the scroll area scrolls rather than squeezing them
 
 
@@ -80,26 +80,11 @@ class CapturePanel(PlacesMixin, QWidget):
         buttons = QHBoxLayout()
         for button in (self.connect_button, self.record_button, self.stop_button, self.places_button):
             buttons.addWidget(button)
-        self.info_text = QPlainTextEdit()
-        self.info_text.setReadOnly(True)
-        self.info_text.setMaximumHeight(INFO_HEIGHT_PX)
-        self.info_text.setPlaceholderText("Connect to see the device ids, product codes, firmware and body places")
-        self.counters = QLabel("not connected")
-        self.file_label = QLabel("")
-        self.file_label.setWordWrap(True)
-        self.file_label.setTextInteractionFlags(Qt.TextInteractionFlag.TextSelectableByMouse)
-        self.file_label.setAlignment(Qt.AlignmentFlag.AlignTop | Qt.AlignmentFlag.AlignLeft)
-        self.files_view = QScrollArea()  # the written files of a take scroll; they never push the panel longer
-        self.files_view.setWidget(self.file_label)
-        self.files_view.setWidgetResizable(True)
-        self.files_view.setMaximumHeight(FILES_HEIGHT_PX)
-        self.files_view.setFrameShape(QScrollArea.Shape.NoFrame)
-        self.message = QLabel("")
-        self.message.setWordWrap(True)
-        self.message.setStyleSheet("color: #a33;")
-        for label in (self.counters, self.file_label, self.message):  # long texts wrap, never widen the dock
-            label.setWordWrap(True)
-            label.setSizePolicy(QSizePolicy.Policy.Ignored, QSizePolicy.Policy.Preferred)
+        self.status_box = CaptureStatus()
+        # the status box's parts under the names the panel always had (the places mixin, tests)
+        box = self.status_box
+        self.info_text, self.counters, self.message = box.info_text, box.counters, box.message
+        self.file_label, self.files_view = box.file_label, box.files_view
         self.plots = LivePlots()
         self.live_tabs = LiveTabs(self.plots, self.model, retrieval if retrieval is not None else RetrievalState())
         self.live_tabs.setMinimumHeight(LIVE_MIN_HEIGHT_PX)
@@ -109,10 +94,7 @@ class CapturePanel(PlacesMixin, QWidget):
         layout.addWidget(self.form)
         layout.addLayout(buttons)
         layout.addWidget(self.against_box)
-        layout.addWidget(self.info_text)
-        layout.addWidget(self.counters)
-        layout.addWidget(self.files_view)
-        layout.addWidget(self.message)
+        layout.addWidget(self.status_box)
         layout.addWidget(self.live_tabs, 1)
         self.preview = LivePreview(self.plots, self.counters, view3d, self)
         self.preview.lost.connect(self._on_lost)
@@ -124,7 +106,6 @@ class CapturePanel(PlacesMixin, QWidget):
         self.places_dialog: PlacesDialog | None = None
         self.last_result = None
         self.last_recording: Path | None = None
-        self._set_files("")
         self._set_state("idle")
 
     @property
@@ -152,9 +133,7 @@ class CapturePanel(PlacesMixin, QWidget):
         self.stateChanged.emit(state)
 
     def _set_files(self, text: str) -> None:
-        """The take's files; the box takes no height while there is nothing to list."""
-        self.file_label.setText(text)
-        self.files_view.setVisible(bool(text))
+        self.status_box.set_files(text)
 
     def _fail(self, message: str) -> None:
         self.message.setText(message)
