@@ -12,6 +12,8 @@ what to do instead of showing empty axes.
 Curves are created once per document and only get new data when the sensor or
 the overlay changes; during playback only the cursors move, and a move repaints
 only the strips they leave and enter, from cached pixmaps of the curves and axes.
+The plots, legends, curves and cursors are made once by
+:func:`app.ui.plots.grid.build_grid`; this module shows the session in them.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ from PySide6.QtCore import Qt
 from PySide6.QtWidgets import QComboBox, QGraphicsItem, QHBoxLayout, QLabel, QStackedWidget, QVBoxLayout, QWidget
 
 from app.state.signals import SensorSignals
+from app.ui.plots.grid import build_grid
 from app.ui.plots.live import LIVE_WINDOW_S, LiveCurves
 from app.ui.plots.spec import PLOTS
 from app.ui.session import Session
@@ -31,19 +34,10 @@ __all__ = ["LIVE_WINDOW_S", "PLOTS", "PlotsPanel"]
 pg.setConfigOptions(antialias=False, background="w", foreground="#222")
 
 GAP_BRUSH = pg.mkBrush(220, 60, 60, 45)
-AXIS_WIDTH_PX = 62
 LEGEND_MARGIN_PX = 24  # the layout's and the legend's own margins around a row of entries
 MAX_GAP_SPANS = 300  # beyond this the shading is noise; the longest spans are kept
 EMPTY_TEXT = ("No file is open.\n\nOpen a C3D, ASF/AMC or Xsens file (File ▸ Open, or drop it on the window) "
               "to plot its sensors' pitch, roll and acceleration here.")
-
-
-class FrameCursor(pg.InfiniteLine):
-    """The frame cursor of a plot.  It is added with ``ignoreBounds``, so its moves cannot change the plot's
-    range; telling the view box anyway made every frame change recompute the auto-range over all curves."""
-
-    def informViewBoundsChanged(self) -> None:  # noqa: N802 - pyqtgraph override
-        pass
 
 
 def _values(signals: SensorSignals, field: str, column: int | None) -> np.ndarray:
@@ -75,71 +69,20 @@ class PlotsPanel(LiveCurves, QWidget):
         layout.setContentsMargins(2, 2, 2, 2)
         layout.addLayout(header)
         layout.addWidget(self.stack, 1)
-        self.plots: dict[str, pg.PlotItem] = {}
-        self.legends: dict[str, pg.LegendItem] = {}
+        grid = build_grid(self.graphics)
+        self.plots, self.legends, self.curves, self.cursors = grid.plots, grid.legends, grid.curves, grid.cursors
+        for cursor in self.cursors:
+            cursor.sigPositionChanged.connect(self._on_cursor_moved)
         self._names = ("virtual", "measured")  # what the document's own curves and the overlay's are
         self.live = False  # following a connected device's stream (app.ui.plots.live) instead of the file
-        self.cursors: list[pg.InfiniteLine] = []
-        self.curves: dict[tuple[str, str], pg.PlotDataItem] = {}
         self._gaps: list[pg.LinearRegionItem] = []
         self._syncing = False
         self._overlay_in_legend = None  # None: the legends are not filled yet
         self._overlays: dict[str, tuple[str, QGraphicsItem]] = {}
-        self._build_plots()
         session.motionChanged.connect(self._on_session_motion)
         session.sensorChanged.connect(self._on_session_sensor)
         session.measuredChanged.connect(self._refresh_curves)
         session.frameChanged.connect(self._on_session_frame)
-
-    def _build_plots(self) -> None:
-        first = None
-        for row, (key, title, unit, curves) in enumerate(PLOTS):
-            # No plot title: titles are LabelItems inside the layout, and twice a test run stalled in a
-            # LabelItem resize loop; the axis label carries the name instead.
-            # a row above the plot, never on the curves; 7 pt so that the six acceleration entries fit
-            # 1280x720 in one row; where they do not, _fit_legends puts the overlay's in a second row
-            legend = pg.LegendItem(colCount=2 * len(curves), labelTextSize="7pt", verSpacing=-6, horSpacing=6)
-            self.graphics.addItem(legend, row=2 * row, col=0)
-            self.legends[key] = legend
-            plot = self.graphics.addPlot(row=2 * row + 1, col=0)
-            plot.setLabel("left", f"{title} ({unit})")
-            # A fixed axis width: with X-linked views, tick labels of changing width resized the views,
-            # which re-ranged the linked ones, and so on; that repaint loop held the GIL and starved the
-            # loader threads (seen as a stalled load in the tests).  It also aligns the three plots.
-            plot.getAxis("left").setWidth(AXIS_WIDTH_PX)
-            plot.showGrid(x=True, y=True, alpha=0.25)
-            plot.setDownsampling(auto=True, mode="peak")
-            plot.setClipToView(True)
-            if first is None:
-                first = plot
-            else:
-                plot.setXLink(first)
-            bottom = plot.getAxis("bottom")
-            bottom.enableAutoSIPrefix(False)  # seconds on every linked plot, whatever the range
-            plot.getAxis("left").enableAutoSIPrefix(False)  # degrees and m/s², never "(x0.001)"
-            if row == len(PLOTS) - 1:
-                plot.setLabel("bottom", "time (s)")
-            for field, column, name, colour, dark in curves:
-                for source, colour_of, style in (("virtual", colour, Qt.PenStyle.SolidLine),
-                                                 ("measured", dark, Qt.PenStyle.DashLine)):
-                    pen = pg.mkPen(colour_of, width=1.6 if source == "virtual" else 1.3, style=style)
-                    # "virtual" is the document's own curve, "measured" the overlay's (listed only while shown)
-                    curve = plot.plot([], [], pen=pen)
-                    curve.opts["name"] = name
-                    # Cached as a pixmap: a moving cursor then repaints from the cache, not the whole path.
-                    curve.curve.setCacheMode(QGraphicsItem.CacheMode.DeviceCoordinateCache)
-                    self.curves[(key, f"{field}{column}{source}")] = curve
-            for side in ("left", "bottom"):
-                # Cached as pixmaps: the axes draw the grid over the whole plot, so without a cache every
-                # cursor move replayed all ticks and grid lines of six axes (~10 ms a frame, llvmpipe host).
-                plot.getAxis(side).setCacheMode(QGraphicsItem.CacheMode.DeviceCoordinateCache)
-            cursor = FrameCursor(pos=0.0, angle=90, movable=True, pen=pg.mkPen("#444", width=1.5),
-                                     hoverPen=pg.mkPen("#ff8c00", width=3))
-            cursor.setZValue(20)
-            cursor.sigPositionChanged.connect(self._on_cursor_moved)
-            plot.addItem(cursor, ignoreBounds=True)
-            self.cursors.append(cursor)
-            self.plots[key] = plot
 
     # -- session -> view ------------------------------------------------------------------------
     def _on_session_motion(self) -> None:
