@@ -1,5 +1,6 @@
 """The motion library on disk: labels, catalog + store round trip, re-indexing."""
 
+import sqlite3
 from pathlib import Path
 
 import numpy as np
@@ -9,6 +10,7 @@ from app.core.demo import generate_clip
 from app.io.c3d import write_c3d
 from app.io.errors import MotionFileError
 from app.io.library import Catalog, MotionLibrary, discover, index_folder, parse_labels
+from app.io.library.catalog import CATALOG_NAME, CatalogDamaged
 from app.io.library.extract import file_features
 
 CLASSES = ("squat", "jumping_jack", "rotate_arms")
@@ -137,3 +139,50 @@ def test_discover_treats_a_folder_of_xsens_exports_as_one_trial(tmp_path, clips)
     (trial / "notes.txt").write_text("hello")
     assert discover(tmp_path).count(trial) == 1
     assert all(p.suffix == ".c3d" for p in discover(clips))
+
+
+def _break_meta_index(catalog: Path) -> None:
+    """Change the key 'rate' in the meta table's index page only (to 'ratf': the page stays well formed
+    and in order), so the index disagrees with its table."""
+    db = sqlite3.connect(catalog)
+    root = db.execute("SELECT rootpage FROM sqlite_master WHERE name = 'sqlite_autoindex_meta_1'").fetchone()[0]
+    size = db.execute("PRAGMA page_size").fetchone()[0]
+    db.close()
+    data = bytearray(catalog.read_bytes())
+    start = (root - 1) * size + data[(root - 1) * size:root * size].index(b"rate")
+    data[start:start + 4] = b"ratf"
+    catalog.write_bytes(bytes(data))
+
+
+def test_an_index_that_disagrees_with_its_table_misleads_no_reader_and_the_writer_rebuilds(clips, tmp_path):
+    lib = tmp_path / "lib"
+    index_folder(clips, lib)
+    before = MotionLibrary(lib)
+    _break_meta_index(lib / CATALOG_NAME)
+    db = sqlite3.connect(lib / CATALOG_NAME)
+    assert db.execute("PRAGMA quick_check").fetchone()[0] == "ok"  # what the reader's check sees
+    assert db.execute("PRAGMA integrity_check").fetchone()[0] != "ok"  # what the writer's check sees
+    assert db.execute("SELECT value FROM meta WHERE key = 'rate'").fetchone() is None  # a lookup by the index
+    db.close()
+    after = MotionLibrary(lib)  # reads the tables, never the index
+    assert after.rate == before.rate and after.documents == before.documents
+    with pytest.raises(CatalogDamaged, match="integrity check failed"):
+        Catalog(lib)
+    report = index_folder(clips, lib)
+    assert "integrity check failed" in report.repaired and len(MotionLibrary(lib).documents) == 6
+
+
+def test_a_reader_writes_nothing_and_opens_while_a_writer_holds_the_write_lock(clips, tmp_path):
+    lib = tmp_path / "lib"
+    index_folder(clips, lib)
+    catalog = lib / CATALOG_NAME
+    content = catalog.read_bytes()
+    writer = sqlite3.connect(catalog, timeout=0)
+    writer.execute("BEGIN IMMEDIATE")  # the write lock an index run holds while it commits
+    try:
+        library = MotionLibrary(lib)  # a reader that wrote (even a no-op) would wait, then fail as locked
+    finally:
+        writer.rollback()
+        writer.close()
+    assert len(library.documents) == 6 and len(library.features("ghat")) == 6
+    assert catalog.read_bytes() == content

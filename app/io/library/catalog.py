@@ -97,7 +97,12 @@ class Catalog:
     Parameters
     ----------
     folder : path
-        The library folder (created if missing).
+        The library folder (created if missing, unless ``reader``).
+    reader : bool
+        Open to read only: the schema is not created and nothing is written (no write lock is taken;
+        SQLite still rolls back what a killed writer left in its journal).  The check is then
+        :meth:`check` ``full=False``, and the reader must read every table it uses inside its own damage
+        handling (:class:`~app.io.library.library.MotionLibrary` reads them all at once).
 
     Raises
     ------
@@ -105,30 +110,43 @@ class Catalog:
         The file exists but is not a readable catalog.
     """
 
-    def __init__(self, folder: str | Path):
+    def __init__(self, folder: str | Path, *, reader: bool = False):
         self.folder = Path(folder)
-        self.folder.mkdir(parents=True, exist_ok=True)
+        if not reader:
+            self.folder.mkdir(parents=True, exist_ok=True)
         self._db = sqlite3.connect(self.folder / CATALOG_NAME)
         try:
             self._db.execute("PRAGMA foreign_keys = ON")
-            with self._db:
-                self._db.executescript(_SCHEMA)
-                self._db.execute("INSERT OR IGNORE INTO meta VALUES ('schema', ?)", (SCHEMA_VERSION,))
-                self._db.execute("INSERT OR IGNORE INTO meta VALUES ('generation', '0')")
-            self.check()
+            if not reader:
+                with self._db:
+                    self._db.executescript(_SCHEMA)
+                    self._db.execute("INSERT OR IGNORE INTO meta VALUES ('schema', ?)", (SCHEMA_VERSION,))
+                    self._db.execute("INSERT OR IGNORE INTO meta VALUES ('generation', '0')")
+            self.check(full=not reader)
         except (sqlite3.DatabaseError, CatalogDamaged, UnicodeDecodeError) as exc:  # bytes changed in text
             self._db.close()
             raise CatalogDamaged(f"{CATALOG_NAME} cannot be read ({str(exc)[:80]})") from None
 
-    def check(self) -> None:
-        """Read every table once and check the meta values, so damage shows here and not in the
-        middle of a query: :class:`CatalogDamaged` or :class:`sqlite3.DatabaseError`."""
-        status = self._db.execute("PRAGMA integrity_check").fetchone()
+    def check(self, full: bool = True) -> None:
+        """Check the file and the meta values, so damage shows here and not in the middle of a query or
+        a write: :class:`CatalogDamaged` or :class:`sqlite3.DatabaseError`.
+
+        ``full`` (a writer, before it changes the file): SQLite's ``integrity_check`` (every page, and
+        every index against its table: a damaged index was met only while writing) and every table read
+        once.  Otherwise (a reader): ``quick_check``, the same page checks without comparing indexes
+        with their tables (linear in the file's size instead of N log N; 2.5x faster on a catalog of
+        10,000 documents).  That comparison is not needed to read: every read here scans the table
+        itself, never an index (``NOT INDEXED``), so an index that disagrees with its table cannot
+        mislead a reader, and a table SQLite cannot read fails inside the reader's damage handling.
+        """
+        pragma = "integrity_check" if full else "quick_check"
+        status = self._db.execute(f"PRAGMA {pragma}").fetchone()
         if not status or status[0] != "ok":
             raise CatalogDamaged(f"integrity check failed: {str(status and status[0])[:60]}")
-        self.documents()
-        for table in ("segments", "failures"):
-            self._db.execute(f"SELECT * FROM {table}").fetchall()
+        if full:
+            self.documents()
+            for table in ("segments", "failures"):
+                self._db.execute(f"SELECT * FROM {table}").fetchall()
         rate, generation = self.get("rate"), self.get("generation", "0")
         try:
             if rate is not None and not (0 < float(rate) < float("inf")):
@@ -149,7 +167,7 @@ class Catalog:
 
     # -- meta ---------------------------------------------------------------------------------------------
     def get(self, key: str, default: str | None = None) -> str | None:
-        row = self._db.execute("SELECT value FROM meta WHERE key = ?", (key,)).fetchone()
+        row = self._db.execute("SELECT value FROM meta NOT INDEXED WHERE key = ?", (key,)).fetchone()
         return default if row is None else row[0]
 
     @property
@@ -165,12 +183,13 @@ class Catalog:
     # -- documents ----------------------------------------------------------------------------------------
     def documents(self) -> list[DocumentRecord]:
         """Every document, in id order (the order of the feature store)."""
-        rows = self._db.execute(f"SELECT {', '.join(_DOC_COLUMNS)}, id FROM documents ORDER BY id")
+        rows = self._db.execute(f"SELECT {', '.join(_DOC_COLUMNS)}, id FROM documents NOT INDEXED ORDER BY id")
         return [DocumentRecord(*row) for row in rows]
 
     def segments(self, feature_set: str) -> dict[int, tuple[int, int]]:
         """Document id -> ``(start, stop)`` rows in the store of ``feature_set``."""
-        rows = self._db.execute("SELECT doc_id, start, stop FROM segments WHERE feature_set = ?", (feature_set,))
+        rows = self._db.execute("SELECT doc_id, start, stop FROM segments NOT INDEXED WHERE feature_set = ?",
+                                (feature_set,))
         return {doc: (start, stop) for doc, start, stop in rows}
 
     def feature_sets(self) -> list[str]:
@@ -179,7 +198,7 @@ class Catalog:
     def failures(self) -> dict[str, tuple[str, str]]:
         """Path -> ``(content_hash, problem)`` of files that could not be indexed."""
         return {p: (h, problem) for p, h, problem in self._db.execute("SELECT path, content_hash, problem "
-                                                                       "FROM failures ORDER BY path")}
+                                                                       "FROM failures NOT INDEXED ORDER BY path")}
 
     def commit_generation(self, rate: float, generation: int, documents: list[DocumentRecord],
                           segments: list[dict[str, tuple[int, int]]], failures: dict[str, tuple[str, str]],

@@ -85,7 +85,9 @@ class MotionLibrary:
             raise MotionFileError(self.folder, "is not a motion library (no catalog.sqlite); "
                                                "make one with: xmodal index DIR --out LIB")
         try:
-            with Catalog(self.folder) as catalog:
+            # every table is read here, once, so damage the reader's quick check leaves to the reads
+            # shows now, inside this handler, and not in the middle of a query
+            with Catalog(self.folder, reader=True) as catalog:
                 self.rate = catalog.rate
                 self.generation = catalog.generation
                 self.documents: list[DocumentRecord] = catalog.documents()
@@ -105,7 +107,9 @@ class MotionLibrary:
         if not records:
             return FeatureCollection(feature_set, [], [], self.rate)
         try:
-            store = open_feature_file(self.folder, feature_set, self.generation)
+            # a plain ndarray over the mapped pages: a slice of a np.memmap costs 15x more (3 us against
+            # 0.2 us, its __array_finalize__), 0.1 s for the 30,000 slices of a library of 10,000 documents
+            store = open_feature_file(self.folder, feature_set, self.generation).view(np.ndarray)
         except (OSError, ValueError) as exc:
             raise MotionFileError(self.folder, damaged(str(exc))) from None
         sequences = [store[segments[d.id][0]:segments[d.id][1]] for d in records]
