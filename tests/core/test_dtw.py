@@ -180,3 +180,29 @@ def test_stale_kernel_caches_are_dropped_when_any_dtw_source_changes(tmp_path, m
     assert dtw_cache.drop_stale_caches() == 0  # same sources: the cache stays
     (cache / "dtw-sources.sha256").write_text("something else")
     assert dtw_cache.drop_stale_caches() == 1
+
+
+def test_an_edit_drops_the_caches_of_the_modules_that_import_it_only(tmp_path, monkeypatch):
+    import shutil
+
+    from app.core.dtw import cache as dtw_cache
+    sources = tmp_path / "dtw"
+    shutil.copytree(dtw_cache._SOURCES, sources, ignore=shutil.ignore_patterns("__pycache__"))
+    cache = tmp_path / "cache"
+    monkeypatch.setattr(dtw_cache, "_SOURCES", sources)
+    monkeypatch.setattr(dtw_cache, "cache_folders", lambda: [cache])
+    assert dtw_cache.drop_stale_caches() == 0  # an empty folder: only the stamp is written
+    cached = ["excerpt_scan.pruned_scan-120.py311.nbi", "excerpts.greedy-40.py311.1.nbc",
+              "spring.spring_push-9.py311.nbi", "kernels.backtrack-200.py311.nbi",
+              "matrix._matrix_lanes-30.py311.2.nbc", "search.rank-1.py311.nbi",
+              "removed_module.f-1.py311.nbi"]
+    for name in cached:
+        (cache / name).write_text("cached")
+    with open(sources / "excerpt_scan.py", "a") as source:  # excerpts and spring import excerpt_scan
+        source.write("\n# an edit\n")
+    assert dtw_cache.drop_stale_caches() == 4
+    assert sorted(p.name for p in cache.glob("*.nb?")) == sorted(cached[3:6])
+    assert dtw_cache.drop_stale_caches() == 0  # the stamp holds the edited sources now
+    with open(sources / "wavefront.py", "a") as source:  # kernels imports wave, which imports wavefront
+        source.write("\n# an edit\n")
+    assert dtw_cache.drop_stale_caches() == 3 and not list(cache.glob("*.nb?"))
