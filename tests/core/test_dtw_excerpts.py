@@ -3,10 +3,12 @@
 Why the pruned result is exact: a cell is kept while its cost so far plus a
 lower bound of what the rest of any path must pay stays within ``tau``, so
 every cell of an optimal match with ``S[e] <= tau`` is kept with its exact
-value; ``tau`` only falls (the k-th greedy cost after each document), so every
-end with ``S[e] <= tau_final`` is found; and the greedy choice up to
-``tau_final`` only looks at cheaper candidates.  These tests check it against
-the brute force and the plain reference on random walks and real HDM05
+value; ``tau`` only falls, and only to upper bounds of the final k-th cost (the
+k-th greedy cost of finished documents, or the k-th of candidates kept apart by
+more than the longest match), so every end with ``S[e] <= tau_final`` is found;
+and the greedy choice up to ``tau_final`` only looks at cheaper candidates.
+These tests check it against the brute force and the plain reference
+(:func:`app.core.dtw.reference.slope_subsequence`) on random walks and real HDM05
 features, and that shards merge to the same hits.
 """
 
@@ -14,27 +16,119 @@ import numpy as np
 import pytest
 
 from app.core.dtw import reference
-from app.core.dtw.excerpts import brute_force_excerpts, find_excerpts, merge_excerpts
+from app.core.dtw.excerpt_scan import (block_boxes, dense_scan, padded_transpose, pruned_scan, query_boxes,
+                                       separated_kth)
+from app.core.dtw.excerpts import ExcerptDocuments, brute_force_excerpts, find_excerpts, merge_excerpts
 
 
 def walks(rng, lengths, d):
     return [rng.normal(size=(int(m), d)).cumsum(0) for m in lengths]
 
 
+def dense_row(q, y):
+    """Cost and start of every end from the dense kernel (inf / -1 where no match ends)."""
+    cand = np.empty((len(y) + 8, 4))
+    count = dense_scan(np.ascontiguousarray(q, dtype=float), padded_transpose(y), len(y), 0, cand, 0)
+    cost, start = np.full(len(y), np.inf), np.full(len(y), -1)
+    ends = cand[:count, 3].astype(int)
+    cost[ends], start[ends] = cand[:count, 0], cand[:count, 2]
+    return cost, start
+
+
+@pytest.mark.parametrize("seed", range(25))
+def test_dense_scan_equals_the_reference_bit_for_bit(seed):
+    rng = np.random.default_rng(seed)
+    d = int(rng.choice([1, 3, 10, 15]))  # the unrolled kernels (10, 15) and the generic loop
+    q = rng.normal(size=(int(rng.integers(1, 40)), d))
+    y = rng.normal(size=(int(rng.integers(1, 130)), d))
+    want_cost, want_start = reference.slope_subsequence(q, y)
+    cost, start = dense_row(q, y)
+    assert np.array_equal(cost, want_cost)  # inf where the reference has no match: same ends
+    finite = np.isfinite(want_cost)
+    assert np.array_equal(start[finite], want_start[finite])
+
+
+def test_the_slope_limit_holds_along_reference_paths():
+    rng = np.random.default_rng(3)
+    q, y = rng.normal(size=(30, 4)), rng.normal(size=(120, 4))
+    cost, choice = reference.slope_accumulated(reference.cost_matrix(q, y))
+    c = reference.cost_matrix(q, y)
+    for end in np.flatnonzero(np.isfinite(cost[-1])):
+        path = reference.slope_backtrack(choice, end)
+        steps = np.diff(path, axis=0)
+        assert path[0, 0] == 0 and tuple(path[-1]) == (29, end)
+        assert ((steps == [1, 1]) | (steps == [1, 0]) | (steps == [0, 1])).all(axis=1).all()
+        off_diagonal = (steps != [1, 1]).any(axis=1)
+        assert not (off_diagonal[1:] & off_diagonal[:-1]).any()  # never two off-diagonal steps in a row
+        assert np.isclose(c[path[:, 0], path[:, 1]].sum(), cost[-1, end], rtol=1e-12)
+        assert 15 <= end - path[0, 1] + 1 <= 60  # n / 2 .. 2 n document frames
+
+
+def test_an_unconstrained_match_would_be_near_empty_the_slope_limited_one_is_not():
+    # a still pose in the document matches every query frame cheaply in one frame without the limit
+    rng = np.random.default_rng(5)
+    q = rng.normal(scale=0.1, size=(40, 3))
+    y = np.concatenate([rng.normal(size=(100, 3)), np.zeros((1, 3)), rng.normal(size=(100, 3))])
+    classic_start, classic_end, _ = reference.subsequence_match(q, y)
+    assert classic_end - classic_start + 1 <= 3
+    hit = brute_force_excerpts(q, [y], 1)[0]
+    assert hit.end - hit.start + 1 >= 20
+
+
 @pytest.mark.parametrize("seed", range(30))
 def test_pruned_equals_brute_force_on_random_walks(seed):
     rng = np.random.default_rng(seed)
-    d = int(rng.integers(1, 6))
-    docs = walks(rng, rng.integers(1, 120, int(rng.integers(1, 6))), d)
-    q = rng.normal(size=(int(rng.integers(1, 15)), d)).cumsum(0)
+    d = int(rng.choice([1, 2, 5, 10, 15]))
+    docs = walks(rng, rng.integers(1, 400, int(rng.integers(1, 6))), d)
+    q = rng.normal(size=(int(rng.integers(1, 30)), d)).cumsum(0)
     k = int(rng.integers(1, 8))
     want = brute_force_excerpts(q, docs, k)
-    got, stats = find_excerpts(q, docs, k, block=int(rng.integers(1, 12)))
+    got, stats = find_excerpts(q, docs, k)
     assert got == want
-    for hit in want:  # and the brute force is the plain reference's subsequence DTW
-        assert reference.subsequence_row(q, docs[hit.document])[hit.end] == hit.cost
-        assert reference.subsequence_match(q, docs[hit.document], hit.end)[0] == hit.start
-    assert stats.cells <= stats.cells_brute_force + sum(len(x) for x in docs)
+    for hit in want:  # and the brute force is the plain reference's
+        cost, starts = reference.slope_subsequence(q, docs[hit.document])
+        assert (cost[hit.end], starts[hit.end]) == (hit.cost, hit.start)
+    assert stats.cells <= stats.cells_brute_force + 8 * len(q) * len(docs)
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_the_pruned_scan_finds_exactly_the_ends_within_tau(seed):
+    # the bound is a lower bound: for any tau, the ends found are those the reference puts at or below it
+    rng = np.random.default_rng(50 + seed)
+    d = int(rng.choice([2, 10, 15]))
+    y = walks(rng, [int(rng.integers(100, 3000))], d)[0]
+    q = y[40:40 + int(rng.integers(5, 60))] + rng.normal(scale=0.5, size=(1, d))
+    want, want_start = reference.slope_subsequence(q, y)
+    tau = float(np.quantile(want[np.isfinite(want)], rng.uniform(0.001, 0.3)))
+    ct = padded_transpose(y)
+    lo, hi = block_boxes(ct, len(y))
+    q_lo, q_hi = query_boxes(np.ascontiguousarray(q))
+    cand, stats = np.empty((len(y) + 8, 4)), np.zeros(3, dtype=np.int64)
+    count = pruned_scan(np.ascontiguousarray(q), ct, len(y), lo, hi, q_lo, q_hi, 0, 10 ** 9, np.array([tau]),
+                        1e-9, cand, 0, stats)
+    found = cand[:count]
+    ends = np.flatnonzero(want <= tau)
+    kept = found[found[:, 0] <= tau]
+    assert np.array_equal(np.sort(kept[:, 3].astype(int)), ends)
+    order = np.argsort(kept[:, 3])
+    assert np.array_equal(kept[order, 0], want[ends]) and np.array_equal(kept[order, 2], want_start[ends])
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_tau_from_candidates_kept_apart_bounds_the_final_kth_cost(seed):
+    rng = np.random.default_rng(200 + seed)
+    docs = walks(rng, rng.integers(200, 900, 3), 3)
+    q = docs[0][50:80].copy()
+    k = int(rng.integers(1, 6))
+    final = brute_force_excerpts(q, docs, k)[-1].cost
+    docs_seen = docs[:1] + [docs[1][:int(rng.integers(100, 200))]]  # an unfinished document
+    rows = []
+    for index, doc in enumerate(docs_seen):
+        cost, start = reference.slope_subsequence(q, doc)
+        ends = np.flatnonzero(np.isfinite(cost))
+        rows.append(np.column_stack([cost[ends], np.full(len(ends), index), start[ends], ends]))
+    cand = np.ascontiguousarray(np.concatenate(rows), dtype=float)
+    assert separated_kth(cand, len(cand), k, 2 * len(q) + 2) >= final
 
 
 @pytest.mark.parametrize("seed", range(6))
@@ -47,7 +141,7 @@ def test_pruning_from_the_first_document_with_the_exact_kth_cost(seed):
     q = docs[1][100:140] + rng.normal(scale=0.3, size=(40, d))
     k = int(rng.integers(2, 9))
     want = brute_force_excerpts(q, docs, k)
-    got, stats = find_excerpts(q, docs, k, block=int(rng.integers(2, 12)), tau=want[-1].cost)
+    got, stats = find_excerpts(q, ExcerptDocuments(docs), k, tau=want[-1].cost)
     assert got == want
     assert stats.cells < stats.cells_brute_force // 2
 
@@ -65,10 +159,22 @@ def test_hits_do_not_overlap_and_an_embedded_copy_is_found_first():
     assert [h.cost for h in hits] == sorted(h.cost for h in hits)
 
 
-def test_fewer_documents_frames_than_k_gives_what_exists():
+def test_documents_too_short_for_a_match_give_what_exists():
     q = np.zeros((3, 2))
-    hits, _ = find_excerpts(q, [np.ones((2, 2))], 10)
-    assert hits == brute_force_excerpts(q, [np.ones((2, 2))], 10) and len(hits) == 1
+    docs = [np.ones((2, 2)), np.ones((1, 2))]  # 3 query frames need at least 2 document frames
+    hits, _ = find_excerpts(q, docs, 10)
+    assert hits == brute_force_excerpts(q, docs, 10) and [(h.document, h.end) for h in hits] == [(0, 1)]
+
+
+def test_a_prepared_library_serves_many_queries_and_checks_dimensions():
+    rng = np.random.default_rng(8)
+    docs = walks(rng, [300, 500], 4)
+    prepared = ExcerptDocuments(docs)
+    for start in (10, 200):
+        q = docs[1][start:start + 30]
+        assert find_excerpts(q, prepared, 3)[0] == brute_force_excerpts(q, docs, 3)
+    with pytest.raises(ValueError, match="dimensions"):
+        find_excerpts(np.zeros((5, 3)), prepared, 3)
 
 
 def test_shards_merge_to_the_same_hits():
@@ -90,4 +196,5 @@ def test_real_hdm05_take_pruned_equals_brute_force(shared_data):
     want = brute_force_excerpts(q, seqs, 10)
     got, stats = find_excerpts(q, seqs, 10)
     assert got == want and (got[0].document, got[0].start, got[0].end, got[0].cost) == (0, 400, 519, 0.0)
+    assert all(60 <= h.end - h.start + 1 <= 240 for h in got)  # half to twice the query's 120 frames
     assert stats.cells < stats.cells_brute_force  # the bounds prune on real motion

@@ -1,27 +1,27 @@
-"""numba kernels of excerpt search: subsequence DTW over long documents, brute force and pruned.
+"""numba kernels of excerpt search: slope-limited subsequence DTW over long documents, dense and pruned.
 
-Subsequence DTW (Mueller, *Information Retrieval for Music and Motion*, ch. 4):
-``D(0, j) = c(0, j)`` (a match may start at any frame), then the classical
-recurrence; ``S[j] = D(n - 1, j)`` is the cost of the best match of the whole
-query ending at frame ``j``, and its start is carried along the optimal path
-(ties: diagonal, vertical, horizontal, as everywhere in :mod:`app.core.dtw`).
+Subsequence DTW (Mueller, *Information Retrieval for Music and Motion*, ch. 4)
+with Sakoe and Chiba's slope constraint P = 1: a warping path takes at most one
+horizontal or vertical step between two diagonal ones, so the n query frames
+match between about n/2 and 2n document frames (the motion at half to twice the
+query's tempo).  Without it a query can match a handful of document frames (all
+its frames on one still pose), which ranks near-empty excerpts first.  With
+``D`` the best path whose last step is diagonal and ``E`` the best of all
+(:func:`app.core.dtw.reference.slope_accumulated` is the plain definition):
+``D(i, j) = c + E(i-1, j-1)``, ``E(i, j) = c + min(E(i-1, j-1), D(i-1, j), D(i, j-1))``.
+Nothing in a row depends on the row's own ``E``, so eight columns are one SIMD
+step (:func:`app.core.dtw.excerpt_block.block_rows`).
 
-:func:`last_row` computes ``S`` and the starts of every end: the brute force.
-:func:`pruned_scan` computes the same DP column by column but keeps a cell
-only while ``D(i, j) + tail(i + 1) <= tau``, where ``tail`` is a lower bound of
-what the rest of any path must still pay (UCR suite's cumulative bound, here on
-a streaming document envelope).  Every cell on an optimal path of a match with
-``S[j] <= tau`` passes that test, so those ends come out exactly, bit for bit
-(the cell costs use the same operations in the same order as the row kernel).
-
-The tail bound comes from :func:`coarse_tails`: document frames in blocks of
-``block`` frames, each block's per-dimension min/max box (a streaming
-document envelope, as in the UCR suite's LB_Keogh), every query frame's
-distance to each box (a lower bound of every cell of that row in the block),
-and subsequence DTW run backwards on that coarse grid: what any path from a
-cell onwards must still pay, whatever its length.  A block where nothing is
-alive and no match can start below ``tau`` (LB_Kim-like: its first coarse
-row already exceeds it) is skipped whole.
+Documents are scanned block by block (8 frames), each block down its rows.
+:func:`dense_scan` computes every cell: the brute force.  :func:`pruned_scan`
+keeps a cell only while its value plus a lower bound of what the rest of any
+path still pays stays within ``tau`` (UCR suite's cumulative bound) and skips
+blocks where nothing is alive and no match can start below ``tau``; every cell
+on an optimal path of a match with ``S[j] <= tau`` passes, so those ends and
+their starts come out exactly, bit for bit.  The bound (:func:`tails`) is the
+slope-limited DP run backwards on a coarse grid: each group of 4 query frames'
+min/max box against each block's (the streaming envelopes of query and
+document), whose distance bounds every cell of the tile.
 """
 
 from __future__ import annotations
@@ -29,16 +29,19 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from app.core.dtw.excerpt_block import WIDTH, block_rows
 from app.core.dtw.kernels import FASTMATH
-from app.core.dtw.kernels import subsequence_last_row as last_row  # the brute force: one DP for both
+from app.core.dtw.kernels import subsequence_last_row as last_row  # noqa: F401  classic subsequence DTW (SPRING)
 from app.core.dtw.target import mul_add
 
-_BOUND_FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}  # bounds are compared with a slack
+#: Query frames per group of the coarse bound.
+GROUP = 4
+_BOUND_FASTMATH = {"nsz", "arcp", "contract", "reassoc"}  # bounds are compared with a slack; sqrt stays exact
 
 
 @njit(nogil=True, cache=True, fastmath=FASTMATH)
 def cell_cost(q, i, y, j):
-    """``||q[i] - y[j]||`` with the kernels' operations in their order (bit-identical to ``_row_costs``)."""
+    """``||q[i] - y[j]||`` with the kernels' operations in their order (bit-identical to the block kernel)."""
     acc = q.dtype.type(0)
     for k in range(q.shape[1]):
         diff = q[i, k] - y[j, k]
@@ -46,148 +49,223 @@ def cell_cost(q, i, y, j):
     return np.sqrt(acc)
 
 
-@njit(nogil=True, cache=True, fastmath=_BOUND_FASTMATH)
-def coarse_tails(q, y, block):
-    """Lower bounds of the rest of a match, from subsequence DTW on a coarse grid of lower-bound costs.
+def padded_transpose(y: np.ndarray) -> np.ndarray:
+    """``y`` (m, d) as (d, stride) float64 with ``stride`` a multiple of 8 frames, zeros after frame m."""
+    m, d = y.shape
+    out = np.zeros((d, max(WIDTH, -(-m // WIDTH) * WIDTH)))
+    out[:, :m] = y.T
+    return out
 
-    Document frames are grouped in blocks of ``block`` frames; ``low[i, J]``
-    is the distance of query frame ``i`` to block ``J``'s min/max box (the
-    streaming document envelope), a lower bound of every cell of row ``i`` in
-    the block.  A fine path visits the coarse cells ``(i, J)`` along a
-    monotone coarse path, each at least once, so the reverse coarse DP
-    ``R(i, J) = low[i, J] + min(R(i+1, J), R(i+1, J+1), R(i, J+1))`` (free
-    end in the last row) bounds what any path from a cell of ``(i, J)`` on pays.
 
-    Returns ``tails`` (n, n_blocks): the bound of what follows a cell of row
-    ``i`` in block ``J`` (the smallest coarse successor; 0 in the last row),
-    and ``starts`` (n_blocks,): ``R(0, J)``, the bound of any match starting in ``J``.
+#: float32 box distances are at most (d + 3) roundings of 2**-24 above the exact distance of the boxes
+#: (rounded outwards, see :func:`outward32`); scaled by this they stay below it for d < 100.
+SHRINK = 1.0 - 2.0 ** -16
+
+
+def outward32(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Boxes as float32 rounded outwards, so each float32 box holds its float64 box."""
+    lo32, hi32 = lo.astype(np.float32), hi.astype(np.float32)
+    lo32 = np.where(lo32 > lo, np.nextafter(lo32, np.float32(-np.inf)), lo32)
+    hi32 = np.where(hi32 < hi, np.nextafter(hi32, np.float32(np.inf)), hi32)
+    return np.ascontiguousarray(lo32), np.ascontiguousarray(hi32)
+
+
+def block_boxes(ct: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray]:
+    """Per-dimension min and max (d, n_blocks) float32 of each block of 8 frames of a padded document.
+
+    The documents' streaming envelope, rounded outwards (:func:`outward32`):
+    float32 halves the bound's work, and the bound has a slack anyway.
     """
-    n, d = q.shape
-    m = y.shape[0]
-    nb = (m + block - 1) // block
-    lower = np.empty((d, nb))
-    upper = np.empty((d, nb))
-    for J in range(nb):
-        j0 = J * block
-        j1 = min(m, j0 + block)
+    d = ct.shape[0]
+    nb = -(-m // WIDTH)
+    frames = np.ascontiguousarray(ct[:, :nb * WIDTH]).reshape(d, nb, WIDTH)
+    lo, hi = frames.min(axis=2), frames.max(axis=2)
+    if m % WIDTH:  # the last block holds padding: its box from its frames only
+        tail = ct[:, (nb - 1) * WIDTH:m]
+        lo[:, -1], hi[:, -1] = tail.min(axis=1), tail.max(axis=1)
+    return outward32(lo, hi)
+
+
+def query_boxes(q: np.ndarray, group: int = GROUP) -> tuple[np.ndarray, np.ndarray]:
+    """Per-dimension min and max (groups, d) float32, rounded outwards, of each group of ``group`` query frames."""
+    groups = [q[g:g + group] for g in range(0, len(q), group)]
+    return outward32(np.array([x.min(axis=0) for x in groups]), np.array([x.max(axis=0) for x in groups]))
+
+
+@njit(nogil=True, cache=True, fastmath=_BOUND_FASTMATH)
+def tails(n, q_lo, q_hi, lo, hi, J0, J1, rev, group=GROUP):
+    """Lower bounds of the rest of a path, for blocks ``[J0, J1)``: fills ``rev`` (n + 1, J1 - J0 + 1).
+
+    ``low(g, J)``: the distance between the box of query frames
+    ``[g * group, (g + 1) * group)`` and block J's box (blocks of any width >= 3 frames), a lower bound of every cell of the tile.
+    With each row represented by its first cell, which moves 0-2 columns per
+    row (so at most one block), ``R(i, J) = low(g(i), J) + min(R(i+1, J),
+    R(i+1, J+1))`` (``R(n, .) = 0``) bounds rows ``i..n-1`` of any path whose row i
+    starts in J; a cell of row i in J is followed by at least
+    ``min(R(i+1, J), R(i+1, J+1))``.  ``rev[i, J - J0] = R(i, J)``; exact for
+    ``J < J1 - n`` or when ``J1`` is the last block (the caller overlaps chunks).
+    """
+    groups, d = q_lo.shape
+    width = J1 - J0
+    low = np.zeros((groups, width), dtype=np.float32)
+    zero = np.float32(0.0)
+    for g in range(groups):
+        row = low[g]
         for k in range(d):
-            a = b = y[j0, k]
-            for j in range(j0 + 1, j1):
-                a = min(a, y[j, k])
-                b = max(b, y[j, k])
-            lower[k, J] = a
-            upper[k, J] = b
-    low = np.empty((n, nb))
-    for i in range(n):
-        row = low[i]
-        row[:] = 0.0
-        for k in range(d):
-            x = q[i, k]
-            lo_k = lower[k]
-            up_k = upper[k]
-            for J in range(nb):  # along the document's blocks: long, contiguous, vectorised
-                e = min(max(x, lo_k[J]), up_k[J]) - x  # to the nearest point of the box
-                row[J] += e * e
-        for J in range(nb):
+            a, b = q_lo[g, k], q_hi[g, k]
+            lo_k, hi_k = lo[k, J0:J1], hi[k, J0:J1]
+            for J in range(width):  # along the blocks: long, contiguous, vectorised
+                gap = max(zero, max(a - hi_k[J], lo_k[J] - b))
+                row[J] += gap * gap
+        for J in range(width):
             row[J] = np.sqrt(row[J])
-    rev = np.empty((n, nb + 1))  # a column of inf past the last block: no range tests in the loop
-    rev[:, nb] = np.inf
-    tails = np.zeros((n, nb))
-    rev[n - 1, :nb] = low[n - 1]  # the match may end in any block
-    for i in range(n - 2, -1, -1):
-        here = rev[i]
+    rev[n, :] = 0.0
+    rev[:, width] = np.inf  # past the chunk: no range tests in the loop
+    for i in range(n - 1, -1, -1):
         below = rev[i + 1]
-        tail = tails[i]
-        cost = low[i]
-        for J in range(nb - 1, -1, -1):
-            tail[J] = min(below[J], min(below[J + 1], here[J + 1]))
-            here[J] = cost[J] + tail[J]
-    return tails, rev[0, :nb].copy()
+        here = rev[i]
+        cost = low[i // group]
+        for J in range(width):
+            here[J] = cost[J] * SHRINK + min(below[J], below[J + 1])
 
 
 @njit(nogil=True, cache=True)
-def pruned_scan(q, y, doc, block, tau, slack, cand, n_cand, stats):
-    """The pruned subsequence DTW of ``q`` (n, d) in ``y`` (m, d); appends ends with ``S[j] <= tau``.
+def _emit(out_cost, out_start, j0, m, thr, doc, cand, n_cand):
+    """Append the block's ends with cost <= thr as rows (cost, doc, start, end); -1 when ``cand`` is full."""
+    for t in range(WIDTH):
+        if j0 + t < m and out_cost[t] <= thr and out_cost[t] < np.inf:  # inf: no match ends here
+            if n_cand >= cand.shape[0]:
+                return -1
+            cand[n_cand, 0] = out_cost[t]
+            cand[n_cand, 1] = doc
+            cand[n_cand, 2] = out_start[t]
+            cand[n_cand, 3] = j0 + t
+            n_cand += 1
+    return n_cand
 
-    ``cand`` (capacity, 4) float64 rows ``(cost, doc, start, end)`` from row
-    ``n_cand``; returns the new count, or ``-1`` when the buffer is full (the
-    caller grows it and calls again).  ``stats`` (3,) int64 accumulates cells
-    computed, columns visited, blocks skipped.
+
+@njit(nogil=True, cache=True)
+def dense_scan(q, ct, m, doc, cand, n_cand):
+    """Every end of ``ct`` (d, stride) appended to ``cand`` (brute force); -1 when ``cand`` is too small."""
+    n = q.shape[0]
+    last = np.full((2, n), np.inf)
+    starts = np.zeros((2, n), dtype=np.int64)
+    thresholds = np.full(n, np.inf)
+    out_cost = np.empty(WIDTH)
+    out_start = np.empty(WIDTH, dtype=np.int64)
+    for J in range((m + WIDTH - 1) // WIDTH):
+        j0 = J * WIDTH
+        block_rows(ct, j0, m, q, 0, n, n, thresholds, last, starts, out_cost, out_start)
+        n_cand = _emit(out_cost, out_start, j0, m, np.inf, doc, cand, n_cand)
+        if n_cand < 0:
+            return -1
+    return n_cand
+
+
+@njit(nogil=True, cache=True)
+def separated_kth(cand, count, k, gap):
+    """An upper bound of the final k-th cost from the candidates found so far (inf if it cannot tell yet).
+
+    Takes candidates in ascending cost whose frames are more than ``gap``
+    (>= the longest possible match) apart from every one taken in the same
+    document.  No match overlaps two of them, so the brute force's greedy
+    takes, for each, it or a distinct cheaper one that blocks it: its k-th
+    cost is at most the k-th taken here.  Valid before a document is finished.
     """
-    n, d = q.shape
-    m = y.shape[0]
-    inf = np.inf
-    thr = tau * (1.0 + slack)
-    tails, starts = coarse_tails(q, y, block)
-    prev = np.full(n, inf, dtype=q.dtype)
-    cur = np.full(n, inf, dtype=q.dtype)
-    sp = np.zeros(n, dtype=np.int64)
-    sc = np.zeros(n, dtype=np.int64)
-    lo, hi = 0, -1  # alive rows of the previous column
-    for J in range(starts.shape[0]):
-        b0 = J * block
-        b1 = min(m, b0 + block)
-        if hi < lo and starts[J] > thr:  # nothing alive and no match can start in this block
-            stats[2] += 1
-            continue
-        tail = tails[:, J]
-        for j in range(b0, b1):
+    order = np.argsort(cand[:count, 0])
+    taken = np.empty(k, dtype=np.int64)
+    got = 0
+    for idx in order:
+        doc, start, end = cand[idx, 1], cand[idx, 2], cand[idx, 3]
+        clash = False
+        for t in range(got):
+            other = taken[t]
+            if cand[other, 1] == doc and cand[other, 2] - gap <= end and start - gap <= cand[other, 3]:
+                clash = True
+                break
+        if not clash:
+            taken[got] = idx
+            got += 1
+            if got == k:
+                return cand[idx, 0]
+    return np.inf
+
+
+@njit(nogil=True, cache=True)
+def _compact(cand, count, thr):
+    """Drop the candidates above ``thr``; returns the new count."""
+    kept = 0
+    for r in range(count):
+        if cand[r, 0] <= thr:
+            cand[kept] = cand[r]
+            kept += 1
+    return kept
+
+
+#: Blocks between two updates of tau from the candidates found so far.
+TAU_EVERY = 128
+#: Blocks of the bound computed at once (its rows stay in L2); chunks overlap by n blocks.
+CHUNK = 1024
+
+
+@njit(nogil=True, cache=True)
+def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, stats):
+    """The ends of ``ct`` with cost <= ``tau[0]`` appended to ``cand``, exactly; -1 when ``cand`` is too small.
+
+    ``lo``, ``hi`` (d, n_blocks): :func:`block_boxes`; ``q_lo``, ``q_hi``:
+    :func:`query_boxes`.  ``tau`` (1,) falls during the scan to
+    :func:`separated_kth` of the candidates (those above it are dropped from
+    ``cand``).  ``stats`` (3,) int64 accumulates cells computed, blocks visited,
+    blocks skipped.
+    """
+    n = q.shape[0]
+    nb = lo.shape[1]
+    thr = tau[0] * (1.0 + slack)
+    longest = 2 * n + 2  # frames of the longest slope-limited match, with a margin
+    rev = np.empty((n + 1, CHUNK + n + 2))
+    last = np.full((2, n), np.inf)
+    starts = np.zeros((2, n), dtype=np.int64)
+    thresholds = np.empty(n)
+    out_cost = np.full(WIDTH, np.inf)
+    out_start = np.empty(WIDTH, dtype=np.int64)
+    lo_row, hi_row = n, -1  # rows alive in the column left of the block
+    for J0 in range(0, nb, CHUNK):
+        J1 = min(nb, J0 + CHUNK)
+        tails(n, q_lo, q_hi, lo, hi, J0, min(nb, J1 + n), rev)
+        for J in range(J0, J1):
+            col = J - J0
+            can_start = rev[0, col] <= thr
+            if hi_row < lo_row and not can_start:
+                stats[2] += 1
+                continue
             stats[1] += 1
-            new_lo, new_hi = n, -1
-            c0 = cell_cost(q, 0, y, j)
-            stats[0] += 1
-            if c0 + tail[0] <= thr:
-                cur[0] = c0
-                sc[0] = j
-                new_lo = new_hi = 0
-            else:
-                cur[0] = inf
-            i = 1
-            chain = cur[0]  # the row above in this column (inf when not computed)
-            if new_hi < 0:
-                i = max(1, lo)
-                if i > 1:
-                    chain = inf
-            while i < n:
-                diag = prev[i - 1] if lo <= i - 1 <= hi else inf
-                left = prev[i] if lo <= i <= hi else inf
-                up = chain
-                if diag == inf and left == inf and up == inf:
-                    if i > hi + 1:
-                        break  # below the previous column's alive rows and the chain here is dead
-                    cur[i] = inf
-                    chain = inf
-                    i += 1
-                    continue
-                if diag <= up and diag <= left:
-                    best, first = diag, sp[i - 1]
-                elif up <= left:
-                    best, first = up, sc[i - 1]
-                else:
-                    best, first = left, sp[i]
-                value = cell_cost(q, i, y, j) + best
-                stats[0] += 1
-                if value + tail[i] <= thr:
-                    cur[i] = value
-                    sc[i] = first
-                    if new_hi < 0:
-                        new_lo = i
-                    new_hi = i
-                else:
-                    cur[i] = inf
-                chain = cur[i]
-                i += 1
-            if new_hi == n - 1:
-                if n_cand >= cand.shape[0]:
+            r0 = 0 if can_start else lo_row
+            # a path descends at most two rows per column: nothing below this row can come alive in the block
+            reach = min(n, max(hi_row + 1, 1) + 2 * WIDTH + 2)
+            for i in range(r0, reach):
+                thresholds[i] = thr - min(rev[i + 1, col], rev[i + 1, col + 1])
+            j0 = J * WIDTH
+            out_cost[:] = np.inf
+            stop = block_rows(ct, j0, m, q, r0, reach, hi_row + 1, thresholds, last, starts, out_cost, out_start)
+            stats[0] += (stop - r0) * WIDTH
+            old_lo, old_hi = lo_row, hi_row
+            lo_row, hi_row = n, -1
+            for i in range(min(r0, old_lo), max(reach, old_hi + 1)):
+                if i < r0 or i >= stop:
+                    last[0, i] = np.inf
+                    last[1, i] = np.inf
+                elif last[0, i] < np.inf:  # D >= E: E is finite wherever D is
+                    if lo_row > i:
+                        lo_row = i
+                    hi_row = i
+            if stop == n:
+                n_cand = _emit(out_cost, out_start, j0, m, thr, doc, cand, n_cand)
+                if n_cand < 0:
                     return -1
-                cand[n_cand, 0] = cur[n - 1]
-                cand[n_cand, 1] = doc
-                cand[n_cand, 2] = sc[n - 1]
-                cand[n_cand, 3] = j
-                n_cand += 1
-            prev, cur = cur, prev
-            sp, sc = sc, sp
-            lo, hi = new_lo, new_hi
-        if hi < lo:
-            lo, hi = 0, -1
+            if (J + 1) % TAU_EVERY == 0 and n_cand >= k:
+                bound = separated_kth(cand, n_cand, k, longest)
+                if bound < tau[0]:
+                    tau[0] = bound
+                    thr = bound * (1.0 + slack)
+                    n_cand = _compact(cand, n_cand, thr)
     return n_cand

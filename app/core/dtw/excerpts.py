@@ -1,19 +1,20 @@
 """Excerpt search: the k best non-overlapping excerpts of long documents for a query, exactly.
 
-A candidate is every end frame ``e`` of every document with its subsequence
-DTW cost ``S[e]`` and the start of its optimal match
-(:mod:`app.core.dtw.excerpt_scan`).  The answer is the greedy choice over all
-candidates in ascending ``(cost, document, end)``: a candidate is taken unless
-its frames ``[start, end]`` overlap an excerpt already taken from the same
-document; the first ``k`` taken are the result.
+A candidate is every end frame ``e`` of every document with its slope-limited
+subsequence DTW cost ``S[e]`` and the start of its optimal match
+(:mod:`app.core.dtw.excerpt_scan`: a match spans about n/2 to 2n document
+frames).  The answer is the greedy choice over all candidates in ascending
+``(cost, document, end)``: a candidate is taken unless its frames
+``[start, end]`` overlap an excerpt already taken from the same document; the
+first ``k`` taken are the result.
 
-:func:`brute_force_excerpts` computes every ``S[e]`` (the full DP, SIMD cell
-costs) and makes that choice.  :func:`find_excerpts` gives the same excerpts
-with the same costs, bit for bit: documents are scanned with the pruned DP
-under a threshold ``tau`` that starts at infinity and, after each document,
-drops to the k-th cost of the greedy choice over the candidates found so far.
-Every end with ``S[e] <= tau`` of a scanned document is found exactly; the
-greedy decision for a candidate depends only on cheaper candidates of its own
+:func:`brute_force_excerpts` computes every ``S[e]`` (the dense SIMD scan) and
+makes that choice.  :func:`find_excerpts` gives the same excerpts with the same
+costs, bit for bit: documents are scanned with the pruned scan under a
+threshold ``tau`` that starts at infinity and, after each document, drops to
+the k-th cost of the greedy choice over the candidates found so far.  Every end
+with ``S[e] <= tau`` of a scanned document is found exactly; the greedy
+decision for a candidate depends only on cheaper candidates of its own
 document, so restricted to costs ``<= tau_final`` the choice is the brute
 force's (proof sketch in the tests' docstring).  Excerpts never cross
 documents, so shards of documents can be searched apart and merged
@@ -33,7 +34,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from app.core.dtw.excerpt_scan import last_row, pruned_scan
+from app.core.dtw.excerpt_scan import block_boxes, dense_scan, padded_transpose, pruned_scan, query_boxes
 from app.core.dtw.inputs import as_sequence, as_sequences
 
 
@@ -88,39 +89,76 @@ def greedy(cand, count, k, taken):
 
 
 def _choose(cand, count, k) -> list[Excerpt]:
-    taken = np.empty(k, dtype=np.int64)
-    got = greedy(cand, count, k, taken)
-    return [Excerpt(int(cand[t, 1]), int(cand[t, 2]), int(cand[t, 3]), float(cand[t, 0])) for t in taken[:got]]
+    """The greedy choice over ``cand[:count]``, looking only at the cheapest candidates it needs.
+
+    The choice of a candidate depends only on those before it in ascending
+    ``(cost, document, end)``, so greedy over every candidate with cost ``<= cut``
+    gives the same first picks; ``cut`` grows until k are found.
+    """
+    costs = cand[:count, 0]
+    size = 4096
+    while True:
+        if size < count:
+            cut = np.partition(costs, size - 1)[size - 1]
+            subset = np.ascontiguousarray(cand[:count][costs <= cut])
+        else:
+            cut, subset = np.inf, cand[:count]
+        taken = np.empty(k, dtype=np.int64)
+        got = greedy(subset, len(subset), k, taken)
+        if got == k or cut == np.inf:
+            return [Excerpt(int(subset[t, 1]), int(subset[t, 2]), int(subset[t, 3]), float(subset[t, 0]))
+                    for t in taken[:got]]
+        size *= 8
+
+
+class ExcerptDocuments:
+    """Documents laid out for the scans once, for many queries.
+
+    Each (m, d) document becomes a padded (d, stride) float64 copy and the
+    min/max boxes (d, n_blocks) of its blocks of 8 frames (the envelope the
+    bound uses); about the documents' size again in memory.
+    """
+
+    def __init__(self, documents, d: int | None = None):
+        docs = as_sequences(documents, np.float64, "documents", d)
+        self.lengths = [len(doc) for doc in docs]
+        self.dims = docs[0].shape[1] if docs else d
+        self.transposed = [padded_transpose(doc) for doc in docs]
+        self.boxes = [block_boxes(ct, m) for ct, m in zip(self.transposed, self.lengths)]
+
+    def __len__(self) -> int:
+        return len(self.lengths)
 
 
 def _prepare(query, documents):
-    q = as_sequence(query, np.float64, "query")
-    docs = as_sequences(documents, np.float64, "documents", q.shape[1])
-    return q, docs
+    q = np.ascontiguousarray(as_sequence(query, np.float64, "query"))
+    if not isinstance(documents, ExcerptDocuments):
+        documents = ExcerptDocuments(documents, q.shape[1])
+    elif documents.dims != q.shape[1]:
+        raise ValueError(f"query has {q.shape[1]} dimensions, documents have {documents.dims}")
+    return q, documents
 
 
 def brute_force_excerpts(query, documents, k: int) -> list[Excerpt]:
     """The k best non-overlapping excerpts from the full subsequence DTW of every document."""
+    if k < 1:
+        raise ValueError(f"k must be at least 1, not {k}")
     q, docs = _prepare(query, documents)
-    rows = []
-    for index, doc in enumerate(docs):
-        cost, starts = last_row(q, np.ascontiguousarray(doc.T))
-        rows.append(np.column_stack([cost, np.full(len(doc), index, float), starts, np.arange(len(doc))]))
-    cand = np.ascontiguousarray(np.concatenate(rows))
-    return _choose(cand, len(cand), k)
+    cand, count = np.empty((max(4096, sum(docs.lengths)), 4)), 0
+    for index, (ct, m) in enumerate(zip(docs.transposed, docs.lengths)):
+        count = dense_scan(q, ct, m, index, cand, count)
+    return _choose(cand, count, k)
 
 
-def find_excerpts(query, documents, k: int, block: int = 8,
-                  tau: float = np.inf, document_ids=None) -> tuple[list[Excerpt], ExcerptStats]:
+def find_excerpts(query, documents, k: int, tau: float = np.inf,
+                  document_ids=None) -> tuple[list[Excerpt], ExcerptStats]:
     """The k best non-overlapping excerpts, as :func:`brute_force_excerpts`, with pruning.
 
     Parameters
     ----------
     query : array_like, (n, d)
-    documents : sequence of array_like, each (m_i, d)
+    documents : sequence of array_like, each (m_i, d), or ExcerptDocuments
     k : int
-    block : int
-        Document frames per block of the coarse lower-bound grid; changes the speed, never the result.
     tau : float
         A known upper bound of the k-th cost (default: none).
     document_ids : sequence of int or None
@@ -135,19 +173,20 @@ def find_excerpts(query, documents, k: int, block: int = 8,
         raise ValueError(f"k must be at least 1, not {k}")
     q, docs = _prepare(query, documents)
     n = len(q)
-    block = max(1, int(block))
     ids = list(range(len(docs))) if document_ids is None else [int(x) for x in document_ids]
     eps = float(np.finfo(np.float64).eps)
     cand = np.empty((4096, 4))
     count = 0
     stats = np.zeros(3, dtype=np.int64)
     taken = np.empty(k, dtype=np.int64)
-    for doc, doc_id in zip(docs, ids):
-        slack = 1e-9 + 4 * (n + len(doc)) * eps
+    q_lo, q_hi = query_boxes(q)
+    for ct, m, (lo, hi), doc_id in zip(docs.transposed, docs.lengths, docs.boxes, ids):
+        slack = 1e-9 + 4 * (n + m) * eps
         while True:
-            got = pruned_scan(q, doc, doc_id, block, tau, slack, cand, count, stats)
+            bound = np.array([tau])
+            got = pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc_id, k, bound, slack, cand, count, stats)
             if got >= 0:
-                count = got
+                count, tau = got, float(bound[0])
                 break
             cand = np.concatenate([cand, np.empty_like(cand)])
         if count and greedy(cand, count, k, taken) == k:
@@ -157,7 +196,7 @@ def find_excerpts(query, documents, k: int, block: int = 8,
             cand[:count] = cand[:len(keep)][keep]
     keep = cand[:count, 0] <= tau
     chosen = _choose(np.ascontiguousarray(cand[:count][keep]), int(keep.sum()), k)
-    out = ExcerptStats(int(stats[0]), n * sum(len(x) for x in docs), int(stats[1]), int(stats[2]), tau)
+    out = ExcerptStats(int(stats[0]), n * sum(docs.lengths), int(stats[1]) * 8, int(stats[2]), tau)
     return chosen, out
 
 

@@ -130,3 +130,74 @@ def subsequence_match(query, document, end=None):
         end = int(np.argmin(acc[-1]))
     path = backtrack(acc, end, True)
     return int(path[0, 1]), int(end), acc[-1, end]
+
+
+@njit(cache=True)
+def slope_accumulated(c):
+    """Slope-limited subsequence DTW of a cost matrix ``c`` (n, m): ``(E, choice)``, both (n, m).
+
+    A path takes at most one horizontal or vertical step between two diagonal
+    ones (Sakoe and Chiba's slope constraint P = 1, unweighted), so a match of
+    the n query frames spans between about n/2 and 2n document frames.
+    ``D(i, j)`` is the best path to ``(i, j)`` whose last step is diagonal,
+    ``E(i, j)`` the best of all: ``D(0, j) = E(0, j) = c(0, j)`` (free start),
+    ``D(i, j) = c(i, j) + E(i-1, j-1)``,
+    ``E(i, j) = c(i, j) + min(E(i-1, j-1), D(i-1, j), D(i, j-1))``.
+    ``choice`` is 0 (diagonal), 1 (vertical), 2 (horizontal) for ``E``, 3 in the first row;
+    ties in that order.
+    """
+    n, m = c.shape
+    inf = c.dtype.type(np.inf)
+    big_e = np.full((n, m), inf, dtype=c.dtype)
+    big_d = np.full((n, m), inf, dtype=c.dtype)
+    choice = np.full((n, m), 3, dtype=np.int8)
+    for j in range(m):
+        big_e[0, j] = c[0, j]
+        big_d[0, j] = c[0, j]
+    for i in range(1, n):
+        for j in range(m):
+            diag = big_e[i - 1, j - 1] if j > 0 else inf
+            up = big_d[i - 1, j]
+            big_d[i, j] = c[i, j] + diag
+            left = big_d[i, j - 1] if j > 0 else inf
+            if diag <= up and diag <= left:
+                best, choice[i, j] = diag, 0
+            elif up <= left:
+                best, choice[i, j] = up, 1
+            else:
+                best, choice[i, j] = left, 2
+            big_e[i, j] = c[i, j] + best
+    return big_e, choice
+
+
+@njit(cache=True)
+def slope_backtrack(choice, j_end):
+    """Path (L, 2) int64 of the slope-limited match ending at ``(n - 1, j_end)``, first row first."""
+    n, m = choice.shape
+    path = np.empty((2 * (n + m), 2), dtype=np.int64)
+    i, j, diagonal_only = n - 1, j_end, False  # after a vertical or horizontal step the cell was reached diagonally
+    count = 0
+    while True:
+        path[count, 0], path[count, 1] = i, j
+        count += 1
+        if i == 0:
+            break
+        step = 0 if diagonal_only else choice[i, j]
+        diagonal_only = step != 0
+        if step == 0:
+            i, j = i - 1, j - 1
+        elif step == 1:
+            i -= 1
+        else:
+            j -= 1
+    return path[:count][::-1].copy()
+
+
+def slope_subsequence(query, document):
+    """``(cost (m,), starts (m,))``: the best slope-limited match of ``query`` ending at each document frame."""
+    q, y = _pair(query, document)
+    cost, choice = slope_accumulated(cost_matrix(q, y))
+    last = cost[-1].copy()
+    starts = np.array([slope_backtrack(choice, j)[0, 1] if np.isfinite(last[j]) else -1
+                       for j in range(len(last))], dtype=np.int64)
+    return last, starts
