@@ -8,8 +8,10 @@ Queries are held out: 3-5 s windows of a demo-performer take with a seed that
 is not in the archive, and tempo-varied windows of the HDM05 bd take (whose
 unvaried copy is an archive document).  Per query and round, brute force
 (:func:`app.core.dtw.excerpts.brute_force_excerpts`, the full DP with
-vectorised cell costs) and pruned (:func:`~app.core.dtw.excerpts.find_excerpts`)
-run back to back on one core; the hits must be identical.  Printed: medians
+SIMD block kernel) and pruned (:func:`~app.core.dtw.excerpts.find_excerpts`)
+run back to back on one core over the same prepared documents
+(:class:`~app.core.dtw.excerpts.ExcerptDocuments`, built once, its time printed);
+the hits must be identical.  Printed: medians
 and spread over rounds of wall time and of process CPU time (on a shared
 machine the CPU time is what one core spent), the ratios, the share of cells
 computed, and ``uptime`` load before and after.  ``--distributed`` also searches the archive sharded on
@@ -28,7 +30,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from app.core.dtw.excerpts import brute_force_excerpts, find_excerpts  # noqa: E402
+from app.core.dtw.excerpts import ExcerptDocuments, brute_force_excerpts, find_excerpts  # noqa: E402
 from app.io.library.archive import _varied, build_archive  # noqa: E402
 
 
@@ -74,6 +76,9 @@ def main() -> int:
     frames = sum(len(d) for d in docs)
     print(f"archive: {len(docs)} documents, {frames:,} frames = {frames / archive.rate / 3600:.2f} h at "
           f"{archive.rate:g} Hz, d = {docs[0].shape[1]} ({time.perf_counter() - start:.1f} s to build or load)")
+    start = time.perf_counter()
+    prepared = ExcerptDocuments(docs)
+    print(f"documents laid out for the scans once: {time.perf_counter() - start:.2f} s")
     qs = queries(args.data, args.queries, archive.rate)
     find_excerpts(qs[0][1][:20], docs[:1], 2)  # compile outside the timings
     brute_force_excerpts(qs[0][1][:20], docs[:1], 2)
@@ -84,9 +89,9 @@ def main() -> int:
     for r in range(args.rounds):
         for name, q in qs:
             t0, c0 = time.perf_counter(), time.process_time()
-            want = brute_force_excerpts(q, docs, args.k)
+            want = brute_force_excerpts(q, prepared, args.k)
             t1, c1 = time.perf_counter(), time.process_time()
-            got, stats = find_excerpts(q, docs, args.k)
+            got, stats = find_excerpts(q, prepared, args.k)
             t2, c2 = time.perf_counter(), time.process_time()
             if got != want:
                 print(f"MISMATCH for {name}: {got} vs {want}")
@@ -98,19 +103,21 @@ def main() -> int:
             fractions[name] = stats.cell_fraction
     print(f"{'query':<52} {'frames':>6} {'brute s':>8} {'pruned s':>9} {'spread':>13} {'ratio':>6} "
           f"{'cpu brute':>9} {'cpu pruned':>10} {'cpu ratio':>9} {'cells':>6}")
-    ratios, pruned_all, cpu_ratios, cpu_all = [], [], [], []
+    ratios, pruned_all, cpu_ratios, cpu_all, brute_all = [], [], [], [], []
     for name, q in qs:
         brute, pruned = (np.median(x) for x in times[name])
         brute_cpu, pruned_cpu = (np.median(x) for x in cpu[name])
         ratios.append(brute / pruned)
         cpu_ratios.append(brute_cpu / pruned_cpu)
         pruned_all.extend(times[name][1])
+        brute_all.extend(times[name][0])
         cpu_all.extend(cpu[name][1])
         print(f"{name:<52} {len(q):>6} {brute:>8.3f} {pruned:>9.3f} "
               f"{min(times[name][1]):>6.3f}-{max(times[name][1]):<6.3f} {brute / pruned:>5.1f}x "
               f"{brute_cpu:>9.3f} {pruned_cpu:>10.3f} {brute_cpu / pruned_cpu:>8.1f}x {100 * fractions[name]:>5.1f}%")
     print(f"wall: median ratio {np.median(ratios):.1f}x (min {min(ratios):.1f}x); pruned median "
           f"{np.median(pruned_all):.3f} s, max {max(pruned_all):.3f} s per query; hits identical; {load()}")
+    print(f"brute force: median {np.median(brute_all):.3f} s, max {max(brute_all):.3f} s per query")
     print(f"cpu:  median ratio {np.median(cpu_ratios):.1f}x (min {min(cpu_ratios):.1f}x); pruned median "
           f"{np.median(cpu_all):.3f} s, max {max(cpu_all):.3f} s CPU per query")
     if args.distributed:
@@ -120,7 +127,7 @@ def main() -> int:
             for name, q in qs:
                 t0 = time.perf_counter()
                 hits = distributed_excerpts(client, q, docs, args.k)
-                same = hits == find_excerpts(q, docs, args.k)[0]
+                same = hits == find_excerpts(q, prepared, args.k)[0]
                 print(f"dask LocalCluster {name}: {time.perf_counter() - t0:.2f} s, hits "
                       f"{'identical' if same else 'DIFFERENT'}")
                 if not same:

@@ -62,7 +62,10 @@ def test_excerpt_hits_are_the_libraries_with_their_times(qtbot, window, take_lib
     hits = panel.excerpts.hits
     assert [(h.record.path, h.excerpt) for h in hits] == [(h.record.path, h.excerpt) for h in expected]
     table = panel.excerpts
-    assert table.row_count() == len(expected) == 10  # the long take holds several non-overlapping excerpts
+    # the 15 s take holds several non-overlapping excerpts, each at least half as long as the 4 s query
+    assert table.row_count() == len(expected) >= 5
+    n = len(panel.query.sequences[panel.feature_set])
+    assert all(n // 2 <= h.excerpt.end - h.excerpt.start + 1 <= 2 * n for h in expected)
     for row, hit in enumerate(expected):
         assert table.text(row, 0) == str(row + 1) and float(table.text(row, 1)) == pytest.approx(hit.cost, abs=1e-3)
         start, end = map(float, table.text(row, 3).split("–"))

@@ -35,7 +35,7 @@ from app.core.dtw.library import DtwLibrary, distances_to
 from app.core.dtw.matrix import distance_matrix
 from app.core.dtw.search import SearchStats, top_k
 
-__all__ = ["dtw_distance", "warping_path", "subsequence_dtw", "distance_matrix", "distances_to", "reference",
+__all__ = ["dtw_distance", "warping_path", "excerpt_warping_path", "subsequence_dtw", "distance_matrix", "distances_to", "reference",
            "top_k", "SearchStats", "DtwLibrary"]
 
 
@@ -88,6 +88,29 @@ def warping_path(query, document, band: int | None = None) -> tuple[np.ndarray, 
     a, b = _k.band_offsets(len(q), len(c), check_band(band))
     acc = _k.accumulated_matrix(q, np.ascontiguousarray(c.T), a, b)
     return _k.backtrack(acc), float(acc[-1, -1])
+
+
+def excerpt_warping_path(query, excerpt) -> tuple[np.ndarray, float]:
+    """The path of a whole query through an excerpt of the excerpt search, under its slope limit, and its cost.
+
+    The step rule of :mod:`app.core.dtw.excerpts` (at most one horizontal or
+    vertical step between two diagonal ones), from ``(0, 0)`` to
+    ``(n - 1, L - 1)``.  For an excerpt ``document[start:end + 1]`` of a hit the
+    path is the hit's own match and the cost its cost, bit for bit (every cell
+    of the match lies inside the excerpt and the arithmetic is the kernels').
+
+    Returns
+    -------
+    path : ndarray of int64, (P, 2)
+    cost : float (inf when the excerpt is too short or too long for the query)
+    """
+    q, c = _prepare(query, excerpt)
+    cells = reference.cost_matrix(q, c)
+    cells[0, 1:] = np.inf  # the match starts at the excerpt's first frame
+    acc, choice = reference.slope_accumulated(cells)
+    if not np.isfinite(acc[-1, -1]):
+        return np.empty((0, 2), dtype=np.int64), float("inf")
+    return reference.slope_backtrack(choice, len(c) - 1), float(acc[-1, -1])
 
 
 def subsequence_dtw(query, document) -> tuple[int, int, float]:

@@ -48,5 +48,5 @@ def search_excerpts(collection: FeatureCollection, query, k: int = 10, client=No
         from app.io.distributed_excerpts import distributed_excerpts
         hits, stats = distributed_excerpts(client, query, documents, k), None
     else:
-        hits, stats = find_excerpts(np.asarray(query, dtype=np.float64), documents, k)
+        hits, stats = find_excerpts(np.asarray(query, dtype=np.float64), collection.excerpt_documents, k)
     return [ExcerptHit(collection.records[h.document], h, collection.rate) for h in hits], stats

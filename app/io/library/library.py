@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from app.core.dtw import DtwLibrary
+from app.core.dtw.excerpts import ExcerptDocuments
 from app.core.features import FEATURE_SETS
 from app.io.errors import MotionFileError
 
@@ -64,6 +65,13 @@ class FeatureCollection:
         if self.store_rows is not None:
             return DtwLibrary.from_flat(*self.store_rows, dtype=np.float32)
         return DtwLibrary(self.sequences, np.float32)
+
+    @cached_property
+    def excerpt_documents(self) -> ExcerptDocuments:
+        """The sequences laid out once for excerpt search (:class:`app.core.dtw.excerpts.ExcerptDocuments`)."""
+        if not self.sequences:
+            raise ValueError(f"no document has the {self.feature_set} features")
+        return ExcerptDocuments(self.sequences)
 
 
 class MotionLibrary:

@@ -1,23 +1,24 @@
 """Excerpt search for the retrieval panel, without Qt: the k best excerpts of long takes, and their pairs.
 
 The search is :func:`app.io.library.excerpt_search.search_excerpts` (exact
-subsequence DTW, free start and end in each document).  A hit plays against
-the query along the DTW path of the query and the excerpt's frames only:
-``document[start:end + 1]``.  That path is the subsequence match's own path,
-shifted by ``start`` (every path from ``(0, start)`` to ``(n - 1, end)`` is a
-path of the full DTW of the cut, and the match minimises over them), so its
-cost equals the excerpt's cost up to the rounding of the local costs.
+slope-limited subsequence DTW, free start and end in each document).  A hit
+plays against the query along the path of the query through the excerpt's
+frames, ``document[start:end + 1]``, under the same slope limit
+(:func:`app.core.dtw.excerpt_warping_path`): the subsequence match's own path,
+shifted by ``start``, with the excerpt's cost bit for bit.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from scipy.spatial.distance import cdist
 
+from app.core.dtw import excerpt_warping_path
 from app.core.dtw.excerpts import find_excerpts
 from app.io.library.excerpt_search import ExcerptHit, search_excerpts
 from app.state.document import MotionDocument, load_document
 from app.state.retrieval.pairs import PairData
-from app.state.retrieval.search import Alignment, Query, align, document_columns, made_query, query_sequence
+from app.state.retrieval.search import Alignment, Query, document_columns, made_query, query_sequence
 
 EXCERPTS_K = 10  # hits the panel asks for: a screenful, and the pruned search stays cheap
 
@@ -57,8 +58,11 @@ def excerpt_alignment(query: Query, feature_set: str, match_sequence: np.ndarray
     hit : ExcerptHit
         ``hit.excerpt.start .. end`` are frames of ``match_sequence``.
     """
-    cut = document_columns(query, feature_set, match_sequence)[hit.excerpt.start:hit.excerpt.end + 1]
-    return align(query_sequence(query, feature_set), cut, rate)
+    cut = np.asarray(document_columns(query, feature_set, match_sequence)[hit.excerpt.start:hit.excerpt.end + 1],
+                     dtype=float)
+    q = np.asarray(query_sequence(query, feature_set), dtype=float)
+    path, distance = excerpt_warping_path(q, cut)
+    return Alignment(cdist(q, cut), path, distance, float(rate))
 
 
 def match_frame(hit: ExcerptHit, document_rate: float) -> int:
