@@ -86,6 +86,7 @@ def main() -> int:
     times = {name: ([], []) for name, _ in qs}
     cpu = {name: ([], []) for name, _ in qs}  # process CPU time: what one core spent, whatever the neighbours do
     fractions = {}
+    cpu_known = {}  # pruned with the final k-th cost given from the start: the ceiling of these bounds
     for r in range(args.rounds):
         for name, q in qs:
             t0, c0 = time.perf_counter(), time.process_time()
@@ -95,6 +96,12 @@ def main() -> int:
             t2, c2 = time.perf_counter(), time.process_time()
             if got != want:
                 print(f"MISMATCH for {name}: {got} vs {want}")
+                return 1
+            t3 = time.process_time()
+            known, _ = find_excerpts(q, prepared, args.k, tau=want[-1].cost if want else np.inf)
+            cpu_known.setdefault(name, []).append(time.process_time() - t3)
+            if known != want:
+                print(f"MISMATCH with the k-th cost known for {name}")
                 return 1
             times[name][0].append(t1 - t0)
             times[name][1].append(t2 - t1)
@@ -117,6 +124,9 @@ def main() -> int:
               f"{brute_cpu:>9.3f} {pruned_cpu:>10.3f} {brute_cpu / pruned_cpu:>8.1f}x {100 * fractions[name]:>5.1f}%")
     print(f"wall: median ratio {np.median(ratios):.1f}x (min {min(ratios):.1f}x); pruned median "
           f"{np.median(pruned_all):.3f} s, max {max(pruned_all):.3f} s per query; hits identical; {load()}")
+    ceiling = [np.median(cpu[name][0]) / np.median(cpu_known[name]) for name, _ in qs]
+    print("cpu with the k-th cost known in advance (what these bounds allow at best): "
+          + ", ".join(f"{r:.1f}x" for r in ceiling) + f"; median {np.median(ceiling):.1f}x")
     print(f"brute force: median {np.median(brute_all):.3f} s, max {max(brute_all):.3f} s per query")
     print(f"cpu:  median ratio {np.median(cpu_ratios):.1f}x (min {min(cpu_ratios):.1f}x); pruned median "
           f"{np.median(cpu_all):.3f} s, max {max(cpu_all):.3f} s CPU per query")

@@ -41,8 +41,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="exact search: pruned (lower bounds, early abandoning) or exhaustive (SIMD lanes); "
                              "auto picks the faster for the library (docs/performance.md)")
     parser.add_argument("--excerpts", action="store_true",
-                        help="find the k best non-overlapping excerpts of the documents (subsequence DTW, exact) "
-                             "with their times, instead of ranking whole documents")
+                        help="find the k best non-overlapping excerpts of the documents (subsequence DTW, exact; "
+                             "an excerpt lasts half to twice the query) with their times, instead of ranking "
+                             "whole documents")
     parser.add_argument("--scheduler", metavar="ADDRESS",
                         help="with --excerpts: search shards of the library on this dask scheduler")
     parser.add_argument("--distributed", action="store_true",

@@ -30,7 +30,7 @@ WIDTH = 8
 
 
 @intrinsic
-def block_rows(typingctx, ct, j0, m, q, r0, r1, alive_below, thresholds, last, starts, out_cost, out_start):
+def block_rows(typingctx, ct, j0, m, q, r0, r1, alive_below, thr, tail, last, starts, out_cost, out_start):
     """Rows ``[r0, r1)`` of the block of columns ``[j0, j0 + 8)``; returns the row after the last one computed.
 
     Parameters (numba types)
@@ -38,8 +38,9 @@ def block_rows(typingctx, ct, j0, m, q, r0, r1, alive_below, thresholds, last, s
     ct : float64[:, ::1] (d, stride)
         The document transposed and padded (``stride >= j0 + 8``); frames ``>= m`` cost ``inf``.
     q : float64[:, ::1] (n, d)
-    thresholds : float64[::1] (n,)
-        A cell of row ``i`` whose value exceeds ``thresholds[i]`` is set to ``inf`` (pruned).
+    thr : float64
+    tail : float64[::1] (n,)
+        A cell of row ``i`` whose value exceeds ``thr - tail[i]`` is set to ``inf`` (pruned).
     last : float64[:, ::1] (2, n)
         ``E`` and ``D`` of the column left of the block per row, replaced by the block's last column.
     starts : int64[:, ::1] (2, n)
@@ -50,18 +51,18 @@ def block_rows(typingctx, ct, j0, m, q, r0, r1, alive_below, thresholds, last, s
         Rows ``>= alive_below`` have nothing alive on the left: the loop stops at the first row
         at or past it where the whole block is ``inf``.
     """
-    sig = types.int64(ct, j0, m, q, r0, r1, alive_below, thresholds, last, starts, out_cost, out_start)
+    sig = types.int64(ct, j0, m, q, r0, r1, alive_below, thr, tail, last, starts, out_cost, out_start)
 
     def codegen(context, builder, signature, args):
-        ct_a, j0_v, m_v, q_a, r0_v, r1_v, below_v, thr_a, last_a, starts_a, oc_a, os_a = args
+        j0_v, m_v, r0_v, r1_v, below_v, thr_v = (args[k] for k in (1, 2, 4, 5, 6, 7))
         tys = signature.args
         arrays = {name: context.make_array(tys[k])(context, builder, args[k])
-                  for name, k in (("ct", 0), ("q", 3), ("thr", 7), ("last", 8), ("starts", 9), ("oc", 10),
-                                  ("os", 11))}
+                  for name, k in (("ct", 0), ("q", 3), ("tail", 8), ("last", 9), ("starts", 10), ("oc", 11),
+                                  ("os", 12))}
         f64, i64, i32 = ir.DoubleType(), ir.IntType(64), ir.IntType(32)
         vf, vi = ir.VectorType(f64, WIDTH), ir.VectorType(i64, WIDTH)
         ct_ptr, q_ptr = arrays["ct"].data, arrays["q"].data
-        thr_ptr, last_ptr, starts_ptr = arrays["thr"].data, arrays["last"].data, arrays["starts"].data
+        tail_ptr, last_ptr, starts_ptr = arrays["tail"].data, arrays["last"].data, arrays["starts"].data
         dims, stride = cgutils.unpack_tuple(builder, arrays["ct"].shape)
         n = cgutils.unpack_tuple(builder, arrays["q"].shape)[0]
         inf_s = ir.Constant(f64, float("inf"))
@@ -138,7 +139,7 @@ def block_rows(typingctx, ct, j0, m, q, r0, r1, alive_below, thresholds, last, s
             e_new = builder.select(is_first, cost, e_new)
             s_d = builder.select(is_first, columns, s_diag)
             s_e = builder.select(is_first, columns, s_best)
-            limit = splat(builder.load(scalar(thr_ptr, i)), vf)
+            limit = splat(builder.fsub(thr_v, builder.load(scalar(tail_ptr, i))), vf)
             e_new = builder.select(builder.fcmp_ordered("<=", e_new, limit), e_new, inf_v)
             d_new = builder.select(builder.fcmp_ordered("<=", d_new, limit), d_new, inf_v)
             # the left column of row i is read by row i + 1 (diagonal): keep it before it is replaced

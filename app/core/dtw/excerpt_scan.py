@@ -150,12 +150,12 @@ def dense_scan(q, ct, m, doc, cand, n_cand):
     n = q.shape[0]
     last = np.full((2, n), np.inf)
     starts = np.zeros((2, n), dtype=np.int64)
-    thresholds = np.full(n, np.inf)
+    no_tail = np.zeros(n)
     out_cost = np.empty(WIDTH)
     out_start = np.empty(WIDTH, dtype=np.int64)
     for J in range((m + WIDTH - 1) // WIDTH):
         j0 = J * WIDTH
-        block_rows(ct, j0, m, q, 0, n, n, thresholds, last, starts, out_cost, out_start)
+        block_rows(ct, j0, m, q, 0, n, n, np.inf, no_tail, last, starts, out_cost, out_start)
         n_cand = _emit(out_cost, out_start, j0, m, np.inf, doc, cand, n_cand)
         if n_cand < 0:
             return -1
@@ -223,9 +223,9 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
     thr = tau[0] * (1.0 + slack)
     longest = 2 * n + 2  # frames of the longest slope-limited match, with a margin
     rev = np.empty((n + 1, CHUNK + n + 2))
+    after = np.empty(n)  # the bound after each row, for the block being scanned
     last = np.full((2, n), np.inf)
     starts = np.zeros((2, n), dtype=np.int64)
-    thresholds = np.empty(n)
     out_cost = np.full(WIDTH, np.inf)
     out_start = np.empty(WIDTH, dtype=np.int64)
     lo_row, hi_row = n, -1  # rows alive in the column left of the block
@@ -243,10 +243,10 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
             # a path descends at most two rows per column: nothing below this row can come alive in the block
             reach = min(n, max(hi_row + 1, 1) + 2 * WIDTH + 2)
             for i in range(r0, reach):
-                thresholds[i] = thr - min(rev[i + 1, col], rev[i + 1, col + 1])
+                after[i] = min(rev[i + 1, col], rev[i + 1, col + 1])
             j0 = J * WIDTH
             out_cost[:] = np.inf
-            stop = block_rows(ct, j0, m, q, r0, reach, hi_row + 1, thresholds, last, starts, out_cost, out_start)
+            stop = block_rows(ct, j0, m, q, r0, reach, hi_row + 1, thr, after, last, starts, out_cost, out_start)
             stats[0] += (stop - r0) * WIDTH
             old_lo, old_hi = lo_row, hi_row
             lo_row, hi_row = n, -1
