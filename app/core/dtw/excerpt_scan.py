@@ -57,9 +57,15 @@ def padded_transpose(y: np.ndarray) -> np.ndarray:
     return out
 
 
-#: float32 box distances are at most (d + 3) roundings of 2**-24 above the exact distance of the boxes
-#: (rounded outwards, see :func:`outward32`); scaled by this they stay below it for d < 100.
-SHRINK = 1.0 - 2.0 ** -16
+def shrink(n: int, d: int) -> float:
+    """Factor that keeps a float32 bound below the exact one.
+
+    A box distance is at most ``d + 3`` roundings of ``2**-24`` above the exact
+    distance of its boxes (rounded outwards, :func:`outward32`), and a sum of
+    ``n`` of them ``n`` roundings more; scaled by this, every term of the
+    float32 sum stays below its exact value.
+    """
+    return 1.0 - (n + d + 8) * 2.0 ** -23
 
 
 def outward32(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -93,8 +99,8 @@ def query_boxes(q: np.ndarray, group: int = GROUP) -> tuple[np.ndarray, np.ndarr
 
 
 @njit(nogil=True, cache=True, fastmath=_BOUND_FASTMATH)
-def tails(n, q_lo, q_hi, lo, hi, J0, J1, rev, group=GROUP):
-    """Lower bounds of the rest of a path, for blocks ``[J0, J1)``: fills ``rev`` (n + 1, J1 - J0 + 1).
+def tails(n, q_lo, q_hi, lo, hi, J0, J1, rev, scale, group=GROUP):
+    """Lower bounds of the rest of a path, for blocks ``[J0, J1)``: fills ``rev`` (n + 1, J1 - J0 + 1) float32.
 
     ``low(g, J)``: the distance between the box of query frames
     ``[g * group, (g + 1) * group)`` and block J's box (blocks of any width >= 3 frames), a lower bound of every cell of the tile.
@@ -104,6 +110,7 @@ def tails(n, q_lo, q_hi, lo, hi, J0, J1, rev, group=GROUP):
     starts in J; a cell of row i in J is followed by at least
     ``min(R(i+1, J), R(i+1, J+1))``.  ``rev[i, J - J0] = R(i, J)``; exact for
     ``J < J1 - n`` or when ``J1`` is the last block (the caller overlaps chunks).
+    Each ``low`` is multiplied by ``scale`` (:func:`shrink`) so the float32 sums stay lower bounds.
     """
     groups, d = q_lo.shape
     width = J1 - J0
@@ -117,8 +124,9 @@ def tails(n, q_lo, q_hi, lo, hi, J0, J1, rev, group=GROUP):
             for J in range(width):  # along the blocks: long, contiguous, vectorised
                 gap = max(zero, max(a - hi_k[J], lo_k[J] - b))
                 row[J] += gap * gap
+        factor = np.float32(scale)
         for J in range(width):
-            row[J] = np.sqrt(row[J])
+            row[J] = np.sqrt(row[J]) * factor
     rev[n, :] = 0.0
     rev[:, width] = np.inf  # past the chunk: no range tests in the loop
     for i in range(n - 1, -1, -1):
@@ -126,7 +134,7 @@ def tails(n, q_lo, q_hi, lo, hi, J0, J1, rev, group=GROUP):
         here = rev[i]
         cost = low[i // group]
         for J in range(width):
-            here[J] = cost[J] * SHRINK + min(below[J], below[J + 1])
+            here[J] = cost[J] + min(below[J], below[J + 1])
 
 
 @njit(nogil=True, cache=True)
@@ -222,7 +230,8 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
     nb = lo.shape[1]
     thr = tau[0] * (1.0 + slack)
     longest = 2 * n + 2  # frames of the longest slope-limited match, with a margin
-    rev = np.empty((n + 1, CHUNK + n + 2))
+    rev = np.empty((n + 1, CHUNK + n + 2), dtype=np.float32)
+    scale = 1.0 - (n + q.shape[1] + 8) * 2.0 ** -23  # :func:`shrink`
     after = np.empty(n)  # the bound after each row, for the block being scanned
     last = np.full((2, n), np.inf)
     starts = np.zeros((2, n), dtype=np.int64)
@@ -231,7 +240,7 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
     lo_row, hi_row = n, -1  # rows alive in the column left of the block
     for J0 in range(0, nb, CHUNK):
         J1 = min(nb, J0 + CHUNK)
-        tails(n, q_lo, q_hi, lo, hi, J0, min(nb, J1 + n), rev)
+        tails(n, q_lo, q_hi, lo, hi, J0, min(nb, J1 + n), rev, scale)
         for J in range(J0, J1):
             col = J - J0
             can_start = rev[0, col] <= thr
