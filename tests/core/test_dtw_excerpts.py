@@ -16,8 +16,8 @@ import numpy as np
 import pytest
 
 from app.core.dtw import reference
-from app.core.dtw.excerpt_scan import (block_boxes, dense_scan, padded_transpose, pruned_scan, query_boxes,
-                                       separated_kth)
+from app.core.dtw.excerpt_bound import block_boxes, query_boxes
+from app.core.dtw.excerpt_scan import dense_scan, padded_transpose, pruned_scan, separated_kth
 from app.core.dtw.excerpts import ExcerptDocuments, brute_force_excerpts, find_excerpts, merge_excerpts
 
 

@@ -18,10 +18,8 @@ keeps a cell only while its value plus a lower bound of what the rest of any
 path still pays stays within ``tau`` (UCR suite's cumulative bound) and skips
 blocks where nothing is alive and no match can start below ``tau``; every cell
 on an optimal path of a match with ``S[j] <= tau`` passes, so those ends and
-their starts come out exactly, bit for bit.  The bound (:func:`tails`) is the
-slope-limited DP run backwards on a coarse grid: each group of 4 query frames'
-min/max box against each block's (the streaming envelopes of query and
-document), whose distance bounds every cell of the tile.
+their starts come out exactly, bit for bit (the bound:
+:mod:`app.core.dtw.excerpt_bound`).
 """
 
 from __future__ import annotations
@@ -30,13 +28,11 @@ import numpy as np
 from numba import njit
 
 from app.core.dtw.excerpt_block import WIDTH, block_rows
+from app.core.dtw.excerpt_bound import SPAN, shrink, tails
 from app.core.dtw.kernels import FASTMATH
 from app.core.dtw.kernels import subsequence_last_row as last_row  # noqa: F401  classic subsequence DTW (SPRING)
 from app.core.dtw.target import mul_add
 
-#: Query frames per group of the coarse bound.
-GROUP = 4
-_BOUND_FASTMATH = {"nsz", "arcp", "contract", "reassoc"}  # bounds are compared with a slack; sqrt stays exact
 
 
 @njit(nogil=True, cache=True, fastmath=FASTMATH)
@@ -55,86 +51,6 @@ def padded_transpose(y: np.ndarray) -> np.ndarray:
     out = np.zeros((d, max(WIDTH, -(-m // WIDTH) * WIDTH)))
     out[:, :m] = y.T
     return out
-
-
-def shrink(n: int, d: int) -> float:
-    """Factor that keeps a float32 bound below the exact one.
-
-    A box distance is at most ``d + 3`` roundings of ``2**-24`` above the exact
-    distance of its boxes (rounded outwards, :func:`outward32`), and a sum of
-    ``n`` of them ``n`` roundings more; scaled by this, every term of the
-    float32 sum stays below its exact value.
-    """
-    return 1.0 - (n + d + 8) * 2.0 ** -23
-
-
-def outward32(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Boxes as float32 rounded outwards, so each float32 box holds its float64 box."""
-    lo32, hi32 = lo.astype(np.float32), hi.astype(np.float32)
-    lo32 = np.where(lo32 > lo, np.nextafter(lo32, np.float32(-np.inf)), lo32)
-    hi32 = np.where(hi32 < hi, np.nextafter(hi32, np.float32(np.inf)), hi32)
-    return np.ascontiguousarray(lo32), np.ascontiguousarray(hi32)
-
-
-def block_boxes(ct: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray]:
-    """Per-dimension min and max (d, n_blocks) float32 of each block of 8 frames of a padded document.
-
-    The documents' streaming envelope, rounded outwards (:func:`outward32`):
-    float32 halves the bound's work, and the bound has a slack anyway.
-    """
-    d = ct.shape[0]
-    nb = -(-m // WIDTH)
-    frames = np.ascontiguousarray(ct[:, :nb * WIDTH]).reshape(d, nb, WIDTH)
-    lo, hi = frames.min(axis=2), frames.max(axis=2)
-    if m % WIDTH:  # the last block holds padding: its box from its frames only
-        tail = ct[:, (nb - 1) * WIDTH:m]
-        lo[:, -1], hi[:, -1] = tail.min(axis=1), tail.max(axis=1)
-    return outward32(lo, hi)
-
-
-def query_boxes(q: np.ndarray, group: int = GROUP) -> tuple[np.ndarray, np.ndarray]:
-    """Per-dimension min and max (groups, d) float32, rounded outwards, of each group of ``group`` query frames."""
-    groups = [q[g:g + group] for g in range(0, len(q), group)]
-    return outward32(np.array([x.min(axis=0) for x in groups]), np.array([x.max(axis=0) for x in groups]))
-
-
-@njit(nogil=True, cache=True, fastmath=_BOUND_FASTMATH)
-def tails(n, q_lo, q_hi, lo, hi, J0, J1, rev, scale, group=GROUP):
-    """Lower bounds of the rest of a path, for blocks ``[J0, J1)``: fills ``rev`` (n + 1, J1 - J0 + 1) float32.
-
-    ``low(g, J)``: the distance between the box of query frames
-    ``[g * group, (g + 1) * group)`` and block J's box (blocks of any width >= 3 frames), a lower bound of every cell of the tile.
-    With each row represented by its first cell, which moves 0-2 columns per
-    row (so at most one block), ``R(i, J) = low(g(i), J) + min(R(i+1, J),
-    R(i+1, J+1))`` (``R(n, .) = 0``) bounds rows ``i..n-1`` of any path whose row i
-    starts in J; a cell of row i in J is followed by at least
-    ``min(R(i+1, J), R(i+1, J+1))``.  ``rev[i, J - J0] = R(i, J)``; exact for
-    ``J < J1 - n`` or when ``J1`` is the last block (the caller overlaps chunks).
-    Each ``low`` is multiplied by ``scale`` (:func:`shrink`) so the float32 sums stay lower bounds.
-    """
-    groups, d = q_lo.shape
-    width = J1 - J0
-    low = np.zeros((groups, width), dtype=np.float32)
-    zero = np.float32(0.0)
-    for g in range(groups):
-        row = low[g]
-        for k in range(d):
-            a, b = q_lo[g, k], q_hi[g, k]
-            lo_k, hi_k = lo[k, J0:J1], hi[k, J0:J1]
-            for J in range(width):  # along the blocks: long, contiguous, vectorised
-                gap = max(zero, max(a - hi_k[J], lo_k[J] - b))
-                row[J] += gap * gap
-        factor = np.float32(scale)
-        for J in range(width):
-            row[J] = np.sqrt(row[J]) * factor
-    rev[n, :] = 0.0
-    rev[:, width] = np.inf  # past the chunk: no range tests in the loop
-    for i in range(n - 1, -1, -1):
-        below = rev[i + 1]
-        here = rev[i]
-        cost = low[i // group]
-        for J in range(width):
-            here[J] = cost[J] + min(below[J], below[J + 1])
 
 
 @njit(nogil=True, cache=True)
@@ -220,18 +136,18 @@ CHUNK = 1024
 def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, stats):
     """The ends of ``ct`` with cost <= ``tau[0]`` appended to ``cand``, exactly; -1 when ``cand`` is too small.
 
-    ``lo``, ``hi`` (d, n_blocks): :func:`block_boxes`; ``q_lo``, ``q_hi``:
-    :func:`query_boxes`.  ``tau`` (1,) falls during the scan to
+    ``lo``, ``hi``: :func:`~app.core.dtw.excerpt_bound.block_boxes`; ``q_lo``, ``q_hi``:
+    :func:`~app.core.dtw.excerpt_bound.query_boxes`.  ``tau`` (1,) falls during the scan to
     :func:`separated_kth` of the candidates (those above it are dropped from
     ``cand``).  ``stats`` (3,) int64 accumulates cells computed, blocks visited,
     blocks skipped.
     """
     n = q.shape[0]
-    nb = lo.shape[1]
+    nb = lo.shape[1] - SPAN  # the boxes carry SPAN columns of padding
     thr = tau[0] * (1.0 + slack)
     longest = 2 * n + 2  # frames of the longest slope-limited match, with a margin
     rev = np.empty((n + 1, CHUNK + n + 2), dtype=np.float32)
-    scale = 1.0 - (n + q.shape[1] + 8) * 2.0 ** -23  # :func:`shrink`
+    scale = shrink(n, q.shape[1])
     after = np.empty(n)  # the bound after each row, for the block being scanned
     last = np.full((2, n), np.inf)
     starts = np.zeros((2, n), dtype=np.int64)

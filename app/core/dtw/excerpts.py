@@ -34,7 +34,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from app.core.dtw.excerpt_scan import block_boxes, dense_scan, padded_transpose, pruned_scan, query_boxes
+from app.core.dtw.excerpt_bound import block_boxes, query_boxes
+from app.core.dtw.excerpt_scan import dense_scan, padded_transpose, pruned_scan
 from app.core.dtw.inputs import as_sequence, as_sequences
 
 
