@@ -53,3 +53,16 @@ def test_recognize_prints_the_running_ranking(library, capsys):
     assert times[:8] == [0.5 * (k + 1) for k in range(8)] and len(lines) <= 9  # 4 s (+ a last frame) by 0.5 s
     assert all(x[2] == "squat" for x in lines)  # its own template leads from the start
     assert lines[-1][2:4] == ["squat", "0"]  # the whole clip is in the window: cost 0
+
+
+def test_a_query_longer_than_twice_every_document_says_why_nothing_is_found(library, capsys, tmp_path):
+    root, lib = library
+    long_query = tmp_path / "long_query.c3d"
+    write_c3d(generate_demo(5).markers, long_query)  # ~45 s: a match would need >= 22 s; the library's clip has 4
+    small = tmp_path / "small"
+    (small / "squat").mkdir(parents=True)
+    write_c3d(generate_clip("squat", seed=1, duration=4.0).markers, small / "squat" / "squat_1.c3d")
+    assert main(["index", str(small), "--out", str(tmp_path / "lib"), "--quiet"]) == 0
+    assert main(["query", str(long_query), "--library", str(tmp_path / "lib"), "--set", "a", "--excerpts"]) == 0
+    out = capsys.readouterr().out
+    assert "no excerpt: a query of" in out and "the longest document has 121" in out  # 4 s at 30 Hz, both ends

@@ -146,7 +146,7 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
     nb = lo.shape[1] - SPAN  # the boxes carry SPAN columns of padding
     thr = tau[0] * (1.0 + slack)
     longest = 2 * n + 2  # frames of the longest slope-limited match, with a margin
-    rev = np.empty((n + 1, CHUNK + n + 2), dtype=np.float32)
+    rev = np.empty((n + 1, min(CHUNK, nb) + n + 2), dtype=np.float32)
     scale = shrink(n, q.shape[1])
     after = np.empty(n)  # the bound after each row, for the block being scanned
     last = np.full((2, n), np.inf)

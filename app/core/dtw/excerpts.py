@@ -65,6 +65,26 @@ class ExcerptStats:
         return self.cells / max(1, self.cells_brute_force)
 
 
+def excerpt_frames(n: int) -> tuple[int, int]:
+    """Shortest and longest excerpt, in document frames, that a query of ``n`` frames can match.
+
+    Under the slope limit a path covers two query frames per document frame at
+    the steepest (vertical after diagonal) and two document frames per query
+    frame at the flattest (horizontal after diagonal, none in the first row).
+    """
+    return -(-n // 2), 2 * n - 1
+
+
+def no_excerpt_reason(n: int, lengths) -> str:
+    """Why a search found nothing: the one sentence a user needs (documents too short, or none)."""
+    shortest = excerpt_frames(n)[0]
+    longest = max(lengths, default=0)
+    if longest < shortest:
+        return (f"no excerpt: a query of {n} frames matches {shortest} to {2 * n - 1} frames, and the longest "
+                f"document has {longest}")
+    return "no excerpt found"
+
+
 @njit(cache=True)
 def greedy(cand, count, k, taken):
     """Indices of the greedy choice (see the module docstring) into ``taken`` (k,); returns how many."""
@@ -146,8 +166,10 @@ def brute_force_excerpts(query, documents, k: int) -> list[Excerpt]:
         raise ValueError(f"k must be at least 1, not {k}")
     q, docs = _prepare(query, documents)
     cand, count = np.empty((max(4096, sum(docs.lengths)), 4)), 0
+    shortest = excerpt_frames(len(q))[0]
     for index, (ct, m) in enumerate(zip(docs.transposed, docs.lengths)):
-        count = dense_scan(q, ct, m, index, cand, count)
+        if m >= shortest:  # a shorter document holds no match
+            count = dense_scan(q, ct, m, index, cand, count)
     return _choose(cand, count, k)
 
 
@@ -181,7 +203,10 @@ def find_excerpts(query, documents, k: int, tau: float = np.inf,
     stats = np.zeros(3, dtype=np.int64)
     taken = np.empty(k, dtype=np.int64)
     q_lo, q_hi = query_boxes(q)
+    shortest = excerpt_frames(n)[0]
     for ct, m, (lo, hi), doc_id in zip(docs.transposed, docs.lengths, docs.boxes, ids):
+        if m < shortest:  # a shorter document holds no match
+            continue
         slack = 1e-9 + 4 * (n + m) * eps
         while True:
             bound = np.array([tau])

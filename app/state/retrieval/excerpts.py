@@ -14,7 +14,7 @@ import numpy as np
 from scipy.spatial.distance import cdist
 
 from app.core.dtw import excerpt_warping_path
-from app.core.dtw.excerpts import find_excerpts
+from app.core.dtw.excerpts import find_excerpts, no_excerpt_reason
 from app.io.library.excerpt_search import ExcerptHit, search_excerpts
 from app.state.document import MotionDocument, load_document
 from app.state.retrieval.pairs import PairData
@@ -37,6 +37,11 @@ def excerpts_of_query(query: Query, collection, k: int = EXCERPTS_K) -> list[Exc
     documents = [document_columns(query, fs, doc) for doc in collection.sequences]
     found, _stats = find_excerpts(np.asarray(sequence, dtype=np.float64), documents, k)
     return [ExcerptHit(collection.records[h.document], h, collection.rate) for h in found]
+
+
+def nothing_found(query: Query, collection) -> str:
+    """The status when a search found no excerpt: why (e.g. every document is shorter than half the query)."""
+    return no_excerpt_reason(len(query_sequence(query, collection.feature_set)), [len(s) for s in collection.sequences])
 
 
 def excerpt_worker(state, query: Query | None, make: tuple, collection, k: int = EXCERPTS_K

@@ -73,7 +73,8 @@ class ExcerptMode:
         self._query_key = key
         self.show_excerpts(hits, collection)
         self.state.set_query(query)
-        best = f"best {hits[0].record.name} {hits[0].start_s:.2f}–{hits[0].end_s:.2f} s" if hits else "none found"
+        best = (f"best {hits[0].record.name} {hits[0].start_s:.2f}–{hits[0].end_s:.2f} s" if hits else
+                rx.nothing_found(query, collection))
         compared = query.describe()
         self.status.setText(f"{Path(query.name).name}: {len(hits)} excerpts by subsequence DTW on "
                             f"{rs.FEATURE_LABELS[self.feature_set]}" + (f" ({compared})" if compared else "")
