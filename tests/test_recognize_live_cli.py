@@ -46,3 +46,37 @@ def test_recognize_refuses_bad_input_in_one_line(library, capsys, args, says):
     assert main(["recognize", *args, "--library", str(library), "--set", "a", "--duration", "1"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and says in err[0], err
+
+
+@pytest.fixture
+def walk(shared_data) -> Path:
+    folder = shared_data / "xsens" / "neura_sparse_walk"
+    if not folder.is_dir():
+        pytest.skip(f"the Neura Sparse walk is not in {shared_data}")
+    return folder
+
+
+def test_recognize_replays_a_real_xsens_trial_through_the_device_path_every_step(library, walk, capsys):
+    """The 25 s walk at 4x: every 0.5 s step of the recording printed once, on its three units (no arms)."""
+    mapping = Path(__file__).resolve().parents[1] / "resources" / "devices" / "neura_sparse.toml"
+    assert main(["recognize", "--replay", str(walk), "--mapping", str(mapping), "--level", "--speed", "4",
+                 "--library", str(library), "--set", "ahat"]) == 0
+    captured = capsys.readouterr()
+    assert "replaying" in captured.err and "(25.0 s at 4x)" in captured.err
+    assert "3 units: hip, left_lower_leg, right_lower_leg; 100 Hz" in captured.err
+    times = [float(line.split()[0]) for line in captured.out.splitlines()]
+    assert times == [0.5 * (k + 1) for k in range(50)]  # one pass, no step lost or repeated
+
+
+@pytest.mark.parametrize("args, says", [
+    (["--replay", "{walk}"], "none of the body places"),  # named by device id: needs --mapping
+    (["--replay", "{walk}/missing"], "no such file"),
+    (["--replay", "{walk}", "--mapping", "{mapping}", "--speed", "5"], "cannot be replayed at 5x its 100 Hz"),
+    (["--port", "xmodalsim://demo", "--level"], "--speed and --level go with --replay"),
+])
+def test_recognize_replay_refuses_bad_input_in_one_line(library, walk, capsys, args, says):
+    mapping = Path(__file__).resolve().parents[1] / "resources" / "devices" / "neura_sparse.toml"
+    args = [a.format(walk=walk, mapping=mapping) for a in args]
+    assert main(["recognize", *args, "--library", str(library), "--set", "a"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and says in err[0], err

@@ -6,9 +6,15 @@ as the capture panel's "Live ranking" (streaming subsequence DTW, SPRING, over
 snippets of the library's documents; a class's score is its best snippet's
 cost per frame among the matches ending in the last 0.1 s).  From ``--port``
 (a serial port or ``xmodalsim://demo?motion=walk,squat``) the device streams
-live and each line is printed when its step is complete; a FILE is replayed
-as a stream, as fast as it is computed.  One line per step: seconds, then the
-best classes with their scores.
+live and each line is printed when its step is complete.  ``--replay`` plays a
+recording (an Xsens trial folder or export, or any motion file) through the
+simulated device at the pace it was recorded (``--speed`` times faster): the
+same path as ``--port``, only the units are a recording's
+(:class:`~app.state.capture.replay.ReplayDevice`); ``--level`` turns real units
+strapped on at any angle into the library's sensor frames by their mean gravity.
+A positional FILE is turned into library features as a whole and fed as fast
+as it is computed.  One line per step: seconds, then the best classes with
+their scores.
 """
 
 from __future__ import annotations
@@ -29,6 +35,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("file", nargs="?", metavar="FILE", help="recording to replay: C3D, AMC, Xsens export or "
                                                                   "folder (or give --port)")
     parser.add_argument("--port", help="recognise live from this serial port or xmodalsim:// URL instead")
+    parser.add_argument("--replay", metavar="RECORDING", help="play this recording (Xsens trial folder or export, "
+                                                             "C3D, AMC) as a live device instead")
+    parser.add_argument("--speed", type=float, default=1.0, help="with --replay: times real time (default 1; the "
+                                                                 "device rate must stay a valid MTx rate)")
+    parser.add_argument("--level", type=float, nargs="?", const=0.0, metavar="SECONDS",
+                        help="with --replay: level the units by their mean gravity over the first SECONDS "
+                             "(standing still; no number: the whole take)")
     parser.add_argument("--library", required=True, type=Path, metavar="LIB", help="library made by xmodal index")
     parser.add_argument("--set", dest="feature_set", required=True, choices=sorted(FEATURE_SETS))
     parser.add_argument("--window", type=float, default=3.0, help="seconds searched at each step (default 3)")
@@ -38,8 +51,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--rate", type=float, default=100.0, help="device rate in Hz with --port (default 100)")
     parser.add_argument("--baud", type=int, help="baud rate with --port (default: searched)")
     parser.add_argument("--mapping", type=Path, help="TOML mapping device ids to body places with --port "
-                                                     "(default: by bus order, hip first)")
-    parser.add_argument("--duration", type=float, help="with --port: stop after this many seconds (default: Ctrl-C)")
+                                                     "(default: by bus order, hip first) or --replay")
+    parser.add_argument("--duration", type=float, help="with --port: stop after this many seconds (default: Ctrl-C;"
+                                                       " --replay stops after one pass)")
 
 
 def _line(ranking, top: int, rate: float) -> str:
@@ -53,8 +67,12 @@ def run(args: argparse.Namespace) -> int:
     from app.io.library import MotionLibrary
     from app.state.capture.recognizer import RecognitionSettings
 
-    if (args.file is None) == (args.port is None):
-        raise MotionFileError(args.file or "recognize", "give either a FILE to replay or --port to read live")
+    sources = [x for x in (args.file, args.port, args.replay) if x is not None]
+    if len(sources) != 1:
+        raise MotionFileError(sources[0] if sources else "recognize",
+                              "give either a FILE, --replay RECORDING or --port to read live")
+    if args.replay is None and (args.speed != 1.0 or args.level is not None):
+        raise MotionFileError(args.file or args.port, "--speed and --level go with --replay")
     if args.window <= 0 or args.step <= 0 or args.top < 1:
         raise MotionFileError(args.file or args.port, "--window and --step must be positive and --top at least 1")
     library = MotionLibrary(args.library)
@@ -62,9 +80,11 @@ def run(args: argparse.Namespace) -> int:
     if not len(collection):
         raise MotionFileError(args.library, f"holds no documents with the {args.feature_set} features")
     settings = RecognitionSettings(window_s=args.window, step_s=args.step)
-    if args.port is None:
+    if args.file is not None:
         return _replay(args, library, collection, settings)
-    return _live(args, library, collection, settings)
+    if args.port is not None:
+        return _live(args, collection, settings, library.rate)
+    return _replay_live(args, collection, settings, library.rate)
 
 
 def _replay(args, library, collection, settings) -> int:
@@ -86,34 +106,62 @@ def _replay(args, library, collection, settings) -> int:
     return 0
 
 
-def _live(args, library, collection, settings) -> int:
+def _replay_live(args, collection, settings, library_rate: float) -> int:
+    from app.io.xsens_trial import load_device_mapping
+    from app.state.capture.replay import ReplayDevice
+
+    mapping = load_device_mapping(args.mapping) if args.mapping else None
+    replay = ReplayDevice(args.replay, mapping=mapping, level_s=args.level, speed=args.speed,
+                          skeleton=args.skeleton)
+    try:
+        return _live(args, collection, settings, library_rate, replay)
+    finally:
+        replay.stop()
+
+
+def _live(args, collection, settings, library_rate: float, replay=None) -> int:
+    """From ``args.port``, or from ``replay`` (a ReplayDevice: its port, units and rate, one pass)."""
     from app.io.mtx.session import device_id_text
     from app.io.xsens_trial import load_device_mapping
     from app.state.capture import device as dev
     from app.state.capture.recognition import prepare, recognize_step
+    from app.state.capture.replay import replay_step
 
-    session = dev.connect(None, dev.CaptureRequest(args.port, args.baud, None, args.rate))
+    port = replay.port if replay is not None else args.port
+    request_rate = replay.device_rate if replay is not None else args.rate
+    session = dev.connect(None, dev.CaptureRequest(port, args.baud, None, request_rate))
     stop = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stop.set())
     try:
         ids = [device_id_text(d) for d in session.info.device_ids]
-        mapping = load_device_mapping(args.mapping) if args.mapping else dev.bus_order_mapping(session.info)
+        if replay is not None:
+            mapping = replay.mapping()
+        else:
+            mapping = load_device_mapping(args.mapping) if args.mapping else dev.bus_order_mapping(session.info)
         places = [mapping.get(i, i) for i in ids]
-        rate = session.configuration.sample_rate_hz
+        # a replay's sample k is at k / (the recording's rate), whatever pace the device plays it at
+        rate = replay.rate if replay is not None else session.configuration.sample_rate_hz
         try:
-            recognizer = prepare(None, collection, library.rate, rate, places, settings)
+            recognizer = prepare(None, collection, library_rate, rate, places, settings)
         except ValueError as exc:
-            raise dev.MtxPortError(args.port, str(exc)) from None
-        print(f"recognising live from {args.port} ({len(ids)} units: {', '.join(places)}; {rate:g} Hz) against "
+            raise dev.MtxPortError(port, str(exc)) from None
+        source = (f"replaying {args.replay} ({replay.duration_s:.1f} s at {args.speed:g}x) through {port}"
+                  if replay is not None else f"recognising live from {port}")
+        print(f"{source} ({len(ids)} units: {', '.join(places)}; {rate:g} Hz) against "
               f"{len(recognizer.snippets)} snippets of {len(collection)} documents; last {args.window:g} s every "
               f"{args.step:g} s (score = cost per frame); Ctrl-C stops", file=sys.stderr)
         deadline = time.monotonic() + args.duration if args.duration else float("inf")
-        while not stop.wait(args.step / 2) and time.monotonic() < deadline:
-            for ranking in recognize_step(None, recognizer, session.buffer):
-                print(_line(ranking, args.top, library.rate), flush=True)
+        done = False
+        while not done and not stop.wait(args.step / 2) and time.monotonic() < deadline:
+            if replay is not None:
+                rankings, done = replay_step(None, recognizer, session.buffer, replay.n_frames)
+            else:
+                rankings = recognize_step(None, recognizer, session.buffer)
+            for ranking in rankings:
+                print(_line(ranking, args.top, library_rate), flush=True)
             if session.ended:
-                raise dev.MtxPortError(args.port, f"the device was lost ({session.ended})")
+                raise dev.MtxPortError(port, f"the device was lost ({session.ended})")
     finally:
         session.close()
     return 0

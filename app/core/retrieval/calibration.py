@@ -35,8 +35,12 @@ def levelling_rotation(mean_up: np.ndarray, target_up) -> np.ndarray:
     return rotation.as_quat(canonical=True, scalar_first=True)
 
 
-def level_to_library(recording: InertialRecording, upright_up=HDM05_UPRIGHT_UP) -> tuple[InertialRecording, dict]:
+def level_to_library(recording: InertialRecording, upright_up=HDM05_UPRIGHT_UP,
+                     frames: slice | None = None) -> tuple[InertialRecording, dict]:
     """Every sensor named in ``upright_up`` levelled (the others unchanged).
+
+    ``frames`` (default: all) are the frames whose mean up direction is used, e.g. the first
+    seconds of standing still: what a live stream knows before the movement starts.
 
     Returns
     -------
@@ -49,7 +53,9 @@ def level_to_library(recording: InertialRecording, upright_up=HDM05_UPRIGHT_UP) 
         if track.name not in upright_up or not track.has_orientation:
             tracks.append(track)
             continue
-        up = gravity_direction(track)
+        up = gravity_direction(track)[frames if frames is not None else slice(None)]
+        if not np.isfinite(up).all(axis=1).any():
+            raise ValueError(f"{track.name}: no orientation in the frames used for levelling")
         mean_up = np.nanmean(up[np.isfinite(up).all(axis=1)], axis=0)
         mounting = levelling_rotation(mean_up / np.linalg.norm(mean_up), upright_up[track.name])
         angles[track.name] = float(np.degrees(2 * np.arccos(min(1.0, abs(mounting[0])))))

@@ -76,8 +76,8 @@ def _fill_gaps(values: np.ndarray, default) -> np.ndarray:
 
 def _ordered(recording: InertialRecording, n_sensors: int) -> list[str]:
     names = list(recording.names)
-    if set(PAPER_SENSORS) <= set(names):  # the paper's bus order first
-        names = list(PAPER_SENSORS) + [n for n in names if n not in PAPER_SENSORS]
+    paper = [s for s in PAPER_SENSORS if s in names]  # the paper's places it has, in its bus order, first:
+    names = paper + [n for n in names if n not in paper]  # a lower-body setup puts hip and shanks on BID 1-3
     if not 1 <= n_sensors <= len(names):
         raise ValueError(f"{recording.provenance.source} has {len(names)} sensors; cannot simulate {n_sensors}")
     return names[:n_sensors]
@@ -196,3 +196,47 @@ def load_signals(path=None, rate: float = 100.0, n_sensors: int = 5, *, noise: b
     except ValueError as exc:
         raise MotionFileError(Path(source) if path else source, str(exc)) from None
     return replace(signals, source=source)
+
+
+def recording_signals(path, *, mapping: dict[str, str] | None = None, level_s: float | None = None,
+                      skeleton=None) -> SensorSignals:
+    """The units of a recording on the paper's body places, at its own rate, to be replayed as a device.
+
+    Parameters
+    ----------
+    path : file or folder
+        Any motion xmodal reads (an Xsens export or trial folder, C3D, AMC); mocap gives its
+        virtual sensors, without simulated noise (replayed as recorded).
+    mapping : dict, optional
+        Xsens device id -> body place (a trial's exports are named by device id).
+    level_s : float, optional
+        Turn every unit by its mean gravity into the library's sensor frame
+        (:func:`~app.core.retrieval.calibration.level_to_library`), from the first ``level_s``
+        seconds (standing still before the movement: what a live stream knows then), or from the
+        whole take with 0.  None: the units as mounted.
+
+    Raises
+    ------
+    MotionFileError
+        The file cannot be read, has none of the paper's body places, or no orientation to level by.
+    """
+    from app.core.retrieval.calibration import level_to_library
+    from app.io.loader import load_motion, sensors_of
+
+    recording = sensors_of(load_motion(path, skeleton=skeleton, mapping=mapping))
+    places = [s for s in PAPER_SENSORS if s in recording.names]
+    if not places:
+        raise MotionFileError(path, f"has none of the body places {', '.join(PAPER_SENSORS)}; name its units "
+                                    f"with a device mapping (its sensors: {', '.join(recording.names)[:60]})")
+    recording = recording.select(places)
+    if level_s is not None:
+        frames = slice(0, max(1, int(round(level_s * recording.rate)))) if level_s > 0 else None
+        try:
+            recording, _angles = level_to_library(recording, frames=frames)
+        except ValueError as exc:
+            raise MotionFileError(path, f"cannot be levelled: {exc}") from None
+    try:
+        signals = signals_from_recording(recording, recording.rate, len(places), noise=None)
+    except ValueError as exc:
+        raise MotionFileError(path, str(exc)) from None
+    return replace(signals, source=str(path))

@@ -1,0 +1,110 @@
+"""A recording played as a live device: what the recogniser sees from real units, without the units.
+
+:class:`ReplayDevice` serves the body-place units of a recording (an MT
+Manager trial folder of real Xsens units, or any motion file) through the
+project's Xbus Master simulator as a pyserial ``xmodalsim://`` URL, so the
+host path is the one of a USB device: :func:`~app.state.capture.device.connect`
+reads the device, sets the rate, starts measuring, the reader thread fills the
+session's buffer, :func:`~app.state.capture.recognition.recognize_step` feeds
+the recogniser.  The simulator paces one sample per period against absolute
+deadlines, so the recording plays in real time, or ``speed`` times faster when
+the host sets ``speed`` times the recording's rate (sample ``k`` still belongs
+at ``k / rate`` seconds of the recording: the recogniser is given the
+recording's rate, not the device's).
+
+The device is served without a power-on WakeUp (``power_on=False``): it waits
+in Config state until the host starts it, so its first sample is the
+recording's first (counter 0) and one pass ends at counter ``n_frames - 1``;
+after that the simulator loops, which :func:`replay_step` does not feed.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from app.io.errors import MotionFileError
+from app.io.xbus.constants import period_for_rate
+
+
+class ReplayDevice:
+    """The paper's body places of a recording, measured by a simulated Xbus Master (or one MTx).
+
+    Parameters
+    ----------
+    path : file or folder
+        A recording xmodal reads (see :func:`app.io.mtx.signals.recording_signals`).
+    mapping : dict, optional
+        Device id -> body place.
+    level_s : float, optional
+        Level the units by their mean gravity over the first ``level_s`` seconds (0: the whole take).
+    speed : float
+        Times real time; the device rate ``speed * rate`` must be a valid MTx rate (115200 Hz / integer).
+
+    Raises
+    ------
+    MotionFileError
+        The recording cannot be read or replayed at that speed (naming the file).
+    """
+
+    def __init__(self, path, *, mapping=None, level_s: float | None = None, speed: float = 1.0, skeleton=None):
+        from app.io.mtx.protocol_xmodalsim import serve
+        from app.io.mtx.signals import recording_signals
+        from app.io.mtx.simulator import VirtualDevice
+
+        self.path = Path(path)
+        if not speed > 0:
+            raise MotionFileError(self.path, f"the replay speed must be positive, not {speed:g}")
+        self.signals = recording_signals(path, mapping=mapping, level_s=level_s, skeleton=skeleton)
+        self.rate, self.speed = self.signals.rate, float(speed)
+        self.device_rate = self.rate * self.speed
+        try:
+            period_for_rate(self.device_rate)
+        except ValueError as exc:
+            raise MotionFileError(self.path, f"cannot be replayed at {speed:g}x its {self.rate:g} Hz: {exc}") from None
+        self.device = VirtualDevice(self.signals, xbus_master=self.signals.n_sensors > 1)
+        self.simulator = serve(self.device, power_on=False)
+
+    @property
+    def n_frames(self) -> int:
+        """Samples of one pass of the recording."""
+        return self.signals.n_frames
+
+    @property
+    def duration_s(self) -> float:
+        """Seconds of recording (one pass); it takes ``duration_s / speed`` to play."""
+        return self.n_frames / self.rate
+
+    @property
+    def port(self) -> str:
+        return self.simulator.port
+
+    @property
+    def places(self) -> tuple[str, ...]:
+        """Body places of the units, in bus order."""
+        return tuple(self.signals.names)
+
+    def mapping(self) -> dict[str, str]:
+        """The simulated units' device ids -> body places."""
+        return self.device.mapping()
+
+    def stop(self) -> None:
+        self.simulator.stop()
+
+
+def replay_step(state, recognizer, buffer, end_counter: int):
+    """Worker: :func:`~app.state.capture.recognition.recognize_step` for one pass of a replay.
+
+    Feeds the samples of ``buffer`` not fed yet whose counter is below ``end_counter`` (the
+    first sample of the simulator's next loop); returns ``(rankings, done)``, ``done`` once the
+    last sample of the pass was fed.
+    """
+    settings = recognizer.settings
+    wanted = int((settings.window_s + settings.step_s) * recognizer.device_rate) + 1
+    block = buffer.snapshot(last=wanted)
+    if not block.n_samples:
+        return [], False
+    keep = block.counter < end_counter
+    if recognizer.last_counter is not None:
+        keep &= block.counter > recognizer.last_counter
+    rankings = recognizer.feed(block.counter[keep], block.acc[keep], block.quat[keep], block.received[keep])
+    return rankings, recognizer.last_counter is not None and recognizer.last_counter >= end_counter - 1
