@@ -137,7 +137,7 @@ def run_live(args, libs, walk) -> None:
                     t0 = time.monotonic()
                     new, done = replay_step(None, recognizer, session.buffer, replay.n_frames)
                     t1 = time.monotonic()
-                    compute.append(t1 - t0)
+                    compute.append((t1 - t0, bool(new)))
                     rankings += new
                     ranked_at += [t1] * len(new)
                 wall, used = time.monotonic() - wall0, time.process_time() - cpu0
@@ -154,26 +154,33 @@ def run_live(args, libs, walk) -> None:
             drift = max((abs(x - y) / y for a, b in zip(rankings, direct)
                          for (_, x), (_, y) in zip(sorted(a.classes), sorted(b.classes))), default=np.nan)
             ms = 1e3 * latency
+            stepped = [t for t, ranked in compute if ranked]
+            idle = [t for t, ranked in compute if not ranked] or [np.nan]
             print(f"  {name}, set {fs}: {len(rankings)} updates ({len(direct)} fed directly, {same} in the same "
                   f"order, scores within {drift:.1e}); "
                   f"data end -> ranking median {np.median(ms):.0f} ms, p99 {np.percentile(ms, 99):.0f} ms, max "
-                  f"{ms.max():.0f} ms (n={len(ms)}); compute per poll median {1e3 * np.median(compute):.1f} ms, "
-                  f"max {1e3 * max(compute):.1f} ms; process CPU {100 * used / wall:.0f} % of one core over "
+                  f"{ms.max():.0f} ms (n={len(ms)}); compute per poll completing a step median "
+                  f"{1e3 * np.median(stepped):.1f} ms, max {1e3 * max(stepped):.1f} ms, other polls median "
+                  f"{1e3 * np.median(idle):.1f} ms; process CPU {100 * used / wall:.0f} % of one core over "
                   f"{wall:.1f} s; load {load()}")
             print(tally(rankings, walk[0] + 0.5, walk[1], "walking"))
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("what", nargs="*", choices=["leaders", "live"], default=["leaders", "live"])
+    parser.add_argument("what", nargs="*", help="leaders, live (default: both)")
     parser.add_argument("--hdm05", default="/work/lib-hdm05", help="HDM05 cut_amc library (xmodal index)")
     parser.add_argument("--sets", nargs="+", default=["a", "ahat", "ghat"])
     parser.add_argument("--level", type=float, nargs="+", default=[0.0, 10.0],
                         help="levelling seconds (0: the whole take)")
     parser.add_argument("--live-sets", nargs="+", default=["a", "ahat"], help="feature sets replayed in real time")
     parser.add_argument("--speed", type=float, default=1.0)
-    parser.add_argument("--poll", type=float, default=0.1, help="seconds between polls (the window: 0.1)")
+    parser.add_argument("--poll", type=float, default=0.1, help="seconds between polls (the window and "
+                                                                 "xmodal recognize: 0.1)")
     args = parser.parse_args()
+    args.what = args.what or ["leaders", "live"]
+    if set(args.what) - {"leaders", "live"}:
+        parser.error(f"unknown part {sorted(set(args.what) - {'leaders', 'live'})[0]!r}: choose leaders or live")
     if not WALK.is_dir():
         print(f"no Neura walk at {WALK}")
         return 2

@@ -28,6 +28,8 @@ from pathlib import Path
 
 from app.core.features import FEATURE_SETS
 
+#: New samples are fed this often (the window's worker too): a step's ranking waits at most this long for its poll.
+POLL_S = 0.1
 HELP = "recognise motions live from a device (or a recording played as a stream) against a library's classes"
 
 
@@ -153,7 +155,8 @@ def _live(args, collection, settings, library_rate: float, replay=None) -> int:
               f"{args.step:g} s (score = cost per frame); Ctrl-C stops", file=sys.stderr)
         deadline = time.monotonic() + args.duration if args.duration else float("inf")
         done = False
-        while not done and not stop.wait(args.step / 2) and time.monotonic() < deadline:
+        poll = min(POLL_S, args.step / 2)
+        while not done and not stop.wait(poll) and time.monotonic() < deadline:
             if replay is not None:
                 rankings, done = replay_step(None, recognizer, session.buffer, replay.n_frames)
             else:
