@@ -130,12 +130,13 @@ def run_live(args, libs, walk) -> None:
             try:
                 places = [replay.mapping()[f"{d:08X}"] for d in session.info.device_ids]
                 recognizer = prepare(None, collection, library.rate, replay.rate, places, RecognitionSettings())
+                first = replay.start_pass(session.buffer)
                 rankings, ranked_at, compute, done = [], [], [], False
                 wall0, cpu0 = time.monotonic(), time.process_time()
                 while not done:
                     time.sleep(args.poll)
                     t0 = time.monotonic()
-                    new, done = replay_step(None, recognizer, session.buffer, replay.n_frames)
+                    new, done = replay_step(None, recognizer, session.buffer, first, replay.n_frames)
                     t1 = time.monotonic()
                     compute.append((t1 - t0, bool(new)))
                     rankings += new
@@ -147,7 +148,7 @@ def run_live(args, libs, walk) -> None:
                 replay.stop()
             arrived = dict(zip(block.counter.tolist(), block.received.tolist()))
             # the sample that completes a step: the first at or after the step's newest library frame
-            ends = [int(np.ceil(r.stream_s * replay.rate - 1e-9)) for r in rankings]  # the replay starts at counter 0
+            ends = [first + int(np.ceil(r.stream_s * replay.rate - 1e-9)) for r in rankings]
             latency = np.array([t - arrived[e] for t, e in zip(ranked_at, ends) if e in arrived])
             # the device sends float32 (MTData): the order of the classes must match, the scores to float32 noise
             same = sum([c for c, _ in a.classes] == [c for c, _ in b.classes] for a, b in zip(rankings, direct))

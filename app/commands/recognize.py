@@ -153,12 +153,13 @@ def _live(args, collection, settings, library_rate: float, replay=None) -> int:
         print(f"{source} ({len(ids)} units: {', '.join(places)}; {rate:g} Hz) against "
               f"{len(recognizer.snippets)} snippets of {len(collection)} documents; last {args.window:g} s every "
               f"{args.step:g} s (score = cost per frame); Ctrl-C stops", file=sys.stderr)
+        first = replay.start_pass(session.buffer) if replay is not None else 0  # the recogniser is ready now
         deadline = time.monotonic() + args.duration if args.duration else float("inf")
         done = False
         poll = min(POLL_S, args.step / 2)
         while not done and not stop.wait(poll) and time.monotonic() < deadline:
             if replay is not None:
-                rankings, done = replay_step(None, recognizer, session.buffer, replay.n_frames)
+                rankings, done = replay_step(None, recognizer, session.buffer, first, replay.n_frames)
             else:
                 rankings = recognize_step(None, recognizer, session.buffer)
             for ranking in rankings:

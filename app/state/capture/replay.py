@@ -12,17 +12,21 @@ the host sets ``speed`` times the recording's rate (sample ``k`` still belongs
 at ``k / rate`` seconds of the recording: the recogniser is given the
 recording's rate, not the device's).
 
-The device is served without a power-on WakeUp (``power_on=False``): it waits
-in Config state until the host starts it, so its first sample is the
-recording's first (counter 0) and one pass ends at counter ``n_frames - 1``;
-after that the simulator loops, which :func:`replay_step` does not feed.
+A device may stream before the host has set it up (after power-up or the
+Reset that applies a faster baud rate, when the host misses the WakeUp), so
+the pass is started explicitly once the host measures: :meth:`ReplayDevice.start_pass`
+switches the device to the recording's first sample (``VirtualDevice.perform``)
+and returns that sample's counter in the session's buffer; :func:`replay_step`
+feeds the ``n_frames`` samples from there and nothing of the simulator's next loop.
 """
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
 from app.io.errors import MotionFileError
+from app.io.mtx.errors import MtxTimeoutError
 from app.io.xbus.constants import period_for_rate
 
 
@@ -62,7 +66,7 @@ class ReplayDevice:
         except ValueError as exc:
             raise MotionFileError(self.path, f"cannot be replayed at {speed:g}x its {self.rate:g} Hz: {exc}") from None
         self.device = VirtualDevice(self.signals, xbus_master=self.signals.n_sensors > 1)
-        self.simulator = serve(self.device, power_on=False)
+        self.simulator = serve(self.device, power_on=False)  # no WakeUp window to miss at the start
 
     @property
     def n_frames(self) -> int:
@@ -87,24 +91,46 @@ class ReplayDevice:
         """The simulated units' device ids -> body places."""
         return self.device.mapping()
 
+    def start_pass(self, buffer, timeout: float = 5.0) -> int:
+        """Play the recording from its first sample now; returns that sample's (unwrapped) counter in ``buffer``.
+
+        Raises
+        ------
+        MtxTimeoutError
+            The measuring device did not take the recording within ``timeout`` seconds.
+        """
+        self.device.switched_at = None
+        self.device.perform(self.signals)
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            newest = buffer.snapshot(last=1)
+            if self.device.switched_at is not None and newest.n_samples:
+                last = int(newest.counter[-1])
+                since = (last - self.device.switched_at) % (1 << 16)  # the device's counter is 16 bits
+                if since < (1 << 15):  # the switched sample has reached the buffer
+                    return last - since
+            time.sleep(0.005)
+        raise MtxTimeoutError(self.port, f"the replay of {self.path} did not start within {timeout:g} s")
+
     def stop(self) -> None:
         self.simulator.stop()
 
 
-def replay_step(state, recognizer, buffer, end_counter: int):
+def replay_step(state, recognizer, buffer, first: int, n_frames: int):
     """Worker: :func:`~app.state.capture.recognition.recognize_step` for one pass of a replay.
 
-    Feeds the samples of ``buffer`` not fed yet whose counter is below ``end_counter`` (the
-    first sample of the simulator's next loop); returns ``(rankings, done)``, ``done`` once the
-    last sample of the pass was fed.
+    Feeds every sample of ``buffer`` not fed yet whose counter lies in ``first`` .. ``first + n_frames - 1``
+    (``first`` from :meth:`ReplayDevice.start_pass`) -- all of them, not only the newest window as live
+    recognition does, so a late poll at a fast replay loses no step.  Returns ``(rankings, done)``, ``done`` once
+    the whole pass has arrived and was fed.
     """
-    settings = recognizer.settings
-    wanted = int((settings.window_s + settings.step_s) * recognizer.device_rate) + 1
-    block = buffer.snapshot(last=wanted)
-    if not block.n_samples:
+    end = first + n_frames  # the first sample of the simulator's next loop
+    newest = buffer.snapshot(last=1)
+    if not newest.n_samples:
         return [], False
-    keep = block.counter < end_counter
-    if recognizer.last_counter is not None:
-        keep &= block.counter > recognizer.last_counter
+    newest = int(newest.counter[-1])
+    fed = recognizer.last_counter if recognizer.last_counter is not None else first - 1
+    block = buffer.snapshot(last=min(max(1, newest - fed), buffer.keep))
+    keep = (block.counter > fed) & (block.counter >= first) & (block.counter < end)
     rankings = recognizer.feed(block.counter[keep], block.acc[keep], block.quat[keep], block.received[keep])
-    return rankings, recognizer.last_counter is not None and recognizer.last_counter >= end_counter - 1
+    return rankings, newest >= end - 1
