@@ -73,10 +73,12 @@ def test_recognize_replays_a_real_xsens_trial_through_the_device_path_every_step
     (["--replay", "{walk}/missing"], "no such file"),
     (["--replay", "{walk}", "--mapping", "{mapping}", "--speed", "5"], "cannot be replayed at 5x its 100 Hz"),
     (["--port", "xmodalsim://demo", "--level"], "--speed and --level go with --replay"),
+    (["--replay", "{hdm05_c3d}", "--speed", "4"], "cannot be replayed at 4x: 5 MTx at 480 Hz need"),  # > 921600 bd
 ])
 def test_recognize_replay_refuses_bad_input_in_one_line(library, walk, capsys, args, says):
     mapping = Path(__file__).resolve().parents[1] / "resources" / "devices" / "neura_sparse.toml"
-    args = [a.format(walk=walk, mapping=mapping) for a in args]
+    c3d = walk.parents[1] / "hdm05" / "c3d" / "HDM_dg_06-03_03_120.c3d"
+    args = [a.format(walk=walk, mapping=mapping, hdm05_c3d=c3d) for a in args]
     assert main(["recognize", *args, "--library", str(library), "--set", "a"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and says in err[0], err

@@ -109,6 +109,8 @@ def _replay(args, library, collection, settings) -> int:
 
 
 def _replay_live(args, collection, settings, library_rate: float) -> int:
+    from app.io.errors import MotionFileError
+    from app.io.mtx.errors import MtxPortError
     from app.io.xsens_trial import load_device_mapping
     from app.state.capture.replay import ReplayDevice
 
@@ -117,6 +119,9 @@ def _replay_live(args, collection, settings, library_rate: float) -> int:
                           skeleton=args.skeleton)
     try:
         return _live(args, collection, settings, library_rate, replay)
+    except MtxPortError as exc:  # the simulated link: name the recording, and what to change
+        raise MotionFileError(args.replay, f"cannot be replayed at {args.speed:g}x: {exc.problem}"
+                                           + ("; choose a lower --speed" if args.speed > 1 else "")) from None
     finally:
         replay.stop()
 
