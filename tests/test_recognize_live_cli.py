@@ -68,7 +68,20 @@ def test_recognize_replays_a_real_xsens_trial_through_the_device_path_every_step
     assert times == [0.5 * (k + 1) for k in range(50)]  # one pass, no step lost or repeated
 
 
+def test_recognize_a_real_trial_file_ranks_on_its_three_units_levelled(library, walk, capsys):
+    """A FILE (no device): the window's query of the walk, hip and shanks levelled, fed whole; 50 steps of 0.5 s."""
+    mapping = Path(__file__).resolve().parents[1] / "resources" / "devices" / "neura_sparse.toml"
+    assert main(["recognize", str(walk), "--mapping", str(mapping), "--level", "--library", str(library),
+                 "--set", "ghat"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert "sensors hip, left_lower_leg, right_lower_leg only; real units levelled" in out[0]
+    assert [float(line.split()[0]) for line in out[1:]] == [0.5 * (k + 1) for k in range(50)]
+
+
 @pytest.mark.parametrize("args, says", [
+    (["{walk}", "--mapping", "{mapping}", "--level", "5"], "--level SECONDS goes with --replay"),
+    (["{walk}", "--speed", "2"], "--speed goes with --replay"),
+    (["{walk}"], "none of the body places"),
     (["--replay", "{walk}"], "none of the body places"),  # named by device id: needs --mapping
     (["--replay", "{walk}/missing"], "no such file"),
     (["--replay", "{walk}", "--mapping", "{mapping}", "--speed", "5"], "cannot be replayed at 5x its 100 Hz"),

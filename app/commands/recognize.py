@@ -12,8 +12,9 @@ simulated device at the pace it was recorded (``--speed`` times faster): the
 same path as ``--port``, only the units are a recording's
 (:class:`~app.state.capture.replay.ReplayDevice`); ``--level`` turns real units
 strapped on at any angle into the library's sensor frames by their mean gravity.
-A positional FILE is turned into library features as a whole and fed as fast
-as it is computed.  One line per step: seconds, then the best classes with
+A positional FILE is turned into library features as a whole, as the window's
+query side does (the body places it has, ``--mapping``, ``--level``:
+:func:`~app.state.retrieval.search.make_query`), and fed as fast as it is computed.  One line per step: seconds, then the best classes with
 their scores.
 """
 
@@ -42,8 +43,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--speed", type=float, default=1.0, help="with --replay: times real time (default 1; the "
                                                                  "device rate must stay a valid MTx rate)")
     parser.add_argument("--level", type=float, nargs="?", const=0.0, metavar="SECONDS",
-                        help="with --replay: level the units by their mean gravity over the first SECONDS "
-                             "(standing still; no number: the whole take)")
+                        help="level the units by their mean gravity over the first SECONDS (standing still; "
+                             "no number: the whole take; a FILE: the whole take only)")
     parser.add_argument("--library", required=True, type=Path, metavar="LIB", help="library made by xmodal index")
     parser.add_argument("--set", dest="feature_set", required=True, choices=sorted(FEATURE_SETS))
     parser.add_argument("--window", type=float, default=3.0, help="seconds searched at each step (default 3)")
@@ -53,7 +54,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--rate", type=float, default=100.0, help="device rate in Hz with --port (default 100)")
     parser.add_argument("--baud", type=int, help="baud rate with --port (default: searched)")
     parser.add_argument("--mapping", type=Path, help="TOML mapping device ids to body places with --port "
-                                                     "(default: by bus order, hip first) or --replay")
+                                                     "(default: by bus order, hip first), --replay or a FILE")
     parser.add_argument("--duration", type=float, help="with --port: stop after this many seconds (default: Ctrl-C;"
                                                        " --replay stops after one pass)")
 
@@ -73,8 +74,10 @@ def run(args: argparse.Namespace) -> int:
     if len(sources) != 1:
         raise MotionFileError(sources[0] if sources else "recognize",
                               "give either a FILE, --replay RECORDING or --port to read live")
-    if args.replay is None and (args.speed != 1.0 or args.level is not None):
-        raise MotionFileError(args.file or args.port, "--speed and --level go with --replay")
+    if args.port is not None and (args.speed != 1.0 or args.level is not None):
+        raise MotionFileError(args.port, "--speed and --level go with --replay (--level also with a FILE)")
+    if args.file is not None and args.speed != 1.0:
+        raise MotionFileError(args.file, "a FILE is fed as fast as it is computed; --speed goes with --replay")
     if args.window <= 0 or args.step <= 0 or args.top < 1:
         raise MotionFileError(args.file or args.port, "--window and --step must be positive and --top at least 1")
     library = MotionLibrary(args.library)
@@ -90,19 +93,25 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _replay(args, library, collection, settings) -> int:
-    from app.core.placements import PAPER_SENSORS
+    """A FILE as the window's query side makes it (the body places it has, levelled with --level), fed whole."""
     from app.io.errors import MotionFileError
-    from app.io.library.extract import file_features
+    from app.io.loader import load_motion, sensors_of
+    from app.io.xsens_trial import load_device_mapping
     from app.state.capture.recognizer import LiveRecognizer
+    from app.state.retrieval.search import make_query, query_sequence
 
-    extracted = file_features(args.file, (args.feature_set,), library.rate, skeleton=args.skeleton)
-    if args.feature_set not in extracted.sequences:
-        raise MotionFileError(args.file, extracted.skipped[args.feature_set])
-    stream = extracted.sequences[args.feature_set]
-    recognizer = LiveRecognizer(collection, library.rate, library.rate, PAPER_SENSORS, settings)
+    if args.level not in (None, 0.0):
+        raise MotionFileError(args.file, "a FILE is levelled on the whole take (--level without a number); "
+                                         "--level SECONDS goes with --replay")
+    mapping = load_device_mapping(args.mapping) if args.mapping else None
+    recording = sensors_of(load_motion(args.file, skeleton=args.skeleton, mapping=mapping))
+    query = make_query(recording, str(args.file), library.rate, level=args.level is not None)
+    stream = query_sequence(query, args.feature_set)
+    recognizer = LiveRecognizer(collection, library.rate, library.rate, query.sensors, settings)
+    shown = f"; {query.describe()}" if query.describe() else ""
     print(f"replaying {args.file}: {len(stream) / library.rate:.1f} s at {library.rate:g} Hz against "
           f"{len(recognizer.snippets)} snippets of {len(collection)} documents; last {args.window:g} s every "
-          f"{args.step:g} s (score = cost per frame)")
+          f"{args.step:g} s (score = cost per frame){shown}")
     for ranking in recognizer.feed_frames(stream):
         print(_line(ranking, args.top, library.rate))
     return 0
