@@ -35,7 +35,7 @@ import numpy as np
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
 LOCOMOTION = {"walk", "jogLeftCircle4StepsRstart", "sneak2StepsLStart", "hopBothLegs1hops"}
-WALK = REPO / ".." / "shared" / "data" / "xsens" / "neura_sparse_walk"
+WALK = Path(os.environ.get("XMODAL_SHARED_DATA", REPO.parent / "shared" / "data")) / "xsens" / "neura_sparse_walk"
 
 
 def load() -> str:

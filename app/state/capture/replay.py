@@ -5,8 +5,8 @@ Manager trial folder of real Xsens units, or any motion file) through the
 project's Xbus Master simulator as a pyserial ``xmodalsim://`` URL, so the
 host path is the one of a USB device: :func:`~app.state.capture.device.connect`
 reads the device, sets the rate, starts measuring, the reader thread fills the
-session's buffer, :func:`~app.state.capture.recognition.recognize_step` feeds
-the recogniser.  The simulator paces one sample per period against absolute
+session's buffer, :func:`replay_step` (the replay's
+:func:`~app.state.capture.recognition.recognize_step`) feeds the recogniser.  The simulator paces one sample per period against absolute
 deadlines, so the recording plays in real time, or ``speed`` times faster when
 the host sets ``speed`` times the recording's rate (sample ``k`` still belongs
 at ``k / rate`` seconds of the recording: the recogniser is given the
