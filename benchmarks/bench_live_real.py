@@ -97,6 +97,9 @@ def run_leaders(args, libs, walk) -> None:
                 print(f"  {name} ({len(library.features(fs))} documents, {len(recognizer.snippets)} snippets), "
                       f"set {fs}, {recognizer.matcher.d} columns ({', '.join(signals.names)}), levelled on {how}")
                 print(tally(rankings, walk[0] + 0.5, walk[1], "walking"))
+                first = next((r.stream_s for r in rankings if r.stream_s >= walk[0] and r.top in LOCOMOTION), None)
+                print(f"    walk onset ({walk[0]:.2f} s) -> a locomotion class on top: "
+                      + (f"{first - walk[0]:.2f} s of stream" if first is not None else "never"))
                 standing = [r for r in rankings if r.stream_s < walk[0] or r.stream_s >= walk[1] + 3]
                 print(tally(standing, 0, np.inf, "standing"))
 
