@@ -35,8 +35,8 @@ HELP = "recognise motions live from a device (or a recording played as a stream)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("file", nargs="?", metavar="FILE", help="recording to replay: C3D, AMC, Xsens export or "
-                                                                  "folder (or give --port)")
+    parser.add_argument("file", nargs="?", metavar="FILE", help="recording fed whole, as fast as computed: C3D, "
+                                                                  "AMC, Xsens export or folder (or --port, --replay)")
     parser.add_argument("--port", help="recognise live from this serial port or xmodalsim:// URL instead")
     parser.add_argument("--replay", metavar="RECORDING", help="play this recording (Xsens trial folder or export, "
                                                              "C3D, AMC) as a live device instead")
