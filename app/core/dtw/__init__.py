@@ -22,6 +22,9 @@ batch forms: :func:`app.core.dtw.matrix.distance_matrix`, one query against a
 library :func:`app.core.dtw.library.distances_to` and exact top-k search
 :func:`app.core.dtw.search.top_k`, re-exported here; both take a
 :class:`~app.core.dtw.library.DtwLibrary` prepared once for many queries.
+Excerpt search in long documents (the k best non-overlapping excerpts, by
+subsequence DTW under a slope limit) is :mod:`app.core.dtw.excerpts`;
+:func:`excerpt_warping_path` gives a hit's path through its excerpt.
 """
 
 from __future__ import annotations
@@ -35,8 +38,8 @@ from app.core.dtw.library import DtwLibrary, distances_to
 from app.core.dtw.matrix import distance_matrix
 from app.core.dtw.search import SearchStats, top_k
 
-__all__ = ["dtw_distance", "warping_path", "excerpt_warping_path", "subsequence_dtw", "distance_matrix", "distances_to", "reference",
-           "top_k", "SearchStats", "DtwLibrary"]
+__all__ = ["dtw_distance", "warping_path", "excerpt_warping_path", "subsequence_dtw", "distance_matrix",
+           "distances_to", "reference", "top_k", "SearchStats", "DtwLibrary"]
 
 
 def _prepare(query, document):

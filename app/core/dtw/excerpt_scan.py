@@ -3,7 +3,7 @@
 Subsequence DTW (Mueller, *Information Retrieval for Music and Motion*, ch. 4)
 with Sakoe and Chiba's slope constraint P = 1: a warping path takes at most one
 horizontal or vertical step between two diagonal ones, so the n query frames
-match between about n/2 and 2n document frames (the motion at half to twice the
+match ceil(n/2) to 2n - 1 document frames (the motion at half to twice the
 query's tempo).  Without it a query can match a handful of document frames (all
 its frames on one still pose), which ranks near-empty excerpts first.  With
 ``D`` the best path whose last step is diagonal and ``E`` the best of all
@@ -32,7 +32,6 @@ from app.core.dtw.excerpt_bound import SPAN, shrink, tails
 from app.core.dtw.kernels import FASTMATH
 from app.core.dtw.kernels import subsequence_last_row as last_row  # noqa: F401  classic subsequence DTW (SPRING)
 from app.core.dtw.target import mul_add
-
 
 
 @njit(nogil=True, cache=True, fastmath=FASTMATH)
