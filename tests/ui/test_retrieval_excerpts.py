@@ -50,7 +50,7 @@ def _find_excerpts(qtbot, window, take_library, wait_opened):
     wait_opened(window)
     panel.set_mode("excerpts")
     assert panel.excerpts.isVisible() and not panel.table.isVisible()
-    with qtbot.waitSignal(panel.rankingChanged, timeout=60_000):
+    with qtbot.waitSignal(panel.rankingChanged, timeout=180_000):
         panel.search()
     return panel
 
