@@ -34,11 +34,15 @@ from app.core.dtw import distance_matrix, distances_to, dtw_distance, top_k  # n
 
 D = 10
 
+#: The clock of every timing: wall time (default), or with ``--clock cpu`` the process's CPU time (all
+#: its threads), which a loaded shared machine disturbs much less for the one-core cases.
+CLOCK = time.perf_counter
+
 
 def timed(fn):
-    start = time.perf_counter()
+    start = CLOCK()
     out = fn()
-    return time.perf_counter() - start, out
+    return CLOCK() - start, out
 
 
 def rounds(cases: dict, n_rounds: int) -> dict:
@@ -189,13 +193,18 @@ def main():
     parser.add_argument("--only", default="compile,many,pair,matrix,topk",
                         help="comma-separated sections to run (default: all)")
     parser.add_argument("--matrix-rounds", type=int, default=1)
+    parser.add_argument("--clock", choices=("wall", "cpu"), default="wall",
+                        help="cpu: process CPU time (summed over threads: for 2-core cases, CPU cost, not latency)")
     args = parser.parse_args()
+    global CLOCK
+    CLOCK = time.process_time if args.clock == "cpu" else time.perf_counter
     only = set(args.only.split(","))
     rng = np.random.default_rng(2024)
     from app.core.dtw import target
     from app.core.dtw.simd import LANES
     info = target.describe()
-    print(f"numba {numba.__version__}, {numba.config.NUMBA_NUM_THREADS} threads available, rounds={args.rounds}; "
+    print(f"numba {numba.__version__}, {numba.config.NUMBA_NUM_THREADS} threads available, rounds={args.rounds}, "
+          f"{args.clock} clock; "
           f"compiled for {info['cpu']} ({info['vector_bytes'] * 8}-bit vectors, "
           f"{'fma' if info['fused_multiply_add'] else 'no fma'}), {LANES} documents per lane batch; "
           "load average %.2f %.2f %.2f" % os.getloadavg())

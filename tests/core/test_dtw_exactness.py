@@ -12,7 +12,7 @@ import pytest
 from app.core.dtw import distance_matrix, distances_to, dtw_distance, reference, subsequence_dtw, top_k, warping_path
 from app.core.dtw.abandon import pair_cost_tail
 from app.core.dtw.kernels import band_offsets, pair_cost, pair_cost_path_length
-from app.core.dtw.lanes import WAVE_MIN_FRAMES, WAVE_MIN_ROWS
+from app.core.dtw.lanes import CHUNK, WAVE_MIN_FRAMES, WAVE_MIN_ROWS
 
 DTYPES = [np.float64, np.float32]
 # single rows, partial and full blocks of 8 rows, d unrolled (10, 15) and generic (1, 3, 7)
@@ -53,11 +53,36 @@ def test_lanes_and_matrix_equal_the_reference(dtype, band):
 
 
 @pytest.mark.parametrize("dtype", DTYPES)
+@pytest.mark.parametrize("band", [None, 0, 7])
+def test_lanes_over_several_column_chunks_equal_the_reference(dtype, band):
+    # documents of up to three chunks and more: rows carried from chunk to chunk, bands that leave a
+    # chunk in mid-row or skip it, lanes of one batch ending in different chunks; d unrolled and generic
+    rng = np.random.default_rng(11)
+    for d in (10, 3):
+        queries = [walk(int(n) + d, int(n), d, dtype) for n in (1, 47, 130)]
+        docs = [walk(300 + int(m), int(m), d, dtype) for m in rng.integers(1, 3 * CHUNK + 5, 11)]
+        want = np.array([[reference.dtw_cost(q, y, band) for y in docs] for q in queries])
+        assert np.array_equal(distance_matrix(queries, docs, band=band), want), d
+
+
+@pytest.mark.parametrize("dtype", DTYPES)
 def test_lanes_handing_long_pairs_to_the_wavefront_equal_the_reference(dtype):
+    # three documents in a batch of eight lanes: padding enough for the wavefront on every target
     queries = [walk(1, WAVE_MIN_ROWS + 3, 10, dtype)]
     docs = [walk(2 + k, WAVE_MIN_FRAMES + 17 * k, 10, dtype) for k in range(3)]
     want = np.array([[reference.dtw_cost(q, y, 9) for y in docs] for q in queries])
     assert np.array_equal(distance_matrix(queries, docs, band=9), want)
+
+
+@pytest.mark.parametrize("dtype", DTYPES)
+def test_long_pairs_in_a_full_batch_equal_the_reference(dtype):
+    # eight documents of nearly one length (padding ~1.01): the lanes kernel keeps them where the
+    # wavefront is not faster (AVX2, SSE2), the wavefront takes them on AVX-512
+    queries = [walk(5, WAVE_MIN_ROWS + 5, 10, dtype)]
+    docs = [walk(20 + k, WAVE_MIN_FRAMES + k, 10, dtype) for k in range(8)]
+    want = np.array([[reference.dtw_cost(q, y, band) for y in docs] for q in queries for band in (None, 4)])
+    got = np.concatenate([distance_matrix(queries, docs, band=band) for band in (None, 4)])
+    assert np.array_equal(got, want.reshape(got.shape))
 
 
 @pytest.mark.parametrize("dtype", DTYPES)

@@ -5,10 +5,12 @@ Running :data:`LANES` documents side by side gives LLVM independent chains to
 put in one vector register, which is what makes one-query-many-documents and
 the all-pairs matrix fast.  Documents are packed into *batches* of
 :data:`LANES` documents of similar length (sorted by length so the padding is
-small), each batch laid out ``(d, frames, LANES)`` and flattened, so the
-lanes of one frame are one contiguous vector.  Padding frames are zeros: a
-cell only depends on cells to its left and above, so columns past a
-document's end never influence its result.  The vector code itself is in
+small), each batch laid out ``(frames, d, LANES)`` and flattened, so the
+lanes of one frame and dimension are one contiguous vector and the ``d``
+vectors of a frame are adjacent (one pointer and constant offsets: with
+``(d, frames, LANES)`` LLVM kept one pointer per dimension and ran out of
+registers).  Padding frames are zeros: a cell only depends on cells to its
+left and above, so columns past a document's end never influence its result.  The vector code itself is in
 :mod:`app.core.dtw.simd`.
 """
 
@@ -19,8 +21,9 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from app.core.dtw.kernels import FASTMATH, band_offsets
-from app.core.dtw.simd import LANES, chunk_costs, scan_lanes
+from app.core.dtw.kernels import band_offsets
+from app.core.dtw.simd import LANES, row_pair_scan, row_scan
+from app.core.dtw.target import vector_bytes
 from app.core.dtw.wave import wave_lanes_cost
 
 
@@ -32,7 +35,7 @@ class PackedDocuments:
     ----------
     flat : ndarray, (sum over batches of d * frames * LANES,)
         Batch ``k`` is ``flat[offsets[k]:offsets[k+1]]``, a flattened
-        ``(d, frames_k, LANES)`` block.
+        ``(frames_k, d, LANES)`` block.
     offsets : ndarray of int64, (n_batches + 1,)
     members : ndarray of int64, (n_batches, LANES)
         Original document index in each lane, ``-1`` for an empty lane.
@@ -62,10 +65,10 @@ def pack_documents(documents: list[np.ndarray], dtype) -> PackedDocuments:
         offsets[k + 1] = offsets[k] + d * lengths[k].max() * LANES
     flat = np.zeros(offsets[-1], dtype=dtype)
     for k in range(n_batches):
-        block = flat[offsets[k] : offsets[k + 1]].reshape(d, -1, LANES)
+        block = flat[offsets[k] : offsets[k + 1]].reshape(-1, d, LANES)
         for lane, idx in enumerate(members[k]):
             if idx >= 0:
-                block[:, : len(documents[idx]), lane] = documents[idx].T
+                block[: len(documents[idx]), :, lane] = documents[idx]
     return PackedDocuments(flat, offsets, members, lengths)
 
 
@@ -78,122 +81,133 @@ def lane_band_offsets(n: int, lengths: np.ndarray, band: int | None) -> tuple[np
     return a, b
 
 
-# uint64 indices: signed ones make numba emit wrap-around selects (see dtw_kernels).
-_ZERO = np.uint64(0)
-_ONE = np.uint64(1)
-_ULANES = np.uint64(LANES)
+#: Frames per column chunk: the chunk of the batch (d * CHUNK * LANES values, 30 KB for d = 10 in
+#: float64) stays in L1 while every query row passes over it.
+CHUNK = 48
 
+#: Query rows and batch frames from which :func:`lanes_cost` may run each lane through the wavefront
+#: kernel instead (below, its blocks of 8 rows and 7 ramp steps per block cost more than they save).
+WAVE_MIN_ROWS = WAVE_MIN_FRAMES = 256
 
-#: Frames per column chunk: the chunk's costs for two rows stay in L1.
-CHUNK = 64
-_UCHUNK = np.uint64(CHUNK)
+#: ... and only when the batch's padding (``LANES * frames`` over the lanes' summed lengths: cells this
+#: kernel computes for nothing) is at least this, by vector width in bytes.  The wavefront computes no
+#: padding but does more per cell.  Measured (docs/performance.md; Ice Lake, d = 10, ns per useful
+#: cell, one core, batches of sorted lengths): AVX-512 wavefront 1.24-1.67 against 1.29-1.44 here at
+#: 500 x 1202-1272 frames (padding 1.03) and slower here with the matrix's padding (0.89x the
+#: wavefront path on a 24 x 24 matrix); AVX2 wavefront 1.76-1.98 against 1.46-1.68 here, SSE2
+#: 3.3-3.9 against 3.0-3.2: the crossover is at ~1.2x padding.
+WAVE_PADDING_BY_WIDTH = {64: 1.0, 32: 1.2, 16: 1.2}
+WAVE_MIN_PADDING = WAVE_PADDING_BY_WIDTH.get(vector_bytes(), 1.2)
 
-#: From this many query rows and batch frames on, :func:`lanes_cost` runs each
-#: lane through the wavefront kernel instead (measured faster: ~1.15 vs ~0.8
-#: Gcells/s at 500 x 1000, slower below ~250 x 250 where its per-block overhead
-#: of 7 steps and the padding to 8 rows weigh more than the lanes' padding).
-WAVE_MIN_ROWS = 256
-WAVE_MIN_FRAMES = 256
-
-
-@njit(nogil=True, cache=True)
-def _row_windows(i, a, b, lengths, lo, hi, frames):
-    """Per-lane windows ``lo``/``hi`` of row ``i`` (uint64, written in place) and their union."""
-    j_lo = frames
-    j_hi = _ZERO
-    for lane in range(LANES):
-        a_l = np.uint64(a[lane])
-        lo[lane] = i - a_l if i > a_l else _ZERO
-        hi[lane] = min(np.uint64(lengths[lane]) - _ONE, i + np.uint64(b[lane]))
-        j_lo = min(j_lo, lo[lane])
-        j_hi = max(j_hi, hi[lane])
-    return j_lo, j_hi
+_INF_ROW = np.iinfo(np.int64).max
 
 
 @njit(nogil=True, cache=True)
-def _mask_outside(cost, c0, c1, lo, hi):
-    """``inf`` for the cells of the chunk outside each lane's window (band or document end)."""
-    for lane in range(LANES):
-        ul = np.uint64(lane)
-        for j in range(c0, min(c1, lo[lane])):
-            cost[(j - c0) * _ULANES + ul] = np.inf
-        for j in range(max(c0, hi[lane] + _ONE), c1):
-            cost[(j - c0) * _ULANES + ul] = np.inf
+def row_windows(n, a, b, lengths):
+    """Per-row, per-lane windows and their union and intersection.
+
+    Returns ``lo``, ``hi`` (n, LANES): lane ``l`` of row ``i`` visits columns
+    ``[lo, hi]`` (its band, cut at its document's end); ``ulo``, ``uhi`` (n,):
+    the union of the lanes' windows; ``flo``, ``fhi`` (n,): their intersection
+    (empty when ``flo > fhi``).  All int64, nondecreasing in ``i``.
+    """
+    lo = np.empty((n, LANES), dtype=np.int64)
+    hi = np.empty((n, LANES), dtype=np.int64)
+    ulo = np.empty(n, dtype=np.int64)
+    uhi = np.empty(n, dtype=np.int64)
+    flo = np.empty(n, dtype=np.int64)
+    fhi = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        ulo[i], uhi[i], flo[i], fhi[i] = _INF_ROW, -1, -1, _INF_ROW
+        for lane in range(LANES):
+            lo[i, lane] = max(0, i - a[lane])
+            hi[i, lane] = min(lengths[lane] - 1, i + b[lane])
+            ulo[i] = min(ulo[i], lo[i, lane])
+            uhi[i] = max(uhi[i], hi[i, lane])
+            flo[i] = max(flo[i], lo[i, lane])
+            fhi[i] = min(fhi[i], hi[i, lane])
+    return lo, hi, ulo, uhi, flo, fhi
 
 
 @njit(nogil=True, cache=True)
-def _scan_chunk(cost, prev, cur, c0, c1, j_lo, j_hi):
-    """Scan one row over the chunk's part of its window ``[j_lo, j_hi]``."""
-    s0 = max(c0, j_lo)
-    s1 = min(c1, j_hi + _ONE)
-    if s0 < s1:
-        scan_lanes(cost[(s0 - c0) * _ULANES :], prev[s0 * _ULANES :], cur[s0 * _ULANES :],
-                    _ZERO, (s1 - s0) * _ULANES)
+def _fill(row, start, stop, value):
+    """``row[start:stop] = value`` on int64 bounds (an empty range does nothing)."""
+    for t in range(start, stop):
+        row[t] = value
 
 
-@njit(nogil=True, cache=True, fastmath=FASTMATH)
+@njit(nogil=True, cache=True)
 def lanes_cost(q, flat, lengths, a, b, out):
     """Accumulated DTW cost of ``q`` (n, d) against every lane of one packed batch.
 
-    ``flat`` is the batch's flattened ``(d, frames, LANES)`` block; ``lengths``,
+    ``flat`` is the batch's flattened ``(frames, d, LANES)`` block; ``lengths``,
     ``a``, ``b`` (LANES,) give each lane's document length and band offsets.
-    The costs are written to ``out`` (LANES,).  Buffers use the flat index
-    ``t = j * LANES + lane``, shifted by one frame so ``t`` holds column ``j-1``.
-    Two query rows are processed per pass over the document, in chunks of
-    :data:`CHUNK` frames, so each document load serves two rows and the costs
-    stay in L1; row ``i + 1`` of a chunk is scanned right after row ``i``.
-    Long queries against long documents go to :func:`app.core.dtw.wave.wave_lanes_cost`
-    (:data:`WAVE_MIN_ROWS`, :data:`WAVE_MIN_FRAMES`).
+    The costs are written to ``out`` (LANES,).  The columns are taken in
+    chunks of :data:`CHUNK` frames, and the query rows whose windows meet the
+    chunk are run over it two at a time by :func:`~app.core.dtw.simd.row_pair_scan`
+    (costs and scan in one loop; :func:`~app.core.dtw.simd.row_scan` for an odd
+    last row), so the chunk's frames come from L1 for every row.
+    Between chunks, ``edge[i]`` keeps row ``i``'s last column (the next
+    chunk's left neighbours).  Long queries against long documents go to
+    :func:`app.core.dtw.wave.wave_lanes_cost` when the batch's padding makes
+    that faster (:data:`WAVE_MIN_ROWS`, :data:`WAVE_MIN_FRAMES`, :data:`WAVE_MIN_PADDING`).
     """
-    per_dim = flat.shape[0] // q.shape[1]
-    if q.shape[0] >= WAVE_MIN_ROWS and per_dim // LANES >= WAVE_MIN_FRAMES:
+    n, d = q.shape
+    frames = flat.shape[0] // (d * LANES)
+    if n >= WAVE_MIN_ROWS and frames >= WAVE_MIN_FRAMES and frames * LANES >= WAVE_MIN_PADDING * lengths.sum():
         wave_lanes_cost(q, flat, lengths, a, b, out)  # the same values, bit for bit
         return
-    n = np.uint64(q.shape[0])
-    frames = np.uint64(per_dim // LANES)
     inf = np.inf
-    size = (frames + _ONE) * _ULANES
-    prev = np.full(size, inf, dtype=q.dtype)
-    cur = np.full(size, inf, dtype=q.dtype)
-    nxt = np.full(size, inf, dtype=q.dtype)
-    cost_a = np.empty(CHUNK * LANES, dtype=q.dtype)
-    cost_b = np.empty(CHUNK * LANES, dtype=q.dtype)
-    lo_a = np.empty(LANES, dtype=np.uint64)
-    hi_a = np.empty(LANES, dtype=np.uint64)
-    lo_b = np.empty(LANES, dtype=np.uint64)
-    hi_b = np.empty(LANES, dtype=np.uint64)
-    for lane in range(LANES):
-        prev[lane] = 0.0  # virtual D(-1, -1) = 0
-    i = _ZERO
-    while i < n:
-        two_rows = i + _ONE < n
-        ja_lo, ja_hi = _row_windows(i, a, b, lengths, lo_a, hi_a, frames)
-        jb_lo, jb_hi = ja_lo, ja_hi
-        if two_rows:
-            jb_lo, jb_hi = _row_windows(i + _ONE, a, b, lengths, lo_b, hi_b, frames)
-        for lane in range(LANES):  # left neighbours of each row's first cell
-            cur[ja_lo * _ULANES + np.uint64(lane)] = inf
-            nxt[jb_lo * _ULANES + np.uint64(lane)] = inf
-        c0 = ja_lo
-        while c0 <= jb_hi:
-            c1 = min(c0 + _UCHUNK, jb_hi + _ONE)
-            # a single last row is computed twice against itself: simpler than a second kernel
-            chunk_costs(flat, np.uint64(per_dim), q[i], q[i + _ONE] if two_rows else q[i],
-                                c0, c1, cost_a, cost_b)
-            _mask_outside(cost_a, c0, c1, lo_a, hi_a)
-            _scan_chunk(cost_a, prev, cur, c0, c1, ja_lo, ja_hi)
-            if two_rows:
-                _mask_outside(cost_b, c0, c1, lo_b, hi_b)
-                _scan_chunk(cost_b, cur, nxt, c0, c1, jb_lo, jb_hi)
-            c0 = c1
-        if i == _ZERO:
+    lo, hi, ulo, uhi, flo, fhi = row_windows(n, a, b, lengths)
+    edge = np.full(n * LANES, inf, dtype=q.dtype)  # D(i, c0 - 1) per row and lane
+    size = (CHUNK + 1) * LANES
+    prev = np.empty(size, dtype=q.dtype)
+    cur = np.empty(size, dtype=q.dtype)
+    left = np.empty(2 * LANES, dtype=q.dtype)  # each row's value left of its first column, then its last
+    first = 0  # the rows whose windows meet the chunk: [first, last)
+    last = 0
+    for c0 in range(0, frames, CHUNK):
+        c1 = min(c0 + CHUNK, frames)
+        end = (c1 - c0 + 1) * LANES
+        while first < n and uhi[first] < c0:
+            first += 1
+        while last < n and ulo[last] < c1:
+            last += 1
+        # the row above the first one: inf but for its column c0 - 1 (the virtual D(-1, -1) = 0 above row 0)
+        _fill(prev, 0, end, inf)
+        if first == 0:
+            if c0 == 0:
+                _fill(prev, 0, LANES, 0.0)
+        elif uhi[first - 1] == c0 - 1:
             for lane in range(LANES):
-                prev[lane] = inf
-        if two_rows:
-            prev, cur, nxt = nxt, prev, cur
-            i += np.uint64(2)
-        else:
+                prev[lane] = edge[(first - 1) * LANES + lane]
+        i = first
+        while i < last:
+            pair = i + 1 < last
+            r = i + 1 if pair else i  # the row this call ends with
+            s0 = max(c0, ulo[i])
+            s1 = min(c1, uhi[r] + 1)
+            f0 = min(max(max(flo[i], flo[r]), s0), s1)
+            f1 = min(max(min(fhi[i], fhi[r]) + 1, f0), s1)
+            for lane in range(LANES):
+                left[lane] = edge[i * LANES + lane]  # D(i, c0 - 1); inf when s0 > c0 (never computed)
+                left[LANES + lane] = edge[r * LANES + lane]
+                cur[lane] = edge[r * LANES + lane]  # the next call's diagonal at column c0
+            _fill(cur, LANES, (s0 - c0 + 1) * LANES, inf)
+            _fill(cur, (s1 - c0 + 1) * LANES, end, inf)
+            args = (prev, cur, left, np.uint64(c0), np.uint64(s0), np.uint64(f0), np.uint64(f1), np.uint64(s1))
+            if pair:
+                row_pair_scan(flat, q[i], lo[i], hi[i], q[r], lo[r], hi[r], *args)
+            else:
+                row_scan(flat, q[i], lo[i], hi[i], *args)
+            done = s1 == c1  # else the rows end inside the chunk: inf at its last column
+            for lane in range(LANES):
+                edge[i * LANES + lane] = left[lane] if done else inf
+                edge[r * LANES + lane] = left[(LANES if pair else 0) + lane] if done else inf
             prev, cur = cur, prev
-            i += _ONE
-    for lane in range(LANES):
-        out[lane] = prev[np.uint64(lengths[lane]) * _ULANES + np.uint64(lane)]
+            i = r + 1
+        if last == n:  # prev is the last row
+            for lane in range(LANES):
+                j = lengths[lane] - 1
+                if c0 <= j < c1:
+                    out[lane] = prev[(j - c0 + 1) * LANES + lane]

@@ -1,15 +1,18 @@
 """Explicit SIMD code for the lanes kernel, written as LLVM IR through numba intrinsics.
 
-Plain numba loops leave two things scalar or memory-bound here, because LLVM
-cannot prove that the cost, row and query arrays do not alias: the lane-wise
-DTW scan, and the per-dimension accumulation of the cell costs.  These
-intrinsics emit ``<LANES x float>`` vector code directly.  They are inlined
-into the jitted callers, so numba's cache keeps working.
+Plain numba loops leave the lane-wise DTW scan and the per-dimension
+accumulation of the cell costs scalar or memory-bound, because LLVM cannot
+prove that the cost, row and query arrays do not alias.  These intrinsics emit
+``<LANES x float>`` vector code directly, one loop per query row (or pair of
+rows) that computes each cell's cost and its recurrence in the same step: the
+cost never goes to memory, and the square roots of later steps (the bound of
+the loop: ~7.4 ns per ``<8 x double>`` on the Ice Lake VM) overlap the
+``min``/``add`` chain of earlier ones.  An earlier version computed a chunk's
+costs into a buffer and then scanned it, ~1.5x slower.  They are inlined into
+the jitted callers, so numba's cache keeps working.
 """
 
 from __future__ import annotations
-
-from dataclasses import dataclass
 
 from llvmlite import ir
 from numba.core import cgutils, types
@@ -45,127 +48,150 @@ def emit_per_dims(builder, dims, generic, unrolled, sizes=UNROLLED_DIMS):
             emit_per_dims(builder, dims, generic, unrolled, sizes[1:])
 
 
-@intrinsic
-def scan_lanes(typingctx, cost, prev, cur, t0, t1):
-    """``cur[t + LANES] = cost[t] + min(prev[t], prev[t + LANES], cur[t])`` for t in [t0, t1), step LANES.
-
-    Written as explicit ``<LANES x float>`` vector code: LLVM will not vectorise
-    this loop from plain numba code (it cannot rule out that ``cur`` aliases
-    ``prev``), and the scalar loop is ~3x slower.  The running left neighbour
-    stays in a register.
-    """
-    sig = types.void(cost, prev, cur, t0, t1)
-
-    def codegen(context, builder, signature, args):
-        cost_arr, prev_arr, cur_arr, start, stop = args
-        elt = context.get_data_type(signature.args[0].dtype)
-        vec_ptr = ir.VectorType(elt, LANES).as_pointer()
-        align = elt.get_abi_size(context.target_data)
-        data = [context.make_array(ty)(context, builder, arr).data
-                for ty, arr in zip(signature.args[:3], (cost_arr, prev_arr, cur_arr))]
-        cost_ptr, prev_ptr, cur_ptr = data
-        step = ir.Constant(start.type, LANES)
-
-        def load(ptr, index):
-            return builder.load(builder.bitcast(builder.gep(ptr, [index]), vec_ptr), align=align)
-
-        left = cgutils.alloca_once(builder, vec_ptr.pointee)
-        builder.store(load(cur_ptr, start), left)
-        with cgutils.for_range_slice(builder, start, stop, step, intp=start.type) as (t, _):
-            above = builder.add(t, step)
-            diag, up, here = load(prev_ptr, t), load(prev_ptr, above), builder.load(left)
-            best = builder.select(builder.fcmp_ordered("<", diag, up), diag, up)
-            best = builder.select(builder.fcmp_ordered("<", best, here), best, here)
-            value = builder.fadd(load(cost_ptr, t), best)
-            builder.store(value, builder.bitcast(builder.gep(cur_ptr, [above]), vec_ptr), align=align)
-            builder.store(value, left)
-        return context.get_dummy_value()
-
-    return sig, codegen
+def _splat(builder, value, vec_t):
+    undef = ir.Constant(vec_t, ir.Undefined)
+    first = builder.insert_element(undef, value, ir.Constant(ir.IntType(32), 0))
+    return builder.shuffle_vector(first, undef, ir.Constant(ir.VectorType(ir.IntType(32), vec_t.count),
+                                                             [0] * vec_t.count))
 
 
-@dataclass(frozen=True)
-class Hoisted:
-    """Query values splatted before the frame loop, callable like the per-frame loader."""
-
-    values: list
-
-    def __call__(self, k):
-        return self.values[k.constant]
-
-
-@intrinsic
-def chunk_costs(typingctx, block, per_dim, qa, qb, c0, c1, cost_a, cost_b):
-    """Costs of two query rows ``qa``, ``qb`` (d,) against frames ``[c0, c1)`` of a batch.
-
-    ``cost_x[(j - c0) * LANES + lane] = ||q_x - block[:, j, lane]||``, with
-    ``block`` the flattened ``(d, per_dim)`` batch.  Explicit vector code keeps
-    the two accumulators in registers over the loop on d (numba's loops would
-    read and write the cost arrays once per dimension), and each document
-    vector is loaded once for both rows.
-    """
-    sig = types.void(block, per_dim, qa, qb, c0, c1, cost_a, cost_b)
+def _rows_codegen(rows):
+    """Code generator of :func:`row_scan` (``rows = 1``) and :func:`row_pair_scan` (``rows = 2``)."""
 
     def codegen(context, builder, signature, args):
-        block_arr, per_dim_v, qa_arr, qb_arr, start, stop, ca_arr, cb_arr = args
         tys = signature.args
+        n_arrays = 3 * rows + 4  # block, rows x (query, lo, hi), prev, cur, left
+        arrays = [context.make_array(tys[k])(context, builder, args[k]) for k in range(n_arrays)]
+        block_ptr = arrays[0].data
+        q_ptrs = [arrays[1 + 3 * r].data for r in range(rows)]
+        prev_ptr, cur_ptr, left_ptr = (arr.data for arr in arrays[-3:])
+        c0_v, s0_v, f0_v, f1_v, s1_v = args[n_arrays:]
+        idx_t = s0_v.type
         elt = context.get_data_type(tys[0].dtype)
+        width = elt.get_abi_size(context.target_data)
         vec_t = ir.VectorType(elt, LANES)
         vec_ptr = vec_t.as_pointer()
-        align = elt.get_abi_size(context.target_data)
-        arrays = [context.make_array(tys[k])(context, builder, args[k]) for k in (0, 2, 3, 6, 7)]
-        block_ptr, qa_ptr, qb_ptr, ca_ptr, cb_ptr = (arr.data for arr in arrays)
-        dims = cgutils.unpack_tuple(builder, arrays[1].shape)[0]
-        step = ir.Constant(start.type, LANES)
+        ivec_t = ir.VectorType(ir.IntType(64), LANES)
+        inf_vec = ir.Constant(vec_t, [float("inf")] * LANES)
         zero_vec = ir.Constant(vec_t, [0.0] * LANES)
-        suffix = f"v{LANES}f{elt.get_abi_size(context.target_data) * 8}"
         sqrt = cgutils.get_or_insert_function(builder.module, ir.FunctionType(vec_t, [vec_t]),
-                                              f"llvm.sqrt.{suffix}")
-        acc_a = cgutils.alloca_once(builder, vec_t)
-        acc_b = cgutils.alloca_once(builder, vec_t)
+                                              f"llvm.sqrt.v{LANES}f{width * 8}")
+        dims = cgutils.unpack_tuple(builder, arrays[1].shape)[0]
+        step = ir.Constant(idx_t, LANES)
 
-        def splat(value):
-            undef = ir.Constant(vec_t, ir.Undefined)
-            first = builder.insert_element(undef, value, ir.Constant(ir.IntType(32), 0))
-            return builder.shuffle_vector(first, undef, ir.Constant(ir.VectorType(ir.IntType(32), LANES),
-                                                                     [0] * LANES))
+        def const(value):
+            return ir.Constant(idx_t, value)
 
-        def frames(query_values):
-            """The loop over frames; ``query_values(k)`` gives the splatted ``qa[k]``, ``qb[k]``."""
-            one = ir.Constant(start.type, 1)
-            with cgutils.for_range_slice(builder, start, stop, one, intp=start.type) as (j, _):
-                builder.store(zero_vec, acc_a)
-                builder.store(zero_vec, acc_b)
-                frame = builder.mul(j, step)
+        def vload(ptr, index, ty=vec_ptr, align=width):
+            return builder.load(builder.bitcast(builder.gep(ptr, [index]), ty), align=align)
 
-                def accumulate(k):
-                    offset = builder.add(builder.mul(k, per_dim_v), frame)
-                    x = builder.load(builder.bitcast(builder.gep(block_ptr, [offset]), vec_ptr), align=align)
-                    qa_k, qb_k = query_values(k)
-                    da = builder.fsub(qa_k, x)
-                    db = builder.fsub(qb_k, x)
-                    builder.store(emit_mul_add(builder, da, da, builder.load(acc_a)), acc_a)
-                    builder.store(emit_mul_add(builder, db, db, builder.load(acc_b)), acc_b)
+        def vstore(value, ptr, index):
+            builder.store(value, builder.bitcast(builder.gep(ptr, [index]), vec_ptr), align=width)
 
-                if isinstance(query_values, Hoisted):
-                    for k in range(len(query_values.values)):
-                        accumulate(ir.Constant(start.type, k))
-                else:
-                    with cgutils.for_range(builder, dims, intp=start.type) as loop:
-                        accumulate(loop.index)
-                out = builder.mul(builder.sub(j, start), step)
-                for ptr, acc in ((ca_ptr, acc_a), (cb_ptr, acc_b)):
-                    value = builder.call(sqrt, [builder.load(acc)])
-                    builder.store(value, builder.bitcast(builder.gep(ptr, [out]), vec_ptr), align=align)
+        def vmin(x, y):
+            return builder.select(builder.fcmp_ordered("<", x, y), x, y)
 
-        def loaded(k):
-            return (splat(builder.load(builder.gep(qa_ptr, [k]))), splat(builder.load(builder.gep(qb_ptr, [k]))))
+        windows = [(vload(arrays[2 + 3 * r].data, const(0), ivec_t.as_pointer(), 8),
+                    vload(arrays[3 + 3 * r].data, const(0), ivec_t.as_pointer(), 8)) for r in range(rows)]
+        lefts = [cgutils.alloca_once_value(builder, vload(left_ptr, const(r * LANES))) for r in range(rows)]
+        diag = cgutils.alloca_once_value(builder, vload(prev_ptr, builder.mul(builder.sub(s0_v, c0_v), step)))
 
-        # For the paper's d = 10 and 15 the loop on d is unrolled and the query
-        # values are splatted once, outside the frame loop (LLVM cannot hoist
-        # the loads itself: the cost stores might alias the query).
-        emit_per_dims(builder, dims, lambda: frames(loaded),
-                      lambda size: frames(Hoisted([loaded(ir.Constant(start.type, k)) for k in range(size)])))
+        def column_costs(query_values, j):
+            """Cell costs of column ``j``, one per row: each document vector loaded once for all rows."""
+            frame = builder.mul(j, builder.mul(dims, step) if callable(query_values[0]) else
+                                const(len(query_values[0]) * LANES))
+            if not callable(query_values[0]):
+                accs = [zero_vec] * rows
+                for k in range(len(query_values[0])):
+                    x = vload(block_ptr, builder.add(frame, const(k * LANES)))
+                    diffs = [builder.fsub(query_values[r][k], x) for r in range(rows)]
+                    accs = [emit_mul_add(builder, dk, dk, acc) for dk, acc in zip(diffs, accs)]
+            else:
+                slots = [cgutils.alloca_once_value(builder, zero_vec) for _ in range(rows)]
+                with cgutils.for_range(builder, dims, intp=idx_t) as loop:
+                    x = vload(block_ptr, builder.add(builder.mul(loop.index, step), frame))
+                    for r in range(rows):
+                        dk = builder.fsub(query_values[r](loop.index), x)
+                        builder.store(emit_mul_add(builder, dk, dk, builder.load(slots[r])), slots[r])
+                accs = [builder.load(slot) for slot in slots]
+            return [builder.call(sqrt, [acc]) for acc in accs]
+
+        def scan(j, costs, masked):
+            """The recurrence at column ``j`` for every row, from the rows' cell costs."""
+            if masked:
+                jv = _splat(builder, j, ivec_t)
+                for r, (lo_v, hi_v) in enumerate(windows):
+                    inside = builder.and_(builder.icmp_signed(">=", jv, lo_v), builder.icmp_signed("<=", jv, hi_v))
+                    costs[r] = builder.select(inside, costs[r], inf_vec)
+            slot_j = builder.mul(builder.add(builder.sub(j, c0_v), const(1)), step)
+            up = vload(prev_ptr, slot_j)
+            value = builder.fadd(costs[0], vmin(vmin(builder.load(diag), up), builder.load(lefts[0])))
+            builder.store(up, diag)
+            for r in range(1, rows):  # the row below: diagonal and up are the row above's last two values
+                above_left = builder.load(lefts[r - 1])
+                builder.store(value, lefts[r - 1])
+                value = builder.fadd(costs[r], vmin(vmin(above_left, value), builder.load(lefts[r])))
+            builder.store(value, lefts[rows - 1])
+            vstore(value, cur_ptr, slot_j)  # only the last row goes to memory
+
+        def steps(query_values, lo_j, hi_j, masked):
+            with cgutils.for_range_slice(builder, lo_j, hi_j, const(1), intp=idx_t) as (j, _):
+                scan(j, column_costs(query_values, j), masked)
+
+        def loaded(q_ptr):
+            return lambda k: _splat(builder, builder.load(builder.gep(q_ptr, [k])), vec_t)
+
+        def all_steps(query_values):
+            steps(query_values, s0_v, f0_v, True)
+            steps(query_values, f0_v, f1_v, False)
+            steps(query_values, f1_v, s1_v, True)
+
+        # d = 10 and 15: the loop on d unrolled and the query values splatted once, before the loop
+        # (LLVM cannot hoist the loads itself: the row stores might alias the query)
+        emit_per_dims(builder, dims, lambda: all_steps([loaded(q_ptr) for q_ptr in q_ptrs]),
+                      lambda size: all_steps([[loaded(q_ptr)(const(k)) for k in range(size)] for q_ptr in q_ptrs]))
+        for r in range(rows):
+            vstore(builder.load(lefts[r]), left_ptr, const(r * LANES))
         return context.get_dummy_value()
 
-    return sig, codegen
+    return codegen
+
+
+@intrinsic
+def row_scan(typingctx, block, q, lo, hi, prev, cur, left, c0, s0, f0, f1, s1):
+    """One query row ``q`` against columns ``[s0, s1)`` of a chunk that starts at column ``c0``.
+
+    Row buffers hold column ``j`` of the chunk at ``(j - c0 + 1) * LANES + lane``
+    (slot 0: column ``c0 - 1``); ``prev`` is the row above, ``cur`` receives the
+    row.  ``left`` (LANES,) holds the row's value at column ``s0 - 1`` on entry
+    and at column ``s1 - 1`` on return.  For each column, in one loop step::
+
+        cost = ||q - block[j, :, :]||        (LANES documents at once)
+        cur[j] = cost + min(min(prev[j - 1], prev[j]), cur[j - 1])
+
+    ``block`` is the flattened ``(frames, d, LANES)`` batch; ``lo``, ``hi``
+    (LANES,) int64 are each lane's window: outside it a cell costs ``inf``.
+    Only steps outside ``[f0, f1)`` (where some lane is outside its window;
+    ``s0 <= f0 <= f1 <= s1``) test it.  The cost is summed from zero in
+    dimension order under the one multiply-add rule, as in every kernel, so the
+    values are bit for bit theirs.  Fusing cost and scan keeps the cost in a
+    register (no store and reload) and lets the out-of-order core overlap one
+    step's ``min``/``add`` chain with the next steps' square roots, which bound
+    the loop.
+    """
+    return types.void(block, q, lo, hi, prev, cur, left, c0, s0, f0, f1, s1), _rows_codegen(1)
+
+
+@intrinsic
+def row_pair_scan(typingctx, block, qa, lo_a, hi_a, qb, lo_b, hi_b, prev, cur, left, c0, s0, f0, f1, s1):
+    """:func:`row_scan` for two consecutive query rows ``qa``, ``qb`` in one loop.
+
+    Row ``qb``'s diagonal and up neighbours are row ``qa``'s last two values,
+    kept in registers; only row ``qb`` is stored to ``cur``.  ``left``
+    (2 * LANES,) holds both rows' left values.  Each document vector is loaded
+    once for both rows, and the per-call overhead (loop entry and exit, the
+    driver's bookkeeping) is paid once per two rows.  ``[s0, s1)`` is the union
+    of the rows' windows, ``[f0, f1)`` where every lane of both is inside.
+    """
+    sig = types.void(block, qa, lo_a, hi_a, qb, lo_b, hi_b, prev, cur, left, c0, s0, f0, f1, s1)
+    return sig, _rows_codegen(2)

@@ -46,13 +46,12 @@ def pad_document(ct, doc, stride):
 
 @njit(nogil=True, cache=True)
 def pad_lane(flat, frames, lane, m, d, doc, stride):
-    """Lane ``lane`` (``m`` frames) of a packed ``(d, frames, LANES)`` batch, padded like :func:`pad_document`."""
+    """Lane ``lane`` (``m`` frames) of a packed ``(frames, d, LANES)`` batch, padded like :func:`pad_document`."""
     lanes = flat.shape[0] // (d * frames)
     doc[: d * stride] = 0.0
-    for k in range(d):
-        base = k * frames * lanes + lane
-        for j in range(m):
-            doc[k * stride + 8 + j] = flat[base + j * lanes]
+    for j in range(m):
+        for k in range(d):
+            doc[k * stride + 8 + j] = flat[(j * d + k) * lanes + lane]
 
 
 @njit(nogil=True, cache=True)
