@@ -81,9 +81,11 @@ def lane_band_offsets(n: int, lengths: np.ndarray, band: int | None) -> tuple[np
     return a, b
 
 
-#: Frames per column chunk: the chunk of the batch (d * CHUNK * LANES values, 30 KB for d = 10 in
-#: float64) stays in L1 while every query row passes over it.
-CHUNK = 48
+#: Frames per column chunk: the chunk of the batch (d * CHUNK * LANES values, 40 KB for d = 10 in
+#: float64) stays in L1 while every query row passes over it.  48, 64 and 80 measured within a few
+#: per cent of each other at 500 x 1,270 frames; 64 was up to 10 % faster than 48 at 60 x 60 (one
+#: chunk per row instead of two), 32 up to 25 % slower (per-call overhead).
+CHUNK = 64
 
 #: Query rows and batch frames from which :func:`lanes_cost` may run each lane through the wavefront
 #: kernel instead (below, its blocks of 8 rows and 7 ramp steps per block cost more than they save).
@@ -103,11 +105,15 @@ _INF_ROW = np.iinfo(np.int64).max
 
 
 @njit(nogil=True, cache=True)
-def row_windows(n, a, b, lengths):
+def row_windows(n, a, b, frames):
     """Per-row, per-lane windows and their union and intersection.
 
     Returns ``lo``, ``hi`` (n, LANES): lane ``l`` of row ``i`` visits columns
-    ``[lo, hi]`` (its band, cut at its document's end); ``ulo``, ``uhi`` (n,):
+    ``[lo, hi]``, its band cut at the batch's ``frames``.  Not at its own
+    document's end: the columns past it (zero padding) get finite values that
+    no cell of the document depends on (a cell depends only on cells left of
+    and above it), so they need no mask, and a batch without a band runs
+    unmasked over whole rows.  ``ulo``, ``uhi`` (n,):
     the union of the lanes' windows; ``flo``, ``fhi`` (n,): their intersection
     (empty when ``flo > fhi``).  All int64, nondecreasing in ``i``.
     """
@@ -121,7 +127,7 @@ def row_windows(n, a, b, lengths):
         ulo[i], uhi[i], flo[i], fhi[i] = _INF_ROW, -1, -1, _INF_ROW
         for lane in range(LANES):
             lo[i, lane] = max(0, i - a[lane])
-            hi[i, lane] = min(lengths[lane] - 1, i + b[lane])
+            hi[i, lane] = min(frames - 1, i + b[lane])
             ulo[i] = min(ulo[i], lo[i, lane])
             uhi[i] = max(uhi[i], hi[i, lane])
             flo[i] = max(flo[i], lo[i, lane])
@@ -158,7 +164,7 @@ def lanes_cost(q, flat, lengths, a, b, out):
         wave_lanes_cost(q, flat, lengths, a, b, out)  # the same values, bit for bit
         return
     inf = np.inf
-    lo, hi, ulo, uhi, flo, fhi = row_windows(n, a, b, lengths)
+    lo, hi, ulo, uhi, flo, fhi = row_windows(n, a, b, frames)
     edge = np.full(n * LANES, inf, dtype=q.dtype)  # D(i, c0 - 1) per row and lane
     size = (CHUNK + 1) * LANES
     prev = np.empty(size, dtype=q.dtype)
