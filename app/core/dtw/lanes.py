@@ -84,7 +84,7 @@ def lane_band_offsets(n: int, lengths: np.ndarray, band: int | None) -> tuple[np
 #: Frames per column chunk: the chunk of the batch (d * CHUNK * LANES values, 40 KB for d = 10 in
 #: float64) stays in L1 while every query row passes over it.  48, 64 and 80 measured within a few
 #: per cent of each other at 500 x 1,270 frames; 64 was up to 10 % faster than 48 at 60 x 60 (one
-#: chunk per row instead of two), 32 up to 25 % slower (per-call overhead).
+#: chunk per row instead of two), 32 mostly 7-13 % slower (per-call overhead).
 CHUNK = 64
 
 #: Query rows and batch frames from which :func:`lanes_cost` may run each lane through the wavefront
