@@ -137,9 +137,9 @@ def asm() -> None:
     fmla, fsqrt, libm = patterns.get(platform.machine(), patterns["x86_64"])
     for sig in lanes_cost.signatures:
         text = lanes_cost.inspect_asm(sig)
-        counts = [len(re.findall(p, text)) for p in (fmla, fsqrt, libm)]
+        counts = [len(re.findall(p, text)) for p in (fmla, fsqrt, libm, r"\bz\d+\.[bhsd]\b")]
         print(f"lanes_cost{tuple(str(t) for t in sig)}: {counts[0]} vector FMA, {counts[1]} vector sqrt, "
-              f"{counts[2]} calls to fma, {text.count(chr(10))} lines of assembly")
+              f"{counts[2]} calls to fma, {counts[3]} SVE register operands, {text.count(chr(10))} lines of assembly")
 
 
 if __name__ == "__main__":
