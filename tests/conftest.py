@@ -33,3 +33,26 @@ def _isolated_cache(tmp_path_factory):
     patch.setenv("XMODAL_CACHE", str(tmp_path_factory.getbasetemp() / "xmodal-cache"))
     yield
     patch.undo()
+
+
+#: The classes of the live-recognition tests and benchmarks.
+LIVE_CLASSES = ("rotate_arms", "walk", "jumping_jack", "squat", "punch", "kick")
+
+
+@pytest.fixture(scope="session")
+def class_clip_library(tmp_path_factory) -> Path:
+    """A library of two 8 s clips per class of the demo performer (the live benchmarks' clips and seeds),
+    other performers than the demo device's."""
+    from app.core.demo import generate_clip
+    from app.io.c3d import write_c3d
+    from app.io.library import index_folder
+
+    root = tmp_path_factory.mktemp("clips")
+    for number, motion_class in enumerate(LIVE_CLASSES, 1):
+        for take in range(2):
+            path = root / motion_class / f"HDM_bd_{motion_class}_{number:03d}_{take}_120.c3d"
+            path.parent.mkdir(parents=True, exist_ok=True)
+            write_c3d(generate_clip(motion_class, seed=number + 100 * take, duration=8.0).markers, path)
+    library = tmp_path_factory.mktemp("library")
+    index_folder(root, library)
+    return library

@@ -12,18 +12,16 @@ from collections import Counter
 import numpy as np
 import pytest
 
-from app.core.demo import generate_clip
 from app.core.retrieval.settings import sensor_columns
-from app.io.c3d import write_c3d
 from app.io.errors import MotionFileError
-from app.io.library import MotionLibrary, index_folder
+from app.io.library import MotionLibrary
 from app.io.mtx.signals import recording_signals
 from app.io.xsens_trial import load_device_mapping
 from app.paths import resource
 from app.state.capture.recognizer import LiveRecognizer
 from app.validation import walking_window
 
-CLASSES = ("rotate_arms", "walk", "jumping_jack", "squat", "punch", "kick")
+CLASSES = ("rotate_arms", "walk", "jumping_jack", "squat", "punch", "kick")  # those of class_clip_library
 WALK_PLACES = ("hip", "left_lower_leg", "right_lower_leg")
 
 
@@ -36,17 +34,9 @@ def walk_folder(shared_data):
 
 
 @pytest.fixture(scope="module")
-def demo_library(tmp_path_factory) -> MotionLibrary:
+def demo_library(class_clip_library) -> MotionLibrary:
     """The demo library of the live benchmarks (``benchmarks/bench_live_recognition.py``): same clips, same seeds."""
-    root = tmp_path_factory.mktemp("clips")
-    for number, motion_class in enumerate(CLASSES, 1):
-        for take in range(2):
-            path = root / motion_class / f"HDM_bd_{motion_class}_{number:03d}_{take}_120.c3d"
-            path.parent.mkdir(parents=True, exist_ok=True)
-            write_c3d(generate_clip(motion_class, seed=number + 100 * take, duration=8.0).markers, path)
-    folder = tmp_path_factory.mktemp("library")
-    index_folder(root, folder)
-    return MotionLibrary(folder)
+    return MotionLibrary(class_clip_library)
 
 
 def _feed(recognizer, signals, chunk=10, units=slice(None)):

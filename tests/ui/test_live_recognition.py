@@ -7,29 +7,17 @@ import time
 
 import pytest
 
-from app.core.demo import generate_clip
-from app.io.c3d import write_c3d
-from app.io.library import index_folder
 from app.io.mtx.signals import class_signals
 from app.state.capture.device import DEMO_PORT
 from app.state.capture.recognition import NO_LIBRARY
 
 pytestmark = pytest.mark.gui
-CLASSES = ("rotate_arms", "walk", "jumping_jack", "squat", "punch", "kick")
+CLASSES = ("rotate_arms", "walk", "jumping_jack", "squat", "punch", "kick")  # those of class_clip_library
 
 
 @pytest.fixture(scope="module")
-def class_library(tmp_path_factory):
-    """Two 8 s clips per class of the demo performer (other performers than the demo device's)."""
-    root = tmp_path_factory.mktemp("clips")
-    for number, motion_class in enumerate(CLASSES, 1):
-        for take in range(2):
-            path = root / motion_class / f"HDM_bd_{motion_class}_{number:03d}_{take}_120.c3d"
-            path.parent.mkdir(parents=True, exist_ok=True)
-            write_c3d(generate_clip(motion_class, seed=number + 100 * take, duration=8.0).markers, path)
-    library = tmp_path_factory.mktemp("library")
-    index_folder(root, library)
-    return library
+def class_library(class_clip_library):
+    return class_clip_library
 
 
 def _wait_for_top(qtbot, state, motion_class: str, after_counter: int, timeout: int):

@@ -86,17 +86,9 @@ def dense_scan(q, ct, m, doc, cand, n_cand):
 
 
 @njit(nogil=True, cache=True)
-def separated_kth(cand, count, k, gap):
-    """An upper bound of the final k-th cost from the candidates found so far (inf if it cannot tell yet).
-
-    Takes candidates in ascending cost whose frames are more than ``gap``
-    (>= the longest possible match) apart from every one taken in the same
-    document.  No match overlaps two of them, so the brute force's greedy
-    takes, for each, it or a distinct cheaper one that blocks it: its k-th
-    cost is at most the k-th taken here.  Valid before a document is finished.
-    """
-    order = np.argsort(cand[:count, 0])
-    taken = np.empty(k, dtype=np.int64)
+def take_apart(cand, order, k, gap, taken):
+    """Walk ``cand`` rows (cost, doc, start, end) in ``order``, taking each unless its frames come within ``gap``
+    of one already taken from its document; fills ``taken`` (k,), returns how many (at most k)."""
     got = 0
     for idx in order:
         doc, start, end = cand[idx, 1], cand[idx, 2], cand[idx, 3]
@@ -110,7 +102,23 @@ def separated_kth(cand, count, k, gap):
             taken[got] = idx
             got += 1
             if got == k:
-                return cand[idx, 0]
+                break
+    return got
+
+
+@njit(nogil=True, cache=True)
+def separated_kth(cand, count, k, gap):
+    """An upper bound of the final k-th cost from the candidates found so far (inf if it cannot tell yet).
+
+    Takes candidates in ascending cost whose frames are more than ``gap``
+    (>= the longest possible match) apart from every one taken in the same
+    document.  No match overlaps two of them, so the brute force's greedy
+    takes, for each, it or a distinct cheaper one that blocks it: its k-th
+    cost is at most the k-th taken here.  Valid before a document is finished.
+    """
+    taken = np.empty(k, dtype=np.int64)
+    if take_apart(cand, np.argsort(cand[:count, 0]), k, gap, taken) == k:
+        return cand[taken[k - 1], 0]
     return np.inf
 
 

@@ -35,7 +35,7 @@ import numpy as np
 from numba import njit
 
 from app.core.dtw.excerpt_bound import block_boxes, query_boxes
-from app.core.dtw.excerpt_scan import dense_scan, padded_transpose, pruned_scan
+from app.core.dtw.excerpt_scan import dense_scan, padded_transpose, pruned_scan, take_apart
 from app.core.dtw.inputs import as_sequence, as_sequences
 
 
@@ -92,21 +92,7 @@ def greedy(cand, count, k, taken):
     order = np.argsort(cand[:count, 3], kind="mergesort")
     order = order[np.argsort(cand[order, 1], kind="mergesort")]
     order = order[np.argsort(costs[order], kind="mergesort")]
-    got = 0
-    for idx in order:
-        doc, start, end = cand[idx, 1], cand[idx, 2], cand[idx, 3]
-        clash = False
-        for t in range(got):
-            other = taken[t]
-            if cand[other, 1] == doc and cand[other, 2] <= end and start <= cand[other, 3]:
-                clash = True
-                break
-        if not clash:
-            taken[got] = idx
-            got += 1
-            if got == k:
-                break
-    return got
+    return take_apart(cand, order, k, 0, taken)
 
 
 def _choose(cand, count, k) -> list[Excerpt]:
