@@ -56,3 +56,12 @@ def class_clip_library(tmp_path_factory) -> Path:
     library = tmp_path_factory.mktemp("library")
     index_folder(root, library)
     return library
+
+
+@pytest.fixture(scope="session")
+def neura_walk(shared_data) -> Path:
+    """The real Neura Sparse walking trial (Xsens MTw exports, 100 Hz); skips when it is absent."""
+    folder = shared_data / "xsens" / "neura_sparse_walk"
+    if not folder.is_dir():
+        pytest.skip(f"the Neura Sparse walk is not in {shared_data}")
+    return folder

@@ -26,11 +26,8 @@ WALK_PLACES = ("hip", "left_lower_leg", "right_lower_leg")
 
 
 @pytest.fixture(scope="module")
-def walk_folder(shared_data):
-    folder = shared_data / "xsens" / "neura_sparse_walk"
-    if not folder.is_dir():
-        pytest.skip(f"the Neura Sparse walk is not in {shared_data}")
-    return folder
+def walk_folder(neura_walk):
+    return neura_walk
 
 
 @pytest.fixture(scope="module")

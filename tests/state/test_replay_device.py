@@ -15,11 +15,8 @@ from app.state.capture.replay import ReplayDevice
 
 
 @pytest.fixture(scope="module")
-def walk(shared_data):
-    folder = shared_data / "xsens" / "neura_sparse_walk"
-    if not folder.is_dir():
-        pytest.skip(f"the Neura Sparse walk is not in {shared_data}")
-    return folder
+def walk(neura_walk):
+    return neura_walk
 
 
 def test_a_pass_starts_at_the_recordings_first_sample_even_after_the_device_streamed(walk):
