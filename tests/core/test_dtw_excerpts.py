@@ -146,6 +146,18 @@ def test_pruning_from_the_first_document_with_the_exact_kth_cost(seed):
     assert stats.cells < stats.cells_brute_force // 2
 
 
+@pytest.mark.parametrize("seed", range(3))
+def test_long_documents_where_tau_falls_mid_document(seed):
+    # documents of several thousand frames: tau falls every 128 blocks (separated_kth) and candidates are
+    # dropped while the document is scanned, with more ends than the first candidate buffer holds
+    rng = np.random.default_rng(300 + seed)
+    docs = walks(rng, [6000, 9000, 7000], 3)
+    q = docs[1][4000:4040] + rng.normal(scale=0.2, size=(40, 3))
+    want = brute_force_excerpts(q, docs, 5)
+    got, stats = find_excerpts(q, docs, 5)
+    assert got == want and stats.tau == want[-1].cost and stats.cells < stats.cells_brute_force
+
+
 def test_hits_do_not_overlap_and_an_embedded_copy_is_found_first():
     rng = np.random.default_rng(4)
     docs = walks(rng, [400, 300], 10)

@@ -194,13 +194,13 @@ def find_excerpts(query, documents, k: int, tau: float = np.inf,
         if m < shortest:  # a shorter document holds no match
             continue
         slack = 1e-9 + 4 * (n + m) * eps
-        while True:
-            bound = np.array([tau])
-            got = pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc_id, k, bound, slack, cand, count, stats)
-            if got >= 0:
-                count, tau = got, float(bound[0])
-                break
-            cand = np.concatenate([cand, np.empty_like(cand)])
+        if len(cand) < count + m:  # room for every end of the document: the scan never runs out
+            cand = np.concatenate([cand[:count], np.empty((max(count + m, 2 * len(cand)) - count, 4))])
+        bound = np.array([tau])
+        count = pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc_id, k, bound, slack, cand, count, stats)
+        if count < 0:
+            raise RuntimeError("excerpt candidate buffer overflow")  # cannot happen: one row per end at most
+        tau = float(bound[0])
         if count and greedy(cand, count, k, taken) == k:
             tau = min(tau, float(cand[taken[k - 1], 0]))
             keep = cand[:count, 0] <= tau * (1 + slack)
