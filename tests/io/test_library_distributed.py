@@ -64,3 +64,16 @@ def test_batch_queries_on_a_local_cluster(client, library_and_queries):
         alone = rank(query, docs, 4)
         assert result.indices.tolist() == alone.indices.tolist()
         np.testing.assert_array_equal(result.distances, alone.distances)
+
+
+def test_excerpts_sharded_on_a_local_cluster_are_the_single_process_hits(client):
+    from app.core.dtw.excerpts import brute_force_excerpts, find_excerpts
+    from app.io.distributed_excerpts import distributed_excerpts, shards_by_frames
+
+    rng = np.random.default_rng(12)
+    docs = [rng.normal(size=(int(m), 4)).cumsum(0) for m in rng.integers(100, 2500, 11)]
+    assert len(shards_by_frames([len(d) for d in docs], 4)) > 2  # several shards, several workers
+    for index, start in ((3, 50), (8, 900)):
+        q = docs[index][start:start + 40] + rng.normal(scale=0.1, size=(40, 4))
+        want = brute_force_excerpts(q, docs, 7)
+        assert distributed_excerpts(client, q, docs, 7) == want == find_excerpts(q, docs, 7)[0]
