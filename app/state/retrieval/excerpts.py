@@ -11,14 +11,13 @@ shifted by ``start``, with the excerpt's cost bit for bit.
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial.distance import cdist
 
 from app.core.dtw import excerpt_warping_path
 from app.core.dtw.excerpts import find_excerpts, no_excerpt_reason
 from app.io.library.excerpt_search import ExcerptHit, search_excerpts
-from app.state.document import MotionDocument, load_document
-from app.state.retrieval.pairs import PairData
-from app.state.retrieval.search import Alignment, Query, document_columns, made_query, query_sequence
+from app.state.document import MotionDocument
+from app.state.retrieval.pairs import PairData, open_pair
+from app.state.retrieval.search import Alignment, Query, align, document_columns, made_query, query_sequence
 
 EXCERPTS_K = 10  # hits the panel asks for: a screenful, and the pruned search stays cheap
 
@@ -63,11 +62,8 @@ def excerpt_alignment(query: Query, feature_set: str, match_sequence: np.ndarray
     hit : ExcerptHit
         ``hit.excerpt.start .. end`` are frames of ``match_sequence``.
     """
-    cut = np.asarray(document_columns(query, feature_set, match_sequence)[hit.excerpt.start:hit.excerpt.end + 1],
-                     dtype=float)
-    q = np.asarray(query_sequence(query, feature_set), dtype=float)
-    path, distance = excerpt_warping_path(q, cut)
-    return Alignment(cdist(q, cut), path, distance, float(rate))
+    cut = document_columns(query, feature_set, match_sequence)[hit.excerpt.start:hit.excerpt.end + 1]
+    return align(query_sequence(query, feature_set), cut, rate, warp=excerpt_warping_path)
 
 
 def match_frame(hit: ExcerptHit, document_rate: float) -> int:
@@ -82,12 +78,8 @@ def prepare_excerpt_pair(state, query: Query, query_document: MotionDocument | N
     The pair's ``match_start`` is the excerpt's first frame in the take, so playback
     shows the take from there along the path.
     """
-    if query_document is None:
-        query_document = load_document(query_path)
-    match_document = load_document(hit.record.path)
+    query_document, match_document, query_label = open_pair(query, query_document, query_path, hit.record.path)
     alignment = excerpt_alignment(query, feature_set, match_sequence, hit, rate)
-    query_label = f"query: {query_document.path.name}" + (f" from frame {query.start_frame}"
-                                                          if query.start_frame else "")
     match_label = (f"excerpt {hit.start_s:.2f}–{hit.end_s:.2f} s of {hit.record.name} "
                    f"({hit.record.label}), DTW {alignment.distance:.2f}")
     return PairData(query_document, match_document, query.start_frame, alignment, query_label, match_label,

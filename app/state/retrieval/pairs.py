@@ -57,6 +57,15 @@ class PairData:
         return int(np.argmin((path[:, 0] - i) ** 2 + (path[:, 1] - j) ** 2))
 
 
+def open_pair(query: Query, query_document: MotionDocument | None, query_path: str | None,
+              match_path: str) -> tuple[MotionDocument, MotionDocument, str]:
+    """The query's document (read from ``query_path`` unless given), the match's, and the query's label."""
+    if query_document is None:
+        query_document = load_document(query_path)
+    label = f"query: {query_document.path.name}" + (f" from frame {query.start_frame}" if query.start_frame else "")
+    return query_document, load_document(match_path), label
+
+
 def prepare_pair(state, query: Query, query_document: MotionDocument | None, query_path: str | None,
                  record, match_sequence: np.ndarray, feature_set: str, rate: float) -> PairData:
     """Load the match (and, if not shown yet, the query) document and align the two (worker).
@@ -71,12 +80,8 @@ def prepare_pair(state, query: Query, query_document: MotionDocument | None, que
     match_sequence : (m, d) float32
         The hit's feature sequence in ``feature_set`` (all five sensors; the query's columns are taken).
     """
-    if query_document is None:
-        query_document = load_document(query_path)
-    match_document = load_document(record.path)
+    query_document, match_document, query_label = open_pair(query, query_document, query_path, record.path)
     alignment = align(query.sequences[feature_set], document_columns(query, feature_set, match_sequence),
                       rate)
-    query_label = f"query: {query_document.path.name}" + (f" from frame {query.start_frame}"
-                                                          if query.start_frame else "")
     match_label = f"match: {record.name} ({record.label}, {record.actor}), DTW {alignment.distance:.2f}"
     return PairData(query_document, match_document, query.start_frame, alignment, query_label, match_label)

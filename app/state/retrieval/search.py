@@ -257,11 +257,15 @@ class Alignment:
     rate: float
 
 
-def align(query_sequence: np.ndarray, document_sequence: np.ndarray, rate: float) -> Alignment:
-    """The :class:`Alignment` of two feature sequences (library rate)."""
+def align(query_sequence: np.ndarray, document_sequence: np.ndarray, rate: float, warp=warping_path) -> Alignment:
+    """The :class:`Alignment` of two feature sequences (library rate).
+
+    ``warp(q, d) -> (path, cost)`` gives the path: classical DTW, or
+    :func:`app.core.dtw.excerpt_warping_path` for an excerpt of the excerpt search.
+    """
     q = np.asarray(query_sequence, dtype=float)
     d = np.asarray(document_sequence, dtype=float)
-    path, distance = warping_path(q, d)
+    path, distance = warp(q, d)
     return Alignment(cdist(q, d), np.asarray(path), float(distance), float(rate))
 
 
