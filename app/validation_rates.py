@@ -29,7 +29,7 @@ from scipy.spatial.transform import Rotation
 from app.core import rotations
 from app.core.alignment import estimate_mounting, estimate_time_offset, shift_onto
 from app.core.calibration import shared_names
-from app.core.features import gravity_direction
+from app.core.features.pitch_roll import gravity_direction
 from app.core.inertial import InertialRecording
 from app.core.virtual_sensors import body_rate
 
@@ -72,7 +72,7 @@ def rates_of_turn(real: InertialRecording, virtual: InertialRecording, window: s
         rot_w, local = _best_rotation(g_r, g_v)
         lags = range(-5, 6)
         lag_err = [_best_rotation(g_r, np.roll(np.array(v.gyr), k, axis=0)[window])[1] for k in lags]
-        up = gravity_direction(v)[window]
+        up = gravity_direction(v.quat)[window]
         err = m_up.apply(np.nan_to_num(g_r)) - g_v
         vertical = (err * up).sum(axis=1)
         horizontal = err - vertical[:, None] * up
@@ -120,7 +120,7 @@ def lean_model(real: InertialRecording, virtual: InertialRecording, window: slic
     at the inclination of the units (or of the Vicon segments) during turns.
     """
     from app.core.alignment import apply_mounting
-    from app.core.features import pitch_roll
+    from app.core.features.pitch_roll import pitch_roll
     frames = range(virtual.n_frames)[window]
     middle = frames.start + len(frames) // 2
     halves = (slice(frames.start, middle), slice(middle, frames.stop))
@@ -133,8 +133,8 @@ def lean_model(real: InertialRecording, virtual: InertialRecording, window: slic
         for name in names:
             r, v = on_virtual.sensor(name), virtual.sensor(name)
             aligned = apply_mounting(r, estimate_mounting(r, v, frames=fit)[0])
-            theta_v, phi_v = pitch_roll(gravity_direction(v))
-            theta_r, phi_r = pitch_roll(gravity_direction(aligned))
+            theta_v, phi_v = pitch_roll(gravity_direction(v.quat)).T
+            theta_r, phi_r = pitch_roll(gravity_direction(aligned.quat)).T
             horizontal = np.array(v.global_acc)
             horizontal[:, 2] = 0.0
             local = rotations.rotate_inverse(v.quat, _lowpass(horizontal, virtual.rate, 1.0))

@@ -40,7 +40,7 @@ def load() -> str:
 
 def queries(data: Path, count: int, rate: float, seed: int = 7):
     from app.core.demo.generate import generate_demo
-    from app.core.retrieval.features import retrieval_features
+    from app.core.features.pipeline import retrieval_features
     from app.io.library.extract import file_features
 
     rng = np.random.default_rng(seed)

@@ -94,10 +94,10 @@ def scaled(collection, scale: int, rng):
 
 
 def run_compute(args) -> None:
+    from app.core.features.stream import StreamFeatures
     from app.core.placements import PAPER_SENSORS
     from app.io.library import MotionLibrary
     from app.io.mtx.signals import class_signals
-    from app.core.retrieval.stream_features import StreamFeatures
     from app.state.capture.recognizer import LiveRecognizer
 
     library = MotionLibrary(demo_library())

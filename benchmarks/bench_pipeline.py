@@ -33,7 +33,7 @@ def main() -> int:
 
     import ezc3d
 
-    from app.core.features import feature_matrix
+    from app.core.features.pipeline import feature_matrix
     from app.core.virtual_sensors import virtual_sensors
     from app.io.c3d import read_c3d
     from app.io.placements import builtin_placements

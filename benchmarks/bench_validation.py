@@ -27,7 +27,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from app.core.retrieval.evaluation import evaluate  # noqa: E402
-from app.core.retrieval.features import to_rate  # noqa: E402
+from app.core.features.library_rate import to_rate  # noqa: E402
 from app.core.retrieval.ranking import all_distances  # noqa: E402
 from app.core.retrieval.settings import BaseFeatures, Standardiser  # noqa: E402
 from app.core.retrieval.validation import Motions, settings_grid, validate  # noqa: E402

@@ -7,7 +7,7 @@ import pytest
 
 from app.core import rotations
 from app.core.alignment import estimate_mounting, estimate_time_offset, shift_onto
-from app.core.features import feature_matrix
+from app.core.features.pipeline import feature_matrix
 from app.io.demo_files import ensure_demo_data
 from app.io.loader import load_motion, sensors_of
 

@@ -15,7 +15,7 @@ import argparse
 import time
 from pathlib import Path
 
-from app.core.features import FEATURE_SETS
+from app.core.features.sets import FEATURE_SETS
 
 HELP = "evaluate cross-modal retrieval like the paper's Fig. 4 (CSV, Markdown and PNG), or run the HDM05 benchmark"
 

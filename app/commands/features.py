@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from app.core.features import FEATURE_SETS
+from app.core.features.sets import FEATURE_SETS
 from app.io.errors import MotionFileError
 
 HELP = "compute the paper's feature sets (v_a, v_â, v_ĝ) per frame and write them as CSV or NPZ"
@@ -27,7 +27,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _features_of(path: str, args) -> tuple[np.ndarray, np.ndarray]:
-    from app.core.features import feature_matrix
+    from app.core.features.pipeline import feature_matrix
     from app.io.loader import load_motion, sensors_of
     from app.io.placements import read_placements
     from app.io.xsens_trial import load_device_mapping
@@ -70,7 +70,7 @@ def write_csv(out: Path, times: np.ndarray, values: np.ndarray, names: list[str]
 
 
 def run(args: argparse.Namespace) -> int:
-    from app.core.features import feature_names
+    from app.core.features.sets import feature_names
     names = feature_names(args.feature_set)
     out: Path = args.out
     if out.suffix.lower() not in (".csv", ".npz"):

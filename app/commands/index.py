@@ -6,7 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from app.core.features import FEATURE_SETS
+from app.core.features.sets import FEATURE_SETS
 
 HELP = "index a folder of C3D, ASF/AMC and Xsens recordings into a motion library (re-indexes only changes)"
 

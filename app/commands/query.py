@@ -8,7 +8,7 @@ import time
 from pathlib import Path
 
 from app.core.dtw.inputs import NORMALIZATIONS
-from app.core.features import FEATURE_SETS
+from app.core.features.sets import FEATURE_SETS
 
 HELP = "rank the documents of a motion library by DTW distance to a query recording (exact)"
 

@@ -27,7 +27,7 @@ import threading
 import time
 from pathlib import Path
 
-from app.core.features import FEATURE_SETS
+from app.core.features.sets import FEATURE_SETS
 
 #: New samples are fed this often (the window's worker too): a step's ranking waits at most this long for its poll.
 POLL_S = 0.1

@@ -27,7 +27,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from app.core import resample, rotations
-from app.core.features import acceleration_direction, gravity_direction
+from app.core.features.pitch_roll import acceleration_direction, gravity_direction
 from app.core.inertial import InertialRecording, SensorTrack
 
 
@@ -202,9 +202,9 @@ def estimate_mounting(real: SensorTrack, virtual: SensorTrack, *, with_rates: bo
     if frames is not None:
         real, virtual = real.take(frames), virtual.take(frames)
     if real.has_orientation and virtual.has_orientation:
-        up_r, up_v = gravity_direction(real), gravity_direction(virtual)
+        up_r, up_v = gravity_direction(real.quat), gravity_direction(virtual.quat)
     else:
-        up_r, up_v = acceleration_direction(real), acceleration_direction(virtual)
+        up_r, up_v = acceleration_direction(real.acc), acceleration_direction(virtual.acc)
     vec_r, vec_v = [up_r], [up_v]
     gyr_scale = np.nanmedian(np.linalg.norm(virtual.gyr, axis=1)) if np.isfinite(virtual.gyr).any() else 0
     if with_rates == "agreeing" and gyr_scale and np.isfinite(real.gyr).any():

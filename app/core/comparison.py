@@ -24,7 +24,7 @@ import numpy as np
 
 from app.core import rotations
 from app.core.alignment import apply_mounting, estimate_heading, estimate_mounting
-from app.core.features import gravity_direction, pitch_roll
+from app.core.features.pitch_roll import gravity_direction, pitch_roll
 from app.core.inertial import SensorTrack
 
 
@@ -97,9 +97,9 @@ def track_errors(reference: SensorTrack, other: SensorTrack, *, fit=None, score=
         mounting, _ = estimate_mounting(other, reference, with_rates=with_rates, frames=_frames(n, fit))
     aligned = apply_mounting(other, mounting)
     ref, ali, raw = (t.take(score_mask) for t in (reference, aligned, other))
-    theta_r, phi_r = pitch_roll(gravity_direction(ref))
-    theta_o, phi_o = pitch_roll(gravity_direction(ali))
-    theta_raw, phi_raw = pitch_roll(gravity_direction(raw))
+    theta_r, phi_r = pitch_roll(gravity_direction(ref.quat)).T
+    theta_o, phi_o = pitch_roll(gravity_direction(ali.quat)).T
+    theta_raw, phi_raw = pitch_roll(gravity_direction(raw.quat)).T
     base_t, base_p = np.degrees(theta_raw - theta_r), np.degrees(phi_raw - phi_r)
     with np.errstate(invalid="ignore"):
         base_t, base_p = base_t - np.nanmean(base_t), base_p - np.nanmean(base_p)

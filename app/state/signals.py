@@ -1,7 +1,7 @@
 """The plotted signals of a sensor, and the measured-over-virtual overlay.
 
 Everything is derived with the core's feature functions
-(:func:`app.core.features.sensor_features`), converted to degrees for display.
+(:func:`app.core.features.pipeline.sample_features`), converted to degrees for display.
 Pure numpy, no Qt: built in the loader thread or, for a new time offset, on the
 GUI thread in a few milliseconds.
 """
@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from app.core.alignment import estimate_time_offset, shift_onto
-from app.core.features import sensor_features
+from app.core.features.pipeline import sample_features
 from app.core.inertial import InertialRecording, SensorTrack
 from app.core.resample import valid_runs
 
@@ -45,9 +45,9 @@ class SensorSignals:
 
 def track_signals(track: SensorTrack) -> SensorSignals:
     """The :class:`SensorSignals` of one track."""
-    tilde = np.degrees(sensor_features(track, "ahat"))
+    tilde = np.degrees(sample_features("ahat", track.acc[:, None]))  # one sensor: (T, 2)
     if track.has_orientation:
-        grav = np.degrees(sensor_features(track, "ghat"))
+        grav = np.degrees(sample_features("ghat", track.acc[:, None], track.quat[:, None]))
     else:
         grav = np.full_like(tilde, np.nan)
     return SensorSignals(theta_tilde=tilde[:, 0], phi_tilde=tilde[:, 1], theta=grav[:, 0], phi=grav[:, 1],

@@ -4,7 +4,9 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from app.core.features import feature_matrix, feature_names, pitch_roll
+from app.core.features.pipeline import feature_matrix
+from app.core.features.pitch_roll import pitch_roll
+from app.core.features.sets import feature_names
 from app.core.inertial import InertialRecording, SensorTrack
 from app.core.motion import Provenance
 from app.core.placements import PAPER_SENSORS
@@ -69,5 +71,5 @@ def test_missing_sensor_or_orientation_is_a_clear_error():
 
 
 def test_pitch_roll_clips_rounding():
-    pitch, roll = pitch_roll(np.array([[1.0 + 1e-12, 0.0, 0.0]]))
+    pitch, roll = np.moveaxis(pitch_roll(np.array([[1.0 + 1e-12, 0.0, 0.0]])), -1, 0)
     assert pitch[0] == 0.0 and roll[0] == pytest.approx(np.pi / 2)

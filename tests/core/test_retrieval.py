@@ -6,9 +6,10 @@ from scipy.spatial.transform import Rotation
 
 from app.core.demo import NOISE_FREE, generate_clip
 from app.core.dtw import distance_matrix
+from app.core.features.library_rate import to_rate
+from app.core.features.pipeline import fill_gaps, retrieval_features
 from app.core.placements import PAPER_SENSORS
 from app.core.retrieval.evaluation import class_order, evaluate
-from app.core.retrieval.features import fill_gaps, retrieval_features, to_rate
 from app.core.retrieval.hdm05 import abbreviations, paper_value
 from app.core.retrieval.ranking import all_distances, rank
 from app.core.retrieval.simulation import QuerySimulation, remounted, simulate_mtx

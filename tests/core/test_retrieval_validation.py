@@ -7,7 +7,8 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from app.core.demo import NOISE_FREE, generate_clip
-from app.core.features import feature_matrix, gravity_direction
+from app.core.features.pipeline import feature_matrix
+from app.core.features.pitch_roll import gravity_direction
 from app.core.placements import PAPER_SENSORS
 from app.core.retrieval.calibration import HDM05_UPRIGHT_UP, level_to_library
 from app.core.retrieval.feedback import nearest, with_feedback
@@ -153,7 +154,7 @@ def test_levelling_turns_the_mean_up_direction_onto_the_library_axis():
     levelled, angles = level_to_library(turned)
     assert set(angles) == set(PAPER_SENSORS) and all(0 <= a <= 180 for a in angles.values())
     for name in PAPER_SENSORS:
-        up = gravity_direction(levelled.sensor(name)).mean(axis=0)
+        up = gravity_direction(levelled.sensor(name).quat).mean(axis=0)
         np.testing.assert_allclose(up / np.linalg.norm(up), HDM05_UPRIGHT_UP[name], atol=1e-6)
 
 

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from app.core.features import feature_matrix
-from app.core.retrieval.features import _CUTOFF_OF_NEW_RATE
-from app.core.retrieval.stream_features import StreamFeatures, sample_features
+from app.core.features.library_rate import CUTOFF_OF_NEW_RATE
+from app.core.features.pipeline import feature_matrix, sample_features
+from app.core.features.stream import StreamFeatures
 from app.io.mtx.signals import synthetic_signals
 
 
@@ -31,7 +31,7 @@ def test_per_sample_features_are_the_librarys_columns(feature_set):
 def test_frames_are_the_causal_low_pass_resampled_whatever_the_chunks(feature_set):
     signals = synthetic_signals(5, 600, rate=100.0)
     rows = sample_features(feature_set, signals.acc, signals.quat)
-    sos = signal.butter(4, _CUTOFF_OF_NEW_RATE * 30.0, fs=100.0, output="sos")
+    sos = signal.butter(4, CUTOFF_OF_NEW_RATE * 30.0, fs=100.0, output="sos")
     filtered, _ = signal.sosfilt(sos, rows, axis=0, zi=signal.sosfilt_zi(sos)[:, :, None] * rows[0])
     times = np.arange(600) / 100.0
     wanted = np.arange(int(np.floor(5.99 * 30)) + 1) / 30.0

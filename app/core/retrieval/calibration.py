@@ -20,7 +20,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from app.core.alignment import apply_mounting
-from app.core.features import gravity_direction
+from app.core.features.pitch_roll import gravity_direction
 from app.core.inertial import InertialRecording
 
 #: Up in the HDM05 bone-placement sensor frames when standing (resources/placements/hdm05_bones.toml):
@@ -53,7 +53,7 @@ def level_to_library(recording: InertialRecording, upright_up=HDM05_UPRIGHT_UP,
         if track.name not in upright_up or not track.has_orientation:
             tracks.append(track)
             continue
-        up = gravity_direction(track)[frames if frames is not None else slice(None)]
+        up = gravity_direction(track.quat)[frames if frames is not None else slice(None)]
         if not np.isfinite(up).all(axis=1).any():
             raise ValueError(f"{track.name}: no orientation in the frames used for levelling")
         mean_up = np.nanmean(up[np.isfinite(up).all(axis=1)], axis=0)

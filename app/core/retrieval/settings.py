@@ -7,7 +7,7 @@ into the sequences DTW compares, and how DTW compares them:
 * ``sets`` -- one feature set or several stacked side by side (e.g. v_ĝ with
   v_a); ``weights`` scales each set's block;
 * ``rate`` -- the common rate in Hz (anti-aliased resampling,
-  :func:`app.core.retrieval.features.to_rate`);
+  :func:`app.core.features.library_rate.to_rate`);
 * ``standardise`` -- per-dimension z-scores with means and deviations of the
   *training documents* only (:class:`Standardiser`), which makes radians and
   m/s² comparable and weights every dimension equally;
@@ -32,9 +32,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from app.core.features import feature_names
+from app.core.features.library_rate import to_rate
+from app.core.features.sets import feature_names
 from app.core.placements import PAPER_SENSORS
-from app.core.retrieval.features import to_rate
 
 SET_TITLES = {"a": "v_a", "ahat": "v_â", "ghat": "v_ĝ"}
 
@@ -84,7 +84,7 @@ class RetrievalSettings:
 
 
 def sensor_columns(feature_set: str, sensors, order=PAPER_SENSORS) -> np.ndarray:
-    """Column indices of ``sensors`` in a :func:`~app.core.features.feature_matrix` of ``order``.
+    """Column indices of ``sensors`` in a :func:`~app.core.features.pipeline.feature_matrix` of ``order``.
 
     Raises
     ------

@@ -42,8 +42,8 @@ from app.core import rotations
 from app.core.demo.noise import MtxNoiseModel, simulate_unit
 from app.core.demo.sensors import EARTH_FIELD
 from app.core.differentiation import SavitzkyGolay
+from app.core.features.pipeline import fill_gaps
 from app.core.inertial import InertialRecording, SensorTrack
-from app.core.retrieval.features import fill_gaps
 from app.core.retrieval.sensor_errors import Residual, apply_residual, wobble
 from app.core.virtual_sensors import GRAVITY
 

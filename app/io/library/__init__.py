@@ -5,7 +5,7 @@ Modules
 labels   : class and actor from HDM05/CMU names or the folder
 catalog  : :class:`Catalog`, the SQLite tables (documents, segments, failures)
 store    : one float32 ``.npy`` per feature set, memory-mapped
-extract  : file -> feature sequences at the library rate, content hashes
+extract  : reads a file into its library features (computed by app.core.features.extraction), content hashes
 indexer  : :func:`index_folder` (re-indexes only what changed)
 library  : :class:`MotionLibrary`, reading documents and sequences
 """

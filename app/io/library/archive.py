@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from app.core.retrieval.features import LIBRARY_RATE
+from app.core.features.library_rate import LIBRARY_RATE
 from app.io.library.extract import file_features
 
 
@@ -58,7 +58,7 @@ def source_clips(data: Path, feature_set: str = "a", rate: float = LIBRARY_RATE,
         if seq is not None:
             takes.append((f"{path.parent.name}/{path.name}", seq))
     from app.core.demo.generate import generate_demo
-    from app.core.retrieval.features import retrieval_features
+    from app.core.features.pipeline import retrieval_features
     for seed in demo_seeds:
         take = generate_demo(seed)
         seq, _ = retrieval_features(take.inertial, feature_set, rate)

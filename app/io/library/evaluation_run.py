@@ -8,7 +8,7 @@ from typing import Callable
 
 import numpy as np
 
-from app.core.features import FEATURE_SETS
+from app.core.features.sets import FEATURE_SETS
 from app.core.retrieval.evaluation import Evaluation, evaluate
 from app.core.retrieval.hdm05 import abbreviations
 from app.core.retrieval.ranking import all_distances

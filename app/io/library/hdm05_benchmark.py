@@ -7,15 +7,15 @@ from pathlib import Path
 
 import numpy as np
 
-from app.core.features import FEATURE_SETS
-from app.core.retrieval.features import LIBRARY_RATE
+from app.core.features.extraction import NoFeatureSetError, recording_features
+from app.core.features.library_rate import LIBRARY_RATE
+from app.core.features.sets import FEATURE_SETS
 from app.core.retrieval.hdm05 import DATABASE_ACTORS, QUERY_ACTORS
 from app.core.retrieval.simulation import QuerySimulation, simulate_mtx
 from app.io.errors import MotionFileError
 from app.io.loader import load_motion, sensors_of
 
 from .evaluation_run import QuerySet
-from .extract import recording_features
 from .indexer import IndexReport, index_folder
 from .labels import parse_labels
 from .library import MotionLibrary
@@ -99,7 +99,7 @@ def simulated_queries(data, *, rate: float = LIBRARY_RATE, actors=QUERY_ACTORS, 
             labels = parse_labels(path)
             queries.add(str(path), labels.label, labels.actor, extracted.sequences)
             message = f"query: {path.name}"
-        except MotionFileError as exc:
+        except (MotionFileError, NoFeatureSetError) as exc:
             queries.failed[str(path)] = exc.problem
             message = f"failed: {path}: {exc.problem}"
         if progress is not None:

@@ -4,7 +4,7 @@ Loading the 287 AMC files and computing their virtual sensors takes about a
 minute and a half on the shared machine, simulating a query set about as long;
 the protocol needs the same inputs for every setting it tries and every run.
 So the raw feature matrices (gap-free, at the recording's own rate, the columns
-of :func:`app.core.features.feature_matrix`) are cached per input: one ``.npz``
+of :func:`app.core.features.pipeline.feature_matrix`) are cached per input: one ``.npz``
 per kind (``virtual`` or a simulated setup with its seed), keyed by the files'
 names, sizes and modification times, the setup and :data:`FORMAT`.  Files are
 written to a temporary name and renamed, so an interrupted run leaves no half
@@ -19,8 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
-from app.core.features import FEATURE_SETS, feature_matrix
-from app.core.retrieval.features import fill_gaps
+from app.core.features.pipeline import feature_matrix, fill_gaps
+from app.core.features.sets import FEATURE_SETS
 from app.core.retrieval.settings import BaseFeatures
 from app.core.retrieval.simulation import QuerySimulation, simulate_mtx
 from app.io.loader import load_motion, sensors_of

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from app.core.features import FEATURE_SETS
+from app.core.features.sets import FEATURE_SETS
 from app.core.placements import PAPER_SENSORS
 from app.core.retrieval.settings import RetrievalSettings
 from app.core.retrieval.simulation import QuerySimulation

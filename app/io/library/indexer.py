@@ -25,8 +25,8 @@ from typing import Callable
 
 import numpy as np
 
-from app.core.features import FEATURE_SETS
-from app.core.retrieval.features import LIBRARY_RATE
+from app.core.features.library_rate import LIBRARY_RATE
+from app.core.features.sets import FEATURE_SETS
 from app.io.errors import MotionFileError
 from app.io.xsens_detect import detect_xsens_format
 
@@ -113,7 +113,7 @@ def index_folder(root: str | Path, library: str | Path, *, rate: float | None = 
         Library folder: ``catalog.sqlite`` and ``features/``.
     rate : float, optional
         Common feature rate in Hz; default the library's, or 30 Hz for a new one
-        (see :mod:`app.core.retrieval.features`).
+        (see :mod:`app.core.features.library_rate`).
     feature_sets : sequence of str
     mapping : dict, optional
         Xsens device id -> body place, for Xsens trials.

@@ -11,7 +11,7 @@ import numpy as np
 
 from app.core.dtw import DtwLibrary
 from app.core.dtw.excerpts import ExcerptDocuments
-from app.core.features import FEATURE_SETS
+from app.core.features.sets import FEATURE_SETS
 from app.io.errors import MotionFileError
 
 from .catalog import CATALOG_NAME, Catalog, CatalogDamaged, DocumentRecord, damaged

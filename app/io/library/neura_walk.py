@@ -60,9 +60,9 @@ def walk_query(folder: str | Path):
     rotations_deg : dict of str to float
         How far each unit was turned (:func:`app.core.retrieval.calibration.level_to_library`).
     """
-    from app.core.features import FEATURE_SETS, feature_matrix
+    from app.core.features.pipeline import feature_matrix, fill_gaps
+    from app.core.features.sets import FEATURE_SETS
     from app.core.retrieval.calibration import level_to_library
-    from app.core.retrieval.features import fill_gaps
     from app.core.retrieval.settings import BaseFeatures
 
     recording, angles = level_to_library(real_units(folder).select(WALK_SENSORS))

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from app.core.features import FEATURE_SETS
+from app.core.features.sets import FEATURE_SETS
 from app.core.retrieval.settings import SET_TITLES
 
 from .hdm05_protocol import ProtocolResult

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from app.core.features import FEATURE_SETS
+from app.core.features.sets import FEATURE_SETS
 from app.core.placements import PAPER_SENSORS
 from app.core.retrieval.hdm05 import abbreviations, paper_value
 from app.core.retrieval.settings import SET_TITLES, raw_sequence

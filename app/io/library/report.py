@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from app.core.features import FEATURE_SETS
+from app.core.features.sets import FEATURE_SETS
 from app.core.retrieval.evaluation import Evaluation
 from app.io.atomic import atomic_write
 

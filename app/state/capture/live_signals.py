@@ -2,9 +2,11 @@
 
 :func:`live_signals` turns the newest samples of a
 :class:`~app.io.mtx.samples.SampleBlock` into the plotted values (local
-acceleration, θ̃ from the acceleration direction, θ from the orientation, in
-degrees; the core's :func:`~app.core.features.pitch_roll`).  Qt-free, so the
-capture model and any live plot share it.
+acceleration, θ̃/φ̃ from the acceleration direction, θ/φ from the orientation,
+in degrees): the core's per-sample features
+(:func:`~app.core.features.pipeline.sample_features`, the same the library and
+the live recogniser start from), unfiltered.  Qt-free, so the capture model and
+any live plot share it.
 """
 
 from __future__ import annotations
@@ -13,8 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from app.core import rotations
-from app.core.features import UP, pitch_roll
+from app.core.features.pipeline import sample_features
 
 
 @dataclass(frozen=True)
@@ -45,11 +46,7 @@ def live_signals(block, rate: float) -> LiveSignals:
     n, d = block.acc.shape[:2]
     times = (block.counter - (block.counter[-1] if n else 0)) / float(rate)
     acc = np.asarray(block.acc, dtype=float)
-    norm = np.linalg.norm(acc, axis=2, keepdims=True)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        a_hat = np.where(norm > 0, acc / norm, np.nan)
-    tilde, phi_tilde = (np.degrees(v).reshape(n, d) for v in pitch_roll(a_hat.reshape(-1, 3)))
-    quat = np.asarray(block.quat, dtype=float).reshape(-1, 4)
-    g_hat = rotations.rotate_inverse(quat, UP) if len(quat) else np.zeros((0, 3))
-    theta, phi = (np.degrees(v).reshape(n, d) for v in pitch_roll(g_hat))
-    return LiveSignals(times.astype(float), acc, tilde, theta, phi_tilde, phi)
+    # sample_features' columns are [pitch, roll] per sensor: (n, 2 D) -> (n, D, 2)
+    tilde = np.degrees(sample_features("ahat", acc).reshape(n, d, 2))
+    grav = np.degrees(sample_features("ghat", acc, block.quat).reshape(n, d, 2))
+    return LiveSignals(times.astype(float), acc, tilde[..., 0], grav[..., 0], tilde[..., 1], grav[..., 1])

@@ -1,7 +1,7 @@
 """Live recognition without Qt: the newest seconds of a device stream ranked against a motion library.
 
 :class:`LiveRecognizer` turns device samples into the library's feature
-sequence at the library's rate (:class:`~app.core.retrieval.stream_features.StreamFeatures`)
+sequence at the library's rate (:class:`~app.core.features.stream.StreamFeatures`)
 and advances a streaming subsequence-DTW matcher (SPRING,
 :class:`~app.core.dtw.spring.StreamingMatcher`) by every new frame: bounded
 work per sample, whatever the window, and no recomputation of the window at
@@ -31,9 +31,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from app.core.dtw.spring import StreamingMatcher
+from app.core.features.stream import StreamFeatures
 from app.core.placements import PAPER_SENSORS
 from app.core.retrieval.settings import sensor_columns
-from app.core.retrieval.stream_features import StreamFeatures
 
 
 @dataclass(frozen=True)

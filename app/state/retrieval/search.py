@@ -18,7 +18,8 @@ import numpy as np
 from scipy.spatial.distance import cdist
 
 from app.core.dtw import warping_path
-from app.core.features import FEATURE_SETS
+from app.core.features.extraction import NoFeatureSetError, recording_features
+from app.core.features.sets import FEATURE_SETS
 from app.core.inertial import InertialRecording
 from app.core.placements import PAPER_SENSORS
 from app.core.retrieval.calibration import level_to_library
@@ -26,7 +27,6 @@ from app.core.retrieval.ranking import Ranking, rank
 from app.core.retrieval.settings import sensor_columns
 from app.io.errors import MotionFileError
 from app.io.library import IndexReport, MotionLibrary, index_folder
-from app.io.library.extract import recording_features
 from app.io.loader import load_motion, sensors_of
 
 FEATURE_LABELS = {"a": "v_a (accelerations)", "ahat": "v_â (pitch/roll of the acceleration)",
@@ -165,7 +165,10 @@ def make_query(recording: InertialRecording, name: str, rate: float, frames: tup
     levelled = {}
     if level:
         recording, levelled = level_to_library(recording)
-    extracted = recording_features(recording, rate=rate, source=name, sensors=sensors)
+    try:
+        extracted = recording_features(recording, rate=rate, source=name, sensors=sensors)
+    except NoFeatureSetError as exc:
+        raise MotionFileError(name, exc.problem) from None
     return Query(name, recording, start, dict(extracted.sequences), dict(extracted.skipped), sensors, levelled)
 
 

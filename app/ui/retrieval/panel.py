@@ -31,7 +31,7 @@ import pyqtgraph as pg
 from PySide6.QtCore import Signal
 from PySide6.QtWidgets import QComboBox, QFormLayout, QHBoxLayout, QLabel, QPushButton, QVBoxLayout, QWidget
 
-from app.core.features import FEATURE_SETS
+from app.core.features.sets import FEATURE_SETS
 from app.state.retrieval import search as rs
 from app.state.retrieval.model import Results, RetrievalState
 from app.state.retrieval.pairs import prepare_pair

@@ -1,16 +1,18 @@
 """A library's feature sequence from a live stream, sample by sample.
 
-The library stores features at its own rate (:data:`~app.core.retrieval.features.LIBRARY_RATE`,
-30 Hz), low-passed and resampled from the recording's rate
-(:func:`~app.core.retrieval.features.retrieval_features`).  A live stream
-cannot be filtered forwards and backwards (the future has not arrived), so
-:class:`StreamFeatures` does the same steps causally: the paper's features of
-every device sample (:func:`~app.core.features.pitch_roll` of â or ĝ, or the
-local accelerations), the same 4th-order Butterworth low-pass run forwards
-only (its state carried from one call to the next), then linear interpolation
-onto the library's sample times.  The one-way filter delays the features by its
-group delay (about 25 ms at a 12 Hz corner), a small part of the one-second
-latency budget, and otherwise matches what the library holds.
+The library stores features at its own rate
+(:data:`~app.core.features.library_rate.LIBRARY_RATE`, 30 Hz), low-passed and
+resampled from the recording's rate
+(:func:`~app.core.features.pipeline.retrieval_features`).  A live stream cannot
+be filtered forwards and backwards (the future has not arrived), so
+:class:`StreamFeatures` runs the same pipeline causally: the same per-sample
+features (:func:`~app.core.features.pipeline.sample_features`), the same
+low-pass (:func:`~app.core.features.library_rate.anti_alias_filter`) run
+forwards only with its state carried from one call to the next, then linear
+interpolation onto the library's sample times.  The one-way filter delays slow
+features by its group delay (:attr:`StreamFeatures.delay`, 33 ms at a 12 Hz
+corner and 100 Hz), a small part of the one-second latency budget, and
+otherwise matches what the library holds.
 
 Times come from the device's (unwrapped) sample counter, so a dropped sample
 is bridged by the interpolation instead of squeezing the time axis.
@@ -20,35 +22,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from app.core import rotations
-from app.core.features import FEATURE_SETS, UP, pitch_roll
-from app.core.retrieval.features import _CUTOFF_OF_NEW_RATE
-
-def sample_features(feature_set: str, acc: np.ndarray, quat: np.ndarray) -> np.ndarray:
-    """Per-sample features of D sensors, the columns of :func:`~app.core.features.feature_matrix`.
-
-    Parameters
-    ----------
-    acc : (n, D, 3) float, m/s², sensor frame
-    quat : (n, D, 4) float, (w, x, y, z) sensor -> global (only read for ``"ghat"``)
-
-    Returns
-    -------
-    (n, 3 D) for ``"a"``, (n, 2 D) [pitch, roll per sensor, radians] for ``"ahat"``/``"ghat"``; NaN
-    where the direction is undefined (a zero acceleration).
-    """
-    acc = np.asarray(acc, dtype=float)
-    n, d = acc.shape[:2]
-    if feature_set == "a":
-        return acc.reshape(n, 3 * d)
-    if feature_set == "ahat":
-        norm = np.linalg.norm(acc, axis=2, keepdims=True)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            direction = np.where(norm > 0, acc / norm, np.nan).reshape(-1, 3)
-    else:
-        direction = rotations.rotate_inverse(np.asarray(quat, dtype=float).reshape(-1, 4), UP)
-    pitch, roll = pitch_roll(direction)
-    return np.stack([pitch.reshape(n, d), roll.reshape(n, d)], axis=2).reshape(n, 2 * d)
+from app.core.features.library_rate import anti_alias_filter, dc_group_delay
+from app.core.features.pipeline import sample_features
+from app.core.features.sets import check_feature_set
 
 
 class StreamFeatures:
@@ -59,32 +35,43 @@ class StreamFeatures:
     feature_set : {"a", "ahat", "ghat"}
     device_rate, library_rate : float
         Hz.
+
+    Attributes
+    ----------
+    delay : float
+        Seconds by which the frames lag the zero-phase library features of the
+        same samples (the causal filter's group delay at 0 Hz; 0 without a filter).
+    frames : int
+        Library frames produced so far.
     """
 
     def __init__(self, feature_set: str, device_rate: float, library_rate: float):
-        if feature_set not in FEATURE_SETS:
-            raise ValueError(f"unknown feature set {feature_set!r}; choose one of {sorted(FEATURE_SETS)}")
+        check_feature_set(feature_set)
         self.feature_set = feature_set
         self.device_rate, self.library_rate = float(device_rate), float(library_rate)
-        self._sos = None
-        if self.library_rate < self.device_rate:  # the library's anti-aliasing low-pass, run forwards only
-            from scipy import signal
-            self._sos = signal.butter(4, _CUTOFF_OF_NEW_RATE * self.library_rate, fs=self.device_rate,
-                                      output="sos")
+        self._sos = anti_alias_filter(self.device_rate, self.library_rate)
+        self.delay = dc_group_delay(self._sos, self.device_rate)
         self._zi = None
         self._last = None  # (time s, filtered row) of the newest device sample
         self._raw = None  # its unfiltered row (what a NaN entry is held at)
         self._t0 = None  # time of the first device sample: library frame k is at t0 + k / library_rate
-        self.frames = 0  # library frames produced so far
+        self.frames = 0
 
     def push(self, counter: np.ndarray, acc: np.ndarray, quat: np.ndarray) -> np.ndarray:
-        """Add device samples; returns the library frames (m, d) whose time has now passed.
+        """Add device samples; returns the library frames whose time has now passed.
 
         Parameters
         ----------
         counter : (n,) int
-            Unwrapped sample counters (increasing).
-        acc, quat : (n, D, 3), (n, D, 4)
+            Unwrapped sample counters (increasing), in device samples.
+        acc : (n, D, 3) float, m/s², sensor frame
+        quat : (n, D, 4) float, (w, x, y, z) sensor -> global
+
+        Returns
+        -------
+        (m, d) float
+            Frame k at ``t0 + k / library_rate`` s (``t0``: the first sample's time),
+            columns as the library's.
         """
         rows = sample_features(self.feature_set, acc, quat)
         if not len(rows):
