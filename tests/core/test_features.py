@@ -73,3 +73,16 @@ def test_missing_sensor_or_orientation_is_a_clear_error():
 def test_pitch_roll_clips_rounding():
     pitch, roll = np.moveaxis(pitch_roll(np.array([[1.0 + 1e-12, 0.0, 0.0]])), -1, 0)
     assert pitch[0] == 0.0 and roll[0] == pytest.approx(np.pi / 2)
+
+
+def test_pitch_roll_is_shape_agnostic_over_leading_axes():
+    rng = np.random.default_rng(3)
+    direction = rng.normal(size=(4, 5, 3))
+    direction /= np.linalg.norm(direction, axis=-1, keepdims=True)
+    angles = pitch_roll(direction)
+    assert angles.shape == (4, 5, 2)
+    np.testing.assert_allclose(angles, pitch_roll(direction.reshape(-1, 3)).reshape(4, 5, 2), rtol=0, atol=0)
+    np.testing.assert_allclose(pitch_roll(direction[2, 3]), np.arccos(direction[2, 3, :2]), atol=1e-15)
+    assert pitch_roll(np.zeros((0, 3))).shape == (0, 2)
+    with pytest.raises(ValueError, match=r"\(\.\.\., 3\)"):
+        pitch_roll(np.zeros((4, 2)))
