@@ -3,7 +3,7 @@
 The exactness tests prove that on ONE target every kernel equals the plain
 reference compiled for that same target.  This script checks the other half of
 "identical on every CPU": that two targets with the same multiply-add rule
-(:mod:`app.core.dtw.target`) return the very same bits, e.g. the AVX-512 host
+(:mod:`app.core.dtw.codegen.target`) return the very same bits, e.g. the AVX-512 host
 and arm64 (NEON, run under qemu by ``.ci/arm64-emulated``).
 
     python .ci/dtw_fingerprint.py run OUT.npz      # compute and save (prints the target)
@@ -37,7 +37,7 @@ def walk(seed: int, n: int, d: int, dtype) -> np.ndarray:
 def fingerprint() -> dict:
     """``{name: array}`` of the results of every public entry point, float64 and float32."""
     from app.core.dtw import distance_matrix, distances_to, dtw_distance, reference, subsequence_dtw, top_k, warping_path
-    from app.core.dtw.lanes import WAVE_MIN_FRAMES, WAVE_MIN_ROWS
+    from app.core.dtw.batch.lanes import WAVE_MIN_FRAMES, WAVE_MIN_ROWS
 
     out = {}
     for dtype in (np.float64, np.float32):
@@ -72,7 +72,7 @@ def describe() -> dict:
     import llvmlite.binding as llvm
     import numba
 
-    from app.core.dtw import target
+    from app.core.dtw.codegen import target
     info = {f"target.{k}": str(v) for k, v in target.describe().items()}
     info.update(machine=platform.machine(), triple=llvm.get_process_triple(), numba=numba.__version__,
                 numpy=np.__version__)
@@ -118,13 +118,13 @@ def compare(path_a: str, path_b: str) -> int:
 def asm() -> None:
     """Compile the lanes kernel afresh and count its vector instructions (aarch64 or x86-64 names).
 
-    :func:`~app.core.dtw.lanes.lanes_cost` holds both SIMD intrinsics: its own
+    :func:`~app.core.dtw.batch.lanes.lanes_cost` holds both SIMD intrinsics: its own
     ``chunk_costs`` and, linked in through ``wave_lanes_cost``, ``wave_block``.
     """
     os.environ["NUMBA_CACHE_DIR"] = tempfile.mkdtemp(prefix="dtw-asm-")  # a cached kernel has no assembly
     import platform
 
-    from app.core.dtw.lanes import LANES, lane_band_offsets, lanes_cost, pack_documents
+    from app.core.dtw.batch.lanes import LANES, lane_band_offsets, lanes_cost, pack_documents
 
     docs = [walk(k, 20, 10, np.float64) for k in range(3)]
     packed = pack_documents(docs, np.float64)

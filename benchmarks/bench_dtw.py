@@ -179,7 +179,7 @@ def compile_cost():
     with tempfile.TemporaryDirectory() as cache:
         env = dict(os.environ, NUMBA_CACHE_DIR=cache)
         # three starts: in a fresh NUMBA_CACHE_DIR the second start still recompiles, because
-        # app.core.dtw.cache only stamps a cache folder that already held kernels at import
+        # app.core.dtw.codegen.cache only stamps a cache folder that already held kernels at import
         runs = [subprocess.run([sys.executable, "-c", code], cwd=root, env=env, capture_output=True,
                                text=True, check=True).stdout.strip() for _ in range(3)]
     print(f"\ncompile cost (import + first calls of pair, matrix and top-k, float64): "
@@ -200,8 +200,8 @@ def main():
     CLOCK = time.process_time if args.clock == "cpu" else time.perf_counter
     only = set(args.only.split(","))
     rng = np.random.default_rng(2024)
-    from app.core.dtw import target
-    from app.core.dtw.simd import LANES
+    from app.core.dtw.codegen import target
+    from app.core.dtw.codegen.simd import LANES
     info = target.describe()
     print(f"numba {numba.__version__}, {numba.config.NUMBA_NUM_THREADS} threads available, rounds={args.rounds}, "
           f"{args.clock} clock; "

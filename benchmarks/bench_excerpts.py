@@ -7,10 +7,10 @@ first run and cached (``$XMODAL_CACHE/archive`` or ``~/.cache/xmodal/archive``).
 Queries are held out: 3-5 s windows of a demo-performer take with a seed that
 is not in the archive, and tempo-varied windows of the HDM05 bd take (whose
 unvaried copy is an archive document).  Per query and round, brute force
-(:func:`app.core.dtw.excerpts.brute_force_excerpts`, the full DP with
-SIMD block kernel) and pruned (:func:`~app.core.dtw.excerpts.find_excerpts`)
+(:func:`app.core.dtw.excerpt.search.brute_force_excerpts`, the full DP with
+SIMD block kernel) and pruned (:func:`~app.core.dtw.excerpt.search.find_excerpts`)
 run back to back on one core over the same prepared documents
-(:class:`~app.core.dtw.excerpts.ExcerptDocuments`, built once, its time printed);
+(:class:`~app.core.dtw.excerpt.search.ExcerptDocuments`, built once, its time printed);
 the hits must be identical.  Printed: medians
 and spread over rounds of wall time and of process CPU time (on a shared
 machine the CPU time is what one core spent), the ratios, the share of cells
@@ -30,7 +30,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from app.core.dtw.excerpts import ExcerptDocuments, brute_force_excerpts, find_excerpts  # noqa: E402
+from app.core.dtw.excerpt.search import ExcerptDocuments, brute_force_excerpts, find_excerpts  # noqa: E402
 from app.io.library.archive import _varied, build_archive  # noqa: E402
 
 

@@ -11,7 +11,7 @@ class (mocap C3D -> virtual sensors, as ``tests/ui/test_live_recognition.py``).
 * **SPRING** (this project, :class:`app.state.capture.recognizer.LiveRecognizer`): the 50 new device samples
   become 15 library frames, each advances every snippet's column once, then the ranking;
 * **peer, brute-force window DTW**: the same snippets, subsequence DTW recomputed over the whole 3 s window
-  (90 frames) at every step (the project's row kernel, :func:`app.core.dtw.excerpt_scan.last_row`), ranked the
+  (90 frames) at every step (the project's row kernel, :func:`app.core.dtw.excerpt.scan.last_row`), ranked the
   same way (best match per snippet starting in the window and ending in the last 0.1 s).
 
 ``--scale k`` repeats the library's documents k times (with noise) to show how the work grows.  Interleaved
@@ -68,7 +68,7 @@ def load() -> str:
 # -- compute -------------------------------------------------------------------------------------------
 def window_dtw_ranking(recognizer, window_frames: np.ndarray):
     """Peer: subsequence DTW of every snippet over the whole window, ranked as the recogniser does."""
-    from app.core.dtw.excerpt_scan import last_row
+    from app.core.dtw.excerpt.scan import last_row
 
     y = np.ascontiguousarray(window_frames.T)
     n, recent = y.shape[1], recognizer.recent

@@ -13,7 +13,7 @@ the database at 30 Hz, mm/tr as simulated-MTx queries, k = 10):
   the same run;
 * for real bounds, their median tightness and the share they prune given the
   final k-th best: xmodal's bounds (max of LB_Kim, LB_Keogh with the query
-  envelope and with the document envelope, as ``dtw.search`` uses them), DTW of
+  envelope and with the document envelope, as ``dtw.search.topk`` uses them), DTW of
   the features projected on the r leading principal axes of the library (an
   orthogonal projection never lengthens a difference, so a valid bound), and
   DTW of query frames against boxes of s document frames (every fine path maps
@@ -38,7 +38,7 @@ import numpy as np
 from numba import njit
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-from app.core.dtw import bounds as lb  # noqa: E402
+from app.core.dtw.search import bounds as lb  # noqa: E402
 from app.core.dtw import DtwLibrary, distance_matrix, distances_to, dtw_distance  # noqa: E402
 from app.io.library.hdm05_benchmark import build_database, simulated_queries  # noqa: E402
 
@@ -73,7 +73,7 @@ def block_bound(q, c, s):
 
 
 def xmodal_bound(q, c, box):
-    """The first bound of ``dtw.search.search`` without a band."""
+    """The first bound of ``dtw.search.topk.search`` without a band."""
     tmin, tmax, log2 = lb.range_tables(q)
     no_band = np.iinfo(np.int64).max // 4
     column = max(lb.lb_kim(q, c), lb.column_bound(c, tmin, tmax, log2, no_band, no_band))

@@ -30,7 +30,7 @@ def print_excerpts(args: argparse.Namespace, collection, query) -> int:
         print(f"{position:>4}  {hit.cost:>12.6g}  {hit.start_s:>9.2f} {hit.end_s:>9.2f}  "
               f"{hit.record.label or '-':<28} {hit.record.path}")
     if not hits:
-        from app.core.dtw.excerpts import no_excerpt_reason
+        from app.core.dtw.excerpt.search import no_excerpt_reason
         print(no_excerpt_reason(len(query), [len(s) for s in collection.sequences]))
     total = sum(len(s) for s in collection.sequences)
     where = f"dask ({args.scheduler or 'LocalCluster'})" if stats is None else (

@@ -7,7 +7,7 @@ import argparse
 import time
 from pathlib import Path
 
-from app.core.dtw.inputs import NORMALIZATIONS
+from app.core.dtw.pair.inputs import NORMALIZATIONS
 from app.core.features import FEATURE_SETS
 
 HELP = "rank the documents of a motion library by DTW distance to a query recording (exact)"

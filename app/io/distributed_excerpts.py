@@ -2,7 +2,7 @@
 
 Excerpts never cross documents, so each shard's greedy choice is the global
 choice restricted to its documents, and the global k best are the cheapest k
-of the shards' results (:func:`app.core.dtw.excerpts.merge_excerpts`): the
+of the shards' results (:func:`app.core.dtw.excerpt.search.merge_excerpts`): the
 hits are the single-process hits.  Shards are contiguous runs of documents
 balanced by frames, a few per worker so a slow shard does not hold the rest.
 """
@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from app.core.dtw.excerpts import find_excerpts, merge_excerpts
+from app.core.dtw.excerpt.search import find_excerpts, merge_excerpts
 
 
 def shards_by_frames(lengths, parts: int) -> list[range]:
@@ -27,7 +27,7 @@ def _search_shard(query, documents, ids, k):
 
 
 def distributed_excerpts(client, query, documents, k: int, shards_per_worker: int = 2):
-    """:func:`app.core.dtw.excerpts.find_excerpts` of ``query`` over ``documents``, sharded on ``client``."""
+    """:func:`app.core.dtw.excerpt.search.find_excerpts` of ``query`` over ``documents``, sharded on ``client``."""
     workers = max(1, len(client.scheduler_info().get("workers", {})))
     query = np.array(query, dtype=np.float64)
     futures = []

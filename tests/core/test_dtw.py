@@ -5,9 +5,9 @@ import pytest
 from dtaidistance import dtw_ndim
 
 from app.core.dtw import distance_matrix, dtw_distance, subsequence_dtw, warping_path
-from app.core.dtw.abandon import pair_cost_tail
-from app.core.dtw.kernels import band_offsets, pair_cost
-from app.core.dtw.lanes import WAVE_MIN_FRAMES, WAVE_MIN_ROWS
+from app.core.dtw.pair.abandon import pair_cost_tail
+from app.core.dtw.pair.kernels import band_offsets, pair_cost
+from app.core.dtw.batch.lanes import WAVE_MIN_FRAMES, WAVE_MIN_ROWS
 
 
 def reference(a, b, band=None):
@@ -167,13 +167,14 @@ def test_bad_inputs_are_refused_in_words(bad, match):
 
 
 def test_stale_kernel_caches_are_dropped_when_any_dtw_source_changes(tmp_path, monkeypatch):
-    from app.core.dtw import cache as dtw_cache
+    from app.core.dtw.codegen import cache as dtw_cache
     cache = tmp_path / "__pycache__"
     cache.mkdir()
     (cache / "matrix.distance_matrix-1.py311.nbi").write_text("old")
     (cache / "matrix.distance_matrix-1.py311.1.nbc").write_text("old")
     (cache / "kernels.cpython-311.pyc").write_text("keep")  # not numba's: left alone
-    monkeypatch.setattr(dtw_cache, "cache_folders", lambda: [cache])
+    monkeypatch.setattr(dtw_cache, "source_folders", lambda: [dtw_cache._SOURCES / "batch"])
+    monkeypatch.setattr(dtw_cache, "cache_folder", lambda sources: cache)
     assert dtw_cache.drop_stale_caches() == 2  # no stamp yet: treated as stale
     assert sorted(p.name for p in cache.iterdir()) == ["dtw-sources.sha256", "kernels.cpython-311.pyc"]
     (cache / "lanes.x-1.py311.nbi").write_text("fresh")
@@ -185,24 +186,26 @@ def test_stale_kernel_caches_are_dropped_when_any_dtw_source_changes(tmp_path, m
 def test_an_edit_drops_the_caches_of_the_modules_that_import_it_only(tmp_path, monkeypatch):
     import shutil
 
-    from app.core.dtw import cache as dtw_cache
+    from app.core.dtw.codegen import cache as dtw_cache
     sources = tmp_path / "dtw"
     shutil.copytree(dtw_cache._SOURCES, sources, ignore=shutil.ignore_patterns("__pycache__"))
     cache = tmp_path / "cache"
     monkeypatch.setattr(dtw_cache, "_SOURCES", sources)
-    monkeypatch.setattr(dtw_cache, "cache_folders", lambda: [cache])
-    assert dtw_cache.drop_stale_caches() == 0  # an empty folder: only the stamp is written
-    cached = ["excerpt_scan.pruned_scan-120.py311.nbi", "excerpts.greedy-40.py311.1.nbc",
-              "spring.spring_push-9.py311.nbi", "kernels.backtrack-200.py311.nbi",
-              "matrix._matrix_lanes-30.py311.2.nbc", "search.rank-1.py311.nbi",
-              "removed_module.f-1.py311.nbi"]
+    # one cache folder per source folder, as numba keeps them
+    monkeypatch.setattr(dtw_cache, "cache_folder", lambda folder: cache / folder.relative_to(sources))
+    assert dtw_cache.drop_stale_caches() == 0  # empty folders: only the stamps are written
+    assert len(list(cache.rglob("dtw-sources.sha256"))) == 6  # the package and its five subpackages
+    cached = ["excerpt/scan.pruned_scan-120.py311.nbi", "excerpt/search.greedy-40.py311.1.nbc",
+              "excerpt/spring.spring_push-9.py311.nbi", "pair/kernels.backtrack-200.py311.nbi",
+              "batch/matrix._matrix_lanes-30.py311.2.nbc", "search/topk.rank-1.py311.nbi",
+              "excerpt/removed_module.f-1.py311.nbi", "kernels.backtrack-200.py311.nbi"]  # last: before the move
     for name in cached:
         (cache / name).write_text("cached")
-    with open(sources / "excerpt_scan.py", "a") as source:  # excerpts and spring import excerpt_scan
+    with open(sources / "excerpt" / "scan.py", "a") as source:  # excerpt.search and spring import excerpt.scan
         source.write("\n# an edit\n")
-    assert dtw_cache.drop_stale_caches() == 4
-    assert sorted(p.name for p in cache.glob("*.nb?")) == sorted(cached[3:6])
-    assert dtw_cache.drop_stale_caches() == 0  # the stamp holds the edited sources now
-    with open(sources / "wavefront.py", "a") as source:  # kernels imports wave, which imports wavefront
+    assert dtw_cache.drop_stale_caches() == 5
+    assert sorted(p.relative_to(cache).as_posix() for p in cache.rglob("*.nb?")) == sorted(cached[3:6])
+    assert dtw_cache.drop_stale_caches() == 0  # the stamps hold the edited sources now
+    with open(sources / "pair" / "wavefront.py", "a") as source:  # kernels imports wave, which imports wavefront
         source.write("\n# an edit\n")
-    assert dtw_cache.drop_stale_caches() == 3 and not list(cache.glob("*.nb?"))
+    assert dtw_cache.drop_stale_caches() == 3 and not list(cache.rglob("*.nb?"))

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from app.core.dtw import distance_matrix, distances_to, dtw_distance, reference, subsequence_dtw, top_k, warping_path
-from app.core.dtw.abandon import pair_cost_tail
-from app.core.dtw.kernels import band_offsets, pair_cost, pair_cost_path_length
-from app.core.dtw.lanes import CHUNK, WAVE_MIN_FRAMES, WAVE_MIN_ROWS
+from app.core.dtw.pair.abandon import pair_cost_tail
+from app.core.dtw.pair.kernels import band_offsets, pair_cost, pair_cost_path_length
+from app.core.dtw.batch.lanes import CHUNK, WAVE_MIN_FRAMES, WAVE_MIN_ROWS
 
 DTYPES = [np.float64, np.float32]
 # single rows, partial and full blocks of 8 rows, d unrolled (10, 15) and generic (1, 3, 7)
@@ -106,8 +106,8 @@ def test_subsequence_equals_the_reference(dtype):
 def test_excerpt_kernels_equal_the_reference():
     """The excerpt search's <8 x double> block kernel and its float32 <16 x float> bound, on this target."""
     from app.core.dtw import excerpt_warping_path
-    from app.core.dtw.excerpt_scan import dense_scan, padded_transpose
-    from app.core.dtw.excerpts import brute_force_excerpts, find_excerpts
+    from app.core.dtw.excerpt.scan import dense_scan, padded_transpose
+    from app.core.dtw.excerpt.search import brute_force_excerpts, find_excerpts
     for n, m, d in CASES + [(30, 700, 15), (25, 900, 10)]:
         q, y = walk(n, n, d, np.float64), walk(m + 1, m, d, np.float64)
         want, starts = reference.slope_subsequence(q, y)
@@ -126,7 +126,7 @@ def test_the_kernels_are_built_for_the_expected_target():
     # set by tests/core/test_dtw_targets.py: proves numba honoured NUMBA_CPU_NAME / NUMBA_CPU_FEATURES
     import os
 
-    from app.core.dtw import target
+    from app.core.dtw.codegen import target
     expected = os.environ.get("XMODAL_EXPECT_DTW_TARGET")
     described = target.describe()
     if expected:

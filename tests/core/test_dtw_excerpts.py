@@ -8,17 +8,17 @@ k-th greedy cost of finished documents, or the k-th of candidates kept apart by
 more than the longest match), so every end with ``S[e] <= tau_final`` is found;
 and the greedy choice up to ``tau_final`` only looks at cheaper candidates.
 These tests check it against the brute force and the plain reference
-(:func:`app.core.dtw.reference.slope_subsequence`) on random walks and real HDM05
+(:func:`app.core.dtw.pair.reference.slope_subsequence`) on random walks and real HDM05
 features, and that shards merge to the same hits.
 """
 
 import numpy as np
 import pytest
 
-from app.core.dtw import reference
-from app.core.dtw.excerpt_bound import block_boxes, query_boxes
-from app.core.dtw.excerpt_scan import dense_scan, padded_transpose, pruned_scan, separated_kth
-from app.core.dtw.excerpts import ExcerptDocuments, brute_force_excerpts, find_excerpts, merge_excerpts
+from app.core.dtw.pair import reference
+from app.core.dtw.excerpt.bound import block_boxes, query_boxes
+from app.core.dtw.excerpt.scan import dense_scan, padded_transpose, pruned_scan, separated_kth
+from app.core.dtw.excerpt.search import ExcerptDocuments, brute_force_excerpts, find_excerpts, merge_excerpts
 
 
 def walks(rng, lengths, d):

@@ -7,10 +7,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from app.core.dtw import DtwLibrary, distance_matrix, distances_to, dtw_distance, top_k
-from app.core.dtw.abandon import pair_cost_tail
-from app.core.dtw.bounds import (band_row_distances, column_bound, document_row_bounds, lb_keogh_document_envelope,
+from app.core.dtw.pair.abandon import pair_cost_tail
+from app.core.dtw.search.bounds import (band_row_distances, column_bound, document_row_bounds, lb_keogh_document_envelope,
                                  lb_keogh_query_envelope, lb_kim, range_tables, sliding_envelope)
-from app.core.dtw.kernels import band_offsets, pair_cost
+from app.core.dtw.pair.kernels import band_offsets, pair_cost
 
 
 def library(rng, count, d, lo=2, hi=60, walk=True):

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from app.core.dtw.excerpt_scan import last_row
-from app.core.dtw.spring import StreamingMatcher
+from app.core.dtw.excerpt.scan import last_row
+from app.core.dtw.excerpt.spring import StreamingMatcher
 
 
 @pytest.mark.parametrize("seed", range(5))

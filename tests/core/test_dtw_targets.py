@@ -2,7 +2,7 @@
 
 numba compiles for ``NUMBA_CPU_NAME``/``NUMBA_CPU_FEATURES``; the kernels pick
 their multiply-add rule and SIMD width from that target
-(:mod:`app.core.dtw.target`), so each target is a different build of every
+(:mod:`app.core.dtw.codegen.target`), so each target is a different build of every
 kernel.  ``generic`` has no FMA (the case that used to break ``==``);
 ``haswell`` with its own features is AVX2 + FMA (``NUMBA_CPU_NAME=haswell``
 alone would keep this host's AVX-512); ``host`` is the machine itself.  The

@@ -67,7 +67,7 @@ def test_batch_queries_on_a_local_cluster(client, library_and_queries):
 
 
 def test_excerpts_sharded_on_a_local_cluster_are_the_single_process_hits(client):
-    from app.core.dtw.excerpts import brute_force_excerpts, find_excerpts
+    from app.core.dtw.excerpt.search import brute_force_excerpts, find_excerpts
     from app.io.distributed_excerpts import distributed_excerpts, shards_by_frames
 
     rng = np.random.default_rng(12)

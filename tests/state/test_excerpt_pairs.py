@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from app.core.demo import generate_clip, generate_sequence
-from app.core.dtw.excerpts import find_excerpts
+from app.core.dtw.excerpt.search import find_excerpts
 from app.core.retrieval.settings import sensor_columns
 from app.io.c3d import write_c3d
 from app.io.library import MotionLibrary, index_folder

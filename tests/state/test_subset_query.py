@@ -8,7 +8,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from app.core.dtw.reference import dtw_cost
+from app.core.dtw.pair.reference import dtw_cost
 from app.core.placements import PAPER_SENSORS
 from app.io.errors import MotionFileError
 from app.io.library import MotionLibrary, index_folder

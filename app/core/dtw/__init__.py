@@ -18,12 +18,12 @@ of dtaidistance, whose ``window`` equals ``band + 1``).
 * ``"n_plus_m"``: cost divided by ``n + m``, which does not depend on the path.
 
 Sequences are float64 or float32 (float32 in, float32 arithmetic).  Faster
-batch forms: :func:`app.core.dtw.matrix.distance_matrix`, one query against a
-library :func:`app.core.dtw.library.distances_to` and exact top-k search
-:func:`app.core.dtw.search.top_k`, re-exported here; both take a
-:class:`~app.core.dtw.library.DtwLibrary` prepared once for many queries.
+batch forms: :func:`app.core.dtw.batch.matrix.distance_matrix`, one query against a
+library :func:`app.core.dtw.batch.library.distances_to` and exact top-k search
+:func:`app.core.dtw.search.topk.top_k`, re-exported here; both take a
+:class:`~app.core.dtw.batch.library.DtwLibrary` prepared once for many queries.
 Excerpt search in long documents (the k best non-overlapping excerpts, by
-subsequence DTW under a slope limit) is :mod:`app.core.dtw.excerpts`;
+subsequence DTW under a slope limit) is :mod:`app.core.dtw.excerpt.search`;
 :func:`excerpt_warping_path` gives a hit's path through its excerpt.
 """
 
@@ -31,12 +31,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from app.core.dtw import kernels as _k
-from app.core.dtw import reference
-from app.core.dtw.inputs import as_sequence, check_band, check_normalization, common_dtype, divisor
-from app.core.dtw.library import DtwLibrary, distances_to
-from app.core.dtw.matrix import distance_matrix
-from app.core.dtw.search import SearchStats, top_k
+from app.core.dtw.pair import kernels as _k
+from app.core.dtw.pair import reference
+from app.core.dtw.pair.inputs import as_sequence, check_band, check_normalization, common_dtype, divisor
+from app.core.dtw.batch.library import DtwLibrary, distances_to
+from app.core.dtw.batch.matrix import distance_matrix
+from app.core.dtw.search.topk import SearchStats, top_k
 
 __all__ = ["dtw_distance", "warping_path", "excerpt_warping_path", "subsequence_dtw", "distance_matrix",
            "distances_to", "reference", "top_k", "SearchStats", "DtwLibrary"]
@@ -96,7 +96,7 @@ def warping_path(query, document, band: int | None = None) -> tuple[np.ndarray, 
 def excerpt_warping_path(query, excerpt) -> tuple[np.ndarray, float]:
     """The path of a whole query through an excerpt of the excerpt search, under its slope limit, and its cost.
 
-    The step rule of :mod:`app.core.dtw.excerpts` (at most one horizontal or
+    The step rule of :mod:`app.core.dtw.excerpt.search` (at most one horizontal or
     vertical step between two diagonal ones), from ``(0, 0)`` to
     ``(n - 1, L - 1)``.  For an excerpt ``document[start:end + 1]`` of a hit the
     path is the hit's own match and the cost its cost, bit for bit (every cell

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from app.core.dtw.excerpts import Excerpt, ExcerptStats, find_excerpts
+from app.core.dtw.excerpt.search import Excerpt, ExcerptStats, find_excerpts
 
 from .library import FeatureCollection
 

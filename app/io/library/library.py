@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from app.core.dtw import DtwLibrary
-from app.core.dtw.excerpts import ExcerptDocuments
+from app.core.dtw.excerpt.search import ExcerptDocuments
 from app.core.features import FEATURE_SETS
 from app.io.errors import MotionFileError
 
@@ -68,7 +68,7 @@ class FeatureCollection:
 
     @cached_property
     def excerpt_documents(self) -> ExcerptDocuments:
-        """The sequences laid out once for excerpt search (:class:`app.core.dtw.excerpts.ExcerptDocuments`)."""
+        """The sequences laid out once for excerpt search (:class:`app.core.dtw.excerpt.search.ExcerptDocuments`)."""
         if not self.sequences:
             raise ValueError(f"no document has the {self.feature_set} features")
         return ExcerptDocuments(self.sequences)

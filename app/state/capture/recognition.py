@@ -78,7 +78,7 @@ def prepare(state, collection, library_rate: float, device_rate: float, sensors,
     """Worker: a :class:`LiveRecognizer` for a library's feature collection and the connected device."""
     import numpy as np
 
-    from app.core.dtw.spring import StreamingMatcher
+    from app.core.dtw.excerpt.spring import StreamingMatcher
 
     recognizer = LiveRecognizer(collection, library_rate, device_rate, sensors, settings)
     d = recognizer.matcher.d  # compile (or load from the cache) the matcher here, not in the first step

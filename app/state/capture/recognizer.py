@@ -3,7 +3,7 @@
 :class:`LiveRecognizer` turns device samples into the library's feature
 sequence at the library's rate (:class:`~app.core.retrieval.stream_features.StreamFeatures`)
 and advances a streaming subsequence-DTW matcher (SPRING,
-:class:`~app.core.dtw.spring.StreamingMatcher`) by every new frame: bounded
+:class:`~app.core.dtw.excerpt.spring.StreamingMatcher`) by every new frame: bounded
 work per sample, whatever the window, and no recomputation of the window at
 each step.  Every ``step_s`` of stream time it ranks the library's classes.
 
@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from app.core.dtw.spring import StreamingMatcher
+from app.core.dtw.excerpt.spring import StreamingMatcher
 from app.core.placements import PAPER_SENSORS
 from app.core.retrieval.settings import sensor_columns
 from app.core.retrieval.stream_features import StreamFeatures

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from app.core.dtw import excerpt_warping_path
-from app.core.dtw.excerpts import find_excerpts, no_excerpt_reason
+from app.core.dtw.excerpt.search import find_excerpts, no_excerpt_reason
 from app.io.library.excerpt_search import ExcerptHit, search_excerpts
 from app.state.document import MotionDocument
 from app.state.retrieval.pairs import PairData, open_pair

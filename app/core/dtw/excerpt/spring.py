@@ -24,8 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from app.core.dtw.excerpt_scan import cell_cost
-from app.core.dtw.inputs import as_sequence, as_sequences
+from app.core.dtw.excerpt.scan import cell_cost
+from app.core.dtw.pair.inputs import as_sequence, as_sequences
 
 
 @njit(nogil=True, cache=True)

@@ -1,4 +1,4 @@
-"""Drivers of the wavefront kernel (:mod:`app.core.dtw.wavefront`): one pair, or each lane of a packed batch.
+"""Drivers of the wavefront kernel (:mod:`app.core.dtw.pair.wavefront`): one pair, or each lane of a packed batch.
 
 The document is copied once into a padded ``(d, stride)`` layout (eight zero
 frames in front, at least eight behind, so the kernel's unaligned loads of
@@ -12,8 +12,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from app.core.dtw.cache import drop_stale_caches
-from app.core.dtw.wavefront import OFFSET, WAVE, wave_block
+from app.core.dtw.codegen.cache import drop_stale_caches
+from app.core.dtw.pair.wavefront import OFFSET, WAVE, wave_block
 
 drop_stale_caches()  # before any kernel below is loaded from the cache
 
@@ -119,7 +119,7 @@ def wave_pair_cost(q, ct, a, b, abandon):
 
 @njit(nogil=True, cache=True)
 def wave_lanes_cost(q, flat, lengths, a, b, out):
-    """Each lane of a packed batch (see :func:`app.core.dtw.lanes.lanes_cost`) by :func:`wave_cost`."""
+    """Each lane of a packed batch (see :func:`app.core.dtw.batch.lanes.lanes_cost`) by :func:`wave_cost`."""
     d = q.shape[1]
     lanes = lengths.shape[0]
     frames = flat.shape[0] // (d * lanes)

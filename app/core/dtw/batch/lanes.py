@@ -11,7 +11,7 @@ vectors of a frame are adjacent (one pointer and constant offsets: with
 ``(d, frames, LANES)`` LLVM kept one pointer per dimension and ran out of
 registers).  Padding frames are zeros: a cell only depends on cells to its
 left and above, so columns past a document's end never influence its result.  The vector code itself is in
-:mod:`app.core.dtw.simd`.
+:mod:`app.core.dtw.codegen.simd`.
 """
 
 from __future__ import annotations
@@ -21,10 +21,10 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from app.core.dtw.kernels import band_offsets
-from app.core.dtw.simd import LANES, row_pair_scan, row_scan
-from app.core.dtw.target import vector_bytes
-from app.core.dtw.wave import wave_lanes_cost
+from app.core.dtw.pair.kernels import band_offsets
+from app.core.dtw.codegen.simd import LANES, row_pair_scan, row_scan
+from app.core.dtw.codegen.target import vector_bytes
+from app.core.dtw.pair.wave import wave_lanes_cost
 
 
 @dataclass(frozen=True)
@@ -150,12 +150,12 @@ def lanes_cost(q, flat, lengths, a, b, out):
     ``a``, ``b`` (LANES,) give each lane's document length and band offsets.
     The costs are written to ``out`` (LANES,).  The columns are taken in
     chunks of :data:`CHUNK` frames, and the query rows whose windows meet the
-    chunk are run over it two at a time by :func:`~app.core.dtw.simd.row_pair_scan`
-    (costs and scan in one loop; :func:`~app.core.dtw.simd.row_scan` for an odd
+    chunk are run over it two at a time by :func:`~app.core.dtw.codegen.simd.row_pair_scan`
+    (costs and scan in one loop; :func:`~app.core.dtw.codegen.simd.row_scan` for an odd
     last row), so the chunk's frames come from L1 for every row.
     Between chunks, ``edge[i]`` keeps row ``i``'s last column (the next
     chunk's left neighbours).  Long queries against long documents go to
-    :func:`app.core.dtw.wave.wave_lanes_cost` when the batch's padding makes
+    :func:`app.core.dtw.pair.wave.wave_lanes_cost` when the batch's padding makes
     that faster (:data:`WAVE_MIN_ROWS`, :data:`WAVE_MIN_FRAMES`, :data:`WAVE_MIN_PADDING`).
     """
     n, d = q.shape

@@ -1,6 +1,6 @@
 """One block of eight document frames of slope-limited subsequence DTW, as explicit SIMD code.
 
-The recurrence (:mod:`app.core.dtw.excerpt_scan`) has no chain along a row:
+The recurrence (:mod:`app.core.dtw.excerpt.scan`) has no chain along a row:
 ``D(i, j) = c + E(i-1, j-1)`` and ``E(i, j) = c + min(E(i-1, j-1), D(i-1, j),
 D(i, j-1))`` read only the row above and ``D`` of the row itself, which needs
 only the row above.  So eight neighbouring columns of one row are one
@@ -11,8 +11,8 @@ d = 10 and 15, one vector per dimension, loaded once per block).
 :func:`block_rows` is a numba intrinsic (inlined, so numba's cache works):
 LLVM would not vectorise this from numba loops (it cannot prove the state
 arrays do not alias).  Cell costs use the operations of every other kernel in
-their order (:func:`app.core.dtw.target.mul_add`, then ``sqrt``), so values are
-bit-for-bit those of :func:`app.core.dtw.reference.slope_subsequence`.
+their order (:func:`app.core.dtw.codegen.target.mul_add`, then ``sqrt``), so values are
+bit-for-bit those of :func:`app.core.dtw.pair.reference.slope_subsequence`.
 Written here because no library has it.
 """
 
@@ -22,8 +22,8 @@ from llvmlite import ir
 from numba.core import cgutils, types
 from numba.extending import intrinsic
 
-from app.core.dtw.simd import emit_per_dims
-from app.core.dtw.target import emit_mul_add
+from app.core.dtw.codegen.simd import emit_per_dims
+from app.core.dtw.codegen.target import emit_mul_add
 
 #: Document frames per block: one AVX-512 register of doubles (two on AVX2, four on SSE2/NEON).
 WIDTH = 8

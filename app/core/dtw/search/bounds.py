@@ -12,7 +12,7 @@ than the side summed over, each extra cell adds at least the smallest term
 (:func:`column_bound`, :func:`document_row_bounds`).  LB_Kim here is the first
 plus last cell, which every path visits.
 
-The search (:mod:`app.core.dtw.search`) uses :func:`range_tables` +
+The search (:mod:`app.core.dtw.search.topk`) uses :func:`range_tables` +
 :func:`column_bound` (query envelope, sparse tables built once per query) and
 :func:`document_row_bounds` (document envelope, whose per-row terms also give
 the early-abandoning tail); :func:`sliding_envelope` and the ``lb_keogh_*``
@@ -24,7 +24,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from app.core.dtw.kernels import NO_BAND
+from app.core.dtw.pair.kernels import NO_BAND
 
 #: Bounds need not be bit-exact (the search compares them with a slack), so they keep every fast flag but the
 #: ``inf``/``NaN`` ones.

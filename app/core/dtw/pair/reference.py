@@ -3,7 +3,7 @@
 Textbook full-matrix dynamic programming, no SIMD, no chunking, no fast-math
 flags: ``D(i, j) = c(i, j) + min(D(i-1, j-1), D(i-1, j), D(i, j-1))`` with
 ``c(i, j) = sqrt(sum_k (q[i, k] - y[j, k])**2)``, the squares summed from zero
-in dimension order with :func:`app.core.dtw.target.mul_add` (the one rounding
+in dimension order with :func:`app.core.dtw.codegen.target.mul_add` (the one rounding
 rule of every kernel), in the input dtype.  ``min`` is exact, so any kernel
 that sums in this order and adds the smallest predecessor once produces the
 very same bits; the tests assert that with ``==``, on every CPU (a subprocess
@@ -11,7 +11,7 @@ test runs them under ``NUMBA_CPU_NAME=generic`` and an AVX2 target too).
 
 Memory is O(n m): meant for tests and brute-force checks, not for search.
 Ties between predecessors: diagonal, then vertical ``(i-1, j)``, then
-horizontal ``(i, j-1)``, as in :func:`app.core.dtw.kernels.backtrack`.
+horizontal ``(i, j-1)``, as in :func:`app.core.dtw.pair.kernels.backtrack`.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from app.core.dtw.target import mul_add
+from app.core.dtw.codegen.target import mul_add
 
 
 @njit(cache=True)
@@ -97,7 +97,7 @@ def _pair(query, document):
 
 
 def _offsets(n, m, band):
-    from app.core.dtw.kernels import band_offsets
+    from app.core.dtw.pair.kernels import band_offsets
     return band_offsets(n, m, band)
 
 

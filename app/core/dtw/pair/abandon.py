@@ -1,13 +1,13 @@
 """Early-abandoning pair DTW with a lower bound of the rows still to come (UCR's cumulative LB_Keogh).
 
-:func:`app.core.dtw.kernels.pair_cost` abandons when a whole row of ``D``
+:func:`app.core.dtw.pair.kernels.pair_cost` abandons when a whole row of ``D``
 exceeds the threshold.  The UCR suite abandons much earlier: every warping path
 still has to cross the remaining rows, and row ``i`` costs at least ``r[i]``
 (the distance of query frame ``i`` to the document's envelope over its band),
 so once ``min_j D(i, j) + sum(r[i+1:])`` exceeds the threshold no path can
-finish below it.  :func:`pair_cost_tail` is :func:`~app.core.dtw.kernels.pair_cost`
+finish below it.  :func:`pair_cost_tail` is :func:`~app.core.dtw.pair.kernels.pair_cost`
 with that test.  ``pair_cost`` now runs the wavefront kernel of
-:mod:`app.core.dtw.wave` (eight query rows in SIMD lanes), not these row
+:mod:`app.core.dtw.pair.wave` (eight query rows in SIMD lanes), not these row
 helpers, but both evaluate every cell with the same operations on the same
 values, so a result that is not abandoned is still bit-for-bit the value of
 ``pair_cost`` (``tests/core/test_dtw.py`` and ``tests/core/test_dtw_search.py``
@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from app.core.dtw.kernels import FASTMATH, PAIR_CHUNK, _row_costs, _scan, _two_row_costs, _window
+from app.core.dtw.pair.kernels import FASTMATH, PAIR_CHUNK, _row_costs, _scan, _two_row_costs, _window
 
 _ZERO = np.uint64(0)
 _ONE = np.uint64(1)
@@ -39,7 +39,7 @@ def pair_cost_tail(q, ct, a, b, abandon, tail):
     ct : (d, m) array
         The document, transposed.
     a, b : int
-        Band offsets (:func:`app.core.dtw.kernels.band_offsets`).
+        Band offsets (:func:`app.core.dtw.pair.kernels.band_offsets`).
     abandon : float
         Threshold on the accumulated cost; ``inf`` disables abandoning.
     tail : (n + 1,) float64

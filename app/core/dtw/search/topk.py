@@ -1,7 +1,7 @@
 """Exact top-k DTW retrieval with lower bounds and early abandoning (UCR-suite style).
 
 The whole search runs in one numba function, :func:`search`, over a
-:class:`~app.core.dtw.library.DtwLibrary` (a list of arrays is prepared into
+:class:`~app.core.dtw.batch.library.DtwLibrary` (a list of arrays is prepared into
 one first):
 
 1. For every document the first bound, O((n + m) d): the larger of LB_Kim
@@ -20,7 +20,7 @@ one first):
    ``benchmarks/bench_library_scale.py``.)
 3. DTW abandons as soon as the best partial cost of a row plus the
    document-envelope terms of the rows still to come exceeds the k-th best
-   (:mod:`app.core.dtw.abandon`).
+   (:mod:`app.core.dtw.pair.abandon`).
 
 The result equals the brute-force ranking by the pair kernel
 (:func:`app.core.dtw.dtw_distance`: the same arithmetic, bit for bit), ties
@@ -39,11 +39,11 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from app.core.dtw import bounds as _lb
-from app.core.dtw import kernels as _k
-from app.core.dtw.abandon import pair_cost_tail
-from app.core.dtw.inputs import NORMALIZATIONS, check_band, check_normalization, common_dtype
-from app.core.dtw.library import DtwLibrary
+from app.core.dtw.search import bounds as _lb
+from app.core.dtw.pair import kernels as _k
+from app.core.dtw.pair.abandon import pair_cost_tail
+from app.core.dtw.pair.inputs import NORMALIZATIONS, check_band, check_normalization, common_dtype
+from app.core.dtw.batch.library import DtwLibrary
 
 #: Relative slack on every bound comparison, per dtype (a few hundred ulps of a sum).
 _SLACK = {np.dtype(np.float64): 1e-9, np.dtype(np.float32): 1e-5}
@@ -190,7 +190,7 @@ def top_k(query, documents, k: int, band: int | None = None, normalization: str 
     ----------
     query : array_like, (n, d)
     documents : DtwLibrary or sequence of array_like, each (m_i, d)
-        A :class:`~app.core.dtw.library.DtwLibrary` is searched as it is (the
+        A :class:`~app.core.dtw.batch.library.DtwLibrary` is searched as it is (the
         query is cast to its dtype); a sequence is prepared first, in float32
         when the query and every document are float32, else float64.
     k : int

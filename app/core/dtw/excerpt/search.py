@@ -2,7 +2,7 @@
 
 A candidate is every end frame ``e`` of every document with its slope-limited
 subsequence DTW cost ``S[e]`` and the start of its optimal match
-(:mod:`app.core.dtw.excerpt_scan`: a match spans about n/2 to 2n document
+(:mod:`app.core.dtw.excerpt.scan`: a match spans about n/2 to 2n document
 frames).  The answer is the greedy choice over all candidates in ascending
 ``(cost, document, end)``: a candidate is taken unless its frames
 ``[start, end]`` overlap an excerpt already taken from the same document; the
@@ -34,9 +34,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from app.core.dtw.excerpt_bound import block_boxes, query_boxes
-from app.core.dtw.excerpt_scan import dense_scan, padded_transpose, pruned_scan, take_apart
-from app.core.dtw.inputs import as_sequence, as_sequences
+from app.core.dtw.excerpt.bound import block_boxes, query_boxes
+from app.core.dtw.excerpt.scan import dense_scan, padded_transpose, pruned_scan, take_apart
+from app.core.dtw.pair.inputs import as_sequence, as_sequences
 
 
 @dataclass(frozen=True)

@@ -8,8 +8,8 @@ Euclidean distance between frame vectors, over the band
 Kernels are module-level ``@njit(nogil=True, cache=True)`` functions so a later
 process loads them from numba's cache (a kernel built by a factory never hits
 the cache).  They compile with :data:`FASTMATH`, the exact flags of
-:mod:`app.core.dtw.target` (no ``nnan``/``ninf`` either: the recurrence relies on
-``+inf`` sentinels), and square and sum through :func:`~app.core.dtw.target.mul_add`,
+:mod:`app.core.dtw.codegen.target` (no ``nnan``/``ninf`` either: the recurrence relies on
+``+inf`` sentinels), and square and sum through :func:`~app.core.dtw.codegen.target.mul_add`,
 so every kernel rounds a cell cost the same way on any CPU.  Ties between predecessors are always broken in the order
 diagonal, vertical ``(i-1, j)``, horizontal ``(i, j-1)``, so the path length
 tracked by :func:`pair_cost_path_length` equals the length of the path that
@@ -21,9 +21,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from app.core.dtw.cache import drop_stale_caches
-from app.core.dtw.target import EXACT_FASTMATH, mul_add
-from app.core.dtw.wave import wave_pair_cost
+from app.core.dtw.codegen.cache import drop_stale_caches
+from app.core.dtw.codegen.target import EXACT_FASTMATH, mul_add
+from app.core.dtw.pair.wave import wave_pair_cost
 
 drop_stale_caches()  # before any kernel below is loaded from the cache
 
@@ -75,7 +75,7 @@ def _row_costs(q, i, ct, lo, hi, cost):
         cost[j] = np.sqrt(cost[j])
 
 
-#: Columns per chunk of the row kernels (:func:`app.core.dtw.abandon.pair_cost_tail`): two rows of costs stay in L1.
+#: Columns per chunk of the row kernels (:func:`app.core.dtw.pair.abandon.pair_cost_tail`): two rows of costs stay in L1.
 PAIR_CHUNK = 64
 
 
@@ -126,10 +126,10 @@ def pair_cost(q, ct, a, b, abandon):
 
     Returns ``inf`` as soon as a whole row exceeds ``abandon`` (early
     abandoning: costs only grow along a path); pass ``inf`` to disable.
-    Computed by the wavefront kernel (:mod:`app.core.dtw.wave`): eight query
+    Computed by the wavefront kernel (:mod:`app.core.dtw.pair.wave`): eight query
     rows in SIMD lanes, which breaks the row scan's dependent ``min``/``add``
     chain; bit-for-bit the values of the row helpers below (:func:`_two_row_costs`,
-    :func:`_scan`), which :mod:`app.core.dtw.abandon` uses.
+    :func:`_scan`), which :mod:`app.core.dtw.pair.abandon` uses.
     """
     return wave_pair_cost(q, ct, a, b, abandon)
 

@@ -5,7 +5,7 @@ frames; the distance between their min/max boxes (the streaming envelopes of
 query and document, as in the UCR suite's LB_Keogh) bounds every cell of the
 tile.  :func:`tails` runs the slope-limited recurrence backwards over those
 distances: what the rest of any path from a cell must still pay
-(:mod:`app.core.dtw.excerpt_scan` prunes with it).  Boxes and sums are float32
+(:mod:`app.core.dtw.excerpt.scan` prunes with it).  Boxes and sums are float32
 (half the work of float64), rounded so that they stay lower bounds
 (:func:`outward32`, :func:`shrink`); the box distances of a group against a
 run of blocks are one explicit ``<16 x float>`` loop (:func:`box_distances`),
@@ -21,7 +21,7 @@ from numba import njit
 from numba.core import cgutils, types
 from numba.extending import intrinsic
 
-from app.core.dtw.target import emit_mul_add
+from app.core.dtw.codegen.target import emit_mul_add
 
 #: Query frames per group of the coarse bound.
 GROUP = 4

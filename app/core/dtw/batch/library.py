@@ -7,7 +7,7 @@ is a few microseconds).  :class:`DtwLibrary` does that work once: one flat
 store, which :meth:`DtwLibrary.from_flat` takes without copying), the same
 documents transposed for the pair kernels, each document's whole-sequence
 min/max box (the envelope without a band), and on first use the lanes packing
-of :mod:`app.core.dtw.lanes`.  :func:`app.core.dtw.search.top_k` and
+of :mod:`app.core.dtw.batch.lanes`.  :func:`app.core.dtw.search.topk.top_k` and
 :func:`distances_to` accept it in place of a list of arrays; a query is cast to
 the library's dtype.
 """
@@ -19,10 +19,10 @@ from functools import cached_property
 import numpy as np
 from numba import njit
 
-from app.core.dtw import matrix as _matrix
-from app.core.dtw.inputs import as_sequence, as_sequences, check_band, check_normalization, common_dtype
-from app.core.dtw.kernels import NO_BAND
-from app.core.dtw.lanes import LANES, PackedDocuments, pack_documents
+from app.core.dtw.batch import matrix as _matrix
+from app.core.dtw.pair.inputs import as_sequence, as_sequences, check_band, check_normalization, common_dtype
+from app.core.dtw.pair.kernels import NO_BAND
+from app.core.dtw.batch.lanes import LANES, PackedDocuments, pack_documents
 
 
 @njit(nogil=True, cache=True)
@@ -141,7 +141,7 @@ def distances_to(query, documents, band: int | None = None, normalization: str =
     """DTW distance of one query to each document (n_documents,), on all cores.
 
     ``documents`` is a :class:`DtwLibrary` (nothing is repacked) or a sequence
-    of arrays (:func:`app.core.dtw.matrix.distances_to`).  The lanes kernel for
+    of arrays (:func:`app.core.dtw.batch.matrix.distances_to`).  The lanes kernel for
     ``"none"``/``"n_plus_m"``, the pair kernel for ``"path_length"``.
     """
     if not isinstance(documents, DtwLibrary):

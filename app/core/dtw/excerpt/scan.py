@@ -7,10 +7,10 @@ match ceil(n/2) to 2n - 1 document frames (the motion at half to twice the
 query's tempo).  Without it a query can match a handful of document frames (all
 its frames on one still pose), which ranks near-empty excerpts first.  With
 ``D`` the best path whose last step is diagonal and ``E`` the best of all
-(:func:`app.core.dtw.reference.slope_accumulated` is the plain definition):
+(:func:`app.core.dtw.pair.reference.slope_accumulated` is the plain definition):
 ``D(i, j) = c + E(i-1, j-1)``, ``E(i, j) = c + min(E(i-1, j-1), D(i-1, j), D(i, j-1))``.
 Nothing in a row depends on the row's own ``E``, so eight columns are one SIMD
-step (:func:`app.core.dtw.excerpt_block.block_rows`).
+step (:func:`app.core.dtw.excerpt.block.block_rows`).
 
 Documents are scanned block by block (8 frames), each block down its rows.
 :func:`dense_scan` computes every cell: the brute force.  :func:`pruned_scan`
@@ -19,7 +19,7 @@ path still pays stays within ``tau`` (UCR suite's cumulative bound) and skips
 blocks where nothing is alive and no match can start below ``tau``; every cell
 on an optimal path of a match with ``S[j] <= tau`` passes, so those ends and
 their starts come out exactly, bit for bit (the bound:
-:mod:`app.core.dtw.excerpt_bound`).
+:mod:`app.core.dtw.excerpt.bound`).
 """
 
 from __future__ import annotations
@@ -27,11 +27,11 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from app.core.dtw.excerpt_block import WIDTH, block_rows
-from app.core.dtw.excerpt_bound import SPAN, shrink, tails
-from app.core.dtw.kernels import FASTMATH
-from app.core.dtw.kernels import subsequence_last_row as last_row  # noqa: F401  classic subsequence DTW (SPRING)
-from app.core.dtw.target import mul_add
+from app.core.dtw.excerpt.block import WIDTH, block_rows
+from app.core.dtw.excerpt.bound import SPAN, shrink, tails
+from app.core.dtw.pair.kernels import FASTMATH
+from app.core.dtw.pair.kernels import subsequence_last_row as last_row  # noqa: F401  classic subsequence DTW (SPRING)
+from app.core.dtw.codegen.target import mul_add
 
 
 @njit(nogil=True, cache=True, fastmath=FASTMATH)
@@ -143,8 +143,8 @@ CHUNK = 1024
 def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, stats):
     """The ends of ``ct`` with cost <= ``tau[0]`` appended to ``cand``, exactly; -1 when ``cand`` is too small.
 
-    ``lo``, ``hi``: :func:`~app.core.dtw.excerpt_bound.block_boxes`; ``q_lo``, ``q_hi``:
-    :func:`~app.core.dtw.excerpt_bound.query_boxes`.  ``tau`` (1,) falls during the scan to
+    ``lo``, ``hi``: :func:`~app.core.dtw.excerpt.bound.block_boxes`; ``q_lo``, ``q_hi``:
+    :func:`~app.core.dtw.excerpt.bound.query_boxes`.  ``tau`` (1,) falls during the scan to
     :func:`separated_kth` of the candidates (those above it are dropped from
     ``cand``).  ``stats`` (3,) int64 accumulates cells computed, blocks visited,
     blocks skipped.

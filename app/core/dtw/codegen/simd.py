@@ -18,9 +18,9 @@ from llvmlite import ir
 from numba.core import cgutils, types
 from numba.extending import intrinsic
 
-from app.core.dtw.target import emit_mul_add, vector_bytes
+from app.core.dtw.codegen.target import emit_mul_add, vector_bytes
 
-#: Documents per batch, chosen for the CPU numba compiles for (:mod:`app.core.dtw.target`):
+#: Documents per batch, chosen for the CPU numba compiles for (:mod:`app.core.dtw.codegen.target`):
 #: 8 float64 fill one AVX-512 register; LANES_BY_WIDTH gives the choice per register width.
 LANES_BY_WIDTH = {64: 8, 32: 8, 16: 8}
 LANES = LANES_BY_WIDTH[vector_bytes()]

@@ -14,13 +14,13 @@ before).  One step of the block is then
 eight independent cells per vector operation; the chain per step (a lane
 shift, a ``min``, an ``add``) is shorter than the throughput cost of the eight
 cells (dominated by ``vsqrtpd``).  The cell costs are the same operations in
-the same order as :func:`app.core.dtw.kernels._two_row_costs` (``fsub``,
+the same order as :func:`app.core.dtw.pair.kernels._two_row_costs` (``fsub``,
 multiply-add over the dimensions from zero under the one rule of
-:mod:`app.core.dtw.target`, ``sqrt``), so results are bit-for-bit
+:mod:`app.core.dtw.codegen.target`, ``sqrt``), so results are bit-for-bit
 those of the row kernels.  Cells outside a lane's band (and the lanes of a
 partial last block) cost ``inf``, exactly the recurrence's boundary.
 
-Written as LLVM IR through a numba intrinsic, as :mod:`app.core.dtw.simd`
+Written as LLVM IR through a numba intrinsic, as :mod:`app.core.dtw.codegen.simd`
 explains; the dimension loop is unrolled for the paper's d = 10 and 15.
 """
 
@@ -30,8 +30,8 @@ from llvmlite import ir
 from numba.core import cgutils, types
 from numba.extending import intrinsic
 
-from app.core.dtw.simd import emit_per_dims
-from app.core.dtw.target import emit_mul_add
+from app.core.dtw.codegen.simd import emit_per_dims
+from app.core.dtw.codegen.target import emit_mul_add
 
 #: Rows per block (one per SIMD lane).
 WAVE = 8
