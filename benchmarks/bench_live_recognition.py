@@ -95,9 +95,9 @@ def scaled(collection, scale: int, rng):
 
 def run_compute(args) -> None:
     from app.core.placements import PAPER_SENSORS
+    from app.core.retrieval.stream_features import StreamFeatures
     from app.io.library import MotionLibrary
     from app.io.mtx.signals import class_signals
-    from app.core.retrieval.stream_features import StreamFeatures
     from app.state.capture.recognizer import LiveRecognizer
 
     library = MotionLibrary(demo_library())

@@ -38,8 +38,8 @@ import numpy as np
 from numba import njit
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-from app.core.dtw.search import bounds as lb  # noqa: E402
 from app.core.dtw import DtwLibrary, distance_matrix, distances_to, dtw_distance  # noqa: E402
+from app.core.dtw.search import bounds as lb  # noqa: E402
 from app.io.library.hdm05_benchmark import build_database, simulated_queries  # noqa: E402
 
 K = 10

@@ -5,9 +5,9 @@ import pytest
 from dtaidistance import dtw_ndim
 
 from app.core.dtw import distance_matrix, dtw_distance, subsequence_dtw, warping_path
+from app.core.dtw.batch.lanes import WAVE_MIN_FRAMES, WAVE_MIN_ROWS
 from app.core.dtw.pair.abandon import pair_cost_tail
 from app.core.dtw.pair.kernels import band_offsets, pair_cost
-from app.core.dtw.batch.lanes import WAVE_MIN_FRAMES, WAVE_MIN_ROWS
 
 
 def reference(a, b, band=None):

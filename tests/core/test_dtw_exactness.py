@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from app.core.dtw import distance_matrix, distances_to, dtw_distance, reference, subsequence_dtw, top_k, warping_path
+from app.core.dtw.batch.lanes import CHUNK, WAVE_MIN_FRAMES, WAVE_MIN_ROWS
 from app.core.dtw.pair.abandon import pair_cost_tail
 from app.core.dtw.pair.kernels import band_offsets, pair_cost, pair_cost_path_length
-from app.core.dtw.batch.lanes import CHUNK, WAVE_MIN_FRAMES, WAVE_MIN_ROWS
 
 DTYPES = [np.float64, np.float32]
 # single rows, partial and full blocks of 8 rows, d unrolled (10, 15) and generic (1, 3, 7)

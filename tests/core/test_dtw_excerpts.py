@@ -15,10 +15,10 @@ features, and that shards merge to the same hits.
 import numpy as np
 import pytest
 
-from app.core.dtw.pair import reference
 from app.core.dtw.excerpt.bound import block_boxes, query_boxes
 from app.core.dtw.excerpt.scan import dense_scan, padded_transpose, pruned_scan, separated_kth
 from app.core.dtw.excerpt.search import ExcerptDocuments, brute_force_excerpts, find_excerpts, merge_excerpts
+from app.core.dtw.pair import reference
 
 
 def walks(rng, lengths, d):

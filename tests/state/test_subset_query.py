@@ -8,14 +8,14 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from app.core.demo import generate_clip
 from app.core.dtw.pair.reference import dtw_cost
 from app.core.placements import PAPER_SENSORS
+from app.io.c3d import write_c3d
 from app.io.errors import MotionFileError
 from app.io.library import MotionLibrary, index_folder
 from app.io.loader import load_motion, sensors_of
 from app.state.retrieval import search as rs
-from app.core.demo import generate_clip
-from app.io.c3d import write_c3d
 
 LOWER_BODY = ("hip", "left_lower_leg", "right_lower_leg")
 

@@ -31,11 +31,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from app.core.dtw.batch.library import DtwLibrary, distances_to
+from app.core.dtw.batch.matrix import distance_matrix
 from app.core.dtw.pair import kernels as _k
 from app.core.dtw.pair import reference
 from app.core.dtw.pair.inputs import as_sequence, check_band, check_normalization, common_dtype, divisor
-from app.core.dtw.batch.library import DtwLibrary, distances_to
-from app.core.dtw.batch.matrix import distance_matrix
 from app.core.dtw.search.topk import SearchStats, top_k
 
 __all__ = ["dtw_distance", "warping_path", "excerpt_warping_path", "subsequence_dtw", "distance_matrix",

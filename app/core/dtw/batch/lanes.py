@@ -21,9 +21,9 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from app.core.dtw.pair.kernels import band_offsets
 from app.core.dtw.codegen.simd import LANES, row_pair_scan, row_scan
 from app.core.dtw.codegen.target import vector_bytes
+from app.core.dtw.pair.kernels import band_offsets
 from app.core.dtw.pair.wave import wave_lanes_cost
 
 

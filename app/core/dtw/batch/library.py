@@ -20,9 +20,9 @@ import numpy as np
 from numba import njit
 
 from app.core.dtw.batch import matrix as _matrix
+from app.core.dtw.batch.lanes import LANES, PackedDocuments, pack_documents
 from app.core.dtw.pair.inputs import as_sequence, as_sequences, check_band, check_normalization, common_dtype
 from app.core.dtw.pair.kernels import NO_BAND
-from app.core.dtw.batch.lanes import LANES, PackedDocuments, pack_documents
 
 
 @njit(nogil=True, cache=True)

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from app.core.dtw.batch.lanes import LANES, lane_band_offsets, lanes_cost, pack_documents
 from app.core.dtw.pair import kernels as _k
 from app.core.dtw.pair.inputs import as_sequences, check_band, check_normalization, common_dtype
-from app.core.dtw.batch.lanes import LANES, lane_band_offsets, lanes_cost, pack_documents
 
 
 @njit(nogil=True, cache=True, parallel=True)

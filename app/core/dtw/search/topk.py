@@ -39,11 +39,11 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from app.core.dtw.search import bounds as _lb
+from app.core.dtw.batch.library import DtwLibrary
 from app.core.dtw.pair import kernels as _k
 from app.core.dtw.pair.abandon import pair_cost_tail
 from app.core.dtw.pair.inputs import NORMALIZATIONS, check_band, check_normalization, common_dtype
-from app.core.dtw.batch.library import DtwLibrary
+from app.core.dtw.search import bounds as _lb
 
 #: Relative slack on every bound comparison, per dtype (a few hundred ulps of a sum).
 _SLACK = {np.dtype(np.float64): 1e-9, np.dtype(np.float32): 1e-5}
