@@ -188,7 +188,7 @@ def main() -> int:
     if not WALK.is_dir():
         print(f"no Neura walk at {WALK}")
         return 2
-    from app.validation import walking_window
+    from app.experiments.validation.real_data import walking_window
     frames = walking_window(WALK)
     rate = neura_rate()
     walk = (frames.start / rate, frames.stop / rate)

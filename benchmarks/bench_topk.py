@@ -40,7 +40,7 @@ from dtaidistance import dtw_ndim
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from app.core.dtw import DtwLibrary, distances_to, dtw_distance  # noqa: E402
 from app.core.retrieval.ranking import rank  # noqa: E402
-from app.io.library.hdm05_benchmark import build_database, simulated_queries  # noqa: E402
+from app.experiments.hdm05.benchmark import build_database, simulated_queries  # noqa: E402
 
 K = 10
 

@@ -40,7 +40,7 @@ from numba import njit
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from app.core.dtw import bounds as lb  # noqa: E402
 from app.core.dtw import DtwLibrary, distance_matrix, distances_to, dtw_distance  # noqa: E402
-from app.io.library.hdm05_benchmark import build_database, simulated_queries  # noqa: E402
+from app.experiments.hdm05.benchmark import build_database, simulated_queries  # noqa: E402
 
 K = 10
 TIGHTNESS = (0.5, 0.6, 0.7, 0.8, 0.9, 1.0)

@@ -18,13 +18,14 @@ QT_MODULES = ("PySide6", "PyQt5", "PyQt6", "pyqtgraph", "pyvista", "pyvistaqt", 
 
 
 def _all_modules(package: str) -> list[str]:
+    """Every module of ``package``, subpackages included (the prefix lets walk_packages recurse into them)."""
     root = Path(app.__file__).parent / package.split(".")[1]
-    return [f"{package}.{m.name}" for m in pkgutil.walk_packages([str(root)])]
+    return [m.name for m in pkgutil.walk_packages([str(root)], prefix=f"{package}.")]
 
 
 def test_core_io_and_state_do_not_load_qt():
     modules = (_all_modules("app.core") + _all_modules("app.io") + _all_modules("app.state")
-               + _all_modules("app.commands"))
+               + _all_modules("app.commands") + _all_modules("app.experiments"))
     assert len(modules) > 5, "the walk found too few modules; the test would prove nothing"
     code = (
         "import importlib, sys\n"

@@ -2,7 +2,7 @@
 
 import pytest
 
-from app.validation import markers_vs_bones, real_vs_virtual
+from app.experiments.validation.real_data import markers_vs_bones, real_vs_virtual
 
 pytestmark = pytest.mark.data
 
@@ -49,8 +49,8 @@ def test_real_xsens_units_agree_with_vicon_virtual_sensors_on_held_out_walking(s
 
 
 def test_rates_of_turn_are_not_a_convention_lag_or_unit_error(shared_data):
-    from app.validation import neura_pair, walking_window
-    from app.validation_rates import rates_of_turn
+    from app.experiments.validation.real_data import neura_pair, walking_window
+    from app.experiments.validation.rates import rates_of_turn
     walk = shared_data / "xsens" / "neura_sparse_walk"
     rows = rates_of_turn(*neura_pair(walk, walk / "S02-Trial-Walk-1-vicon.c3d"), walking_window(walk))
     for row in rows:

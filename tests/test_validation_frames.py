@@ -1,4 +1,4 @@
-"""The roll-axis choice, the same-shank floor and the gyro re-fusion of app.validation_frames."""
+"""The roll-axis choice, the same-shank floor and the gyro re-fusion of app.experiments.validation.frames."""
 
 import numpy as np
 import pytest
@@ -7,7 +7,7 @@ from scipy.spatial.transform import Rotation
 from app.core.inertial import SensorTrack
 from app.io.placements import read_placements
 from app.paths import resource
-from app.validation_frames import LEGS, gyro_refused, with_leg_y
+from app.experiments.validation.frames import LEGS, gyro_refused, with_leg_y
 
 
 def _turning_track(rate=100.0, n=800, seed=0):
@@ -67,8 +67,8 @@ def test_leg_y_candidates_change_only_the_leg_units_secondary_axis():
 @pytest.mark.data
 def test_fit_halves_choose_the_foot_axis_for_the_shank_units(shared_data):
     from app.io.loader import load_motion
-    from app.validation import VICON, neura_pair, walking_window
-    from app.validation_frames import refused_errors, roll_axis_candidates, same_shank_floor
+    from app.experiments.validation.real_data import VICON, neura_pair, walking_window
+    from app.experiments.validation.frames import refused_errors, roll_axis_candidates, same_shank_floor
     walk = shared_data / "xsens" / "neura_sparse_walk"
     window = walking_window(walk)
     real, virtual = neura_pair(walk, walk / VICON)

@@ -5,7 +5,7 @@ cross-modal HDM05 benchmark (``--benchmark hdm05 --data DIR``: database = actors
 bd, bk, dg as virtual sensors; queries = actors mm, tr as simulated MTx).  The
 benchmark chooses its settings by leave-one-actor-out validation among the
 database actors, then reports once on the query actors
-(:mod:`app.io.library.protocol_run`); ``--classical`` runs the paper's setting
+(:mod:`app.experiments.hdm05.protocol_run`); ``--classical`` runs the paper's setting
 (or ``--normalization``/``--band``) alone, as before.
 """
 
@@ -68,7 +68,7 @@ def _benchmark_inputs(args, progress):
     from app.core.retrieval.hdm05 import DATABASE_ACTORS, QUERY_ACTORS, paper_value
     from app.core.retrieval.simulation import QuerySimulation
     from app.io.errors import MotionFileError
-    from app.io.library.hdm05_benchmark import benchmark_library_folder, build_database, simulated_queries
+    from app.experiments.hdm05.benchmark import benchmark_library_folder, build_database, simulated_queries
     from app.paths import cache_dir
 
     if args.data is None:
@@ -92,7 +92,7 @@ def _benchmark_inputs(args, progress):
 
 def _walk(args):
     from app.io.errors import MotionFileError
-    from app.io.library.neura_walk import walk_folder
+    from app.experiments.neura_walk import walk_folder
 
     if args.walk is not None:
         return walk_folder(args.walk)
@@ -105,7 +105,7 @@ def _walk(args):
 
 def _realistic_setup(walk):
     from app.core.retrieval.simulation import QuerySimulation
-    from app.io.library.neura_walk import walk_residuals
+    from app.experiments.neura_walk import walk_residuals
 
     residuals = walk_residuals(walk) if walk is not None else ()
     return QuerySimulation(angle_deg=15.0, angle_uniform=True, offset_m=0.0, along_m=0.05, wobble_deg=3.0,
@@ -118,7 +118,7 @@ def _validated_benchmark(args, progress) -> int:
     from app.core.retrieval.simulation import QuerySimulation
     from app.core.retrieval.validation import quick_grid, settings_grid
     from app.io.errors import MotionFileError
-    from app.io.library.protocol_run import run_benchmark
+    from app.experiments.hdm05.protocol_run import run_benchmark
     from app.paths import cache_dir
 
     if args.data is None:
@@ -156,7 +156,7 @@ def run(args: argparse.Namespace) -> int:
     from app.io.distributed import dask_missing
     from app.io.errors import MotionFileError
     from app.io.library import MotionLibrary
-    from app.io.library.evaluation_run import evaluate_library, queries_from_paths, write_evaluation
+    from app.experiments.library_evaluation import evaluate_library, queries_from_paths, write_evaluation
     from app.io.placements import read_placements
     from app.io.xsens_trial import load_device_mapping
 

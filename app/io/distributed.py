@@ -67,7 +67,7 @@ def _n_workers(client) -> int:
 
 
 def distributed_distances(client, chunks_per_worker: int = 2):
-    """A distance function for :func:`app.io.library.evaluation_run.evaluate_library` running on ``client``.
+    """A distance function for :func:`app.experiments.library_evaluation.evaluate_library` running on ``client``.
 
     Returns
     -------

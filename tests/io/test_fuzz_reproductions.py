@@ -279,7 +279,7 @@ def test_13_features_of_inputs_with_the_same_stem_are_all_written(shared_data, t
 
 
 def test_14_the_benchmark_library_is_kept_per_data_folder(shared_data, tmp_path):
-    from app.io.library.hdm05_benchmark import benchmark_library_folder, build_database
+    from app.experiments.hdm05.benchmark import benchmark_library_folder, build_database
     copy = tmp_path / "hdm05-copy"
     (copy / "cut_amc" / "squat1Reps").mkdir(parents=True)
     shutil.copytree(shared_data / "hdm05/asf", copy / "asf")

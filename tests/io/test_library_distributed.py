@@ -6,7 +6,7 @@ import pytest
 from app.core.retrieval.ranking import rank
 from app.io.distributed import dask_client, distributed_distances, distributed_rank
 from app.io.library import MotionLibrary, index_folder
-from app.io.library.evaluation_run import evaluate_library, queries_from_paths
+from app.experiments.library_evaluation import evaluate_library, queries_from_paths
 
 from app.core.demo import generate_clip
 from app.io.c3d import write_c3d

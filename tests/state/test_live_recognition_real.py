@@ -19,7 +19,7 @@ from app.io.mtx.signals import recording_signals
 from app.io.xsens_trial import load_device_mapping
 from app.paths import resource
 from app.state.capture.recognizer import LiveRecognizer
-from app.validation import walking_window
+from app.experiments.validation.real_data import walking_window
 
 CLASSES = ("rotate_arms", "walk", "jumping_jack", "squat", "punch", "kick")  # those of class_clip_library
 WALK_PLACES = ("hip", "left_lower_leg", "right_lower_leg")

@@ -81,7 +81,7 @@ def test_a_recording_without_any_of_the_five_places_says_so(library):
 
 @pytest.mark.data
 def test_the_neura_walk_queries_with_hip_and_shanks_levelled(library, shared_data):
-    from app.io.library.neura_walk import real_units, walk_folder
+    from app.experiments.neura_walk import real_units, walk_folder
     _root, lib = library
     units = real_units(walk_folder(shared_data))
     query = rs.make_query(units, "neura walk", lib.rate, level=True)

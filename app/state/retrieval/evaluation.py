@@ -17,8 +17,8 @@ from app.core.retrieval.evaluation import Evaluation, evaluate
 from app.core.retrieval.hdm05 import abbreviations
 from app.core.retrieval.ranking import all_distances
 from app.io.errors import MotionFileError
-from app.io.library.figure import write_figure
-from app.io.library.report import write_tables
+from app.io.evaluation.figure import write_figure
+from app.io.evaluation.report import write_tables
 
 
 @dataclass(frozen=True, eq=False)

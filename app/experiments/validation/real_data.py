@@ -7,13 +7,13 @@
    Vicon (UNSW Neura Sparse walk), every unit with a virtual counterpart, on the
    dataset's walking window (``data-list.csv``) with held-out settings
    (:mod:`app.core.calibration`: two folds by default).
-3. :mod:`app.validation_rates` -- why the rates of turn of the Vicon segments
+3. :mod:`app.experiments.validation.rates` -- why the rates of turn of the Vicon segments
    and the gyros disagree.
-4. :mod:`app.validation_frames` -- which Vicon axis the leg units' roll
+4. :mod:`app.experiments.validation.frames` -- which Vicon axis the leg units' roll
    follows (chosen on the fit halves), two units on one shank against each
    other, and the pelvis unit re-fused with its own gyro.
 
-``python -m app.validation [DATA]`` prints all of it as Markdown.
+``python -m app.experiments.validation.real_data [DATA]`` prints all of it as Markdown.
 """
 
 from __future__ import annotations
@@ -86,7 +86,7 @@ def _section(title: str, result: RealVsVirtual) -> list[str]:
 
 def report(data: Path) -> str:
     """Every validation on the real data folder, as Markdown."""
-    from app.validation_rates import lean_model, lean_table, rate_table, rates_of_turn
+    from app.experiments.validation.rates import lean_model, lean_table, rate_table, rates_of_turn
     hdm = data / "hdm05"
     lines = ["### 1. HDM_dg_06-03_03_120: marker-based vs bone-based virtual sensors (in-sample, 202 frames)", ""]
     lines += markdown_table(markers_vs_bones(hdm / "c3d" / "HDM_dg_06-03_03_120.c3d",
@@ -111,7 +111,7 @@ def report(data: Path) -> str:
 
 
 def _frames_sections(walk: Path, pair, window: slice) -> list[str]:
-    from app.validation_frames import (axis_table, floor_table, refused_errors, refused_table,
+    from app.experiments.validation.frames import (axis_table, floor_table, refused_errors, refused_table,
                                        roll_axis_candidates, same_shank_floor)
     placements = read_placements(resource("placements", "vicon_segments.toml"))
     rows = roll_axis_candidates(pair[0], load_motion(walk / VICON), placements, window)

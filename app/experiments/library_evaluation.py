@@ -15,13 +15,12 @@ from app.core.retrieval.ranking import all_distances
 from app.core.retrieval.settings import sensor_columns
 from app.io.atomic import write_text_atomic
 from app.io.errors import MotionFileError
-
-from .extract import file_features
-from .figure import write_figure
-from .indexer import discover
-from .labels import parse_labels
-from .library import MotionLibrary, is_library
-from .report import markdown, write_tables
+from app.io.evaluation.figure import write_figure
+from app.io.evaluation.report import markdown, write_tables
+from app.io.library.extract import file_features
+from app.io.library.indexer import discover
+from app.io.library.labels import parse_labels
+from app.io.library.library import MotionLibrary, is_library
 
 #: ``distances(queries, documents, band=, normalization=) -> (Q, N) array``; :func:`all_distances` by default.
 DistanceFunction = Callable[..., np.ndarray]
@@ -54,7 +53,7 @@ def queries_from_paths(paths, rate: float, feature_sets=tuple(FEATURE_SETS), *, 
 
     A query that cannot be read, or lacks one of ``feature_sets``, is recorded
     in ``failed`` and left out.  ``sensors`` and ``level`` as in
-    :func:`.extract.file_features` (a query library's columns are restricted to ``sensors``).
+    :func:`app.io.library.extract.file_features` (a query library's columns are restricted to ``sensors``).
     """
     queries = QuerySet()
     items = []

@@ -1,6 +1,6 @@
 """``xmodal evaluate --benchmark hdm05``: the validated protocol end to end, files written.
 
-Runs :func:`.hdm05_protocol.run_protocol`, then with the settings it chose (and
+Runs :func:`app.experiments.hdm05.protocol.run_protocol`, then with the settings it chose (and
 the classical ones) the sensor-subset test, the degradation study and the real
 Neura walk as a query; writes ``protocol.md``, ``degradation.png``, CSV tables
 and, per single feature set, the Fig. 4 files of the chosen and of the
@@ -20,13 +20,12 @@ from app.core.placements import PAPER_SENSORS
 from app.core.retrieval.hdm05 import abbreviations, paper_value
 from app.core.retrieval.settings import SET_TITLES, raw_sequence
 from app.core.retrieval.validation import Motions, held_out_evaluation, query_distances
-
-from .degradation_figure import write_degradation_figure
-from .evaluation_run import QuerySet, write_evaluation
-from .hdm05_motions import CutMotions
-from .hdm05_protocol import ProtocolResult, classical_settings, degradation, run_protocol
-from .neura_walk import WALK_SENSORS, walk_query, walk_residuals
-from .protocol_report import protocol_markdown, write_protocol_tables
+from app.experiments.hdm05.degradation_figure import write_degradation_figure
+from app.experiments.hdm05.motions import CutMotions
+from app.experiments.hdm05.protocol import ProtocolResult, classical_settings, degradation, run_protocol
+from app.experiments.hdm05.protocol_report import protocol_markdown, write_protocol_tables
+from app.experiments.library_evaluation import QuerySet, write_evaluation
+from app.experiments.neura_walk import WALK_SENSORS, walk_query, walk_residuals
 
 LEVELS = (0.0, 1.0, 2.0)
 WINDOW_S = 2.0  # about four walking steps, the length of the HDM05 jogging and sneaking cuts

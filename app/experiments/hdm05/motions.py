@@ -23,10 +23,9 @@ from app.core.features import FEATURE_SETS, feature_matrix
 from app.core.retrieval.features import fill_gaps
 from app.core.retrieval.settings import BaseFeatures
 from app.core.retrieval.simulation import QuerySimulation, simulate_mtx
+from app.experiments.hdm05.benchmark import cut_folder
+from app.io.library.labels import parse_labels
 from app.io.loader import load_motion, sensors_of
-
-from .hdm05_benchmark import cut_folder
-from .labels import parse_labels
 
 FORMAT = 1
 """Bumped whenever what is cached changes meaning."""

@@ -11,14 +11,13 @@ from app.core.features import FEATURE_SETS
 from app.core.retrieval.features import LIBRARY_RATE
 from app.core.retrieval.hdm05 import DATABASE_ACTORS, QUERY_ACTORS
 from app.core.retrieval.simulation import QuerySimulation, simulate_mtx
+from app.experiments.library_evaluation import QuerySet
 from app.io.errors import MotionFileError
+from app.io.library.extract import recording_features
+from app.io.library.indexer import IndexReport, index_folder
+from app.io.library.labels import parse_labels
+from app.io.library.library import MotionLibrary
 from app.io.loader import load_motion, sensors_of
-
-from .evaluation_run import QuerySet
-from .extract import recording_features
-from .indexer import IndexReport, index_folder
-from .labels import parse_labels
-from .library import MotionLibrary
 
 
 def cut_folder(data: str | Path) -> Path:

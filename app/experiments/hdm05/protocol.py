@@ -1,6 +1,6 @@
 """The HDM05 benchmark with an honest protocol: settings chosen on the database actors, reported once.
 
-:func:`run_protocol` loads the cut motions (:mod:`.hdm05_motions`, cached),
+:func:`run_protocol` loads the cut motions (:mod:`app.experiments.hdm05.motions`, cached),
 runs the leave-one-actor-out validation of :mod:`app.core.retrieval.validation`
 on the database actors alone, then evaluates the chosen settings once on the
 query actors, beside the classical setting, on the full and on the balanced
@@ -20,9 +20,8 @@ from app.core.retrieval.settings import RetrievalSettings
 from app.core.retrieval.simulation import QuerySimulation
 from app.core.retrieval.validation import (CLASSICAL, Motions, balanced_subset, choose, held_out_evaluation,
                                            settings_grid, validate)
+from app.experiments.hdm05.motions import CutMotions
 from app.io.errors import MotionFileError
-
-from .hdm05_motions import CutMotions
 
 
 @dataclass

@@ -12,7 +12,7 @@ def write_degradation_figure(path: str | Path, curves: dict, levels, title: str 
     ----------
     curves : dict
         Error kind -> setting name -> averaged maximum F-measure per level
-        (:func:`app.io.library.hdm05_protocol.degradation`).
+        (:func:`app.experiments.hdm05.protocol.degradation`).
     levels : sequence of float
         The x values (1 = the stated realistic level of each kind).
     """

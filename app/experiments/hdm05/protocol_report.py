@@ -14,8 +14,7 @@ import numpy as np
 
 from app.core.features import FEATURE_SETS
 from app.core.retrieval.settings import SET_TITLES
-
-from .hdm05_protocol import ProtocolResult
+from app.experiments.hdm05.protocol import ProtocolResult
 
 
 def _f(value) -> str:
