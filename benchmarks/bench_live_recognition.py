@@ -46,7 +46,7 @@ CLASSES = ("rotate_arms", "walk", "jumping_jack", "squat", "punch", "kick")
 
 def demo_library() -> Path:
     from app.core.demo import generate_clip
-    from app.io.c3d import write_c3d
+    from app.io.c3d.file import write_c3d
     from app.io.library import index_folder
 
     root = Path(tempfile.gettempdir()) / "xmodal-bench-live"

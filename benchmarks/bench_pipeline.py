@@ -35,7 +35,7 @@ def main() -> int:
 
     from app.core.features import feature_matrix
     from app.core.virtual_sensors import virtual_sensors
-    from app.io.c3d import read_c3d
+    from app.io.c3d.file import read_c3d
     from app.io.placements import builtin_placements
 
     placements = builtin_placements("markers")

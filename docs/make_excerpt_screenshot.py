@@ -27,7 +27,7 @@ from docs.make_panel_screenshots import grab, make_window  # noqa: E402
 def write_takes(root: Path) -> Path:
     """The long takes and clips of the library under ``root``; returns the query clip (outside it)."""
     from app.core.demo import generate_clip, generate_demo, generate_take, make_body, make_movement
-    from app.io.c3d import write_c3d
+    from app.io.c3d.file import write_c3d
     (root / "takes").mkdir(parents=True)
     write_c3d(generate_demo(3).markers, root / "takes" / "demo_take.c3d")
     body = make_body(1.0, seed=7)

@@ -44,7 +44,7 @@ def class_clip_library(tmp_path_factory) -> Path:
     """A library of two 8 s clips per class of the demo performer (the live benchmarks' clips and seeds),
     other performers than the demo device's."""
     from app.core.demo import generate_clip
-    from app.io.c3d import write_c3d
+    from app.io.c3d.file import write_c3d
     from app.io.library import index_folder
 
     root = tmp_path_factory.mktemp("clips")

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from app.core.motion import MarkerMotion, Provenance
-from app.io.c3d import write_c3d
+from app.io.c3d.file import write_c3d
 from app.io.placements import builtin_placements
 from app.main import main
 

@@ -5,7 +5,7 @@ from pathlib import Path
 import pytest
 
 from app.core.demo import generate_clip, generate_demo
-from app.io.c3d import write_c3d
+from app.io.c3d.file import write_c3d
 from app.main import main
 
 

@@ -5,7 +5,7 @@ from pathlib import Path
 import pytest
 
 from app.core.demo import generate_clip
-from app.io.c3d import write_c3d
+from app.io.c3d.file import write_c3d
 from app.main import main
 
 CLASSES = ("squat", "jumping_jack", "rotate_arms")

@@ -62,7 +62,7 @@ def load_motion(path: str | Path, *, skeleton: str | Path | None = None, rate: f
         check_regular_file(skeleton, "an ASF skeleton file")
     suffix = path.suffix.lower()
     if suffix == ".c3d":
-        from app.io.c3d import read_c3d
+        from app.io.c3d.file import read_c3d
         return read_c3d(path)
     if suffix == ".amc":
         from app.io.amc import load_amc

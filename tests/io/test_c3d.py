@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from app.core.motion import MarkerMotion, Provenance
-from app.io.c3d import read_c3d, read_c3d_header, write_c3d
-from app.io.c3d_labels import clean_labels
+from app.io.c3d.file import read_c3d, read_c3d_header, write_c3d
+from app.io.c3d.labels import clean_labels
 from app.io.errors import MotionFileError
 
 HDM05_MARKERS = ("LFHD RFHD LBHD RBHD C7 T10 CLAV STRN RBAC LSHO LUPA LELB LFRM LWRA LWRB LFIN RSHO RUPA RELB RFRM "
@@ -219,7 +219,7 @@ def test_write_keeps_the_given_name_and_reports_failures(tmp_path):
 def test_a_rotation_file_cut_short_is_refused_before_ezc3d_reads_it(shared_data, tmp_path, cut):
     """ezc3d reads rotations past the end of the file and aborts the process (fuzz seed 2026,
     C3DRotationExample cut short): the layout check must refuse it first, naming where the data ends."""
-    from app.io.c3d_binary import inspect_c3d
+    from app.io.c3d.binary import inspect_c3d
     data = (shared_data / "c3d_misc" / "C3DRotationExample.c3d").read_bytes()
     short = tmp_path / "short.c3d"
     short.write_bytes(data[:cut])

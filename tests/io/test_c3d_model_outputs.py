@@ -9,8 +9,8 @@ import pytest
 
 from app.commands.info import describe
 from app.core.motion import MarkerMotion, Provenance
-from app.io.c3d import read_c3d, read_c3d_header, write_c3d
-from app.io.c3d_labels import split_points
+from app.io.c3d.file import read_c3d, read_c3d_header, write_c3d
+from app.io.c3d.labels import split_points
 from app.io.errors import MotionFileError
 
 NEURA = "xsens/neura_sparse_walk/S02-Trial-Walk-1-vicon.c3d"

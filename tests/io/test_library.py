@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from app.core.demo import generate_clip
-from app.io.c3d import write_c3d
+from app.io.c3d.file import write_c3d
 from app.io.errors import MotionFileError
 from app.io.library import Catalog, MotionLibrary, discover, index_folder, parse_labels
 from app.io.library.catalog import CATALOG_NAME, CatalogDamaged

@@ -9,7 +9,7 @@ from app.io.library import MotionLibrary, index_folder
 from app.experiments.library_evaluation import evaluate_library, queries_from_paths
 
 from app.core.demo import generate_clip
-from app.io.c3d import write_c3d
+from app.io.c3d.file import write_c3d
 
 
 def _write_clip(path, motion_class, seed):

@@ -12,7 +12,7 @@ import pytest
 from app.core.demo import generate_clip, generate_sequence
 from app.core.dtw.excerpts import find_excerpts
 from app.core.retrieval.settings import sensor_columns
-from app.io.c3d import write_c3d
+from app.io.c3d.file import write_c3d
 from app.io.library import MotionLibrary, index_folder
 from app.io.library.excerpt_search import search_excerpts
 from app.io.loader import load_motion, sensors_of

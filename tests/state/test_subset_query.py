@@ -15,7 +15,7 @@ from app.io.library import MotionLibrary, index_folder
 from app.io.loader import load_motion, sensors_of
 from app.state.retrieval import search as rs
 from app.core.demo import generate_clip
-from app.io.c3d import write_c3d
+from app.io.c3d.file import write_c3d
 
 LOWER_BODY = ("hip", "left_lower_leg", "right_lower_leg")
 

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from app.core.motion import MarkerMotion, Provenance
-from app.io.c3d import write_c3d
+from app.io.c3d.file import write_c3d
 from app.paths import resource
 
 def _open_walk(window, qtbot, wait_opened, walk):

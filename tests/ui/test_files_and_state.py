@@ -15,7 +15,7 @@ import pytest
 from PySide6.QtCore import QMimeData, QPointF, Qt, QUrl
 from PySide6.QtGui import QDropEvent
 
-from app.io.c3d import write_c3d
+from app.io.c3d.file import write_c3d
 from app.io.loader import load_motion
 from app.ui.settings import recent_files
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from app.core.demo import generate_clip
-from app.io.c3d import write_c3d
+from app.io.c3d.file import write_c3d
 from app.io.library import index_folder
 from app.state.capture.device import DEMO_PORT
 

@@ -10,7 +10,7 @@ import pytest
 from PySide6.QtCore import Qt
 
 from app.core.demo import generate_clip, generate_sequence
-from app.io.c3d import write_c3d
+from app.io.c3d.file import write_c3d
 from app.io.library import MotionLibrary, index_folder
 from app.io.library.excerpt_search import search_excerpts
 

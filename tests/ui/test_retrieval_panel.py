@@ -10,7 +10,7 @@ import pytest
 from app.core.demo import generate_clip
 from app.core.motion import Provenance
 from app.core.skeleton import Skeleton, SkeletonMotion
-from app.io.c3d import write_c3d
+from app.io.c3d.file import write_c3d
 from app.io.library import MotionLibrary, index_folder
 from app.io.loader import sensors_of
 from app.state.document import MotionDocument, body_of, document_from_motion

@@ -1,6 +1,6 @@
 """Run a native reader on a file in a child process first, so a crash costs one file, not the run.
 
-:func:`app.io.c3d_binary.inspect_c3d` checks a C3D file's whole parameter
+:func:`app.io.c3d.binary.inspect_c3d` checks a C3D file's whole parameter
 section before ezc3d sees it, which covers every crash the fuzz corpus
 found; but ezc3d is C++ and trusts its input, so ``xmodal index`` (which may
 spend minutes on a folder) does not bet the run on that check being complete.
@@ -66,13 +66,13 @@ def _probe_with_subprocess(path: str, timeout: float) -> int | None:
 def probe_native_reader(path: str | Path, timeout: float = PROBE_TIMEOUT_S) -> None:
     """Raise :class:`MotionFileError` if ezc3d crashes or hangs on the C3D file ``path``.
 
-    Files that are not C3D, and C3D files that :func:`~app.io.c3d_binary.inspect_c3d`
+    Files that are not C3D, and C3D files that :func:`~app.io.c3d.binary.inspect_c3d`
     already refuses, pass through untouched: the normal read reports them.
     """
     path = Path(path)
     if path.suffix.lower() != ".c3d" or not path.is_file():
         return
-    from app.io.c3d_binary import inspect_c3d
+    from app.io.c3d.binary import inspect_c3d
     try:
         inspect_c3d(path)
     except MotionFileError:

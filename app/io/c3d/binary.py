@@ -20,7 +20,7 @@ import struct
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-from app.io.c3d_params import ezc3d_frame_layout, parse_parameters
+from app.io.c3d.params import ezc3d_frame_layout, parse_parameters
 from app.io.errors import MotionFileError, check_regular_file
 
 BLOCK = 512

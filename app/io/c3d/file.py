@@ -3,12 +3,12 @@
 :func:`read_c3d` returns a :class:`~app.core.motion.MarkerMotion` in metres
 with subject prefixes stripped from the labels and every missing sample as
 NaN; model outputs stored as points (Plug-in Gait joint angles, forces, ...;
-:func:`app.io.c3d_labels.split_points`) are left out of it and named in its
+:func:`app.io.c3d.labels.split_points`) are left out of it and named in its
 provenance; :func:`write_c3d` writes one back so that reading it reproduces the
 motion to float32 precision.  :func:`read_c3d_header` answers "what is in
 this file" without reading the frames.
 
-Every file is checked by :func:`app.io.c3d_binary.inspect_c3d` before ezc3d
+Every file is checked by :func:`app.io.c3d.binary.inspect_c3d` before ezc3d
 opens it, because ezc3d can crash on garbage and silently returns fewer
 frames from a truncated file.
 """
@@ -23,8 +23,8 @@ import ezc3d
 import numpy as np
 
 from app.core.motion import LENGTH_UNITS, MarkerMotion, Provenance
-from app.io.c3d_binary import C3dLayout, inspect_c3d
-from app.io.c3d_labels import clean_labels, declared_units, normalise_units, raw_point_labels, split_points, subjects
+from app.io.c3d.binary import C3dLayout, inspect_c3d
+from app.io.c3d.labels import clean_labels, declared_units, normalise_units, raw_point_labels, split_points, subjects
 from app.io.errors import MotionFileError
 
 

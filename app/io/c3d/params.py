@@ -7,7 +7,7 @@ vector and the process dies (SIGSEGV), which no ``try`` can catch.  This module
 walks every group and parameter record with the rules ezc3d applies
 (``src/Parameters.cpp``, ``Group.cpp``, ``Parameter.cpp`` of ezc3d 1.5-1.7)
 and raises :class:`ValueError` for anything that would make it read out of
-bounds, so :func:`app.io.c3d_binary.inspect_c3d` refuses the file first.  Written
+bounds, so :func:`app.io.c3d.binary.inspect_c3d` refuses the file first.  Written
 here because ezc3d offers no validating mode (``ignore_bad_formatting`` only
 relaxes the record-chaining check).
 
