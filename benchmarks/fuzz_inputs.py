@@ -144,7 +144,7 @@ def preload() -> None:
 
     import app.main
     app.main.build_parser()  # imports every command module
-    for name in ("ezc3d", "app.io.c3d.file", "app.io.amc", "app.io.asf", "app.io.xsens_mtmanager", "app.io.xsens_dot",
+    for name in ("ezc3d", "app.io.c3d.file", "app.io.acclaim.amc", "app.io.acclaim.asf", "app.io.xsens_mtmanager", "app.io.xsens_dot",
                  "app.io.xsens_mvnx", "app.io.xsens_trial", "app.io.mtx.replay", "app.io.xsens_writer",
                  "app.io.library", "app.io.library.extract", "app.core.dtw", "app.core.retrieval.ranking"):
         importlib.import_module(name)

@@ -86,7 +86,7 @@ def describe(motion) -> list[str]:
 
 def describe_skeleton(path: str) -> list[str]:
     """Lines describing an ASF skeleton file (it holds no motion)."""
-    from app.io.asf import read_asf
+    from app.io.acclaim.asf import read_asf
     sk = read_asf(path)
     height = sk.provenance.details.get("metres_per_unit")
     lines = [f"{path}", "  format: asf (skeleton, no motion: open one of its AMC files to see it move)",

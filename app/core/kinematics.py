@@ -17,7 +17,7 @@ The Acclaim convention, written in the Z-up global frame in which
   the rest pose (all ``M = I``) it equals ``axes[b]``.
 
 Because the rest pose is stored already rotated into Z up (``C' = A C`` and
-``d' = A d`` for the Y-up to Z-up rotation ``A``, :data:`app.io.asf.ASF_TO_ZUP`), the same formulas give
+``d' = A d`` for the Y-up to Z-up rotation ``A``, :data:`app.io.acclaim.asf.ASF_TO_ZUP`), the same formulas give
 ``A G_b A^-1`` and ``A p``: the Z-up version of the Y-up Acclaim result.
 """
 

@@ -65,7 +65,7 @@ def load_motion(path: str | Path, *, skeleton: str | Path | None = None, rate: f
         from app.io.c3d.file import read_c3d
         return read_c3d(path)
     if suffix == ".amc":
-        from app.io.amc import load_amc
+        from app.io.acclaim.amc import load_amc
         return load_amc(path, skeleton, rate=rate)
     if suffix == ".asf":
         raise MotionFileError(path, "an ASF file holds a skeleton but no motion; open one of its AMC files "

@@ -9,8 +9,8 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from app.core.kinematics import forward_kinematics
-from app.io.amc import find_skeleton, guess_rate, load_amc, read_amc
-from app.io.asf import ASF_TO_ZUP, metres_per_unit, read_asf
+from app.io.acclaim.amc import find_skeleton, guess_rate, load_amc, read_amc
+from app.io.acclaim.asf import ASF_TO_ZUP, metres_per_unit, read_asf
 from app.io.errors import MotionFileError
 
 UNIT = 0.0254 / 0.45  # metres per ASF unit for ":units length 0.45"

@@ -65,7 +65,7 @@ def hash_of_motion(path: str | Path) -> str:
     path = Path(path)
     extra: tuple = ()
     if path.suffix.lower() == ".amc":
-        from app.io.amc import find_skeleton
+        from app.io.acclaim.amc import find_skeleton
         try:
             extra = (find_skeleton(path),)
         except MotionFileError:

@@ -3,7 +3,7 @@
 What counts as a document (found recursively, in sorted order):
 
 * every ``.c3d`` and ``.amc`` file (AMC: the ASF is found by name, see
-  :func:`app.io.amc.find_skeleton`), and every ``.mvnx`` file;
+  :func:`app.io.acclaim.amc.find_skeleton`), and every ``.mvnx`` file;
 * every folder holding Xsens MT Manager or DOT exports: one trial, all its
   sensors together (``mapping`` names device ids by body place).
 

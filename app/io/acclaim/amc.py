@@ -1,7 +1,7 @@
 """Acclaim AMC motions (HDM05, CMU) into :class:`app.core.skeleton.SkeletonMotion`.
 
 An AMC file stores, per frame, the dof values of every bone of an ASF
-skeleton (:mod:`app.io.asf`).  The root line holds the values named by the
+skeleton (:mod:`app.io.acclaim.asf`).  The root line holds the values named by the
 ASF's ``:root order`` (normally ``TX TY TZ RX RY RZ``): a translation in ASF
 length units and the root's dof angles.  Everything else is converted to the
 project's conventions and run through forward kinematics
@@ -9,7 +9,7 @@ project's conventions and run through forward kinematics
 
 * root position (metres, Z up) = ``A (t * 0.0254 / u)`` plus the ASF's root
   ``position``, with ``A`` the Y-up to Z-up rotation
-  :data:`app.io.asf.ASF_TO_ZUP` and ``u`` the ASF ``:units length``;
+  :data:`app.io.acclaim.asf.ASF_TO_ZUP` and ``u`` the ASF ``:units length``;
 * angles are degrees when the file says ``:DEGREES`` or, failing that, when
   the ASF's ``angle`` unit is ``deg``; ``:RADIANS`` means radians.
 
@@ -28,9 +28,9 @@ import numpy as np
 from app.core.kinematics import dof_rotations, forward_kinematics
 from app.core.motion import Provenance
 from app.core.skeleton import Skeleton, SkeletonMotion
-from app.io.acclaim_amc_values import parse_amc
-from app.io.acclaim_text import read_latin1
-from app.io.asf import ASF_TO_ZUP, read_asf
+from app.io.acclaim.amc_values import parse_amc
+from app.io.acclaim.text import read_latin1
+from app.io.acclaim.asf import ASF_TO_ZUP, read_asf
 from app.io.errors import MotionFileError
 
 DEFAULT_RATE = 120.0
@@ -51,7 +51,7 @@ def read_amc(path: str | Path, skeleton: Skeleton, rate: float | None = None) ->
     ----------
     path : str or Path
     skeleton : Skeleton
-        From :func:`app.io.asf.read_asf` (its provenance details carry the
+        From :func:`app.io.acclaim.asf.read_asf` (its provenance details carry the
         length and angle units and the root order).
     rate : float, optional
         Frames per second; default from :func:`guess_rate`.

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from app.core.skeleton import Skeleton
-from app.io.acclaim_text import MAX_VALUE, AcclaimText, Line
+from app.io.acclaim.text import MAX_VALUE, AcclaimText, Line
 from app.io.errors import MotionFileError, short_quote
 
 MAX_FRAME = 2**31 - 1  # frame numbers are stored as int32 downstream (first_frame)

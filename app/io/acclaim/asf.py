@@ -36,7 +36,7 @@ from scipy.spatial.transform import Rotation
 
 from app.core.motion import Provenance
 from app.core.skeleton import Skeleton
-from app.io.acclaim_text import AcclaimText, Line
+from app.io.acclaim.text import AcclaimText, Line
 from app.io.errors import MotionFileError
 
 #: Rotation taking ASF (Y-up) global coordinates into the project's Z-up frame.
