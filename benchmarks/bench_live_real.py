@@ -105,12 +105,12 @@ def run_leaders(args, libs, walk) -> None:
 
 
 def neura_mapping():
-    from app.io.xsens_trial import load_device_mapping
+    from app.io.xsens.trial import load_device_mapping
     return load_device_mapping(REPO / "resources" / "devices" / "neura_sparse.toml")
 
 
 def neura_rate() -> float:
-    from app.io.xsens_trial import read_xsens_trial
+    from app.io.xsens.trial import read_xsens_trial
     return read_xsens_trial(WALK, neura_mapping()).rate
 
 

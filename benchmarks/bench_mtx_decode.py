@@ -55,7 +55,7 @@ def main() -> int:
     args = parser.parse_args()
 
     from app.io.mtx.replay import replay_log
-    from app.io.xsens_writer import write_mtmanager
+    from app.io.xsens.writer import write_mtmanager
 
     with tempfile.TemporaryDirectory() as tmp:
         log = Path(tmp) / "long.xbus"

@@ -144,8 +144,8 @@ def preload() -> None:
 
     import app.main
     app.main.build_parser()  # imports every command module
-    for name in ("ezc3d", "app.io.c3d.file", "app.io.acclaim.amc", "app.io.acclaim.asf", "app.io.xsens_mtmanager", "app.io.xsens_dot",
-                 "app.io.xsens_mvnx", "app.io.xsens_trial", "app.io.mtx.replay", "app.io.xsens_writer",
+    for name in ("ezc3d", "app.io.c3d.file", "app.io.acclaim.amc", "app.io.acclaim.asf", "app.io.xsens.mtmanager", "app.io.xsens.dot",
+                 "app.io.xsens.mvnx", "app.io.xsens.trial", "app.io.mtx.replay", "app.io.xsens.writer",
                  "app.io.library", "app.io.library.extract", "app.core.dtw", "app.core.retrieval.ranking"):
         importlib.import_module(name)
 

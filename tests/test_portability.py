@@ -83,7 +83,7 @@ def test_the_demo_device_records_a_take_through_its_url_without_posix_only_modul
     code = f"""
 import time
 from pathlib import Path
-from app.io.xsens_trial import read_xsens_trial
+from app.io.xsens.trial import read_xsens_trial
 from app.state.capture.device import (CaptureRequest, close_connection, open_connection, start_recording,
                                    stop_recording)
 session, demo = open_connection(None, CaptureRequest("unused"), 5)

@@ -79,7 +79,7 @@ def run(args: argparse.Namespace) -> int:
     # Imported here: scipy.signal alone costs ~0.5 s, which every `xmodal --help` would pay otherwise.
     from app.core.calibration import align_recordings, window_frames
     from app.core.comparison import markdown_table
-    from app.io.xsens_trial import load_device_mapping
+    from app.io.xsens.trial import load_device_mapping
 
     mapping = load_device_mapping(args.mapping) if args.mapping else None
     real, virtual, proposed = _pair(args, args.real, args.mocap, mapping)

@@ -158,7 +158,7 @@ def run(args: argparse.Namespace) -> int:
     from app.io.library import MotionLibrary
     from app.experiments.library_evaluation import evaluate_library, queries_from_paths, write_evaluation
     from app.io.placements import read_placements
-    from app.io.xsens_trial import load_device_mapping
+    from app.io.xsens.trial import load_device_mapping
 
     if (args.distributed or args.scheduler) and dask_missing():  # said before any data is read
         print(f"xmodal: error: {dask_missing()}", file=sys.stderr)

@@ -21,8 +21,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from app.io.loader import load_motion, sensors_of
     from app.io.placements import read_placements
-    from app.io.xsens_trial import load_device_mapping
-    from app.io.xsens_writer import write_mtmanager
+    from app.io.xsens.trial import load_device_mapping
+    from app.io.xsens.writer import write_mtmanager
 
     mapping = load_device_mapping(args.mapping) if args.mapping else None
     motion = load_motion(args.file, skeleton=args.skeleton, mapping=mapping)

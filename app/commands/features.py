@@ -30,7 +30,7 @@ def _features_of(path: str, args) -> tuple[np.ndarray, np.ndarray]:
     from app.core.features import feature_matrix
     from app.io.loader import load_motion, sensors_of
     from app.io.placements import read_placements
-    from app.io.xsens_trial import load_device_mapping
+    from app.io.xsens.trial import load_device_mapping
     mapping = load_device_mapping(args.mapping) if args.mapping else None
     motion = load_motion(path, skeleton=args.skeleton, rate=args.rate, mapping=mapping)
     placements = read_placements(args.placements) if args.placements else None

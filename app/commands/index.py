@@ -36,7 +36,7 @@ def terminal_progress(quiet: bool = False):
 def run(args: argparse.Namespace) -> int:
     from app.io.library import index_folder
     from app.io.placements import read_placements
-    from app.io.xsens_trial import load_device_mapping
+    from app.io.xsens.trial import load_device_mapping
 
     mapping = load_device_mapping(args.mapping) if args.mapping else None
     placements = read_placements(args.placements) if args.placements else None

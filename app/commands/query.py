@@ -75,7 +75,7 @@ def run(args: argparse.Namespace) -> int:
     from app.io.library import MotionLibrary
     from app.io.library.extract import file_features
     from app.io.placements import read_placements
-    from app.io.xsens_trial import load_device_mapping
+    from app.io.xsens.trial import load_device_mapping
 
     if args.k < 1:
         raise MotionFileError(args.library, f"-k must be at least 1, not {args.k}")

@@ -96,7 +96,7 @@ def _replay(args, library, collection, settings) -> int:
     """A FILE as the window's query side makes it (the body places it has, levelled with --level), fed whole."""
     from app.io.errors import MotionFileError
     from app.io.loader import load_motion, sensors_of
-    from app.io.xsens_trial import load_device_mapping
+    from app.io.xsens.trial import load_device_mapping
     from app.state.capture.recognizer import LiveRecognizer
     from app.state.retrieval.search import make_query, query_sequence
 
@@ -120,7 +120,7 @@ def _replay(args, library, collection, settings) -> int:
 def _replay_live(args, collection, settings, library_rate: float) -> int:
     from app.io.errors import MotionFileError
     from app.io.mtx.errors import MtxPortError
-    from app.io.xsens_trial import load_device_mapping
+    from app.io.xsens.trial import load_device_mapping
     from app.state.capture.replay import ReplayDevice
 
     mapping = load_device_mapping(args.mapping) if args.mapping else None
@@ -138,7 +138,7 @@ def _replay_live(args, collection, settings, library_rate: float) -> int:
 def _live(args, collection, settings, library_rate: float, replay=None) -> int:
     """From ``args.port``, or from ``replay`` (a ReplayDevice: its port, units and rate, one pass)."""
     from app.io.mtx.session import device_id_text
-    from app.io.xsens_trial import load_device_mapping
+    from app.io.xsens.trial import load_device_mapping
     from app.state.capture import device as dev
     from app.state.capture.recognition import prepare, recognize_step
     from app.state.capture.replay import replay_step

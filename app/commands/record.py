@@ -25,7 +25,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from app.io.mtx.recorder import Recorder
-    from app.io.xsens_trial import load_device_mapping
+    from app.io.xsens.trial import load_device_mapping
 
     mapping = load_device_mapping(args.mapping) if args.mapping else None
     stop = threading.Event()

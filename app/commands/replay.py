@@ -17,8 +17,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from app.io.mtx.replay import log_path_of, replay_log
-    from app.io.xsens_trial import load_device_mapping
-    from app.io.xsens_writer import write_mtmanager
+    from app.io.xsens.trial import load_device_mapping
+    from app.io.xsens.writer import write_mtmanager
 
     mapping = load_device_mapping(args.mapping) if args.mapping else None
     path = log_path_of(args.log)

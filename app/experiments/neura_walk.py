@@ -17,7 +17,7 @@ from app.core.retrieval.sensor_errors import measured_residuals
 from app.io.errors import MotionFileError
 from app.io.loader import load_motion, sensors_of
 from app.io.placements import read_placements
-from app.io.xsens_trial import load_device_mapping, read_xsens_trial
+from app.io.xsens.trial import load_device_mapping, read_xsens_trial
 from app.paths import resource
 
 VICON_FILE = "S02-Trial-Walk-1-vicon.c3d"

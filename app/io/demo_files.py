@@ -28,7 +28,7 @@ import numpy as np
 import app
 from app.core.demo import generate_demo
 from app.io.c3d.file import write_c3d
-from app.io.xsens_writer import write_mtmanager
+from app.io.xsens.writer import write_mtmanager
 from app.paths import cache_dir
 
 

@@ -1,7 +1,7 @@
 """Device id -> body place mappings of a live Xbus bus: check, apply from a file, write to a file.
 
 The file format is the project's device mapping (``resources/devices/*.toml``,
-read by :func:`app.io.xsens_trial.load_device_mapping`): one ``[[sensors]]``
+read by :func:`app.io.xsens.trial.load_device_mapping`): one ``[[sensors]]``
 table per unit with ``device_id`` and ``name``.  The places a live bus can take
 are the paper's five (:data:`app.core.placements.PAPER_SENSORS`); a unit
 without a place keeps its device id as name.  Errors that reach a user are
@@ -16,7 +16,7 @@ from pathlib import Path
 from app.core.placements import PAPER_SENSORS
 from app.io.atomic import write_text_atomic
 from app.io.errors import MotionFileError
-from app.io.xsens_trial import load_device_mapping
+from app.io.xsens.trial import load_device_mapping
 
 PLACES = PAPER_SENSORS
 
@@ -92,7 +92,7 @@ def device_mapping_toml(mapping: dict[str, str], title: str = "xmodal live captu
 
 
 def write_device_mapping(path, mapping: dict[str, str], title: str = "xmodal live capture") -> Path:
-    """Write ``mapping`` to ``path`` (read back by :func:`~app.io.xsens_trial.load_device_mapping`)."""
+    """Write ``mapping`` to ``path`` (read back by :func:`~app.io.xsens.trial.load_device_mapping`)."""
     path = Path(path)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)

@@ -42,7 +42,7 @@ def load_motion(path: str | Path, *, skeleton: str | Path | None = None, rate: f
     rate : float, optional
         Sampling rate in Hz for files that do not state one.
     mapping : dict, optional
-        Xsens device id → body place (see :func:`app.io.xsens_trial.load_device_mapping`).
+        Xsens device id → body place (see :func:`app.io.xsens.trial.load_device_mapping`).
 
     Raises
     ------
@@ -55,7 +55,7 @@ def load_motion(path: str | Path, *, skeleton: str | Path | None = None, rate: f
     if rate is not None and not 0 < rate < float("inf"):
         raise MotionFileError(path, f"the rate given for it ({rate:g} Hz) is not a positive number")
     if path.is_dir():
-        from app.io.xsens_trial import read_xsens_trial
+        from app.io.xsens.trial import read_xsens_trial
         return read_xsens_trial(path, mapping, rate=rate)
     check_regular_file(path, "a motion file")  # before anything opens it: a FIFO would block
     if skeleton is not None:
@@ -70,16 +70,16 @@ def load_motion(path: str | Path, *, skeleton: str | Path | None = None, rate: f
     if suffix == ".asf":
         raise MotionFileError(path, "an ASF file holds a skeleton but no motion; open one of its AMC files "
                                     "(the skeleton is found beside it or in an asf/ folder, or give --skeleton)")
-    from app.io.xsens_detect import detect_xsens_format
+    from app.io.xsens.detect import detect_xsens_format
     kind = detect_xsens_format(path)
     if kind == "mtmanager":
-        from app.io.xsens_mtmanager import read_mtmanager
+        from app.io.xsens.mtmanager import read_mtmanager
         recording = read_mtmanager(path, rate=rate)
     elif kind == "xsens_dot":
-        from app.io.xsens_dot import read_xsens_dot
+        from app.io.xsens.dot import read_xsens_dot
         recording = read_xsens_dot(path, rate=rate)
     elif kind == "mvnx":
-        from app.io.xsens_mvnx import read_mvnx
+        from app.io.xsens.mvnx import read_mvnx
         recording = read_mvnx(path)
     else:
         raise MotionFileError(path, f"not a motion file xmodal can read (expected {SUPPORTED})")

@@ -47,7 +47,7 @@ def test_units_get_the_place_whose_signals_they_follow_and_duplicates_none():
 @pytest.mark.data
 def test_the_neura_units_are_placed_as_the_dataset_documents(shared_data):
     from app.io.loader import load_motion, sensors_of
-    from app.io.xsens_trial import load_device_mapping
+    from app.io.xsens.trial import load_device_mapping
     walk = shared_data / "xsens" / "neura_sparse_walk"
     real = load_motion(walk)
     virtual = sensors_of(load_motion(walk / "S02-Trial-Walk-1-vicon.c3d"))

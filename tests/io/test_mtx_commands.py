@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from app.io.xsens_trial import read_xsens_trial
+from app.io.xsens.trial import read_xsens_trial
 
 pytestmark = pytest.mark.skipif(os.name != "posix", reason="the simulator serves a POSIX pseudo-terminal")
 REPO = Path(__file__).resolve().parents[2]

@@ -20,7 +20,7 @@ from app.io.mtx.replay import replay_log
 from app.io.mtx.session import MtxSession
 from app.io.mtx.signals import synthetic_signals
 from app.io.mtx.simulator import VirtualDevice
-from app.io.xsens_trial import load_device_mapping, read_xsens_trial
+from app.io.xsens.trial import load_device_mapping, read_xsens_trial
 
 pytestmark = pytest.mark.skipif(os.name != "posix", reason="the simulator serves a POSIX pseudo-terminal")
 REPO = Path(__file__).resolve().parents[2]
@@ -119,7 +119,7 @@ def test_exports_stream_to_disk_while_recording_with_lost_samples_as_nan_rows(tm
 
 def test_a_failing_export_keeps_the_raw_log_and_says_how_to_rebuild(tmp_path, monkeypatch):
     from app.io.errors import MotionFileError
-    from app.io.xsens_writer import MtManagerStream
+    from app.io.xsens.writer import MtManagerStream
 
     def full_disk(self, k, counter, values):
         raise MotionFileError(self.paths[k], "cannot be written (No space left on device)")

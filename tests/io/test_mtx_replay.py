@@ -19,7 +19,7 @@ from app.io.xbus import messages as xm
 from app.io.xbus.configuration import encode_configuration
 from app.io.xbus.mtdata import decode_mtdata
 from app.io.xbus.parser import XbusParser
-from app.io.xsens_trial import read_xsens_trial
+from app.io.xsens.trial import read_xsens_trial
 from app.main import main
 
 

@@ -14,7 +14,7 @@ from app.io.mtx.recorder import Recorder
 from app.io.mtx.session import MtxSession
 from app.io.mtx.signals import synthetic_signals
 from app.io.mtx.simulator import VirtualDevice
-from app.io.xsens_trial import read_xsens_trial
+from app.io.xsens.trial import read_xsens_trial
 
 
 def make_device(n_sensors=5, **options):

@@ -7,10 +7,10 @@ import pytest
 
 from app.core.rotations import rotate, rotate_inverse
 from app.io.errors import MotionFileError
-from app.io.xsens_detect import detect_xsens_format
-from app.io.xsens_dot import read_xsens_dot
-from app.io.xsens_mvnx import read_mvnx
-from app.io.xsens_names import body_place
+from app.io.xsens.detect import detect_xsens_format
+from app.io.xsens.dot import read_xsens_dot
+from app.io.xsens.mvnx import read_mvnx
+from app.io.xsens.names import body_place
 
 G = np.array([0.0, 0.0, 9.81])
 

@@ -11,8 +11,8 @@ import pytest
 
 from app.core.rotations import rotate_inverse
 from app.io.errors import MotionFileError
-from app.io.xsens_mtmanager import UnknownRateError, read_mtmanager
-from app.io.xsens_table import COUNTER_MODULUS
+from app.io.xsens.mtmanager import UnknownRateError, read_mtmanager
+from app.io.xsens.table import COUNTER_MODULUS
 
 MT_FOLDERS = ("neura_sparse_walk", "neura_sparse_static", "mtx_skinematics", "opensense")
 HEADERLESS = ("S01-Trial-Static-1-000_00B40C44.txt", "S01-Trial-Static-1-000_00B40C47.txt")

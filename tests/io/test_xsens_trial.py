@@ -10,9 +10,9 @@ import pytest
 from app.core.inertial import InertialRecording, SensorTrack
 from app.core.motion import Provenance
 from app.io.errors import MotionFileError
-from app.io.xsens_mtmanager import read_mtmanager
-from app.io.xsens_trial import load_device_mapping, read_xsens_trial
-from app.io.xsens_writer import write_mtmanager
+from app.io.xsens.mtmanager import read_mtmanager
+from app.io.xsens.trial import load_device_mapping, read_xsens_trial
+from app.io.xsens.writer import write_mtmanager
 from app.paths import resource
 
 

@@ -16,7 +16,7 @@ from app.core.retrieval.settings import sensor_columns
 from app.io.errors import MotionFileError
 from app.io.library import MotionLibrary
 from app.io.mtx.signals import recording_signals
-from app.io.xsens_trial import load_device_mapping
+from app.io.xsens.trial import load_device_mapping
 from app.paths import resource
 from app.state.capture.recognizer import LiveRecognizer
 from app.experiments.validation.real_data import walking_window
@@ -75,7 +75,7 @@ def _all_units(folder, mapping):
     """Every unit of the take (hip and shanks levelled as in the replay, the others as mounted)."""
     from app.core.retrieval.calibration import level_to_library
     from app.io.mtx.signals import signals_from_recording
-    from app.io.xsens_trial import read_xsens_trial
+    from app.io.xsens.trial import read_xsens_trial
     recording, _ = level_to_library(read_xsens_trial(folder, mapping))
     return signals_from_recording(recording, recording.rate, len(recording.names), noise=None)
 

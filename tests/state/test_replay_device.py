@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from app.io.errors import MotionFileError
-from app.io.xsens_trial import load_device_mapping
+from app.io.xsens.trial import load_device_mapping
 from app.paths import resource
 from app.state.capture import device as dev
 from app.state.capture.replay import ReplayDevice

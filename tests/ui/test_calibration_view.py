@@ -21,7 +21,7 @@ def _open_walk(window, qtbot, wait_opened, walk):
 @pytest.mark.data
 def test_vicon_take_units_placed_and_calibrated(make_window, qtbot, wait_opened, shared_data):
     from app.core.calibration import align_recordings, window_frames
-    from app.io.xsens_trial import load_device_mapping
+    from app.io.xsens.trial import load_device_mapping
     walk = shared_data / "xsens" / "neura_sparse_walk"
     window = make_window()
     controller = _open_walk(window, qtbot, wait_opened, walk)

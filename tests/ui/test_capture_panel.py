@@ -12,7 +12,7 @@ from PySide6.QtWidgets import QDialogButtonBox
 
 from app.core.placements import PAPER_SENSORS
 from app.io.mtx.replay import replay_log
-from app.io.xsens_trial import load_device_mapping, read_xsens_trial
+from app.io.xsens.trial import load_device_mapping, read_xsens_trial
 from app.state.capture.device import DEMO_PORT, PLACES_FILE
 from app.ui.window.panels import install_panels
 

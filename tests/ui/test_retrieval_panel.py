@@ -297,7 +297,7 @@ def test_real_units_drawn_over_a_take_query_the_library_on_the_places_they_have(
     on hip and shanks only, the classes that come back named, and a hit plays beside the take."""
     import json
 
-    from app.io.xsens_trial import load_device_mapping, read_xsens_trial
+    from app.io.xsens.trial import load_device_mapping, read_xsens_trial
     from app.state.calibration import mapping_key
     root, library = clip_library
     walk = shared_data / "xsens" / "neura_sparse_walk"

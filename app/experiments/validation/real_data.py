@@ -27,7 +27,7 @@ from app.core.comparison import SensorComparison, compare_tracks, markdown_table
 from app.io.errors import MotionFileError
 from app.io.loader import load_motion, sensors_of
 from app.io.placements import read_placements
-from app.io.xsens_trial import load_device_mapping, read_xsens_trial
+from app.io.xsens.trial import load_device_mapping, read_xsens_trial
 from app.paths import resource
 
 WALK = ("xsens", "neura_sparse_walk")

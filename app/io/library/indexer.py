@@ -28,7 +28,7 @@ import numpy as np
 from app.core.features import FEATURE_SETS
 from app.core.retrieval.features import LIBRARY_RATE
 from app.io.errors import MotionFileError
-from app.io.xsens_detect import detect_xsens_format
+from app.io.xsens.detect import detect_xsens_format
 
 from .catalog import CATALOG_NAME, Catalog, CatalogDamaged, DocumentRecord
 from .isolation import probe_native_reader

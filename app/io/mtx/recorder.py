@@ -3,7 +3,7 @@
 Under ``out`` (a folder named like the take) the recorder leaves
 ``<name>.xbus`` (the raw bytes, Configuration first, crash-safe; see
 :mod:`app.io.mtx.rawlog`) and one MT Manager text export per sensor
-(:class:`app.io.xsens_writer.MtManagerStream`, rows appended on every
+(:class:`app.io.xsens.writer.MtManagerStream`, rows appended on every
 :meth:`Recorder.poll`, dropped samples as NaN rows), named by body place
 through a device mapping or else by device id.  Nothing of the take is held in
 memory (unless ``keep_samples``), so a take may last for hours and stopping
@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from app.io.errors import MotionFileError
-from app.io.xsens_writer import ExportSensor, MtManagerStream
+from app.io.xsens.writer import ExportSensor, MtManagerStream
 
 from .rawlog import LOG_SUFFIX, RawLogWriter
 from .reader import StreamMark

@@ -17,10 +17,10 @@ import numpy as np
 from app.core.inertial import InertialRecording
 from app.core.motion import Provenance
 from app.io.errors import MotionFileError, read_toml
-from app.io.xsens_detect import detect_xsens_format
-from app.io.xsens_dot import read_xsens_dot
-from app.io.xsens_mtmanager import UnknownRateError, read_mtmanager
-from app.io.xsens_table import COUNTER_MODULUS
+from app.io.xsens.detect import detect_xsens_format
+from app.io.xsens.dot import read_xsens_dot
+from app.io.xsens.mtmanager import UnknownRateError, read_mtmanager
+from app.io.xsens.table import COUNTER_MODULUS
 from app.paths import resources_dir
 
 _READERS = {"mtmanager": read_mtmanager, "xsens_dot": read_xsens_dot}

@@ -26,8 +26,8 @@ from app.core.inertial import InertialRecording, SensorTrack
 from app.core.motion import Provenance
 from app.core.rotations import from_matrices
 from app.io.errors import MotionFileError
-from app.io.xsens_names import device_id_from_filename, device_id_from_header
-from app.io.xsens_table import TextTable, parse_table, place_on_grid, rate_from_text, read_lines, \
+from app.io.xsens.names import device_id_from_filename, device_id_from_header
+from app.io.xsens.table import TextTable, parse_table, place_on_grid, rate_from_text, read_lines, \
     unwrap_counter
 
 ACC = ("Acc_X", "Acc_Y", "Acc_Z")
@@ -39,7 +39,7 @@ QUAT_LEGACY = ("Quat_w", "Quat_x", "Quat_y", "Quat_z")
 # accelerometer at rest reads R^T (0, 0, g), checked on the OpenSense exports.
 MATRIX = tuple(f"Mat[{i}][{j}]" for i in (1, 2, 3) for j in (1, 2, 3))
 SAMPLE_TIME_TICKS_PER_S = 10_000.0  # SampleTimeFine counts 10 kHz ticks on MTi/MTw
-BODY_PLACE_KEY = "Body Place"  # written by app.io.xsens_writer so names round-trip
+BODY_PLACE_KEY = "Body Place"  # written by app.io.xsens.writer so names round-trip
 _RATE_KEYS = ("update rate", "sample rate", "output rate")
 _COUNTERS = ("PacketCounter", "Counter")
 

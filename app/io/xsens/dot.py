@@ -22,9 +22,9 @@ from app.core.inertial import InertialRecording, SensorTrack
 from app.core.motion import Provenance
 from app.core.rotations import rotate_inverse
 from app.io.errors import MotionFileError
-from app.io.xsens_mtmanager import UnknownRateError
-from app.io.xsens_names import body_place
-from app.io.xsens_table import parse_table, place_on_grid, rate_from_text, read_lines, unwrap_counter
+from app.io.xsens.mtmanager import UnknownRateError
+from app.io.xsens.names import body_place
+from app.io.xsens.table import parse_table, place_on_grid, rate_from_text, read_lines, unwrap_counter
 
 GRAVITY = np.array([0.0, 0.0, 9.81])  # what an accelerometer at rest measures, global frame
 QUAT = ("Quat_W", "Quat_X", "Quat_Y", "Quat_Z")

@@ -28,8 +28,8 @@ from app.core.inertial import InertialRecording, SensorTrack
 from app.core.motion import Provenance
 from app.core.rotations import rotate_inverse
 from app.io.errors import MotionFileError, check_regular_file, short_quote
-from app.io.xsens_names import body_place
-from app.io.xsens_table import place_on_grid
+from app.io.xsens.names import body_place
+from app.io.xsens.table import place_on_grid
 
 GRAVITY = np.array([0.0, 0.0, 9.81])
 _FIELDS = {"sensorOrientation": 4, "sensorFreeAcceleration": 3, "sensorAcceleration": 3,

@@ -14,7 +14,7 @@ other tools ignore::
 
 Every frame is written, gaps included, as a row whose missing values read
 ``NaN``; the packet counter runs on without holes (16-bit, wrapping), so
-:func:`app.io.xsens_mtmanager.read_mtmanager` reads the gaps back as NaN at
+:func:`app.io.xsens.mtmanager.read_mtmanager` reads the gaps back as NaN at
 the same frames.  Values carry 9 significant digits.
 """
 
@@ -29,8 +29,8 @@ import numpy as np
 from app.core.inertial import InertialRecording
 from app.io.atomic import commit, temporary_path
 from app.io.errors import MotionFileError
-from app.io.xsens_mtmanager import ACC, BODY_PLACE_KEY, GYR, MAG, QUAT_CURRENT
-from app.io.xsens_table import COUNTER_MODULUS
+from app.io.xsens.mtmanager import ACC, BODY_PLACE_KEY, GYR, MAG, QUAT_CURRENT
+from app.io.xsens.table import COUNTER_MODULUS
 
 COLUMNS = ("PacketCounter", *ACC, *GYR, *MAG, *QUAT_CURRENT)
 _SIGNIFICANT = "%.9g"
@@ -219,7 +219,7 @@ def write_mtmanager(recording: InertialRecording, folder, *, stem: str) -> list[
     Returns
     -------
     list of Path
-        The files, in sensor order; :func:`app.io.xsens_trial.read_xsens_trial`
+        The files, in sensor order; :func:`app.io.xsens.trial.read_xsens_trial`
         on them gives the same sensors, names and numbers (to 9 digits).
     """
     with MtManagerStream(folder, stem=stem, sensors=recording.sensors, rate=recording.rate, atomic=True) as out:
