@@ -131,8 +131,8 @@ def main() -> int:
     print(f"cpu:  median ratio {np.median(cpu_ratios):.1f}x (min {min(cpu_ratios):.1f}x); pruned median "
           f"{np.median(cpu_all):.3f} s, max {max(cpu_all):.3f} s CPU per query")
     if args.distributed:
-        from app.io.distributed import dask_client
-        from app.io.distributed_excerpts import distributed_excerpts
+        from app.io.cluster.ranking import dask_client
+        from app.io.cluster.excerpts import distributed_excerpts
         with dask_client() as client:
             for name, q in qs:
                 t0 = time.perf_counter()

@@ -38,5 +38,5 @@ def test_dask_options_without_the_cluster_extra_name_it(tmp_path, option):
 
 
 def test_with_dask_installed_nothing_is_said():
-    from app.io.distributed import dask_missing
+    from app.io.cluster.ranking import dask_missing
     assert dask_missing() is None  # the test extra includes the cluster extra

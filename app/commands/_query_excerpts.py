@@ -14,7 +14,7 @@ def print_excerpts(args: argparse.Namespace, collection, query) -> int:
     start = time.perf_counter()
     try:
         if args.scheduler or args.distributed:
-            from app.io.distributed import dask_client
+            from app.io.cluster.ranking import dask_client
             with dask_client(args.scheduler) as client:
                 hits, stats = search_excerpts(collection, query, args.k, client=client)
         else:

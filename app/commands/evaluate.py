@@ -153,7 +153,7 @@ def run(args: argparse.Namespace) -> int:
     import sys
 
     from app.commands.index import terminal_progress
-    from app.io.distributed import dask_missing
+    from app.io.cluster.ranking import dask_missing
     from app.io.errors import MotionFileError
     from app.io.library import MotionLibrary
     from app.experiments.library_evaluation import evaluate_library, queries_from_paths, write_evaluation
@@ -189,7 +189,7 @@ def run(args: argparse.Namespace) -> int:
               f"over the whole ranking (K = all documents); confusion and true matches over the top {args.top}"]
     start = time.perf_counter()
     if args.distributed or args.scheduler:
-        from app.io.distributed import dask_client, distributed_distances
+        from app.io.cluster.ranking import dask_client, distributed_distances
         with dask_client(args.scheduler, workers=args.workers) as client:
             setup.append(f"computed on dask ({args.scheduler or 'LocalCluster'})")
             evaluations = evaluate_library(library, queries, sets, band=args.band, normalization=args.normalization,

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from app.core.retrieval.ranking import rank
-from app.io.distributed import dask_client, distributed_distances, distributed_rank
+from app.io.cluster.ranking import dask_client, distributed_distances, distributed_rank
 from app.io.library import MotionLibrary, index_folder
 from app.experiments.library_evaluation import evaluate_library, queries_from_paths
 
@@ -68,7 +68,7 @@ def test_batch_queries_on_a_local_cluster(client, library_and_queries):
 
 def test_excerpts_sharded_on_a_local_cluster_are_the_single_process_hits(client):
     from app.core.dtw.excerpts import brute_force_excerpts, find_excerpts
-    from app.io.distributed_excerpts import distributed_excerpts, shards_by_frames
+    from app.io.cluster.excerpts import distributed_excerpts, shards_by_frames
 
     rng = np.random.default_rng(12)
     docs = [rng.normal(size=(int(m), 4)).cumsum(0) for m in rng.integers(100, 2500, 11)]

@@ -45,7 +45,7 @@ def search_excerpts(collection: FeatureCollection, query, k: int = 10, client=No
     """
     documents = collection.sequences
     if client is not None:
-        from app.io.distributed_excerpts import distributed_excerpts
+        from app.io.cluster.excerpts import distributed_excerpts
         hits, stats = distributed_excerpts(client, query, documents, k), None
     else:
         hits, stats = find_excerpts(np.asarray(query, dtype=np.float64), collection.excerpt_documents, k)
