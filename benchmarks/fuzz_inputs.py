@@ -144,9 +144,10 @@ def preload() -> None:
 
     import app.main
     app.main.build_parser()  # imports every command module
-    for name in ("ezc3d", "app.io.c3d.file", "app.io.acclaim.amc", "app.io.acclaim.asf", "app.io.xsens.mtmanager", "app.io.xsens.dot",
-                 "app.io.xsens.mvnx", "app.io.xsens.trial", "app.io.mtx.replay", "app.io.xsens.writer",
-                 "app.io.library", "app.io.library.extract", "app.core.dtw", "app.core.retrieval.ranking"):
+    for name in ("ezc3d", "app.io.c3d.file", "app.io.acclaim.amc", "app.io.acclaim.asf", "app.io.xsens.mtmanager",
+                 "app.io.xsens.dot", "app.io.xsens.mvnx", "app.io.xsens.trial", "app.io.xsens.writer",
+                 "app.io.mtx.replay", "app.io.library", "app.io.library.extract", "app.core.dtw",
+                 "app.core.retrieval.ranking"):
         importlib.import_module(name)
 
 
