@@ -3,7 +3,7 @@
 What counts as a document (found recursively, in sorted order):
 
 * every ``.c3d`` and ``.amc`` file (AMC: the ASF is found by name, see
-  :func:`app.io.amc.find_skeleton`), and every ``.mvnx`` file;
+  :func:`app.io.acclaim.amc.find_skeleton`), and every ``.mvnx`` file;
 * every folder holding Xsens MT Manager or DOT exports: one trial, all its
   sensors together (``mapping`` names device ids by body place).
 
@@ -28,7 +28,7 @@ import numpy as np
 from app.core.features import FEATURE_SETS
 from app.core.retrieval.features import LIBRARY_RATE
 from app.io.errors import MotionFileError
-from app.io.xsens_detect import detect_xsens_format
+from app.io.xsens.detect import detect_xsens_format
 
 from .catalog import CATALOG_NAME, Catalog, CatalogDamaged, DocumentRecord
 from .isolation import probe_native_reader
