@@ -10,7 +10,7 @@ import pytest
 from app.core.demo import generate_clip
 from app.core.motion import Provenance
 from app.core.skeleton import Skeleton, SkeletonMotion
-from app.io.c3d import write_c3d
+from app.io.c3d.file import write_c3d
 from app.io.library import MotionLibrary, index_folder
 from app.io.loader import sensors_of
 from app.state.document import MotionDocument, body_of, document_from_motion
@@ -297,7 +297,7 @@ def test_real_units_drawn_over_a_take_query_the_library_on_the_places_they_have(
     on hip and shanks only, the classes that come back named, and a hit plays beside the take."""
     import json
 
-    from app.io.xsens_trial import load_device_mapping, read_xsens_trial
+    from app.io.xsens.trial import load_device_mapping, read_xsens_trial
     from app.state.calibration import mapping_key
     root, library = clip_library
     walk = shared_data / "xsens" / "neura_sparse_walk"
