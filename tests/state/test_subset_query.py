@@ -8,14 +8,14 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from app.core.dtw.reference import dtw_cost
+from app.core.demo import generate_clip
+from app.core.dtw.pair.reference import dtw_cost
 from app.core.placements import PAPER_SENSORS
+from app.io.c3d.file import write_c3d
 from app.io.errors import MotionFileError
 from app.io.library import MotionLibrary, index_folder
 from app.io.loader import load_motion, sensors_of
 from app.state.retrieval import search as rs
-from app.core.demo import generate_clip
-from app.io.c3d import write_c3d
 
 LOWER_BODY = ("hip", "left_lower_leg", "right_lower_leg")
 
@@ -81,7 +81,7 @@ def test_a_recording_without_any_of_the_five_places_says_so(library):
 
 @pytest.mark.data
 def test_the_neura_walk_queries_with_hip_and_shanks_levelled(library, shared_data):
-    from app.io.library.neura_walk import real_units, walk_folder
+    from app.experiments.neura_walk import real_units, walk_folder
     _root, lib = library
     units = real_units(walk_folder(shared_data))
     query = rs.make_query(units, "neura walk", lib.rate, level=True)
