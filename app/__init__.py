@@ -15,3 +15,10 @@ if "NUMBA_CACHE_DIR" not in _os.environ:
     from app.paths import cache_root as _cache_root
 
     _os.environ["NUMBA_CACHE_DIR"] = str(_cache_root() / "numba")
+    import sys as _sys
+
+    if "numba" in _sys.modules:
+        # numba read its config before us (pytest resolves the numba warning class of its filterwarnings
+        # first): without this it would cache beside the sources while the DTW cache stamp watches the
+        # folder above, and a stale kernel would survive an edit of a module it inlines
+        _sys.modules["numba"].config.CACHE_DIR = _os.environ["NUMBA_CACHE_DIR"]

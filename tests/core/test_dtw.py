@@ -209,3 +209,19 @@ def test_an_edit_drops_the_caches_of_the_modules_that_import_it_only(tmp_path, m
     with open(sources / "pair" / "wavefront.py", "a") as source:  # kernels imports wave, which imports wavefront
         source.write("\n# an edit\n")
     assert dtw_cache.drop_stale_caches() == 3 and not list(cache.rglob("*.nb?"))
+
+
+def test_the_cache_stamp_watches_the_folder_numba_caches_in_when_numba_was_imported_first(tmp_path):
+    """pytest imports numba before app (its filterwarnings names a numba warning): the kernels must still be
+    cached where the stamp looks, or an edit would leave a stale inlined kernel in place."""
+    import subprocess
+    import sys
+
+    code = ("import numba, os; import app; from app.core.dtw.codegen import cache; "
+            "folder = cache.cache_folder(cache.source_folders()[0]); "
+            "print(numba.config.CACHE_DIR == os.environ['NUMBA_CACHE_DIR'], "
+            "str(folder).startswith(os.environ['NUMBA_CACHE_DIR']))")
+    env = {k: v for k, v in __import__("os").environ.items() if k != "NUMBA_CACHE_DIR"}
+    env["XMODAL_CACHE"] = str(tmp_path)
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["True", "True"]

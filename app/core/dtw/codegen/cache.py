@@ -132,7 +132,7 @@ def cache_folder(sources: Path) -> Path:
     beside them, or, when ``$NUMBA_CACHE_DIR`` is set, the folder numba's
     ``UserProvidedCacheLocator`` derives from it (it exists once something was
     cached; the stamp is written there up front so a later process trusts it)."""
-    custom = os.environ.get("NUMBA_CACHE_DIR")
+    custom = numba.config.CACHE_DIR  # what numba itself uses (it reads $NUMBA_CACHE_DIR when imported)
     if custom:
         from numba.core.caching import UserProvidedCacheLocator
         subpath = UserProvidedCacheLocator.get_suitable_cache_subpath(str(sources / "__init__.py"))
@@ -179,9 +179,16 @@ def drop_stale_caches() -> int:
                     removed += 1
                 except OSError:
                     pass
+        # a unique temporary file and a rename: another process (a second test worker, a second window)
+        # reading the stamp meanwhile sees the old one or the new one, never half of it
+        temporary = stamp.with_name(f"{stamp.name}.{os.getpid()}.{id(current):x}.tmp")
         try:
             folder.mkdir(parents=True, exist_ok=True)
-            stamp.write_text(json.dumps({_ALL: whole, **current}, indent=0, sort_keys=True))
-        except OSError:  # read-only install: numba cannot cache there either
-            pass
+            temporary.write_text(json.dumps({_ALL: whole, **current}, indent=0, sort_keys=True))
+            os.replace(temporary, stamp)
+        except OSError:  # read-only install (numba cannot cache there either) or a full disk
+            try:
+                temporary.unlink(missing_ok=True)
+            except OSError:
+                pass
     return removed
