@@ -1,0 +1,198 @@
+"""Resident shards, the client side: a library searched on dask workers that keep their part of it.
+
+:class:`ResidentLibrary` splits one feature set of a library folder into
+contiguous shards balanced by frames (one per worker by default), places each on
+a worker, and sends the workers only :class:`app.io.cluster.resident.ShardSpec`
+(a path, a generation, a document range) and the query.  Each worker opens its
+shard from the folder once and keeps it (:mod:`app.io.cluster.resident`), so the
+documents never cross the network, not even on the first query.
+
+Results are merged exactly: the excerpt search by
+:func:`app.core.dtw.excerpt.search.merge_excerpts` (excerpts never cross
+documents), the whole-document ranking by the k smallest ``(distance, index)``
+of the shards' own top-k (each shard's is exact, ties to the smaller index as in
+the single-process search).
+
+Faults: a shard task is pinned to its worker but allowed elsewhere, so when
+that worker dies the scheduler runs it on a survivor, which opens the shard
+from the folder and answers; the placement then follows.  If no worker is left,
+or a task fails for good, the query raises :class:`ShardError` with one line --
+never a merge of the shards that did answer.
+"""
+
+from __future__ import annotations
+
+import pickle
+import time
+import uuid
+from pathlib import Path
+
+import numpy as np
+
+from app.core.dtw.excerpt.search import Excerpt, merge_excerpts
+from app.core.dtw.search.topk import SearchStats
+from app.core.retrieval.ranking import Ranking, choose_strategy
+from app.io.cluster.excerpts import shards_by_frames
+from app.io.cluster.resident import GROUP_FRAMES, ShardSpec, drop_shards, load_shard, rank_shard, search_excerpts_shard
+
+
+class ShardError(RuntimeError):
+    """A sharded query could not be answered completely (its message is one line for the user)."""
+
+
+class ResidentLibrary:
+    """One feature set of a library, in shards resident on the workers of ``client``.
+
+    Parameters
+    ----------
+    client : distributed.Client
+    folder : path
+        The library folder; every worker must be able to read it at the same path.
+    feature_set : str
+    shards_per_worker : int
+    no_worker_grace_s : float
+        How long a query waits with no worker at all before it fails.
+    group_frames : int
+        Frames per group of the excerpt scan; the shards exchange their threshold between groups.
+    """
+
+    def __init__(self, client, folder, feature_set: str, shards_per_worker: int = 1,
+                 no_worker_grace_s: float = 10.0, group_frames: int = GROUP_FRAMES):
+        self.group_frames = group_frames
+        self.client, self.feature_set = client, feature_set
+        self.folder = str(Path(folder).resolve())
+        self.shards_per_worker, self.grace = max(1, shards_per_worker), no_worker_grace_s
+        self.payload_bytes = 0  # pickled task arguments of the last query (what the client sends)
+        self._open()
+
+    def _open(self) -> None:
+        from app.io.library import MotionLibrary
+
+        library = MotionLibrary(self.folder)
+        self.generation, self.rate = library.generation, library.rate
+        self.collection = library.features(self.feature_set)
+        if not len(self.collection):
+            raise ShardError(f"{self.folder}: holds no documents with the {self.feature_set} features")
+        self.lengths = np.array([len(s) for s in self.collection.sequences])
+        workers = self._workers()
+        ranges = shards_by_frames(self.lengths, self.shards_per_worker * len(workers))
+        self.specs = [ShardSpec(self.folder, self.generation, self.feature_set, r.start, r.stop,
+                                self.group_frames) for r in ranges]
+        self.placement = [workers[i % len(workers)] for i in range(len(self.specs))]
+
+    def _workers(self, wait_s: float | None = None) -> list[str]:
+        deadline = time.monotonic() + (self.grace if wait_s is None else wait_s)
+        while True:
+            workers = sorted(self.client.scheduler_info().get("workers", {}))
+            if workers:
+                return workers
+            if time.monotonic() > deadline:
+                raise ShardError(f"no dask worker is connected to {self.client.scheduler.address}")
+            time.sleep(0.1)
+
+    def _current(self) -> None:
+        """Re-open when the library was re-indexed; move shards off workers that left."""
+        from app.io.library.catalog import Catalog
+
+        with Catalog(self.folder, reader=True) as catalog:
+            generation = catalog.generation
+        if generation != self.generation:
+            self._open()
+            return
+        workers = self._workers()
+        for i, where in enumerate(self.placement):
+            if where not in workers:
+                self.placement[i] = min(workers, key=self.placement.count)
+
+    def load(self, kinds=("excerpts",)) -> list[dict]:
+        """Make every shard resident with the layouts ``kinds`` ("excerpts", "ranking"); per shard what it took."""
+        self._current()
+        return self._run(load_shard, [(spec, tuple(kinds)) for spec in self.specs])
+
+    def drop(self) -> None:
+        """Forget the resident shards on every worker (a cold start for a benchmark)."""
+        self.client.run(drop_shards)
+
+    def excerpts(self, query, k: int, share_tau: bool = True) -> list[Excerpt]:
+        """The k best non-overlapping excerpts of the library for ``query`` (n, d), as the single-process search."""
+        self._current()
+        query = np.ascontiguousarray(query, dtype=np.float64)
+        channel = f"xmodal-tau-{uuid.uuid4().hex}" if share_tau and len(self.specs) > 1 else None
+        try:
+            parts = self._run(search_excerpts_shard, [(spec, query, k, channel, i, len(self.specs))
+                                                      for i, spec in enumerate(self.specs)])
+        finally:
+            if channel is not None:
+                self._forget(channel)
+        self.last = parts
+        return merge_excerpts([p["hits"] for p in parts], k)
+
+    def rank(self, query, k: int = 10, *, band: int | None = None, normalization: str = "none",
+             strategy: str = "auto") -> Ranking:
+        """The k nearest documents, as :func:`app.core.retrieval.ranking.rank` of the whole library."""
+        self._current()
+        if strategy == "auto":  # chosen for the whole library, as the single process does, not per shard
+            strategy = choose_strategy(self)
+        query = np.ascontiguousarray(query)
+        parts = self._run(rank_shard, [(spec, query, k, band, normalization, strategy) for spec in self.specs])
+        self.last = parts
+        indices = np.concatenate([p["indices"] for p in parts])
+        distances = np.concatenate([p["distances"] for p in parts])
+        order = np.lexsort((indices, distances))[:min(k, len(self.lengths))]
+        stats = [p["stats"] for p in parts]
+        total = SearchStats(sum(s.n_documents for s in stats), sum(s.pruned_by_query_envelope for s in stats),
+                            sum(s.pruned_by_document_envelope for s in stats), sum(s.dtw_started for s in stats),
+                            sum(s.dtw_abandoned for s in stats), stats[0].bounds)
+        return Ranking(indices[order], distances[order], total)
+
+    def _forget(self, channel: str) -> None:
+        from distributed import Variable
+
+        for i in range(len(self.specs)):
+            try:
+                Variable(f"{channel}-{i}", client=self.client).delete()
+            except Exception:  # noqa: BLE001 -- never published (a shard that finished first): nothing to delete
+                pass
+
+    def _run(self, function, arguments: list[tuple]) -> list:
+        """``function(*args)`` per shard on its worker; every result, or :class:`ShardError`."""
+        from distributed import wait
+
+        self.payload_bytes = sum(len(pickle.dumps(args, protocol=5)) for args in arguments)
+        futures = [self.client.submit(function, *args, workers=[where], allow_other_workers=True, pure=False)
+                   for args, where in zip(arguments, self.placement)]
+        try:
+            lonely_since = None
+            while not all(f.done() for f in futures):
+                _wait_some(wait, futures)
+                if self.client.scheduler_info().get("workers"):
+                    lonely_since = None
+                elif lonely_since is None:
+                    lonely_since = time.monotonic()
+                elif time.monotonic() - lonely_since > self.grace:
+                    unanswered = sum(not f.done() for f in futures)
+                    raise ShardError(f"every dask worker of {self.client.scheduler.address} is gone; "
+                                     f"{unanswered} of {len(futures)} shards unanswered, no partial result")
+            results = []
+            for i, future in enumerate(futures):
+                if future.status == "error":
+                    exc = future.exception()
+                    if isinstance(exc, ValueError):
+                        raise exc
+                    raise ShardError(f"shard {i + 1} of {len(futures)} ({self.folder}, documents "
+                                     f"{self.specs[i].start}-{self.specs[i].stop - 1}) failed: "
+                                     f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}")
+                results.append(future.result())
+        finally:
+            for future in futures:
+                future.release()
+        for i, result in enumerate(results):
+            self.placement[i] = result.get("worker", self.placement[i])
+        return results
+
+
+def _wait_some(wait, futures) -> None:
+    try:
+        wait(futures, timeout=0.5)
+    except TimeoutError:
+        pass

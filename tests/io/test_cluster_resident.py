@@ -1,0 +1,206 @@
+"""Resident shards on a real dask cluster: a `dask scheduler` and two `dask worker` processes on 127.0.0.1.
+
+The hits are the single-process hits and the brute force's; a second query sends no document data (the
+bytes the scheduler and the workers write, from /proc, stay below the library's features, while the old
+path that ships the documents is measured above them); a worker killed with a query waiting on it leaves
+the query to the survivor, which reloads the shard; with no worker left the query fails with one line.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("distributed")
+
+from app.core.dtw.excerpt.search import brute_force_excerpts, find_excerpts  # noqa: E402
+from app.core.retrieval.ranking import rank  # noqa: E402
+from app.io.cluster.shards import ResidentLibrary, ShardError  # noqa: E402
+from app.io.library import MotionLibrary  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[2]
+WAIT_S = 90  # the machine may be busy: processes start slowly, but never unbounded
+
+
+def _dask_command() -> list[str]:
+    script = Path(sys.executable).with_name("dask")
+    if not script.is_file():
+        pytest.skip("the dask command line is not installed next to this Python")
+    return [str(script)]
+
+
+@contextlib.contextmanager
+def real_cluster(tmp: Path, workers: int = 2, env: dict | None = None):
+    """A scheduler and ``workers`` worker processes (no nanny: a killed worker stays dead); yields
+    ``(address, {"scheduler": Popen, "workers": [Popen]})``; every process is killed on exit."""
+    environment = dict(os.environ, PYTHONPATH=str(ROOT), **(env or {}))
+    environment.pop("DASK_SCHEDULER_ADDRESS", None)
+    tmp.mkdir(parents=True, exist_ok=True)
+    file = tmp / "scheduler.json"
+    processes = {"workers": []}
+    logs = []
+    try:
+        log = open(tmp / "scheduler.log", "w")
+        logs.append(log)
+        processes["scheduler"] = subprocess.Popen(
+            _dask_command() + ["scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
+                               "--scheduler-file", str(file)], env=environment, stdout=log, stderr=log)
+        deadline = time.monotonic() + WAIT_S
+        while not file.is_file() or not file.read_text().strip():
+            if processes["scheduler"].poll() is not None or time.monotonic() > deadline:
+                pytest.fail(f"the dask scheduler did not start: {(tmp / 'scheduler.log').read_text()[-500:]}")
+            time.sleep(0.1)
+        address = json.loads(file.read_text())["address"]
+        for i in range(workers):
+            log = open(tmp / f"worker{i}.log", "w")
+            logs.append(log)
+            processes["workers"].append(subprocess.Popen(
+                _dask_command() + ["worker", address, "--nthreads", "1", "--no-nanny", "--no-dashboard",
+                                   "--host", "127.0.0.1", "--name", f"w{i}"], env=environment, stdout=log,
+                stderr=log))
+        yield address, processes
+    finally:
+        for process in processes["workers"] + [processes.get("scheduler")]:
+            if process is not None and process.poll() is None:
+                process.kill()
+            if process is not None:
+                process.wait(timeout=WAIT_S)
+        for log in logs:
+            log.close()
+
+
+@contextlib.contextmanager
+def connected(address: str, workers: int):
+    from distributed import Client
+
+    with Client(address, timeout=WAIT_S) as client:
+        client.wait_for_workers(workers, timeout=WAIT_S)
+        yield client
+
+
+def _queries(collection, rng):
+    docs = collection.sequences
+    return [np.asarray(docs[i][a:a + 50], dtype=np.float64) + rng.normal(scale=0.02, size=(50, docs[i].shape[1]))
+            for i, a in ((1, 30), (len(docs) - 2, 100))]
+
+
+@pytest.fixture(scope="module")
+def cluster(tmp_path_factory):
+    with real_cluster(tmp_path_factory.mktemp("dask")) as (address, processes), connected(address, 2) as client:
+        yield client, processes
+
+
+def test_excerpts_and_ranking_on_a_real_scheduler_are_the_single_process_hits(cluster, class_clip_library):
+    client, _ = cluster
+    collection = MotionLibrary(class_clip_library).features("a")
+    # groups of ~2 documents: the shards exchange their threshold several times per query
+    service = ResidentLibrary(client, class_clip_library, "a", group_frames=400)
+    assert len(service.specs) == 2 and len(set(service.placement)) == 2
+    rng = np.random.default_rng(3)
+    for query in _queries(collection, rng):
+        for k in (1, 5):
+            want = brute_force_excerpts(query, collection.sequences, k)
+            assert want == find_excerpts(query, collection.excerpt_documents, k)[0]
+            assert service.excerpts(query, k) == want
+            assert service.excerpts(query, k, share_tau=False) == want
+        alone = rank(query, collection.dtw_library, 4)
+        spread = service.rank(query, 4)
+        assert spread.indices.tolist() == alone.indices.tolist()
+        np.testing.assert_array_equal(spread.distances, alone.distances)
+    assert {p["worker"] for p in service.last} == set(service.placement)  # each shard ran where it lives
+    assert all(p["resident"] for p in service.last)
+
+
+def _received(processes) -> int:
+    """Bytes the scheduler's and the workers' open TCP connections have received (``ss -tinp``: the
+    kernel's count per socket, whatever the sender -- this test's client or another cluster process)."""
+    import re
+
+    pids = {p.pid for p in [processes["scheduler"]] + processes["workers"]}
+    out = subprocess.run(["ss", "-tinpH"], capture_output=True, text=True, timeout=WAIT_S).stdout
+    total, owned = 0, False
+    for line in out.splitlines():
+        if "users:(" in line:
+            owned = bool({int(x) for x in re.findall(r"pid=(\d+)", line)} & pids)
+        elif owned:
+            found = re.search(r"bytes_received:(\d+)", line)
+            total += int(found.group(1)) if found else 0
+            owned = False
+    return total
+
+
+def test_a_second_query_sends_no_document_data(cluster, class_clip_library):
+    client, processes = cluster
+    if shutil.which("ss") is None:
+        pytest.skip("no ss (iproute2) here to count the bytes received")
+    from app.io.cluster.excerpts import distributed_excerpts
+    from app.io.library.store import feature_file
+
+    library = MotionLibrary(class_clip_library)
+    collection = library.features("a")
+    features = feature_file(class_clip_library, "a", library.generation).stat().st_size
+    query = _queries(collection, np.random.default_rng(5))[0]
+    service = ResidentLibrary(client, class_clip_library, "a")
+    first = service.excerpts(query, 5)  # opens the shards (if an earlier test did not)
+    before = _received(processes)
+    assert service.excerpts(query, 5) == first
+    resident = _received(processes) - before
+    assert service.payload_bytes < features / 10
+    assert resident < features, f"{resident} bytes received for a query, the features are {features}"
+    before = _received(processes)
+    assert distributed_excerpts(client, query, collection.sequences, 5) == first  # the path that ships them
+    assert _received(processes) - before > features  # the measurement sees documents when they travel
+
+
+def _wait_until(condition, what: str) -> None:
+    deadline = time.monotonic() + WAIT_S
+    while not condition():
+        if time.monotonic() > deadline:
+            pytest.fail(f"timed out waiting for {what}")
+        time.sleep(0.05)
+
+
+def test_a_worker_killed_under_a_query_leaves_it_to_the_survivor(tmp_path, class_clip_library):
+    import threading
+
+    collection = MotionLibrary(class_clip_library).features("a")
+    query = _queries(collection, np.random.default_rng(7))[1]
+    want = brute_force_excerpts(query, collection.sequences, 5)
+    no_stealing = {"DASK_DISTRIBUTED__SCHEDULER__WORK_STEALING": "False"}  # the shard task waits on its worker
+    with real_cluster(tmp_path, env=no_stealing) as (address, processes), connected(address, 2) as client:
+        service = ResidentLibrary(client, class_clip_library, "a", no_worker_grace_s=2.0)
+        service.load()
+        victim = service.placement[0]
+        pids = client.run(os.getpid)
+        # the worker's one thread is busy, so the query's shard task waits on it when the worker dies
+        blocker = client.submit(time.sleep, 3 * WAIT_S, workers=[victim], pure=False)
+        _wait_until(lambda: len(client.processing().get(victim, ())) == 1, "the blocking task to start")
+        answer = {}
+        thread = threading.Thread(target=lambda: answer.update(hits=service.excerpts(query, 5)))
+        thread.start()
+        _wait_until(lambda: len(client.processing().get(victim, ())) == 2, "the shard task to wait on its worker")
+        os.kill(pids[victim], signal.SIGKILL)
+        thread.join(WAIT_S)
+        assert not thread.is_alive()
+        assert answer["hits"] == want
+        survivor = next(w for w in pids if w != victim)
+        assert [p["worker"] for p in service.last] == [survivor, survivor]
+        assert service.last[0]["resident"] is False  # reloaded on the survivor from the library folder
+        assert service.placement == [survivor, survivor]
+        del blocker
+        os.kill(pids[survivor], signal.SIGKILL)
+        with pytest.raises(ShardError) as caught:
+            service.excerpts(query, 5)
+        message = str(caught.value)
+        assert "\n" not in message and "worker" in message and "no partial result" in message or "no dask worker" in message
+
