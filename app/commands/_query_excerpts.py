@@ -13,10 +13,10 @@ def print_excerpts(args: argparse.Namespace, collection, query) -> int:
 
     start = time.perf_counter()
     try:
-        if args.scheduler or args.distributed:
-            from app.io.cluster.ranking import dask_client
-            with dask_client(args.scheduler) as client:
-                hits, stats = search_excerpts(collection, query, args.k, client=client)
+        from app.commands._query_cluster import cluster_wanted, resident_shards
+        if cluster_wanted(args):
+            with resident_shards(args, args.feature_set) as shards:
+                hits, stats = search_excerpts(collection, query, args.k, shards=shards)
         else:
             hits, stats = search_excerpts(collection, query, args.k)
     except ValueError as exc:
@@ -33,7 +33,7 @@ def print_excerpts(args: argparse.Namespace, collection, query) -> int:
         from app.core.dtw.excerpt.search import no_excerpt_reason
         print(no_excerpt_reason(len(query), [len(s) for s in collection.sequences]))
     total = sum(len(s) for s in collection.sequences)
-    where = f"dask ({args.scheduler or 'LocalCluster'})" if stats is None else (
+    where = f"dask ({args.scheduler or 'LocalCluster'}, resident shards)" if stats is None else (
         f"{100 * stats.cell_fraction:.1f} % of the {stats.cells_brute_force:,} DTW cells computed")
     print(f"{len(collection)} documents, {total:,} frames ({total / rate / 3600:.2f} h); {where}; "
           f"{1000 * seconds:.1f} ms")

@@ -44,10 +44,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="find the k best non-overlapping excerpts of the documents (subsequence DTW, exact; "
                              "an excerpt lasts half to twice the query) with their times, instead of ranking "
                              "whole documents")
-    parser.add_argument("--scheduler", metavar="ADDRESS",
-                        help="with --excerpts: search shards of the library on this dask scheduler")
-    parser.add_argument("--distributed", action="store_true",
-                        help="with --excerpts: search shards on a dask LocalCluster (one worker per core)")
+    from app.commands._query_cluster import add_cluster_arguments
+    add_cluster_arguments(parser)
     parser.add_argument("--mapping", type=Path, help="TOML mapping Xsens device ids to body places")
     parser.add_argument("--skeleton", help="ASF skeleton for an AMC query (default: found by name)")
     parser.add_argument("--placements", type=Path, help="virtual-sensor placement TOML (default: built-in HDM05)")
@@ -77,6 +75,11 @@ def run(args: argparse.Namespace) -> int:
     from app.io.placements import read_placements
     from app.io.xsens.trial import load_device_mapping
 
+    from app.commands._query_cluster import cluster_wanted, resident_shards
+    from app.io.cluster.ranking import dask_missing
+
+    if cluster_wanted(args) and dask_missing():  # said before any data is read
+        raise MotionFileError(args.scheduler or "--distributed", dask_missing())
     if args.k < 1:
         raise MotionFileError(args.library, f"-k must be at least 1, not {args.k}")
     if args.feedback < 0 or args.feedback_weight <= 0:
@@ -104,9 +107,16 @@ def run(args: argparse.Namespace) -> int:
     if args.sensors:
         columns = sensor_columns(args.feature_set, args.sensors)
         documents = arrays = [np.ascontiguousarray(doc[:, columns]) for doc in collection.sequences]
+    if cluster_wanted(args) and (args.sensors or args.feedback):
+        raise MotionFileError(args.library, "--scheduler/--distributed rank with all sensors and no feedback; "
+                                            "leave out --sensors and --feedback")
     start = time.perf_counter()
     try:
-        if args.feedback:
+        if cluster_wanted(args):
+            with resident_shards(args, args.feature_set) as shards:
+                result = shards.rank(query, args.k, band=args.band, normalization=args.normalization,
+                                     strategy=args.strategy)
+        elif args.feedback:
             from app.core.retrieval.feedback import rank_with_feedback
             result = rank_with_feedback(query, documents, arrays, args.k, min(args.feedback, len(arrays)),
                                         args.feedback_weight, band=args.band, normalization=args.normalization)
@@ -132,5 +142,6 @@ def run(args: argparse.Namespace) -> int:
     print("classes among them: " + ", ".join(f"{c} {n}" for c, n in sorted(classes.items(), key=lambda x: -x[1])))
     print(f"{stats.dtw_completed} full DTW of {stats.n_documents} documents ({stats.dtw_abandoned} abandoned, "
           f"{stats.pruned_by_query_envelope + stats.pruned_by_document_envelope} pruned by lower bounds), "
-          f"{1000 * seconds:.1f} ms")
+          f"{1000 * seconds:.1f} ms" + (f" on dask ({args.scheduler or 'LocalCluster'}, resident shards)"
+                                        if cluster_wanted(args) else ""))
     return 0

@@ -204,3 +204,23 @@ def test_a_worker_killed_under_a_query_leaves_it_to_the_survivor(tmp_path, class
         message = str(caught.value)
         assert "\n" not in message and "worker" in message and "no partial result" in message or "no dask worker" in message
 
+
+
+def test_the_query_command_searches_the_resident_shards(cluster, class_clip_library, tmp_path, capsys):
+    from app.core.demo import generate_clip
+    from app.io.c3d.file import write_c3d
+    from app.main import main
+
+    client, _ = cluster
+    address = client.scheduler.address
+    query = tmp_path / "squat.c3d"
+    write_c3d(generate_clip("squat", seed=77, duration=4.0).markers, query)
+    outputs = []
+    for extra in ([], ["--scheduler", address]):
+        for mode in (["--excerpts"], []):
+            assert main(["query", str(query), "--library", str(class_clip_library), "--set", "a", "-k", "3",
+                         *mode, *extra]) == 0
+            out = capsys.readouterr().out.splitlines()
+            outputs.append([line for line in out if line[:4].strip().isdigit()])  # the hit lines, not timings
+            assert ("resident shards" in out[-1]) == bool(extra)
+    assert outputs[0] == outputs[2] and outputs[1] == outputs[3] and len(outputs[0]) == 3

@@ -36,15 +36,19 @@ class ExcerptHit:
         return self.excerpt.cost
 
 
-def search_excerpts(collection: FeatureCollection, query, k: int = 10, client=None) -> tuple[list[ExcerptHit],
-                                                                                              ExcerptStats | None]:
+def search_excerpts(collection: FeatureCollection, query, k: int = 10, client=None,
+                    shards=None) -> tuple[list[ExcerptHit], ExcerptStats | None]:
     """The k best non-overlapping excerpts of the collection's documents for ``query`` (T, d) at its rate.
 
-    With a dask ``client`` the documents are searched in shards on its workers
-    (the same hits; no statistics come back then).
+    With ``shards`` (a :class:`app.io.cluster.shards.ResidentLibrary` of the same
+    library and feature set) the search runs on the workers that keep the
+    documents; with a dask ``client`` the documents are sent to its workers in
+    shards for this query.  The same hits either way; no statistics come back then.
     """
     documents = collection.sequences
-    if client is not None:
+    if shards is not None:
+        hits, stats = shards.excerpts(query, k), None
+    elif client is not None:
         from app.io.cluster.excerpts import distributed_excerpts
         hits, stats = distributed_excerpts(client, query, documents, k), None
     else:
