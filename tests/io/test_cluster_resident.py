@@ -224,3 +224,28 @@ def test_the_query_command_searches_the_resident_shards(cluster, class_clip_libr
             outputs.append([line for line in out if line[:4].strip().isdigit()])  # the hit lines, not timings
             assert ("resident shards" in out[-1]) == bool(extra)
     assert outputs[0] == outputs[2] and outputs[1] == outputs[3] and len(outputs[0]) == 3
+
+
+def test_a_reindexed_library_replaces_the_resident_shard(tmp_path):
+    from app.core.demo import generate_clip
+    from app.io.c3d.file import write_c3d
+    from app.io.cluster.resident import ShardSpec, ShardStale, resident_shard
+    from app.io.library import index_folder
+
+    (tmp_path / "db").mkdir()
+    for seed, motion in enumerate(("squat", "walk", "punch")):
+        write_c3d(generate_clip(motion, seed=seed, duration=4.0).markers, tmp_path / "db" / f"{motion}.c3d")
+        if seed == 1:
+            index_folder(tmp_path / "db", tmp_path / "lib")
+            old = MotionLibrary(tmp_path / "lib")
+    folder = str((tmp_path / "lib").resolve())
+    spec = ShardSpec(folder, old.generation, "a", 0, 2)
+    shard, resident = resident_shard(spec)
+    assert not resident and resident_shard(spec) == (shard, True)
+    index_folder(tmp_path / "db", tmp_path / "lib")  # the third clip: a new generation
+    new = MotionLibrary(tmp_path / "lib")
+    assert new.generation != old.generation
+    fresh, resident = resident_shard(ShardSpec(folder, new.generation, "a", 0, 3))
+    assert not resident and len(fresh.sequences) == 3
+    with pytest.raises(ShardStale, match="re-indexed"):
+        resident_shard(spec)  # the old generation is gone from the cache and from the folder
