@@ -239,13 +239,13 @@ def test_a_reindexed_library_replaces_the_resident_shard(tmp_path):
             index_folder(tmp_path / "db", tmp_path / "lib")
             old = MotionLibrary(tmp_path / "lib")
     folder = str((tmp_path / "lib").resolve())
-    spec = ShardSpec(folder, old.generation, "a", 0, 2)
+    spec = ShardSpec(folder, old.generation, "a", 0, 1)
     shard, resident = resident_shard(spec)
     assert not resident and resident_shard(spec) == (shard, True)
     index_folder(tmp_path / "db", tmp_path / "lib")  # the third clip: a new generation
     new = MotionLibrary(tmp_path / "lib")
     assert new.generation != old.generation
-    fresh, resident = resident_shard(ShardSpec(folder, new.generation, "a", 0, 3))
+    fresh, resident = resident_shard(ShardSpec(folder, new.generation, "a", 0, 1))
     assert not resident and len(fresh.sequences) == 3
     with pytest.raises(ShardStale, match="re-indexed"):
         resident_shard(spec)  # the old generation is gone from the cache and from the folder

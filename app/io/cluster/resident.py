@@ -1,7 +1,7 @@
 """Resident shards, the worker side: each worker opens its part of a library once and keeps it.
 
-A shard is a contiguous run of documents of one feature set of a library
-folder (:class:`ShardSpec`).  The worker that first gets a task for it opens
+A shard is every ``shards``-th document, by length, of one feature set of a
+library folder (:class:`ShardSpec`, :func:`shard_documents`).  The worker that first gets a task for it opens
 the library's feature store memory-mapped from the folder (a path every worker
 can read: one machine, or a shared file system), prepares the documents for the
 excerpt search and the whole-document ranking on first use, and keeps them in
@@ -12,9 +12,9 @@ shard instead of searching stale features.
 
 Excerpt search shares its threshold between shards while they run.  Each
 shard scans its documents in groups (:func:`app.core.dtw.excerpt.search.find_excerpts`
-per group, with the current threshold) and, between groups, publishes the
-costs of its current picks and reads the other shards' picks through one dask
-``Variable`` per shard.  Every such pick is a pick of the single-process
+per group, with the current threshold; the groups most like the query first)
+while a thread publishes the costs of its current picks and reads the other
+shards' picks through one dask ``Variable`` per shard.  Every such pick is a pick of the single-process
 greedy choice (a pick of cost ``c`` depends only on cheaper candidates of its
 own document, and all candidates ``<= tau`` are found), and shards hold
 disjoint documents, so the k-th smallest cost of the union of all published
@@ -35,12 +35,13 @@ import numpy as np
 from app.core.dtw.excerpt.search import ExcerptDocuments, find_excerpts, merge_excerpts
 
 #: Frames per group of the excerpt scan: the threshold is exchanged between groups.
-GROUP_FRAMES = 200_000
+GROUP_FRAMES = 20_000
 
 
 @dataclass(frozen=True)
 class ShardSpec:
-    """Documents ``start:stop`` of ``feature_set`` in the library ``folder`` at ``generation``.
+    """Shard ``shard`` of ``shards`` of ``feature_set`` in the library ``folder`` at ``generation``
+    (its documents: :func:`shard_documents`).
 
     ``group_frames``: frames per group of the excerpt scan (the threshold is exchanged between groups).
     """
@@ -48,13 +49,13 @@ class ShardSpec:
     folder: str
     generation: int
     feature_set: str
-    start: int
-    stop: int
+    shard: int
+    shards: int
     group_frames: int = GROUP_FRAMES
 
     @property
     def key(self) -> tuple:
-        return self.folder, self.feature_set, self.start, self.stop, self.group_frames
+        return self.folder, self.feature_set, self.shard, self.shards, self.group_frames
 
 
 class Shard:
@@ -69,41 +70,83 @@ class Shard:
             raise ShardStale(f"library {spec.folder} was re-indexed (generation {library.generation}, "
                              f"the query expected {spec.generation}); open it again")
         collection = library.features(spec.feature_set)
-        if spec.stop > len(collection):
-            raise ShardStale(f"library {spec.folder} has {len(collection)} documents with the "
-                             f"{spec.feature_set} features, the shard expected {spec.stop}")
         self.spec = spec
-        self.sequences = collection.sequences[spec.start:spec.stop]
-        self.rows = collection.store_rows
+        self.ids = shard_documents([len(x) for x in collection.sequences], spec.shard, spec.shards)
+        self.sequences = [collection.sequences[i] for i in self.ids]  # views of the mapped store, shortest first
         self.open_seconds = time.perf_counter() - started
 
     @cached_property
     def excerpt_groups(self) -> list[tuple[list[int], ExcerptDocuments]]:
         """``(document ids, ExcerptDocuments)`` per group of about ``spec.group_frames`` frames."""
-        groups, ids, frames = [], [], 0
-        for offset, seq in enumerate(self.sequences):
-            ids.append(self.spec.start + offset)
+        groups, ids, docs, frames = [], [], [], 0
+        for offset, (doc_id, seq) in enumerate(zip(self.ids, self.sequences)):
+            ids.append(int(doc_id))
+            docs.append(seq)
             frames += len(seq)
             if frames >= self.spec.group_frames or offset == len(self.sequences) - 1:
-                groups.append((ids, ExcerptDocuments([self.sequences[i - self.spec.start] for i in ids])))
-                ids, frames = [], 0
+                groups.append((ids, ExcerptDocuments(docs)))
+                ids, docs, frames = [], [], 0
         return groups
 
     @cached_property
+    def prefix_sums(self) -> list[list[np.ndarray]]:
+        """Per group, per document, the float64 running sums of its frames at every 8th frame
+        ((m // 8 + 1, d), for :meth:`group_order`)."""
+        out, position = [], 0
+        for ids, _ in self.excerpt_groups:
+            sums = []
+            for seq in self.sequences[position:position + len(ids)]:
+                running = np.concatenate([np.zeros((1, seq.shape[1])), np.cumsum(seq, axis=0, dtype=np.float64)])
+                sums.append(running[::8].copy())
+            out.append(sums)
+            position += len(ids)
+        return out
+
+    def group_order(self, query: np.ndarray) -> np.ndarray:
+        """Groups in the order to scan them for ``query``: the group whose documents hold the window of the
+        query's length with the mean frame nearest the query's mean frame first.
+
+        A heuristic only (any order gives the same hits): the threshold falls fastest when the best
+        matches are scanned first, and with the final threshold known a scan computes ~5 % of the cells
+        it computes from none (10 h archive, measured).
+        """
+        blocks, mean = max(1, len(query) // 8), query.mean(axis=0)
+        scores = []
+        for sums in self.prefix_sums:
+            best = np.inf
+            for c in sums:  # windows of the query's length starting every 8th frame
+                if len(c) > blocks:
+                    best = min(best, float((((c[blocks:] - c[:-blocks]) / (8 * blocks) - mean) ** 2).sum(1).min()))
+            scores.append(best)
+        return np.argsort(scores, kind="stable")
+
+    @cached_property
     def dtw_library(self):
-        """The shard's documents as a :class:`app.core.dtw.DtwLibrary` (float32; over the mapped rows when adjacent)."""
+        """The shard's documents in ascending id (:attr:`ranked_ids`) as a :class:`app.core.dtw.DtwLibrary`
+        (float32): the ranking's ties go to the smaller index, as in the single process."""
         from app.core.dtw import DtwLibrary
 
-        if self.rows is not None:
-            flat, offsets = self.rows
-            return DtwLibrary.from_flat(flat, offsets[self.spec.start:self.spec.stop + 1], dtype=np.float32)
-        return DtwLibrary(self.sequences, np.float32)
+        return DtwLibrary([self.sequences[i] for i in np.argsort(self.ids)], np.float32)
+
+    @property
+    def ranked_ids(self) -> np.ndarray:
+        return np.sort(self.ids)
 
     def prepare(self, kind: str) -> float:
         """Build the layout of ``kind`` ("excerpts" or "ranking") now; returns the seconds it took."""
         started = time.perf_counter()
-        _ = self.excerpt_groups if kind == "excerpts" else self.dtw_library
+        _ = self.prefix_sums if kind == "excerpts" else self.dtw_library
         return time.perf_counter() - started
+
+
+def shard_documents(lengths, shard: int, shards: int) -> np.ndarray:
+    """Document ids of shard ``shard`` of ``shards``: every ``shards``-th of the documents by ascending length.
+
+    Dealt round-robin in length order, the shards have about equal frames, and each starts with its
+    shortest documents: their exact picks are cheap and give the first finite threshold, before the long
+    documents (a long document scanned with no threshold at all dominated a shard's time).
+    """
+    return np.argsort(np.asarray(lengths), kind="stable")[shard::shards]
 
 
 class ShardStale(RuntimeError):
@@ -114,6 +157,23 @@ _SHARDS: dict[tuple, tuple[int, Shard]] = {}
 _LOCK = threading.Lock()
 
 
+def tune_allocator() -> bool:
+    """Undo the dask nanny's ``MALLOC_TRIM_THRESHOLD_=65536`` in this process (glibc ``mallopt``).
+
+    With it every large temporary of the scan (candidate buffers of ~0.5 MB per document) is a fresh
+    ``mmap`` and page faults: the same shard search ran 4x slower in a nanny's worker than in a plain
+    process (0.62 s against 0.16 s, measured).  A worker that keeps a shard resident keeps its heap too:
+    trimming above 256 MiB, ``mmap`` only from 32 MiB.  Returns whether glibc took it.
+    """
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL("libc.so.6")
+        return bool(libc.mallopt(-1, 256 << 20)) and bool(libc.mallopt(-3, 32 << 20))  # M_TRIM_, M_MMAP_THRESHOLD
+    except (OSError, AttributeError):  # not glibc: its allocator was never told otherwise
+        return False
+
+
 def resident_shard(spec: ShardSpec) -> tuple[Shard, bool]:
     """The worker's shard for ``spec``, opened now if it is not resident; ``(shard, was_resident)``."""
     with _LOCK:
@@ -122,6 +182,8 @@ def resident_shard(spec: ShardSpec) -> tuple[Shard, bool]:
             return held[1], True
         for key in [k for k, (gen, _) in _SHARDS.items() if k[0] == spec.folder and gen != spec.generation]:
             del _SHARDS[key]  # an older generation of this library: its features are stale
+        if not _SHARDS:
+            tune_allocator()
         shard = Shard(spec)
         _SHARDS[spec.key] = (spec.generation, shard)
         return shard, False
@@ -162,34 +224,52 @@ def resident_memory() -> int:
 
 
 class _SharedTau:
-    """The threshold exchange of one query between shards (see the module docstring)."""
+    """The threshold exchange of one query between shards (see the module docstring).
 
-    def __init__(self, channel: str | None, shard: int, shards: int, k: int):
-        self.k, self.peers, self.mine, self.last = k, [], None, None
+    A background thread publishes this shard's pick costs and reads its peers' every ``period`` seconds
+    (the scan kernels release the GIL), so the scan never waits for the scheduler: between groups it
+    takes whatever bound has arrived.
+    """
+
+    def __init__(self, channel: str | None, shard: int, shards: int, k: int, period: float = 0.01):
+        self.k, self.period, self.costs, self.tau = k, period, [], np.inf
+        self._stop, self._thread = threading.Event(), None
         if channel is None or shards < 2:
             return
         from distributed import Variable, get_client
 
         client = get_client()
-        self.mine = Variable(f"{channel}-{shard}", client=client)
-        self.peers = [Variable(f"{channel}-{i}", client=client) for i in range(shards) if i != shard]
+        self._mine = Variable(f"{channel}-{shard}", client=client)
+        self._peers = [Variable(f"{channel}-{i}", client=client) for i in range(shards) if i != shard]
+        self._thread = threading.Thread(target=self._exchange, name=f"{channel}-{shard}", daemon=True)
+        self._thread.start()
+
+    def _exchange(self) -> None:
+        last = None
+        try:
+            while not self._stop.wait(self.period):
+                costs = self.costs  # replaced, never mutated, by the scan: a consistent list
+                if costs != last:
+                    self._mine.set(costs)
+                    last = costs
+                pool = list(costs)
+                for peer in self._peers:  # published empty by the client before the shards start: never waits
+                    pool += peer.get()
+                if len(pool) >= self.k:
+                    kth = np.partition(np.asarray(pool, dtype=float), self.k - 1)[self.k - 1]
+                    self.tau = min(self.tau, float(kth))
+        except Exception:  # noqa: BLE001 -- the exchange only speeds the scan up; without it each shard keeps its own tau
+            return
 
     def bound(self, costs: list[float], tau: float) -> float:
-        """Publish ``costs`` (this shard's pick costs), read the others'; the lowered ``tau``."""
-        if self.mine is None:
-            return tau
-        if costs != self.last:
-            self.mine.set(costs)
-            self.last = costs
-        pool = list(costs)
-        for peer in self.peers:
-            try:
-                pool += peer.get(timeout=0)
-            except Exception:  # noqa: BLE001 -- not published yet (a timeout): that shard adds nothing
-                pass
-        if len(pool) >= self.k:
-            tau = min(tau, float(np.partition(np.asarray(pool, dtype=float), self.k - 1)[self.k - 1]))
-        return tau
+        """Hand over ``costs`` (this shard's pick costs) to publish; ``tau`` lowered by what the peers sent."""
+        self.costs = list(costs)
+        return min(tau, self.tau)
+
+    def close(self) -> None:
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join()
 
 
 def search_excerpts_shard(spec: ShardSpec, query, k: int, channel: str | None = None, shard: int = 0,
@@ -199,12 +279,19 @@ def search_excerpts_shard(spec: ShardSpec, query, k: int, channel: str | None = 
     held, resident = resident_shard(spec)
     exchange = _SharedTau(channel, shard, shards, k)
     hits, tau, cells = [], np.inf, 0
-    for ids, documents in held.excerpt_groups:
-        found, stats = find_excerpts(query, documents, k, tau=tau, document_ids=ids)
-        hits = merge_excerpts([hits, found], k)
-        cells += stats.cells
-        tau = min(tau, stats.tau)
-        tau = exchange.bound([h.cost for h in hits], tau)
+    groups = held.excerpt_groups
+    try:
+        for index in held.group_order(query):
+            ids, documents = groups[index]
+            found, stats = find_excerpts(query, documents, k, tau=tau, document_ids=ids)
+            hits = merge_excerpts([hits, found], k)
+            cells += stats.cells
+            tau = min(tau, stats.tau)
+            if len(hits) == k:  # the shard's own picks so far (true picks): their k-th bounds the global k-th
+                tau = min(tau, hits[-1].cost)
+            tau = exchange.bound([h.cost for h in hits], tau)
+    finally:
+        exchange.close()
     return {"hits": hits, "cells": cells, "resident": resident, "seconds": time.perf_counter() - started,
             "tau": tau, "pid": os.getpid(), "worker": _here()}
 
@@ -215,6 +302,6 @@ def rank_shard(spec: ShardSpec, query, k: int, band, normalization: str, strateg
 
     held, resident = resident_shard(spec)
     result = rank(query, held.dtw_library, k, band=band, normalization=normalization, strategy=strategy)
-    return {"indices": np.asarray(result.indices) + spec.start, "distances": np.asarray(result.distances),
+    return {"indices": held.ranked_ids[np.asarray(result.indices)], "distances": np.asarray(result.distances),
             "stats": result.stats, "resident": resident, "pid": os.getpid(),
             "worker": _here()}

@@ -32,7 +32,6 @@ import numpy as np
 from app.core.dtw.excerpt.search import Excerpt, merge_excerpts
 from app.core.dtw.search.topk import SearchStats
 from app.core.retrieval.ranking import Ranking, choose_strategy
-from app.io.cluster.excerpts import shards_by_frames
 from app.io.cluster.resident import GROUP_FRAMES, ShardSpec, drop_shards, load_shard, rank_shard, search_excerpts_shard
 
 
@@ -75,9 +74,9 @@ class ResidentLibrary:
             raise ShardError(f"{self.folder}: holds no documents with the {self.feature_set} features")
         self.lengths = np.array([len(s) for s in self.collection.sequences])
         workers = self._workers()
-        ranges = shards_by_frames(self.lengths, self.shards_per_worker * len(workers))
-        self.specs = [ShardSpec(self.folder, self.generation, self.feature_set, r.start, r.stop,
-                                self.group_frames) for r in ranges]
+        count = min(len(self.lengths), self.shards_per_worker * len(workers))
+        self.specs = [ShardSpec(self.folder, self.generation, self.feature_set, i, count, self.group_frames)
+                      for i in range(count)]
         self.placement = [workers[i % len(workers)] for i in range(len(self.specs))]
 
     def _workers(self, wait_s: float | None = None) -> list[str]:
@@ -119,6 +118,8 @@ class ResidentLibrary:
         query = np.ascontiguousarray(query, dtype=np.float64)
         channel = f"xmodal-tau-{uuid.uuid4().hex}" if share_tau and len(self.specs) > 1 else None
         try:
+            if channel is not None:  # published empty first: a shard reads its peers without ever waiting
+                self._publish_empty(channel)
             parts = self._run(search_excerpts_shard, [(spec, query, k, channel, i, len(self.specs))
                                                       for i, spec in enumerate(self.specs)])
         finally:
@@ -144,6 +145,12 @@ class ResidentLibrary:
                             sum(s.pruned_by_document_envelope for s in stats), sum(s.dtw_started for s in stats),
                             sum(s.dtw_abandoned for s in stats), stats[0].bounds)
         return Ranking(indices[order], distances[order], total)
+
+    def _publish_empty(self, channel: str) -> None:
+        from distributed import Variable
+
+        for i in range(len(self.specs)):
+            Variable(f"{channel}-{i}", client=self.client).set([])
 
     def _forget(self, channel: str) -> None:
         from distributed import Variable
@@ -179,8 +186,7 @@ class ResidentLibrary:
                     exc = future.exception()
                     if isinstance(exc, ValueError):
                         raise exc
-                    raise ShardError(f"shard {i + 1} of {len(futures)} ({self.folder}, documents "
-                                     f"{self.specs[i].start}-{self.specs[i].stop - 1}) failed: "
+                    raise ShardError(f"shard {i + 1} of {len(futures)} of {self.folder} failed: "
                                      f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}")
                 results.append(future.result())
         finally:
