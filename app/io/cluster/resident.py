@@ -33,6 +33,7 @@ from functools import cached_property
 import numpy as np
 
 from app.core.dtw.excerpt.search import ExcerptDocuments, find_excerpts, merge_excerpts
+from app.io.cluster.tau_exchange import SharedTau
 
 #: Frames per group of the excerpt scan: the threshold is exchanged between groups.
 GROUP_FRAMES = 20_000
@@ -223,61 +224,12 @@ def resident_memory() -> int:
         return 0
 
 
-class _SharedTau:
-    """The threshold exchange of one query between shards (see the module docstring).
-
-    A background thread publishes this shard's pick costs and reads its peers' every ``period`` seconds
-    (the scan kernels release the GIL), so the scan never waits for the scheduler: between groups it
-    takes whatever bound has arrived.
-    """
-
-    def __init__(self, channel: str | None, shard: int, shards: int, k: int, period: float = 0.01):
-        self.k, self.period, self.costs, self.tau = k, period, [], np.inf
-        self._stop, self._thread = threading.Event(), None
-        if channel is None or shards < 2:
-            return
-        from distributed import Variable, get_client
-
-        client = get_client()
-        self._mine = Variable(f"{channel}-{shard}", client=client)
-        self._peers = [Variable(f"{channel}-{i}", client=client) for i in range(shards) if i != shard]
-        self._thread = threading.Thread(target=self._exchange, name=f"{channel}-{shard}", daemon=True)
-        self._thread.start()
-
-    def _exchange(self) -> None:
-        last = None
-        try:
-            while not self._stop.wait(self.period):
-                costs = self.costs  # replaced, never mutated, by the scan: a consistent list
-                if costs != last:
-                    self._mine.set(costs)
-                    last = costs
-                pool = list(costs)
-                for peer in self._peers:  # published empty by the client before the shards start: never waits
-                    pool += peer.get()
-                if len(pool) >= self.k:
-                    kth = np.partition(np.asarray(pool, dtype=float), self.k - 1)[self.k - 1]
-                    self.tau = min(self.tau, float(kth))
-        except Exception:  # noqa: BLE001 -- the exchange only speeds the scan up; without it each shard keeps its own tau
-            return
-
-    def bound(self, costs: list[float], tau: float) -> float:
-        """Hand over ``costs`` (this shard's pick costs) to publish; ``tau`` lowered by what the peers sent."""
-        self.costs = list(costs)
-        return min(tau, self.tau)
-
-    def close(self) -> None:
-        self._stop.set()
-        if self._thread is not None:
-            self._thread.join()
-
-
 def search_excerpts_shard(spec: ShardSpec, query, k: int, channel: str | None = None, shard: int = 0,
                           shards: int = 1) -> dict:
     """Task: the k best excerpts of the shard's documents (global document ids), sharing tau on ``channel``."""
     started = time.perf_counter()
     held, resident = resident_shard(spec)
-    exchange = _SharedTau(channel, shard, shards, k)
+    exchange = SharedTau(channel, shard, shards, k)
     hits, tau, cells = [], np.inf, 0
     groups = held.excerpt_groups
     try:

@@ -1,0 +1,64 @@
+"""The excerpt search's threshold shared between the shards of one query while they scan.
+
+Every pick a shard publishes is a pick of the single-process greedy choice, and
+shards hold disjoint documents, so the k-th smallest cost of the union of the
+published picks bounds the global k-th cost from above: a shard may lower its
+threshold to it and still find every hit of the exact merge
+(:mod:`app.io.cluster.resident`).  The exchange goes through one dask
+``Variable`` per shard, which the client publishes empty before the shards start.
+"""
+
+from __future__ import annotations
+
+import threading
+
+import numpy as np
+
+
+class SharedTau:
+    """The threshold exchange of one query between shards (see the module docstring).
+
+    A background thread publishes this shard's pick costs and reads its peers' every ``period`` seconds
+    (the scan kernels release the GIL), so the scan never waits for the scheduler: between groups it
+    takes whatever bound has arrived.
+    """
+
+    def __init__(self, channel: str | None, shard: int, shards: int, k: int, period: float = 0.01):
+        self.k, self.period, self.costs, self.tau = k, period, [], np.inf
+        self._stop, self._thread = threading.Event(), None
+        if channel is None or shards < 2:
+            return
+        from distributed import Variable, get_client
+
+        client = get_client()
+        self._mine = Variable(f"{channel}-{shard}", client=client)
+        self._peers = [Variable(f"{channel}-{i}", client=client) for i in range(shards) if i != shard]
+        self._thread = threading.Thread(target=self._exchange, name=f"{channel}-{shard}", daemon=True)
+        self._thread.start()
+
+    def _exchange(self) -> None:
+        last = None
+        try:
+            while not self._stop.wait(self.period):
+                costs = self.costs  # replaced, never mutated, by the scan: a consistent list
+                if costs != last:
+                    self._mine.set(costs)
+                    last = costs
+                pool = list(costs)
+                for peer in self._peers:  # published empty by the client before the shards start: never waits
+                    pool += peer.get()
+                if len(pool) >= self.k:
+                    kth = np.partition(np.asarray(pool, dtype=float), self.k - 1)[self.k - 1]
+                    self.tau = min(self.tau, float(kth))
+        except Exception:  # noqa: BLE001 -- the exchange only speeds the scan up; without it each shard keeps its own tau
+            return
+
+    def bound(self, costs: list[float], tau: float) -> float:
+        """Hand over ``costs`` (this shard's pick costs) to publish; ``tau`` lowered by what the peers sent."""
+        self.costs = list(costs)
+        return min(tau, self.tau)
+
+    def close(self) -> None:
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join()
