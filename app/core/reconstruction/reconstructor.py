@@ -1,0 +1,225 @@
+"""Full-body motion from a few inertial units, causally, frame by frame.
+
+Usage (live: one :meth:`Reconstructor.push` per device frame; offline:
+:meth:`Reconstructor.reconstruct` on a whole recording)::
+
+    kb = load_knowledge_base(path)                       # app.io.reconstruction_store
+    rec = Reconstructor(kb, skeleton=performer_skeleton)  # the ASF the body is drawn / written with
+    rec.reset()
+    for frame in frames:                                 # SensorFrame(names, acc (S,3), quat (S,4))
+        result = rec.push(frame)                         # PoseResult
+        draw(result.joints, similar=result.similar, confidence=result.confidence)
+
+Per frame: the units' features (:mod:`~app.core.reconstruction.sensor_features`),
+stacked over a causal window, search the knowledge base
+(:class:`~app.core.reconstruction.index.NeighbourIndex`); the candidates feed
+the online lazy neighbourhood graph (:mod:`~app.core.reconstruction.olng`);
+the best paths' poses are blended and refined
+(:mod:`~app.core.reconstruction.synthesis`).  The root's heading comes from
+the reference unit (hip, else the first unit) minus its blended offset to the
+body, its height from the neighbours, its travel from the neighbours'
+heading-frame velocity (so height never drifts; horizontal travel is dead
+reckoning).  When the best path's score exceeds the threshold calibrated on
+the knowledge base (:func:`calibrate_threshold`) the result says
+``similar=False`` ("no similar motion in the library"); a body is still
+returned, with confidence 0.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from app.core.reconstruction.index import NeighbourIndex
+from app.core.reconstruction.knowledge_base import KnowledgeBase, ReconstructionInputError, reference_unit
+from app.core.reconstruction.olng import LazyNeighbourhoodGraph
+from app.core.reconstruction.pose import heading_split, pose_positions, root_local_from_global, yaw_quaternion
+from app.core.reconstruction.sensor_features import CausalWindow, frame_features, window_vectors
+from app.core.reconstruction.settings import ReconstructionSettings, calibrate_threshold
+from app.core.reconstruction.synthesis import LocalRefiner, blend, path_weights
+from app.core import rotations
+from app.core.skeleton import Skeleton
+
+
+@dataclass(frozen=True)
+class SensorFrame:
+    """One frame of the units: ``names`` (S,), ``acc`` (S, 3) m/s² local, ``quat`` (S, 4) unit -> global
+    (NaN when a unit gives no orientation).  Extra units beyond the reconstructor's are ignored."""
+
+    names: tuple[str, ...]
+    acc: np.ndarray
+    quat: np.ndarray
+
+
+@dataclass(frozen=True)
+class PoseResult:
+    """The reconstructed pose of one frame.
+
+    Attributes
+    ----------
+    local : (B, 4) float
+        Bone dof rotations ``M_b`` (the root entry is ``root_rotation``).
+    root_rotation : (4,) float
+        ``M_root`` on the output skeleton (the AMC root rotation); without an
+        output skeleton, the root's global orientation.
+    root_position : (3,) float
+        Metres, Z up; height from the neighbours, travel integrated.
+    joints : (B, 3) float or None
+        Joint positions on the output skeleton (None without one).
+    confidence : float
+        1 - best path score / threshold, clipped to [0, 1].
+    similar : bool
+        False: no similar motion in the library (score above the threshold).
+    score : float
+        The best path's score (search-space distance).
+    nearest_row : int
+        The single nearest knowledge-base row of this frame (no temporal model).
+    blended : (B, 4) float
+        ``local`` before the refinement.
+    held_units : tuple of str
+        Units whose values were missing in this frame and held at their last value.
+    """
+
+    local: np.ndarray
+    root_rotation: np.ndarray
+    root_position: np.ndarray
+    joints: np.ndarray | None
+    confidence: float
+    similar: bool
+    score: float
+    nearest_row: int
+    blended: np.ndarray
+    held_units: tuple[str, ...] = field(default=())
+
+
+class Reconstructor:
+    """Causal reconstruction from the units ``settings.sensors`` of knowledge base ``kb``.
+
+    Parameters
+    ----------
+    kb : KnowledgeBase
+    settings : ReconstructionSettings, optional
+    skeleton : Skeleton, optional
+        Output skeleton (same bone hierarchy as the knowledge base); without
+        it :attr:`PoseResult.joints` is None.
+    index : NeighbourIndex, optional
+        A prebuilt index of the same settings (sharing one between runs).
+
+    Raises
+    ------
+    ReconstructionInputError
+        Units the knowledge base lacks, or a skeleton of another hierarchy.
+    """
+
+    def __init__(self, kb: KnowledgeBase, settings: ReconstructionSettings | None = None,
+                 skeleton: Skeleton | None = None, index: NeighbourIndex | None = None):
+        self.kb = kb
+        self.settings = settings or ReconstructionSettings(sensors=kb.sensor_names)
+        names = self.settings.sensors
+        self.units = kb.sensor_indices(names)
+        self.reference = reference_unit(names)
+        if skeleton is not None and (skeleton.names != kb.bone_names or skeleton.dofs != kb.bone_dofs):
+            raise ReconstructionInputError(f"skeleton {skeleton.provenance.source}: its bones differ from the "
+                                           "knowledge base's; use a skeleton of the library's hierarchy")
+        self.skeleton = skeleton
+        self.scaling = self.settings.scaling(kb)
+        vectors = kb.vectors(names, self.scaling)
+        self.index = index or NeighbourIndex(vectors, dims=self.settings.dims, kind=self.settings.index_kind)
+        self.threshold = self.settings.threshold or calibrate_threshold(kb, self.index, vectors)
+        scaled = kb.features(names) * self.scaling.channels
+        self._frame_features = scaled[..., self.scaling.used_channels].reshape(kb.n_frames, -1)
+        rotating = np.array([len(d) > 0 for d in kb.bone_dofs])
+        rotating[0] = False
+        self.refiner = LocalRefiner(self._frame_features, rotating, self.settings.prior, self.settings.smoothness)
+        self.graph = LazyNeighbourhoodGraph(kb.motion, self.settings.max_step, self.settings.horizon,
+                                            unmatched=self.threshold, successors=self.settings.successors)
+        self.window = CausalWindow(self.scaling, len(names))
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the stream: the next :meth:`push` starts a new take."""
+        self.graph.reset()
+        self.window.reset()
+        self.refiner.reset()
+        self._position = np.zeros(2)
+        self._last = None  # (acc, quat) of the last complete frame
+
+    def _inputs(self, frame: SensorFrame) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
+        missing = [n for n in self.settings.sensors if n not in frame.names]
+        if missing:
+            raise ReconstructionInputError(f"the input has no unit(s) {', '.join(missing)}; the reconstruction "
+                                           f"uses {', '.join(self.settings.sensors)} (map device ids to body places)")
+        cols = [frame.names.index(n) for n in self.settings.sensors]
+        acc = np.array(np.asarray(frame.acc, dtype=float)[cols])
+        quat = np.array(np.asarray(frame.quat, dtype=float)[cols])
+        bad = ~(np.isfinite(acc).all(axis=1) & (np.isfinite(quat).all(axis=1) | self.settings.acceleration_only))
+        held = tuple(n for n, b in zip(self.settings.sensors, bad) if b)
+        if held:
+            if self._last is None:
+                acc[bad], quat[bad] = np.array([0.0, 0.0, 9.81]), np.array([1.0, 0.0, 0.0, 0.0])
+            else:
+                acc[bad], quat[bad] = self._last[0][bad], self._last[1][bad]
+        if self.settings.acceleration_only:
+            quat[:] = np.array([1.0, 0.0, 0.0, 0.0])  # orientation channels carry zero weight
+        self._last = (acc, quat)
+        return acc, quat, held
+
+    def push(self, frame: SensorFrame) -> PoseResult:
+        """Reconstruct the newest frame (causal: uses this and earlier frames only)."""
+        acc, quat, held = self._inputs(frame)
+        feats = frame_features(acc[None], quat[None], self.reference)[0]
+        return self._step(feats, self.window.push(feats), quat[self.reference], held)
+
+    def reconstruct(self, names, acc: np.ndarray, quat: np.ndarray) -> list[PoseResult]:
+        """Batch: :meth:`reset`, then every frame of (T, S, 3) ``acc`` and (T, S, 4) ``quat`` in turn.
+
+        The same results as :meth:`push` frame by frame (still causal); the
+        features and windows of all frames are computed at once, for speed.
+        Frames with missing values go through :meth:`push` (which holds them).
+        """
+        self.reset()
+        names = tuple(names)
+        frames = [SensorFrame(names, acc[t], quat[t]) for t in range(len(acc))]
+        if not len(frames):
+            return []
+        inputs = [self._inputs(f) for f in frames]
+        if any(held for _, _, held in inputs):
+            self.reset()
+            return [self.push(f) for f in frames]
+        a = np.stack([i[0] for i in inputs])
+        q = np.stack([i[1] for i in inputs])
+        feats = frame_features(a, q, self.reference)
+        vectors = window_vectors(feats, self.scaling)
+        return [self._step(feats[t], vectors[t], q[t, self.reference], ()) for t in range(len(frames))]
+
+    def _step(self, feats: np.ndarray, vector: np.ndarray, reference_quat: np.ndarray, held) -> PoseResult:
+        s = self.settings
+        dist, rows = self.index.query(vector, s.k)
+        lazy = self.graph.lazy_rows()
+        state = self.graph.update(np.concatenate([rows, lazy]),
+                                  np.concatenate([dist, self.index.distances(vector, lazy)]))
+        top = slice(0, min(s.blend, len(state.rows)))
+        best, weights = state.rows[top], path_weights(state.score[top], s.sharpness)
+        pose = blend(self.kb, best, weights, self.units[self.reference])
+        blended = pose.local
+        if s.refine:
+            measured = (feats * self.scaling.channels)[..., self.scaling.used_channels].reshape(-1)
+            pose = self.refiner.refine(self.kb, best, weights, pose, measured)
+        # no heading without orientations: the body then faces the heading frame's +x
+        yaw = 0.0 if s.acceleration_only else float(heading_split(reference_quat)[0]) - pose.reference_yaw
+        root_orientation = rotations.multiply(yaw_quaternion(yaw), pose.tilt)
+        c, sn = np.cos(yaw), np.sin(yaw)
+        v = pose.velocity
+        self._position += np.array([c * v[0] - sn * v[1], sn * v[0] + c * v[1]]) / self.kb.rate
+        position = np.array([self._position[0], self._position[1], pose.height])
+        score = float(state.score[0])
+        local = pose.local.copy()
+        joints, local[0] = None, root_orientation
+        if self.skeleton is not None:
+            local[0] = root_local_from_global(self.skeleton, root_orientation[None])[0]
+            joints = pose_positions(self.skeleton, position[None], local[None, 0], local[None])[0][0]
+        return PoseResult(local=local, root_rotation=local[0].copy(), root_position=position, joints=joints,
+                          confidence=float(np.clip(1.0 - score / self.threshold, 0.0, 1.0)),
+                          similar=score <= self.threshold, score=score, nearest_row=int(rows[0]),
+                          blended=blended, held_units=tuple(held))

@@ -1,0 +1,109 @@
+"""The reconstruction's settings, and the calibration of its no-similar-motion threshold.
+
+Defaults are the values chosen on training actors only (docs/reconstruction.md
+says which split and how); every evaluation report prints the settings it used.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from app.core.placements import PAPER_SENSORS
+from app.core.reconstruction.sensor_features import FeatureScaling
+
+
+@dataclass(frozen=True)
+class ReconstructionSettings:
+    """How a :class:`~app.core.reconstruction.reconstructor.Reconstructor` works.
+
+    Attributes
+    ----------
+    sensors : tuple of str
+        Units used (a subset of the knowledge base's).
+    acceleration_only : bool
+        Ignore orientations (plain accelerometers).
+    lags : tuple of int
+        Window of the search vector, frames back from the newest.
+    orientation_weight, acceleration_weight : float
+        Feature weights (over their spreads in the knowledge base).
+    dims : int or None
+        Principal axes the search vectors are projected on.
+    index_kind : {"kdtree", "hnsw"}
+    k : int
+        Nearest neighbours per frame.
+    max_step, horizon, successors : int
+        OLNG: largest knowledge-base advance per frame, frames a path score
+        looks back, paths whose successors are added lazily.
+    blend : int
+        Best paths blended; ``sharpness`` the exponent of their weights.
+    refine : bool
+        Run the local refinement; ``prior`` (λ) and ``smoothness`` (μ) its weights.
+    threshold : float or None
+        No-similar-motion threshold on the best path score (None: calibrated).
+    """
+
+    sensors: tuple[str, ...] = PAPER_SENSORS
+    acceleration_only: bool = False
+    lags: tuple[int, ...] = (0, 10, 20)
+    orientation_weight: float = 1.0
+    acceleration_weight: float = 0.5
+    dims: int | None = 24
+    index_kind: str = "kdtree"
+    k: int = 32
+    max_step: int = 3
+    horizon: int = 30
+    successors: int = 8
+    blend: int = 12
+    sharpness: float = 2.0
+    refine: bool = True
+    prior: float = 1.0
+    smoothness: float = 0.5
+    threshold: float | None = None
+
+    def scaling(self, kb) -> FeatureScaling:
+        """The feature scaling of these settings, spreads measured on ``kb``."""
+        if self.acceleration_only:  # the acceleration alone: its weight only sets the scale
+            return kb.scaling(self.sensors, self.lags, 0.0, 1.0)
+        return kb.scaling(self.sensors, self.lags, self.orientation_weight, self.acceleration_weight)
+
+    def describe(self) -> str:
+        kind = "acceleration only" if self.acceleration_only else "orientation + acceleration"
+        return (f"units {', '.join(self.sensors)} ({kind}); window lags {list(self.lags)} frames; weights "
+                f"orientation {self.orientation_weight:g}, acceleration {self.acceleration_weight:g}; "
+                f"{self.dims or 'all'} principal axes, {self.index_kind}; K={self.k}; OLNG max step "
+                f"{self.max_step}, horizon {self.horizon}, {self.successors} lazy successors; blend {self.blend} "
+                f"paths (sharpness {self.sharpness:g}); refinement "
+                + (f"λ={self.prior:g}, μ={self.smoothness:g}" if self.refine else "off"))
+
+
+def calibrate_threshold(kb, index, vectors: np.ndarray, quantile: float = 0.99, factor: float = 1.5,
+                        samples: int = 1000, seed: int = 0) -> float:
+    """The no-similar-motion threshold: ``factor`` × the ``quantile`` of how far knowledge-base frames
+    lie from the frames of *other* motions (of other actors when there are several).
+
+    That is the distance a new performance of a motion the library holds can be
+    expected to have; input much farther than any of it is unlike everything stored.
+
+    Parameters
+    ----------
+    kb : KnowledgeBase
+    index : NeighbourIndex
+        Built on ``vectors``.
+    vectors : (N, D) float
+        The knowledge base's search vectors.
+    """
+    rng = np.random.default_rng(seed)
+    rows = rng.choice(kb.n_frames, size=min(samples, kb.n_frames), replace=False)
+    actors = np.array(kb.motion_actors)[kb.motion]
+    several = len(set(kb.motion_actors)) > 1
+    found = []
+    for row in rows:
+        dist, cand = index.query(vectors[row], 64)
+        other = (actors[cand] != actors[row]) if several else (kb.motion[cand] != kb.motion[row])
+        if other.any():
+            found.append(dist[np.argmax(other)])
+    if not found:
+        return float("inf")
+    return float(factor * np.quantile(found, quantile))
