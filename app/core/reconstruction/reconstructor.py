@@ -27,14 +27,14 @@ returned, with confidence 0.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from app.core.reconstruction.index import NeighbourIndex
 from app.core.reconstruction.knowledge_base import KnowledgeBase, ReconstructionInputError, reference_unit
 from app.core.reconstruction.olng import LazyNeighbourhoodGraph
-from app.core.reconstruction.pose import heading_split, pose_positions, root_local_from_global, yaw_quaternion
+from app.core.reconstruction.pose import blend_quaternions, heading_split, pose_positions, root_local_from_global, yaw_quaternion
 from app.core.reconstruction.sensor_features import CausalWindow, frame_features, window_vectors
 from app.core.reconstruction.settings import ReconstructionSettings, calibrate_threshold
 from app.core.reconstruction.synthesis import LocalRefiner, blend, path_weights
@@ -144,6 +144,7 @@ class Reconstructor:
         self.refiner.reset()
         self._position = np.zeros(2)
         self._last = None  # (acc, quat) of the last complete frame
+        self._previous = None  # the previous output pose (for the low-pass)
 
     def _inputs(self, frame: SensorFrame) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
         missing = [n for n in self.settings.sensors if n not in frame.names]
@@ -193,6 +194,17 @@ class Reconstructor:
         vectors = window_vectors(feats, self.scaling)
         return [self._step(feats[t], vectors[t], q[t, self.reference], ()) for t in range(len(frames))]
 
+    def _smoothed(self, pose):
+        """One-pole causal low-pass of the pose (``settings.follow`` = 1: none), rotations as rotations."""
+        a = self.settings.follow
+        if self._previous is not None and a < 1.0:
+            prev = self._previous
+            pose = replace(pose, local=blend_quaternions(np.stack([prev.local, pose.local]), np.array([1 - a, a])),
+                           tilt=blend_quaternions(np.stack([prev.tilt, pose.tilt]), np.array([1 - a, a])),
+                           height=(1 - a) * prev.height + a * pose.height)
+        self._previous = pose
+        return pose
+
     def _step(self, feats: np.ndarray, vector: np.ndarray, reference_quat: np.ndarray, held) -> PoseResult:
         s = self.settings
         dist, rows = self.index.query(vector, s.k)
@@ -206,6 +218,7 @@ class Reconstructor:
         if s.refine:
             measured = (feats * self.scaling.channels)[..., self.scaling.used_channels].reshape(-1)
             pose = self.refiner.refine(self.kb, best, weights, pose, measured)
+        pose = self._smoothed(pose)
         # no heading without orientations: the body then faces the heading frame's +x
         yaw = 0.0 if s.acceleration_only else float(heading_split(reference_quat)[0]) - pose.reference_yaw
         root_orientation = rotations.multiply(yaw_quaternion(yaw), pose.tilt)

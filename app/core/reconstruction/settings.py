@@ -40,6 +40,9 @@ class ReconstructionSettings:
         Best paths blended; ``sharpness`` the exponent of their weights.
     refine : bool
         Run the local refinement; ``prior`` (λ) and ``smoothness`` (μ) its weights.
+    follow : float
+        Output low-pass: each frame moves this fraction of the way to the new
+        pose (1: no smoothing; 0.5 delays by about one frame).
     threshold : float or None
         No-similar-motion threshold on the best path score (None: calibrated).
     """
@@ -60,6 +63,7 @@ class ReconstructionSettings:
     refine: bool = True
     prior: float = 1.0
     smoothness: float = 0.5
+    follow: float = 1.0
     threshold: float | None = None
 
     def scaling(self, kb) -> FeatureScaling:
@@ -75,7 +79,8 @@ class ReconstructionSettings:
                 f"{self.dims or 'all'} principal axes, {self.index_kind}; K={self.k}; OLNG max step "
                 f"{self.max_step}, horizon {self.horizon}, {self.successors} lazy successors; blend {self.blend} "
                 f"paths (sharpness {self.sharpness:g}); refinement "
-                + (f"λ={self.prior:g}, μ={self.smoothness:g}" if self.refine else "off"))
+                + (f"λ={self.prior:g}, μ={self.smoothness:g}" if self.refine else "off")
+                + (f"; output low-pass {self.follow:g}" if self.follow < 1 else ""))
 
 
 def calibrate_threshold(kb, index, vectors: np.ndarray, quantile: float = 0.99, factor: float = 1.5,
