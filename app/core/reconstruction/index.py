@@ -4,7 +4,10 @@ The vectors are first projected onto their leading principal axes (fitted on
 the knowledge base): the stacked windows are strongly correlated, and a
 kd-tree is fast only in low dimension.  Distances everywhere in the
 reconstruction (the OLNG's, the no-similar-motion threshold) are Euclidean in
-that projected space, so the search and the lazy successors agree.
+that projected space plus the query's distance from it (what the projection
+drops: the knowledge base lies close to its principal subspace, an input unlike
+it may not), so the search and the lazy successors agree and input unlike the
+library stays far from it.
 
 Two searchers, chosen by measurement (``benchmarks/bench_reconstruction_knn.py``
 and docs/reconstruction.md): scipy's exact :class:`scipy.spatial.cKDTree`
@@ -33,6 +36,13 @@ class Projection:
     def __call__(self, vectors: np.ndarray) -> np.ndarray:
         centred = np.asarray(vectors, dtype=float) - self.mean
         return centred if self.axes is None else centred @ self.axes
+
+    def residual(self, vector: np.ndarray, point: np.ndarray) -> float:
+        """Squared distance of one (D,) vector from the principal subspace (``point`` its projection)."""
+        if self.axes is None:
+            return 0.0
+        centred = np.asarray(vector, dtype=float) - self.mean
+        return max(float(centred @ centred - point @ point), 0.0)
 
 
 class NeighbourIndex:
@@ -73,14 +83,17 @@ class NeighbourIndex:
     def query(self, vector: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
         """Distances (k,) ascending and rows (k,) of the ``k`` nearest rows to one (D,) vector."""
         point = self.project(vector[None, :])[0]
+        off = self.project.residual(vector, point)
         k = min(int(k), len(self.points))
         if self.kind == "kdtree":
             dist, rows = self._tree.query(point, k=k)
-            return np.atleast_1d(dist), np.atleast_1d(rows).astype(np.int64)
-        rows, sq = self._tree.knn_query(point.astype(np.float32), k=k)
-        return np.sqrt(np.maximum(sq[0].astype(float), 0.0)), rows[0].astype(np.int64)
+            sq = np.atleast_1d(dist) ** 2
+        else:
+            rows, sq = self._tree.knn_query(point.astype(np.float32), k=k)
+            rows, sq = rows[0], np.maximum(sq[0].astype(float), 0.0)
+        return np.sqrt(sq + off), np.atleast_1d(rows).astype(np.int64)
 
     def distances(self, vector: np.ndarray, rows: np.ndarray) -> np.ndarray:
         """(len(rows),) distances of one (D,) vector to the given rows (for the lazy successors)."""
         point = self.project(vector[None, :])[0]
-        return np.sqrt(((self.points[rows] - point) ** 2).sum(axis=1))
+        return np.sqrt(((self.points[rows] - point) ** 2).sum(axis=1) + self.project.residual(vector, point))

@@ -42,12 +42,16 @@ class PathState:
         Distance of the newest frame.
     length : (C,) int
         Frames the path has been followed (capped at the horizon).
+    matched : (C,) float
+        Mean distance over the frames the path has been followed (no
+        ``unmatched`` charge): how close the stored motion is to the input.
     """
 
     rows: np.ndarray
     score: np.ndarray
     distance: np.ndarray
     length: np.ndarray
+    matched: np.ndarray
 
 
 class LazyNeighbourhoodGraph:
@@ -120,4 +124,6 @@ class LazyNeighbourhoodGraph:
         score = ring.mean(axis=1)
         order = np.argsort(score, kind="stable")
         self._rows, self._ring, self._length = rows[order], ring[order], length[order]
-        return PathState(self._rows.copy(), score[order], distances[order], self._length.copy())
+        own = np.arange(self.horizon)[None, :] >= self.horizon - self._length[:, None]
+        matched = (self._ring * own).sum(axis=1) / self._length
+        return PathState(self._rows.copy(), score[order], distances[order], self._length.copy(), matched)

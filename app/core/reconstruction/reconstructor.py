@@ -19,7 +19,7 @@ the best paths' poses are blended and refined
 the reference unit (hip, else the first unit) minus its blended offset to the
 body, its height from the neighbours, its travel from the neighbours'
 heading-frame velocity (so height never drifts; horizontal travel is dead
-reckoning).  When the best path's score exceeds the threshold calibrated on
+reckoning).  When the best path's mean distance exceeds the threshold calibrated on
 the knowledge base (:func:`calibrate_threshold`) the result says
 ``similar=False`` ("no similar motion in the library"); a body is still
 returned, with confidence 0.
@@ -68,11 +68,12 @@ class PoseResult:
     joints : (B, 3) float or None
         Joint positions on the output skeleton (None without one).
     confidence : float
-        1 - best path score / threshold, clipped to [0, 1].
+        1 - score / threshold, clipped to [0, 1].
     similar : bool
         False: no similar motion in the library (score above the threshold).
     score : float
-        The best path's score (search-space distance).
+        The best path's mean distance over the frames it was followed
+        (search-space distance; the threshold is on the same scale).
     nearest_row : int
         The single nearest knowledge-base row of this frame (no temporal model).
     blended : (B, 4) float
@@ -226,7 +227,7 @@ class Reconstructor:
         v = pose.velocity
         self._position += np.array([c * v[0] - sn * v[1], sn * v[0] + c * v[1]]) / self.kb.rate
         position = np.array([self._position[0], self._position[1], pose.height])
-        score = float(state.score[0])
+        score = float(state.matched[0])
         local = pose.local.copy()
         joints, local[0] = None, root_orientation
         if self.skeleton is not None:

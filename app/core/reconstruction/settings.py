@@ -83,7 +83,7 @@ class ReconstructionSettings:
                 + (f"; output low-pass {self.follow:g}" if self.follow < 1 else ""))
 
 
-def calibrate_threshold(kb, index, vectors: np.ndarray, quantile: float = 0.99, factor: float = 1.5,
+def calibrate_threshold(kb, index, vectors: np.ndarray, quantile: float = 0.99, factor: float = 1.0,
                         samples: int = 1000, seed: int = 0) -> float:
     """The no-similar-motion threshold: ``factor`` × the ``quantile`` of how far knowledge-base frames
     lie from the frames of *other* motions (of other actors when there are several).
