@@ -9,4 +9,5 @@ validation         : virtual sensors against real data (numbers for docs/validat
 hdm05              : the cross-modal HDM05 benchmark, the validated protocol, its report and figures
 library_evaluation : a library evaluated against labelled queries (``xmodal evaluate``, Fig. 4 files)
 neura_walk         : the real Neura Sparse walk as residuals and as a query
+reconstruction     : full-body reconstruction from five units, evaluated leave one actor out
 """

@@ -83,13 +83,13 @@ def small_kb(shared_data):
 
 @pytest.fixture(scope="module")
 def skeleton_bd(shared_data):
-    from app.io.asf import read_asf
+    from app.io.acclaim.asf import read_asf
 
     return read_asf(shared_data / "hdm05" / "asf" / "HDM_bd.asf")
 
 
 def test_local_rotations_put_back_on_the_skeleton_give_the_same_joints(shared_data, skeleton_bd):
-    from app.io.amc import load_amc
+    from app.io.acclaim.amc import load_amc
 
     motion = load_amc(shared_data / "hdm05" / "cut_amc" / MOTIONS[0])
     local = local_rotations(motion)

@@ -18,7 +18,7 @@ import numpy as np
 
 from app.core.retrieval.simulation import QuerySimulation, simulate_mtx
 from app.io.atomic import commit, temporary_path
-from app.io.library.hdm05_motions import setup_key
+from app.experiments.hdm05.motions import setup_key
 from app.io.loader import load_motion, sensors_of
 from app.io.reconstruction_store import files_key
 
