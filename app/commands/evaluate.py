@@ -27,7 +27,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="query files, folders of them (class from the name or folder) or a query library")
     parser.add_argument("--library", type=Path, metavar="LIB",
                         help="the library to search (for --benchmark: where to build it, default in the cache)")
-    parser.add_argument("--benchmark", choices=["hdm05"], help="run a built-in benchmark instead of --queries")
+    parser.add_argument("--benchmark", choices=["hdm05", "reconstruction"],
+                        help="run a built-in benchmark instead of --queries (reconstruction: full-body motion from "
+                             "five units, leave one actor out on the HDM05 cuts, realistic sensor errors)")
     parser.add_argument("--data", type=Path, metavar="DIR", help="benchmark data (the HDM05 folder with cut_amc/)")
     parser.add_argument("--out", required=True, type=Path, metavar="DIR", help="folder for the results")
     parser.add_argument("--sets", nargs="+", default=list(FEATURE_SETS), choices=sorted(FEATURE_SETS), metavar="SET",
@@ -62,6 +64,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--workers", type=int, help="workers of the LocalCluster (default: one per core)")
     parser.add_argument("--mapping", type=Path, help="TOML mapping Xsens device ids to body places (queries)")
     parser.add_argument("--placements", type=Path, help="virtual-sensor placement TOML (default: built-in HDM05)")
+    from app.commands._evaluate_reconstruction import add_arguments as add_reconstruction_arguments
+    add_reconstruction_arguments(parser)
 
 
 def _benchmark_inputs(args, progress):
@@ -165,6 +169,9 @@ def run(args: argparse.Namespace) -> int:
         return 2
     progress = terminal_progress(quiet=False)
     sets = tuple(fs for fs in FEATURE_SETS if fs in args.sets)
+    if args.benchmark == "reconstruction":
+        from app.commands._evaluate_reconstruction import run_reconstruction
+        return run_reconstruction(args, progress, _realistic_setup(_walk(args)))
     if args.benchmark and not args.classical:
         return _validated_benchmark(args, progress)
     if args.benchmark:

@@ -9,10 +9,11 @@ drops: the knowledge base lies close to its principal subspace, an input unlike
 it may not), so the search and the lazy successors agree and input unlike the
 library stays far from it.
 
-Two searchers, chosen by measurement (``benchmarks/bench_reconstruction_knn.py``
-and docs/reconstruction.md): scipy's exact :class:`scipy.spatial.cKDTree`
-(``kind="kdtree"``, the default) and hnswlib's approximate HNSW graph
-(``kind="hnsw"``, only when the optional package ``hnswlib`` is installed).
+Two searchers, chosen by measurement (``benchmarks/bench_reconstruction_knn.py``,
+docs/reconstruction.md): hnswlib's approximate HNSW graph (``kind="hnsw"``:
+0.1 ms per search on 10^6 frames where scipy's exact kd-tree takes 108 ms) and
+:class:`scipy.spatial.cKDTree` (``kind="kdtree"``, exact).  ``kind="auto"``
+takes HNSW when hnswlib is installed, else the kd-tree.
 """
 
 from __future__ import annotations
@@ -45,6 +46,13 @@ class Projection:
         return max(float(centred @ centred - point @ point), 0.0)
 
 
+def hnsw_available() -> bool:
+    """Whether hnswlib can be imported."""
+    import importlib.util
+
+    return importlib.util.find_spec("hnswlib") is not None
+
+
 class NeighbourIndex:
     """Nearest knowledge-base rows of a search vector.
 
@@ -54,15 +62,17 @@ class NeighbourIndex:
         Search vectors of every knowledge-base row.
     dims : int or None
         Principal axes kept (None: no projection).
-    kind : {"kdtree", "hnsw"}
+    kind : {"auto", "hnsw", "kdtree"}
     hnsw_m, hnsw_ef : int
         HNSW graph degree and search breadth (``kind="hnsw"`` only).
     """
 
-    def __init__(self, vectors: np.ndarray, dims: int | None = 24, kind: str = "kdtree",
-                 hnsw_m: int = 16, hnsw_ef: int = 64):
-        if kind not in ("kdtree", "hnsw"):
-            raise ValueError(f"unknown index kind {kind!r}; use 'kdtree' or 'hnsw'")
+    def __init__(self, vectors: np.ndarray, dims: int | None = 24, kind: str = "auto",
+                 hnsw_m: int = 16, hnsw_ef: int = 128):
+        if kind not in ("auto", "kdtree", "hnsw"):
+            raise ValueError(f"unknown index kind {kind!r}; use 'auto', 'hnsw' or 'kdtree'")
+        if kind == "auto":
+            kind = "hnsw" if hnsw_available() else "kdtree"
         self.kind = kind
         self.project = Projection(vectors, dims)
         self.points = np.ascontiguousarray(self.project(vectors))

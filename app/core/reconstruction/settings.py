@@ -30,7 +30,8 @@ class ReconstructionSettings:
         Feature weights (over their spreads in the knowledge base).
     dims : int or None
         Principal axes the search vectors are projected on.
-    index_kind : {"kdtree", "hnsw"}
+    index_kind : {"auto", "hnsw", "kdtree"}
+        The search (:class:`~app.core.reconstruction.index.NeighbourIndex`).
     k : int
         Nearest neighbours per frame.
     max_step, horizon, successors : int
@@ -53,7 +54,7 @@ class ReconstructionSettings:
     orientation_weight: float = 1.0
     acceleration_weight: float = 0.5
     dims: int | None = 24
-    index_kind: str = "kdtree"
+    index_kind: str = "auto"
     k: int = 32
     max_step: int = 3
     horizon: int = 30
