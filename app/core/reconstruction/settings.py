@@ -1,7 +1,10 @@
 """The reconstruction's settings, and the calibration of its no-similar-motion threshold.
 
-Defaults are the values chosen on training actors only (docs/reconstruction.md
-says which split and how); every evaluation report prints the settings it used.
+Defaults are the values chosen on training actors only: knowledge base of
+actors bd and bk, every third motion of actor dg held out, realistic sensor
+errors (seed 0); the evaluation's folds mm and tr never took part
+(docs/reconstruction.md has the grid).  Every evaluation report prints the
+settings it used.
 """
 
 from __future__ import annotations
@@ -55,16 +58,16 @@ class ReconstructionSettings:
     acceleration_weight: float = 0.5
     dims: int | None = 24
     index_kind: str = "auto"
-    k: int = 32
+    k: int = 64
     max_step: int = 3
-    horizon: int = 30
+    horizon: int = 2
     successors: int = 8
-    blend: int = 12
+    blend: int = 32
     sharpness: float = 2.0
     refine: bool = True
     prior: float = 1.0
     smoothness: float = 0.5
-    follow: float = 1.0
+    follow: float = 0.3
     threshold: float | None = None
 
     def scaling(self, kb) -> FeatureScaling:
