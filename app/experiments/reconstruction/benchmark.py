@@ -7,7 +7,8 @@ One run, written to ``OUT/reconstruction.md`` and ``OUT/reconstruction_scores.cs
    others' knowledge base, with the baselines (mean pose, nearest frame,
    blend, oracle) on the same frames, per class and overall;
 2. the sensor-subset table (:data:`SUBSETS`, orientation + acceleration and
-   acceleration only) on every ``subset_stride``-th motion.
+   acceleration only) on every ``subset_stride``-th motion, and its figure
+   ``OUT/reconstruction_subsets.png``.
 """
 
 from __future__ import annotations
@@ -81,7 +82,23 @@ def run_benchmark(data: Path, cache: Path, out: Path, setup, *, seed: int = 0, s
     out.mkdir(parents=True, exist_ok=True)
     write_text_atomic(out / "reconstruction.md", "\n".join(lines) + "\n")
     write_text_atomic(out / "reconstruction_scores.csv", _csv(main + subset_scores))
+    if subset_scores:
+        write_subset_figure(subset_scores, out / "reconstruction_subsets.png")
     return lines
+
+
+def write_subset_figure(subset_scores, path: Path) -> Path:
+    """The subset figure (:mod:`app.experiments.reconstruction.figure`) of the subset table's scores."""
+    from app.experiments.reconstruction.figure import subset_figure
+
+    rows = []
+    for name in SUBSETS:
+        both = aggregate(subset_scores, f"{name}, orientation + acceleration")
+        acc = aggregate(subset_scores, f"{name}, acceleration only")
+        rows.append((name, both[("overall", "reconstruction")][0], acc[("overall", "reconstruction")][0],
+                     both[("overall", "nearest")][0], acc[("overall", "nearest")][0]))
+    base = aggregate(subset_scores, "baseline")
+    return subset_figure(rows, base[("overall", "oracle")][0], base[("overall", "mean pose")][0], path)
 
 
 def _csv(scores) -> str:
