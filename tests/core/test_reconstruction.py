@@ -11,7 +11,8 @@ from scipy.spatial.transform import Rotation
 
 from app.core.reconstruction import ReconstructionInputError, ReconstructionSettings, Reconstructor, SensorFrame
 from app.core.reconstruction.olng import LazyNeighbourhoodGraph
-from app.core.reconstruction.pose import blend_quaternions, heading_split, local_rotations, pose_positions, yaw_quaternion
+from app.core.reconstruction.pose import (blend_quaternions, heading_split, local_rotations, pose_positions,
+                                          yaw_quaternion)
 from app.core.resample import slerp
 
 MOTIONS = ("squat1Reps/HDM_bd_squat1Reps_001_120.amc", "squat1Reps/HDM_bk_squat1Reps_013_120.amc",
@@ -151,8 +152,8 @@ def test_out_of_library_input_says_no_similar_motion(small_kb):
     rows = np.flatnonzero(small_kb.motion == 2)[:80]
     # the library's own kick performed upside down (every unit turned 180° about a horizontal axis)
     flip = np.tile(_quat([np.pi, 0.0, 0.0]), (5, 1))
-    results = [rec.push(SensorFrame(small_kb.sensor_names, -small_kb.acc[r], rotations.multiply(flip, small_kb.quat[r])))
-               for r in rows]
+    results = [rec.push(SensorFrame(small_kb.sensor_names, -small_kb.acc[r],
+                                    rotations.multiply(flip, small_kb.quat[r]))) for r in rows]
     assert not any(r.similar for r in results)
     assert all(r.confidence == 0.0 for r in results)
     rec.reset()

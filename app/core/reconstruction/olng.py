@@ -111,7 +111,8 @@ class LazyNeighbourhoodGraph:
         length = np.zeros(len(rows), dtype=np.int64)
         if len(self._rows):
             step = rows[:, None] - self._rows[None, :]
-            link = (step >= 0) & (step <= self.max_step) & (self.motion[rows][:, None] == self.motion[self._rows][None, :])
+            same_motion = self.motion[rows][:, None] == self.motion[self._rows][None, :]
+            link = (step >= 0) & (step <= self.max_step) & same_motion
             prev_score = self._ring.sum(axis=1)
             cost = np.where(link, prev_score[None, :], np.inf)
             best = np.argmin(cost, axis=1)

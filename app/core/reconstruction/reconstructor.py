@@ -31,14 +31,15 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from app.core import rotations
 from app.core.reconstruction.index import NeighbourIndex
 from app.core.reconstruction.knowledge_base import KnowledgeBase, ReconstructionInputError, reference_unit
 from app.core.reconstruction.olng import LazyNeighbourhoodGraph
-from app.core.reconstruction.pose import blend_quaternions, heading_split, pose_positions, root_local_from_global, yaw_quaternion
+from app.core.reconstruction.pose import (blend_quaternions, heading_split, pose_positions, root_local_from_global,
+                                          yaw_quaternion)
 from app.core.reconstruction.sensor_features import CausalWindow, frame_features, window_vectors
 from app.core.reconstruction.settings import ReconstructionSettings, calibrate_threshold
 from app.core.reconstruction.synthesis import LocalRefiner, blend, path_weights
-from app.core import rotations
 from app.core.skeleton import Skeleton
 
 

@@ -34,8 +34,8 @@ def simulated_units(paths: Sequence[Path], setup: QuerySimulation, seed: int, ca
             return [(names, z[f"acc_{i}"], z[f"quat_{i}"]) for i in range(len(paths))]
     out, arrays = [], {}
     for i, p in enumerate(paths):
-        recording, _ = simulate_mtx(sensors_of(load_motion(p)), np.random.default_rng(np.random.SeedSequence([seed, i])),
-                                    setup)
+        rng = np.random.default_rng(np.random.SeedSequence([seed, i]))
+        recording, _ = simulate_mtx(sensors_of(load_motion(p)), rng, setup)
         acc = np.stack([t.acc for t in recording.sensors], axis=1)
         quat = np.stack([t.quat for t in recording.sensors], axis=1)
         out.append((recording.names, acc, quat))
