@@ -77,10 +77,14 @@ class ReconstructionSettings:
         return kb.scaling(self.sensors, self.lags, self.orientation_weight, self.acceleration_weight)
 
     def describe(self) -> str:
+        from app.core.reconstruction.index import hnsw_available
+
         kind = "acceleration only" if self.acceleration_only else "orientation + acceleration"
+        search = self.index_kind if self.index_kind != "auto" else (
+            "auto: hnsw (hnswlib installed)" if hnsw_available() else "auto: kdtree (no hnswlib)")
         return (f"units {', '.join(self.sensors)} ({kind}); window lags {list(self.lags)} frames; weights "
                 f"orientation {self.orientation_weight:g}, acceleration {self.acceleration_weight:g}; "
-                f"{self.dims or 'all'} principal axes, {self.index_kind}; K={self.k}; OLNG max step "
+                f"{self.dims or 'all'} principal axes, search {search}; K={self.k}; OLNG max step "
                 f"{self.max_step}, horizon {self.horizon}, {self.successors} lazy successors; blend {self.blend} "
                 f"paths (sharpness {self.sharpness:g}); refinement "
                 + (f"λ={self.prior:g}, μ={self.smoothness:g}" if self.refine else "off")

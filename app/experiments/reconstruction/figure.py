@@ -27,7 +27,7 @@ def subset_figure(rows: list[tuple[str, float, float, float, float]], oracle: fl
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(8, 4), dpi=110)
+    fig = Figure(figsize=(10, 4.4), dpi=110)
     FigureCanvasAgg(fig)
     ax = fig.add_subplot(1, 1, 1)
     x = np.arange(len(rows))
@@ -38,11 +38,11 @@ def subset_figure(rows: list[tuple[str, float, float, float, float]], oracle: fl
         ax.bar(x + (n - 1.5) * width, [r[column] for r in rows], width, label=label, color=colour)
     ax.axhline(oracle, color="black", linestyle="--", linewidth=1, label=f"oracle (5 units) {oracle:.1f} cm")
     ax.axhline(mean_pose, color="grey", linestyle=":", linewidth=1, label=f"database mean pose {mean_pose:.1f} cm")
-    ax.set_xticks(x, [r[0].split(" (")[0] + ("\n(" + r[0].split(" (")[1] if " (" in r[0] else "") for r in rows],
-                  fontsize=7)
+    ax.set_xticks(x, [r[0].replace(" (", "\n(").replace(", ", ",\n") for r in rows], fontsize=7)
     ax.set_ylabel("mean joint position error (cm)")
     ax.set_title("Reconstruction from unit subsets, HDM05 leave one actor out", fontsize=10)
-    ax.legend(fontsize=7, loc="upper left")
+    ax.legend(fontsize=7, loc="upper left", ncol=2)
+    ax.set_ylim(0, mean_pose * 1.25)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     with atomic_write(path, "wb") as handle:
