@@ -102,6 +102,7 @@ def test_exports_stream_to_disk_while_recording_with_lost_samples_as_nan_rows(tm
         recorder.start()
         while recorder.poll().samples < 60 and not recorder.ended:
             time.sleep(0.02)
+        recorder.wait_exported()  # the writer thread appends what poll drained
         during = [len(path.read_text().splitlines()) for path in recorder.exports.paths]
         result = recorder.stop()
     assert min(during) > 6 + 40  # header + column line + rows: on disk before stop
@@ -177,3 +178,28 @@ def test_recorder_killed_with_sigkill_leaves_a_replayable_log(tmp_path):
     track = result.recording.sensors[0]
     np.testing.assert_array_equal(track.acc.astype(np.float32),
                                   signals.acc[:report.samples, 0].astype(np.float32))
+
+
+def test_poll_drains_and_the_writer_thread_appends_the_exports(tmp_path, monkeypatch):
+    """The caller of poll (the GUI thread in the live preview) never writes an export row."""
+    import threading
+
+    from app.io.xsens_writer import MtManagerStream
+    writers = set()
+    write = MtManagerStream.write
+
+    def recording_write(self, k, counter, values):
+        writers.add(threading.current_thread().name)
+        return write(self, k, counter, values)
+
+    monkeypatch.setattr(MtManagerStream, "write", recording_write)
+    sim, _ = make_simulator()
+    with sim:
+        recorder = Recorder(sim.port, tmp_path / "take", rate=100.0)
+        recorder.start()
+        while recorder.poll().samples < 40 and not recorder.ended:
+            time.sleep(0.02)
+        result = recorder.stop()
+    assert writers == {"xmodal-export-take"}
+    assert threading.current_thread().name not in writers
+    assert len(result.exports) == 5 and read_xsens_trial(tmp_path / "take").n_frames >= 40

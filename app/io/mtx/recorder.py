@@ -3,8 +3,10 @@
 Under ``out`` (a folder named like the take) the recorder leaves
 ``<name>.xbus`` (the raw bytes, Configuration first, crash-safe; see
 :mod:`app.io.mtx.rawlog`) and one MT Manager text export per sensor
-(:class:`app.io.xsens_writer.MtManagerStream`, rows appended on every
-:meth:`Recorder.poll`, dropped samples as NaN rows), named by body place
+(:class:`app.io.xsens_writer.MtManagerStream`, the blocks each
+:meth:`Recorder.poll` drains appended by the recorder's own writer thread,
+:class:`~app.io.mtx.block_writer.BlockWriter`, so the caller of ``poll`` -- the
+GUI thread in the live preview -- never writes; dropped samples are NaN rows), named by body place
 through a device mapping or else by device id.  Nothing of the take is held in
 memory (unless ``keep_samples``), so a take may last for hours and stopping
 it is instant.  If the port vanishes the session ends by itself;
@@ -30,6 +32,7 @@ import numpy as np
 from app.io.errors import MotionFileError
 from app.io.xsens_writer import ExportSensor, MtManagerStream
 
+from .block_writer import BlockWriter
 from .rawlog import LOG_SUFFIX, RawLogWriter
 from .reader import StreamMark
 from .replay import sensor_names
@@ -126,6 +129,7 @@ class Recorder:
         self.owns_session = True
         self.keep_samples = keep_samples
         self.exports: MtManagerStream | None = None
+        self._writer: BlockWriter | None = None  # appends the drained blocks to the exports, off the caller's thread
         self.export_error: str | None = None
         self.first_sample: tuple[int, float] | None = None  # (counter, time.monotonic() received)
         self._next_counter: int | None = None  # the export row after the last one written
@@ -214,6 +218,7 @@ class Recorder:
         self._next_counter = first + n
 
     def _begun(self) -> DeviceInfo:
+        self._writer = BlockWriter(self._export, name=f"xmodal-export-{self.out.name}")
         self._started = time.monotonic()
         self._rate_mark = (self._started, 0)
         return self.info
@@ -225,7 +230,7 @@ class Recorder:
         if block.n_samples:
             if self.first_sample is None:
                 self.first_sample = (int(block.counter[0]), float(block.received[0]))
-            self._export(block)
+            self._writer.put(block)  # written by the writer thread: poll itself never touches the disk
             if self.keep_samples:
                 self._blocks.append(block)
             self._samples += block.n_samples
@@ -239,6 +244,11 @@ class Recorder:
         checksum_errors = last.checksum_errors if last else session.reader.parser.stats.checksum_errors
         return RecorderStatus(now - self._started, self._samples, self._rate_hz, dropped - self._first.dropped,
                               checksum_errors - self._first.checksum_errors, session.ended)
+
+    def wait_exported(self) -> None:
+        """Return once every block taken by :meth:`poll` so far is in the exports (or they stopped)."""
+        if self._writer is not None:
+            self._writer.wait()
 
     @property
     def ended(self) -> str | None:
@@ -263,6 +273,9 @@ class Recorder:
             if self.owns_session:
                 session.close()
             self.log.close()
+            self._writer.close()  # the rows still queued reach the exports before they are closed
+            if self._writer.error is not None and self.export_error is None:
+                self.export_error = f"{self.out}: {self._writer.error}"
             if self._samples and self.export_error is None:
                 try:
                     self.exports.close()
