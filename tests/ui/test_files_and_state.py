@@ -197,6 +197,7 @@ def test_exports_write_png_and_visible_csv(qtbot, demo_window, tmp_path):
     actions.export_to(tmp_path / "plots.png", exports.export_plots_png, "plots")
     demo_window.plots.plots["pitch"].setXRange(2.0, 4.0, padding=0)
     actions.export_to(tmp_path / "plots.csv", exports.export_plots_csv, "plots")
+    qtbot.waitUntil(lambda: not actions.export_tasks.busy, timeout=30_000)  # written in a worker
     assert not demo_window.errors
     for name in ("view.png", "plots.png"):
         assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -213,6 +214,7 @@ def test_export_to_an_unwritable_place_is_a_dialog(qtbot, demo_window, tmp_path)
     from app.ui.window import exports
     demo_window.actions_.export_to(tmp_path / "no" / "such" / "dir" / "plots.csv", exports.export_plots_csv,
                                    "plots")
+    qtbot.waitUntil(lambda: bool(demo_window.errors), timeout=30_000)  # the worker's failure, on the GUI thread
     assert "plots.csv: could not export" in demo_window.errors[-1]
 
 

@@ -18,6 +18,7 @@ from app.state.session_file import SUFFIX, read_session_file, session_state, wri
 from app.ui.settings import last_folder, recent_files
 from app.ui.window import exports
 from app.ui.window.workspaces import WORKSPACES
+from app.ui.workers.tasks import TaskRunner
 
 
 
@@ -48,6 +49,7 @@ class WindowActions(QObject):
     def __init__(self, window: ActionHost):
         super().__init__(window)
         self.window = window
+        self.export_tasks = TaskRunner(self)  # files written off the GUI thread
         session, clock, bar = window.session, window.clock, window.menuBar()
         file_menu = bar.addMenu("&File")
         self._add(file_menu, "&Open…", self.choose_file, QKeySequence.StandardKey.Open)
@@ -189,8 +191,21 @@ class WindowActions(QObject):
             self.export_to(path, writer, widget)
 
     def export_to(self, path: str | Path, writer, widget: str) -> None:
-        try:
-            writer(getattr(self.window, widget), path)
-        except OSError as exc:
+        """Export ``widget`` to ``path``; a writer that returns a job (a file to write) has it run in a worker."""
+        def failed(exc: OSError) -> None:
             self.window.show_error(f"{path}: could not export ({exc.strerror or exc})")
+        try:
+            job = writer(getattr(self.window, widget), path)
+        except OSError as exc:
+            failed(exc)
+            return
+        if callable(job):
+            def write(state):
+                try:
+                    return job(state)
+                except OSError as exc:
+                    return exc
+            self.export_tasks.start(write, what=str(path),
+                                    on_done=lambda result: failed(result) if isinstance(result, OSError) else None,
+                                    on_error=self.window.show_error)
 

@@ -1,11 +1,15 @@
-"""Exports: the 3D view as PNG, the visible plots as PNG and as CSV."""
+"""Exports: the 3D view as PNG, the visible plots as PNG and as CSV.
+
+The PNG exports render widgets, so they run on the GUI thread; the CSV export takes
+the visible table there and returns the job that writes it
+(:func:`app.state.exports.write_table_csv`, atomic), which the window runs in a worker.
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
-
+from app.state.exports import write_table_csv
 from app.ui.plots.panel import PlotsPanel
 from app.ui.view3d.view import View3D
 
@@ -26,17 +30,13 @@ def export_plots_png(plots: PlotsPanel, path: str | Path) -> Path:
     return path
 
 
-def export_plots_csv(plots: PlotsPanel, path: str | Path) -> Path:
+def export_plots_csv(plots: PlotsPanel, path: str | Path):
     """The plotted signals inside the visible time range: a ``time_s`` column, then one per curve.
 
-    Angles are in degrees, accelerations in m/s²; gaps are empty fields.
+    Angles are in degrees, accelerations in m/s²; gaps are empty fields.  Takes the table now
+    (GUI thread) and returns the job ``job(state) -> Path`` that writes it, for a worker.
     """
     path = Path(path)
     names, values = plots.visible_table()
-    sensor = plots.session.sensor
-    with open(path, "w", encoding="utf-8", newline="") as handle:
-        handle.write(f"# sensor: {sensor}\n")
-        handle.write(",".join(names) + "\n")
-        for row in values:
-            handle.write(",".join("" if not np.isfinite(v) else f"{v:.6g}" for v in row) + "\n")
-    return path
+    comment = f"sensor: {plots.session.sensor}"
+    return lambda _state: write_table_csv(path, names, values, comment)

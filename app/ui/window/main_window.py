@@ -266,6 +266,7 @@ class MainWindow(QMainWindow):
             return
         self.clock.pause()
         self.files.shutdown()
+        self.actions_.export_tasks.shutdown()  # an export being written is finished, not cut off
         self.workspaces.save()
         save_options(self.settings, self.session)
         self.settings.sync()
