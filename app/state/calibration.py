@@ -5,7 +5,6 @@
 * :func:`propose_places` -- device id -> body place for Xsens units opened beside
   a take (:func:`app.core.device_matching.propose_mapping`), and the ids that
   duplicate another unit;
-* :func:`mapping_key` -- the key a mapping is remembered under (the set of ids);
 * :func:`stillest_window` -- a static pose: the second with the least rate of turn;
 * :func:`calibrate_overlay` -- the calibration view's numbers: the same protocol
   and tables as ``xmodal align`` (:func:`app.core.calibration.align_recordings`).
@@ -33,11 +32,6 @@ def placement_choices(motion) -> list[tuple[PlacementSet, tuple[str, ...]]]:
         return [(builtin_placements("bones"), ())]
     labels = getattr(motion, "labels", ())
     return [(p, p.missing_markers(labels)) for p in builtin_marker_sets()]
-
-
-def mapping_key(device_ids) -> str:
-    """Settings key of the mapping remembered for this set of device ids (order does not matter)."""
-    return "device_places/" + "-".join(sorted(str(d).upper() for d in device_ids))
 
 
 @dataclass(frozen=True)

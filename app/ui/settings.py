@@ -1,6 +1,6 @@
 """What persists between runs (QSettings, INI format in the user's config folder):
-window geometry and dock layout, recent files, view options, last folder, the body places
-of each set of live capture devices."""
+window geometry and dock layout, recent files, view options, last folder.  The body places of
+each set of devices are :mod:`app.state.device_places` (one key for capture and calibration)."""
 
 from __future__ import annotations
 
@@ -63,22 +63,3 @@ def last_folder(settings: QSettings) -> str:
 def set_last_folder(settings: QSettings, path: str | Path) -> None:
     path = Path(path)
     settings.setValue("files/last_folder", str(path if path.is_dir() else path.parent))
-
-
-def _places_key(device_ids) -> str:
-    return "capture/places/" + "-".join(sorted(str(d).upper() for d in device_ids))
-
-
-def saved_places(settings: QSettings, device_ids) -> dict[str, str] | None:
-    """The body places last chosen for exactly this set of device ids, or None (also when malformed)."""
-    raw = settings.value(_places_key(device_ids), "")
-    try:
-        places = json.loads(raw) if isinstance(raw, str) and raw else None
-    except json.JSONDecodeError:
-        return None
-    return places if isinstance(places, dict) else None
-
-
-def save_places(settings: QSettings, device_ids, places: dict[str, str]) -> None:
-    """Remember ``places`` (device id -> body place) for this set of device ids."""
-    settings.setValue(_places_key(device_ids), json.dumps(places))

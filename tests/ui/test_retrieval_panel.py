@@ -295,10 +295,8 @@ def test_real_units_drawn_over_a_take_query_the_library_on_the_places_they_have(
                                                                                wait_opened, shared_data):
     """The Neura walk's MTw units (hip, thighs, shanks, feet: no forearm units) as the query: levelled, ranked
     on hip and shanks only, the classes that come back named, and a hit plays beside the take."""
-    import json
-
     from app.io.xsens_trial import load_device_mapping, read_xsens_trial
-    from app.state.calibration import mapping_key
+    from app.state.device_places import save_places
     root, library = clip_library
     walk = shared_data / "xsens" / "neura_sparse_walk"
     panel = panels["retrieval"]
@@ -310,7 +308,7 @@ def test_real_units_drawn_over_a_take_query_the_library_on_the_places_they_have(
     panel.search()
     assert "open an Xsens recording beside the take first" in panel.errors[-1]
     mapping = load_device_mapping("neura_sparse")  # remembered, as if given once in the places dialog
-    window.settings.setValue(mapping_key(read_xsens_trial(walk).names), json.dumps(mapping))
+    save_places(window.settings, read_xsens_trial(walk).names, mapping)
     window.files.open_measured(walk)
     wait_opened(window, overlay=True)
     _search(qtbot, panel)

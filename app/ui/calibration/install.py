@@ -13,12 +13,11 @@
 
 from __future__ import annotations
 
-import json
-
 from PySide6.QtCore import QObject, Qt
 from PySide6.QtWidgets import QDockWidget, QFileDialog, QMainWindow
 
-from app.state.calibration import mapping_key, placement_choices, propose_places
+from app.state.calibration import placement_choices, propose_places
+from app.state.device_places import load_places, save_places
 from app.state.signals import prepare_overlay
 from app.ui.calibration.panel import CalibrationPanel
 from app.ui.calibration.places_dialog import DevicePlacesDialog
@@ -48,11 +47,7 @@ class PlacesController(QObject):
 
     # -- device places ---------------------------------------------------------------------------
     def remembered(self, device_ids) -> dict | None:
-        text = self.settings.value(mapping_key(device_ids))
-        try:
-            mapping = json.loads(text) if text else None
-        except (TypeError, ValueError):
-            return None
+        mapping = load_places(self.settings, device_ids)
         places = self.session.document.sensor_names if self.session.document else ()
         if not isinstance(mapping, dict) or not set(mapping) <= set(device_ids) \
                 or not set(mapping.values()) <= set(places) or len(set(mapping.values())) != len(mapping):
@@ -87,7 +82,7 @@ class PlacesController(QObject):
         self._ask(PlacesProposal(current, {}, {}), remembered=bool(current))
 
     def _accepted(self, mapping: dict) -> None:
-        self.settings.setValue(mapping_key(self.units[1].names), json.dumps(mapping))
+        save_places(self.settings, self.units[1].names, mapping)
         self._apply(mapping)
 
     def _apply(self, mapping: dict) -> None:

@@ -5,7 +5,7 @@ from __future__ import annotations
 from app.io.device_mapping import duplicates_message
 from app.state.capture import device as dev
 from app.ui.capture.places import PlacesDialog, place_label
-from app.ui.settings import save_places
+from app.state.device_places import save_places
 
 
 class PlacesMixin:

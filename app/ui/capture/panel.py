@@ -41,7 +41,8 @@ from app.ui.capture.places import PlacesDialog
 from app.ui.capture.plots import LivePlots
 from app.ui.capture.preview import LivePreview
 from app.ui.capture.status import CaptureStatus
-from app.ui.settings import app_settings, saved_places
+from app.state.device_places import load_places
+from app.ui.settings import app_settings
 from app.ui.workers.tasks import TaskRunner
 
 
@@ -181,7 +182,7 @@ class CapturePanel(PlacesMixin, QWidget):
     def _on_connected(self, result) -> None:
         self.session, self.demo = result
         ids = self._device_ids()
-        saved = saved_places(self.settings, ids)
+        saved = load_places(self.settings, ids)
         default = self.demo.mapping() if self.demo else dev.bus_order_mapping(self.session.info)
         self.places = saved if valid_mapping(saved, ids) else default
         self._show_info()
