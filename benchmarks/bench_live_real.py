@@ -132,14 +132,14 @@ def run_live(args, libs, walk) -> None:
             session = dev.connect(None, dev.CaptureRequest(replay.port, None, None, replay.device_rate))
             try:
                 places = [replay.mapping()[f"{d:08X}"] for d in session.info.device_ids]
-                recognizer = prepare(None, collection, library.rate, replay.rate, places, RecognitionSettings())
+                recognizer = prepare(collection, library.rate, replay.rate, places, RecognitionSettings())
                 first = replay.start_pass(session.buffer)
                 rankings, ranked_at, compute, done = [], [], [], False
                 wall0, cpu0 = time.monotonic(), time.process_time()
                 while not done:
                     time.sleep(args.poll)
                     t0 = time.monotonic()
-                    new, done = replay_step(None, recognizer, session.buffer, first, replay.n_frames)
+                    new, done = replay_step(recognizer, session.buffer, first, replay.n_frames)
                     t1 = time.monotonic()
                     compute.append((t1 - t0, bool(new)))
                     rankings += new

@@ -174,7 +174,7 @@ def run_gui(args) -> None:
         def open_lib() -> None:
             window.panels["retrieval"].open_library(lib)
     window.show()
-    capture.live_tabs.setCurrentWidget(capture.ranking_view)
+    capture.live_tabs.setCurrentWidget(capture.live_tabs.ranking_view)
     gaps: list[float] = []
     last = [time.perf_counter()]
 
@@ -215,19 +215,19 @@ def run_gui(args) -> None:
     base = measure(args.seconds)
     print(f"  no library (no recognition)     event-loop gap max {base[0]:6.1f} ms, p99 {base[1]:5.1f} ms")
     open_lib()
-    while capture.recognition.recognizer is None:
+    while capture.live_tabs.recognition.recognizer is None:
         spin(0.1)
     if args.scale > 1:  # the library's documents k times (with noise): k times the work per step
-        opened = capture.recognition.retrieval.library
+        opened = capture.live_tabs.recognition.retrieval.library
         opened.collections = {fs: scaled(c, args.scale, np.random.default_rng(args.scale))
                               for fs, c in opened.collections.items()}
-        capture.recognition.rebuild()
-        while capture.recognition.recognizer is None:
+        capture.live_tabs.recognition.rebuild()
+        while capture.live_tabs.recognition.recognizer is None:
             spin(0.1)
-    print(f"  {len(capture.recognition.recognizer.snippets)} snippets, "
-          f"{capture.recognition.recognizer.template_rows} template frames")
+    print(f"  {len(capture.live_tabs.recognition.recognizer.snippets)} snippets, "
+          f"{capture.live_tabs.recognition.recognizer.template_rows} template frames")
     published: list[tuple[float, object]] = []
-    capture.recognition_state.subscribe(
+    capture.live_tabs.state.subscribe(
         lambda event, value: published.append((time.monotonic(), value)) if event == "ranking" and value else None)
     worker = measure(args.seconds)
     print(f"  recognition in its worker       event-loop gap max {worker[0]:6.1f} ms, p99 {worker[1]:5.1f} ms; "
@@ -265,11 +265,11 @@ def run_gui(args) -> None:
     print(f"  newest sample -> ranking published (wall): median {np.median(proc):.0f} ms, p90 "
           f"{np.percentile(proc, 90):.0f} ms, max {proc.max():.0f} ms (n={len(proc)}); {load()}")
     # peer: the same steps on the GUI thread (the recogniser's timer stopped, one of ours calls the step)
-    capture.recognition.timer.stop()
-    recognizer, buffer = capture.recognition.recognizer, capture.session.buffer
+    capture.live_tabs.recognition.timer.stop()
+    recognizer, buffer = capture.live_tabs.recognition.recognizer, capture.session.buffer
     inline = QTimer()
-    inline.setInterval(capture.recognition.timer.interval())  # the same polling as the worker
-    inline.timeout.connect(lambda: capture.recognition_state.publish(rec.recognize_step(None, recognizer, buffer)))
+    inline.setInterval(capture.live_tabs.recognition.timer.interval())  # the same polling as the worker
+    inline.timeout.connect(lambda: capture.live_tabs.state.publish(rec.recognize_step(recognizer, buffer)))
     inline.start()
     gui_thread = measure(args.seconds)
     inline.stop()

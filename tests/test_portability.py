@@ -86,15 +86,15 @@ from pathlib import Path
 from app.io.xsens_trial import read_xsens_trial
 from app.state.capture.device import (CaptureRequest, close_connection, open_connection, start_recording,
                                    stop_recording)
-session, demo = open_connection(None, CaptureRequest("unused"), 5)
+session, demo = open_connection(CaptureRequest("unused"), 5)
 assert demo.port.startswith("xmodalsim://"), demo.port
 try:
-    recorder = start_recording(None, session, Path({str(tmp_path / "take")!r}), demo.mapping())
+    recorder = start_recording(session, Path({str(tmp_path / "take")!r}), demo.mapping())
     while recorder.poll().samples < 100 and not recorder.ended:
         time.sleep(0.02)
-    result = stop_recording(None, recorder)
+    result = stop_recording(recorder)
 finally:
-    close_connection(None, (session, demo))
+    close_connection((session, demo))
 back = read_xsens_trial({str(tmp_path / "take")!r}, demo.mapping())
 print(result.status.samples, result.status.dropped, len(result.exports), back.n_frames, sorted(back.names))
 print(",".join(sorted(m for m in {POSIX_ONLY!r} if m in sys.modules)) or "none")

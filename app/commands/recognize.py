@@ -145,7 +145,7 @@ def _live(args, collection, settings, library_rate: float, replay=None) -> int:
 
     port = replay.port if replay is not None else args.port
     request_rate = replay.device_rate if replay is not None else args.rate
-    session = dev.connect(None, dev.CaptureRequest(port, args.baud, None, request_rate))
+    session = dev.connect(dev.CaptureRequest(port, args.baud, None, request_rate))
     stop = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stop.set())
@@ -159,7 +159,7 @@ def _live(args, collection, settings, library_rate: float, replay=None) -> int:
         # a replay's sample k is at k / (the recording's rate), whatever pace the device plays it at
         rate = replay.rate if replay is not None else session.configuration.sample_rate_hz
         try:
-            recognizer = prepare(None, collection, library_rate, rate, places, settings)
+            recognizer = prepare(collection, library_rate, rate, places, settings)
         except ValueError as exc:
             raise dev.MtxPortError(port, str(exc)) from None
         source = (f"replaying {args.replay} ({replay.duration_s:.1f} s at {args.speed:g}x) through {port}"
@@ -173,9 +173,9 @@ def _live(args, collection, settings, library_rate: float, replay=None) -> int:
         poll = min(POLL_S, args.step / 2)
         while not done and not stop.wait(poll) and time.monotonic() < deadline:
             if replay is not None:
-                rankings, done = replay_step(None, recognizer, session.buffer, first, replay.n_frames)
+                rankings, done = replay_step(recognizer, session.buffer, first, replay.n_frames)
             else:
-                rankings = recognize_step(None, recognizer, session.buffer)
+                rankings = recognize_step(recognizer, session.buffer)
             for ranking in rankings:
                 print(_line(ranking, args.top, library_rate), flush=True)
             if session.ended:

@@ -25,7 +25,7 @@ def test_a_pass_starts_at_the_recordings_first_sample_even_after_the_device_stre
     replay = ReplayDevice(walk, mapping=load_device_mapping(resource("devices", "neura_sparse.toml")), level_s=0,
                           speed=4)
     assert replay.places == ("hip", "left_lower_leg", "right_lower_leg") and replay.device_rate == 400.0
-    session = dev.connect(None, dev.CaptureRequest(replay.port, None, None, replay.device_rate))
+    session = dev.connect(dev.CaptureRequest(replay.port, None, None, replay.device_rate))
     try:
         assert [replay.mapping()[f"{d:08X}"] for d in session.info.device_ids] == list(replay.places)
         time.sleep(0.3)  # the device has streamed a hundred samples or so of the recording by now
@@ -73,13 +73,13 @@ def test_a_late_poll_feeds_the_whole_pass_and_loses_no_step(shared_data):
     direct = LiveRecognizer(collection, 30.0, replay.rate, replay.places)
     signals = recording_signals(folder)
     expected = direct.feed(np.arange(signals.n_frames), signals.acc, signals.quat)
-    session = dev.connect(None, dev.CaptureRequest(replay.port, None, None, replay.device_rate))
+    session = dev.connect(dev.CaptureRequest(replay.port, None, None, replay.device_rate))
     try:
         recognizer = LiveRecognizer(collection, 30.0, replay.rate, replay.places)
         first = replay.start_pass(session.buffer)
         while session.buffer.snapshot(last=1).counter[-1] < first + replay.n_frames + 20:
             time.sleep(0.05)
-        rankings, done = replay_step(None, recognizer, session.buffer, first, replay.n_frames)
+        rankings, done = replay_step(recognizer, session.buffer, first, replay.n_frames)
     finally:
         session.close()
         replay.stop()

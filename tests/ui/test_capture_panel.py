@@ -32,35 +32,35 @@ def _connect(qtbot, panel, kind: str = "auto"):
     panel.form.kind_box.setCurrentText(kind)
     panel.connect_button.click()
     qtbot.waitUntil(lambda: panel.state in ("connected", "idle") and panel.state != "connecting", timeout=30_000)
-    assert panel.state == "connected", panel.message.text()
+    assert panel.state == "connected", panel.status_box.message.text()
 
 
 def test_demo_device_connects_and_shows_ids_codes_and_firmware(qtbot, capture):
     assert capture.form.port_box.itemText(0) == DEMO_PORT  # always offered, hardware or not
     _connect(qtbot, capture)
-    text = capture.info_text.toPlainText()
+    text = capture.status_box.info_text.toPlainText()
     assert "Xbus Master 00100B40 with 5 MTx" in text
     assert text.count("MTx-49A53G25") == 5 and "firmware 2.5.1" in text
     assert not capture.form.port_box.isEnabled()  # what is shown is what is recorded
     assert "00300A10 MTx-49A53G25 firmware 2.5.1  → hip" in text  # the body place of each unit
     capture.disconnect_device()
     qtbot.waitUntil(lambda: capture.state == "idle", timeout=10_000)
-    assert capture.demo is None and capture.session is None and capture.figure is None
+    assert capture.demo is None and capture.session is None and capture.preview.figure is None
 
 
 def test_record_shows_live_triads_plots_counters_then_opens_the_take(qtbot, capture, window, wait_opened, demo):
     _connect(qtbot, capture)
     capture.record()
     qtbot.waitUntil(lambda: capture.state == "recording", timeout=20_000)
-    assert Path(capture.file_label.text().split("writing ")[1]).exists()  # the raw log is written as it records
-    qtbot.waitUntil(lambda: capture.last_status is not None and capture.last_status.samples > 150,
+    assert Path(capture.status_box.file_label.text().split("writing ")[1]).exists()  # the raw log is written as it records
+    qtbot.waitUntil(lambda: capture.preview.last_status is not None and capture.preview.last_status.samples > 150,
                     timeout=20_000)
     updates = capture.plots.updates
     qtbot.waitUntil(lambda: capture.plots.updates >= updates + 10, timeout=5_000)
     assert capture.plots.curve_points() > 50
-    assert "samples" in capture.counters.text() and "checksum errors 0" in capture.counters.text()
+    assert "samples" in capture.status_box.counters.text() and "checksum errors 0" in capture.status_box.counters.text()
     # the five triads on the reference pose turn with the sensors (rotated away from the identity)
-    figure = capture.figure
+    figure = capture.preview.figure
     assert figure is not None and figure.updates > 0
     axes = figure.triads.points.reshape(5, 4, 3)[:, 1:] - figure.origins[:, None]
     assert np.allclose(np.linalg.norm(axes, axis=2), 0.15, atol=1e-6)
@@ -75,8 +75,8 @@ def test_record_shows_live_triads_plots_counters_then_opens_the_take(qtbot, capt
     assert window.session.document.path == capture.last_recording
     assert set(window.session.document.sensor_names) == set(PAPER_SENSORS)
     # back to the preview: the live figure keeps the view; a file opened meanwhile waits hidden
-    updates = capture.figure.updates
-    qtbot.waitUntil(lambda: capture.figure.updates >= updates + 5, timeout=5_000)
+    updates = capture.preview.figure.updates
+    qtbot.waitUntil(lambda: capture.preview.figure.updates >= updates + 5, timeout=5_000)
     window.files.open(demo.c3d)
     qtbot.waitUntil(lambda: window.session.document.path == Path(demo.c3d) and not window.files.loader.busy,
                     timeout=60_000)
@@ -86,7 +86,7 @@ def test_record_shows_live_triads_plots_counters_then_opens_the_take(qtbot, capt
     assert not any(renderer.HasViewProp(actor) for actor in scene.actors.values())
     capture.disconnect_device()
     qtbot.waitUntil(lambda: capture.state == "idle", timeout=10_000)
-    assert capture.figure is None and capture.demo is None
+    assert capture.preview.figure is None and capture.demo is None
     assert scene.shown and all(renderer.HasViewProp(scene.actors[k]) for k in ("markers", "bones"))  # back
     assert scene.actors["markers"].GetVisibility() and scene.actors["bones"].GetVisibility()
     assert "live" not in window.view3d.layers
@@ -94,13 +94,13 @@ def test_record_shows_live_triads_plots_counters_then_opens_the_take(qtbot, capt
 
 def test_a_vanished_port_shows_a_message_and_keeps_the_recording(qtbot, capture, window, wait_opened):
     _connect(qtbot, capture, kind="single MTx")
-    assert "MTx 00300A10" in capture.info_text.toPlainText()
+    assert "MTx 00300A10" in capture.status_box.info_text.toPlainText()
     capture.record()
-    qtbot.waitUntil(lambda: capture.last_status is not None and capture.last_status.samples > 100,
+    qtbot.waitUntil(lambda: capture.preview.last_status is not None and capture.preview.last_status.samples > 100,
                     timeout=20_000)
     capture.demo.unplug()  # the cable is pulled
     qtbot.waitUntil(lambda: capture.state == "idle", timeout=30_000)
-    assert "was lost" in capture.message.text() and "kept" in capture.message.text()
+    assert "was lost" in capture.status_box.message.text() and "kept" in capture.status_box.message.text()
     assert capture.last_result.status.samples > 100 and len(capture.last_result.exports) == 1
     wait_opened(window)
     assert window.session.document.n_frames >= 100
@@ -108,13 +108,13 @@ def test_a_vanished_port_shows_a_message_and_keeps_the_recording(qtbot, capture,
 
 def test_the_preview_shows_the_sensors_after_connect_and_writes_nothing(qtbot, capture):
     _connect(qtbot, capture)
-    qtbot.waitUntil(lambda: capture.plots.curve_points() > 50 and capture.figure is not None
-                    and capture.figure.updates > 5, timeout=20_000)
-    assert capture.state == "connected" and capture.recorder is None and capture.last_status is None
-    text = capture.counters.text()
+    qtbot.waitUntil(lambda: capture.plots.curve_points() > 50 and capture.preview.figure is not None
+                    and capture.preview.figure.updates > 5, timeout=20_000)
+    assert capture.state == "connected" and capture.recorder is None and capture.preview.last_status is None
+    text = capture.status_box.counters.text()
     assert text.startswith("preview, not recorded; since Connect") and "checksum errors 0" in text
     assert capture.preview.preview_status.samples > 50 and capture.preview.preview_status.dropped == 0
-    axes = capture.figure.triads.points.reshape(5, 4, 3)[:, 1:] - capture.figure.origins[:, None]
+    axes = capture.preview.figure.triads.points.reshape(5, 4, 3)[:, 1:] - capture.preview.figure.origins[:, None]
     assert not np.allclose(axes, np.eye(3) * 0.15)  # the triads turn with the sensors
     assert capture.session.buffer.drain().n_samples == 0  # nothing is collected for a recording
     assert not capture.form.out_root.exists()  # and nothing is written
@@ -130,8 +130,8 @@ def test_record_after_the_preview_starts_at_the_press_and_stop_returns_to_the_pr
     before = int(session.buffer.snapshot(last=1).counter[-1])
     pressed = time.monotonic()
     capture.record_button.click()
-    qtbot.waitUntil(lambda: capture.last_status is not None and capture.last_status.samples > 100, timeout=20_000)
-    assert capture.counters.text().startswith("● recording, this take")
+    qtbot.waitUntil(lambda: capture.preview.last_status is not None and capture.preview.last_status.samples > 100, timeout=20_000)
+    assert capture.status_box.counters.text().startswith("● recording, this take")
     capture.stop_button.click()
     qtbot.waitUntil(lambda: capture.state == "connected" and capture.last_result is not None, timeout=30_000)
     first_counter, first_received = capture.recorder.first_sample
@@ -143,7 +143,7 @@ def test_record_after_the_preview_starts_at_the_press_and_stop_returns_to_the_pr
     assert capture.session is session and session.buffer.stats.dropped == 0  # no reconnect, no gap
     updates = capture.plots.updates
     qtbot.waitUntil(lambda: capture.plots.updates >= updates + 5, timeout=5_000)
-    assert capture.counters.text().startswith("preview, not recorded")
+    assert capture.status_box.counters.text().startswith("preview, not recorded")
     wait_opened(window)
 
 
@@ -154,14 +154,14 @@ def test_a_vanished_port_during_the_preview_is_a_message_naming_it(qtbot, captur
     port = capture.session.port_name
     capture.demo.unplug()
     qtbot.waitUntil(lambda: capture.state == "idle", timeout=30_000)
-    text = capture.message.text()
+    text = capture.status_box.message.text()
     assert port in text and "was lost" in text and "nothing was being recorded" in text
-    assert capture.figure is None and capture.session is None and not capture.form.out_root.exists()
+    assert capture.preview.figure is None and capture.session is None and not capture.form.out_root.exists()
 
 
 def _places_dialog(capture):
     capture.places_button.click()
-    dialog = capture.places_dialog
+    dialog = capture.body_places.dialog
     assert dialog is not None and dialog.isVisible()
     return dialog
 
@@ -185,30 +185,30 @@ def test_body_places_save_load_round_trip_and_are_remembered(qtbot, capture, tmp
     dialog.set_mapping(dict(zip(ids, PAPER_SENSORS)))
     assert dialog.load_file(tmp_path / "places.toml") and dialog.mapping() == swapped
     dialog.buttons.button(QDialogButtonBox.StandardButton.Ok).click()
-    assert not dialog.isVisible() and capture.places == swapped
+    assert not dialog.isVisible() and capture.body_places.places == swapped
     assert capture.plots.sensor_box.itemText(0) == "left lower arm"
-    assert capture.figure.names[:2] == ("left_lower_arm", "hip")
-    assert f"{ids[0]} MTx-49A53G25 firmware 2.5.1  → left lower arm" in capture.info_text.toPlainText()
+    assert capture.preview.figure.names[:2] == ("left_lower_arm", "hip")
+    assert f"{ids[0]} MTx-49A53G25 firmware 2.5.1  → left lower arm" in capture.status_box.info_text.toPlainText()
     capture.disconnect_device()
     qtbot.waitUntil(lambda: capture.state == "idle", timeout=10_000)
     _connect(qtbot, capture)  # the same devices again: their places are remembered
-    assert capture.places == swapped
+    assert capture.body_places.places == swapped
 
 
 def test_a_place_given_twice_is_refused_with_a_message(qtbot, capture, tmp_path):
     _connect(qtbot, capture)
-    before = dict(capture.places)
+    before = dict(capture.body_places.places)
     dialog = _places_dialog(capture)
     ids = dialog.device_ids
     _choose(dialog, 1, "hip")
     assert f"hip is given to {ids[0]} and {ids[1]}" in dialog.message.text()
     assert not dialog.buttons.button(QDialogButtonBox.StandardButton.Ok).isEnabled()
     dialog.accept()
-    assert dialog.isVisible() and capture.places == before
+    assert dialog.isVisible() and capture.body_places.places == before
     assert not dialog.save_file(tmp_path / "twice.toml") and not (tmp_path / "twice.toml").exists()
     dialog.reject()
-    assert not capture.set_places({ids[0]: "hip", ids[1]: "hip"})
-    assert "hip is given to" in capture.message.text() and capture.places == before
+    assert not capture.body_places.set_places({ids[0]: "hip", ids[1]: "hip"})
+    assert "hip is given to" in capture.status_box.message.text() and capture.body_places.places == before
 
 
 def test_a_broken_or_foreign_mapping_file_is_a_message_naming_it(qtbot, capture, tmp_path):
@@ -235,10 +235,10 @@ def test_the_recording_is_written_with_the_chosen_body_places(qtbot, capture):
     _connect(qtbot, capture)
     ids = [f"{d:08X}" for d in capture.session.info.device_ids]
     places = dict(zip(ids, reversed(PAPER_SENSORS)))
-    assert capture.set_places(places)
-    assert capture.figure.names == tuple(reversed(PAPER_SENSORS))  # the triads moved to their places
+    assert capture.body_places.set_places(places)
+    assert capture.preview.figure.names == tuple(reversed(PAPER_SENSORS))  # the triads moved to their places
     capture.record()
-    qtbot.waitUntil(lambda: capture.last_status is not None and capture.last_status.samples > 50, timeout=20_000)
+    qtbot.waitUntil(lambda: capture.preview.last_status is not None and capture.preview.last_status.samples > 50, timeout=20_000)
     assert not capture.places_button.isEnabled()  # fixed while recording
     capture.stop()
     qtbot.waitUntil(lambda: capture.state == "connected" and capture.last_result is not None, timeout=30_000)
@@ -251,13 +251,13 @@ def test_the_recording_is_written_with_the_chosen_body_places(qtbot, capture):
 def test_a_wrong_port_is_a_message_naming_it(qtbot, capture, tmp_path):
     capture.form.port_box.setCurrentText(str(tmp_path / "ttyNOPE"))
     capture.connect_button.click()
-    qtbot.waitUntil(lambda: capture.state == "idle" and capture.message.text() != "", timeout=10_000)
-    assert "ttyNOPE" in capture.message.text() and "no such serial port" in capture.message.text()
+    qtbot.waitUntil(lambda: capture.state == "idle" and capture.status_box.message.text() != "", timeout=10_000)
+    assert "ttyNOPE" in capture.status_box.message.text() and "no such serial port" in capture.status_box.message.text()
 
 
 def _record_a_take(qtbot, capture, samples: int = 120):
     capture.record()
-    qtbot.waitUntil(lambda: capture.last_status is not None and capture.last_status.samples > samples,
+    qtbot.waitUntil(lambda: capture.preview.last_status is not None and capture.preview.last_status.samples > samples,
                     timeout=20_000)
     capture.stop()
     qtbot.waitUntil(lambda: capture.state == "connected" and capture.last_result is not None, timeout=30_000)
@@ -278,8 +278,8 @@ def test_the_capture_dock_keeps_its_width_and_its_file_list_scrolls(qtbot, captu
     qtbot.wait(50)
     widths.append(dock.width())
     assert len(set(widths)) == 1, widths
-    assert capture.file_label.text().count("\n") >= 3  # the written files are listed ...
-    assert capture.files_view.height() <= capture.files_view.maximumHeight()  # ... in a scrolling box
+    assert capture.status_box.file_label.text().count("\n") >= 3  # the written files are listed ...
+    assert capture.status_box.files_view.height() <= capture.status_box.files_view.maximumHeight()  # ... in a scrolling box
 
 
 def test_a_finished_take_opens_as_its_own_document_and_the_plots_follow_the_preview(qtbot, capture, window, demo,

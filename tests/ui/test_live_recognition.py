@@ -9,7 +9,7 @@ import pytest
 
 from app.io.mtx.signals import class_signals
 from app.state.capture.device import DEMO_PORT
-from app.state.capture.recognition import NO_LIBRARY
+from app.state.capture.live_tabs.recognition import NO_LIBRARY
 
 pytestmark = pytest.mark.gui
 CLASSES = ("rotate_arms", "walk", "jumping_jack", "squat", "punch", "kick")  # those of class_clip_library
@@ -34,7 +34,7 @@ def _wait_for_top(qtbot, state, motion_class: str, after_counter: int, timeout: 
 
 def test_the_top_class_follows_the_performed_class_within_a_second(qtbot, window, class_library):
     capture, retrieval = window.panels["capture"], window.panels["retrieval"]
-    view = capture.ranking_view
+    view = capture.live_tabs.ranking_view
     assert view.status.text() == NO_LIBRARY and view.classes.rowCount() == 0  # says what to do
     with qtbot.waitSignal(retrieval.libraryChanged, timeout=120_000):
         retrieval.open_library(class_library)
@@ -42,10 +42,10 @@ def test_the_top_class_follows_the_performed_class_within_a_second(qtbot, window
     capture.form.port_box.setCurrentText(DEMO_PORT)
     capture.connect_button.click()
     qtbot.waitUntil(lambda: capture.state == "connected", timeout=30_000)
-    qtbot.waitUntil(lambda: capture.recognition.recognizer is not None, timeout=120_000)
+    qtbot.waitUntil(lambda: capture.live_tabs.recognition.recognizer is not None, timeout=120_000)
     rate = capture.session.configuration.sample_rate_hz
     device = capture.demo.device
-    state = capture.recognition_state
+    state = capture.live_tabs.state
     capture.demo.perform("squat")
     qtbot.waitUntil(lambda: device.switched_at is not None, timeout=10_000)
     first = device.switched_at
@@ -64,7 +64,7 @@ def test_the_top_class_follows_the_performed_class_within_a_second(qtbot, window
     arrived = block.received[block.counter == switched]
     latency_wall_s = seen - float(arrived[0]) if len(arrived) else float("nan")  # includes the test's polling
     print(f"\nswitch -> top class: {latency_stream_s:.2f} s of stream; seen by the test {latency_wall_s:.2f} s "
-          f"after the first sample of the new movement arrived; {capture.recognition.steps} steps published")
+          f"after the first sample of the new movement arrived; {capture.live_tabs.recognition.steps} steps published")
     assert latency_stream_s <= 1.0, f"the top class changed {latency_stream_s:.2f} s after the switch"
     qtbot.waitUntil(lambda: view.top_class == state.ranking.top, timeout=5_000)  # the view shows the newest
     capture.disconnect_device()

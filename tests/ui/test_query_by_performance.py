@@ -37,7 +37,7 @@ def test_record_on_the_simulator_then_ranked_matches_and_paired_playback(qtbot, 
     capture.connect_button.click()
     qtbot.waitUntil(lambda: capture.state == "connected", timeout=30_000)
     capture.record_button.click()
-    qtbot.waitUntil(lambda: capture.last_status is not None and capture.last_status.samples >= 250,
+    qtbot.waitUntil(lambda: capture.preview.last_status is not None and capture.preview.last_status.samples >= 250,
                     timeout=30_000)
     # pressing stop: the take is written, opened, and becomes the query of a search by itself
     with qtbot.waitSignal(retrieval.rankingChanged, timeout=60_000):

@@ -2,7 +2,9 @@
 
 Every function here runs in a :class:`~app.ui.workers.tasks.TaskRunner` worker (they
 block on the serial port for up to a few seconds: the baud-rate search, the
-Configuration round trips, writing the exports) and returns plain objects.
+Configuration round trips, writing the exports) and returns plain objects.  None of them
+reports progress or can be cancelled half-way, so none takes the worker's task state: the
+panel runs them as ``runner.start(lambda _task: connect(request), ...)``.
 
 * :func:`connect` opens an :class:`~app.io.mtx.session.MtxSession`, reads the
   device ids, product codes and firmware, sets the chosen outputs and rate (in
@@ -65,7 +67,7 @@ class CaptureRequest:
 PLACES_FILE = "body_places.toml"
 
 
-def connect(state, request: CaptureRequest) -> MtxSession:
+def connect(request: CaptureRequest) -> MtxSession:
     """Open the port, read what the device is, configure it and start the preview (worker thread).
 
     Raises
@@ -88,21 +90,21 @@ def connect(state, request: CaptureRequest) -> MtxSession:
     return session
 
 
-def open_connection(state, request: CaptureRequest, demo_sensors: int | None):
+def open_connection(request: CaptureRequest, demo_sensors: int | None):
     """Worker: start the demo device if asked, then :func:`connect`; returns (session, demo or None)."""
     demo = DemoDevice(demo_sensors) if demo_sensors else None
     try:
         if demo is not None:
             request = CaptureRequest(demo.port, request.baudrate, request.expect_master, request.rate,
                                      request.output_mode)
-        return connect(state, request), demo
+        return connect(request), demo
     except BaseException:
         if demo is not None:
             demo.stop()
         raise
 
 
-def close_connection(state, connection) -> None:
+def close_connection(connection) -> None:
     """Worker: GoToConfig, close the port, stop the demo device (``connection`` = (session, demo))."""
     session, demo = connection
     try:
@@ -113,16 +115,12 @@ def close_connection(state, connection) -> None:
             demo.stop()
 
 
-def release_connection(connection) -> None:
-    close_connection(None, connection)
-
-
 def bus_order_mapping(info: DeviceInfo) -> dict[str, str]:
     """Device id -> body place by bus order (BID 1 = hip, ...), the paper's wiring of five MTx."""
     return {device_id_text(did): PAPER_SENSORS[k] for k, did in enumerate(info.device_ids) if k < len(PAPER_SENSORS)}
 
 
-def start_recording(state, session: MtxSession, out: Path, mapping: dict[str, str]) -> Recorder:
+def start_recording(session: MtxSession, out: Path, mapping: dict[str, str]) -> Recorder:
     """Write the mapping into the take folder, open its raw log and record from the next frame on.
     An existing take is never touched: the recorder picks the next free folder name
     (``recorder.out``, ``recorder.renamed``)."""
@@ -132,7 +130,7 @@ def start_recording(state, session: MtxSession, out: Path, mapping: dict[str, st
     return recorder
 
 
-def stop_recording(state, recorder: Recorder) -> RecordResult:
+def stop_recording(recorder: Recorder) -> RecordResult:
     """Detach from the stream, close the log, write the MT Manager exports (everything received is kept)."""
     return recorder.stop()
 

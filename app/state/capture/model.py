@@ -11,20 +11,24 @@ and anything else subscribe to it.  Qt-free: see :mod:`app.state.observable`.
 ``take``         the folder being recorded into (str), or None when the take ended
 ``finished``     a :class:`TakeFinished` after a take was written
 ``lost``         the reason (str) the device was lost
+``live``         a :class:`~app.state.capture.live_feed.LiveSnapshot` of the stream, once per preview tick
 ===============  ==============================================================
 
-:meth:`CaptureState.live_window` is how a listener reads the newest samples of
-the stream (thread-safe, removes nothing), e.g. at its own 30 Hz.
+The states and their transitions are :mod:`app.state.capture.machine`:
+:meth:`CaptureState.set_state` refuses any other.  :meth:`CaptureState.sample_live`
+is the one sampler of the live stream (:mod:`app.state.capture.live_feed`): the
+tick that calls it publishes the snapshot every live view draws.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-from app.state.capture.live_signals import LiveSignals, live_signals
+from app.state.capture.live_feed import LIVE_WINDOW_S, LiveSnapshot, take_snapshot
+from app.state.capture.machine import STATES, check_transition
 from app.state.observable import Observable
 
-STATES = ("idle", "connecting", "connected", "starting", "recording", "stopping", "disconnecting")
+__all__ = ["STATES", "CaptureState", "TakeFinished"]
 
 
 @dataclass(frozen=True)
@@ -45,10 +49,11 @@ class CaptureState(Observable):
         self.sensors: tuple[str, ...] = ()
         self.take: str | None = None
         self.last_take: TakeFinished | None = None
+        self.live: LiveSnapshot | None = None  # the last published snapshot of the stream
 
     def set_state(self, state: str) -> None:
-        if state not in STATES:
-            raise ValueError(f"unknown capture state {state!r}")
+        """Go to ``state``; :class:`ValueError` for a transition :mod:`~app.state.capture.machine` forbids."""
+        check_transition(self.state, state)
         if state != self.state:
             self.state = state
             self.notify("state", state)
@@ -56,6 +61,7 @@ class CaptureState(Observable):
     def set_connection(self, connection, sensors=()) -> None:
         self.connection = connection
         self.sensors = tuple(sensors) if connection is not None else ()
+        self.live = None
         self.notify("connection", connection)
         self.notify("sensors", self.sensors)
 
@@ -82,11 +88,13 @@ class CaptureState(Observable):
         """A device is connected and measuring (the live preview runs)."""
         return self.connection is not None and self.state not in ("idle", "connecting", "disconnecting")
 
-    def live_window(self, seconds: float) -> LiveSignals | None:
-        """The newest ``seconds`` of the stream as plotted signals, or None when nothing is streaming."""
-        connection = self.connection
-        if connection is None or getattr(connection, "buffer", None) is None:
-            return None
-        rate = connection.configuration.sample_rate_hz
-        block = connection.buffer.snapshot(last=int(seconds * rate) + 1)
-        return live_signals(block, rate) if block.n_samples else None
+    def sample_live(self, seconds: float = LIVE_WINDOW_S) -> LiveSnapshot | None:
+        """Take one snapshot of the stream and publish it as ``live`` (the one sampler: call once per tick).
+
+        Returns the snapshot, or None (nothing published) when nothing streams or no sample arrived yet.
+        """
+        snapshot = take_snapshot(self.connection, seconds) if self.connection is not None else None
+        if snapshot is not None:
+            self.live = snapshot
+            self.notify("live", snapshot)
+        return snapshot

@@ -73,7 +73,7 @@ def choose_feature_set(available, preferred: str | None = None) -> str | None:
     return next((fs for fs in FEATURE_PREFERENCE if fs in available), None)
 
 
-def prepare(state, collection, library_rate: float, device_rate: float, sensors,
+def prepare(collection, library_rate: float, device_rate: float, sensors,
             settings: RecognitionSettings) -> LiveRecognizer:
     """Worker: a :class:`LiveRecognizer` for a library's feature collection and the connected device."""
     import numpy as np
@@ -86,7 +86,7 @@ def prepare(state, collection, library_rate: float, device_rate: float, sensors,
     return recognizer
 
 
-def recognize_step(state, recognizer: LiveRecognizer, buffer) -> list[LiveRanking]:
+def recognize_step(recognizer: LiveRecognizer, buffer) -> list[LiveRanking]:
     """Worker: feed the samples of ``buffer`` (a :class:`~app.io.mtx.buffer.SampleBuffer`) not fed yet.
 
     Reads the buffer's newest ``window`` seconds (a few hundred samples, a

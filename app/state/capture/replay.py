@@ -116,7 +116,7 @@ class ReplayDevice:
         self.simulator.stop()
 
 
-def replay_step(state, recognizer, buffer, first: int, n_frames: int):
+def replay_step(recognizer, buffer, first: int, n_frames: int):
     """Worker: :func:`~app.state.capture.recognition.recognize_step` for one pass of a replay.
 
     Feeds every sample of ``buffer`` not fed yet whose counter lies in ``first`` .. ``first + n_frames - 1``

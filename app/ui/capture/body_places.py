@@ -1,53 +1,98 @@
-"""The body places part of the capture panel: which connected unit sits where, shown, edited, remembered."""
+"""The body places of the connected units: which one sits where, shown, edited, remembered.
+
+:class:`BodyPlaces` is a part of the capture panel with its collaborators
+named: the settings the places are remembered in
+(:mod:`app.state.device_places`), the :class:`~app.state.capture.model.CaptureState`
+it publishes the sensors' names to (the live preview and the window's plots
+follow its ``sensors`` event) and the status box it writes the device text and
+problems into.  At Connect the places come from what was last chosen for the
+same devices, else the given default (the demo device's wiring or the bus
+order); "Body places…" edits them (:class:`~app.ui.capture.places.PlacesDialog`).
+"""
 
 from __future__ import annotations
 
-from app.io.device_mapping import duplicates_message
-from app.state.capture import device as dev
+from PySide6.QtWidgets import QWidget
+
+from app.io.device_mapping import duplicates_message, valid_mapping
+from app.io.mtx.session import device_id_text
+from app.state.capture.machine import allows
+from app.state.capture.model import CaptureState
+from app.state.device_places import load_places, save_places
 from app.ui.capture.places import PlacesDialog, place_label
-from app.state.device_places import save_places
+from app.ui.capture.status import CaptureStatus
 
 
-class PlacesMixin:
-    """Mixin of :class:`~app.ui.capture.panel.CapturePanel` (its ``session``, ``places``, ``state``, ``form``,
-    ``info_text``, ``message``, ``preview``, ``model`` and ``settings``)."""
+class BodyPlaces:
+    """Device id -> body place of the connected units.
 
-    def _device_ids(self) -> list[str]:
-        return [dev.device_id_text(d) for d in self.session.info.device_ids]
+    Parameters
+    ----------
+    settings : QSettings
+        Where the places of each set of devices are remembered.
+    model : CaptureState
+        Gets the sensors' names (body places, or device ids without one) in bus order.
+    status : CaptureStatus
+        Its ``info_text`` shows the devices and their places; its ``message`` the problems.
+    dialog_parent : QWidget
+        The "Body places…" dialog's parent (window-modal to it).
+    """
 
-    def _names(self) -> list[str]:
-        return [self.places.get(did, did) for did in self._device_ids()]
+    def __init__(self, settings, model: CaptureState, status: CaptureStatus, dialog_parent: QWidget):
+        self.settings, self.model, self.status, self.dialog_parent = settings, model, status, dialog_parent
+        self.info = None  # the connected device's DeviceInfo
+        self.places: dict[str, str] = {}
+        self.dialog: PlacesDialog | None = None
+
+    def device_ids(self) -> list[str]:
+        return [device_id_text(d) for d in self.info.device_ids] if self.info is not None else []
+
+    def names(self) -> list[str]:
+        """The units' names in bus order: their places, or their device ids."""
+        return [self.places.get(did, did) for did in self.device_ids()]
+
+    def connected(self, info, default: dict[str, str]) -> None:
+        """A device ``info`` is connected: its remembered places, else ``default``; shown in the device text."""
+        self.info = info
+        ids = self.device_ids()
+        saved = load_places(self.settings, ids)
+        self.places = saved if valid_mapping(saved, ids) else dict(default)
+        self._show_info()
+
+    def disconnected(self) -> None:
+        if self.dialog is not None:
+            self.dialog.reject()
+        self.info = None
 
     def _show_info(self) -> None:
-        lines = self.session.info.lines()
-        for k, did in enumerate(self._device_ids(), 1):
+        lines = self.info.lines()
+        for k, did in enumerate(self.device_ids(), 1):
             lines[k] += f"  → {place_label(self.places.get(did, '(no place)'))}"
-        self.info_text.setPlainText("\n".join(lines))
+        self.status.info_text.setPlainText("\n".join(lines))
 
-    def edit_places(self) -> None:
-        """Open the "Body places…" dialog (window-modal, the preview goes on)."""
-        if self.state != "connected":
+    def edit(self, folder) -> None:
+        """Open the "Body places…" dialog (window-modal, the preview goes on); ``folder`` for its files."""
+        if not allows(self.model.state, "edit_places"):
             return
-        dialog = PlacesDialog(self._device_ids(), self.session.info.product_codes, self.places,
-                              self.form.out_root, self)
+        dialog = PlacesDialog(self.device_ids(), self.info.product_codes, self.places, folder, self.dialog_parent)
         dialog.accepted.connect(lambda: self.set_places(dialog.mapping()))
-        dialog.finished.connect(lambda _r: (setattr(self, "places_dialog", None), dialog.deleteLater()))
-        self.places_dialog = dialog
+        dialog.finished.connect(lambda _r: (setattr(self, "dialog", None), dialog.deleteLater()))
+        self.dialog = dialog
         dialog.open()
 
     def set_places(self, places: dict[str, str]) -> bool:
         """Use ``places`` (device id -> place) for the preview and the next recordings; remembered for these
         devices.  A place given twice is refused with a message."""
-        if self.state != "connected":
-            self.message.setText("the body places can change only while connected and not recording")
+        if not allows(self.model.state, "edit_places"):
+            self.status.message.setText("the body places can change only while connected and not recording")
             return False
         problem = duplicates_message(places)
         if problem:
-            self.message.setText(problem)
+            self.status.message.setText(problem)
             return False
-        self.places = {did: places[did] for did in self._device_ids() if places.get(did)}
-        save_places(self.settings, self._device_ids(), self.places)
+        ids = self.device_ids()
+        self.places = {did: places[did] for did in ids if places.get(did)}
+        save_places(self.settings, ids, self.places)
         self._show_info()
-        self.model.set_sensors(self._names())
-        self.preview.set_names(self._names())
+        self.model.set_sensors(self.names())
         return True

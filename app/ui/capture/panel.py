@@ -1,7 +1,11 @@
 """The live capture panel: connect to an MTx / Xbus Master (or the demo device), watch, record, stop.
 
-States: idle → connecting → connected (live preview) → starting → recording →
-stopping → connected …; Disconnect: connected → disconnecting → idle.
+The states, their transitions and what each button may do are the Qt-free
+:mod:`app.state.capture.machine`, kept in the window's
+:class:`~app.state.capture.model.CaptureState`: the panel renders
+:func:`~app.state.capture.machine.controls` of the model's state whenever it
+changes and forwards the user's intents (Connect, Record, Stop, Disconnect,
+Body places…) only where :func:`~app.state.capture.machine.allows` them.
 Connect opens the port, configures the device and puts it into Measurement
 state at once, so the sensors move in the plots and on the reference pose
 (:class:`~app.ui.capture.preview.LivePreview`, 30 Hz whatever the device rate)
@@ -11,14 +15,13 @@ boundary (no reconnect, no gap in the preview); its raw ``.xbus`` log and its
 MT Manager exports reach the disk as the samples arrive; Stop detaches it,
 closes its files and goes back to the preview; the take folder opens as its own
 document (or, with "Record against the open file", over the open mocap file).
-The panel's state (connection, sensors, take) is mirrored in a Qt-free
-:class:`~app.state.capture.model.CaptureState` that other panels subscribe to.
+The connection, sensors and take are in the same model, which other panels subscribe to.
 Everything that blocks on the port or the disk runs in the panel's
 :class:`~app.ui.workers.tasks.TaskRunner`.  A port that vanishes ends the connection
 with a message naming it, and a recording still writes everything received.
-Body places (device id → place) come from what was last chosen for the same
-devices, else the demo device's mapping or the bus order, and are edited in
-"Body places…" (:class:`~app.ui.capture.places.PlacesDialog`).  The device
+Body places (device id → place) are :class:`~app.ui.capture.body_places.BodyPlaces`:
+what was last chosen for the same devices, else the demo device's mapping or the
+bus order, edited in "Body places…".  The device
 text, counters, the take's files and the message line are
 :class:`~app.ui.capture.status.CaptureStatus`.
 """
@@ -30,18 +33,16 @@ from pathlib import Path
 from PySide6.QtCore import Signal
 from PySide6.QtWidgets import QCheckBox, QHBoxLayout, QPushButton, QVBoxLayout, QWidget
 
-from app.io.device_mapping import valid_mapping
 from app.state.capture import device as dev
+from app.state.capture.machine import allows, controls
 from app.state.capture.model import CaptureState, TakeFinished
 from app.state.retrieval.model import RetrievalState
-from app.ui.capture.body_places import PlacesMixin
+from app.ui.capture.body_places import BodyPlaces
 from app.ui.capture.form import CaptureForm
 from app.ui.capture.live_ranking import LiveTabs
-from app.ui.capture.places import PlacesDialog
 from app.ui.capture.plots import LivePlots
 from app.ui.capture.preview import LivePreview
 from app.ui.capture.status import CaptureStatus
-from app.state.device_places import load_places
 from app.ui.settings import app_settings
 from app.ui.workers.tasks import TaskRunner
 
@@ -50,8 +51,8 @@ PANEL_WIDTH_PX = 400  # the dock keeps this width in every state (its content ne
 LIVE_MIN_HEIGHT_PX = 280  # plots or ranking: the scroll area scrolls rather than squeezing them
 
 
-class CapturePanel(PlacesMixin, QWidget):
-    """Live capture; ``recordingFinished(folder)`` after a recording was written."""
+class CapturePanel(QWidget):
+    """Live capture; ``recordingFinished(folder)`` after a recording was written, ``stateChanged(state)``."""
 
     recordingFinished = Signal(str)
     stateChanged = Signal(str)
@@ -59,7 +60,6 @@ class CapturePanel(PlacesMixin, QWidget):
     def __init__(self, view3d=None, open_path=None, out_root: Path | None = None, parent: QWidget | None = None,
                  settings=None, state: CaptureState | None = None, retrieval: RetrievalState | None = None):
         super().__init__(parent)
-        self.view3d = view3d
         self.open_path = open_path
         self.model = state if state is not None else CaptureState()
         self.settings = settings if settings is not None else app_settings()
@@ -82,149 +82,145 @@ class CapturePanel(PlacesMixin, QWidget):
         for button in (self.connect_button, self.record_button, self.stop_button, self.places_button):
             buttons.addWidget(button)
         self.status_box = CaptureStatus()
-        # the status box's parts under the names the panel always had (the places mixin, tests)
-        box = self.status_box
-        self.info_text, self.counters, self.message = box.info_text, box.counters, box.message
-        self.file_label, self.files_view = box.file_label, box.files_view
         self.plots = LivePlots()
         self.live_tabs = LiveTabs(self.plots, self.model, retrieval if retrieval is not None else RetrievalState())
         self.live_tabs.setMinimumHeight(LIVE_MIN_HEIGHT_PX)
-        self.recognition, self.ranking_view = self.live_tabs.recognition, self.live_tabs.ranking_view
-        self.recognition_state = self.live_tabs.state
         layout = QVBoxLayout(self)
         layout.addWidget(self.form)
         layout.addLayout(buttons)
         layout.addWidget(self.against_box)
         layout.addWidget(self.status_box)
         layout.addWidget(self.live_tabs, 1)
-        self.preview = LivePreview(self.plots, self.counters, view3d, self)
+        self.preview = LivePreview(self.plots, self.status_box.counters, self.model, view3d, self)
         self.preview.lost.connect(self._on_lost)
-        self.state = "idle"
+        self.body_places = BodyPlaces(self.settings, self.model, self.status_box, self)
         self.session = None
         self.demo: dev.DemoDevice | None = None
         self.recorder = None
-        self.places: dict[str, str] = {}
-        self.places_dialog: PlacesDialog | None = None
         self.last_result = None
         self.last_recording: Path | None = None
-        self._set_state("idle")
+        unsubscribe = self.model.subscribe(self._on_model)
+        self.destroyed.connect(lambda *_: unsubscribe())
+        self._render(self.model.state)
 
     @property
-    def figure(self):
-        """The live sensor figure in the 3D view (None when not connected)."""
-        return self.preview.figure
-
-    @property
-    def last_status(self):
-        """The status of the current (or last) recording."""
-        return self.preview.last_status
+    def state(self) -> str:
+        """The capture state (the model's; see :mod:`app.state.capture.machine`)."""
+        return self.model.state
 
     # -- state ----------------------------------------------------------------------------------
-    def _set_state(self, state: str) -> None:
-        self.state = state
-        self.form.lock(state != "idle")
-        # connected, the settings cannot change and the device text names them: the live views get the height
-        self.form.setVisible(state in ("idle", "connecting"))
-        self.connect_button.setText("Connect" if state in ("idle", "connecting") else "Disconnect")
-        self.connect_button.setEnabled(state in ("idle", "connected"))
-        self.record_button.setEnabled(state == "connected")
-        self.stop_button.setEnabled(state == "recording")
-        self.places_button.setEnabled(state == "connected")
-        self.model.set_state(state)
-        self.stateChanged.emit(state)
+    def _on_model(self, event: str, value) -> None:
+        if event == "state":
+            self._render(value)
+            self.stateChanged.emit(value)
 
-    def _set_files(self, text: str) -> None:
-        self.status_box.set_files(text)
+    def _render(self, state: str) -> None:
+        shown = controls(state)
+        self.form.lock(not shown.settings_editable)
+        self.form.setVisible(shown.settings_visible)
+        self.connect_button.setText(shown.connect_text)
+        self.connect_button.setEnabled(shown.connect_enabled)
+        self.record_button.setEnabled(shown.record_enabled)
+        self.stop_button.setEnabled(shown.stop_enabled)
+        self.places_button.setEnabled(shown.places_enabled)
+
+    def _set_state(self, state: str) -> None:
+        self.model.set_state(state)  # the model refuses a transition the machine does not allow
+
+    def _say(self, text: str) -> None:
+        self.status_box.message.setText(text)
 
     def _fail(self, message: str) -> None:
-        self.message.setText(message)
+        self._say(message)
         self._release()
 
     def _release(self) -> None:
         """Stop showing the device and close it in a worker (GoToConfig may take a moment)."""
         self.preview.end()
-        if self.places_dialog is not None:
-            self.places_dialog.reject()
+        self.body_places.disconnected()
         connection, self.session, self.demo = (self.session, self.demo), None, None
         self.model.set_connection(None)
         if connection == (None, None):
             self._set_state("idle")
             return
         self._set_state("disconnecting")
-        self.runner.start(dev.close_connection, connection, on_done=lambda _: self._set_state("idle"),
-                          on_error=lambda text: (self.message.setText(text), self._set_state("idle")),
+        self.runner.start(lambda _task: dev.close_connection(connection), on_done=lambda _: self._set_state("idle"),
+                          on_error=lambda text: (self._say(text), self._set_state("idle")),
                           what=connection[0].port_name)
 
     # -- connect --------------------------------------------------------------------------------
     def toggle_connection(self) -> None:
         """Connect when idle, disconnect when connected (the Connect button and the Capture menu)."""
-        if self.state == "connected":
+        if allows(self.state, "disconnect"):
             self.disconnect_device()
         else:
             self.connect_device()
 
     def connect_device(self) -> None:
         """Open the chosen port (the demo device starts the simulator first) and start the live preview."""
-        if self.state != "idle":
+        if not allows(self.state, "connect"):
             return
         request = self.form.request()
         if not request.output_mode:
-            self.message.setText("choose at least one output (calibrated data, orientation)")
+            self._say("choose at least one output (calibrated data, orientation)")
             return
-        self.message.setText("")
-        self._set_files("")
-        self.info_text.setPlainText(f"connecting to {request.port} …")
+        self._say("")
+        self.status_box.set_files("")
+        self.status_box.info_text.setPlainText(f"connecting to {request.port} …")
         self._set_state("connecting")
         demo = self.form.demo_sensors if self.form.is_demo else None
-        self.runner.start(dev.open_connection, request, demo, on_done=self._on_connected, on_error=self._fail,
-                          what=request.port, discard=dev.release_connection)
+        self.runner.start(lambda _task: dev.open_connection(request, demo), on_done=self._on_connected,
+                          on_error=self._fail, what=request.port, discard=dev.close_connection)
 
     def _on_connected(self, result) -> None:
         self.session, self.demo = result
-        ids = self._device_ids()
-        saved = load_places(self.settings, ids)
         default = self.demo.mapping() if self.demo else dev.bus_order_mapping(self.session.info)
-        self.places = saved if valid_mapping(saved, ids) else default
-        self._show_info()
+        self.body_places.connected(self.session.info, default)
         self._set_state("connected")
-        self.model.set_connection(self.session, self._names())
-        self.preview.begin(self.session, self._names())
+        names = self.body_places.names()
+        self.model.set_connection(self.session, names)
+        self.preview.begin(self.session, names)
 
     def disconnect_device(self) -> None:
-        if self.state == "connected":
-            self.info_text.setPlainText("")
+        if allows(self.state, "disconnect"):
+            self.status_box.info_text.setPlainText("")
             self._release()
 
     def _on_lost(self, reason: str) -> None:
         self.model.report_lost(reason)
         port = self.session.port_name if self.session is not None else "the port"
         if self.state == "connected":
-            self.message.setText(f"{port}: the device was lost ({reason}); nothing was being recorded")
+            self._say(f"{port}: the device was lost ({reason}); nothing was being recorded")
             self._release()
         elif self.state == "recording":
-            self.message.setText(f"{port}: the device was lost ({reason}); everything received so far is kept")
+            self._say(f"{port}: the device was lost ({reason}); everything received so far is kept")
             self.stop()
         # starting / stopping: the running task's callback looks at session.ended
+
+    def edit_places(self) -> None:
+        """The "Body places…" dialog (while connected, not recording)."""
+        self.body_places.edit(self.form.out_root)
 
     # -- record / stop --------------------------------------------------------------------------
     def record(self) -> None:
         """Record the running stream from the next frame on into a new take folder (raw log written as it
         arrives); the preview goes on."""
-        if self.state != "connected":
+        if not allows(self.state, "record"):
             return
         out = dev.recording_folder(self.form.out_root)
-        self.message.setText("")
-        self._set_files(f"starting {out} …")
+        self._say("")
+        self.status_box.set_files(f"starting {out} …")
         self.preview.last_status = None
         self._set_state("starting")
-        self.runner.start(dev.start_recording, self.session, out, dict(self.places),
+        session, places = self.session, dict(self.body_places.places)
+        self.runner.start(lambda _task: dev.start_recording(session, out, places),
                           on_done=self._on_recording_started, on_error=self._on_record_failed, what=str(out),
                           discard=lambda recorder: recorder.stop())
 
     def _on_recording_started(self, recorder) -> None:
         self.recorder = recorder
         taken = f" ({recorder.requested_out.name} exists; new take)" if recorder.renamed else ""
-        self._set_files(f"writing {recorder.log_path}{taken}")
+        self.status_box.set_files(f"writing {recorder.log_path}{taken}")
         self.model.set_take(str(recorder.out))
         self._set_state("recording")
         self.preview.recorder = recorder
@@ -232,18 +228,19 @@ class CapturePanel(PlacesMixin, QWidget):
             self._on_lost(self.session.ended)
 
     def _on_record_failed(self, message: str) -> None:
-        self.message.setText(message)
-        self._set_files("")
+        self._say(message)
+        self.status_box.set_files("")
         self._back_to_preview()
 
     def stop(self) -> None:
         """Stop recording and close the take's files; the take then opens like any file, the preview goes on."""
-        if self.state != "recording":
+        if not allows(self.state, "stop"):
             return
         self.preview.recorder = None  # the worker drains the rest: the tick must not poll it meanwhile
         self._set_state("stopping")
-        self.runner.start(dev.stop_recording, self.recorder, on_done=self._on_stopped, on_error=self._on_stop_failed,
-                          what=str(self.recorder.out))
+        recorder = self.recorder
+        self.runner.start(lambda _task: dev.stop_recording(recorder), on_done=self._on_stopped,
+                          on_error=self._on_stop_failed, what=str(recorder.out))
 
     def _back_to_preview(self) -> None:
         """The preview goes on, unless the device was lost meanwhile."""
@@ -254,7 +251,7 @@ class CapturePanel(PlacesMixin, QWidget):
 
     def _on_stopped(self, result) -> None:
         self.last_result = result
-        self._set_files("\n".join(result.lines()))
+        self.status_box.set_files("\n".join(result.lines()))
         self._back_to_preview()
         out = self.recorder.out
         if result.exports:
@@ -266,16 +263,16 @@ class CapturePanel(PlacesMixin, QWidget):
             self.recordingFinished.emit(str(out))
         else:
             self.model.set_take(None)
-            self.message.setText(f"{out}: no samples were received; only the raw log was written")
+            self._say(f"{out}: no samples were received; only the raw log was written")
 
     def _on_stop_failed(self, message: str) -> None:
-        self.message.setText(message)
+        self._say(message)
         self._back_to_preview()
 
     def shutdown(self) -> None:
         """Stop a recording (keeping its data), close the port and join every worker."""
         self.preview.timer.stop()
-        self.recognition.shutdown()
+        self.live_tabs.recognition.shutdown()
         self.runner.shutdown()  # a take being started or stopped is finished (or discarded: stopped) here
         if self.state == "recording" and self.recorder is not None:
             try:
@@ -285,6 +282,6 @@ class CapturePanel(PlacesMixin, QWidget):
         connection, self.session, self.demo = (self.session, self.demo), None, None
         self.preview.session = self.preview.recorder = None
         try:
-            dev.close_connection(None, connection)
+            dev.close_connection(connection)
         except Exception:  # a vanished port may fail to close; nothing left to save
             pass

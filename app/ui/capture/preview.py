@@ -1,11 +1,16 @@
 """The live view of a connected device: plots, sensor triads and counters at 30 Hz, before and while recording.
 
-From Connect to Disconnect a 30 Hz ``QTimer`` (whatever the device rate) takes
-the newest samples from the session's :class:`~app.io.mtx.buffer.SampleBuffer`
-(``snapshot``: thread-safe, removes nothing) for the scrolling plots and
-rotates one RGB triad per sensor on a reference pose in the window's 3D view.
+From Connect to Disconnect a 30 Hz ``QTimer`` (whatever the device rate) is the
+one clock of the live views: each tick takes one snapshot of the session's
+:class:`~app.io.mtx.buffer.SampleBuffer` through
+:meth:`CaptureState.sample_live <app.state.capture.model.CaptureState.sample_live>`,
+which publishes it to every live view (the window's plots,
+:mod:`app.ui.plots.live`), and draws the same snapshot into the scrolling plots
+and one RGB triad per sensor on a reference pose in the window's 3D view.
 While a :class:`~app.io.mtx.recorder.Recorder` is attached the same tick
-drains the buffer into the recording (:meth:`Recorder.poll`).  The counters say
+drains the buffer into the recording (:meth:`Recorder.poll`, which only hands
+the samples to the recorder's writer thread: nothing is written on the GUI
+thread).  New body places (the model's ``sensors``) move the triads.  The counters say
 which numbers they show: in the preview everything since Connect (samples,
 rate, dropped by the sample counter, corrupted frames), while recording those of
 the take.  A port that vanishes is reported once through :attr:`LivePreview.lost`.
@@ -25,8 +30,8 @@ from PySide6.QtCore import QObject, QTimer, Signal
 from PySide6.QtWidgets import QLabel
 
 from app.io.mtx.recorder import Recorder, RecorderStatus
-from app.state.capture.live_signals import live_signals
-from app.ui.capture.plots import WINDOW_S, LivePlots
+from app.state.capture.model import CaptureState
+from app.ui.capture.plots import LivePlots
 from app.ui.view3d.live_figure import LiveFigureLayer
 
 LIVE_HZ = 30
@@ -63,10 +68,12 @@ class LivePreview(QObject):
 
     lost = Signal(str)
 
-    def __init__(self, plots: LivePlots, counters: QLabel, view3d=None, parent: QObject | None = None):
+    def __init__(self, plots: LivePlots, counters: QLabel, model: CaptureState, view3d=None,
+                 parent: QObject | None = None):
         super().__init__(parent)
         self.plots = plots
         self.counters = counters
+        self.model = model
         self.view3d = view3d
         self.timer = QTimer(self)
         self.timer.setInterval(round(1000 / LIVE_HZ))
@@ -80,6 +87,12 @@ class LivePreview(QObject):
         self._lost = False
         self._connected_at = 0.0
         self._meter = RateMeter()
+        unsubscribe = model.subscribe(self._on_model)
+        self.destroyed.connect(lambda *_: unsubscribe())
+
+    def _on_model(self, event: str, value) -> None:
+        if event == "sensors" and self.session is not None and tuple(value) != tuple(self.names):
+            self.set_names(value)
 
     # -- connection -----------------------------------------------------------------------------
     def begin(self, session, names) -> None:
@@ -119,12 +132,11 @@ class LivePreview(QObject):
         if self.recorder is not None and self.recorder.export_error:
             text += f"\nexports stopped: {self.recorder.export_error}; the raw log goes on"
         self.counters.setText(text)
-        rate = session.configuration.sample_rate_hz
-        block = session.buffer.snapshot(last=int(WINDOW_S * rate) + 1)
-        if block.n_samples:
-            self.plots.show(live_signals(block, rate))
+        snapshot = self.model.sample_live()  # the one sampler: every live view draws this snapshot
+        if snapshot is not None:
+            self.plots.show(snapshot.signals)
             if self.figure is not None:
-                self.figure.show(block.quat[-1])
+                self.figure.show(snapshot.orientation)
                 self.view3d.render()
         if status.ended and not self._lost:
             self._lost = True

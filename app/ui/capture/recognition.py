@@ -74,8 +74,9 @@ class LiveRecognition(QObject):
         self.state.set_status(f"preparing {opened.folder.name} ({self.state.feature_set}) …")
         generation = self._generation
         rate = session.configuration.sample_rate_hz
-        self.runner.start(rec.prepare, collections[self.state.feature_set], opened.library.rate, rate,
-                          self.capture.sensors, settings, on_done=lambda r: self._on_prepared(r, generation),
+        collection, sensors = collections[self.state.feature_set], self.capture.sensors
+        self.runner.start(lambda _task: rec.prepare(collection, opened.library.rate, rate, sensors, settings),
+                          on_done=lambda r: self._on_prepared(r, generation),
                           on_error=self.state.set_status, what=str(opened.folder))
 
     def _on_prepared(self, recognizer, generation: int) -> None:
@@ -92,7 +93,8 @@ class LiveRecognition(QObject):
         if self.recognizer is None or self.runner.running or session is None or session.buffer is None:
             return
         generation = self._generation
-        self.runner.start(rec.recognize_step, self.recognizer, session.buffer,
+        recognizer, buffer = self.recognizer, session.buffer
+        self.runner.start(lambda _task: rec.recognize_step(recognizer, buffer),
                           on_done=lambda r: self._on_ranked(r, generation), on_error=self.state.set_status,
                           what="live recognition")
 

@@ -1,83 +1,71 @@
 """The window's plots follow a connected device's live stream during the preview.
 
-While the window's :class:`~app.state.capture.model.CaptureState` is streaming, a
-30 Hz timer draws the newest :data:`WINDOW_S` seconds of the chosen sensor
-(:meth:`CaptureState.live_window`) into the plots' curves, x relative to the
-newest sample; the open file's curves come back when the device disconnects.
-The plots only read the capture state: nothing here knows the capture panel.
+While a device streams, the window's :class:`~app.state.capture.model.CaptureState`
+publishes one snapshot of the stream per preview tick (``live``,
+:mod:`app.state.capture.live_feed`); :class:`LiveFollower` draws each into the
+plots through their :class:`LiveCurves` (the newest :data:`LIVE_WINDOW_S`
+seconds of the chosen sensor, x relative to the newest sample).  The open
+file's curves come back when the device disconnects.  Nothing here samples the
+stream or knows the capture panel: the plots only read the capture state.
 """
 
 from __future__ import annotations
 
-from PySide6.QtCore import QObject, QTimer
+from typing import Callable
 
+from PySide6.QtCore import QObject
+
+from app.state.capture.live_feed import LIVE_WINDOW_S
 from app.state.capture.model import CaptureState
 from app.ui.plots.spec import PLOTS
 
-LIVE_HZ = 30
-LIVE_WINDOW_S = 10.0  # seconds of the live stream shown
 WINDOW_S = LIVE_WINDOW_S
 
 
-class LiveFollower(QObject):
-    """Points ``plots`` (a :class:`~app.ui.plots.panel.PlotsPanel`) at the live stream while one runs."""
-
-    def __init__(self, plots, capture: CaptureState, parent: QObject | None = None):
-        super().__init__(parent or plots)
-        self.plots, self.capture = plots, capture
-        self.timer = QTimer(self)
-        self.timer.setInterval(round(1000 / LIVE_HZ))
-        self.timer.timeout.connect(self.tick)
-        self.ticks = 0
-        self._unsubscribe = capture.subscribe(self._on_capture)
-        plots.destroyed.connect(lambda *_: self._unsubscribe())
-
-    def _on_capture(self, event: str, value) -> None:
-        if event == "connection":
-            if value is not None:
-                self.plots.begin_live(self.capture.sensors)
-                self.timer.start()
-            else:
-                self.timer.stop()
-                self.plots.end_live()
-        elif event == "sensors" and self.timer.isActive():
-            self.plots.begin_live(value)
-
-    def tick(self) -> None:
-        live = self.capture.live_window(WINDOW_S)
-        if live is not None:
-            self.plots.show_live(live)
-            self.ticks += 1
-
-
 class LiveCurves:
-    """The part of :class:`~app.ui.plots.panel.PlotsPanel` that draws a live stream instead of the open file.
+    """The plots' curves showing a live stream instead of the open file (a part of
+    :class:`~app.ui.plots.panel.PlotsPanel`, which hands it what it draws into).
 
-    Expects the panel's ``sensor_box``, ``stack``, ``graphics``, ``cursors``, ``curves``, ``plots`` and its
-    legend and gap helpers.
+    Parameters
+    ----------
+    sensor_box : QComboBox
+        The sensor chooser: while live it lists the connected sensors' body places.
+    curves : dict
+        ``(plot key, curve key)`` -> ``pg.PlotDataItem``; live values go to the "virtual" curves.
+    cursors : list of ``pg.InfiniteLine``
+        The frame cursors, hidden while live (there is no frame to show).
+    x_plot : ``pg.PlotItem``
+        The plot whose (linked) x range shows the live window, seconds before the newest sample.
+    on_begin : callable
+        The panel readies its plots for a stream (graphics shown, no gap shading, "measured" legends).
+    on_end : callable
+        The panel draws the open file again.
     """
 
-    def begin_live(self, names) -> None:
+    def __init__(self, sensor_box, curves: dict, cursors, x_plot, on_begin: Callable[[], None],
+                 on_end: Callable[[], None]):
+        self.sensor_box, self.curves, self.cursors, self.x_plot = sensor_box, curves, cursors, x_plot
+        self.on_begin, self.on_end = on_begin, on_end
+        self.active = False  # following a live stream instead of the open file
+
+    def begin(self, names) -> None:
         """Show the live stream of sensors ``names`` (body places) instead of the open file."""
-        self.live = True
+        self.active = True
         self.sensor_box.blockSignals(True)
         self.sensor_box.clear()
         self.sensor_box.addItems([n.replace("_", " ") for n in names])
         self.sensor_box.blockSignals(False)
-        self.stack.setCurrentWidget(self.graphics)
-        self._shade_gaps(None, 1.0)
+        self.on_begin()
         for cursor in self.cursors:
             cursor.setVisible(False)
         for curve in self.curves.values():
             curve.setData([], [])
-        self._names, self._overlay_in_legend = ("measured", "measured"), None
-        self._show_legends(False)
-        self.plots["pitch"].setXRange(-LIVE_WINDOW_S, 0.0, padding=0.01)
+        self.x_plot.setXRange(-LIVE_WINDOW_S, 0.0, padding=0.01)
 
-    def show_live(self, live) -> None:
+    def show(self, live) -> None:  # noqa: A003 - one call per published snapshot
         """Draw the chosen sensor of ``live`` (:class:`~app.state.capture.live_signals.LiveSignals`)."""
         k = self.sensor_box.currentIndex()
-        if not self.live or not 0 <= k < live.acc.shape[1]:
+        if not self.active or not 0 <= k < live.acc.shape[1]:
             return
         for key, _title, _unit, curves in PLOTS:
             for field, column, *_rest in curves:
@@ -85,11 +73,43 @@ class LiveCurves:
                 self.curves[(key, f"{field}{column}virtual")].setData(
                     live.times, values[:, column] if column is not None else values, connect="finite")
 
-    def end_live(self) -> None:
+    def end(self) -> None:
         """Back to the open file."""
-        if not self.live:
+        if not self.active:
             return
-        self.live = False
+        self.active = False
         for cursor in self.cursors:
             cursor.setVisible(True)
-        self._on_session_motion()
+        self.on_end()
+
+
+class LiveFollower(QObject):
+    """Points ``curves`` (the plots' :class:`LiveCurves`) at the live stream while one runs.
+
+    Parameters
+    ----------
+    curves : LiveCurves
+    capture : CaptureState
+        Its ``connection``, ``sensors`` and ``live`` events drive the curves.
+    parent : QObject
+        The plots panel: the follower unsubscribes when it is destroyed.
+    """
+
+    def __init__(self, curves: LiveCurves, capture: CaptureState, parent: QObject):
+        super().__init__(parent)
+        self.curves, self.capture = curves, capture
+        self.ticks = 0  # snapshots drawn
+        self._unsubscribe = capture.subscribe(self._on_capture)
+        parent.destroyed.connect(lambda *_: self._unsubscribe())
+
+    def _on_capture(self, event: str, value) -> None:
+        if event == "connection":
+            if value is not None:
+                self.curves.begin(self.capture.sensors)
+            else:
+                self.curves.end()
+        elif event == "sensors" and self.curves.active:
+            self.curves.begin(value)
+        elif event == "live" and self.curves.active:
+            self.curves.show(value.signals)
+            self.ticks += 1

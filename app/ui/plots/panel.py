@@ -45,7 +45,7 @@ def _values(signals: SensorSignals, field: str, column: int | None) -> np.ndarra
     return values[:, column] if column is not None else values
 
 
-class PlotsPanel(LiveCurves, QWidget):
+class PlotsPanel(QWidget):
     """Signals of the session's current sensor, with a cursor synced both ways."""
 
     def __init__(self, session: Session, parent: QWidget | None = None):
@@ -74,7 +74,9 @@ class PlotsPanel(LiveCurves, QWidget):
         for cursor in self.cursors:
             cursor.sigPositionChanged.connect(self._on_cursor_moved)
         self._names = ("virtual", "measured")  # what the document's own curves and the overlay's are
-        self.live = False  # following a connected device's stream (app.ui.plots.live) instead of the file
+        # a connected device's stream instead of the file (app.ui.plots.live)
+        self.live_curves = LiveCurves(self.sensor_box, self.curves, self.cursors, self.plots["pitch"],
+                                      on_begin=self._ready_for_live, on_end=self._on_session_motion)
         self._gaps: list[pg.LinearRegionItem] = []
         self._syncing = False
         self._overlay_in_legend = None  # None: the legends are not filled yet
@@ -83,6 +85,18 @@ class PlotsPanel(LiveCurves, QWidget):
         session.sensorChanged.connect(self._on_session_sensor)
         session.measuredChanged.connect(self._refresh_curves)
         session.frameChanged.connect(self._on_session_frame)
+
+    @property
+    def live(self) -> bool:
+        """Following a live stream instead of the open file."""
+        return self.live_curves.active
+
+    def _ready_for_live(self) -> None:
+        """The plots shown, no gap shading and the curves named "measured": a live stream comes."""
+        self.stack.setCurrentWidget(self.graphics)
+        self._shade_gaps(None, 1.0)
+        self._names, self._overlay_in_legend = ("measured", "measured"), None
+        self._show_legends(False)
 
     # -- session -> view ------------------------------------------------------------------------
     def _on_session_motion(self) -> None:

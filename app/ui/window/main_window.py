@@ -110,7 +110,8 @@ class MainWindow(QMainWindow):
 
         self.view3d = View3D(self.session)
         self.plots = PlotsPanel(self.session)
-        self.live_plots = LiveFollower(self.plots, self.capture_state)  # the plots follow a live preview
+        # the plots follow a live preview
+        self.live_plots = LiveFollower(self.plots.live_curves, self.capture_state, self.plots)
         self.sync = SyncPanel(self.session)
         self.inspector = InspectorPanel(self.session)
         self.transport = TransportBar(self.session, self.clock)
