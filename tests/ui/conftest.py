@@ -88,3 +88,119 @@ def demo_window(window, demo, wait_opened):
     window.files.open_measured(demo.xsens)
     wait_opened(window, overlay=True)
     return window
+
+
+class FileWrites:
+    """Every file write the process makes while it is :meth:`recording`: (thread name, on the main thread, path).
+
+    Hooks what writes reach the disk through: ``open``/``io.open`` in a writing mode (the handle's
+    ``write``/``writelines``/``flush``/``close`` are recorded, so rows appended to a file opened elsewhere
+    count where they are written), ``os.open`` with a writing flag and ``os.write`` on such a descriptor (the
+    raw log), and ``os.replace``/``os.rename`` (every atomic write's commit, app.io.atomic).
+    """
+
+    def __init__(self, monkeypatch):
+        import builtins
+        import io
+        import os
+        import threading
+
+        self.events: list[tuple[str, bool, str]] = []
+        self._on = False
+        self._fds: dict[int, str] = {}
+        real_open, real_os_open, real_write = io.open, os.open, os.write
+        real_replace, real_rename = os.replace, os.rename
+
+        def note(path) -> None:
+            if self._on:
+                thread = threading.current_thread()
+                self.events.append((thread.name, thread is threading.main_thread(), str(path)))
+
+        writes = self
+
+        class Handle:
+            def __init__(self, handle, path):
+                self._handle, self._path = handle, path
+
+            def __getattr__(self, name):
+                return getattr(self._handle, name)
+
+            def __iter__(self):
+                return iter(self._handle)
+
+            def __enter__(self):
+                self._handle.__enter__()
+                return self
+
+            def __exit__(self, *exc):
+                note(self._path)
+                return self._handle.__exit__(*exc)
+
+            def write(self, text):
+                note(self._path)
+                return self._handle.write(text)
+
+            def writelines(self, lines):
+                note(self._path)
+                return self._handle.writelines(lines)
+
+            def flush(self):
+                note(self._path)
+                return self._handle.flush()
+
+            def close(self):
+                note(self._path)
+                return self._handle.close()
+
+        def hooked_open(file, mode="r", *args, **kwargs):
+            handle = real_open(file, mode, *args, **kwargs)
+            if isinstance(mode, str) and any(c in mode for c in "wax+"):
+                note(file)
+                return Handle(handle, file)
+            return handle
+
+        def hooked_os_open(path, flags, *args, **kwargs):
+            fd = real_os_open(path, flags, *args, **kwargs)
+            if flags & (os.O_WRONLY | os.O_RDWR | os.O_CREAT | os.O_APPEND):
+                self._fds[fd] = str(path)
+                note(path)
+            return fd
+
+        def hooked_write(fd, data):
+            if fd in self._fds:
+                note(self._fds[fd])
+            return real_write(fd, data)
+
+        def hooked_replace(src, dst, *args, **kwargs):
+            note(dst)
+            return real_replace(src, dst, *args, **kwargs)
+
+        def hooked_rename(src, dst, *args, **kwargs):
+            note(dst)
+            return real_rename(src, dst, *args, **kwargs)
+
+        for module in (builtins, io):
+            monkeypatch.setattr(module, "open", hooked_open)
+        monkeypatch.setattr(os, "open", hooked_os_open)
+        monkeypatch.setattr(os, "write", hooked_write)
+        monkeypatch.setattr(os, "replace", hooked_replace)
+        monkeypatch.setattr(os, "rename", hooked_rename)
+
+    def start(self) -> None:
+        self._on = True
+
+    def stop(self) -> None:
+        self._on = False
+
+    def on_main_thread(self, under=None) -> list[str]:
+        """The paths written on the main (GUI) thread, optionally only those under folder ``under``."""
+        return sorted({p for _t, main, p in self.events if main and (under is None or p.startswith(str(under)))})
+
+    def paths(self, under=None) -> set[str]:
+        return {p for _t, _main, p in self.events if under is None or p.startswith(str(under))}
+
+
+@pytest.fixture
+def file_writes(monkeypatch):
+    """A :class:`FileWrites`: call ``start()`` before the part of the test whose writes it records."""
+    return FileWrites(monkeypatch)

@@ -311,3 +311,28 @@ def test_record_against_the_open_file_draws_the_take_over_it(qtbot, capture, win
     qtbot.waitUntil(lambda: window.session.overlay is not None and not window.files.loader.busy, timeout=60_000)
     assert window.session.document.path == Path(demo.c3d)
     assert not window.capture_state.last_take.open_as_document
+
+
+def test_no_file_is_written_on_the_gui_thread_during_a_recording(qtbot, capture, file_writes):
+    """Connect, Record, Stop on the demo device: the raw log, the exports and the take's places file are all
+    written, and every write (rows, flushes, closes, atomic renames) happened off the GUI thread."""
+    takes = capture.form.out_root
+    file_writes.start()
+    _connect(qtbot, capture)
+    capture.record_button.click()
+    qtbot.waitUntil(lambda: capture.state == "recording", timeout=20_000)
+    qtbot.waitUntil(lambda: capture.preview.last_status is not None and capture.preview.last_status.samples > 150,
+                    timeout=20_000)  # a few seconds of ticks draining the stream into the take
+    capture.stop_button.click()
+    qtbot.waitUntil(lambda: capture.state == "connected" and capture.last_result is not None, timeout=30_000)
+    file_writes.stop()
+    result = capture.last_result
+    assert len(result.exports) == 5 and all(path.stat().st_size > 0 for path in result.exports)
+    assert result.log.stat().st_size > 0 and (result.log.parent / PLACES_FILE).exists()
+    written = file_writes.paths(under=takes)
+    # the hooks saw every kind of write: rows appended to the exports, the raw log, the atomic places file
+    assert {str(path) for path in result.exports} <= written and str(result.log) in written
+    assert str(result.log.parent / PLACES_FILE) in written
+    assert file_writes.on_main_thread() == []
+    capture.disconnect_device()
+    qtbot.waitUntil(lambda: capture.state == "idle", timeout=10_000)

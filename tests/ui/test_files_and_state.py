@@ -190,14 +190,19 @@ def test_bad_session_file_is_a_dialog(qtbot, window, tmp_path):
     assert "not an xmodal session file" in window.errors[-1]
 
 
-def test_exports_write_png_and_visible_csv(qtbot, demo_window, tmp_path):
+def test_exports_write_png_and_visible_csv(qtbot, demo_window, tmp_path, file_writes):
     from app.ui.window import exports
     actions = demo_window.actions_
     actions.export_to(tmp_path / "view.png", exports.export_view_png, "view3d")
     actions.export_to(tmp_path / "plots.png", exports.export_plots_png, "plots")
     demo_window.plots.plots["pitch"].setXRange(2.0, 4.0, padding=0)
+    file_writes.start()
     actions.export_to(tmp_path / "plots.csv", exports.export_plots_csv, "plots")
     qtbot.waitUntil(lambda: not actions.export_tasks.busy, timeout=30_000)  # written in a worker
+    file_writes.stop()
+    assert str(tmp_path / "plots.csv") in file_writes.paths()  # renamed into place (atomic) ...
+    assert file_writes.on_main_thread() == []  # ... and written, off the GUI thread
+    assert not list(tmp_path.glob(".plots.csv.*"))  # no temporary left
     assert not demo_window.errors
     for name in ("view.png", "plots.png"):
         assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
