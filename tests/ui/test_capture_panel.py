@@ -14,6 +14,8 @@ from app.core.placements import PAPER_SENSORS
 from app.io.mtx.replay import replay_log
 from app.io.xsens_trial import load_device_mapping, read_xsens_trial
 from app.state.capture.device import DEMO_PORT, PLACES_FILE
+from app.state.capture.machine import controls
+from app.state.device_places import load_places
 from app.ui.window.panels import install_panels
 
 pytestmark = pytest.mark.gui
@@ -186,13 +188,15 @@ def test_body_places_save_load_round_trip_and_are_remembered(qtbot, capture, tmp
     assert dialog.load_file(tmp_path / "places.toml") and dialog.mapping() == swapped
     dialog.buttons.button(QDialogButtonBox.StandardButton.Ok).click()
     assert not dialog.isVisible() and capture.body_places.places == swapped
+    assert capture.model.sensors[:2] == ("left_lower_arm", "hip")  # published to whoever follows the stream
     assert capture.plots.sensor_box.itemText(0) == "left lower arm"
     assert capture.preview.figure.names[:2] == ("left_lower_arm", "hip")
     assert f"{ids[0]} MTx-49A53G25 firmware 2.5.1  → left lower arm" in capture.status_box.info_text.toPlainText()
     capture.disconnect_device()
     qtbot.waitUntil(lambda: capture.state == "idle", timeout=10_000)
     _connect(qtbot, capture)  # the same devices again: their places are remembered
-    assert capture.body_places.places == swapped
+    assert capture.body_places.places == swapped and capture.model.sensors[:2] == ("left_lower_arm", "hip")
+    assert load_places(capture.settings, ids) == swapped  # under the one device-places key
 
 
 def test_a_place_given_twice_is_refused_with_a_message(qtbot, capture, tmp_path):
@@ -336,3 +340,26 @@ def test_no_file_is_written_on_the_gui_thread_during_a_recording(qtbot, capture,
     assert file_writes.on_main_thread() == []
     capture.disconnect_device()
     qtbot.waitUntil(lambda: capture.state == "idle", timeout=10_000)
+
+
+def _shown(panel):
+    return (panel.connect_button.text(), panel.connect_button.isEnabled(), panel.record_button.isEnabled(),
+            panel.stop_button.isEnabled(), panel.places_button.isEnabled(), not panel.form.isHidden())
+
+
+def test_the_panel_renders_the_models_state_and_ignores_intents_it_does_not_allow(qtbot, capture):
+    changes = []
+    capture.stateChanged.connect(changes.append)
+    for state in ("idle", "connecting", "connected", "starting", "recording", "stopping"):
+        if state != "idle":
+            capture.model.set_state(state)  # as the panel's own steps would
+        want = controls(state)
+        assert _shown(capture) == (want.connect_text, want.connect_enabled, want.record_enabled, want.stop_enabled,
+                                   want.places_enabled, want.settings_visible), state
+    assert changes == ["connecting", "connected", "starting", "recording", "stopping"]
+    capture.model.set_state("disconnecting")
+    capture.model.set_state("idle")
+    for intent in (capture.record, capture.stop, capture.edit_places, capture.disconnect_device):
+        intent()  # not allowed while idle: nothing happens
+    assert capture.state == "idle" and capture.recorder is None and capture.body_places.dialog is None
+    assert not capture.runner.busy and not capture.form.out_root.exists()
