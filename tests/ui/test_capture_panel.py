@@ -29,6 +29,12 @@ def capture(window, tmp_path):
     return panel
 
 
+def _samples(panel) -> int:
+    """Samples of the take being recorded (0 before the first tick of a recording)."""
+    status = panel.preview.last_status
+    return status.samples if status is not None else 0
+
+
 def _connect(qtbot, panel, kind: str = "auto"):
     panel.form.port_box.setCurrentText(DEMO_PORT)
     panel.form.kind_box.setCurrentText(kind)
@@ -54,13 +60,14 @@ def test_record_shows_live_triads_plots_counters_then_opens_the_take(qtbot, capt
     _connect(qtbot, capture)
     capture.record()
     qtbot.waitUntil(lambda: capture.state == "recording", timeout=20_000)
-    assert Path(capture.status_box.file_label.text().split("writing ")[1]).exists()  # the raw log is written as it records
-    qtbot.waitUntil(lambda: capture.preview.last_status is not None and capture.preview.last_status.samples > 150,
+    status = capture.status_box
+    assert Path(status.file_label.text().split("writing ")[1]).exists()  # the raw log is written as it records
+    qtbot.waitUntil(lambda: _samples(capture) > 150,
                     timeout=20_000)
     updates = capture.plots.updates
     qtbot.waitUntil(lambda: capture.plots.updates >= updates + 10, timeout=5_000)
     assert capture.plots.curve_points() > 50
-    assert "samples" in capture.status_box.counters.text() and "checksum errors 0" in capture.status_box.counters.text()
+    assert "samples" in status.counters.text() and "checksum errors 0" in status.counters.text()
     # the five triads on the reference pose turn with the sensors (rotated away from the identity)
     figure = capture.preview.figure
     assert figure is not None and figure.updates > 0
@@ -98,7 +105,7 @@ def test_a_vanished_port_shows_a_message_and_keeps_the_recording(qtbot, capture,
     _connect(qtbot, capture, kind="single MTx")
     assert "MTx 00300A10" in capture.status_box.info_text.toPlainText()
     capture.record()
-    qtbot.waitUntil(lambda: capture.preview.last_status is not None and capture.preview.last_status.samples > 100,
+    qtbot.waitUntil(lambda: _samples(capture) > 100,
                     timeout=20_000)
     capture.demo.unplug()  # the cable is pulled
     qtbot.waitUntil(lambda: capture.state == "idle", timeout=30_000)
@@ -132,7 +139,7 @@ def test_record_after_the_preview_starts_at_the_press_and_stop_returns_to_the_pr
     before = int(session.buffer.snapshot(last=1).counter[-1])
     pressed = time.monotonic()
     capture.record_button.click()
-    qtbot.waitUntil(lambda: capture.preview.last_status is not None and capture.preview.last_status.samples > 100, timeout=20_000)
+    qtbot.waitUntil(lambda: _samples(capture) > 100, timeout=20_000)
     assert capture.status_box.counters.text().startswith("● recording, this take")
     capture.stop_button.click()
     qtbot.waitUntil(lambda: capture.state == "connected" and capture.last_result is not None, timeout=30_000)
@@ -242,7 +249,7 @@ def test_the_recording_is_written_with_the_chosen_body_places(qtbot, capture):
     assert capture.body_places.set_places(places)
     assert capture.preview.figure.names == tuple(reversed(PAPER_SENSORS))  # the triads moved to their places
     capture.record()
-    qtbot.waitUntil(lambda: capture.preview.last_status is not None and capture.preview.last_status.samples > 50, timeout=20_000)
+    qtbot.waitUntil(lambda: _samples(capture) > 50, timeout=20_000)
     assert not capture.places_button.isEnabled()  # fixed while recording
     capture.stop()
     qtbot.waitUntil(lambda: capture.state == "connected" and capture.last_result is not None, timeout=30_000)
@@ -256,12 +263,13 @@ def test_a_wrong_port_is_a_message_naming_it(qtbot, capture, tmp_path):
     capture.form.port_box.setCurrentText(str(tmp_path / "ttyNOPE"))
     capture.connect_button.click()
     qtbot.waitUntil(lambda: capture.state == "idle" and capture.status_box.message.text() != "", timeout=10_000)
-    assert "ttyNOPE" in capture.status_box.message.text() and "no such serial port" in capture.status_box.message.text()
+    message = capture.status_box.message.text()
+    assert "ttyNOPE" in message and "no such serial port" in message
 
 
 def _record_a_take(qtbot, capture, samples: int = 120):
     capture.record()
-    qtbot.waitUntil(lambda: capture.preview.last_status is not None and capture.preview.last_status.samples > samples,
+    qtbot.waitUntil(lambda: _samples(capture) > samples,
                     timeout=20_000)
     capture.stop()
     qtbot.waitUntil(lambda: capture.state == "connected" and capture.last_result is not None, timeout=30_000)
@@ -283,7 +291,8 @@ def test_the_capture_dock_keeps_its_width_and_its_file_list_scrolls(qtbot, captu
     widths.append(dock.width())
     assert len(set(widths)) == 1, widths
     assert capture.status_box.file_label.text().count("\n") >= 3  # the written files are listed ...
-    assert capture.status_box.files_view.height() <= capture.status_box.files_view.maximumHeight()  # ... in a scrolling box
+    files_view = capture.status_box.files_view
+    assert files_view.height() <= files_view.maximumHeight()  # ... in a scrolling box
 
 
 def test_a_finished_take_opens_as_its_own_document_and_the_plots_follow_the_preview(qtbot, capture, window, demo,
@@ -325,7 +334,7 @@ def test_no_file_is_written_on_the_gui_thread_during_a_recording(qtbot, capture,
     _connect(qtbot, capture)
     capture.record_button.click()
     qtbot.waitUntil(lambda: capture.state == "recording", timeout=20_000)
-    qtbot.waitUntil(lambda: capture.preview.last_status is not None and capture.preview.last_status.samples > 150,
+    qtbot.waitUntil(lambda: _samples(capture) > 150,
                     timeout=20_000)  # a few seconds of ticks draining the stream into the take
     capture.stop_button.click()
     qtbot.waitUntil(lambda: capture.state == "connected" and capture.last_result is not None, timeout=30_000)
@@ -363,3 +372,19 @@ def test_the_panel_renders_the_models_state_and_ignores_intents_it_does_not_allo
         intent()  # not allowed while idle: nothing happens
     assert capture.state == "idle" and capture.recorder is None and capture.body_places.dialog is None
     assert not capture.runner.busy and not capture.form.out_root.exists()
+
+
+def test_closing_while_recording_keeps_the_take_and_writes_it_off_the_gui_thread(qtbot, capture, file_writes):
+    _connect(qtbot, capture)
+    capture.record()
+    qtbot.waitUntil(lambda: _samples(capture) > 50,
+                    timeout=20_000)
+    recorder = capture.recorder
+    file_writes.start()
+    capture.shutdown()  # the window closes mid-take
+    file_writes.stop()
+    exports = recorder.exports.paths
+    assert all(path.exists() for path in exports) and recorder.log_path.stat().st_size > 0
+    assert {str(path) for path in exports} <= file_writes.paths()  # the last rows and closes were seen ...
+    assert file_writes.on_main_thread() == []  # ... off the GUI thread
+    assert read_xsens_trial(recorder.out).n_frames >= 50

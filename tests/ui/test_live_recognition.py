@@ -9,7 +9,7 @@ import pytest
 
 from app.io.mtx.signals import class_signals
 from app.state.capture.device import DEMO_PORT
-from app.state.capture.live_tabs.recognition import NO_LIBRARY
+from app.state.capture.recognition import NO_LIBRARY
 
 pytestmark = pytest.mark.gui
 CLASSES = ("rotate_arms", "walk", "jumping_jack", "squat", "punch", "kick")  # those of class_clip_library

@@ -28,6 +28,7 @@ text, counters, the take's files and the message line are
 
 from __future__ import annotations
 
+import threading
 from pathlib import Path
 
 from PySide6.QtCore import Signal
@@ -270,18 +271,27 @@ class CapturePanel(QWidget):
         self._back_to_preview()
 
     def shutdown(self) -> None:
-        """Stop a recording (keeping its data), close the port and join every worker."""
+        """Stop a recording (keeping its data), close the port and join every worker.
+
+        The take's last rows and the port are closed in a thread of their own, joined here: even at
+        shutdown no file is written on the GUI thread."""
         self.preview.timer.stop()
         self.live_tabs.recognition.shutdown()
         self.runner.shutdown()  # a take being started or stopped is finished (or discarded: stopped) here
-        if self.state == "recording" and self.recorder is not None:
-            try:
-                self.recorder.stop()
-            except Exception:  # closing the window must not fail; the raw log is already on disk
-                pass
+        recorder = self.recorder if self.state == "recording" else None
         connection, self.session, self.demo = (self.session, self.demo), None, None
         self.preview.session = self.preview.recorder = None
-        try:
-            dev.close_connection(connection)
-        except Exception:  # a vanished port may fail to close; nothing left to save
-            pass
+
+        def close() -> None:
+            if recorder is not None:
+                try:
+                    recorder.stop()
+                except Exception:  # closing the window must not fail; the raw log is already on disk
+                    pass
+            try:
+                dev.close_connection(connection)
+            except Exception:  # a vanished port may fail to close; nothing left to save
+                pass
+        closing = threading.Thread(target=close, name="xmodal-capture-shutdown")
+        closing.start()
+        closing.join()

@@ -2,7 +2,7 @@
 
 The panel's timer (30 Hz, independent of the device rate, while connected:
 in the preview and while recording) calls
-:meth:`LivePlots.show` with the newest window of samples; curves are made once
+:meth:`LivePlots.show` with the signals of the tick's one published snapshot; curves are made once
 and only get new data (the PlotJuggler pattern: no signal per sample).
 """
 
@@ -12,9 +12,10 @@ import numpy as np
 import pyqtgraph as pg
 from PySide6.QtWidgets import QComboBox, QHBoxLayout, QLabel, QVBoxLayout, QWidget
 
+from app.state.capture.live_feed import LIVE_WINDOW_S
 from app.state.capture.live_signals import LiveSignals
 
-WINDOW_S = 10.0  # seconds of history on screen
+WINDOW_S = LIVE_WINDOW_S  # seconds of history on screen: the whole published snapshot
 ACC_COLOURS = ("#e36a6a", "#5cc15c", "#6a7ff0")
 
 

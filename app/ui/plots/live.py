@@ -19,8 +19,6 @@ from app.state.capture.live_feed import LIVE_WINDOW_S
 from app.state.capture.model import CaptureState
 from app.ui.plots.spec import PLOTS
 
-WINDOW_S = LIVE_WINDOW_S
-
 
 class LiveCurves:
     """The plots' curves showing a live stream instead of the open file (a part of

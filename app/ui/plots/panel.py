@@ -25,11 +25,11 @@ from PySide6.QtWidgets import QComboBox, QGraphicsItem, QHBoxLayout, QLabel, QSt
 
 from app.state.signals import SensorSignals
 from app.ui.plots.grid import build_grid
-from app.ui.plots.live import LIVE_WINDOW_S, LiveCurves
+from app.ui.plots.live import LiveCurves
 from app.ui.plots.spec import PLOTS
 from app.ui.session import Session
 
-__all__ = ["LIVE_WINDOW_S", "PLOTS", "PlotsPanel"]
+__all__ = ["PLOTS", "PlotsPanel"]
 
 pg.setConfigOptions(antialias=False, background="w", foreground="#222")
 
