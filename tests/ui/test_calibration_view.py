@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from app.core.motion import MarkerMotion, Provenance
-from app.io.c3d import write_c3d
+from app.io.c3d.file import write_c3d
 from app.paths import resource
 
 def _open_walk(window, qtbot, wait_opened, walk):
@@ -21,7 +21,7 @@ def _open_walk(window, qtbot, wait_opened, walk):
 @pytest.mark.data
 def test_vicon_take_units_placed_and_calibrated(make_window, qtbot, wait_opened, shared_data):
     from app.core.calibration import align_recordings, window_frames
-    from app.io.xsens_trial import load_device_mapping
+    from app.io.xsens.trial import load_device_mapping
     walk = shared_data / "xsens" / "neura_sparse_walk"
     window = make_window()
     controller = _open_walk(window, qtbot, wait_opened, walk)

@@ -3,7 +3,7 @@
 Under ``out`` (a folder named like the take) the recorder leaves
 ``<name>.xbus`` (the raw bytes, Configuration first, crash-safe; see
 :mod:`app.io.mtx.rawlog`) and one MT Manager text export per sensor
-(:class:`app.io.xsens_writer.MtManagerStream`, the blocks each
+(:class:`app.io.xsens.writer.MtManagerStream`, the blocks each
 :meth:`Recorder.poll` drains appended by the recorder's own writer thread,
 :class:`~app.io.mtx.block_writer.BlockWriter`, so the caller of ``poll`` -- the
 GUI thread in the live preview -- never writes; dropped samples are NaN rows), named by body place
@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from app.io.errors import MotionFileError
-from app.io.xsens_writer import ExportSensor, MtManagerStream
+from app.io.xsens.writer import ExportSensor, MtManagerStream
 
 from .block_writer import BlockWriter
 from .rawlog import LOG_SUFFIX, RawLogWriter
