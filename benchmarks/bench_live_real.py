@@ -129,7 +129,7 @@ def run_live(args, libs, walk) -> None:
             collection = library.features(fs)
             direct = feed_all(LiveRecognizer(collection, library.rate, signals.rate, signals.names), signals)
             replay = ReplayDevice(WALK, mapping=neura_mapping(), level_s=0, speed=args.speed)
-            session = dev.connect(None, dev.CaptureRequest(replay.port, None, None, replay.device_rate))
+            session = dev.connect(dev.CaptureRequest(replay.port, None, None, replay.device_rate))
             try:
                 places = [replay.mapping()[f"{d:08X}"] for d in session.info.device_ids]
                 recognizer = prepare(collection, library.rate, replay.rate, places, RecognitionSettings())

@@ -104,7 +104,7 @@ def main() -> int:
     wait_until(lambda: capture.state == "connected")
     capture.record()
     wait_until(lambda: capture.state == "recording")
-    wait_until(lambda: capture.last_status is not None and capture.last_status.elapsed_s >= args.seconds)
+    wait_until(lambda: capture.preview.last_status is not None and capture.preview.last_status.elapsed_s >= args.seconds)
 
     marks = {}
     capture.recordingFinished.connect(lambda _f: marks.setdefault("written", time.perf_counter()))
