@@ -46,7 +46,7 @@ marks = {}
 def on_progress(done, total, message):
     if total and done >= total and "indexed" not in marks:
         marks["indexed"] = time.perf_counter()
-retrieval.library_tasks.progress.connect(on_progress)
+retrieval.library_box.tasks.progress.connect(on_progress)
 start = time.perf_counter()
 retrieval.build_library(Path(sys.argv[1]), Path(sys.argv[2]))
 wait_until(lambda: retrieval.opened is not None, 1800)

@@ -27,3 +27,15 @@ class ModelSignals(QObject):
     def on(self, event: str, slot) -> None:
         """Call ``slot(value)`` whenever ``event`` is notified."""
         self.changed.connect(lambda name, value: slot(value) if name == event else None)
+
+
+def listen(owner: QObject, model, listener) -> None:
+    """Subscribe ``listener(event, value)`` to ``model`` for as long as ``owner`` (a widget) lives.
+
+    The way a widget subscribes to a model (see docs/architecture.md, "Models and events"): the
+    model's :meth:`~app.state.observable.Observable.subscribe`, undone when ``owner`` is destroyed, so
+    a model never calls into a deleted widget.
+    """
+    unsubscribe = model.subscribe(listener)
+    owner.destroyed.connect(lambda *_: unsubscribe())
+

@@ -49,7 +49,7 @@ def _find_excerpts(qtbot, window, take_library, wait_opened):
     window.files.open(query)
     wait_opened(window)
     panel.set_mode("excerpts")
-    assert panel.excerpts.isVisible() and not panel.table.isVisible()
+    assert panel.excerpt_search.table.isVisible() and not panel.table.isVisible()
     with qtbot.waitSignal(panel.rankingChanged, timeout=180_000):
         panel.search()
     return panel
@@ -59,9 +59,9 @@ def test_excerpt_hits_are_the_libraries_with_their_times(qtbot, window, take_lib
     panel = _find_excerpts(qtbot, window, take_library, wait_opened)
     collection = MotionLibrary(take_library[2]).features(panel.feature_set)
     expected, _ = search_excerpts(collection, panel.query.sequences[panel.feature_set], 10)
-    hits = panel.excerpts.hits
+    hits = window.retrieval_state.excerpts.hits
     assert [(h.record.path, h.excerpt) for h in hits] == [(h.record.path, h.excerpt) for h in expected]
-    table = panel.excerpts
+    table = panel.excerpt_search.table
     # the 15 s take holds several non-overlapping excerpts, each at least half as long as the 4 s query
     assert table.row_count() == len(expected) >= 5
     n = len(panel.query.sequences[panel.feature_set])
@@ -75,20 +75,21 @@ def test_excerpt_hits_are_the_libraries_with_their_times(qtbot, window, take_lib
     assert "excerpts by subsequence DTW" in panel.status.text()
     assert not panel.class_box.isEnabled()  # the filters are for rankings
     panel.set_mode("documents")
-    assert panel.table.isVisible() and not panel.excerpts.isVisible() and panel.class_box.isEnabled()
+    assert panel.table.isVisible() and not panel.excerpt_search.table.isVisible() and panel.class_box.isEnabled()
     panel.set_mode("excerpts")
     with qtbot.waitSignal(panel.libraryChanged, timeout=120_000):  # another library: its hits would index it
         panel.open_library(take_library[2])
-    assert panel.excerpts.row_count() == 0 and panel.excerpt_hits == []
+    assert panel.excerpt_search.table.row_count() == 0 and window.retrieval_state.excerpts is None
 
 
 def test_an_excerpt_plays_from_its_start_and_opens_the_take_there(qtbot, window, take_library, wait_opened):
     panel = _find_excerpts(qtbot, window, take_library, wait_opened)
     paired = window.panels["paired"]
-    row = next(r for r, h in enumerate(panel.excerpts.hits) if h.record.name == "long_take.c3d" and h.start_s > 1)
-    hit = panel.excerpts.hits[row]
+    hits = window.retrieval_state.excerpts.hits
+    row = next(r for r, h in enumerate(hits) if h.record.name == "long_take.c3d" and h.start_s > 1)
+    hit = hits[row]
     with qtbot.waitSignal(panel.hitPlayed, timeout=30_000):
-        panel.excerpts.select_row(row)
+        panel.excerpt_search.table.select_row(row)
     pair = paired.pair
     assert pair.match_document.path.name == "long_take.c3d" and "excerpt" in paired.title.text()
     path = pair.alignment.path
@@ -103,8 +104,8 @@ def test_an_excerpt_plays_from_its_start_and_opens_the_take_there(qtbot, window,
     right = paired._sides[1].scene.markers.points
     assert np.allclose(right, pair.match_document.body.points[pair.match_start])
     # open the long take at the excerpt (the button acts on the selected row)
-    assert panel.excerpts.open_button.isEnabled()
-    qtbot.mouseClick(panel.excerpts.open_button, Qt.MouseButton.LeftButton)
+    assert panel.excerpt_search.table.open_button.isEnabled()
+    qtbot.mouseClick(panel.excerpt_search.table.open_button, Qt.MouseButton.LeftButton)
     qtbot.waitUntil(lambda: window.session.document is not None
                     and window.session.document.path.name == "long_take.c3d" and not window.files.loader.busy,
                     timeout=60_000)

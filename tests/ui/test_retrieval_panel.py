@@ -67,7 +67,7 @@ def test_current_file_query_ranks_itself_first_with_class_colours_and_filters(qt
     root, library = clip_library
     panel = panels["retrieval"]
     _open(qtbot, panel, library)
-    assert "12 documents" in panel.library_label.text() and not panel.failures.isVisible()
+    assert "12 documents" in panel.library_box.label.text() and not panel.library_box.failures.isVisible()
     query_file = sorted((root / "squat").glob("*.c3d"))[0]
     window.files.open(query_file)
     wait_opened(window)
@@ -100,7 +100,9 @@ def test_time_range_query_uses_only_the_selected_frames(qtbot, window, panels, c
     window.files.open(sorted((root / "jumping_jack").glob("*.c3d"))[0])
     wait_opened(window)
     panel.set_range(0.5, 2.0)
-    assert panel.region is not None and panel.region.isVisible()
+    query_range = window.query_range  # the model the retrieval panel and the plots share
+    assert query_range.shown and query_range.span == (0.5, 2.0)
+    assert window.plots.query_overlay.visible  # the plots draw it
     _search(qtbot, panel)
     rate = window.session.rate
     assert panel.query.start_frame == round(0.5 * rate)
@@ -151,19 +153,19 @@ def test_build_lists_broken_files_and_cancel_stops_a_long_build(qtbot, panels, t
     (root / "squat" / "HDM_bd_squat_099_120.c3d").write_bytes(b"not a c3d file")
     with qtbot.waitSignal(panel.libraryChanged, timeout=60_000):
         panel.build_library(root, tmp_path / "lib")
-    assert panel.failures.isVisible() and panel.failures.count() == 1
-    assert "HDM_bd_squat_099_120.c3d" in panel.failures.item(0).text()
-    assert "1 failed" in panel.progress_text.text()
+    assert panel.library_box.failures.isVisible() and panel.library_box.failures.count() == 1
+    assert "HDM_bd_squat_099_120.c3d" in panel.library_box.failures.item(0).text()
+    assert "1 failed" in panel.library_box.progress_text.text()
     # a long build: cancel after the first file; the window goes on, what was indexed is kept
     many = write_clips(tmp_path / "many", classes=("squat", "walk", "kick"), actors=("bd", "dg"), per_actor=4,
                        duration=4.0)
-    with qtbot.waitSignal(panel.library_tasks.progress, timeout=60_000):
+    with qtbot.waitSignal(panel.library_box.tasks.progress, timeout=60_000):
         panel.build_library(many, tmp_path / "lib2")
-    assert panel.cancel_button.isEnabled()
-    panel.cancel_button.click()
-    qtbot.waitUntil(lambda: not panel.library_tasks.busy, timeout=60_000)
-    assert "cancelled" in panel.progress_text.text()
-    assert "lib2" not in panel.library_label.text()  # the cancelled build's result was dropped
+    assert panel.library_box.cancel_button.isEnabled()
+    panel.library_box.cancel_button.click()
+    qtbot.waitUntil(lambda: not panel.library_box.tasks.busy, timeout=60_000)
+    assert "cancelled" in panel.library_box.progress_text.text()
+    assert "lib2" not in panel.library_box.label.text()  # the cancelled build's result was dropped
     kept = MotionLibrary(tmp_path / "lib2").documents
     assert 1 <= len(kept) < 24
 
@@ -306,7 +308,7 @@ def test_real_units_drawn_over_a_take_query_the_library_on_the_places_they_have(
     window.open_path(walk / "S02-Trial-Walk-1-vicon.c3d")
     wait_opened(window)
     panel.set_source("measured")
-    assert panel.level_box.isVisible()
+    assert panel.query_source.level_box.isVisible()
     panel.search()
     assert "open an Xsens recording beside the take first" in panel.errors[-1]
     mapping = load_device_mapping("neura_sparse")  # remembered, as if given once in the places dialog
@@ -321,7 +323,7 @@ def test_real_units_drawn_over_a_take_query_the_library_on_the_places_they_have(
     assert "sensors hip, left_lower_leg, right_lower_leg only" in status and "levelled" in status
     top = [panel.table.text(r, 2) for r in range(10)]
     assert all(f"{c} {top.count(c)}" in status for c in set(top))  # the classes that come back, counted
-    panel.level_box.setChecked(False)  # not levelled: another query, other distances
+    panel.query_source.level_box.setChecked(False)  # not levelled: another query, other distances
     before = panel.ranking.distances.copy()
     _search(qtbot, panel)
     assert not panel.query.levelled and not np.allclose(panel.ranking.distances, before)

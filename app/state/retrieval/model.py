@@ -9,7 +9,7 @@ another panel's widgets.  Qt-free: see :mod:`app.state.observable`.
 ``query``           the :class:`~app.state.retrieval.search.Query` changed
 ``ranking``         a new :class:`Results` (or None)
 ``hit``             the selected hit's document index into the results' collection (or None)
-``pair_requested``  a :class:`PairRequest`: someone asked to play a query beside a library document
+``excerpts``        new :class:`Excerpts` (the best excerpts of long takes for the query), or None
 ``recording``       the last live recording's folder (str), a possible query
 ==================  =========================================================
 """
@@ -48,13 +48,19 @@ class Results:
 
 
 @dataclass(frozen=True)
-class PairRequest:
-    """Play ``query`` beside library document ``record`` (feature ``sequence`` of ``feature_set``)."""
+class Excerpts:
+    """The best excerpts of the library's takes for one query.
 
-    query: object
-    record: object
-    sequence: np.ndarray
-    feature_set: str
+    Attributes
+    ----------
+    hits : tuple
+        :class:`~app.state.retrieval.excerpts.ExcerptHit`, best first.
+    collection
+        The feature collection the hits index (the chosen feature set may change since).
+    """
+
+    hits: tuple
+    collection: object
 
 
 class RetrievalState(Observable):
@@ -66,15 +72,17 @@ class RetrievalState(Observable):
         self.query = None
         self.results: Results | None = None
         self.hit: int | None = None
+        self.excerpts: Excerpts | None = None
         self.last_recording: str | None = None
 
     def set_library(self, library) -> None:
         """A newly opened library: the query (at the old library's rate) and the results are dropped."""
         self.library = library
-        self.query, self.results, self.hit = None, None, None
+        self.query, self.results, self.hit, self.excerpts = None, None, None, None
         self.notify("library", library)
         self.notify("query", None)
         self.notify("ranking", None)
+        self.notify("excerpts", None)
 
     def set_query(self, query) -> None:
         if query is not self.query:
@@ -90,9 +98,9 @@ class RetrievalState(Observable):
             self.hit = document_index
             self.notify("hit", document_index)
 
-    def request_pair(self, request: PairRequest) -> None:
-        """Ask whoever plays pairs (the retrieval panel aligns them, the paired view shows them) to play one."""
-        self.notify("pair_requested", request)
+    def set_excerpts(self, excerpts: Excerpts | None) -> None:
+        self.excerpts = excerpts
+        self.notify("excerpts", excerpts)
 
     def set_last_recording(self, folder: str | None) -> None:
         self.last_recording = None if folder is None else str(folder)

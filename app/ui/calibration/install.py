@@ -164,7 +164,7 @@ def install_calibration(window: QMainWindow) -> dict:
     The dock belongs to the inspect workspace and is tabbed behind the plots (same area), so the
     agreement table gets the full height and the plots stay in front until it is asked for.
     """
-    panel = CalibrationPanel(window.session, getattr(window, "plots", None))
+    panel = CalibrationPanel(window.session, getattr(window, "plots_range", None))
     dock = window.add_dock("Calibration", panel, Qt.DockWidgetArea.RightDockWidgetArea, ("inspect",))
     plots = window.findChild(QDockWidget, "plots")
     if plots is not None:

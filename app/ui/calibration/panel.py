@@ -3,7 +3,8 @@
 The same protocol and numbers as ``xmodal align`` (:func:`app.state.calibration.calibrate_overlay`
 → :func:`app.core.calibration.align_recordings`): the user picks where the
 settings come from -- two folds of the score window, a fit window (typed, or
-the range shown on the plots), the stillest second of the take (a static pose)
+the range shown on the plots: the window's plots-range model,
+:class:`~app.state.time_range.TimeRange`, which the plots panel keeps), the stillest second of the take (a static pose)
 or a separate calibration trial -- and sees the agreement on the frames that
 were not fitted: RMS Δθ/Δφ beside the naive baseline, the mounting (angle and
 axis), the non-rigid residual, acceleration correlation and rate-of-turn RMS.
@@ -20,6 +21,7 @@ from PySide6.QtWidgets import (QCheckBox, QComboBox, QDoubleSpinBox, QFormLayout
 from app.core.alignment import apply_mounting
 
 from app.state.calibration import CALIBRATION_TRIAL, FIT_WINDOW, FOLDS, STATIC_POSE, calibrate_overlay
+from app.state.time_range import TimeRange
 from app.ui.session import Session
 from app.ui.workers.tasks import TaskRunner
 
@@ -39,13 +41,16 @@ def _seconds() -> QDoubleSpinBox:
 
 
 class CalibrationPanel(QWidget):
-    """Calibrate the shown overlay against the document's virtual sensors; ``calibrated(result)`` after."""
+    """Calibrate the shown overlay against the document's virtual sensors; ``calibrated(result)`` after.
+
+    ``plots_range`` is the time range the plots show (seconds), kept by the plots panel; None: no plots.
+    """
 
     calibrated = Signal(object)
 
-    def __init__(self, session: Session, plots=None, parent: QWidget | None = None):
+    def __init__(self, session: Session, plots_range: TimeRange | None = None, parent: QWidget | None = None):
         super().__init__(parent)
-        self.session, self.plots = session, plots
+        self.session, self.plots_range = session, plots_range
         self.calibration_trial = None  # (real, virtual) of a separate trial, set by choose_trial
         self.result = None
         self.errors: list[str] = []
@@ -122,9 +127,9 @@ class CalibrationPanel(QWidget):
 
     def fit_to_plots(self) -> None:
         """Use the time range the plots show (zoom them onto the stretch to fit on)."""
-        if self.plots is None or not getattr(self.plots, "plots", None):
+        if self.plots_range is None or self.plots_range.span is None:
             return
-        start, end = next(iter(self.plots.plots.values())).viewRange()[0]
+        start, end = self.plots_range.span
         self.set_windows(fit_s=(max(0.0, start), end))
         self.set_mode(FIT_WINDOW)
 

@@ -14,6 +14,9 @@ the overlay changes; during playback only the cursors move, and a move repaints
 only the strips they leave and enter, from cached pixmaps of the curves and axes.
 The plots, legends, curves and cursors are made once by
 :func:`app.ui.plots.grid.build_grid`; this module shows the session in them.
+The time ranges other panels need are models (:class:`app.state.time_range.TimeRange`):
+the panel draws the query range on the pitch plot and writes drags back to it,
+and keeps the view range at what the plots show (:mod:`app.ui.plots.ranges`).
 """
 
 from __future__ import annotations
@@ -24,8 +27,10 @@ from PySide6.QtCore import Qt
 from PySide6.QtWidgets import QComboBox, QGraphicsItem, QHBoxLayout, QLabel, QStackedWidget, QVBoxLayout, QWidget
 
 from app.state.signals import SensorSignals
+from app.state.time_range import TimeRange
 from app.ui.plots.grid import build_grid
 from app.ui.plots.live import LIVE_WINDOW_S, LiveCurves
+from app.ui.plots.ranges import RangeOverlay, ViewRangeWriter
 from app.ui.plots.spec import PLOTS
 from app.ui.session import Session
 
@@ -46,11 +51,23 @@ def _values(signals: SensorSignals, field: str, column: int | None) -> np.ndarra
 
 
 class PlotsPanel(LiveCurves, QWidget):
-    """Signals of the session's current sensor, with a cursor synced both ways."""
+    """Signals of the session's current sensor, with a cursor synced both ways.
 
-    def __init__(self, session: Session, parent: QWidget | None = None):
+    Parameters
+    ----------
+    session : Session
+    query_range : TimeRange, optional
+        The retrieval query's time range, drawn on the pitch plot while shown (a new one if not given).
+    view_range : TimeRange, optional
+        Kept at the time range the plots show, seconds (a new one if not given).
+    """
+
+    def __init__(self, session: Session, query_range: TimeRange | None = None,
+                 view_range: TimeRange | None = None, parent: QWidget | None = None):
         super().__init__(parent)
         self.session = session
+        self.query_range = query_range if query_range is not None else TimeRange()
+        self.view_range = view_range if view_range is not None else TimeRange()
         self.sensor_box = QComboBox()
         self.sensor_box.setToolTip("Sensor whose signals are plotted")
         self.sensor_box.currentIndexChanged.connect(self._on_box_changed)
@@ -73,6 +90,8 @@ class PlotsPanel(LiveCurves, QWidget):
         self.plots, self.legends, self.curves, self.cursors = grid.plots, grid.legends, grid.curves, grid.cursors
         for cursor in self.cursors:
             cursor.sigPositionChanged.connect(self._on_cursor_moved)
+        self.query_overlay = RangeOverlay(self.plots["pitch"], self.query_range, parent=self)
+        self.view_writer = ViewRangeWriter(self.plots["pitch"], self.view_range, parent=self)
         self._names = ("virtual", "measured")  # what the document's own curves and the overlay's are
         self.live = False  # following a connected device's stream (app.ui.plots.live) instead of the file
         self._gaps: list[pg.LinearRegionItem] = []

@@ -3,9 +3,10 @@
 Runs :func:`app.state.retrieval.evaluation.evaluate_actors` on the open library
 of the window's :class:`~app.state.retrieval.model.RetrievalState` in a worker.  A click on a heat-map cell lists the
 queries of that row's class and their hits of that column's class among the
-top ten; choosing one asks the retrieval state to play the pair
-(:meth:`~app.state.retrieval.model.RetrievalState.request_pair`), which the paired view shows.  Export writes the
-Fig. 4-like PNG and the CSV tables.
+top ten; choosing one plays the pair through the window's
+:class:`~app.ui.retrieval.pair_player.PairPlayer` (:meth:`~app.ui.retrieval.pair_player.PairPlayer.play`),
+which aligns it and shows it in the paired view.  Export writes the Fig. 4-like
+PNG and the CSV tables.
 """
 
 from __future__ import annotations
@@ -22,19 +23,27 @@ from app.core.features import FEATURE_SETS
 from app.core.retrieval.hdm05 import abbreviations
 from app.state.retrieval import evaluation as rev
 from app.state.retrieval import search as rs
-from app.state.retrieval.model import PairRequest, RetrievalState
+from app.state.retrieval.model import RetrievalState
 from app.ui.workers.tasks import TaskRunner
 
 
 class EvaluationView(QWidget):
-    """Evaluation of the open library; ``cellPlayed`` when a listed pair starts playing."""
+    """Evaluation of the open library; ``cellPlayed`` when a listed pair was asked to play.
+
+    Parameters
+    ----------
+    retrieval : RetrievalState
+        Its open library is evaluated.
+    player : PairPlayer or None
+        Plays a listed pair (None: listing only).
+    """
 
     cellPlayed = Signal()
     evaluated = Signal()
 
-    def __init__(self, retrieval: RetrievalState, parent: QWidget | None = None):
+    def __init__(self, retrieval: RetrievalState, player=None, parent: QWidget | None = None):
         super().__init__(parent)
-        self.retrieval = retrieval
+        self.retrieval, self.player = retrieval, player
         self.tasks = TaskRunner(self)
         self.result: rev.EvaluationResult | None = None
         self.pairs: list[tuple[int, int, int]] = []
@@ -163,13 +172,12 @@ class EvaluationView(QWidget):
 
     def play_listed(self, index: int) -> None:
         """Play pair ``index`` of the listed cell in the paired view."""
-        if not 0 <= index < len(self.pairs):
+        if not 0 <= index < len(self.pairs) or self.player is None:
             return
         q, d, _rank = self.pairs[index]
         collection = self.result.collections[self.feature_set]
         query = rs.Query(collection.records[q].path, None, 0, {self.feature_set: collection.sequences[q]}, {})
-        self.retrieval.request_pair(PairRequest(query, collection.records[d], collection.sequences[d],
-                                                self.feature_set))
+        self.player.play(query, collection.records[d], collection.sequences[d], self.feature_set)
         self.cellPlayed.emit()
 
     def choose_export(self) -> None:

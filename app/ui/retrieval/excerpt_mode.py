@@ -1,47 +1,66 @@
 """The retrieval panel's "Find: excerpts" mode: the k best excerpts of long takes, played and opened.
 
-A mixin of :class:`~app.ui.retrieval.panel.RetrievalPanel` (it uses the
-panel's library, query cache, task runners, status line and paired view), kept
-apart so the panel stays about one thing.  The search runs
-:func:`app.state.retrieval.excerpts.excerpt_worker` in the panel's search
-runner (off the GUI thread; a newer search drops an older one's result); a
-chosen excerpt is aligned by
-:func:`~app.state.retrieval.excerpts.prepare_excerpt_pair` in the pair runner
-and played in the paired view from the excerpt's start.  "Open at excerpt"
-emits the panel's ``openAtRequested(path, seconds)``; the window opens the
-take there (:meth:`~app.ui.window.file_controller.FileController.open_at`).
+:class:`ExcerptSearch` is composed into :class:`~app.ui.retrieval.panel.RetrievalPanel`
+and gets everything it works with in its constructor: the window's
+:class:`~app.state.retrieval.model.RetrievalState` (the query and the excerpts
+found live there), the task runner the search runs in (the panel's search
+runner, so a newer search of either mode drops an older one's result) and the
+:class:`~app.ui.retrieval.pair_player.PairPlayer` that plays a chosen excerpt.
+The search runs :func:`app.state.retrieval.excerpts.excerpt_worker` off the GUI
+thread; a chosen excerpt is aligned by
+:func:`~app.state.retrieval.excerpts.prepare_excerpt_pair` and played from its
+start.  What it tells its panel are its own signals (``modeChanged``,
+``status``, ``found``, ``openAtRequested``); it never reads the panel.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
+from PySide6.QtCore import QObject, Signal
 from PySide6.QtWidgets import QComboBox
 
 from app.state.retrieval import excerpts as rx
 from app.state.retrieval import search as rs
+from app.state.retrieval.model import Excerpts, RetrievalState
+from app.ui.models import listen
 from app.ui.retrieval.excerpt_table import ExcerptTable
 
 MODES = {"documents": "whole documents", "excerpts": f"the {rx.EXCERPTS_K} best excerpts of long takes"}
 
 
-class ExcerptMode:
-    """Excerpt search for the panel: ``mode_box``, ``excerpts`` (the table) and the methods behind them."""
+class ExcerptSearch(QObject):
+    """The mode selector (``mode_box``), the excerpt table (``table``) and the search behind them.
 
-    def build_excerpt_widgets(self) -> None:
-        """Create the mode selector and the excerpt table (hidden until the mode is chosen)."""
-        self.excerpt_hits: list = []
-        self._excerpt_collection = None  # the collection the hits index (the feature set may change since)
+    Parameters
+    ----------
+    retrieval : RetrievalState
+        Gets the query and the excerpts found; its ``excerpts`` event fills the table.
+    tasks : TaskRunner
+        Runs the search (off the GUI thread).
+    player : PairPlayer
+        Plays a chosen excerpt.
+    """
+
+    modeChanged = Signal(str)  # "documents" or "excerpts"
+    status = Signal(str)  # a line for the panel's status
+    found = Signal(object)  # the cache key of the query the excerpts were found for
+    openAtRequested = Signal(str, float)  # a take to open as the shown file, at this time (s)
+
+    def __init__(self, retrieval: RetrievalState, tasks, player, parent: QObject | None = None):
+        super().__init__(parent)
+        self.retrieval, self.tasks, self.player = retrieval, tasks, player
         self.mode_box = QComboBox()
         self.mode_box.setToolTip("Rank whole documents, or find where in the library's (long) takes the "
                                  "query happens (subsequence DTW: free start and end)")
         for key, text in MODES.items():
             self.mode_box.addItem(text, key)
-        self.mode_box.currentIndexChanged.connect(self._on_mode_changed)
-        self.excerpts = ExcerptTable()
-        self.excerpts.hitSelected.connect(self.play_excerpt)
-        self.excerpts.openRequested.connect(self.open_excerpt)
-        self.excerpts.setVisible(False)
+        self.mode_box.currentIndexChanged.connect(lambda _i: self._on_mode_changed())
+        self.table = ExcerptTable()
+        self.table.hitSelected.connect(self.play)
+        self.table.openRequested.connect(self.open_at)
+        self.table.setVisible(False)
+        listen(self.table, retrieval, self._on_retrieval)
 
     @property
     def mode(self) -> str:
@@ -51,51 +70,48 @@ class ExcerptMode:
         """Find ``"documents"`` (rank whole documents) or ``"excerpts"`` (the best excerpts of long takes)."""
         self.mode_box.setCurrentIndex(list(MODES).index(key))
 
-    def _on_mode_changed(self, _index: int) -> None:
-        self.table.setVisible(self.mode == "documents")
-        self.excerpts.setVisible(self.mode == "excerpts")
-        for box in (self.class_box, self.actor_box):
-            box.setEnabled(self.mode == "documents")  # the filters hide rows of a ranking; k excerpts are few
+    def _on_mode_changed(self) -> None:
+        self.table.setVisible(self.mode == "excerpts")
+        self.modeChanged.emit(self.mode)
 
-    def search_excerpts(self, query, make: tuple, collection, key, what: str) -> None:
+    @property
+    def hits(self) -> tuple:
+        """The excerpts shown (none before a search or after another library was opened)."""
+        excerpts = self.retrieval.excerpts
+        return excerpts.hits if excerpts is not None else ()
+
+    def _on_retrieval(self, event: str, _value) -> None:
+        if event == "excerpts":
+            self.table.show_hits(list(self.hits))
+
+    def search(self, query, make: tuple, collection, key, what: str, on_error) -> None:
         """Find the excerpts of ``collection`` for the query (cached ``query``, else made by ``make``)."""
-        self.status.setText(f"finding excerpts in {len(collection)} documents …")
-        self.search_tasks.start(rx.excerpt_worker, query, make, collection, on_error=self._error,
-                                on_done=lambda r, k=key, c=collection: self._on_excerpts(r, k, c), what=what)
+        self.status.emit(f"finding excerpts in {len(collection)} documents …")
+        self.tasks.start(rx.excerpt_worker, query, make, collection, on_error=on_error,
+                         on_done=lambda r, k=key, c=collection: self._on_found(r, k, c), what=what)
 
-    def show_excerpts(self, hits, collection=None) -> None:
-        """Show ``hits`` of ``collection`` (none: clear the table, e.g. for another library)."""
-        self.excerpt_hits, self._excerpt_collection = list(hits), collection
-        self.excerpts.show_hits(self.excerpt_hits)
-
-    def _on_excerpts(self, result, key, collection) -> None:
+    def _on_found(self, result, key, collection) -> None:
         query, hits = result
-        self._query_key = key
-        self.show_excerpts(hits, collection)
-        self.state.set_query(query)
+        self.retrieval.set_excerpts(Excerpts(tuple(hits), collection))
+        self.retrieval.set_query(query)
         best = (f"best {hits[0].record.name} {hits[0].start_s:.2f}–{hits[0].end_s:.2f} s" if hits else
                 rx.nothing_found(query, collection))
         compared = query.describe()
-        self.status.setText(f"{Path(query.name).name}: {len(hits)} excerpts by subsequence DTW on "
-                            f"{rs.FEATURE_LABELS[self.feature_set]}" + (f" ({compared})" if compared else "")
-                            + f"; {best}")
-        self.rankingChanged.emit()
+        self.status.emit(f"{Path(query.name).name}: {len(hits)} excerpts by subsequence DTW on "
+                         f"{rs.FEATURE_LABELS[collection.feature_set]}" + (f" ({compared})" if compared else "")
+                         + f"; {best}")
+        self.found.emit(key)
 
-    def play_excerpt(self, row: int) -> None:
+    def play(self, row: int) -> None:
         """Align the query with excerpt hit ``row`` and play both, the take from the excerpt's start."""
-        if self.query is None or self.paired is None or not 0 <= row < len(self.excerpt_hits):
+        excerpts, query = self.retrieval.excerpts, self.retrieval.query
+        if query is None or excerpts is None or not 0 <= row < len(excerpts.hits):
             return
-        hit, collection = self.excerpt_hits[row], self._excerpt_collection
-        doc = self.session.document
-        shown = doc if doc is not None and str(doc.path) == self.query.name else None
-        self.status.setText(f"aligning with {hit.record.name} {hit.start_s:.2f}–{hit.end_s:.2f} s …")
-        self.pair_tasks.start(rx.prepare_excerpt_pair, self.query, shown, self.query.name, hit,
-                              collection.sequences[hit.excerpt.document], collection.feature_set,
-                              self.opened.library.rate, on_done=self._on_pair_ready, on_error=self._error,
-                              what=hit.record.path)
+        hit, collection = excerpts.hits[row], excerpts.collection
+        self.player.play_excerpt(query, hit, collection.sequences[hit.excerpt.document], collection.feature_set)
 
-    def open_excerpt(self, row: int) -> None:
+    def open_at(self, row: int) -> None:
         """Ask for excerpt hit ``row``'s take to be opened as the shown file, at the excerpt's start."""
-        if 0 <= row < len(self.excerpt_hits):
-            hit = self.excerpt_hits[row]
+        if 0 <= row < len(self.hits):
+            hit = self.hits[row]
             self.openAtRequested.emit(hit.record.path, hit.start_s)

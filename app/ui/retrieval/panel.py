@@ -15,66 +15,83 @@
 
 What the panel finds lives in the window's
 :class:`~app.state.retrieval.model.RetrievalState` (library, query, results,
-selected hit), which the evaluation view and others read and subscribe to; a
-pair asked for there (:meth:`~app.state.retrieval.model.RetrievalState.request_pair`)
-is aligned here and shown in the paired view.
+excerpts, selected hit), which the evaluation view and others read and
+subscribe to.  Pairs are played by the window's
+:class:`~app.ui.retrieval.pair_player.PairPlayer`, which the evaluation view
+calls too; the excerpt mode is a composed
+:class:`~app.ui.retrieval.excerpt_mode.ExcerptSearch`.
 
-Three task runners (library, search, pair) so that a search never cancels a
-library build; each drops stale results.
+Task runners of their own (library, search; the player's for pairs) so that a
+search never cancels a library build; each drops stale results.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import pyqtgraph as pg
 from PySide6.QtCore import Signal
 from PySide6.QtWidgets import QComboBox, QFormLayout, QHBoxLayout, QLabel, QPushButton, QVBoxLayout, QWidget
 
 from app.core.features import FEATURE_SETS
 from app.state.retrieval import search as rs
 from app.state.retrieval.model import Results, RetrievalState
-from app.state.retrieval.pairs import prepare_pair
-from app.ui.retrieval.excerpt_mode import ExcerptMode
+from app.state.time_range import TimeRange
+from app.ui.models import listen
+from app.ui.retrieval.excerpt_mode import ExcerptSearch
 from app.ui.retrieval.library import LibraryBox
+from app.ui.retrieval.pair_player import PairPlayer
 from app.ui.retrieval.query_source import QuerySource, QueryUnavailable
 from app.ui.retrieval.table import ALL, RankedTable
 from app.ui.workers.tasks import TaskRunner
 
 
-class RetrievalPanel(ExcerptMode, QWidget):
-    """Library, query and ranked hits of one window."""
+class RetrievalPanel(QWidget):
+    """Library, query and ranked hits of one window.
+
+    Parameters
+    ----------
+    session
+        The window's :class:`~app.ui.session.Session`.
+    state : RetrievalState
+        The window's retrieval state (a new one if not given).
+    player : PairPlayer, optional
+        Plays the pairs (the window's, shared with the evaluation view); without one no pair is played.
+    query_range : TimeRange, optional
+        The query's time range, shared with the plots panel that draws it.
+    """
 
     libraryChanged = Signal()
     rankingChanged = Signal()
     hitPlayed = Signal()
     openAtRequested = Signal(str, float)  # a take to open as the shown file, at this time (s)
 
-    def __init__(self, session, plots=None, paired=None, state: RetrievalState | None = None,
-                 parent: QWidget | None = None):
+    def __init__(self, session, state: RetrievalState | None = None, player: PairPlayer | None = None,
+                 query_range: TimeRange | None = None, parent: QWidget | None = None):
         super().__init__(parent)
-        self.session, self.plots, self.paired = session, plots, paired
+        self.session = session
         self.state = state if state is not None else RetrievalState()
-        self._unsubscribe = self.state.subscribe(self._on_state)
+        self.player = player if player is not None else PairPlayer(session, None, self.state, self)
+        self.player.aligning.connect(self._say)
+        self.player.played.connect(self._on_pair_played)
+        self.player.failed.connect(self._error)
+        listen(self, self.state, self._on_state)
         self.library_box = LibraryBox()
         self.library_box.opened.connect(self._on_library_opened)
         self.library_box.failed.connect(self._error)
-        # the library box's parts under the names the panel always had (tests, scripts, benchmarks)
-        self.library_tasks, self.library_label = self.library_box.tasks, self.library_box.label
-        self.progress, self.progress_text = self.library_box.progress, self.library_box.progress_text
-        self.cancel_button, self.failures = self.library_box.cancel_button, self.library_box.failures
-        self.search_tasks, self.pair_tasks = TaskRunner(self), TaskRunner(self)
+        self.search_tasks = TaskRunner(self)
         self._query_key = None
         self.ranking = None
         self.errors: list[str] = []
-        self._build_widgets()
+        self._build_widgets(query_range)
 
-    def _build_widgets(self) -> None:
-        self.query_source = QuerySource(self.session, self.plots, self)
+    def _build_widgets(self, query_range: TimeRange | None) -> None:
+        self.query_source = QuerySource(self.session, query_range, self)
         self.query_source.stale.connect(self._forget_query)
-        # the source rows under the names the panel always had (tests, scripts)
-        self.source_box, self.auto_box = self.query_source.source_box, self.query_source.auto_box
-        self.level_box = self.query_source.level_box
+        self.excerpt_search = ExcerptSearch(self.state, self.search_tasks, self.player, self)
+        self.excerpt_search.modeChanged.connect(self._on_mode_changed)
+        self.excerpt_search.status.connect(self._say)
+        self.excerpt_search.found.connect(self._on_excerpts_found)
+        self.excerpt_search.openAtRequested.connect(self.openAtRequested)
         self.feature_box = QComboBox()
         self.feature_box.setSizeAdjustPolicy(QComboBox.SizeAdjustPolicy.AdjustToMinimumContentsLengthWithIcon)
         self.feature_box.setMinimumContentsLength(10)  # long set names elide; the view keeps its width
@@ -82,7 +99,6 @@ class RetrievalPanel(ExcerptMode, QWidget):
             self.feature_box.addItem(rs.FEATURE_LABELS.get(fs, fs), fs)
         self.feature_box.setCurrentIndex(list(FEATURE_SETS).index("ghat") if "ghat" in FEATURE_SETS else 0)
         self.feature_box.currentIndexChanged.connect(lambda _i: self.search() if self.query else None)
-        self.build_excerpt_widgets()
         self.search_button = QPushButton("Search")
         self.search_button.clicked.connect(self.search)
         self.class_box, self.actor_box = QComboBox(), QComboBox()
@@ -101,14 +117,14 @@ class RetrievalPanel(ExcerptMode, QWidget):
         form = QFormLayout()
         self.query_source.add_rows(form)
         form.addRow("Features:", self.feature_box)
-        form.addRow("Find:", self.mode_box)
+        form.addRow("Find:", self.excerpt_search.mode_box)
         form.addRow("Filter:", filters)
         layout = QVBoxLayout(self)
         layout.addWidget(self.library_box)
         layout.addLayout(form)
-        for widget in (self.search_button, self.status, self.table, self.excerpts):
+        for widget in (self.search_button, self.status, self.table, self.excerpt_search.table):
             layout.addWidget(widget)
-            layout.setStretchFactor(widget, int(widget in (self.table, self.excerpts)))
+            layout.setStretchFactor(widget, int(widget in (self.table, self.excerpt_search.table)))
 
     # -- library (the LibraryBox does the work; these keep the panel's interface) ----------------
     @property
@@ -125,9 +141,7 @@ class RetrievalPanel(ExcerptMode, QWidget):
         return self.state.last_recording
 
     def _on_state(self, event: str, value) -> None:
-        if event == "pair_requested":
-            self.play_pair(value.query, value.record, value.sequence, value.feature_set)
-        elif event == "recording" and value and self.auto_box.isChecked():
+        if event == "recording" and value and self.query_source.auto_box.isChecked():
             self.set_source("recording")
             if self.opened is not None:
                 self.search()
@@ -156,7 +170,6 @@ class RetrievalPanel(ExcerptMode, QWidget):
             box.addItems([ALL, *sorted(values)])
             box.blockSignals(False)
         self._query_key = None  # queries are at the library's rate
-        self.show_excerpts([])
         self.state.set_library(opened)
         self.libraryChanged.emit()
 
@@ -166,9 +179,17 @@ class RetrievalPanel(ExcerptMode, QWidget):
         return self.query_source.source
 
     @property
-    def region(self) -> pg.LinearRegionItem | None:
-        """The query's time range item on the pitch plot (None until "range" is first chosen)."""
-        return self.query_source.region
+    def mode(self) -> str:
+        """What Search finds: ``"documents"`` or ``"excerpts"``."""
+        return self.excerpt_search.mode
+
+    def set_mode(self, key: str) -> None:
+        self.excerpt_search.set_mode(key)
+
+    def _on_mode_changed(self, mode: str) -> None:
+        self.table.setVisible(mode == "documents")
+        for box in (self.class_box, self.actor_box):
+            box.setEnabled(mode == "documents")  # the filters hide rows of a ranking; k excerpts are few
 
     @property
     def feature_set(self) -> str:
@@ -201,7 +222,7 @@ class RetrievalPanel(ExcerptMode, QWidget):
             return self._error(str(error))
         query = self.query if key == self._query_key else None
         if self.mode == "excerpts":
-            return self.search_excerpts(query, make, collection, key, what)
+            return self.excerpt_search.search(query, make, collection, key, what, self._error)
         self.status.setText(f"searching {len(collection)} documents …")
         self.search_tasks.start(rs.search_worker, query, make, collection,
                                 on_done=lambda r, k=key: self._on_ranked(r, k), on_error=self._error, what=what)
@@ -223,41 +244,37 @@ class RetrievalPanel(ExcerptMode, QWidget):
                             + rs.classes_among(collection.records, ranking.indices[:10]))
         self.rankingChanged.emit()
 
+    def _on_excerpts_found(self, key) -> None:
+        self._query_key = key
+        self.rankingChanged.emit()
+
     def _apply_filter(self, *_args) -> None:
         self.table.apply_filter(self.class_box.currentText(), self.actor_box.currentText())
 
     # -- paired playback ------------------------------------------------------------------------
     def play_hit(self, document_index: int) -> None:
         """Align hit ``document_index`` (into the current feature collection) with the query and play both."""
-        if self.query is None or self.paired is None:
+        if self.query is None or not self.player.available:
             return
         collection = self.opened.collections[self.feature_set]
-        record = collection.records[document_index]
         self.state.select_hit(document_index)
-        self.play_pair(self.query, record, collection.sequences[document_index])
+        self.player.play(self.query, collection.records[document_index], collection.sequences[document_index],
+                         self.feature_set)
 
-    def play_pair(self, query: rs.Query, record, sequence, feature_set: str | None = None) -> None:
-        """Align ``record`` (feature ``sequence``) with ``query`` and play both in the paired view."""
-        doc = self.session.document
-        shown = doc if doc is not None and str(doc.path) == query.name else None
-        self.status.setText(f"aligning with {record.name} …")
-        self.pair_tasks.start(prepare_pair, query, shown, query.name, record, sequence,
-                              feature_set or self.feature_set,
-                              self.opened.library.rate, on_done=self._on_pair_ready, on_error=self._error,
-                              what=record.path)
-
-    def _on_pair_ready(self, pair) -> None:
-        self.paired.show_pair(pair)
+    def _on_pair_played(self, pair) -> None:
+        """A pair (asked for here or by another view) is shown in the paired view."""
         self.status.setText(pair.match_label)
         self.hitPlayed.emit()
+
+    def _say(self, text: str) -> None:
+        self.status.setText(text)
 
     def _error(self, message: str) -> None:
         self.errors.append(message)
         self.status.setText(message)
 
     def shutdown(self) -> None:
-        self._unsubscribe()
         self.library_box.shutdown()
-        for runner in (self.search_tasks, self.pair_tasks):
-            runner.shutdown()
+        self.search_tasks.shutdown()
+        self.player.shutdown()
 

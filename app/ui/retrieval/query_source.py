@@ -1,9 +1,9 @@
 """Where the retrieval panel's query comes from: the shown file, a time range of it, a recording or real units.
 
 :class:`QuerySource` owns the "Query:" rows of the retrieval panel (the source
-selector, "search when a recording stops", "level real units…") and the time
-range item it draws on the window's pitch plot through the plots' overlay API
-(:meth:`~app.ui.plots.panel.PlotsPanel.add_overlay`).  It turns the chosen
+selector, "search when a recording stops", "level real units…") and shows or
+hides the query's time range, a model (:class:`~app.state.time_range.TimeRange`)
+that the plots panel draws and the user drags.  It turns the chosen
 source into what :func:`app.state.retrieval.search.search_worker` needs to make
 the query off the GUI thread (:meth:`QuerySource.spec`), and says when a cached
 query no longer matches what the source would give (``stale``): another motion
@@ -13,11 +13,11 @@ shown for "current"/"range", levelling switched for "measured".  The panel
 
 from __future__ import annotations
 
-import pyqtgraph as pg
 from PySide6.QtCore import QObject, Signal
 from PySide6.QtWidgets import QCheckBox, QComboBox, QFormLayout
 
 from app.state.retrieval import search as rs
+from app.state.time_range import TimeRange
 
 SOURCES = {"current": "the current file", "range": "time range selected in the plots",
            "recording": "the last live recording", "measured": "the real units drawn over the file"}
@@ -34,18 +34,18 @@ class QuerySource(QObject):
     ----------
     session
         The window's :class:`~app.ui.session.Session` (its document, overlay and rate).
-    plots
-        The window's plots panel (for the time range item), or None (no "range" item is drawn).
+    query_range : TimeRange, optional
+        The query's time range (seconds), shared with the plots panel that draws it; a new one if not given.
     parent
         The owning Qt object (the panel).
     """
 
     stale = Signal()  # a query made earlier from this source would differ now
 
-    def __init__(self, session, plots=None, parent: QObject | None = None):
+    def __init__(self, session, query_range: TimeRange | None = None, parent: QObject | None = None):
         super().__init__(parent)
-        self.session, self.plots = session, plots
-        self.region: pg.LinearRegionItem | None = None  # drawn when "range" is first chosen
+        self.session = session
+        self.query_range = query_range if query_range is not None else TimeRange()
         self.source_box = QComboBox()
         for key, text in SOURCES.items():
             self.source_box.addItem(text, key)
@@ -78,18 +78,14 @@ class QuerySource(QObject):
     def set_range(self, start_s: float, stop_s: float) -> None:
         """Select the query's time range (seconds) as if dragged in the plots."""
         self.set_source("range")
-        if self.region is not None:
-            self.region.setRegion((start_s, stop_s))
+        self.query_range.set_span(start_s, stop_s)
 
     def _on_source_changed(self, _index: int) -> None:
-        if self.source == "range" and self.region is None and self.plots is not None:
+        if self.source == "range" and self.query_range.span is None:
             doc = self.session.document
             end = doc.n_frames / doc.rate if doc else 1.0
-            self.region = pg.LinearRegionItem(values=(0.25 * end, 0.5 * end), brush=pg.mkBrush(80, 160, 80, 50))
-            self.region.setZValue(-5)
-            self.plots.add_overlay("query range", self.region, "pitch")
-        if self.region is not None:
-            self.region.setVisible(self.source == "range")
+            self.query_range.set_span(0.25 * end, 0.5 * end)
+        self.query_range.set_shown(self.source == "range")
         self.level_box.setVisible(self.source == "measured")
 
     def _on_session_motion(self) -> None:
@@ -98,11 +94,7 @@ class QuerySource(QObject):
 
     def _range_frames(self) -> tuple[int, int] | None:
         """The selected range as frames ``(start, stop)`` of the shown motion (stop exclusive), or None."""
-        if self.region is None:
-            return None
-        rate = self.session.rate
-        lo, hi = self.region.getRegion()
-        return round(lo * rate), round(hi * rate) + 1
+        return self.query_range.frames(self.session.rate)
 
     def spec(self, rate: float, last_recording: str | None) -> tuple[tuple, str, tuple]:
         """What makes the query of the chosen source, at the library's ``rate`` (Hz).

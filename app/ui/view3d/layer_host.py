@@ -1,14 +1,18 @@
 """The layers of a 3D view: what panels draw besides the open document (see :mod:`app.ui.view3d.layers`).
 
-:class:`LayerHost` is the part of :class:`~app.ui.view3d.view.View3D` that keeps
-them: attaches the layers to show (of several covering layers only the one of
-highest priority), takes the document's body and floor out of the renderer under
-a covering layer and aims the camera at its view, and puts them back when it is
-removed.  An inertial recording on its own is drawn through the same mechanism
-(:data:`SENSOR_FRAMES`).
+:class:`LayerStack` is composed into :class:`~app.ui.view3d.view.View3D` and
+keeps them: attaches the layers to show (of several covering layers only the
+one of highest priority), takes the document's body and floor out of the
+renderer under a covering layer and aims the camera at its view, and puts them
+back when it is removed.  It works only with what it is given (the plotter, the
+body scene, the static actors, and callbacks to the view); it reads nothing of
+the view.  An inertial recording on its own is drawn through the same mechanism
+(:data:`SENSOR_FRAMES`, :meth:`LayerStack.show_sensor_frames`).
 """
 
 from __future__ import annotations
+
+from typing import Callable
 
 import numpy as np
 
@@ -18,57 +22,88 @@ from app.ui.view3d.live_figure import LiveFigureLayer
 SENSOR_FRAMES = "sensor frames"  # the layer that draws an inertial-only document
 
 
-class LayerHost:
-    """Mixin of View3D; expects ``plotter``, ``scene``, ``session``, ``_static``, ``camera_preset``, ``render``."""
+class LayerStack:
+    """The named layers of one 3D view.
 
-    def _init_layers(self) -> None:
-        self.layers: dict[str, SceneLayer] = {}
+    Parameters
+    ----------
+    plotter
+        The view's pyvista plotter (layers attach to it; its camera is aimed at a covering layer's view).
+    scene : BodyScene
+        The document's body, hidden under a covering layer.
+    static_actors : list
+        The floor and world axes (the view's list; the view may refill it), taken out under a covering layer.
+    uncovered : callable
+        ``uncovered()`` when the last covering layer went (the view reframes its document, if any).
+    changed : callable
+        ``changed(camera_moved)`` after the layers shown changed (the view renders, forgets cached bounds
+        and, when ``camera_moved``, its follow anchor).
+    """
+
+    def __init__(self, plotter, scene, static_actors: list, uncovered: Callable[[], None],
+                 changed: Callable[[bool], None]):
+        self.plotter, self.scene, self.static_actors = plotter, scene, static_actors
+        self.uncovered, self.changed = uncovered, changed
+        self._layers: dict[str, SceneLayer] = {}
         self._frame_quats: np.ndarray | None = None  # (T, S, 4) of an inertial-only document
 
-    def _show_sensor_frames(self, doc) -> None:
+    def __contains__(self, name: str) -> bool:
+        return name in self._layers
+
+    def __getitem__(self, name: str) -> SceneLayer:
+        return self._layers[name]
+
+    def names(self) -> list[str]:
+        return list(self._layers)
+
+    def show_sensor_frames(self, doc, frame: int) -> None:
         """An inertial recording has no body and no positions: draw its sensors' frames on the reference pose
-        (a covering layer, so no empty floor), rotated by the recorded orientations frame by frame."""
-        if doc.body is None and doc.triads is None and doc.sensor_names:
+        (a covering layer, so no empty floor), rotated by the recorded orientations frame by frame.
+        ``doc`` None or any other document: no such layer."""
+        if doc is not None and doc.body is None and doc.triads is None and doc.sensor_names:
             self._frame_quats = np.stack([track.quat for track in doc.sensors.sensors], axis=1)  # (T, S, 4)
-            layer = self.add_layer(SENSOR_FRAMES, LiveFigureLayer(doc.sensor_names, prefix="frames"))
-            layer.show(self._frame_quats[self.session.frame])
+            layer = self.add(SENSOR_FRAMES, LiveFigureLayer(doc.sensor_names, prefix="frames"))
+            layer.show(self._frame_quats[frame])
         else:
             self._frame_quats = None
-            self.remove_layer(SENSOR_FRAMES, render=False)
+            self.remove(SENSOR_FRAMES, render=False)
 
-    def add_layer(self, name: str, layer: SceneLayer) -> SceneLayer:
+    def show_frame(self, frame: int) -> None:
+        """Turn the sensor frames of an inertial-only document to ``frame``."""
+        if self._frame_quats is not None and SENSOR_FRAMES in self._layers:
+            self._layers[SENSOR_FRAMES].show(self._frame_quats[frame])
+
+    def add(self, name: str, layer: SceneLayer) -> SceneLayer:
         """Show ``layer`` under ``name`` (replacing a layer of that name); returns it."""
-        self.remove_layer(name, render=False)
-        self.layers[name] = layer
-        self._apply_layers()
+        self.remove(name, render=False)
+        self._layers[name] = layer
+        self.apply()
         return layer
 
-    def remove_layer(self, name: str, render: bool = True) -> None:
+    def remove(self, name: str, render: bool = True) -> None:
         """Remove layer ``name`` (no-op if absent); a body it covered comes back, framed."""
-        layer = self.layers.pop(name, None)
+        layer = self._layers.pop(name, None)
         if layer is None:
             return
-        covered = layer.covers_body
         if layer.attached:
             layer.detach()
-        if covered:
-            self._apply_layers()
-            if self._covering_layer() is None and self.session.document is not None:
-                self.camera_preset("reset")
+        if layer.covers_body:
+            self.apply()
+            if self.covering() is None:
+                self.uncovered()
         if render:
-            self.render()
+            self.changed(False)
 
-    def _covering_layer(self) -> SceneLayer | None:
+    def covering(self) -> SceneLayer | None:
         """The covering layer shown: the highest priority, the latest added among equals."""
-        covering = [layer for layer in self.layers.values() if layer.covers_body]
+        covering = [layer for layer in self._layers.values() if layer.covers_body]
         return max(reversed(covering), key=lambda layer: layer.priority) if covering else None
 
-    def _apply_layers(self) -> None:
+    def apply(self) -> None:
         """Attach the layers to show (one covering layer at most), hide the document's actors under a covering
         layer and take its camera; or show them again."""
-        cover = self._covering_layer()
-        self._clip_bounds = None  # other actors are drawn: the follow camera's clipping bounds change
-        for layer in self.layers.values():
+        cover = self.covering()
+        for layer in self._layers.values():
             show = not layer.covers_body or layer is cover
             if show and not layer.attached:
                 layer.attach(self.plotter)
@@ -76,10 +111,10 @@ class LayerHost:
                 layer.detach()
         self.scene.set_shown(cover is None)
         renderer = self.plotter.renderer
-        for actor in self._static:
+        for actor in self.static_actors:
             (renderer.RemoveViewProp if cover is not None else renderer.AddViewProp)(actor)
-        if cover is not None and cover.view is not None:
+        moved = cover is not None and cover.view is not None
+        if moved:
             self.plotter.view_vector(cover.view.direction, viewup=cover.view.up)
             self.plotter.reset_camera(bounds=cover.view.bounds)
-            self._follow_anchor = None
-        self.render()
+        self.changed(moved)

@@ -22,8 +22,10 @@ from PySide6.QtWidgets import QToolTip, QVBoxLayout, QWidget
 
 from app.ui.session import Session
 from app.ui.view3d.camera import frame_points
+from app.ui.view3d.floor import floor_grid
 from app.ui.view3d.interaction import install_app_interaction
-from app.ui.view3d.layer_host import SENSOR_FRAMES, LayerHost
+from app.ui.view3d.layer_host import LayerStack
+from app.ui.view3d.layers import SceneLayer
 from app.ui.view3d.picking import nearest_segment_within, nearest_within, project_to_display, qt_to_display
 from app.ui.view3d.raster_plotter import RasterPlotter
 from app.ui.view3d.scene import BodyScene
@@ -40,26 +42,7 @@ PRESETS = {"front": ((1, 0, 0.2), (0, 0, 1)), "side": ((0, -1, 0.2), (0, 0, 1)),
 FRAME_MARGIN = 0.12  # of the view, around the body at the current frame: room to move before it leaves
 
 
-def floor_grid(size: float, centre: tuple, spacing: float = 0.5) -> pv.PolyData:
-    """A square grid of lines on z = 0, ``size`` metres wide around ``centre``, one line per ``spacing``.
-
-    Long lines rather than a plane's wireframe: a wireframe draws every square's four edges, so each
-    inner edge twice, and with software GL the floor then cost a third of a frame's render.
-    """
-    ticks = np.arange(-size / 2, size / 2 + spacing / 2, spacing)
-    n, half = len(ticks), size / 2
-    points = np.zeros((4 * n, 3))
-    points[0:n, 0], points[n:2 * n, 0] = ticks, ticks  # lines along y
-    points[0:n, 1], points[n:2 * n, 1] = -half, half
-    points[2 * n:3 * n, 1], points[3 * n:, 1] = ticks, ticks  # lines along x
-    points[2 * n:3 * n, 0], points[3 * n:, 0] = -half, half
-    points[:, :2] += centre[:2]
-    starts = np.r_[np.arange(n), np.arange(2 * n, 3 * n)]
-    lines = np.column_stack([np.full(2 * n, 2), starts, starts + n]).ravel()
-    return pv.PolyData(points, lines=lines)
-
-
-class View3D(LayerHost, QWidget):
+class View3D(QWidget):
     """3D view of the session's document (markers, bones, triads, selection)."""
 
     def __init__(self, session: Session, parent: QWidget | None = None):
@@ -80,7 +63,7 @@ class View3D(LayerHost, QWidget):
         self._press: QPoint | None = None
         self._follow_anchor: np.ndarray | None = None
         self._clip_bounds: tuple | None = None  # see _scene_bounds
-        self._init_layers()
+        self.layers = LayerStack(self.plotter, self.scene, self._static, self._on_uncovered, self._on_layers_changed)
         self.plotter.interactor.installEventFilter(self)
         session.motionChanged.connect(self._on_session_motion)
         session.frameChanged.connect(self._on_session_frame)
@@ -92,21 +75,21 @@ class View3D(LayerHost, QWidget):
         doc = self.session.document
         self._clip_bounds = None
         if doc is None:
-            self._frame_quats = None
-            self.remove_layer(SENSOR_FRAMES, render=False)
+            self.layers.show_sensor_frames(None, 0)
             for actor in self._static:
                 self.plotter.remove_actor(actor, render=False)
-            self._static, self._floor_key = [], None
+            self._static.clear()  # in place: the layer stack holds this list
+            self._floor_key = None
             return
         self.scene.build(doc)
-        self._show_sensor_frames(doc)
+        self.layers.show_sensor_frames(doc, self.session.frame)
         self._add_floor_and_axes()
         self.scene.set_labels_visible(self.session.options["labels"])
         self.scene.show_frame(self.session.frame, self.session.selection)
-        if self._covering_layer() is None:
+        if self.layers.covering() is None:
             self.camera_preset("reset")
         else:  # a layer covers the body (e.g. the live figure): it keeps the view
-            self._apply_layers()
+            self.layers.apply()
 
     def _add_floor_and_axes(self) -> None:
         """A 0.5 m grid under the body and the world axes: created once, the grid's mesh refitted in place
@@ -134,14 +117,13 @@ class View3D(LayerHost, QWidget):
             end[axis] = 0.5
             self._static.append(self.plotter.add_mesh(pv.Line((0, 0, 0), end), color=colour, line_width=4,
                                                       pickable=False, reset_camera=False, name=f"world{axis}"))
-        if self._covering_layer() is not None:
+        if self.layers.covering() is not None:
             for actor in self._static:
                 self.plotter.renderer.RemoveViewProp(actor)
 
     def _on_session_frame(self, frame: int) -> None:
         self.scene.show_frame(frame, self.session.selection)
-        if self._frame_quats is not None and SENSOR_FRAMES in self.layers:
-            self.layers[SENSOR_FRAMES].show(self._frame_quats[frame])
+        self.layers.show_frame(frame)
         if self.session.options["follow"] and self.scene.shown:
             self._follow(frame)
         self.render()
@@ -162,6 +144,25 @@ class View3D(LayerHost, QWidget):
                 self._follow(self.session.frame)
         else:
             return
+        self.render()
+
+    # -- layers (app.ui.view3d.layer_host) -------------------------------------------------------
+    def add_layer(self, name: str, layer: SceneLayer) -> SceneLayer:
+        """Show ``layer`` under ``name`` (replacing a layer of that name); returns it."""
+        return self.layers.add(name, layer)
+
+    def remove_layer(self, name: str, render: bool = True) -> None:
+        """Remove layer ``name`` (no-op if absent); a body it covered comes back, framed."""
+        self.layers.remove(name, render)
+
+    def _on_uncovered(self) -> None:
+        if self.session.document is not None:
+            self.camera_preset("reset")
+
+    def _on_layers_changed(self, camera_moved: bool) -> None:
+        self._clip_bounds = None  # other actors are drawn: the follow camera's clipping bounds change
+        if camera_moved:
+            self._follow_anchor = None
         self.render()
 
     def render(self) -> None:

@@ -80,6 +80,7 @@ class MainWindow(QMainWindow):
 
         from app.state.capture.model import CaptureState
         from app.state.retrieval.model import RetrievalState
+        from app.state.time_range import TimeRange
         from app.ui.playback.clock import PlaybackClock
         from app.ui.session import Session
         from app.ui.window.file_controller import FileController
@@ -92,6 +93,8 @@ class MainWindow(QMainWindow):
         # the Qt-free state beside the session that the docks share (app.state; adapters in app.ui.models)
         self.retrieval_state = RetrievalState()
         self.capture_state = CaptureState()
+        self.query_range = TimeRange()  # the retrieval query's time range, drawn and dragged on the plots
+        self.plots_range = TimeRange()  # the time range the plots show (the calibration's fit window)
         self.clock = PlaybackClock(self.session, self)
         self.files = FileController(self.session, self.settings, self)
         self.files.loading.connect(self._on_loading)
@@ -109,7 +112,7 @@ class MainWindow(QMainWindow):
         from app.ui.window.workspaces import WORKSPACES, Workspaces
 
         self.view3d = View3D(self.session)
-        self.plots = PlotsPanel(self.session)
+        self.plots = PlotsPanel(self.session, self.query_range, self.plots_range)
         self.live_plots = LiveFollower(self.plots, self.capture_state)  # the plots follow a live preview
         self.sync = SyncPanel(self.session)
         self.inspector = InspectorPanel(self.session)

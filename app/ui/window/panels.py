@@ -21,6 +21,7 @@ from PySide6.QtWidgets import QMainWindow, QScrollArea
 from app.state.retrieval.model import RetrievalState
 from app.ui.capture.panel import PANEL_WIDTH_PX, CapturePanel
 from app.ui.retrieval.evaluation_view import EvaluationView
+from app.ui.retrieval.pair_player import PairPlayer
 from app.ui.retrieval.paired_playback import PairedPlaybackView
 from app.ui.retrieval.panel import RetrievalPanel
 from app.ui.session import Session
@@ -90,8 +91,9 @@ def install_panels(window: QMainWindow, session: Session) -> dict:
     capture = CapturePanel(getattr(window, "view3d", None), open_path, out_root,
                            state=getattr(window, "capture_state", None), retrieval=state)
     paired = PairedPlaybackView()
-    retrieval = RetrievalPanel(session, getattr(window, "plots", None), paired, state)
-    evaluation = EvaluationView(state)
+    player = PairPlayer(session, paired, state, window)  # plays the pairs the retrieval and evaluation ask for
+    retrieval = RetrievalPanel(session, state, player, getattr(window, "query_range", None))
+    evaluation = EvaluationView(state, player)
     capture.recordingFinished.connect(state.set_last_recording)
     left = Qt.DockWidgetArea.LeftDockWidgetArea
     capture_scroll = QScrollArea()  # a fixed width whatever the panel shows; scrolls when the window is short
