@@ -184,7 +184,7 @@ def test_evaluation_view_heat_map_cell_lists_and_plays_pairs_and_exports(qtbot, 
     row = int(np.argmax(ev.confusion.diagonal()))
     view.show_cell(row, row)
     assert view.cell_list.count() > 0
-    with qtbot.waitSignal(panel.hitPlayed, timeout=30_000):
+    with qtbot.waitSignal(panels["player"].played, timeout=30_000):  # the evaluation calls the pair service
         view.cell_list.setCurrentRow(0)
     q, d, _rank = view.pairs[0]
     records = view.result.collections[view.feature_set].records

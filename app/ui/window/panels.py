@@ -79,7 +79,8 @@ def install_panels(window: QMainWindow, session: Session) -> dict:
     Returns
     -------
     dict
-        ``capture``, ``retrieval``, ``paired``, ``evaluation``, ``calibration`` (the widgets), ``places``
+        ``capture``, ``retrieval``, ``paired``, ``evaluation``, ``calibration`` (the widgets), ``player`` (the
+        :class:`~app.ui.retrieval.pair_player.PairPlayer` every view plays pairs with), ``places``
         (the calibration's places controller), ``docks`` (title -> QDockWidget) and ``documents``
         (title -> the document tab's widget).
     """
@@ -138,6 +139,6 @@ def install_panels(window: QMainWindow, session: Session) -> dict:
     if settings is not None:
         capture.stateChanged.connect(lambda _s: settings.setValue("capture/folder", str(capture.form.out_root)))
     docks["Calibration"] = calibration["dock"]
-    return {"capture": capture, "retrieval": retrieval, "paired": paired, "evaluation": evaluation,
+    return {"capture": capture, "retrieval": retrieval, "paired": paired, "player": player, "evaluation": evaluation,
             "calibration": calibration["panel"], "places": calibration["controller"], "docks": docks,
             "documents": {"Paired playback": paired, "Evaluation": evaluation}}
