@@ -24,7 +24,7 @@ from __future__ import annotations
 import numpy as np
 import pyqtgraph as pg
 from PySide6.QtCore import Qt
-from PySide6.QtWidgets import QComboBox, QGraphicsItem, QHBoxLayout, QLabel, QStackedWidget, QVBoxLayout, QWidget
+from PySide6.QtWidgets import QComboBox, QHBoxLayout, QLabel, QStackedWidget, QVBoxLayout, QWidget
 
 from app.state.signals import SensorSignals
 from app.state.time_range import TimeRange
@@ -97,7 +97,6 @@ class PlotsPanel(LiveCurves, QWidget):
         self._gaps: list[pg.LinearRegionItem] = []
         self._syncing = False
         self._overlay_in_legend = None  # None: the legends are not filled yet
-        self._overlays: dict[str, tuple[str, QGraphicsItem]] = {}
         session.motionChanged.connect(self._on_session_motion)
         session.sensorChanged.connect(self._on_session_sensor)
         session.measuredChanged.connect(self._refresh_curves)
@@ -219,25 +218,6 @@ class PlotsPanel(LiveCurves, QWidget):
         doc = self.session.document
         if doc is not None and 0 <= index < len(doc.sensor_names):
             self.session.set_sensor(doc.sensor_names[index])
-
-    # -- overlays: what other panels draw on the plots ----------------------------------------------
-    def add_overlay(self, name: str, item: QGraphicsItem, plot: str = "pitch") -> QGraphicsItem:
-        """Draw ``item`` (a pyqtgraph item, x in seconds) on plot ``plot`` under ``name``; replaces one of that
-        name.  The plots own their axes and ranges: an overlay never changes them (``ignoreBounds``)."""
-        self.remove_overlay(name)
-        self.plots[plot].addItem(item, ignoreBounds=True)
-        self._overlays[name] = (plot, item)
-        return item
-
-    def remove_overlay(self, name: str) -> None:
-        """Take overlay ``name`` off its plot (no-op if absent)."""
-        entry = self._overlays.pop(name, None)
-        if entry is not None:
-            self.plots[entry[0]].removeItem(entry[1])
-
-    def overlay(self, name: str) -> QGraphicsItem | None:
-        entry = self._overlays.get(name)
-        return entry[1] if entry else None
 
     # -- export ---------------------------------------------------------------------------------
     @property

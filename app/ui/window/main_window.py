@@ -13,8 +13,9 @@ worker and calls :meth:`MainWindow.compose_stage` for each stage.  ``MainWindow(
 
 Where new UI goes: :meth:`MainWindow.add_dock` for a panel (named workspaces),
 :meth:`MainWindow.add_document` for a large view beside the 3D view, a
-:class:`~app.ui.view3d.layers.SceneLayer` for a drawing in the 3D view and
-:meth:`~app.ui.plots.panel.PlotsPanel.add_overlay` for one on the plots.
+:class:`~app.ui.view3d.layers.SceneLayer` for a drawing in the 3D view; what a panel wants
+shown on the plots is a model the plots panel draws (as the query range,
+:class:`~app.state.time_range.TimeRange`, see docs/architecture.md "Models and events").
 """
 
 from __future__ import annotations
