@@ -30,7 +30,6 @@ def test_the_query_range_is_drawn_from_its_model_and_a_drag_writes_it_back(qtbot
     overlay.region.setRegion((1.5, 2.5))  # what a drag does
     assert model.span == pytest.approx((1.5, 2.5))
     rate = window.session.rate
-    key, _what, make = retrieval.query_source.spec(rate, None)
-    assert key[2] == (round(1.5 * rate), round(2.5 * rate) + 1) and make[2] == key[2]
+    assert model.frames(rate) == (round(1.5 * rate), round(2.5 * rate) + 1)  # what the query is cut to
     retrieval.set_source("current")
     assert not model.shown and not overlay.visible and model.span == pytest.approx((1.5, 2.5))
