@@ -1,18 +1,26 @@
-"""The one mutable state of the window, and the signals views subscribe to.
+"""The shown document of the window, its overlay, frame, selection and options, and their events.
 
-Views take the session in ``__init__``, connect to its signals and call its
-setters; they never call each other.  Every setter emits only when the value
-really changes, so a view that sets the frame it is showing causes no echo.
+Views take the session in ``__init__``, listen to it and call its setters; they
+never call each other.  Every setter notifies only when the value really
+changes, so a view that sets the frame it is showing causes no echo.
 
-===================  ==========================================================
-``motionChanged``    a new document was opened (or closed)
-``measuredChanged``  the Xsens overlay was opened, closed or re-shifted
-``frameChanged``     the current frame (int, 0-based)
-``selectionChanged`` the selected marker/joint label ("" for none)
-``sensorChanged``    the sensor the plots show
-``offsetChanged``    the overlay's time offset in seconds
-``optionChanged``    a view option (name, value), see :data:`DEFAULT_OPTIONS`
-===================  ==========================================================
+The session is a model like those of :mod:`app.state`: a setter calls
+:meth:`~app.state.observable.Observable.notify` (the one event mechanism, see
+docs/architecture.md "Models and events"), and the Qt signals below are a thin
+adapter over those events (the first subscriber), kept for the many views that
+connect to them.
+
+=============  ===================  =====================================================
+event          Qt signal            value
+=============  ===================  =====================================================
+``motion``     ``motionChanged``    None: a new document was opened (or closed)
+``measured``   ``measuredChanged``  None: the Xsens overlay was opened, closed or re-shifted
+``frame``      ``frameChanged``     the current frame (int, 0-based)
+``selection``  ``selectionChanged`` the selected marker/joint label ("" for none)
+``sensor``     ``sensorChanged``    the sensor the plots show
+``offset``     ``offsetChanged``    the overlay's time offset in seconds
+``option``     ``optionChanged``    ``(name, value)`` of a view option, see :data:`DEFAULT_OPTIONS`
+=============  ===================  =====================================================
 """
 
 from __future__ import annotations
@@ -21,6 +29,7 @@ from PySide6.QtCore import QObject, Signal
 
 from app.core.inertial import InertialRecording
 from app.state.document import MotionDocument
+from app.state.observable import Observable
 from app.state.options import DEFAULT_OPTIONS, SPEED_RANGE, checked_option
 from app.state.signals import MeasuredOverlay, estimate_offset, overlay_at, prepare_overlay
 
@@ -28,7 +37,7 @@ __all__ = ["DEFAULT_OPTIONS", "SPEED_RANGE", "Session"]
 
 
 
-class Session(QObject):
+class Session(QObject, Observable):
     """State of one window: the open document, the overlay, frame, selection, options."""
 
     motionChanged = Signal()
@@ -40,13 +49,24 @@ class Session(QObject):
     optionChanged = Signal(str, object)
 
     def __init__(self, parent: QObject | None = None):
-        super().__init__(parent)
+        QObject.__init__(self, parent)
+        Observable.__init__(self)
+        self.subscribe(self._signal)  # first: Qt connections see an event before other listeners
         self.document: MotionDocument | None = None
         self.overlay: MeasuredOverlay | None = None
         self.frame = 0
         self.selection = ""
         self.sensor = ""
         self.options = dict(DEFAULT_OPTIONS)
+
+    def _signal(self, event: str, value) -> None:
+        """The Qt adapter: re-emit ``event`` as its signal."""
+        if event == "option":
+            self.optionChanged.emit(*value)
+        elif event in ("motion", "measured"):
+            getattr(self, f"{event}Changed").emit()
+        else:
+            getattr(self, f"{event}Changed").emit(value)
 
     # -- document and overlay -------------------------------------------------------------------
     @property
@@ -70,12 +90,12 @@ class Session(QObject):
         self.selection = ""
         names = document.sensor_names if document else ()
         self.sensor = self.sensor if self.sensor in names else (names[0] if names else "")
-        self.motionChanged.emit()
-        self.frameChanged.emit(0)
-        self.selectionChanged.emit("")
-        self.sensorChanged.emit(self.sensor)
-        self.measuredChanged.emit()
-        self.offsetChanged.emit(0.0)
+        self.notify("motion")
+        self.notify("frame", 0)
+        self.notify("selection", "")
+        self.notify("sensor", self.sensor)
+        self.notify("measured")
+        self.notify("offset", 0.0)
 
     def set_measured(self, recording: InertialRecording | None, offset_s: float | None = None) -> None:
         """Draw a real recording over the virtual sensors; ``offset_s`` None estimates it.
@@ -107,8 +127,8 @@ class Session(QObject):
             if virtual is not self.document.sensors:
                 raise ValueError("the overlay was computed for another file; open the recording again")
         self.overlay = overlay
-        self.measuredChanged.emit()
-        self.offsetChanged.emit(self.offset)
+        self.notify("measured")
+        self.notify("offset", self.offset)
 
     def _check_mocap(self) -> None:
         if self.document is None or self.document.is_inertial:
@@ -123,8 +143,8 @@ class Session(QObject):
         if self.overlay is None or self.document is None or abs(offset_s - self.overlay.offset_s) < 1e-9:
             return
         self.overlay = overlay_at(self.overlay.recording, self.document.sensors, offset_s)
-        self.measuredChanged.emit()
-        self.offsetChanged.emit(self.offset)
+        self.notify("measured")
+        self.notify("offset", self.offset)
 
     def estimate_offset(self) -> float:
         """Set the overlay's offset by cross-correlation and return it."""
@@ -139,7 +159,7 @@ class Session(QObject):
         frame = int(min(max(int(frame), 0), max(self.n_frames - 1, 0)))
         if frame != self.frame:
             self.frame = frame
-            self.frameChanged.emit(frame)
+            self.notify("frame", frame)
 
     def set_time(self, seconds: float) -> None:
         """Go to the frame nearest to ``seconds`` from the start."""
@@ -154,15 +174,15 @@ class Session(QObject):
         label = label if label in labels else ""
         if label != self.selection:
             self.selection = label
-            self.selectionChanged.emit(label)
+            self.notify("selection", label)
 
     def set_sensor(self, name: str) -> None:
         if self.document and name in self.document.sensor_names and name != self.sensor:
             self.sensor = name
-            self.sensorChanged.emit(name)
+            self.notify("sensor", name)
 
     def set_option(self, name: str, value) -> None:
         value = checked_option(name, value)
         if self.options[name] != value:
             self.options[name] = value
-            self.optionChanged.emit(name, value)
+            self.notify("option", (name, value))

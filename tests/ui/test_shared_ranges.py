@@ -33,3 +33,16 @@ def test_the_query_range_is_drawn_from_its_model_and_a_drag_writes_it_back(qtbot
     assert model.frames(rate) == (round(1.5 * rate), round(2.5 * rate) + 1)  # what the query is cut to
     retrieval.set_source("current")
     assert not model.shown and not overlay.visible and model.span == pytest.approx((1.5, 2.5))
+
+
+def test_the_session_notifies_its_events_and_its_qt_signals_adapt_them(qtbot, demo_window):
+    session = demo_window.session
+    events = []
+    session.subscribe(lambda event, value: events.append((event, value)))
+    with qtbot.waitSignal(session.frameChanged) as frame_signal:
+        session.set_frame(5)
+    session.set_frame(5)  # no change: no event
+    with qtbot.waitSignal(session.optionChanged) as option_signal:
+        session.set_option("labels", not session.options["labels"])
+    assert frame_signal.args == [5] and option_signal.args == ["labels", session.options["labels"]]
+    assert events == [("frame", 5), ("option", ("labels", session.options["labels"]))]
