@@ -1,8 +1,10 @@
-"""Thin Qt adapters of the Qt-free models (:mod:`app.state`): one signal per model, ``changed(event, value)``.
+"""How widgets listen to the Qt-free models (:mod:`app.state`).
 
-A widget connects to ``changed`` like to any Qt signal; the model stays Qt-free.
-Models are changed on the GUI thread, so the signal is delivered directly, in
-the order of the changes.
+:func:`listen` is the way: the model's ``subscribe``, undone when the widget is
+destroyed.  :class:`ModelSignals` is a thin Qt adapter over the same
+``subscribe`` (one signal per model, ``changed(event, value)``) for code that
+wants a Qt connection.  Models are changed on the GUI thread, so events arrive
+directly, in the order of the changes.
 """
 
 from __future__ import annotations
