@@ -11,7 +11,7 @@ class (mocap C3D -> virtual sensors, as ``tests/ui/test_live_recognition.py``).
 * **SPRING** (this project, :class:`app.state.capture.recognizer.LiveRecognizer`): the 50 new device samples
   become 15 library frames, each advances every snippet's column once, then the ranking;
 * **peer, brute-force window DTW**: the same snippets, subsequence DTW recomputed over the whole 3 s window
-  (90 frames) at every step (the project's row kernel, :func:`app.core.dtw.excerpt_scan.last_row`), ranked the
+  (90 frames) at every step (the project's row kernel, :func:`app.core.dtw.excerpt.scan.last_row`), ranked the
   same way (best match per snippet starting in the window and ending in the last 0.1 s).
 
 ``--scale k`` repeats the library's documents k times (with noise) to show how the work grows.  Interleaved
@@ -46,7 +46,7 @@ CLASSES = ("rotate_arms", "walk", "jumping_jack", "squat", "punch", "kick")
 
 def demo_library() -> Path:
     from app.core.demo import generate_clip
-    from app.io.c3d import write_c3d
+    from app.io.c3d.file import write_c3d
     from app.io.library import index_folder
 
     root = Path(tempfile.gettempdir()) / "xmodal-bench-live"
@@ -68,7 +68,7 @@ def load() -> str:
 # -- compute -------------------------------------------------------------------------------------------
 def window_dtw_ranking(recognizer, window_frames: np.ndarray):
     """Peer: subsequence DTW of every snippet over the whole window, ranked as the recogniser does."""
-    from app.core.dtw.excerpt_scan import last_row
+    from app.core.dtw.excerpt.scan import last_row
 
     y = np.ascontiguousarray(window_frames.T)
     n, recent = y.shape[1], recognizer.recent
@@ -95,9 +95,9 @@ def scaled(collection, scale: int, rng):
 
 def run_compute(args) -> None:
     from app.core.placements import PAPER_SENSORS
+    from app.core.retrieval.stream_features import StreamFeatures
     from app.io.library import MotionLibrary
     from app.io.mtx.signals import class_signals
-    from app.core.retrieval.stream_features import StreamFeatures
     from app.state.capture.recognizer import LiveRecognizer
 
     library = MotionLibrary(demo_library())

@@ -1,0 +1,218 @@
+"""Excerpt search: the k best non-overlapping excerpts of long documents for a query, exactly.
+
+A candidate is every end frame ``e`` of every document with its slope-limited
+subsequence DTW cost ``S[e]`` and the start of its optimal match
+(:mod:`app.core.dtw.excerpt.scan`: a match spans about n/2 to 2n document
+frames).  The answer is the greedy choice over all candidates in ascending
+``(cost, document, end)``: a candidate is taken unless its frames
+``[start, end]`` overlap an excerpt already taken from the same document; the
+first ``k`` taken are the result.
+
+:func:`brute_force_excerpts` computes every ``S[e]`` (the dense SIMD scan) and
+makes that choice.  :func:`find_excerpts` gives the same excerpts with the same
+costs, bit for bit: documents are scanned with the pruned scan under a
+threshold ``tau`` that starts at infinity and, after each document, drops to
+the k-th cost of the greedy choice over the candidates found so far.  Every end
+with ``S[e] <= tau`` of a scanned document is found exactly; the greedy
+decision for a candidate depends only on cheaper candidates of its own
+document, so restricted to costs ``<= tau_final`` the choice is the brute
+force's (proof sketch in the tests' docstring).  Excerpts never cross
+documents, so shards of documents can be searched apart and merged
+(:func:`merge_excerpts`): the greedy choice over all is the cheapest ``k`` of
+the shards' own choices.
+
+Arithmetic is float64 throughout (a long path's sum in float32 would need a
+slack that blunts the bounds).  Written here because no library searches
+multivariate subsequence DTW exactly with pruning (UCR suite code is
+univariate, fixed-length windows).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+
+from app.core.dtw.excerpt.bound import block_boxes, query_boxes
+from app.core.dtw.excerpt.scan import dense_scan, padded_transpose, pruned_scan, take_apart
+from app.core.dtw.pair.inputs import as_sequence, as_sequences
+
+
+@dataclass(frozen=True)
+class Excerpt:
+    """One hit: frames ``start..end`` (inclusive) of document ``document``, accumulated DTW ``cost``."""
+
+    document: int
+    start: int
+    end: int
+    cost: float
+
+
+@dataclass
+class ExcerptStats:
+    """What the pruned search computed, against the ``n * total_frames`` cells of the brute force."""
+
+    cells: int = 0
+    cells_brute_force: int = 0
+    columns: int = 0
+    blocks_skipped: int = 0
+    tau: float = float("inf")
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def cell_fraction(self) -> float:
+        return self.cells / max(1, self.cells_brute_force)
+
+
+def excerpt_frames(n: int) -> tuple[int, int]:
+    """Shortest and longest excerpt, in document frames, that a query of ``n`` frames can match.
+
+    Under the slope limit a path covers two query frames per document frame at
+    the steepest (vertical after diagonal) and two document frames per query
+    frame at the flattest (horizontal after diagonal, none in the first row).
+    """
+    return -(-n // 2), 2 * n - 1
+
+
+def no_excerpt_reason(n: int, lengths) -> str:
+    """Why a search found nothing: the one sentence a user needs (documents too short, or none)."""
+    shortest = excerpt_frames(n)[0]
+    longest = max(lengths, default=0)
+    if longest < shortest:
+        return (f"no excerpt: a query of {n} frames matches {shortest} to {2 * n - 1} frames, and the longest "
+                f"document has {longest}")
+    return "no excerpt found"
+
+
+@njit(cache=True)
+def greedy(cand, count, k, taken):
+    """Indices of the greedy choice (see the module docstring) into ``taken`` (k,); returns how many."""
+    costs = cand[:count, 0]
+    order = np.argsort(cand[:count, 3], kind="mergesort")
+    order = order[np.argsort(cand[order, 1], kind="mergesort")]
+    order = order[np.argsort(costs[order], kind="mergesort")]
+    return take_apart(cand, order, k, 0, taken)
+
+
+def _choose(cand, count, k) -> list[Excerpt]:
+    """The greedy choice over ``cand[:count]``, looking only at the cheapest candidates it needs.
+
+    The choice of a candidate depends only on those before it in ascending
+    ``(cost, document, end)``, so greedy over every candidate with cost ``<= cut``
+    gives the same first picks; ``cut`` grows until k are found.
+    """
+    costs = cand[:count, 0]
+    size = 4096
+    while True:
+        if size < count:
+            cut = np.partition(costs, size - 1)[size - 1]
+            subset = np.ascontiguousarray(cand[:count][costs <= cut])
+        else:
+            cut, subset = np.inf, cand[:count]
+        taken = np.empty(k, dtype=np.int64)
+        got = greedy(subset, len(subset), k, taken)
+        if got == k or cut == np.inf:
+            return [Excerpt(int(subset[t, 1]), int(subset[t, 2]), int(subset[t, 3]), float(subset[t, 0]))
+                    for t in taken[:got]]
+        size *= 8
+
+
+class ExcerptDocuments:
+    """Documents laid out for the scans once, for many queries.
+
+    Each (m, d) document becomes a padded (d, stride) float64 copy and the
+    min/max boxes (d, n_blocks) of its blocks of 8 frames (the envelope the
+    bound uses); about the documents' size again in memory.
+    """
+
+    def __init__(self, documents, d: int | None = None):
+        docs = as_sequences(documents, np.float64, "documents", d)
+        self.lengths = [len(doc) for doc in docs]
+        self.dims = docs[0].shape[1] if docs else d
+        self.transposed = [padded_transpose(doc) for doc in docs]
+        self.boxes = [block_boxes(ct, m) for ct, m in zip(self.transposed, self.lengths)]
+
+    def __len__(self) -> int:
+        return len(self.lengths)
+
+
+def _prepare(query, documents):
+    q = np.ascontiguousarray(as_sequence(query, np.float64, "query"))
+    if not isinstance(documents, ExcerptDocuments):
+        documents = ExcerptDocuments(documents, q.shape[1])
+    elif documents.dims != q.shape[1]:
+        raise ValueError(f"query has {q.shape[1]} dimensions, documents have {documents.dims}")
+    return q, documents
+
+
+def brute_force_excerpts(query, documents, k: int) -> list[Excerpt]:
+    """The k best non-overlapping excerpts from the full subsequence DTW of every document."""
+    if k < 1:
+        raise ValueError(f"k must be at least 1, not {k}")
+    q, docs = _prepare(query, documents)
+    cand, count = np.empty((max(4096, sum(docs.lengths)), 4)), 0
+    shortest = excerpt_frames(len(q))[0]
+    for index, (ct, m) in enumerate(zip(docs.transposed, docs.lengths)):
+        if m >= shortest:  # a shorter document holds no match
+            count = dense_scan(q, ct, m, index, cand, count)
+    return _choose(cand, count, k)
+
+
+def find_excerpts(query, documents, k: int, tau: float = np.inf,
+                  document_ids=None) -> tuple[list[Excerpt], ExcerptStats]:
+    """The k best non-overlapping excerpts, as :func:`brute_force_excerpts`, with pruning.
+
+    Parameters
+    ----------
+    query : array_like, (n, d)
+    documents : sequence of array_like, each (m_i, d), or ExcerptDocuments
+    k : int
+    tau : float
+        A known upper bound of the k-th cost (default: none).
+    document_ids : sequence of int or None
+        Numbers reported as ``Excerpt.document`` (default 0, 1, ...), for shards.
+
+    Returns
+    -------
+    excerpts : list of Excerpt, cheapest first (at most k)
+    stats : ExcerptStats
+    """
+    if k < 1:
+        raise ValueError(f"k must be at least 1, not {k}")
+    q, docs = _prepare(query, documents)
+    n = len(q)
+    ids = list(range(len(docs))) if document_ids is None else [int(x) for x in document_ids]
+    eps = float(np.finfo(np.float64).eps)
+    cand = np.empty((4096, 4))
+    count = 0
+    stats = np.zeros(3, dtype=np.int64)
+    taken = np.empty(k, dtype=np.int64)
+    q_lo, q_hi = query_boxes(q)
+    shortest = excerpt_frames(n)[0]
+    for ct, m, (lo, hi), doc_id in zip(docs.transposed, docs.lengths, docs.boxes, ids):
+        if m < shortest:  # a shorter document holds no match
+            continue
+        slack = 1e-9 + 4 * (n + m) * eps
+        if len(cand) < count + m:  # room for every end of the document: the scan never runs out
+            cand = np.concatenate([cand[:count], np.empty((max(count + m, 2 * len(cand)) - count, 4))])
+        bound = np.array([tau])
+        count = pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc_id, k, bound, slack, cand, count, stats)
+        if count < 0:
+            raise RuntimeError("excerpt candidate buffer overflow")  # cannot happen: one row per end at most
+        tau = float(bound[0])
+        if count and greedy(cand, count, k, taken) == k:
+            tau = min(tau, float(cand[taken[k - 1], 0]))
+            keep = cand[:count, 0] <= tau * (1 + slack)
+            count = int(keep.sum())
+            cand[:count] = cand[:len(keep)][keep]
+    keep = cand[:count, 0] <= tau
+    chosen = _choose(np.ascontiguousarray(cand[:count][keep]), int(keep.sum()), k)
+    out = ExcerptStats(int(stats[0]), n * sum(docs.lengths), int(stats[1]) * 8, int(stats[2]), tau)
+    return chosen, out
+
+
+def merge_excerpts(parts, k: int) -> list[Excerpt]:
+    """The k cheapest of shards' results (each the greedy choice of its own documents), ties as the greedy."""
+    hits = [hit for part in parts for hit in part]
+    return sorted(hits, key=lambda h: (h.cost, h.document, h.end))[:k]
