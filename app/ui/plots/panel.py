@@ -14,6 +14,9 @@ the overlay changes; during playback only the cursors move, and a move repaints
 only the strips they leave and enter, from cached pixmaps of the curves and axes.
 The plots, legends, curves and cursors are made once by
 :func:`app.ui.plots.grid.build_grid`; this module shows the session in them.
+The time ranges other panels need are models (:class:`app.state.time_range.TimeRange`):
+the panel draws the query range on the pitch plot and writes drags back to it,
+and keeps the view range at what the plots show (:mod:`app.ui.plots.ranges`).
 """
 
 from __future__ import annotations
@@ -21,11 +24,13 @@ from __future__ import annotations
 import numpy as np
 import pyqtgraph as pg
 from PySide6.QtCore import Qt
-from PySide6.QtWidgets import QComboBox, QGraphicsItem, QHBoxLayout, QLabel, QStackedWidget, QVBoxLayout, QWidget
+from PySide6.QtWidgets import QComboBox, QHBoxLayout, QLabel, QStackedWidget, QVBoxLayout, QWidget
 
 from app.state.signals import SensorSignals
+from app.state.time_range import TimeRange
 from app.ui.plots.grid import build_grid
 from app.ui.plots.live import LiveCurves
+from app.ui.plots.ranges import RangeOverlay, ViewRangeWriter
 from app.ui.plots.spec import PLOTS
 from app.ui.session import Session
 
@@ -46,11 +51,23 @@ def _values(signals: SensorSignals, field: str, column: int | None) -> np.ndarra
 
 
 class PlotsPanel(QWidget):
-    """Signals of the session's current sensor, with a cursor synced both ways."""
+    """Signals of the session's current sensor, with a cursor synced both ways.
 
-    def __init__(self, session: Session, parent: QWidget | None = None):
+    Parameters
+    ----------
+    session : Session
+    query_range : TimeRange, optional
+        The retrieval query's time range, drawn on the pitch plot while shown (a new one if not given).
+    view_range : TimeRange, optional
+        Kept at the time range the plots show, seconds (a new one if not given).
+    """
+
+    def __init__(self, session: Session, query_range: TimeRange | None = None,
+                 view_range: TimeRange | None = None, parent: QWidget | None = None):
         super().__init__(parent)
         self.session = session
+        self.query_range = query_range if query_range is not None else TimeRange()
+        self.view_range = view_range if view_range is not None else TimeRange()
         self.sensor_box = QComboBox()
         self.sensor_box.setToolTip("Sensor whose signals are plotted")
         self.sensor_box.currentIndexChanged.connect(self._on_box_changed)
@@ -73,6 +90,8 @@ class PlotsPanel(QWidget):
         self.plots, self.legends, self.curves, self.cursors = grid.plots, grid.legends, grid.curves, grid.cursors
         for cursor in self.cursors:
             cursor.sigPositionChanged.connect(self._on_cursor_moved)
+        self.query_overlay = RangeOverlay(self.plots["pitch"], self.query_range, parent=self)
+        self.view_writer = ViewRangeWriter(self.plots["pitch"], self.view_range, parent=self)
         self._names = ("virtual", "measured")  # what the document's own curves and the overlay's are
         # a connected device's stream instead of the file (app.ui.plots.live)
         self.live_curves = LiveCurves(self.sensor_box, self.curves, self.cursors, self.plots["pitch"],
@@ -80,7 +99,6 @@ class PlotsPanel(QWidget):
         self._gaps: list[pg.LinearRegionItem] = []
         self._syncing = False
         self._overlay_in_legend = None  # None: the legends are not filled yet
-        self._overlays: dict[str, tuple[str, QGraphicsItem]] = {}
         session.motionChanged.connect(self._on_session_motion)
         session.sensorChanged.connect(self._on_session_sensor)
         session.measuredChanged.connect(self._refresh_curves)
@@ -214,25 +232,6 @@ class PlotsPanel(QWidget):
         doc = self.session.document
         if doc is not None and 0 <= index < len(doc.sensor_names):
             self.session.set_sensor(doc.sensor_names[index])
-
-    # -- overlays: what other panels draw on the plots ----------------------------------------------
-    def add_overlay(self, name: str, item: QGraphicsItem, plot: str = "pitch") -> QGraphicsItem:
-        """Draw ``item`` (a pyqtgraph item, x in seconds) on plot ``plot`` under ``name``; replaces one of that
-        name.  The plots own their axes and ranges: an overlay never changes them (``ignoreBounds``)."""
-        self.remove_overlay(name)
-        self.plots[plot].addItem(item, ignoreBounds=True)
-        self._overlays[name] = (plot, item)
-        return item
-
-    def remove_overlay(self, name: str) -> None:
-        """Take overlay ``name`` off its plot (no-op if absent)."""
-        entry = self._overlays.pop(name, None)
-        if entry is not None:
-            self.plots[entry[0]].removeItem(entry[1])
-
-    def overlay(self, name: str) -> QGraphicsItem | None:
-        entry = self._overlays.get(name)
-        return entry[1] if entry else None
 
     # -- export ---------------------------------------------------------------------------------
     @property
