@@ -114,7 +114,8 @@ class MainWindow(QMainWindow):
 
         self.view3d = View3D(self.session)
         self.plots = PlotsPanel(self.session, self.query_range, self.plots_range)
-        self.live_plots = LiveFollower(self.plots, self.capture_state)  # the plots follow a live preview
+        # the plots follow a live preview
+        self.live_plots = LiveFollower(self.plots.live_curves, self.capture_state, self.plots)
         self.sync = SyncPanel(self.session)
         self.inspector = InspectorPanel(self.session)
         self.transport = TransportBar(self.session, self.clock)
@@ -270,6 +271,7 @@ class MainWindow(QMainWindow):
             return
         self.clock.pause()
         self.files.shutdown()
+        self.actions_.export_tasks.shutdown()  # an export being written is finished, not cut off
         self.workspaces.save()
         save_options(self.settings, self.session)
         self.settings.sync()
