@@ -163,8 +163,7 @@ def run_gui(args) -> None:
         window.resize(400, 620)
 
         def open_lib() -> None:
-            quiet = type("Quiet", (), {"progress": lambda *a: None, "should_stop": lambda *a: False})()
-            retrieval_state.set_library(open_library(quiet, lib))
+            retrieval_state.set_library(open_library(lib))
     else:
         window = MainWindow()
         window.resize(1280, 720)

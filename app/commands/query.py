@@ -4,7 +4,6 @@ motion, or with ``--excerpts`` the best excerpts of (long) documents and where t
 from __future__ import annotations
 
 import argparse
-import time
 from pathlib import Path
 
 from app.core.dtw.inputs import NORMALIZATIONS
@@ -66,59 +65,49 @@ def add_sensor_arguments(parser: argparse.ArgumentParser) -> None:
                              "(units strapped on in any orientation; the rotation about the vertical stays unknown)")
 
 
-def run(args: argparse.Namespace) -> int:
-    import numpy as np
+def describe(args: argparse.Namespace) -> tuple:
+    """The command line as the window's search service takes it: (QueryDescription, SearchOptions)."""
+    from app.state.retrieval.query import QueryDescription
+    from app.state.retrieval.service import SearchOptions
 
-    from app.core.retrieval.ranking import rank
-    from app.core.retrieval.settings import sensor_columns
+    description = QueryDescription("file", str(args.file), sensors=tuple(args.sensors) if args.sensors else None,
+                                   feature_sets=(args.feature_set,), level=args.level, mapping=args.mapping,
+                                   placements=args.placements, skeleton=args.skeleton)
+    options = SearchOptions("excerpts" if args.excerpts else "documents", args.k, args.band, args.normalization,
+                            args.strategy, args.feedback, args.feedback_weight, args.scheduler, args.distributed)
+    return description, options
+
+
+def run(args: argparse.Namespace) -> int:
     from app.io.errors import MotionFileError
     from app.io.library import MotionLibrary
-    from app.io.library.extract import file_features
-    from app.io.placements import read_placements
-    from app.io.xsens_trial import load_device_mapping
+    from app.state.retrieval.service import refusal, search
 
-    if args.k < 1:
-        raise MotionFileError(args.library, f"-k must be at least 1, not {args.k}")
-    if args.feedback < 0 or args.feedback_weight <= 0:
-        raise MotionFileError(args.library, f"--feedback {args.feedback} --feedback-weight {args.feedback_weight}: "
-                                            "M must be >= 0 and W > 0")
+    description, options = describe(args)
+    why = refusal(options)
+    if why:  # said before the library or the file is read
+        raise MotionFileError(args.library, why)
     library = MotionLibrary(args.library)
     collection = library.features(args.feature_set)
     if not len(collection):
         raise MotionFileError(args.library, f"holds no documents with the {args.feature_set} features")
-    mapping = load_device_mapping(args.mapping) if args.mapping else None
-    placements = read_placements(args.placements) if args.placements else None
-    extracted = file_features(args.file, (args.feature_set,), library.rate, mapping=mapping,
-                              placements=placements, skeleton=args.skeleton, sensors=args.sensors, level=args.level)
-    if args.feature_set not in extracted.sequences:
-        raise MotionFileError(args.file, extracted.skipped[args.feature_set])
-    query = extracted.sequences[args.feature_set]
+    found = search(description, collection, options, library.rate)
     if args.excerpts:
-        if args.sensors:  # the excerpt index holds every sensor's columns; a subset would compare unlike rows
-            raise MotionFileError(args.library, "--excerpts compares all sensors; leave out --sensors")
-        if args.feedback:
-            raise MotionFileError(args.library, "--feedback ranks whole documents; leave it out with --excerpts")
         from app.commands._query_excerpts import print_excerpts
-        return print_excerpts(args, collection, query)
-    documents, arrays = collection.dtw_library, collection.sequences
-    if args.sensors:
-        columns = sensor_columns(args.feature_set, args.sensors)
-        documents = arrays = [np.ascontiguousarray(doc[:, columns]) for doc in collection.sequences]
-    start = time.perf_counter()
-    try:
-        if args.feedback:
-            from app.core.retrieval.feedback import rank_with_feedback
-            result = rank_with_feedback(query, documents, arrays, args.k, min(args.feedback, len(arrays)),
-                                        args.feedback_weight, band=args.band, normalization=args.normalization)
-        else:
-            result = rank(query, documents, args.k, band=args.band, normalization=args.normalization,
-                          strategy=args.strategy)
-    except ValueError as exc:
-        raise MotionFileError(args.file, str(exc)) from None
-    seconds = time.perf_counter() - start
-    print(f"query {args.file}: {len(query)} frames at {library.rate:g} Hz, set {args.feature_set}, "
+        return print_excerpts(args, collection, found)
+    return print_ranking(args, collection, found)
+
+
+def print_ranking(args: argparse.Namespace, collection, found) -> int:
+    """One line per ranked document (rank, distance, class, actor, file), the classes among them, the work."""
+    from app.state.retrieval.query import query_sequence
+
+    result, query = found.ranking, found.query
+    frames = len(query_sequence(query, args.feature_set))
+    sensors = "all five" if query.all_sensors else " ".join(query.sensors)
+    print(f"query {args.file}: {frames} frames at {collection.rate:g} Hz, set {args.feature_set}, "
           f"normalization {args.normalization}, band {args.band if args.band is not None else 'none'}, "
-          f"sensors {' '.join(args.sensors) if args.sensors else 'all five'}{', levelled' if args.level else ''}"
+          f"sensors {sensors}{', levelled' if args.level else ''}"
           + (f", feedback from the {args.feedback} nearest x {args.feedback_weight:g}" if args.feedback else ""))
     print(f"{'rank':>4}  {'distance':>12}  {'class':<28} {'actor':<6} file")
     for position, (index, distance) in enumerate(zip(result.indices, result.distances), start=1):
@@ -132,5 +121,5 @@ def run(args: argparse.Namespace) -> int:
     print("classes among them: " + ", ".join(f"{c} {n}" for c, n in sorted(classes.items(), key=lambda x: -x[1])))
     print(f"{stats.dtw_completed} full DTW of {stats.n_documents} documents ({stats.dtw_abandoned} abandoned, "
           f"{stats.pruned_by_query_envelope + stats.pruned_by_document_envelope} pruned by lower bounds), "
-          f"{1000 * seconds:.1f} ms")
+          f"{1000 * found.seconds:.1f} ms")
     return 0

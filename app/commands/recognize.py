@@ -14,7 +14,7 @@ same path as ``--port``, only the units are a recording's
 strapped on at any angle into the library's sensor frames by their mean gravity.
 A positional FILE is turned into library features as a whole, as the window's
 query side does (the body places it has, ``--mapping``, ``--level``:
-:func:`~app.state.retrieval.search.make_query`), and fed as fast as it is computed.  One line per step: seconds, then the best classes with
+:func:`~app.state.retrieval.query.make_query`), and fed as fast as it is computed.  One line per step: seconds, then the best classes with
 their scores.
 """
 
@@ -98,7 +98,7 @@ def _replay(args, library, collection, settings) -> int:
     from app.io.loader import load_motion, sensors_of
     from app.io.xsens_trial import load_device_mapping
     from app.state.capture.recognizer import LiveRecognizer
-    from app.state.retrieval.search import make_query, query_sequence
+    from app.state.retrieval.query import make_query, query_sequence
 
     if args.level not in (None, 0.0):
         raise MotionFileError(args.file, "a FILE is levelled on the whole take (--level without a number); "

@@ -17,7 +17,7 @@ from app.io.library import MotionLibrary, index_folder
 from app.io.library.excerpt_search import search_excerpts
 from app.io.loader import load_motion, sensors_of
 from app.state.retrieval import excerpts as rx
-from app.state.retrieval.search import make_query
+from app.state.retrieval.query import make_query
 
 LONG_TAKE = ("jumping_jack", "squat", "rotate_arms")  # 5 s each: the squat is at 5-10 s
 
@@ -54,7 +54,7 @@ def test_excerpts_are_the_io_layers_and_the_squat_is_found_inside_the_long_take(
     lib, query_file = library
     collection = lib.features("ghat")
     query = _query(lib, query_file)
-    hits = rx.excerpts_of_query(query, collection, k=4)
+    hits, _stats = rx.excerpts_of_query(query, collection, k=4)
     expected, _ = search_excerpts(collection, query.sequences["ghat"], 4)
     assert [(h.record.path, h.excerpt) for h in hits] == [(h.record.path, h.excerpt) for h in expected]
     best = hits[0]
@@ -67,7 +67,7 @@ def test_a_subset_query_searches_the_columns_it_has(library):
     lower = ("hip", "left_lower_leg", "right_lower_leg")
     query = _query(lib, query_file, lower)
     assert query.sensors == lower
-    hits = rx.excerpts_of_query(query, collection, k=3)
+    hits, _stats = rx.excerpts_of_query(query, collection, k=3)
     columns = sensor_columns("ghat", lower)
     expected, _ = find_excerpts(query.sequences["ghat"].astype(float), [s[:, columns] for s in collection.sequences], 3)
     assert [h.excerpt for h in hits] == expected
@@ -77,9 +77,9 @@ def test_an_excerpt_pair_follows_the_path_inside_the_excerpt_from_its_start(libr
     lib, query_file = library
     collection = lib.features("ghat")
     query = _query(lib, query_file)
-    hit = next(h for h in rx.excerpts_of_query(query, collection, k=4) if h.record.name == "long_take.c3d")
+    hit = next(h for h in rx.excerpts_of_query(query, collection, k=4)[0] if h.record.name == "long_take.c3d")
     sequence = collection.sequences[hit.excerpt.document]
-    pair = rx.prepare_excerpt_pair(None, query, None, query.name, hit, sequence, "ghat", lib.rate)
+    pair = rx.prepare_excerpt_pair(query, None, query.name, hit, sequence, "ghat", lib.rate)
     path = pair.alignment.path
     n, length = len(query.sequences["ghat"]), hit.excerpt.end - hit.excerpt.start + 1
     assert tuple(path[0]) == (0, 0) and tuple(path[-1]) == (n - 1, length - 1)

@@ -14,6 +14,8 @@ from app.io.errors import MotionFileError
 from app.io.library import MotionLibrary, index_folder
 from app.io.loader import load_motion, sensors_of
 from app.state.retrieval import search as rs
+from app.state.retrieval.query import make_query
+from app.state.retrieval.sensors import document_columns
 from app.core.demo import generate_clip
 from app.io.c3d import write_c3d
 
@@ -42,20 +44,20 @@ def test_a_lower_body_query_ranks_on_the_columns_both_have(library):
     root, lib = library
     query_file = sorted((root / "squat").glob("*.c3d"))[0]
     recording = _lower_body(sensors_of(load_motion(query_file)))
-    query = rs.make_query(recording, str(query_file), lib.rate)
+    query = make_query(recording, str(query_file), lib.rate)
     assert query.sensors == LOWER_BODY and not query.all_sensors
     assert "hip, left_lower_leg, right_lower_leg only" in query.describe()
     collection = lib.features("ghat")
     assert query.sequences["ghat"].shape[1] == 2 * len(LOWER_BODY)  # θ and φ per sensor
-    ranking = rs.rank_query(None, query, collection)
-    columns = rs.document_columns(query, "ghat", collection.sequences[0])
+    ranking = rs.rank_query(query, collection)
+    columns = document_columns(query.sensors, "ghat", collection.sequences[0])
     assert columns.shape[1] == query.sequences["ghat"].shape[1]
     expected = [dtw_cost(query.sequences["ghat"].astype(float),
-                              rs.document_columns(query, "ghat", doc).astype(float)) for doc in collection.sequences]
+                              document_columns(query.sensors, "ghat", doc).astype(float)) for doc in collection.sequences]
     assert np.allclose(ranking.distances, np.sort(expected), rtol=1e-4)
     assert str(collection.records[ranking.indices[0]].path).endswith(query_file.name)  # itself, on three sensors
     # the whole query (five sensors) ranks on every column and differs
-    whole = rs.rank_query(None, rs.make_query(sensors_of(load_motion(query_file)), str(query_file), lib.rate),
+    whole = rs.rank_query(make_query(sensors_of(load_motion(query_file)), str(query_file), lib.rate),
                           collection)
     assert not np.allclose(np.sort(whole.distances)[1:], np.sort(expected)[1:])
 
@@ -76,7 +78,7 @@ def test_a_recording_without_any_of_the_five_places_says_so(library):
     renamed = replace(recording, sensors=tuple(replace(t, name=f"00B4{k:04X}") for k, t in
                                                enumerate(recording.sensors)))
     with pytest.raises(MotionFileError, match="none of the body places .* device mapping"):
-        rs.make_query(renamed, "units", lib.rate)
+        make_query(renamed, "units", lib.rate)
 
 
 @pytest.mark.data
@@ -84,10 +86,10 @@ def test_the_neura_walk_queries_with_hip_and_shanks_levelled(library, shared_dat
     from app.io.library.neura_walk import real_units, walk_folder
     _root, lib = library
     units = real_units(walk_folder(shared_data))
-    query = rs.make_query(units, "neura walk", lib.rate, level=True)
+    query = make_query(units, "neura walk", lib.rate, level=True)
     assert query.sensors == LOWER_BODY  # the walk has no forearm units
     assert set(query.levelled) >= set(LOWER_BODY) and all(0 <= a <= 180 for a in query.levelled.values())
     assert "levelled" in query.describe()
-    ranking = rs.rank_query(None, query, lib.features("ghat"))
+    ranking = rs.rank_query(query, lib.features("ghat"))
     assert len(ranking.indices) == len(lib.features("ghat")) and np.all(np.isfinite(ranking.distances))
     assert set(PAPER_SENSORS) - set(query.sensors) == {"left_lower_arm", "right_lower_arm"}

@@ -36,17 +36,20 @@ class ExcerptHit:
         return self.excerpt.cost
 
 
-def search_excerpts(collection: FeatureCollection, query, k: int = 10, client=None) -> tuple[list[ExcerptHit],
-                                                                                              ExcerptStats | None]:
+def search_excerpts(collection: FeatureCollection, query, k: int = 10, client=None,
+                    documents=None) -> tuple[list[ExcerptHit], ExcerptStats | None]:
     """The k best non-overlapping excerpts of the collection's documents for ``query`` (T, d) at its rate.
 
     With a dask ``client`` the documents are searched in shards on its workers
-    (the same hits; no statistics come back then).
+    (the same hits; no statistics come back then).  ``documents``: the
+    collection's documents with fewer columns, (m, d) arrays in the same order
+    (a query comparing a subset of the sensors); default: the collection's own.
     """
-    documents = collection.sequences
     if client is not None:
         from app.io.distributed_excerpts import distributed_excerpts
-        hits, stats = distributed_excerpts(client, query, documents, k), None
+        shipped = collection.sequences if documents is None else documents
+        hits, stats = distributed_excerpts(client, query, shipped, k), None
     else:
-        hits, stats = find_excerpts(np.asarray(query, dtype=np.float64), collection.excerpt_documents, k)
+        scanned = collection.excerpt_documents if documents is None else documents
+        hits, stats = find_excerpts(np.asarray(query, dtype=np.float64), scanned, k)
     return [ExcerptHit(collection.records[h.document], h, collection.rate) for h in hits], stats

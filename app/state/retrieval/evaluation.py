@@ -19,6 +19,7 @@ from app.core.retrieval.ranking import all_distances
 from app.io.errors import MotionFileError
 from app.io.library.figure import write_figure
 from app.io.library.report import write_tables
+from app.state.retrieval.search import Progress, ShouldStop, _never, _no_progress
 
 
 @dataclass(frozen=True, eq=False)
@@ -60,8 +61,11 @@ class EvaluationResult:
         return pairs
 
 
-def evaluate_actors(state, collections: dict, query_actors, top: int = 10) -> EvaluationResult:
-    """Evaluate the documents of ``query_actors`` as queries against the others, per feature set (worker).
+def evaluate_actors(collections: dict, query_actors, top: int = 10, progress: Progress = _no_progress,
+                    should_stop: ShouldStop = _never) -> EvaluationResult:
+    """Evaluate the documents of ``query_actors`` as queries against the others, per feature set.
+
+    ``progress(done, total, message)`` after each set; ``should_stop()`` true stops before the next.
 
     Raises
     ------
@@ -71,7 +75,7 @@ def evaluate_actors(state, collections: dict, query_actors, top: int = 10) -> Ev
     query_actors = {a.strip() for a in query_actors if a.strip()}
     evaluations, queries, database, rankings = {}, {}, {}, {}
     for number, (fs, collection) in enumerate(collections.items(), start=1):
-        if state.should_stop():
+        if should_stop():
             break
         records = collection.records
         q = [k for k, r in enumerate(records) if r.actor in query_actors]
@@ -84,7 +88,7 @@ def evaluate_actors(state, collections: dict, query_actors, top: int = 10) -> Ev
         evaluations[fs] = evaluate(distances, [records[k].label for k in q], [records[k].label for k in d], top)
         queries[fs], database[fs] = q, d
         rankings[fs] = np.argsort(distances, axis=1, kind="stable")
-        state.progress(number, len(collections), f"evaluated {fs}: {len(q)} queries × {len(d)} documents")
+        progress(number, len(collections), f"evaluated {fs}: {len(q)} queries × {len(d)} documents")
     return EvaluationResult(evaluations, queries, database, rankings, collections)
 
 

@@ -13,42 +13,46 @@ from __future__ import annotations
 import numpy as np
 
 from app.core.dtw import excerpt_warping_path
-from app.core.dtw.excerpts import find_excerpts, no_excerpt_reason
+from app.core.dtw.excerpts import ExcerptStats, no_excerpt_reason
+from app.io.errors import MotionFileError
 from app.io.library.excerpt_search import ExcerptHit, search_excerpts
 from app.state.document import MotionDocument
 from app.state.retrieval.pairs import PairData, open_pair
-from app.state.retrieval.search import Alignment, Query, align, document_columns, made_query, query_sequence
+from app.state.retrieval.query import Query, query_sequence
+from app.state.retrieval.search import Alignment, align
+from app.state.retrieval.sensors import document_columns, subset_documents
 
 EXCERPTS_K = 10  # hits the panel asks for: a screenful, and the pruned search stays cheap
 
 
-def excerpts_of_query(query: Query, collection, k: int = EXCERPTS_K) -> list[ExcerptHit]:
+def excerpts_of_query(query: Query, collection, k: int = EXCERPTS_K, client=None
+                      ) -> tuple[list[ExcerptHit], ExcerptStats | None]:
     """The ``k`` best non-overlapping excerpts of ``collection``'s documents for ``query``, cheapest first.
 
-    A query with only some of the five body places compares those columns of every document
-    (as :func:`~app.state.retrieval.search.rank_query` does).
+    A query comparing some of the five body places searches those columns of every document
+    (:func:`~app.state.retrieval.sensors.subset_documents`), locally or sharded on the dask ``client``.
+
+    Returns
+    -------
+    hits : list of ExcerptHit
+    stats : ExcerptStats or None
+        The pruning figures of a local search (None from dask).
+
+    Raises
+    ------
+    MotionFileError
+        The query has no features of the collection's set, or ``k`` < 1.
     """
-    fs = collection.feature_set
-    sequence = query_sequence(query, fs)
-    if query.all_sensors:
-        hits, _stats = search_excerpts(collection, sequence, k)
-        return hits
-    documents = [document_columns(query, fs, doc) for doc in collection.sequences]
-    found, _stats = find_excerpts(np.asarray(sequence, dtype=np.float64), documents, k)
-    return [ExcerptHit(collection.records[h.document], h, collection.rate) for h in found]
+    sequence = query_sequence(query, collection.feature_set)
+    try:
+        return search_excerpts(collection, sequence, k, client, subset_documents(collection, query.sensors))
+    except ValueError as exc:
+        raise MotionFileError(query.name, str(exc)) from None
 
 
 def nothing_found(query: Query, collection) -> str:
     """The status when a search found no excerpt: why (e.g. every document is shorter than half the query)."""
     return no_excerpt_reason(len(query_sequence(query, collection.feature_set)), [len(s) for s in collection.sequences])
-
-
-def excerpt_worker(state, query: Query | None, make: tuple, collection, k: int = EXCERPTS_K
-                   ) -> tuple[Query, list[ExcerptHit]]:
-    """Worker: make the query unless cached (:func:`~app.state.retrieval.search.made_query`), then find its
-    excerpts."""
-    query = made_query(state, query, make)
-    return query, excerpts_of_query(query, collection, k)
 
 
 def excerpt_alignment(query: Query, feature_set: str, match_sequence: np.ndarray, hit: ExcerptHit,
@@ -62,7 +66,7 @@ def excerpt_alignment(query: Query, feature_set: str, match_sequence: np.ndarray
     hit : ExcerptHit
         ``hit.excerpt.start .. end`` are frames of ``match_sequence``.
     """
-    cut = document_columns(query, feature_set, match_sequence)[hit.excerpt.start:hit.excerpt.end + 1]
+    cut = document_columns(query.sensors, feature_set, match_sequence)[hit.excerpt.start:hit.excerpt.end + 1]
     return align(query_sequence(query, feature_set), cut, rate, warp=excerpt_warping_path)
 
 
@@ -71,9 +75,9 @@ def match_frame(hit: ExcerptHit, document_rate: float) -> int:
     return int(round(hit.start_s * document_rate))
 
 
-def prepare_excerpt_pair(state, query: Query, query_document: MotionDocument | None, query_path: str | None,
+def prepare_excerpt_pair(query: Query, query_document: MotionDocument | None, query_path: str | None,
                          hit: ExcerptHit, match_sequence: np.ndarray, feature_set: str, rate: float) -> PairData:
-    """Load the hit's long take (and the query's file unless shown) and align the query with the excerpt (worker).
+    """Load the hit's long take (and the query's file unless shown) and align the query with the excerpt.
 
     The pair's ``match_start`` is the excerpt's first frame in the take, so playback
     shows the take from there along the path.

@@ -6,7 +6,7 @@ another panel's widgets.  Qt-free: see :mod:`app.state.observable`.
 
 ==================  =========================================================
 ``library``         an :class:`~app.state.retrieval.search.OpenLibrary` was opened (or None: closed)
-``query``           the :class:`~app.state.retrieval.search.Query` changed
+``query``           the :class:`~app.state.retrieval.query.Query` changed
 ``ranking``         a new :class:`Results` (or None)
 ``hit``             the selected hit's document index into the results' collection (or None)
 ``pair_requested``  a :class:`PairRequest`: someone asked to play a query beside a library document

@@ -12,7 +12,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from app.state.document import MotionDocument, load_document
-from app.state.retrieval.search import Alignment, Query, align, document_columns
+from app.state.retrieval.query import Query, query_sequence
+from app.state.retrieval.search import Alignment, align
+from app.state.retrieval.sensors import document_columns
 
 
 @dataclass(frozen=True)
@@ -66,9 +68,9 @@ def open_pair(query: Query, query_document: MotionDocument | None, query_path: s
     return query_document, load_document(match_path), label
 
 
-def prepare_pair(state, query: Query, query_document: MotionDocument | None, query_path: str | None,
+def prepare_pair(query: Query, query_document: MotionDocument | None, query_path: str | None,
                  record, match_sequence: np.ndarray, feature_set: str, rate: float) -> PairData:
-    """Load the match (and, if not shown yet, the query) document and align the two (worker).
+    """Load the match (and, if not shown yet, the query) document and align the two.
 
     Parameters
     ----------
@@ -81,7 +83,7 @@ def prepare_pair(state, query: Query, query_document: MotionDocument | None, que
         The hit's feature sequence in ``feature_set`` (all five sensors; the query's columns are taken).
     """
     query_document, match_document, query_label = open_pair(query, query_document, query_path, record.path)
-    alignment = align(query.sequences[feature_set], document_columns(query, feature_set, match_sequence),
-                      rate)
+    alignment = align(query_sequence(query, feature_set),
+                      document_columns(query.sensors, feature_set, match_sequence), rate)
     match_label = f"match: {record.name} ({record.label}, {record.actor}), DTW {alignment.distance:.2f}"
     return PairData(query_document, match_document, query.start_frame, alignment, query_label, match_label)

@@ -1,8 +1,8 @@
 """The work behind the retrieval panel, without Qt: libraries, queries, rankings, alignments.
 
-Every function taking ``state`` runs in a :class:`~app.ui.workers.tasks.TaskRunner`
-worker and passes ``state.progress`` / ``state.should_stop`` on to the io
-layer.  Rankings go through :func:`app.core.retrieval.ranking.rank` on the library's
+The long ones take ``progress(done, total, message)`` and ``should_stop()``
+as plain callables (a worker's, in the window) and pass them on to the io
+layer; the others take no worker at all.  Rankings go through :func:`app.core.retrieval.ranking.rank` on the library's
 prepared :class:`~app.core.dtw.DtwLibrary` (``FeatureCollection.dtw_library``,
 built once per feature set when the library is opened), so re-ranking for
 another feature set costs one search (milliseconds on HDM05-sized libraries).
@@ -17,17 +17,18 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.distance import cdist
 
+from typing import Callable
+
 from app.core.dtw import warping_path
 from app.core.features import FEATURE_SETS
-from app.core.inertial import InertialRecording
-from app.core.placements import PAPER_SENSORS
-from app.core.retrieval.calibration import level_to_library
 from app.core.retrieval.ranking import Ranking, rank
-from app.core.retrieval.settings import sensor_columns
 from app.io.errors import MotionFileError
 from app.io.library import IndexReport, MotionLibrary, index_folder
-from app.io.library.extract import recording_features
-from app.io.loader import load_motion, sensors_of
+from app.state.retrieval.query import Query, query_sequence
+from app.state.retrieval.sensors import ranking_documents
+
+Progress = Callable[[int, int, str], None]  # done, total, message
+ShouldStop = Callable[[], bool]
 
 FEATURE_LABELS = {"a": "v_a (accelerations)", "ahat": "v_â (pitch/roll of the acceleration)",
                   "ghat": "v_ĝ (pitch/roll of the orientation)"}
@@ -63,8 +64,16 @@ class OpenLibrary:
         return failed
 
 
-def open_library(state, folder) -> OpenLibrary:
-    """Read a library folder and prepare every feature set (worker)."""
+def _no_progress(done: int, total: int, message: str = "") -> None:
+    """A ``progress`` callable that reports nothing (a command, a test)."""
+
+
+def _never() -> bool:
+    return False
+
+
+def open_library(folder, progress: Progress = _no_progress) -> OpenLibrary:
+    """Read a library folder and prepare every feature set (``progress(done, total, message)`` per set)."""
     library = MotionLibrary(folder)
     collections = {}
     for number, fs in enumerate(FEATURE_SETS, start=1):
@@ -74,155 +83,46 @@ def open_library(state, folder) -> OpenLibrary:
             # a cold numba kernel compiles (or loads its cache) holding the GIL for up to seconds.
             rank(collection.sequences[0], collection.dtw_library, k=len(collection))
             collections[fs] = collection
-        state.progress(number, len(FEATURE_SETS), f"prepared {fs}")
+        progress(number, len(FEATURE_SETS), f"prepared {fs}")
     return OpenLibrary(library, collections)
 
 
-def build_library(state, root, out) -> OpenLibrary:
+def build_library(root, out, progress: Progress = _no_progress, should_stop: ShouldStop = _never) -> OpenLibrary:
     """Index the folder ``root`` into the library ``out`` (re-indexes only what changed), then open it.
 
-    A stop request keeps what was indexed so far (the index's own behaviour).
+    ``should_stop()`` true stops the index and keeps what was indexed so far (the index's own behaviour).
     """
-    report = index_folder(root, out, progress=state.progress, should_stop=state.should_stop)
-    opened = open_library(state, out)
+    report = index_folder(root, out, progress=progress, should_stop=should_stop)
+    opened = open_library(out, progress)
     opened.report = report
     return opened
 
 
-@dataclass(frozen=True)
-class Query:
-    """A query: the sensors of a motion (or of a time range of it) and their feature sequences.
+def rank_query(query: Query, collection, k: int | None = None, *, band: int | None = None,
+               normalization: str = "none", strategy: str = "auto", feedback: int = 0,
+               feedback_weight: float = 1.0) -> Ranking:
+    """The ``k`` (default: every) documents of ``collection`` nearest to ``query``, on the query's sensors.
 
-    Attributes
-    ----------
-    name : str
-    recording : InertialRecording
-        Real or virtual sensors, at their own rate.
-    start_frame : int
-        First frame of ``recording`` in the motion it was cut from.
-    sequences : dict of str to (T, d) float32
-        At the library rate, per feature set it supports; the columns of ``sensors`` only.
-    skipped : dict of str to str
-        Feature set -> why it is missing.
-    sensors : tuple of str
-        The body places compared, in the library's column order: all five, or the subset the
-        recording has (e.g. hip and shanks of a lower-body setup).
-    levelled : dict of str to float
-        Unit -> degrees it was turned to the library's sensor frame from its mean gravity
-        (:func:`~app.core.retrieval.calibration.level_to_library`); empty when not levelled.
-    """
-
-    name: str
-    recording: InertialRecording
-    start_frame: int
-    sequences: dict
-    skipped: dict
-    sensors: tuple = tuple(PAPER_SENSORS)
-    levelled: dict = field(default_factory=dict)
-
-    @property
-    def all_sensors(self) -> bool:
-        return tuple(self.sensors) == tuple(PAPER_SENSORS)
-
-    def describe(self) -> str:
-        """Which sensors the query compares, for the status line (empty with all five, not levelled)."""
-        parts = [] if self.all_sensors else [f"sensors {', '.join(self.sensors)} only"]
-        if self.levelled:
-            parts.append("real units levelled by their mean gravity")
-        return "; ".join(parts)
-
-
-def present_sensors(recording: InertialRecording) -> tuple:
-    """The paper's body places that ``recording`` has, in the library's column order."""
-    names = set(recording.names)
-    return tuple(s for s in PAPER_SENSORS if s in names)
-
-
-def make_query(recording: InertialRecording, name: str, rate: float, frames: tuple[int, int] | None = None,
-               level: bool = False) -> Query:
-    """The :class:`Query` of ``recording`` (optionally only ``frames`` = (start, stop)).
-
-    A recording with only some of the five body places (real setups often lack the forearm
-    units) compares those places only: :func:`rank_query` restricts the library's columns to
-    them.  ``level`` turns every unit into the library's sensor frame by its mean gravity, for
-    real units strapped on in any orientation (pitch right, roll as far as the axes happen to lie).
+    ``band``, ``normalization``, ``strategy`` as :func:`app.core.retrieval.ranking.rank`;
+    ``feedback`` > 0 re-ranks by the query's ``feedback`` nearest documents' own distances
+    (:func:`app.core.retrieval.feedback.rank_with_feedback`, weight ``feedback_weight``).
 
     Raises
     ------
     MotionFileError
-        The recording (or range) gives no feature set (too short, or none of the five places).
+        The query has no features of the collection's set, or the search refuses its parameters.
     """
-    start = 0
-    if frames is not None:
-        start, stop = max(0, int(frames[0])), min(recording.n_frames, int(frames[1]))
-        if stop - start < 2:
-            raise MotionFileError(name, "the selected time range is shorter than two frames")
-        recording = recording[start:stop]
-    sensors = present_sensors(recording)
-    if not sensors:
-        raise MotionFileError(name, f"has none of the body places {', '.join(PAPER_SENSORS)} (its sensors: "
-                                    f"{', '.join(recording.names)[:120]}); name them with a device mapping")
-    levelled = {}
-    if level:
-        recording, levelled = level_to_library(recording)
-    extracted = recording_features(recording, rate=rate, source=name, sensors=sensors)
-    return Query(name, recording, start, dict(extracted.sequences), dict(extracted.skipped), sensors, levelled)
-
-
-def query_from_path(state, path, rate: float) -> Query:
-    """Load any motion file or recording folder and make it a query (worker)."""
-    recording = sensors_of(load_motion(path))
-    return make_query(recording, str(path), rate)
-
-
-def query_of_document(state, document, frames, rate: float) -> Query:
-    """The open document's sensors (or ``frames`` of them) as the query (worker)."""
-    return make_query(document.sensors, str(document.path), rate, frames)
-
-
-def query_of_units(state, recording: InertialRecording, name: str, rate: float, level: bool) -> Query:
-    """Real units (an overlay's recording) as the query, named by the take they were recorded with (worker)."""
-    return make_query(recording, name, rate, level=level)
-
-
-def document_columns(query: Query, feature_set: str, sequence: np.ndarray) -> np.ndarray:
-    """A library document's ``sequence`` with the columns ``query`` compares (all of them for all five)."""
-    if query.all_sensors:
-        return sequence
-    return np.ascontiguousarray(sequence[:, sensor_columns(feature_set, query.sensors)])
-
-
-def query_sequence(query: Query, feature_set: str) -> np.ndarray:
-    """The query's (T, d) features of ``feature_set``, or a one-line error naming the query."""
-    if feature_set not in query.sequences:
-        why = query.skipped.get(feature_set, "not computed")
-        raise MotionFileError(query.name, f"has no {feature_set} features ({why}); choose another feature set")
-    return query.sequences[feature_set]
-
-
-def rank_query(state, query: Query, collection) -> Ranking:
-    """Every document of ``collection`` ranked for ``query`` (nearest first), on the query's sensors."""
-    fs = collection.feature_set
-    sequence = query_sequence(query, fs)
-    if query.all_sensors:
-        documents = collection.dtw_library
-    else:
-        documents = [document_columns(query, fs, doc) for doc in collection.sequences]
-    return rank(sequence, documents, k=len(collection))
-
-
-def made_query(state, query: Query | None, make: tuple) -> Query:
-    """``query``, or when it is not cached the query ``make`` = (function, *args) makes (worker)."""
-    if query is not None:
-        return query
-    fn, *args = make
-    return fn(state, *args)
-
-
-def search_worker(state, query: Query | None, make: tuple, collection) -> tuple[Query, Ranking]:
-    """Worker: make the query unless it is cached (:func:`made_query`), then rank ``collection``."""
-    query = made_query(state, query, make)
-    return query, rank_query(state, query, collection)
+    sequence = query_sequence(query, collection.feature_set)
+    documents, arrays = ranking_documents(collection, query.sensors)
+    k = len(collection) if k is None else k
+    try:
+        if feedback:
+            from app.core.retrieval.feedback import rank_with_feedback
+            return rank_with_feedback(sequence, documents, arrays, k, min(feedback, len(arrays)), feedback_weight,
+                                      band=band, normalization=normalization)
+        return rank(sequence, documents, k, band=band, normalization=normalization, strategy=strategy)
+    except ValueError as exc:
+        raise MotionFileError(query.name, str(exc)) from None
 
 
 def classes_among(records, indices) -> str:

@@ -100,7 +100,8 @@ class EvaluationView(QWidget):
             return
         actors = self.actors_edit.text().replace(";", ",").split(",")
         self.status.setText("evaluating …")
-        self.tasks.start(rev.evaluate_actors, opened.collections, actors, on_done=self._on_evaluated,
+        self.tasks.start(lambda task: rev.evaluate_actors(opened.collections, actors, progress=task.progress,
+                                                          should_stop=task.should_stop), on_done=self._on_evaluated,
                          on_error=self.status.setText, what=str(opened.folder))
 
     def _on_evaluated(self, result: rev.EvaluationResult) -> None:

@@ -3,7 +3,7 @@
 A mixin of :class:`~app.ui.retrieval.panel.RetrievalPanel` (it uses the
 panel's library, query cache, task runners, status line and paired view), kept
 apart so the panel stays about one thing.  The search runs
-:func:`app.state.retrieval.excerpts.excerpt_worker` in the panel's search
+:func:`app.state.retrieval.service.search` in the panel's search
 runner (off the GUI thread; a newer search drops an older one's result); a
 chosen excerpt is aligned by
 :func:`~app.state.retrieval.excerpts.prepare_excerpt_pair` in the pair runner
@@ -20,6 +20,7 @@ from PySide6.QtWidgets import QComboBox
 
 from app.state.retrieval import excerpts as rx
 from app.state.retrieval import search as rs
+from app.state.retrieval.service import SearchOptions, search
 from app.ui.retrieval.excerpt_table import ExcerptTable
 
 MODES = {"documents": "whole documents", "excerpts": f"the {rx.EXCERPTS_K} best excerpts of long takes"}
@@ -57,19 +58,21 @@ class ExcerptMode:
         for box in (self.class_box, self.actor_box):
             box.setEnabled(self.mode == "documents")  # the filters hide rows of a ranking; k excerpts are few
 
-    def search_excerpts(self, query, make: tuple, collection, key, what: str) -> None:
-        """Find the excerpts of ``collection`` for the query (cached ``query``, else made by ``make``)."""
+    def search_excerpts(self, query, description, collection) -> None:
+        """Find the excerpts of ``collection`` for the query (cached ``query``, else built from ``description``)."""
         self.status.setText(f"finding excerpts in {len(collection)} documents …")
-        self.search_tasks.start(rx.excerpt_worker, query, make, collection, on_error=self._error,
-                                on_done=lambda r, k=key, c=collection: self._on_excerpts(r, k, c), what=what)
+        rate, options = self.opened.library.rate, SearchOptions("excerpts", rx.EXCERPTS_K)
+        self.search_tasks.start(lambda _task: search(description, collection, options, rate, query),
+                                on_done=lambda found, k=description.key, c=collection: self._on_excerpts(found, k, c),
+                                on_error=self._error, what=description.what)
 
     def show_excerpts(self, hits, collection=None) -> None:
         """Show ``hits`` of ``collection`` (none: clear the table, e.g. for another library)."""
         self.excerpt_hits, self._excerpt_collection = list(hits), collection
         self.excerpts.show_hits(self.excerpt_hits)
 
-    def _on_excerpts(self, result, key, collection) -> None:
-        query, hits = result
+    def _on_excerpts(self, found, key, collection) -> None:
+        query, hits = found.query, found.hits
         self._query_key = key
         self.show_excerpts(hits, collection)
         self.state.set_query(query)
@@ -89,10 +92,10 @@ class ExcerptMode:
         doc = self.session.document
         shown = doc if doc is not None and str(doc.path) == self.query.name else None
         self.status.setText(f"aligning with {hit.record.name} {hit.start_s:.2f}–{hit.end_s:.2f} s …")
-        self.pair_tasks.start(rx.prepare_excerpt_pair, self.query, shown, self.query.name, hit,
-                              collection.sequences[hit.excerpt.document], collection.feature_set,
-                              self.opened.library.rate, on_done=self._on_pair_ready, on_error=self._error,
-                              what=hit.record.path)
+        query, sequence, rate = self.query, collection.sequences[hit.excerpt.document], self.opened.library.rate
+        self.pair_tasks.start(lambda _task: rx.prepare_excerpt_pair(query, shown, query.name, hit, sequence,
+                                                                    collection.feature_set, rate),
+                              on_done=self._on_pair_ready, on_error=self._error, what=hit.record.path)
 
     def open_excerpt(self, row: int) -> None:
         """Ask for excerpt hit ``row``'s take to be opened as the shown file, at the excerpt's start."""

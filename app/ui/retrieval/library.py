@@ -76,16 +76,16 @@ class LibraryBox(QWidget):
 
     def open_library(self, folder) -> None:
         """Read the library ``folder`` and prepare its feature sets (in the background)."""
-        self._start(rs.open_library, folder, what=str(folder))
+        self._start(lambda task: rs.open_library(folder, task.progress), what=str(folder))
 
     def build_library(self, root, out) -> None:
         """Index ``root`` into ``out`` in the background (cancel keeps what was indexed)."""
-        self._start(rs.build_library, root, out, what=str(root))
+        self._start(lambda task: rs.build_library(root, out, task.progress, task.should_stop), what=str(root))
 
-    def _start(self, fn, *args, what: str) -> None:
+    def _start(self, fn, what: str) -> None:
         self.progress.setRange(0, 0)  # busy until the first progress report says how many
         self.progress_text.setText(f"reading {what} …")
-        self.tasks.start(fn, *args, on_done=self._on_opened, on_error=self._on_failed, what=what)
+        self.tasks.start(fn, on_done=self._on_opened, on_error=self._on_failed, what=what)
 
     def cancel_build(self) -> None:
         self.tasks.cancel()

@@ -35,6 +35,7 @@ from app.core.features import FEATURE_SETS
 from app.state.retrieval import search as rs
 from app.state.retrieval.model import Results, RetrievalState
 from app.state.retrieval.pairs import prepare_pair
+from app.state.retrieval.service import SearchOptions, search
 from app.ui.retrieval.excerpt_mode import ExcerptMode
 from app.ui.retrieval.library import LibraryBox
 from app.ui.retrieval.query_source import QuerySource, QueryUnavailable
@@ -196,18 +197,21 @@ class RetrievalPanel(ExcerptMode, QWidget):
         if collection is None:
             return self._error(f"{self.opened.folder}: no document has the {self.feature_set} features")
         try:
-            key, what, make = self.query_source.spec(self.opened.library.rate, self.last_recording)
+            description = self.query_source.description(self.last_recording)
         except QueryUnavailable as error:
             return self._error(str(error))
+        key = description.key
         query = self.query if key == self._query_key else None
         if self.mode == "excerpts":
-            return self.search_excerpts(query, make, collection, key, what)
+            return self.search_excerpts(query, description, collection)
         self.status.setText(f"searching {len(collection)} documents …")
-        self.search_tasks.start(rs.search_worker, query, make, collection,
-                                on_done=lambda r, k=key: self._on_ranked(r, k), on_error=self._error, what=what)
+        rate, options = self.opened.library.rate, SearchOptions("documents")
+        self.search_tasks.start(lambda _task: search(description, collection, options, rate, query),
+                                on_done=lambda found, k=key: self._on_ranked(found, k), on_error=self._error,
+                                what=description.what)
 
-    def _on_ranked(self, result, key) -> None:
-        query, ranking = result
+    def _on_ranked(self, found, key) -> None:
+        query, ranking = found.query, found.ranking
         self._query_key = key
         self.ranking = ranking
         collection = self.opened.collections[self.feature_set]
@@ -241,10 +245,9 @@ class RetrievalPanel(ExcerptMode, QWidget):
         doc = self.session.document
         shown = doc if doc is not None and str(doc.path) == query.name else None
         self.status.setText(f"aligning with {record.name} …")
-        self.pair_tasks.start(prepare_pair, query, shown, query.name, record, sequence,
-                              feature_set or self.feature_set,
-                              self.opened.library.rate, on_done=self._on_pair_ready, on_error=self._error,
-                              what=record.path)
+        feature_set, rate = feature_set or self.feature_set, self.opened.library.rate
+        self.pair_tasks.start(lambda _task: prepare_pair(query, shown, query.name, record, sequence, feature_set, rate),
+                              on_done=self._on_pair_ready, on_error=self._error, what=record.path)
 
     def _on_pair_ready(self, pair) -> None:
         self.paired.show_pair(pair)

@@ -3,9 +3,10 @@
 :class:`QuerySource` owns the "Query:" rows of the retrieval panel (the source
 selector, "search when a recording stops", "level real units…") and the time
 range item it draws on the window's pitch plot through the plots' overlay API
-(:meth:`~app.ui.plots.panel.PlotsPanel.add_overlay`).  It turns the chosen
-source into what :func:`app.state.retrieval.search.search_worker` needs to make
-the query off the GUI thread (:meth:`QuerySource.spec`), and says when a cached
+(:meth:`~app.ui.plots.panel.PlotsPanel.add_overlay`).  It describes the chosen
+source as plain data (:meth:`QuerySource.description`, a
+:class:`~app.state.retrieval.query.QueryDescription`) that the search service
+builds the query from off the GUI thread, as ``xmodal query`` does; and it says when a cached
 query no longer matches what the source would give (``stale``): another motion
 shown for "current"/"range", levelling switched for "measured".  The panel
 (:mod:`app.ui.retrieval.panel`) keeps the cache and runs the search.
@@ -17,7 +18,7 @@ import pyqtgraph as pg
 from PySide6.QtCore import QObject, Signal
 from PySide6.QtWidgets import QCheckBox, QComboBox, QFormLayout
 
-from app.state.retrieval import search as rs
+from app.state.retrieval.query import QueryDescription
 
 SOURCES = {"current": "the current file", "range": "time range selected in the plots",
            "recording": "the last live recording", "measured": "the real units drawn over the file"}
@@ -104,17 +105,11 @@ class QuerySource(QObject):
         lo, hi = self.region.getRegion()
         return round(lo * rate), round(hi * rate) + 1
 
-    def spec(self, rate: float, last_recording: str | None) -> tuple[tuple, str, tuple]:
-        """What makes the query of the chosen source, at the library's ``rate`` (Hz).
+    def description(self, last_recording: str | None) -> QueryDescription:
+        """The chosen source as the search service takes it (:func:`app.state.retrieval.service.search`).
 
-        Returns
-        -------
-        key : tuple
-            Names the query: equal keys make equal queries (the panel's cache key).
-        what : str
-            The file or folder the query comes from (named in a worker's error).
-        make : tuple
-            ``(function, *args)`` that makes the :class:`~app.state.retrieval.search.Query`.
+        Its :attr:`~app.state.retrieval.query.QueryDescription.key` names the query: equal keys
+        build equal queries (the panel's cache key).
 
         Raises
         ------
@@ -125,16 +120,15 @@ class QuerySource(QObject):
         if self.source == "recording":
             if not last_recording:
                 raise QueryUnavailable("no live recording yet: record one in the capture panel")
-            return ("recording", last_recording), last_recording, (rs.query_from_path, last_recording, rate)
+            return QueryDescription("file", str(last_recording))
         if self.source == "measured":
             overlay = self.session.overlay
             if doc is None or overlay is None:
                 raise QueryUnavailable("open an Xsens recording beside the take first (File ▸ Open Xsens folder "
                                        "beside…); its real units are the query")
-            level = self.level_box.isChecked()
-            return (("measured", id(overlay), level), str(overlay.recording.provenance.source),
-                    (rs.query_of_units, overlay.recording, str(doc.path), rate, level))
+            return QueryDescription("units", str(doc.path), level=self.level_box.isChecked(),
+                                    origin=str(overlay.recording.provenance.source), data=overlay.recording)
         if doc is None:
             raise QueryUnavailable("open a file first; it is the query")
         frames = self._range_frames() if self.source == "range" else None
-        return (self.source, id(doc), frames), str(doc.path), (rs.query_of_document, doc, frames, rate)
+        return QueryDescription("document", str(doc.path), frames=frames, data=doc)
