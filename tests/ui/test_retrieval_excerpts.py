@@ -109,3 +109,42 @@ def test_an_excerpt_plays_from_its_start_and_opens_the_take_there(qtbot, window,
                     and window.session.document.path.name == "long_take.c3d" and not window.files.loader.busy,
                     timeout=60_000)
     assert window.session.frame == round(hit.start_s * window.session.rate) > 0
+
+
+@pytest.mark.parametrize("mode", ["documents", "excerpts"])
+def test_the_window_and_xmodal_query_find_the_same_with_a_sensor_subset(qtbot, window, take_library, wait_opened,
+                                                                         monkeypatch, capsys, mode):
+    """Issue 20: the lower-body subset checked in the panel is ``--sensors`` on the command line, in both modes:
+    the same documents or excerpts, in the same order, with the same costs bit for bit."""
+    from app.main import main
+    from app.state.retrieval import service
+
+    _long_take, query, library = take_library
+    window.workspaces.switch("retrieve")
+    panel = window.panels["retrieval"]
+    with qtbot.waitSignal(panel.libraryChanged, timeout=120_000):
+        panel.open_library(library)
+    window.files.open(query)
+    wait_opened(window)
+    lower = ("hip", "left_lower_leg", "right_lower_leg")
+    panel.query_source.set_sensors(lower)
+    panel.set_mode(mode)
+    with qtbot.waitSignal(panel.rankingChanged, timeout=180_000):
+        panel.search()
+    assert panel.query.sensors == lower and "hip, left_lower_leg, right_lower_leg only" in panel.status.text()
+    found = []
+    real = service.search
+    monkeypatch.setattr(service, "search", lambda *a, **kw: found.append(real(*a, **kw)) or found[-1])
+    argv = ["query", str(query), "--library", str(library), "--set", panel.feature_set, "-k", "10",
+            "--sensors", *lower] + (["--excerpts"] if mode == "excerpts" else [])
+    assert main(argv) == 0 and "sensors hip left_lower_leg right_lower_leg" in capsys.readouterr().out
+    cli = found[0]
+    if mode == "excerpts":
+        hits = panel.excerpts.hits
+        assert [(h.record.path, h.excerpt) for h in hits] == [(h.record.path, h.excerpt) for h in cli.hits]
+        assert hits
+    else:
+        results = panel.state.results
+        k = len(cli.ranking.indices)
+        assert results.indices[:k].tolist() == cli.ranking.indices.tolist()
+        assert np.asarray(results.distances[:k]).tobytes() == cli.ranking.distances.tobytes()

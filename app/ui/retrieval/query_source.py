@@ -1,7 +1,8 @@
 """Where the retrieval panel's query comes from: the shown file, a time range of it, a recording or real units.
 
 :class:`QuerySource` owns the "Query:" rows of the retrieval panel (the source
-selector, "search when a recording stops", "level real units…") and the time
+selector, "search when a recording stops", "level real units…", the body places
+compared) and the time
 range item it draws on the window's pitch plot through the plots' overlay API
 (:meth:`~app.ui.plots.panel.PlotsPanel.add_overlay`).  It describes the chosen
 source as plain data (:meth:`QuerySource.description`, a
@@ -16,10 +17,13 @@ from __future__ import annotations
 
 import pyqtgraph as pg
 from PySide6.QtCore import QObject, Signal
-from PySide6.QtWidgets import QCheckBox, QComboBox, QFormLayout
+from PySide6.QtWidgets import QCheckBox, QComboBox, QFormLayout, QGridLayout, QWidget
 
+from app.core.placements import PAPER_SENSORS
 from app.state.retrieval.query import QueryDescription
 
+SHORT_PLACES = {"hip": "hip", "left_lower_leg": "L shank", "right_lower_leg": "R shank",
+                "left_lower_arm": "L forearm", "right_lower_arm": "R forearm"}  # the check boxes' labels
 SOURCES = {"current": "the current file", "range": "time range selected in the plots",
            "recording": "the last live recording", "measured": "the real units drawn over the file"}
 
@@ -60,6 +64,17 @@ class QuerySource(QObject):
         self.level_box.setChecked(True)
         self.level_box.setVisible(False)  # only for the real-units source
         self.level_box.toggled.connect(lambda _on: self.stale.emit())
+        self.sensor_boxes = {}  # body place -> its check box; all checked: every place the recording has
+        self.sensor_row = QWidget()
+        grid = QGridLayout(self.sensor_row)  # three a row: the dock stays narrow
+        grid.setContentsMargins(0, 0, 0, 0)
+        for number, place in enumerate(PAPER_SENSORS):
+            box = QCheckBox(SHORT_PLACES.get(place, place))
+            box.setToolTip(f"compare {place} (unchecked: left out on both sides, as xmodal query --sensors)")
+            box.setChecked(True)
+            box.toggled.connect(lambda _on: self.stale.emit())
+            grid.addWidget(box, number // 3, number % 3)
+            self.sensor_boxes[place] = box
         session.motionChanged.connect(self._on_session_motion)
 
     def add_rows(self, form: QFormLayout) -> None:
@@ -67,11 +82,23 @@ class QuerySource(QObject):
         form.addRow("Query:", self.source_box)
         form.addRow("", self.auto_box)
         form.addRow("", self.level_box)
+        form.addRow("Sensors:", self.sensor_row)
 
     @property
     def source(self) -> str:
         """The chosen source: a key of :data:`SOURCES`."""
         return self.source_box.currentData()
+
+    @property
+    def sensors(self) -> tuple | None:
+        """The body places chosen, or None when all five are (every one the recording has is compared)."""
+        chosen = tuple(place for place, box in self.sensor_boxes.items() if box.isChecked())
+        return None if len(chosen) == len(PAPER_SENSORS) else chosen
+
+    def set_sensors(self, places) -> None:
+        """Compare only ``places`` (None: all five)."""
+        for place, box in self.sensor_boxes.items():
+            box.setChecked(places is None or place in places)
 
     def set_source(self, key: str) -> None:
         self.source_box.setCurrentIndex(list(SOURCES).index(key))
@@ -120,15 +147,15 @@ class QuerySource(QObject):
         if self.source == "recording":
             if not last_recording:
                 raise QueryUnavailable("no live recording yet: record one in the capture panel")
-            return QueryDescription("file", str(last_recording))
+            return QueryDescription("file", str(last_recording), sensors=self.sensors)
         if self.source == "measured":
             overlay = self.session.overlay
             if doc is None or overlay is None:
                 raise QueryUnavailable("open an Xsens recording beside the take first (File ▸ Open Xsens folder "
                                        "beside…); its real units are the query")
-            return QueryDescription("units", str(doc.path), level=self.level_box.isChecked(),
+            return QueryDescription("units", str(doc.path), sensors=self.sensors, level=self.level_box.isChecked(),
                                     origin=str(overlay.recording.provenance.source), data=overlay.recording)
         if doc is None:
             raise QueryUnavailable("open a file first; it is the query")
         frames = self._range_frames() if self.source == "range" else None
-        return QueryDescription("document", str(doc.path), frames=frames, data=doc)
+        return QueryDescription("document", str(doc.path), frames=frames, sensors=self.sensors, data=doc)
