@@ -101,6 +101,7 @@ def run(args: argparse.Namespace) -> int:
 def print_ranking(args: argparse.Namespace, collection, found) -> int:
     """One line per ranked document (rank, distance, class, actor, file), the classes among them, the work."""
     from app.state.retrieval.query import query_sequence
+    from app.state.retrieval.search import class_tally
 
     result, query = found.ranking, found.query
     frames = len(query_sequence(query, args.feature_set))
@@ -114,11 +115,7 @@ def print_ranking(args: argparse.Namespace, collection, found) -> int:
         doc = collection.records[index]
         print(f"{position:>4}  {distance:>12.6g}  {doc.label or '-':<28} {doc.actor or '-':<6} {doc.path}")
     stats = result.stats
-    classes = {}
-    for index in result.indices:
-        label = collection.records[index].label or "-"
-        classes[label] = classes.get(label, 0) + 1
-    print("classes among them: " + ", ".join(f"{c} {n}" for c, n in sorted(classes.items(), key=lambda x: -x[1])))
+    print("classes among them: " + class_tally(collection.records, result.indices))
     print(f"{stats.dtw_completed} full DTW of {stats.n_documents} documents ({stats.dtw_abandoned} abandoned, "
           f"{stats.pruned_by_query_envelope + stats.pruned_by_document_envelope} pruned by lower bounds), "
           f"{1000 * found.seconds:.1f} ms")

@@ -125,14 +125,18 @@ def rank_query(query: Query, collection, k: int | None = None, *, band: int | No
         raise MotionFileError(query.name, str(exc)) from None
 
 
-def classes_among(records, indices) -> str:
-    """``"classes among the 10 best: hop 7, jog 3"``: how often each class comes back, most first."""
+def class_tally(records, indices) -> str:
+    """``"hop 7, jog 3"``: how often each class is among the documents ``indices``, most first (then by name)."""
     counts: dict[str, int] = {}
     for index in indices:
         label = records[index].label or "unlabelled"
         counts[label] = counts.get(label, 0) + 1
-    tally = ", ".join(f"{label} {n}" for label, n in sorted(counts.items(), key=lambda item: (-item[1], item[0])))
-    return f"classes among the {len(indices)} best: {tally}"
+    return ", ".join(f"{label} {n}" for label, n in sorted(counts.items(), key=lambda item: (-item[1], item[0])))
+
+
+def classes_among(records, indices) -> str:
+    """``"classes among the 10 best: hop 7, jog 3"``, for the panel's status line."""
+    return f"classes among the {len(indices)} best: {class_tally(records, indices)}"
 
 
 @dataclass(frozen=True)
