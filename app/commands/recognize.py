@@ -14,8 +14,8 @@ same path as ``--port``, only the units are a recording's
 strapped on at any angle into the library's sensor frames by their mean gravity.
 A positional FILE is turned into library features as a whole, as the window's
 query side does (the body places it has, ``--mapping``, ``--level``:
-:func:`~app.state.retrieval.query.make_query`), and fed as fast as it is computed.  One line per step: seconds, then the best classes with
-their scores.
+:func:`~app.state.retrieval.query.build_query`), and fed as fast as it is
+computed.  One line per step: seconds, then the best classes with their scores.
 """
 
 from __future__ import annotations
@@ -95,17 +95,15 @@ def run(args: argparse.Namespace) -> int:
 def _replay(args, library, collection, settings) -> int:
     """A FILE as the window's query side makes it (the body places it has, levelled with --level), fed whole."""
     from app.io.errors import MotionFileError
-    from app.io.loader import load_motion, sensors_of
-    from app.io.xsens_trial import load_device_mapping
     from app.state.capture.recognizer import LiveRecognizer
-    from app.state.retrieval.query import make_query, query_sequence
+    from app.state.retrieval.query import QueryDescription, build_query, query_sequence
 
     if args.level not in (None, 0.0):
         raise MotionFileError(args.file, "a FILE is levelled on the whole take (--level without a number); "
                                          "--level SECONDS goes with --replay")
-    mapping = load_device_mapping(args.mapping) if args.mapping else None
-    recording = sensors_of(load_motion(args.file, skeleton=args.skeleton, mapping=mapping))
-    query = make_query(recording, str(args.file), library.rate, level=args.level is not None)
+    description = QueryDescription("file", str(args.file), level=args.level is not None, mapping=args.mapping,
+                                   skeleton=args.skeleton)
+    query = build_query(description, library.rate)
     stream = query_sequence(query, args.feature_set)
     recognizer = LiveRecognizer(collection, library.rate, library.rate, query.sensors, settings)
     shown = f"; {query.describe()}" if query.describe() else ""
