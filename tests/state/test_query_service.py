@@ -139,3 +139,18 @@ def test_the_command_line_and_the_window_accept_and_refuse_the_same_combinations
     assert (code == 0) == (window_reason is None) == searched
     if not searched:  # one line, the same reason (each names its own file first)
         assert code == 2 and len(err.splitlines()) == 1 and err.endswith(": " + window_reason)
+
+
+def test_the_library_services_take_progress_and_stop_as_plain_callables(library, tmp_path):
+    """No worker object: opening reports one step per feature set; a stop asked for before the first file
+    keeps an empty index (what was indexed so far), and the evaluation stops before its first set."""
+    from app.state.retrieval.evaluation import evaluate_actors
+    from app.state.retrieval.search import build_library, open_library
+
+    lib, _query_file = library
+    steps = []
+    opened = open_library(lib, lambda done, total, message: steps.append((done, total)))
+    assert steps == [(n, steps[0][1]) for n in range(1, steps[0][1] + 1)] and opened.collections
+    built = build_library(lib.parent / "takes", tmp_path / "stopped", should_stop=lambda: True)
+    assert not built.collections and not built.library.documents
+    assert evaluate_actors(opened.collections, ["x"], should_stop=lambda: True).evaluations == {}
