@@ -93,3 +93,14 @@ def test_the_neura_walk_queries_with_hip_and_shanks_levelled(library, shared_dat
     ranking = rs.rank_query(query, lib.features("ghat"))
     assert len(ranking.indices) == len(lib.features("ghat")) and np.all(np.isfinite(ranking.distances))
     assert set(PAPER_SENSORS) - set(query.sensors) == {"left_lower_arm", "right_lower_arm"}
+
+
+def test_the_places_asked_for_are_compared_in_library_order_and_a_missing_one_is_named(library):
+    root, lib = library
+    recording = _lower_body(sensors_of(load_motion(sorted((root / "squat").glob("*.c3d"))[0])))
+    query = make_query(recording, "units", lib.rate, sensors=("right_lower_leg", "hip"))
+    assert query.sensors == ("hip", "right_lower_leg") and query.sequences["ghat"].shape[1] == 4
+    with pytest.raises(MotionFileError, match="units: has no sensor left_lower_arm"):
+        make_query(recording, "units", lib.rate, sensors=("hip", "left_lower_arm"))
+    with pytest.raises(MotionFileError, match="compares no sensor"):
+        make_query(recording, "units", lib.rate, sensors=())
