@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from app.core.demo import generate_clip, generate_sequence
-from app.io.c3d import write_c3d
+from app.io.c3d.file import write_c3d
 from app.io.errors import MotionFileError
 from app.io.library import MotionLibrary
 from app.main import main
@@ -160,7 +160,7 @@ def test_the_library_services_take_progress_and_stop_as_plain_callables(library,
 def test_a_sharded_excerpt_search_finds_the_local_hits_on_the_same_columns(library, sensors):
     """--distributed/--scheduler with or without --sensors: the shards scan the same columns as one process."""
     pytest.importorskip("distributed")
-    from app.io.distributed import dask_client
+    from app.io.cluster.ranking import dask_client
     from app.state.retrieval.excerpts import excerpts_of_query
 
     lib, query_file = library

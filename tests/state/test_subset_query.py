@@ -17,7 +17,7 @@ from app.state.retrieval import search as rs
 from app.state.retrieval.query import make_query
 from app.state.retrieval.sensors import document_columns
 from app.core.demo import generate_clip
-from app.io.c3d import write_c3d
+from app.io.c3d.file import write_c3d
 
 LOWER_BODY = ("hip", "left_lower_leg", "right_lower_leg")
 
@@ -83,7 +83,7 @@ def test_a_recording_without_any_of_the_five_places_says_so(library):
 
 @pytest.mark.data
 def test_the_neura_walk_queries_with_hip_and_shanks_levelled(library, shared_data):
-    from app.io.library.neura_walk import real_units, walk_folder
+    from app.experiments.neura_walk import real_units, walk_folder
     _root, lib = library
     units = real_units(walk_folder(shared_data))
     query = make_query(units, "neura walk", lib.rate, level=True)

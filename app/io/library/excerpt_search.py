@@ -46,7 +46,7 @@ def search_excerpts(collection: FeatureCollection, query, k: int = 10, client=No
     (a query comparing a subset of the sensors); default: the collection's own.
     """
     if client is not None:
-        from app.io.distributed_excerpts import distributed_excerpts
+        from app.io.cluster.excerpts import distributed_excerpts
         shipped = collection.sequences if documents is None else documents
         hits, stats = distributed_excerpts(client, query, shipped, k), None
     else:

@@ -171,7 +171,7 @@ def recording_of(description: QueryDescription) -> InertialRecording:
     if description.kind == "units":
         return description.data
     from app.io.placements import read_placements
-    from app.io.xsens_trial import load_device_mapping
+    from app.io.xsens.trial import load_device_mapping
 
     mapping = load_device_mapping(description.mapping) if description.mapping else None
     placements = read_placements(description.placements) if description.placements else None

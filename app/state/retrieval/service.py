@@ -140,7 +140,7 @@ def search(description: QueryDescription | None, collection, options: SearchOpti
         return Found(query, options, ranking=ranking, seconds=time.perf_counter() - start)
     k = EXCERPTS_K if options.k is None else options.k
     if options.sharded:
-        from app.io.distributed import dask_client
+        from app.io.cluster.ranking import dask_client
         with dask_client(options.scheduler) as client:
             start = time.perf_counter()  # the cluster's start-up is not the search's
             hits, stats = excerpts_of_query(query, collection, k, client)
