@@ -11,7 +11,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
-from app.core.dtw.inputs import NORMALIZATIONS
+from app.core.dtw.pair.inputs import NORMALIZATIONS
 from app.io.errors import MotionFileError
 from app.state.retrieval.excerpts import EXCERPTS_K, excerpts_of_query
 from app.state.retrieval.query import Query, QueryDescription, build_query
