@@ -14,12 +14,12 @@ from pathlib import Path
 
 import numpy as np
 
-from app.core.features import FEATURE_SETS
+from app.core.features.extraction import NoFeatureSetError, recording_features
+from app.core.features.sets import FEATURE_SETS
 from app.core.inertial import InertialRecording
 from app.core.placements import PAPER_SENSORS
 from app.core.retrieval.calibration import level_to_library
 from app.io.errors import MotionFileError
-from app.io.library.extract import recording_features
 from app.io.loader import load_motion, sensors_of
 from app.state.retrieval.sensors import compared_sensors, is_all
 
@@ -92,7 +92,10 @@ def make_query(recording: InertialRecording, name: str, rate: float, frames: tup
     levelled = {}
     if level:
         recording, levelled = level_to_library(recording)
-    extracted = recording_features(recording, tuple(feature_sets), rate=rate, source=name, sensors=compared)
+    try:
+        extracted = recording_features(recording, tuple(feature_sets), rate=rate, source=name, sensors=compared)
+    except NoFeatureSetError as exc:
+        raise MotionFileError(name, exc.problem) from None
     return Query(name, recording, start, dict(extracted.sequences), dict(extracted.skipped), compared, levelled)
 
 

@@ -20,7 +20,7 @@ from scipy.spatial.distance import cdist
 from typing import Callable
 
 from app.core.dtw import warping_path
-from app.core.features import FEATURE_SETS
+from app.core.features.sets import FEATURE_SETS
 from app.core.retrieval.ranking import Ranking, rank
 from app.io.errors import MotionFileError
 from app.io.library import IndexReport, MotionLibrary, index_folder

@@ -21,6 +21,7 @@ from PySide6.QtWidgets import QMainWindow, QScrollArea
 from app.state.retrieval.model import RetrievalState
 from app.ui.capture.panel import PANEL_WIDTH_PX, CapturePanel
 from app.ui.retrieval.evaluation_view import EvaluationView
+from app.ui.retrieval.pair_player import PairPlayer
 from app.ui.retrieval.paired_playback import PairedPlaybackView
 from app.ui.retrieval.panel import RetrievalPanel
 from app.ui.session import Session
@@ -78,7 +79,8 @@ def install_panels(window: QMainWindow, session: Session) -> dict:
     Returns
     -------
     dict
-        ``capture``, ``retrieval``, ``paired``, ``evaluation``, ``calibration`` (the widgets), ``places``
+        ``capture``, ``retrieval``, ``paired``, ``evaluation``, ``calibration`` (the widgets), ``player`` (the
+        :class:`~app.ui.retrieval.pair_player.PairPlayer` every view plays pairs with), ``places``
         (the calibration's places controller), ``docks`` (title -> QDockWidget) and ``documents``
         (title -> the document tab's widget).
     """
@@ -90,8 +92,9 @@ def install_panels(window: QMainWindow, session: Session) -> dict:
     capture = CapturePanel(getattr(window, "view3d", None), open_path, out_root,
                            state=getattr(window, "capture_state", None), retrieval=state)
     paired = PairedPlaybackView()
-    retrieval = RetrievalPanel(session, getattr(window, "plots", None), paired, state)
-    evaluation = EvaluationView(state)
+    player = PairPlayer(session, paired, state, window)  # plays the pairs the retrieval and evaluation ask for
+    retrieval = RetrievalPanel(session, state, player, getattr(window, "query_range", None))
+    evaluation = EvaluationView(state, player)
     capture.recordingFinished.connect(state.set_last_recording)
     left = Qt.DockWidgetArea.LeftDockWidgetArea
     capture_scroll = QScrollArea()  # a fixed width whatever the panel shows; scrolls when the window is short
@@ -136,6 +139,6 @@ def install_panels(window: QMainWindow, session: Session) -> dict:
     if settings is not None:
         capture.stateChanged.connect(lambda _s: settings.setValue("capture/folder", str(capture.form.out_root)))
     docks["Calibration"] = calibration["dock"]
-    return {"capture": capture, "retrieval": retrieval, "paired": paired, "evaluation": evaluation,
+    return {"capture": capture, "retrieval": retrieval, "paired": paired, "player": player, "evaluation": evaluation,
             "calibration": calibration["panel"], "places": calibration["controller"], "docks": docks,
             "documents": {"Paired playback": paired, "Evaluation": evaluation}}
