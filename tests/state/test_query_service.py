@@ -159,14 +159,15 @@ def test_the_library_services_take_progress_and_stop_as_plain_callables(library,
 @pytest.mark.parametrize("sensors", [None, LOWER_BODY], ids=["five", "lower-body"])
 def test_a_sharded_excerpt_search_finds_the_local_hits_on_the_same_columns(library, sensors):
     """--distributed/--scheduler with or without --sensors: the shards scan the same columns as one process."""
-    pytest.importorskip("distributed")
-    from app.io.cluster.ranking import dask_client
+    distributed = pytest.importorskip("distributed")
     from app.state.retrieval.excerpts import excerpts_of_query
 
     lib, query_file = library
     local = _window(lib, query_file, SearchOptions("excerpts", 5), sensors)
     collection = MotionLibrary(lib).features("ghat")
-    with dask_client(workers=2, processes=False) as client:  # in-process workers: no process start-up
+    # in-process workers (no process start-up); the dashboard on any free port (another cluster may hold 8787)
+    with distributed.LocalCluster(n_workers=2, processes=False, dashboard_address=":0") as cluster, \
+            distributed.Client(cluster) as client:
         sharded, stats = excerpts_of_query(local.query, collection, 5, client)
     assert stats is None and [(h.record.path, h.excerpt) for h in sharded] == \
         [(h.record.path, h.excerpt) for h in local.hits]
