@@ -141,7 +141,7 @@ def test_the_window_and_xmodal_query_find_the_same_with_a_sensor_subset(qtbot, w
     assert main(argv) == 0 and "sensors hip left_lower_leg right_lower_leg" in capsys.readouterr().out
     cli = found[0]
     if mode == "excerpts":
-        hits = panel.excerpts.hits
+        hits = panel.state.excerpts.hits  # the window's retrieval model
         assert [(h.record.path, h.excerpt) for h in hits] == [(h.record.path, h.excerpt) for h in cli.hits]
         assert hits
     else:
