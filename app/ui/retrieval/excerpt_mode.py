@@ -6,7 +6,7 @@ and gets everything it works with in its constructor: the window's
 found live there), the task runner the search runs in (the panel's search
 runner, so a newer search of either mode drops an older one's result) and the
 :class:`~app.ui.retrieval.pair_player.PairPlayer` that plays a chosen excerpt.
-The search runs :func:`app.state.retrieval.excerpts.excerpt_worker` off the GUI
+The search runs :func:`app.state.retrieval.service.search` off the GUI
 thread; a chosen excerpt is aligned by
 :func:`~app.state.retrieval.excerpts.prepare_excerpt_pair` and played from its
 start.  What it tells its panel are its own signals (``modeChanged``,
@@ -23,6 +23,7 @@ from PySide6.QtWidgets import QComboBox
 from app.state.retrieval import excerpts as rx
 from app.state.retrieval import search as rs
 from app.state.retrieval.model import Excerpts, RetrievalState
+from app.state.retrieval.service import SearchOptions, search
 from app.ui.models import listen
 from app.ui.retrieval.excerpt_table import ExcerptTable
 
@@ -84,14 +85,17 @@ class ExcerptSearch(QObject):
         if event == "excerpts":
             self.table.show_hits(list(self.hits))
 
-    def search(self, query, make: tuple, collection, key, what: str, on_error) -> None:
-        """Find the excerpts of ``collection`` for the query (cached ``query``, else made by ``make``)."""
+    def search(self, query, description, collection, on_error) -> None:
+        """Find the excerpts of ``collection`` for the query (cached ``query``, else built from ``description``)."""
         self.status.emit(f"finding excerpts in {len(collection)} documents …")
-        self.tasks.start(rx.excerpt_worker, query, make, collection, on_error=on_error,
-                         on_done=lambda r, k=key, c=collection: self._on_found(r, k, c), what=what)
+        rate, options = self.retrieval.library.library.rate, SearchOptions("excerpts", rx.EXCERPTS_K)
+        key = description.key
+        self.tasks.start(lambda _task: search(description, collection, options, rate, query), on_error=on_error,
+                         on_done=lambda found, k=key, c=collection: self._on_found(found, k, c),
+                         what=description.what)
 
-    def _on_found(self, result, key, collection) -> None:
-        query, hits = result
+    def _on_found(self, found, key, collection) -> None:
+        query, hits = found.query, found.hits
         self.retrieval.set_excerpts(Excerpts(tuple(hits), collection))
         self.retrieval.set_query(query)
         best = (f"best {hits[0].record.name} {hits[0].start_s:.2f}–{hits[0].end_s:.2f} s" if hits else
