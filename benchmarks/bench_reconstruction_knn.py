@@ -136,7 +136,7 @@ def _approximate(k: int):
                     index.set_ef(ef)
                     return index.knn_query(q, k=k)[0][0]
                 return search
-            return [(ef, at(ef)) for ef in (64, 128)]
+            return [(ef, at(ef)) for ef in (64, 128, 256)]
         out.append(("hnswlib M=16", build_hnswlib))
     try:
         import faiss
@@ -155,7 +155,7 @@ def _approximate(k: int):
                     index.hnsw.efSearch = ef
                     return index.search(q[None, :], k)[1][0]
                 return search
-            return [(ef, at(ef)) for ef in (64, 128)]
+            return [(ef, at(ef)) for ef in (64, 128, 256)]
         out.append(("faiss HNSWFlat M=16", build_faiss))
     return out
 
