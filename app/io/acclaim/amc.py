@@ -13,8 +13,9 @@ project's conventions and run through forward kinematics
 * angles are degrees when the file says ``:DEGREES`` or, failing that, when
   the ASF's ``angle`` unit is ``deg``; ``:RADIANS`` means radians.
 
-The frame rate is not in the file: HDM05 names end with it (``..._120.amc``),
-CMU files are 120 Hz; pass ``rate=`` for anything else.
+The frame rate is not in the format: HDM05 names end with it (``..._120.amc``),
+CMU files are 120 Hz; xmodal's writer states it in a ``# frame rate: 100 Hz``
+comment (:func:`stated_rate`); pass ``rate=`` for anything else.
 """
 
 from __future__ import annotations
@@ -35,6 +36,7 @@ from app.io.errors import MotionFileError
 
 DEFAULT_RATE = 120.0
 _HDM05_NAME = re.compile(r"^(HDM_[A-Za-z]+)_.*_(\d+)$")
+_RATE_COMMENT = re.compile(r"^# frame rate: ([0-9]+(?:\.[0-9]*)?) Hz\s*$", re.M)
 
 
 def guess_rate(path: str | Path) -> float:
@@ -42,6 +44,12 @@ def guess_rate(path: str | Path) -> float:
     HDM05 names, else the CMU default of 120 Hz."""
     match = _HDM05_NAME.match(Path(path).stem)
     return float(match.group(2)) if match else DEFAULT_RATE
+
+
+def stated_rate(text: str) -> float | None:
+    """The rate of a ``# frame rate: 100 Hz`` header comment (xmodal's AMC writer), else None."""
+    match = _RATE_COMMENT.search(text[:4096])
+    return float(match.group(1)) if match and float(match.group(1)) > 0 else None
 
 
 def read_amc(path: str | Path, skeleton: Skeleton, rate: float | None = None) -> SkeletonMotion:
@@ -69,7 +77,8 @@ def read_amc(path: str | Path, skeleton: Skeleton, rate: float | None = None) ->
         non-number (the message names the line).
     """
     path = Path(path)
-    amc = parse_amc(path, read_latin1(path, "AMC motion"), skeleton)
+    text = read_latin1(path, "AMC motion")
+    amc = parse_amc(path, text, skeleton)
     details = skeleton.provenance.details
     degrees = (":DEGREES" in amc.flags or (":RADIANS" not in amc.flags
                                            and details.get("angle_unit", "deg") == "deg"))
@@ -84,7 +93,8 @@ def read_amc(path: str | Path, skeleton: Skeleton, rate: float | None = None) ->
                             details={"first_frame": amc.first_frame, "skeleton": skeleton.provenance.source,
                                      "flags": amc.flags})
     return SkeletonMotion(skeleton=skeleton, joint_positions=positions, bone_orientations=orientations,
-                          rate=guess_rate(path) if rate is None else rate, provenance=provenance)
+                          rate=(stated_rate(text) or guess_rate(path)) if rate is None else rate,
+                          provenance=provenance)
 
 
 def _root_motion(values: np.ndarray, dofs, to_rad: float, details) -> tuple[np.ndarray, np.ndarray]:
