@@ -1,0 +1,117 @@
+"""``xmodal reconstruct RECORDING --library LIB --out OUT``: full-body motion from a few inertial units.
+
+The recording's units (real Xsens exports or a raw ``.xbus`` log as measured;
+a motion file through its virtual sensors) are reconstructed causally
+(:class:`app.core.reconstruction.Reconstructor`, the same as live in the
+window) from the knowledge base of the library's skeleton motions, cached
+beside the library (:func:`app.io.reconstruction_library.library_knowledge_base`).
+Written: ``OUT.amc`` with ``OUT.asf`` (xmodal, HDM05/CMU tools) and
+``OUT.bvh`` (Blender, MotionBuilder), all atomically.
+
+Bad input is one line and exit 2: a library without skeleton motions, a
+recording whose units are not the knowledge base's sensor set, and a unit that
+stops giving data mid-take (then the body is still reconstructed, the unit held
+at its last values while the others go on, the files are written, and the one
+line says which unit and when).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+HELP = ("reconstruct full-body motion from the recording's inertial units with the knowledge base of a motion "
+        "library (ASF/AMC); writes OUT.bvh, OUT.amc and OUT.asf")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("recording", help="the units: Xsens exports (file or trial folder), a raw .xbus log, or a "
+                                          "motion file (AMC, C3D) measured through its virtual sensors")
+    parser.add_argument("--library", required=True, type=Path,
+                        help="folder of skeleton motions (ASF/AMC, e.g. HDM05 cut_amc); its knowledge base is "
+                             "built once and kept beside it (LIB/.xmodal)")
+    parser.add_argument("--out", required=True, type=Path, help="output path without extension (OUT.bvh, ...)")
+    parser.add_argument("--skeleton", type=Path, help="ASF the body is put on (the performer's; default: the "
+                                                      "skeleton of the library's first motion)")
+    parser.add_argument("--recording-skeleton", type=Path, help="ASF of an AMC recording (default: found by name)")
+    parser.add_argument("--mapping", type=Path, help="TOML mapping device ids to body places")
+    parser.add_argument("--rate", type=float, default=100.0, help="knowledge-base rate in Hz (default 100)")
+
+
+def _stem(out: Path) -> Path:
+    return out.with_suffix("") if out.suffix.lower() in (".bvh", ".amc", ".asf") else out
+
+
+def gaps(names, acc, quat, needed, rate: float) -> str | None:
+    """One sentence on the needed units that stop giving data somewhere in the take, or None."""
+    parts = []
+    for name in needed:
+        k = names.index(name)
+        bad = ~(np.isfinite(acc[:, k]).all(axis=1) & np.isfinite(quat[:, k]).all(axis=1))
+        if bad.any():
+            first, last = int(np.argmax(bad)), len(bad) - 1 - int(np.argmax(bad[::-1]))
+            parts.append(f"{name} gives no data in {int(bad.sum())} frames between {first / rate:.2f} s and "
+                         f"{(last + 1) / rate:.2f} s")
+    return "; ".join(parts) or None
+
+
+def _progress(done: int, total: int, _what) -> None:
+    if done == 1:
+        print(f"building the knowledge base of {total} motions (once; kept beside the library) …", flush=True)
+
+
+def run(args: argparse.Namespace) -> int:
+    from app.core.dof_motion import DofMotion
+    from app.core.reconstruction import ReconstructionInputError, Reconstructor
+    from app.io.acclaim.amc_writer import write_amc
+    from app.io.acclaim.asf import read_asf
+    from app.io.acclaim.asf_writer import write_asf
+    from app.io.bvh.writer import write_bvh
+    from app.io.errors import MotionFileError
+    from app.io.reconstruction_library import library_knowledge_base, library_skeleton, recording_units
+    from app.io.xsens.trial import load_device_mapping
+
+    if not 0 < args.rate < 10_000:
+        raise MotionFileError("--rate", f"{args.rate:g} Hz is not a usable rate")
+    mapping = load_device_mapping(args.mapping) if args.mapping else None
+    kb, cache = library_knowledge_base(args.library, args.rate, progress=_progress)
+    units = recording_units(args.recording, kb.rate, mapping, skeleton=args.recording_skeleton)
+    needed = kb.sensor_names
+    missing = [n for n in needed if n not in units.names
+               or not np.isfinite(units.acc[:, units.names.index(n)]).any()]
+    if missing:
+        raise MotionFileError(args.recording, f"has the units {', '.join(units.names)}; the knowledge base's sensor "
+                                              f"set needs {', '.join(needed)} (missing {', '.join(missing)}); name "
+                                              "the units with --mapping")
+    skeleton = read_asf(args.skeleton) if args.skeleton else library_skeleton(args.library)
+    try:
+        reconstructor = Reconstructor(kb, skeleton=skeleton)
+    except ReconstructionInputError as exc:
+        raise MotionFileError(args.skeleton or args.library, str(exc)) from None
+    print(f"{units.source}: {len(units.acc)} frames at {kb.rate:g} Hz ({units.kind}); knowledge base of "
+          f"{len(kb.motion_names)} motions, {kb.n_frames} frames ({cache})", flush=True)
+    results = reconstructor.reconstruct(units.names, units.acc, units.quat)
+    if not results:
+        raise MotionFileError(args.recording, "has no frames to reconstruct")
+    motion = DofMotion.from_rotations(skeleton, np.stack([r.root_position for r in results]),
+                                      np.stack([r.local for r in results]), kb.rate)
+    out = _stem(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    asf = write_asf(out.with_suffix(".asf"), skeleton, name=out.name)
+    written = [asf, write_amc(out.with_suffix(".amc"), motion, asf_name=asf.name),
+               write_bvh(out.with_suffix(".bvh"), motion)]
+    similar = np.array([r.similar for r in results])
+    confidence = np.array([r.confidence for r in results])
+    print(f"reconstructed {len(results)} frames: mean confidence {confidence.mean():.2f}; "
+          f"{100 * (1 - similar.mean()):.0f} % of frames had no similar motion in the library")
+    for path in written:
+        print(f"written: {path}")
+    problem = gaps(units.names, units.acc, units.quat, needed, kb.rate)
+    if problem:
+        print(f"xmodal: error: {args.recording}: {problem}; the body was reconstructed on the other units (held at "
+              "the last values there) and written anyway", file=sys.stderr)
+        return 2
+    return 0

@@ -1,0 +1,136 @@
+"""``xmodal reconstruct``: BVH + AMC + ASF from the units of a recording, the knowledge base cached beside the
+library, and one line with exit 2 for each kind of bad input."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from app.main import main
+
+CLASSES = ("squat1Reps", "rotateArmsBothBackward1Reps")
+ACTORS = ("bd", "bk")
+HELD_OUT = "cut_amc/squat1Reps/HDM_tr_squat1Reps_041_120.amc"
+
+
+@pytest.fixture(scope="module")
+def library(shared_data, tmp_path_factory) -> Path:
+    """A small library of HDM05 cut motions (two classes, actors bd and bk; links, nothing copied), with asf/."""
+    root = tmp_path_factory.mktemp("library")
+    (root / "asf").mkdir()
+    for actor in ("bd", "bk", "dg", "mm", "tr"):
+        (root / "asf" / f"HDM_{actor}.asf").symlink_to(shared_data / "hdm05" / "asf" / f"HDM_{actor}.asf")
+    for motion_class in CLASSES:
+        (root / motion_class).mkdir()
+        for amc in sorted((shared_data / "hdm05" / "cut_amc" / motion_class).glob("*.amc")):
+            if amc.name.split("_")[1] in ACTORS:
+                (root / motion_class / amc.name).symlink_to(amc)
+    return root
+
+
+@pytest.fixture(scope="module")
+def held_out_units(shared_data):
+    """The virtual sensors of the held-out actor's squat, at the knowledge base's 100 Hz."""
+    from app.io.loader import load_motion, sensors_of
+    return sensors_of(load_motion(shared_data / "hdm05" / HELD_OUT)).resample(100.0)
+
+
+def _export(recording, folder: Path) -> Path:
+    from app.io.xsens.writer import write_mtmanager
+    write_mtmanager(recording, folder, stem="take")
+    return folder
+
+
+def _one_error_line(err: str) -> str:
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert len(lines) == 1, err
+    assert lines[0].startswith("xmodal: error: ") and "Traceback" not in err
+    return lines[0]
+
+
+def test_reconstruct_writes_bvh_amc_and_asf_that_read_back(library, shared_data, held_out_units, tmp_path, capsys):
+    from app.io.acclaim.amc import load_amc
+
+    out = tmp_path / "result" / "squat"
+    code = main(["reconstruct", str(shared_data / "hdm05" / HELD_OUT), "--library", str(library), "--out", str(out),
+                 "--skeleton", str(shared_data / "hdm05" / "asf" / "HDM_tr.asf")])
+    printed = capsys.readouterr()
+    assert code == 0, printed.err
+    assert "mean confidence" in printed.out and printed.err == ""
+    motion = load_amc(out.with_suffix(".amc"), out.with_suffix(".asf"))
+    assert motion.n_frames == held_out_units.n_frames and motion.rate == 100.0
+    assert motion.skeleton.names[:3] == ("root", "lhipjoint", "lfemur")
+    moved = np.ptp(motion.joint_positions[:, motion.skeleton.index("head"), 2])
+    assert moved > 0.2  # a squat: the head goes down and up by more than 20 cm
+    text = out.with_suffix(".bvh").read_text()
+    assert text.startswith("HIERARCHY\nROOT root") and f"Frames: {held_out_units.n_frames}\n" in text
+    assert list((library / ".xmodal").glob("reconstruction-kb-*.npz"))  # cached beside the library
+
+
+def test_the_cached_knowledge_base_is_rebuilt_when_the_library_changes(library, tmp_path):
+    from app.io.reconstruction_library import library_knowledge_base
+
+    kb, path = library_knowledge_base(library)
+    again, same = library_knowledge_base(library)
+    assert same == path and again.n_frames == kb.n_frames
+    extra = library / "extra"
+    extra.mkdir()
+    source = next((library / CLASSES[0]).glob("*.amc")).resolve()
+    (extra / "HDM_bd_squat1Reps_900_120.amc").symlink_to(source)
+    try:
+        grown, new_path = library_knowledge_base(library)
+        assert new_path != path and not path.exists()  # the old build is removed
+        assert grown.n_frames > kb.n_frames and len(grown.motion_names) == len(kb.motion_names) + 1
+    finally:
+        (extra / "HDM_bd_squat1Reps_900_120.amc").unlink()
+        extra.rmdir()
+
+
+def test_a_library_without_skeleton_motions_is_one_line_exit_2(tmp_path, shared_data, capsys):
+    folder = tmp_path / "markers_only"
+    folder.mkdir()
+    (folder / "take.c3d").symlink_to(shared_data / "hdm05" / "c3d" / "HDM_dg_06-03_03_120.c3d")
+    code = main(["reconstruct", str(shared_data / "hdm05" / HELD_OUT), "--library", str(folder),
+                 "--out", str(tmp_path / "out")])
+    line = _one_error_line(capsys.readouterr().err)
+    assert code == 2 and "markers_only" in line and "no skeleton motions" in line and ".c3d" in line
+    assert not list(tmp_path.glob("out.*"))
+
+
+def test_units_that_are_not_the_sensor_set_are_named_exit_2(library, held_out_units, tmp_path, capsys):
+    three = held_out_units.select(["hip", "left_lower_arm", "right_lower_leg"])
+    folder = _export(three, tmp_path / "three_units")
+    code = main(["reconstruct", str(folder), "--library", str(library), "--out", str(tmp_path / "out")])
+    line = _one_error_line(capsys.readouterr().err)
+    assert code == 2 and "three_units" in line
+    assert "has the units hip, left_lower_arm, right_lower_leg" in line
+    assert "needs hip, left_lower_arm, right_lower_arm, left_lower_leg, right_lower_leg" in line
+    assert "missing right_lower_arm, left_lower_leg" in line
+    assert not list(tmp_path.glob("out.*"))
+
+
+def test_a_unit_lost_mid_take_is_said_once_and_the_body_goes_on(library, held_out_units, tmp_path, capsys):
+    from app.io.acclaim.amc import load_amc
+
+    tracks = []
+    for track in held_out_units.sensors:
+        if track.name == "left_lower_arm":
+            acc, quat = np.array(track.acc), np.array(track.quat)
+            acc[60:110], quat[60:110] = np.nan, np.nan
+            track = replace(track, acc=acc, quat=quat)
+        tracks.append(track)
+    folder = _export(replace(held_out_units, sensors=tuple(tracks)), tmp_path / "lost_unit")
+    out = tmp_path / "out"
+    code = main(["reconstruct", str(folder), "--library", str(library), "--out", str(out)])
+    printed = capsys.readouterr()
+    line = _one_error_line(printed.err)
+    assert code == 2 and "left_lower_arm gives no data in 50 frames between 0.60 s and 1.10 s" in line
+    assert "reconstructed on the other units" in line
+    motion = load_amc(out.with_suffix(".amc"), out.with_suffix(".asf"))
+    assert motion.n_frames == held_out_units.n_frames  # every frame, through the gap
+    assert np.isfinite(motion.joint_positions).all()
+    legs = motion.joint_positions[55:115, motion.skeleton.index("ltibia")]
+    assert np.ptp(legs[:, 2]) > 0.02  # the body keeps moving with the other units during the gap
