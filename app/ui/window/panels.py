@@ -79,7 +79,8 @@ def install_panels(window: QMainWindow, session: Session) -> dict:
     -------
     dict
         ``capture``, ``retrieval``, ``paired``, ``evaluation``, ``calibration`` (the widgets), ``places``
-        (the calibration's places controller), ``docks`` (title -> QDockWidget) and ``documents``
+        (the calibration's places controller), ``reconstruction`` (the live reconstruction, or None without
+        a capture state), ``docks`` (title -> QDockWidget) and ``documents``
         (title -> the document tab's widget).
     """
     settings = getattr(window, "settings", None)
@@ -132,10 +133,16 @@ def install_panels(window: QMainWindow, session: Session) -> dict:
     from app.ui.calibration.install import install_calibration  # sensor placements, device places (issue 11)
     calibration = install_calibration(window)
     panels = [capture, retrieval, evaluation, paired, calibration["panel"], calibration["controller"]]
+    reconstruction = None
+    if getattr(window, "capture_state", None) is not None and getattr(window, "view3d", None) is not None:
+        from app.ui.reconstruction.install import install_reconstruction  # the live body (issue 21)
+        reconstruction = install_reconstruction(window)
+        panels.append(reconstruction)
     window.installEventFilter(_CloseWatcher(window, panels))
     if settings is not None:
         capture.stateChanged.connect(lambda _s: settings.setValue("capture/folder", str(capture.form.out_root)))
     docks["Calibration"] = calibration["dock"]
     return {"capture": capture, "retrieval": retrieval, "paired": paired, "evaluation": evaluation,
             "calibration": calibration["panel"], "places": calibration["controller"], "docks": docks,
+            "reconstruction": reconstruction,
             "documents": {"Paired playback": paired, "Evaluation": evaluation}}

@@ -1,0 +1,1 @@
+"""The window's live reconstruction: a connected device's body drawn from a motion library (issue 21)."""

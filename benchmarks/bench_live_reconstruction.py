@@ -1,0 +1,148 @@
+"""Live reconstruction in the window (issue 21): sample -> pose-on-screen latency and the event loop's stalls.
+
+    xvfb-run -a -s "-screen 0 1280x720x24" python benchmarks/bench_live_reconstruction.py [--seconds 30]
+        [--held-out tr] [--motion AMC] [--library FOLDER] [--screenshot docs/screenshots/live_reconstruction.png]
+
+The real main window at 1280x720.  The library: every HDM05 cut motion of the other actors (``--held-out``
+actor left out, linked -- not copied -- into a folder under the user cache, so the knowledge base built
+the first time is cached beside it), chosen with the window's own "Reconstruction library" service.  Connect
+with the demo device at 100 Hz; the device performs the held-out actor's motion (its virtual sensors through
+the MTx noise model, looped).  For ``--seconds`` of streaming:
+
+* **latency**: for every pose drawn, from ``received`` of the sample that completed its frame (the moment it
+  reached the session's buffer) to the end of the render that showed it (the render window's ``EndEvent``);
+  the limits are the issue's: median <= 50 ms, p99 <= 100 ms;
+* **event-loop stall**: a 5 ms ``QTimer`` on the GUI thread; a stall is how much later than 5 ms a tick came;
+  limit p99 <= 50 ms;
+* frames reconstructed per second (the device's 100 Hz is the target) and poses drawn per second.
+
+Prints the figures against the limits with the machine's load.  ``--screenshot`` saves the window at the end.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(REPO))
+LIMITS = {"median": 50.0, "p99": 100.0, "stall_p99": 50.0}
+
+
+def shared_data() -> Path:
+    return Path(os.environ.get("XMODAL_SHARED_DATA", REPO.parent / "shared" / "data"))
+
+
+def held_out_library(actor: str) -> Path:
+    """Links to every HDM05 cut motion not of ``actor`` (and the ASF folder) under the user cache."""
+    from app.paths import cache_dir
+
+    source = shared_data() / "hdm05"
+    folder = cache_dir() / f"bench-reconstruction-without-{actor}"
+    (folder / "asf").mkdir(parents=True, exist_ok=True)
+    for asf in sorted((source / "asf").glob("*.asf")):
+        link = folder / "asf" / asf.name
+        if not link.exists():
+            link.symlink_to(asf)
+    for amc in sorted((source / "cut_amc").rglob("*.amc")):
+        link = folder / "motions" / amc.parent.name / amc.name
+        if amc.name.split("_")[1] != actor and not link.exists():
+            link.parent.mkdir(parents=True, exist_ok=True)
+            link.symlink_to(amc)
+    return folder
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seconds", type=float, default=30.0)
+    parser.add_argument("--held-out", default="tr")
+    parser.add_argument("--motion", type=Path, help="AMC the demo device performs (default: a held-out actor's "
+                                                    "rotateArmsBothBackward1Reps)")
+    parser.add_argument("--library", type=Path, help="reconstruction library (default: HDM05 without the actor)")
+    parser.add_argument("--screenshot", type=Path)
+    parser.add_argument("--size", default="1280x720")
+    args = parser.parse_args()
+    if not (shared_data() / "hdm05").is_dir() and (args.library is None or args.motion is None):
+        print(f"needs the HDM05 data in {shared_data()} (set XMODAL_SHARED_DATA) or --library and --motion")
+        return 2
+
+    from PySide6.QtCore import QTimer
+    from PySide6.QtWidgets import QApplication
+
+    from app.io.mtx.signals import load_signals
+    from app.state.capture.device import DEMO_PORT
+    from app.ui.event_wait import wait_until
+    from app.ui.window.main_window import MainWindow
+
+    library = args.library or held_out_library(args.held_out)
+    motion = args.motion or next((shared_data() / "hdm05" / "cut_amc" / "rotateArmsBothBackward1Reps")
+                                 .glob(f"HDM_{args.held_out}_*.amc"))
+    app = QApplication.instance() or QApplication(sys.argv[:1])
+    window = MainWindow()
+    width, height = (int(v) for v in args.size.split("x"))
+    window.resize(width, height)
+    window.show()
+    wait_until(lambda: getattr(window, "composed", False), 120)
+    live, capture = window.panels["reconstruction"], window.panels["capture"]
+    started = time.monotonic()
+    live.choose_library(str(library))
+    capture.form.port_box.setCurrentText(DEMO_PORT)
+    capture.connect_button.click()
+    wait_until(lambda: capture.state == "connected", 60)
+    rate = capture.session.configuration.sample_rate_hz
+    capture.demo.device.perform(load_signals(str(motion), rate, 5))
+    wait_until(lambda: live.layer is not None and live.layer.shown > 0, 900)
+    print(f"library {library}: ready {time.monotonic() - started:.1f} s after it was chosen "
+          f"({live.live.description}); the demo device performs {motion.name} at {rate:g} Hz")
+    layer, state = live.layer, window.reconstruction_state
+
+    ticks: list[float] = []
+    clock = QTimer()
+    clock.setInterval(5)
+    clock.timeout.connect(lambda: ticks.append(time.perf_counter()))
+    begin, published0, counter0 = time.monotonic(), state.published, live.live.last_counter
+    clock.start()
+    try:
+        wait_until(lambda: time.monotonic() - begin >= args.seconds, args.seconds + 60)
+    except RuntimeError:
+        pass
+    clock.stop()
+    end = time.monotonic()
+    frames = live.live.last_counter - counter0
+    drawn = [(pose, t) for pose, t in list(layer.rendered) if pose.received >= begin]
+    latency = np.array([(t - pose.received) * 1e3 for pose, t in drawn])
+    stalls = np.maximum(np.diff(np.array(ticks)) * 1e3 - 5.0, 0.0)
+    confidence = np.array([pose.confidence for pose, _ in drawn])
+    similar = np.array([pose.similar for pose, _ in drawn])
+    if args.screenshot:
+        args.screenshot.parent.mkdir(parents=True, exist_ok=True)
+        window.grab().save(str(args.screenshot))
+        print(f"screenshot: {args.screenshot} ({window.width()}x{window.height()})")
+    capture.disconnect_device()
+    wait_until(lambda: capture.state == "idle", 60)
+    window.close()
+    app.processEvents()
+
+    seconds = end - begin
+    print(f"\n{seconds:.1f} s streamed: {frames / seconds:.1f} frames/s reconstructed (device {rate:g} Hz), "
+          f"{len(drawn) / seconds:.1f} poses/s drawn, mean confidence {confidence.mean():.2f}, "
+          f"{100 * similar.mean():.0f} % of drawn poses similar")
+    rows = [("latency sample -> pose on screen, median", np.median(latency), LIMITS["median"]),
+            ("latency sample -> pose on screen, p99", np.percentile(latency, 99), LIMITS["p99"]),
+            ("event-loop stall, p99", np.percentile(stalls, 99), LIMITS["stall_p99"])]
+    for name, value, limit in rows:
+        print(f"{name:45s} {value:7.1f} ms   limit {limit:5.0f} ms   {'ok' if value <= limit else 'OVER'}")
+    print(f"(latency max {latency.max():.1f} ms over {len(latency)} poses; stall max {stalls.max():.1f} ms over "
+          f"{len(stalls)} ticks)")
+    print(f"load: {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f} {os.getloadavg()[2]:.2f} (1, 5, 15 min), "
+          f"{os.cpu_count()} CPUs")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
