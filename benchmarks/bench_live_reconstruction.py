@@ -1,9 +1,12 @@
 """Live reconstruction in the window (issue 21): sample -> pose-on-screen latency and the event loop's stalls.
 
-    xvfb-run -a -s "-screen 0 1280x720x24" python benchmarks/bench_live_reconstruction.py [--seconds 30]
-        [--held-out tr] [--motion AMC] [--library FOLDER] [--screenshot docs/screenshots/live_reconstruction.png]
+    xvfb-run -a -s "-screen 0 1280x720x24" python benchmarks/bench_live_reconstruction.py [window|view]
+        [--seconds 30] [--held-out tr] [--motion AMC] [--library FOLDER] [--screenshot PNG]
 
-The real main window at 1280x720.  The library: every HDM05 cut motion of the other actors (``--held-out``
+``window`` (default): the real main window at 1280x720, in the capture workspace, live plots and all.
+``view``: the same worker and drawing (:class:`app.ui.reconstruction.live.LiveReconstruction`) in a bare
+3D view of that size and a Qt event loop, without the window's other live consumers (the scrolling plots,
+the preview figure): what the reconstruction path itself costs.  The library: every HDM05 cut motion of the other actors (``--held-out``
 actor left out, linked -- not copied -- into a folder under the user cache, so the knowledge base built
 the first time is cached beside it), chosen with the window's own "Reconstruction library" service.  Connect
 with the demo device at 100 Hz; the device performs the held-out actor's motion (its virtual sensors through
@@ -57,8 +60,35 @@ def held_out_library(actor: str) -> Path:
     return folder
 
 
+def bare_view(library: Path, width: int, height: int):
+    """A 3D view alone with the window's live reconstruction, fed by the demo device (no panels, no plots)."""
+    from app.io.mtx.session import device_id_text
+    from app.state.capture.device import CaptureRequest, open_connection
+    from app.state.capture.model import CaptureState
+    from app.state.capture.reconstruction import ReconstructionState
+    from app.ui.event_wait import wait_until
+    from app.ui.reconstruction.live import LiveReconstruction
+    from app.ui.session import Session
+    from app.ui.view3d.view import View3D
+
+    view = View3D(Session())
+    view.resize(width, height)
+    view.show()
+    session, demo = open_connection(None, CaptureRequest(port=""), 5)
+    mapping = demo.mapping()
+    capture = CaptureState()
+    capture.set_state("connected")
+    capture.set_connection(session, [mapping[device_id_text(d)] for d in session.info.device_ids])
+    state = ReconstructionState()
+    live = LiveReconstruction(capture, state, view)
+    live.choose_library(str(library))
+    wait_until(lambda: live.live is not None, 900)
+    return view, live, session, demo, state
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("mode", nargs="?", choices=("window", "view"), default="window")
     parser.add_argument("--seconds", type=float, default=30.0)
     parser.add_argument("--held-out", default="tr")
     parser.add_argument("--motion", type=Path, help="AMC the demo device performs (default: a held-out actor's "
@@ -83,23 +113,28 @@ def main() -> int:
     motion = args.motion or next((shared_data() / "hdm05" / "cut_amc" / "rotateArmsBothBackward1Reps")
                                  .glob(f"HDM_{args.held_out}_*.amc"))
     app = QApplication.instance() or QApplication(sys.argv[:1])
-    window = MainWindow()
     width, height = (int(v) for v in args.size.split("x"))
-    window.resize(width, height)
-    window.show()
-    wait_until(lambda: getattr(window, "composed", False), 120)
-    live, capture = window.panels["reconstruction"], window.panels["capture"]
     started = time.monotonic()
-    live.choose_library(str(library))
-    capture.form.port_box.setCurrentText(DEMO_PORT)
-    capture.connect_button.click()
-    wait_until(lambda: capture.state == "connected", 60)
-    rate = capture.session.configuration.sample_rate_hz
-    capture.demo.device.perform(load_signals(str(motion), rate, 5))
+    if args.mode == "window":
+        window = MainWindow()
+        window.resize(width, height)
+        window.show()
+        wait_until(lambda: getattr(window, "composed", False), 120)
+        window.workspaces.switch("capture")  # the capture panel beside the 3D view, as a user connecting sees it
+        live, capture = window.panels["reconstruction"], window.panels["capture"]
+        live.choose_library(str(library))
+        capture.form.port_box.setCurrentText(DEMO_PORT)
+        capture.connect_button.click()
+        wait_until(lambda: capture.state == "connected", 60)
+        session, demo, state = capture.session, capture.demo, window.reconstruction_state
+    else:
+        window, live, session, demo, state = bare_view(library, width, height)
+    rate = session.configuration.sample_rate_hz
+    demo.device.perform(load_signals(str(motion), rate, 5))
     wait_until(lambda: live.layer is not None and live.layer.shown > 0, 900)
-    print(f"library {library}: ready {time.monotonic() - started:.1f} s after it was chosen "
+    print(f"{args.mode}: library {library} ready {time.monotonic() - started:.1f} s after it was chosen "
           f"({live.live.description}); the demo device performs {motion.name} at {rate:g} Hz")
-    layer, state = live.layer, window.reconstruction_state
+    layer = live.layer
 
     ticks: list[float] = []
     clock = QTimer()
@@ -123,8 +158,13 @@ def main() -> int:
         args.screenshot.parent.mkdir(parents=True, exist_ok=True)
         window.grab().save(str(args.screenshot))
         print(f"screenshot: {args.screenshot} ({window.width()}x{window.height()})")
-    capture.disconnect_device()
-    wait_until(lambda: capture.state == "idle", 60)
+    if args.mode == "window":
+        capture.disconnect_device()
+        wait_until(lambda: capture.state == "idle", 60)
+    else:
+        live.shutdown()
+        from app.state.capture.device import close_connection
+        close_connection(None, (session, demo))
     window.close()
     app.processEvents()
 

@@ -9,7 +9,14 @@ changed, :func:`app.io.reconstruction_library.library_knowledge_base`) and makes
 nothing), pushes every sample not seen yet through the causal
 :class:`~app.core.reconstruction.Reconstructor` (one push per device frame,
 so the graph and windows see the stream at the device rate) and leaves the
-newest pose in :class:`ReconstructionState` (a lock-protected slot).  The GUI
+newest pose in :class:`ReconstructionState` (a lock-protected slot).  The
+reconstructor itself runs in a child process
+(:mod:`app.state.capture.reconstruction_process`): computed in a thread of
+the window's process, its pure-Python steps held the GIL so often that the
+GUI thread got it only every few hundred milliseconds (3.5 poses drawn per
+second, event-loop stalls of 200 ms p99 on the 2-core build machine); the
+worker thread now only moves samples and poses through a pipe, waiting
+with the GIL released.  The GUI
 takes it from there on its own timer and draws it; the worker never touches
 Qt, the GUI thread never computes a pose.  Forward kinematics runs for the
 newest frame of each batch only: frames the GUI would never draw cost no FK.
@@ -82,7 +89,7 @@ class ReconstructionState(Observable):
     slot that :meth:`take` empties on the GUI thread.
     """
 
-    def __init__(self, history: int = 2000):
+    def __init__(self, history: int = 600):
         super().__init__()
         self.library: str | None = None
         self.status = NO_LIBRARY
@@ -195,37 +202,52 @@ class LiveReconstructor:
                         counter, received, time.monotonic(), tuple(result.held_units))
 
 
-def prepare(state, folder: str, sensors, device_rate: float) -> LiveReconstructor:
-    """Worker: the knowledge base of ``folder`` (built when needed, with progress) and its live reconstructor."""
+def live_reconstructor(kb, folder: str, sensors, device_rate: float) -> LiveReconstructor:
+    """The :class:`LiveReconstructor` of knowledge base ``kb`` of ``folder`` for the device's places and rate."""
     from app.io.placements import builtin_placements
-    from app.io.reconstruction_library import library_knowledge_base, library_skeleton
+    from app.io.reconstruction_library import library_skeleton
 
-    progress = getattr(state, "progress", None)
-    kb, _path = library_knowledge_base(folder, rate=float(device_rate),
-                                       progress=(lambda i, n, what: progress(i, n, f"knowledge base: {what}"))
-                                       if progress else None)
     skeleton = library_skeleton(folder)
-    placements = builtin_placements("bones")
-    places = {p.name: (skeleton.index(p.bone), float(p.along)) for p in placements.sensors}
+    places = {p.name: (skeleton.index(p.bone), float(p.along)) for p in builtin_placements("bones").sensors}
     live = LiveReconstructor(Reconstructor(kb), skeleton, places, sensors, device_rate)
     live.description = f"{len(kb.motion_names)} motions, {kb.n_frames} frames of {folder}"
     return live
 
 
+def prepare(state, folder: str, sensors, device_rate: float):
+    """Worker: the knowledge base of ``folder`` (built when needed, with progress), then its live
+    reconstructor in a child process (:class:`~app.state.capture.reconstruction_process.ReconstructionProcess`)."""
+    from app.io.reconstruction_library import library_knowledge_base
+    from app.state.capture.reconstruction_process import ReconstructionProcess
+
+    progress = getattr(state, "progress", None)
+    _kb, path = library_knowledge_base(folder, rate=float(device_rate),
+                                       progress=(lambda i, n, what: progress(i, n, f"knowledge base: {what}"))
+                                       if progress else None)
+    return ReconstructionProcess(path, folder, sensors, device_rate)
+
+
 def stream(state, live: LiveReconstructor, buffer, model: ReconstructionState, poll_s: float = 0.002) -> int:
     """Worker: feed ``buffer`` into ``live`` until asked to stop; each batch's newest pose into ``model``.
 
-    Returns the frames fed.  Units without data show in each pose's ``held``.
+    Returns the frames fed.  Units without data show in each pose's ``held``.  ``live`` (a
+    :class:`LiveReconstructor` or its :class:`~app.state.capture.reconstruction_process.ReconstructionProcess`)
+    is closed at the end.
     """
     fed = 0
     window = int(live.rate) + 1  # a second of samples: more than a GUI stall will leave unread
-    while not state.should_stop():
-        block = buffer.snapshot(last=window)
-        before = live.last_counter
-        pose = live.feed(block) if block.n_samples else None
-        if pose is None:
-            time.sleep(poll_s)
-            continue
-        fed += pose.counter - (before if before is not None else pose.counter - 1)
-        model.publish(pose)
+    try:
+        while not state.should_stop():
+            block = buffer.snapshot(last=window)
+            before = live.last_counter
+            pose = live.feed(block) if block.n_samples else None
+            if pose is None:
+                time.sleep(poll_s)
+                continue
+            fed += pose.counter - (before if before is not None else pose.counter - 1)
+            model.publish(pose)
+    finally:
+        close = getattr(live, "close", None)
+        if close is not None:
+            close()
     return fed

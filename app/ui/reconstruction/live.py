@@ -36,7 +36,8 @@ class LiveReconstruction(QObject):
         self.capture, self.state, self.view3d, self.settings = capture_state, state, view3d, settings
         self.prepare_runner = TaskRunner(self)
         self.stream_runner = TaskRunner(self)
-        self.live: rec.LiveReconstructor | None = None
+        self.live = None  # the prepared ReconstructionProcess, closed when its stream ends
+        self._streaming = False
         self.layer: ReconstructionLayer | None = None
         self._generation = 0
         self.timer = QTimer(self)
@@ -66,8 +67,10 @@ class LiveReconstruction(QObject):
         self._generation += 1
         self.timer.stop()
         self.prepare_runner.cancel()
-        self.stream_runner.cancel()
-        self.live = None
+        self.stream_runner.cancel()  # the stream closes its reconstruction process as it ends
+        if self.live is not None and not self._streaming:
+            self.live.close()
+        self.live, self._streaming = None, False
         self.state.clear()
         if self.layer is not None:
             self.layer = None
@@ -89,7 +92,7 @@ class LiveReconstruction(QObject):
                                   session.configuration.sample_rate_hz,
                                   on_done=lambda live: self._on_prepared(live, generation),
                                   on_error=lambda message: self._on_error(message, generation),
-                                  what=self.state.library)
+                                  what=self.state.library, discard=lambda live: live.close())
 
     def _on_error(self, message: str, generation: int) -> None:
         if generation == self._generation:
@@ -98,6 +101,7 @@ class LiveReconstruction(QObject):
     def _on_prepared(self, live: rec.LiveReconstructor, generation: int) -> None:
         session = self.capture.connection
         if generation != self._generation or session is None:
+            live.close()
             return
         self.live = live
         sk = live.skeleton
@@ -105,6 +109,7 @@ class LiveReconstruction(QObject):
         self.layer = self.view3d.add_layer(LAYER, ReconstructionLayer(sk.edges, sk.n_bones, live.names,
                                                                       library=live.description))
         self.state.set_status(f"reconstruction: {live.description}")
+        self._streaming = True
         self.stream_runner.start(rec.stream, live, session.buffer, self.state,
                                  on_error=lambda message: self._on_error(message, generation),
                                  what="live reconstruction")

@@ -27,7 +27,7 @@ from app.ui.view3d.layers import LayerView, SceneLayer
 from app.ui.view3d.scene import TRIAD_RGB
 from app.ui.view3d.sensor_figure import TRIAD_LENGTH_M
 
-RECONSTRUCTION_VIEW = LayerView(direction=(1, -1.2, 0.45), up=(0, 0, 1), bounds=(-0.8, 0.8, -0.8, 0.8, 0.0, 1.9))
+RECONSTRUCTION_VIEW = LayerView(direction=(1, -1.2, 0.45), up=(0, 0, 1), bounds=(-0.55, 0.55, -0.55, 0.55, 0.0, 1.9))
 SIMILAR_COLOR = "#2f6db5"
 NOT_SIMILAR_COLOR = "#a8adb3"
 TEXT_COLOR = "#1d2733"
@@ -61,7 +61,7 @@ class ReconstructionLayer(SceneLayer):
         self.actors: dict = {}
         self.pose: LivePose | None = None
         self.shown = 0
-        self.rendered: deque = deque(maxlen=5000)  # (pose, monotonic time its render ended)
+        self.rendered: deque = deque(maxlen=4000)  # (pose, monotonic time its render ended): 40 s at 100 Hz
         self._pending: LivePose | None = None
         self._observer = None
 
@@ -74,7 +74,7 @@ class ReconstructionLayer(SceneLayer):
         self.triads.points = np.zeros((4 * s, 3))
         self.triads.lines = np.array([[2, 4 * k, 4 * k + a] for k in range(s) for a in (1, 2, 3)], np.int64).ravel()
         self.triads.cell_data["rgb"] = np.tile(TRIAD_RGB, (s, 1))
-        floor = pv.Disc(center=(0.0, 0.0, 0.0), inner=0.0, outer=0.9, c_res=48)
+        floor = pv.Disc(center=(0.0, 0.0, 0.0), inner=0.0, outer=0.6, c_res=48)
         add = dict(pickable=False, reset_camera=False)
         self.actors = {
             "floor": plotter.add_mesh(floor, color=FLOOR_COLOR, name="reconstruction_floor", **add),
@@ -85,7 +85,7 @@ class ReconstructionLayer(SceneLayer):
             "triads": plotter.add_mesh(self.triads, scalars="rgb", rgb=True, line_width=5,
                                        name="reconstruction_triads", **add),
             "text": plotter.add_text("reconstruction: waiting for the first frame", position="upper_left",
-                                     font_size=11, color=TEXT_COLOR, name="reconstruction_text"),
+                                     font_size=12, color=TEXT_COLOR, name="reconstruction_text"),
         }
         if plotter.render_window is not None:
             self._observer = plotter.render_window.AddObserver("EndEvent", self._on_rendered)

@@ -1,0 +1,97 @@
+"""The live reconstructor in a child process, so that its computation never holds the window's GIL.
+
+:class:`ReconstructionProcess` has the interface the stream worker uses of a
+:class:`~app.state.capture.reconstruction.LiveReconstructor` (``feed``,
+``last_counter``, ``skeleton``, ``names``, ``rate``, ``description``) plus
+:meth:`~ReconstructionProcess.close`.  The child (``spawn``: a fork of a
+process with Qt and reader threads is unsafe) loads the cached knowledge base,
+builds the reconstructor and then answers each batch of new samples with
+the batch's newest :class:`~app.state.capture.reconstruction.LivePose`, in
+order, over a pipe.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+
+from app.core.reconstruction import ReconstructionInputError
+
+
+class ReconstructionProcess:
+    """A :class:`LiveReconstructor` of the knowledge base at ``kb_path`` running in a child process.
+
+    Raises
+    ------
+    ReconstructionInputError
+        What the child's reconstructor refused (units, rate), with its message.
+    """
+
+    def __init__(self, kb_path: Path, folder: str, sensors, device_rate: float):
+        context = multiprocessing.get_context("spawn")
+        self._conn, child = context.Pipe()
+        self.process = context.Process(target=_serve, name="xmodal-reconstruction", daemon=True,
+                                       args=(child, str(kb_path), str(folder), tuple(sensors), float(device_rate)))
+        self.process.start()
+        child.close()
+        try:
+            reply = self._conn.recv()
+        except EOFError:
+            reply = ("error", "the reconstruction process ended while starting")
+        if reply[0] != "ready":
+            self.close()
+            raise ReconstructionInputError(reply[1])
+        from app.io.reconstruction_library import library_skeleton
+        _, self.names, self.description = reply
+        self.skeleton = library_skeleton(folder)  # the child's, read again (a Skeleton does not pickle)
+        self.rate = float(device_rate)
+        self.last_counter: int | None = None
+
+    def feed(self, block):
+        """Send the samples of ``block`` not fed yet; the newest pose (None: nothing new)."""
+        keep = block.counter > self.last_counter if self.last_counter is not None else slice(None)
+        counter = np.asarray(block.counter[keep])
+        if not len(counter):
+            return None
+        self._conn.send((counter, np.asarray(block.acc[keep]), np.asarray(block.quat[keep]),
+                         np.asarray(block.received[keep])))
+        pose = self._conn.recv()  # waits with the GIL released
+        self.last_counter = int(counter[-1])
+        return pose
+
+    def close(self) -> None:
+        """Stop the child (it ends after the batch it is on) and wait for it."""
+        try:
+            self._conn.send(None)
+        except (OSError, ValueError):
+            pass
+        self.process.join(5.0)
+        if self.process.is_alive():
+            self.process.terminate()
+            self.process.join(5.0)
+        self._conn.close()
+
+
+def _serve(conn, kb_path: str, folder: str, sensors, device_rate: float) -> None:
+    """The child: build the reconstructor, then one pose per batch of samples until ``None`` arrives."""
+    from app.io.reconstruction_store import load_knowledge_base
+    from app.state.capture.reconstruction import live_reconstructor
+
+    try:
+        live = live_reconstructor(load_knowledge_base(Path(kb_path)), folder, sensors, device_rate)
+    except (ValueError, OSError) as exc:  # ReconstructionInputError and MotionFileError are ValueErrors
+        conn.send(("error", str(exc)))
+        return
+    conn.send(("ready", live.names, live.description))
+    while True:
+        try:
+            message = conn.recv()
+        except EOFError:
+            return
+        if message is None:
+            return
+        counter, acc, quat, received = message
+        conn.send(live.feed(SimpleNamespace(counter=counter, acc=acc, quat=quat, received=received)))
