@@ -32,6 +32,7 @@ import threading
 import time
 from collections import deque
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -210,7 +211,7 @@ def live_reconstructor(kb, folder: str, sensors, device_rate: float) -> LiveReco
     skeleton = library_skeleton(folder)
     places = {p.name: (skeleton.index(p.bone), float(p.along)) for p in builtin_placements("bones").sensors}
     live = LiveReconstructor(Reconstructor(kb), skeleton, places, sensors, device_rate)
-    live.description = f"{len(kb.motion_names)} motions, {kb.n_frames} frames of {folder}"
+    live.description = f"{len(kb.motion_names)} motions, {kb.n_frames} frames of {Path(folder).name}"
     return live
 
 
