@@ -1,7 +1,10 @@
 """The reconstruction's settings, and the calibration of its no-similar-motion threshold.
 
-Defaults are the values chosen on training actors only (docs/reconstruction.md
-says which split and how); every evaluation report prints the settings it used.
+Defaults are the values chosen on training actors only: knowledge base of
+actors bd and bk, every third motion of actor dg held out, realistic sensor
+errors (seed 0); the evaluation's folds mm and tr never took part
+(docs/reconstruction.md has the grid).  Every evaluation report prints the
+settings it used.
 """
 
 from __future__ import annotations
@@ -30,7 +33,8 @@ class ReconstructionSettings:
         Feature weights (over their spreads in the knowledge base).
     dims : int or None
         Principal axes the search vectors are projected on.
-    index_kind : {"kdtree", "hnsw"}
+    index_kind : {"auto", "hnsw", "kdtree"}
+        The search (:class:`~app.core.reconstruction.index.NeighbourIndex`).
     k : int
         Nearest neighbours per frame.
     max_step, horizon, successors : int
@@ -53,17 +57,17 @@ class ReconstructionSettings:
     orientation_weight: float = 1.0
     acceleration_weight: float = 0.5
     dims: int | None = 24
-    index_kind: str = "kdtree"
-    k: int = 32
+    index_kind: str = "auto"
+    k: int = 64
     max_step: int = 3
-    horizon: int = 30
+    horizon: int = 2
     successors: int = 8
-    blend: int = 12
+    blend: int = 32
     sharpness: float = 2.0
     refine: bool = True
     prior: float = 1.0
     smoothness: float = 0.5
-    follow: float = 1.0
+    follow: float = 0.3
     threshold: float | None = None
 
     def scaling(self, kb) -> FeatureScaling:
@@ -83,7 +87,7 @@ class ReconstructionSettings:
                 + (f"; output low-pass {self.follow:g}" if self.follow < 1 else ""))
 
 
-def calibrate_threshold(kb, index, vectors: np.ndarray, quantile: float = 0.99, factor: float = 1.5,
+def calibrate_threshold(kb, index, vectors: np.ndarray, quantile: float = 0.99, factor: float = 1.0,
                         samples: int = 1000, seed: int = 0) -> float:
     """The no-similar-motion threshold: ``factor`` × the ``quantile`` of how far knowledge-base frames
     lie from the frames of *other* motions (of other actors when there are several).
