@@ -211,7 +211,7 @@ def live_reconstructor(kb, folder: str, sensors, device_rate: float) -> LiveReco
     skeleton = library_skeleton(folder)
     places = {p.name: (skeleton.index(p.bone), float(p.along)) for p in builtin_placements("bones").sensors}
     live = LiveReconstructor(Reconstructor(kb), skeleton, places, sensors, device_rate)
-    live.description = f"{len(kb.motion_names)} motions, {kb.n_frames} frames of {Path(folder).name}"
+    live.description = f"{Path(folder).name} ({len(kb.motion_names)} motions)"
     return live
 
 
