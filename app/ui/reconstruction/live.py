@@ -16,6 +16,8 @@ results for an old generation are dropped.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from PySide6.QtCore import QObject, QTimer
 
 from app.state.capture import reconstruction as rec
@@ -107,7 +109,7 @@ class LiveReconstruction(QObject):
         sk = live.skeleton
         self.state.edges, self.state.sensor_names = sk.edges, live.names
         self.layer = self.view3d.add_layer(LAYER, ReconstructionLayer(sk.edges, sk.n_bones, live.names,
-                                                                      library=live.description))
+                                                                      library=Path(self.state.library).name))
         self.state.set_status(f"reconstruction: {live.description}")
         self._streaming = True
         self.stream_runner.start(rec.stream, live, session.buffer, self.state,
