@@ -35,6 +35,7 @@ from PySide6.QtWidgets import QComboBox, QFormLayout, QHBoxLayout, QLabel, QPush
 from app.core.features.sets import FEATURE_SETS
 from app.state.retrieval import search as rs
 from app.state.retrieval.model import Results, RetrievalState
+from app.state.retrieval.service import SearchOptions, search
 from app.state.time_range import TimeRange
 from app.ui.models import listen
 from app.ui.retrieval.excerpt_mode import ExcerptSearch
@@ -217,18 +218,21 @@ class RetrievalPanel(QWidget):
         if collection is None:
             return self._error(f"{self.opened.folder}: no document has the {self.feature_set} features")
         try:
-            key, what, make = self.query_source.spec(self.opened.library.rate, self.last_recording)
+            description = self.query_source.description(self.last_recording)
         except QueryUnavailable as error:
             return self._error(str(error))
+        key = description.key
         query = self.query if key == self._query_key else None
         if self.mode == "excerpts":
-            return self.excerpt_search.search(query, make, collection, key, what, self._error)
+            return self.excerpt_search.search(query, description, collection, self._error)
         self.status.setText(f"searching {len(collection)} documents …")
-        self.search_tasks.start(rs.search_worker, query, make, collection,
-                                on_done=lambda r, k=key: self._on_ranked(r, k), on_error=self._error, what=what)
+        rate, options = self.opened.library.rate, SearchOptions("documents")
+        self.search_tasks.start(lambda _task: search(description, collection, options, rate, query),
+                                on_done=lambda found, k=key: self._on_ranked(found, k), on_error=self._error,
+                                what=description.what)
 
-    def _on_ranked(self, result, key) -> None:
-        query, ranking = result
+    def _on_ranked(self, found, key) -> None:
+        query, ranking = found.query, found.ranking
         self._query_key = key
         self.ranking = ranking
         collection = self.opened.collections[self.feature_set]
