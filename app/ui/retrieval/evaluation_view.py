@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pyqtgraph as pg
 from PySide6.QtCore import Qt, Signal
-from PySide6.QtWidgets import (QComboBox, QFileDialog, QGridLayout, QLabel, QLineEdit, QListWidget, QPushButton,
+from PySide6.QtWidgets import (QFileDialog, QGridLayout, QLabel, QLineEdit, QListWidget, QPushButton,
                                QSplitter, QTableWidget, QTableWidgetItem, QVBoxLayout, QWidget)
 
 from app.core.features.sets import FEATURE_SETS
@@ -24,6 +24,7 @@ from app.core.retrieval.hdm05 import abbreviations
 from app.state.retrieval import evaluation as rev
 from app.state.retrieval import search as rs
 from app.state.retrieval.model import RetrievalState
+from app.ui.retrieval.feature_box import feature_set_box
 from app.ui.workers.tasks import TaskRunner
 
 
@@ -51,11 +52,7 @@ class EvaluationView(QWidget):
         self.actors_edit.setToolTip("Actors whose documents are the queries; the others are the database")
         self.run_button = QPushButton("Evaluate")
         self.run_button.clicked.connect(self.run)
-        self.feature_box = QComboBox()
-        self.feature_box.setSizeAdjustPolicy(QComboBox.SizeAdjustPolicy.AdjustToMinimumContentsLengthWithIcon)
-        self.feature_box.setMinimumContentsLength(10)  # long set names elide; the view keeps its width
-        for fs in FEATURE_SETS:
-            self.feature_box.addItem(rs.FEATURE_LABELS.get(fs, fs), fs)
+        self.feature_box = feature_set_box()
         self.feature_box.currentIndexChanged.connect(lambda _i: self._draw())
         self.export_button = QPushButton("Export PNG + CSV…")
         self.export_button.clicked.connect(self.choose_export)

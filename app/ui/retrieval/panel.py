@@ -32,13 +32,13 @@ from pathlib import Path
 from PySide6.QtCore import Signal
 from PySide6.QtWidgets import QComboBox, QFormLayout, QHBoxLayout, QLabel, QPushButton, QVBoxLayout, QWidget
 
-from app.core.features.sets import FEATURE_SETS
 from app.state.retrieval import search as rs
 from app.state.retrieval.model import Results, RetrievalState
 from app.state.retrieval.service import SearchOptions, search
 from app.state.time_range import TimeRange
 from app.ui.models import listen
 from app.ui.retrieval.excerpt_mode import ExcerptSearch
+from app.ui.retrieval.feature_box import feature_set_box
 from app.ui.retrieval.library import LibraryBox
 from app.ui.retrieval.pair_player import PairPlayer
 from app.ui.retrieval.query_source import QuerySource, QueryUnavailable
@@ -93,12 +93,7 @@ class RetrievalPanel(QWidget):
         self.excerpt_search.status.connect(self._say)
         self.excerpt_search.found.connect(self._on_excerpts_found)
         self.excerpt_search.openAtRequested.connect(self.openAtRequested)
-        self.feature_box = QComboBox()
-        self.feature_box.setSizeAdjustPolicy(QComboBox.SizeAdjustPolicy.AdjustToMinimumContentsLengthWithIcon)
-        self.feature_box.setMinimumContentsLength(10)  # long set names elide; the view keeps its width
-        for fs in FEATURE_SETS:
-            self.feature_box.addItem(rs.FEATURE_LABELS.get(fs, fs), fs)
-        self.feature_box.setCurrentIndex(list(FEATURE_SETS).index("ghat") if "ghat" in FEATURE_SETS else 0)
+        self.feature_box = feature_set_box("ghat")
         self.feature_box.currentIndexChanged.connect(lambda _i: self.search() if self.query else None)
         self.search_button = QPushButton("Search")
         self.search_button.clicked.connect(self.search)
