@@ -9,10 +9,10 @@ from typing import Callable
 import numpy as np
 
 from app.core.features.sets import FEATURE_SETS
+from app.core.placements import PAPER_SENSORS
 from app.core.retrieval.evaluation import Evaluation, evaluate
 from app.core.retrieval.hdm05 import abbreviations
 from app.core.retrieval.ranking import all_distances
-from app.core.retrieval.settings import sensor_columns
 from app.io.atomic import write_text_atomic
 from app.io.errors import MotionFileError
 from app.io.evaluation.figure import write_figure
@@ -21,6 +21,7 @@ from app.io.library.extract import file_features
 from app.io.library.indexer import discover
 from app.io.library.labels import parse_labels
 from app.io.library.library import MotionLibrary, is_library
+from app.state.retrieval.sensors import document_columns
 
 #: ``distances(queries, documents, band=, normalization=) -> (Q, N) array``; :func:`all_distances` by default.
 DistanceFunction = Callable[..., np.ndarray]
@@ -88,8 +89,8 @@ def _add_library(queries: QuerySet, library: MotionLibrary, rate: float, feature
     if library.rate != rate:
         raise MotionFileError(library.folder, f"query library is at {library.rate:g} Hz, the library at {rate:g} Hz")
     collections = {fs: library.features(fs) for fs in feature_sets}
-    columns = {fs: sensor_columns(fs, sensors) if sensors else slice(None) for fs in feature_sets}
-    by_id = {fs: {r.id: np.ascontiguousarray(s[:, columns[fs]]) for r, s in zip(c.records, c.sequences)}
+    places = sensors or PAPER_SENSORS
+    by_id = {fs: {r.id: document_columns(places, fs, s) for r, s in zip(c.records, c.sequences)}
              for fs, c in collections.items()}
     for record in library.documents:
         if all(record.id in by_id[fs] for fs in feature_sets):
@@ -117,8 +118,7 @@ def evaluate_library(library: MotionLibrary, queries: QuerySet, feature_sets=tup
             raise MotionFileError(library.folder, f"holds no documents with the {fs} features")
         documents = collection.sequences
         if sensors:
-            columns = sensor_columns(fs, sensors)
-            documents = [np.ascontiguousarray(doc[:, columns]) for doc in documents]
+            documents = [document_columns(sensors, fs, doc) for doc in documents]
         matrix = distances(queries.sequences[fs], documents, band=band, normalization=normalization)
         out[fs] = evaluate(matrix, queries.labels, collection.labels, top=top)
     return out
