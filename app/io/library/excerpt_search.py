@@ -37,20 +37,26 @@ class ExcerptHit:
 
 
 def search_excerpts(collection: FeatureCollection, query, k: int = 10, client=None,
-                    shards=None) -> tuple[list[ExcerptHit], ExcerptStats | None]:
+                    documents=None, shards=None) -> tuple[list[ExcerptHit], ExcerptStats | None]:
     """The k best non-overlapping excerpts of the collection's documents for ``query`` (T, d) at its rate.
 
     With ``shards`` (a :class:`app.io.cluster.shards.ResidentLibrary` of the same
     library and feature set) the search runs on the workers that keep the
     documents; with a dask ``client`` the documents are sent to its workers in
     shards for this query.  The same hits either way; no statistics come back then.
+    ``documents``: the collection's documents with fewer columns, (m, d) arrays in
+    the same order (a query comparing a subset of the sensors); default: the
+    collection's own (not with ``shards``, which hold every column).
     """
-    documents = collection.sequences
     if shards is not None:
+        if documents is not None:
+            raise ValueError("resident shards hold every sensor's columns; search a subset without them")
         hits, stats = shards.excerpts(query, k), None
     elif client is not None:
         from app.io.cluster.excerpts import distributed_excerpts
-        hits, stats = distributed_excerpts(client, query, documents, k), None
+        shipped = collection.sequences if documents is None else documents
+        hits, stats = distributed_excerpts(client, query, shipped, k), None
     else:
-        hits, stats = find_excerpts(np.asarray(query, dtype=np.float64), collection.excerpt_documents, k)
+        scanned = collection.excerpt_documents if documents is None else documents
+        hits, stats = find_excerpts(np.asarray(query, dtype=np.float64), scanned, k)
     return [ExcerptHit(collection.records[h.document], h, collection.rate) for h in hits], stats

@@ -38,6 +38,8 @@ class FeatureCollection:
     store_rows : (ndarray, ndarray) or None
         ``(flat, offsets)``: the store rows holding the sequences back to back,
         document ``k`` at ``flat[offsets[k]:offsets[k + 1]]``, when they are adjacent.
+    folder : Path or None
+        The library folder it was read from (resident shards open it again on the workers).
     """
 
     feature_set: str
@@ -45,6 +47,7 @@ class FeatureCollection:
     sequences: list
     rate: float
     store_rows: tuple | None = field(default=None, repr=False)
+    folder: Path | None = field(default=None, repr=False)
 
     @property
     def labels(self) -> np.ndarray:
@@ -113,7 +116,7 @@ class MotionLibrary:
         segments = self._segments[feature_set]
         records = [d for d in self.documents if d.id in segments]
         if not records:
-            return FeatureCollection(feature_set, [], [], self.rate)
+            return FeatureCollection(feature_set, [], [], self.rate, folder=self.folder)
         try:
             # a plain ndarray over the mapped pages: a slice of a np.memmap costs 15x more (3 us against
             # 0.2 us, its __array_finalize__), 0.1 s for the 30,000 slices of a library of 10,000 documents
@@ -131,4 +134,4 @@ class MotionLibrary:
         store_rows = None
         if adjacent:  # the usual layout: the DTW library can wrap the mapped rows as they are
             store_rows = (store[rows[0, 0]:rows[-1, 1]], np.append(rows[:, 0], rows[-1, 1]) - rows[0, 0])
-        return FeatureCollection(feature_set, records, sequences, self.rate, store_rows)
+        return FeatureCollection(feature_set, records, sequences, self.rate, store_rows, self.folder)
