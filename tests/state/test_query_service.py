@@ -118,8 +118,11 @@ COMBINATIONS = [  # (command-line arguments; the same as options and sensors for
     (["--feedback", "1", "--excerpts", "--sensors", "hip"], SearchOptions("excerpts", 3, feedback=1), ("hip",),
      False),
     (["--feedback", "-1"], SearchOptions("documents", 3, feedback=-1), None, False),
-    (["--scheduler", "tcp://nowhere:1"], SearchOptions("documents", 3, scheduler="tcp://nowhere:1"), None, False),
-    (["--distributed"], SearchOptions("documents", 3, distributed=True), None, False),
+    # resident shards hold all five sensors and rank on the workers: a subset or feedback is refused, before
+    # any cluster is reached
+    (["--scheduler", "tcp://nowhere:1", "--sensors", "hip"], SearchOptions("documents", 3, scheduler="tcp://nowhere:1"),
+     ("hip",), False),
+    (["--distributed", "--feedback", "1"], SearchOptions("documents", 3, distributed=True, feedback=1), None, False),
 ]
 
 
