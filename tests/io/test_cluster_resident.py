@@ -202,7 +202,7 @@ def test_a_worker_killed_under_a_query_leaves_it_to_the_survivor(tmp_path, class
         with pytest.raises(ShardError) as caught:
             service.excerpts(query, 5)
         message = str(caught.value)
-        assert "\n" not in message and "worker" in message and "no partial result" in message or "no dask worker" in message
+        assert "\n" not in message and ("no partial result" in message or "no dask worker" in message)
 
 
 

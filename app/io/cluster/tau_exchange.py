@@ -50,7 +50,7 @@ class SharedTau:
                 if len(pool) >= self.k:
                     kth = np.partition(np.asarray(pool, dtype=float), self.k - 1)[self.k - 1]
                     self.tau = min(self.tau, float(kth))
-        except Exception:  # noqa: BLE001 -- the exchange only speeds the scan up; without it each shard keeps its own tau
+        except Exception:  # noqa: BLE001 -- the exchange only speeds the scan up; without it a shard keeps its tau
             return
 
     def bound(self, costs: list[float], tau: float) -> float:
