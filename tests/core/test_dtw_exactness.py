@@ -103,23 +103,31 @@ def test_subsequence_equals_the_reference(dtype):
                                               for x in reference.subsequence_match(q, y))
 
 
-def test_excerpt_kernels_equal_the_reference():
+@pytest.mark.parametrize("tempo, cost", [(2, "accumulated"), (3, "normalized"), (3, "accumulated"),
+                                         (2, "normalized")])
+def test_excerpt_kernels_equal_the_reference(tempo, cost):
     """The excerpt search's <8 x double> block kernel and its float32 <16 x float> bound, on this target."""
     from app.core.dtw import excerpt_warping_path
+    from app.core.dtw.excerpt.rule import ExcerptRule
     from app.core.dtw.excerpt.scan import dense_scan, padded_transpose
     from app.core.dtw.excerpt.search import brute_force_excerpts, find_excerpts
+    rule = ExcerptRule(tempo, cost)
     for n, m, d in CASES + [(30, 700, 15), (25, 900, 10)]:
         q, y = walk(n, n, d, np.float64), walk(m + 1, m, d, np.float64)
-        want, starts = reference.slope_subsequence(q, y)
+        if rule.weighted:
+            want, starts = reference.slope_normalized(q, y, rule.runs)
+        else:
+            want, starts = reference.slope_subsequence(q, y, rule.runs)
         cand = np.empty((m + 8, 4))
-        count = dense_scan(q, padded_transpose(y), m, 0, cand, 0)
+        count = dense_scan(q, padded_transpose(y), m, 0, cand, 0, rule.runs, rule.weighted)
         ends = cand[:count, 3].astype(int)
         assert np.array_equal(cand[:count, 0], want[ends]) and np.array_equal(cand[:count, 2], starts[ends])
         assert np.isinf(np.delete(want, ends)).all(), (n, m, d)
-        hits = brute_force_excerpts(q, [y, y[::-1].copy()], 4)
-        assert find_excerpts(q, [y, y[::-1].copy()], 4)[0] == hits
+        hits = brute_force_excerpts(q, [y, y[::-1].copy()], 4, rule)
+        assert find_excerpts(q, [y, y[::-1].copy()], 4, rule=rule)[0] == hits
         for hit in hits[:1]:
-            assert excerpt_warping_path(q, [y, y[::-1]][hit.document][hit.start:hit.end + 1])[1] == hit.cost
+            excerpt = [y, y[::-1]][hit.document][hit.start:hit.end + 1]
+            assert excerpt_warping_path(q, excerpt, rule)[1] == hit.cost
 
 
 def test_the_kernels_are_built_for_the_expected_target():

@@ -93,27 +93,30 @@ def warping_path(query, document, band: int | None = None) -> tuple[np.ndarray, 
     return _k.backtrack(acc), float(acc[-1, -1])
 
 
-def excerpt_warping_path(query, excerpt) -> tuple[np.ndarray, float]:
-    """The path of a whole query through an excerpt of the excerpt search, under its slope limit, and its cost.
+def excerpt_warping_path(query, excerpt, rule=None) -> tuple[np.ndarray, float]:
+    """The path of a whole query through an excerpt of the excerpt search, under its rule, and its cost.
 
-    The step rule of :mod:`app.core.dtw.excerpt.search` (at most one horizontal or
-    vertical step between two diagonal ones), from ``(0, 0)`` to
-    ``(n - 1, L - 1)``.  For an excerpt ``document[start:end + 1]`` of a hit the
-    path is the hit's own match and the cost its cost, bit for bit (every cell
-    of the match lies inside the excerpt and the arithmetic is the kernels').
+    The step rule of :mod:`app.core.dtw.excerpt.rule` (default: 1/3x to 3x,
+    normalised cost), from ``(0, 0)`` to ``(n - 1, L - 1)``.  For an excerpt
+    ``document[start:end + 1]`` of a hit the path is the hit's own match and the
+    cost its cost, bit for bit (every cell of the match lies inside the excerpt
+    and the arithmetic is the kernels').
 
     Returns
     -------
     path : ndarray of int64, (P, 2)
     cost : float (inf when the excerpt is too short or too long for the query)
     """
+    from app.core.dtw.excerpt.rule import ExcerptRule
+    rule = ExcerptRule() if rule is None else rule
     q, c = _prepare(query, excerpt)
     cells = reference.cost_matrix(q, c)
     cells[0, 1:] = np.inf  # the match starts at the excerpt's first frame
-    acc, choice = reference.slope_accumulated(cells)
+    acc, choice = reference.slope_accumulated(cells, rule.runs, rule.weighted)
     if not np.isfinite(acc[-1, -1]):
         return np.empty((0, 2), dtype=np.int64), float("inf")
-    return reference.slope_backtrack(choice, len(c) - 1), float(acc[-1, -1])
+    cost = acc[-1, -1] / (len(q) + len(c)) if rule.weighted else acc[-1, -1]
+    return reference.slope_backtrack(choice, len(c) - 1, rule.runs), float(cost)
 
 
 def subsequence_dtw(query, document) -> tuple[int, int, float]:

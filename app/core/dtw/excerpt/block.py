@@ -29,30 +29,43 @@ from app.core.dtw.codegen.target import emit_mul_add
 WIDTH = 8
 
 
-@intrinsic
-def block_rows(typingctx, ct, j0, m, q, r0, r1, alive_below, thr, tail, last, starts, out_cost, out_start):
-    """Rows ``[r0, r1)`` of the block of columns ``[j0, j0 + 8)``; returns the row after the last one computed.
+def _make_block_rows(runs: int):
+    """The intrinsic for slope constraint P = 1 / ``runs`` (the state it carries depends on it)."""
 
-    Parameters (numba types)
-    ----------
-    ct : float64[:, ::1] (d, stride)
-        The document transposed and padded (``stride >= j0 + 8``); frames ``>= m`` cost ``inf``.
-    q : float64[:, ::1] (n, d)
-    thr : float64
-    tail : float64[::1] (n,)
-        A cell of row ``i`` whose value exceeds ``thr - tail[i]`` is set to ``inf`` (pruned).
-    last : float64[:, ::1] (2, n)
-        ``E`` and ``D`` of the column left of the block per row, replaced by the block's last column.
-    starts : int64[:, ::1] (2, n)
-        The matching starts, replaced likewise.
-    out_cost, out_start : float64[::1] (8,), int64[::1] (8,)
-        ``E`` and its starts of row ``n - 1`` when it is computed.
-    alive_below : int64
-        Rows ``>= alive_below`` have nothing alive on the left: the loop stops at the first row
-        at or past it where the whole block is ``inf``.
-    """
-    sig = types.int64(ct, j0, m, q, r0, r1, alive_below, thr, tail, last, starts, out_cost, out_start)
+    def block_rows(typingctx, ct, j0, m, q, r0, r1, alive_below, thr, tail, last, starts, out_cost, out_start,
+                   weighted):
+        """Rows ``[r0, r1)`` of the block of columns ``[j0, j0 + 8)``; returns the row after the last one computed.
 
+        Parameters (numba types)
+        ----------
+        ct : float64[:, ::1] (d, stride)
+            The document transposed and padded (``stride >= j0 + 8``); frames ``>= m`` cost ``inf``.
+        q : float64[:, ::1] (n, d)
+        thr : float64
+        tail : float64[::1] (n,)
+            A cell of row ``i`` whose value exceeds ``thr - tail[i]`` is set to ``inf`` (pruned).
+        last : float64[:, ::1] (runs + 1, n)
+            ``E``, ``G = H_0``, ``H_1 .. H_{runs-1}`` of the column left of the block per row, replaced by
+            the block's last column.
+        starts : int64[:, ::1] (runs + 1, n)
+            The matching starts, replaced likewise.
+        out_cost, out_start : float64[::1] (8,), int64[::1] (8,)
+            ``E`` and its starts of row ``n - 1`` when it is computed.
+        alive_below : int64
+            Rows ``>= alive_below`` have nothing alive on the left: the loop stops at the first row
+            at or past it where the whole block is ``inf``.
+        weighted : int64
+            Nonzero: the symmetric step weights (a diagonal step and the first row count twice).
+        """
+        sig = types.int64(ct, j0, m, q, r0, r1, alive_below, thr, tail, last, starts, out_cost, out_start,
+                          weighted)
+        return sig, _codegen(runs)
+
+    block_rows.__name__ = block_rows.__qualname__ = f"block_rows_{runs}"
+    return intrinsic(block_rows)
+
+
+def _codegen(runs: int):
     def codegen(context, builder, signature, args):
         j0_v, m_v, r0_v, r1_v, below_v, thr_v = (args[k] for k in (1, 2, 4, 5, 6, 7))
         tys = signature.args
@@ -61,6 +74,7 @@ def block_rows(typingctx, ct, j0, m, q, r0, r1, alive_below, thr, tail, last, st
                                   ("os", 12))}
         f64, i64, i32 = ir.DoubleType(), ir.IntType(64), ir.IntType(32)
         vf, vi = ir.VectorType(f64, WIDTH), ir.VectorType(i64, WIDTH)
+        weighted = builder.icmp_signed("!=", args[13], ir.Constant(i64, 0))
         ct_ptr, q_ptr = arrays["ct"].data, arrays["q"].data
         tail_ptr, last_ptr, starts_ptr = arrays["tail"].data, arrays["last"].data, arrays["starts"].data
         dims, stride = cgutils.unpack_tuple(builder, arrays["ct"].shape)
@@ -91,16 +105,17 @@ def block_rows(typingctx, ct, j0, m, q, r0, r1, alive_below, thr, tail, last, st
         def scalar(ptr, index):
             return builder.gep(ptr, [index])
 
+        def state_row(base, r, i):  # element (r, i) of a (runs + 1, n) state array
+            return scalar(base, builder.add(builder.mul(ir.Constant(i64, r), n), i))
+
         valid = builder.icmp_signed("<", builder.add(splat(j0_v, vi), iota), splat(m_v, vi))
         columns = builder.add(splat(j0_v, vi), iota)
-        # loop state, promoted to registers by LLVM
+        # loop state, promoted to registers by LLVM: E and V_0 = G .. V_{runs-1} of the row above, their starts
+        names = [("E", vf), ("SE", vi)] + [(f"V{k}", vf) for k in range(runs)] + [(f"SV{k}", vi) for k in range(runs)]
         state = {name: cgutils.alloca_once(builder, ty) for name, ty in
-                 (("E", vf), ("D", vf), ("SE", vi), ("SD", vi), ("oldE", f64), ("oldSE", i64), ("i", i64),
-                  ("stop", i64))}
-        builder.store(inf_v, state["E"])
-        builder.store(inf_v, state["D"])
-        builder.store(ir.Constant(vi, [0] * WIDTH), state["SE"])
-        builder.store(ir.Constant(vi, [0] * WIDTH), state["SD"])
+                 names + [("oldE", f64), ("oldSE", i64), ("i", i64), ("stop", i64)]}
+        for name, ty in names:
+            builder.store(inf_v if ty is vf else ir.Constant(vi, [0] * WIDTH), state[name])
         one = ir.Constant(i64, 1)
         prev_row = builder.sub(r0_v, one)
         has_prev = builder.icmp_signed(">=", prev_row, ir.Constant(i64, 0))
@@ -126,37 +141,57 @@ def block_rows(typingctx, ct, j0, m, q, r0, r1, alive_below, thr, tail, last, st
             old_e, old_se = builder.load(state["oldE"]), builder.load(state["oldSE"])
             diag = shift_in(builder.load(state["E"]), old_e)
             s_diag = shift_in(builder.load(state["SE"]), old_se)
-            d_new = builder.fadd(cost, diag)
-            left = shift_in(d_new, builder.load(scalar(last_ptr, builder.add(n, i))))
-            s_left = shift_in(s_diag, builder.load(scalar(starts_ptr, builder.add(n, i))))
-            up, s_up = builder.load(state["D"]), builder.load(state["SD"])
-            take_diag = builder.and_(builder.fcmp_ordered("<=", diag, up), builder.fcmp_ordered("<=", diag, left))
-            take_up = builder.fcmp_ordered("<=", up, left)
-            best = builder.select(take_diag, diag, builder.select(take_up, up, left))
-            s_best = builder.select(take_diag, s_diag, builder.select(take_up, s_up, s_left))
+            diag = builder.select(weighted, builder.fadd(diag, cost), diag)
+            g_new = builder.fadd(cost, diag)
+            # candidates in the order of the ties: diagonal, vertical runs, horizontal runs
+            cands = [(builder.load(state[f"V{k}"]), builder.load(state[f"SV{k}"])) for k in range(runs)]
+            h_vec, s_h = g_new, s_diag
+            h_new = []  # H_1 .. H_{runs-1} of this row
+            for k in range(runs):
+                left = shift_in(h_vec, builder.load(state_row(last_ptr, 1 + k, i)))
+                s_left = shift_in(s_h, builder.load(state_row(starts_ptr, 1 + k, i)))
+                cands.append((left, s_left))
+                if k + 1 < runs:
+                    h_vec, s_h = builder.fadd(cost, left), s_left
+                    h_new.append((h_vec, s_h))
+            best, s_best = diag, s_diag
+            for value, s_value in cands:
+                take = builder.fcmp_ordered("<", value, best)
+                best, s_best = builder.select(take, value, best), builder.select(take, s_value, s_best)
             e_new = builder.fadd(cost, best)
-            d_new = builder.select(is_first, cost, d_new)
-            e_new = builder.select(is_first, cost, e_new)
-            s_d = builder.select(is_first, columns, s_diag)
-            s_e = builder.select(is_first, columns, s_best)
+            first = builder.select(weighted, builder.fadd(cost, cost), cost)
+            v_new = [(builder.fadd(cost, cands[k - 1][0]), cands[k - 1][1]) for k in range(1, runs)]
             limit = splat(builder.fsub(thr_v, builder.load(scalar(tail_ptr, i))), vf)
-            e_new = builder.select(builder.fcmp_ordered("<=", e_new, limit), e_new, inf_v)
-            d_new = builder.select(builder.fcmp_ordered("<=", d_new, limit), d_new, inf_v)
+
+            def kept(value, first_row):
+                value = builder.select(is_first, first_row, value)
+                return builder.select(builder.fcmp_ordered("<=", value, limit), value, inf_v)
+
+            def started(s_value):
+                return builder.select(is_first, columns, s_value)
+
+            e_new, s_e = kept(e_new, first), started(s_best)
+            g_new, s_g = kept(g_new, first), started(s_diag)
+            v_new = [(kept(v, inf_v), started(s)) for v, s in v_new]
+            h_new = [(kept(h, inf_v), started(s)) for h, s in h_new]
             # the left column of row i is read by row i + 1 (diagonal): keep it before it is replaced
             builder.store(builder.load(scalar(last_ptr, i)), state["oldE"])
             builder.store(builder.load(scalar(starts_ptr, i)), state["oldSE"])
             last_lane = ir.Constant(i32, WIDTH - 1)
-            for base, e_val, d_val in ((last_ptr, e_new, d_new), (starts_ptr, s_e, s_d)):
-                builder.store(builder.extract_element(e_val, last_lane), scalar(base, i))
-                builder.store(builder.extract_element(d_val, last_lane), scalar(base, builder.add(n, i)))
-            for name, value in (("E", e_new), ("D", d_new), ("SE", s_e), ("SD", s_d)):
-                builder.store(value, state[name])
+            for r, (value, s_value) in enumerate([(e_new, s_e), (g_new, s_g)] + h_new):
+                builder.store(builder.extract_element(value, last_lane), state_row(last_ptr, r, i))
+                builder.store(builder.extract_element(s_value, last_lane), state_row(starts_ptr, r, i))
+            for k, (value, s_value) in enumerate([(g_new, s_g)] + v_new):
+                builder.store(value, state[f"V{k}"])
+                builder.store(s_value, state[f"SV{k}"])
+            builder.store(e_new, state["E"])
+            builder.store(s_e, state["SE"])
             with builder.if_then(builder.icmp_signed("==", i, builder.sub(n, one))):
                 store_vec(e_new, arrays["oc"].data, ir.Constant(i64, 0))
                 store_vec(s_e, arrays["os"].data, ir.Constant(i64, 0))
             next_i = builder.add(i, one)
             builder.store(next_i, state["i"])
-            alive = builder.fcmp_ordered("<", e_new, inf_v)  # D >= E: E is finite wherever D is
+            alive = builder.fcmp_ordered("<", e_new, inf_v)  # E is the least state: finite wherever any is
             bits = builder.bitcast(alive, ir.IntType(WIDTH))
             dead = builder.icmp_unsigned("==", bits, ir.Constant(ir.IntType(WIDTH), 0))
             stop_now = builder.and_(dead, builder.icmp_signed(">=", i, below_v))
@@ -199,4 +234,9 @@ def block_rows(typingctx, ct, j0, m, q, r0, r1, alive_below, thr, tail, last, st
         emit_per_dims(builder, dims, generic, unrolled)
         return builder.load(state["stop"])
 
-    return sig, codegen
+    return codegen
+
+
+#: P = 1 (1/2x to 2x) and P = 1/2 (1/3x to 3x).
+block_rows_p1 = _make_block_rows(1)
+block_rows_p2 = _make_block_rows(2)

@@ -1,16 +1,18 @@
 """numba kernels of excerpt search: slope-limited subsequence DTW over long documents, dense and pruned.
 
 Subsequence DTW (Mueller, *Information Retrieval for Music and Motion*, ch. 4)
-with Sakoe and Chiba's slope constraint P = 1: a warping path takes at most one
-horizontal or vertical step between two diagonal ones, so the n query frames
-match ceil(n/2) to 2n - 1 document frames (the motion at half to twice the
-query's tempo).  Without it a query can match a handful of document frames (all
-its frames on one still pose), which ranks near-empty excerpts first.  With
-``D`` the best path whose last step is diagonal and ``E`` the best of all
-(:func:`app.core.dtw.pair.reference.slope_accumulated` is the plain definition):
-``D(i, j) = c + E(i-1, j-1)``, ``E(i, j) = c + min(E(i-1, j-1), D(i-1, j), D(i, j-1))``.
-Nothing in a row depends on the row's own ``E``, so eight columns are one SIMD
-step (:func:`app.core.dtw.excerpt.block.block_rows`).
+with Sakoe and Chiba's slope constraint P = 1 / runs (:mod:`app.core.dtw.excerpt.rule`:
+runs = 2 lets the n query frames match ceil(n/3) to 3n - 2 document frames, the
+motion at a third to three times the query's tempo; runs = 1 half to twice).
+Without a limit a query can match a handful of document frames (all its frames
+on one still pose), which ranks near-empty excerpts first.  With ``G`` the best
+path whose last step is diagonal, ``V_k``/``H_k`` those whose last k steps are
+vertical/horizontal and ``E`` the best of all
+(:func:`app.core.dtw.pair.reference.slope_accumulated` is the plain definition),
+nothing in a row depends on the row's own ``E``, and ``H_k`` only on the row's
+``G`` shifted by k columns, so eight columns are one SIMD step
+(:mod:`app.core.dtw.excerpt.block`).  The normalised cost of an end is its
+weighted ``E`` over ``n + L`` (L the matched frames, from the carried start).
 
 Documents are scanned block by block (8 frames), each block down its rows.
 :func:`dense_scan` computes every cell: the brute force.  :func:`pruned_scan`
@@ -27,7 +29,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from app.core.dtw.excerpt.block import WIDTH, block_rows
+from app.core.dtw.excerpt.block import WIDTH, block_rows_p1, block_rows_p2
 from app.core.dtw.excerpt.bound import SPAN, shrink, tails
 from app.core.dtw.pair.kernels import FASTMATH
 from app.core.dtw.pair.kernels import subsequence_last_row as last_row  # noqa: F401  classic subsequence DTW (SPRING)
@@ -52,14 +54,29 @@ def padded_transpose(y: np.ndarray) -> np.ndarray:
     return out
 
 
+@njit(nogil=True, cache=True, inline="always")
+def block_rows(runs, ct, j0, m, q, r0, r1, alive_below, thr, tail, last, starts, out_cost, out_start, weighted):
+    """:func:`app.core.dtw.excerpt.block.block_rows_p1` or ``_p2`` for ``runs`` 1 or 2."""
+    if runs == 1:
+        return block_rows_p1(ct, j0, m, q, r0, r1, alive_below, thr, tail, last, starts, out_cost, out_start,
+                             weighted)
+    return block_rows_p2(ct, j0, m, q, r0, r1, alive_below, thr, tail, last, starts, out_cost, out_start, weighted)
+
+
 @njit(nogil=True, cache=True)
-def _emit(out_cost, out_start, j0, m, thr, doc, cand, n_cand):
-    """Append the block's ends with cost <= thr as rows (cost, doc, start, end); -1 when ``cand`` is full."""
+def _emit(out_cost, out_start, j0, m, n, weighted, thr, doc, cand, n_cand):
+    """Append the block's ends with cost <= thr as rows (cost, doc, start, end); -1 when ``cand`` is full.
+
+    ``weighted``: the cost is the weighted sum over ``n + L`` (the normalised cost).
+    """
     for t in range(WIDTH):
-        if j0 + t < m and out_cost[t] <= thr and out_cost[t] < np.inf:  # inf: no match ends here
+        value = out_cost[t]
+        if weighted and value < np.inf:
+            value = value / (n + j0 + t - out_start[t] + 1)
+        if j0 + t < m and value <= thr and value < np.inf:  # inf: no match ends here
             if n_cand >= cand.shape[0]:
                 return -1
-            cand[n_cand, 0] = out_cost[t]
+            cand[n_cand, 0] = value
             cand[n_cand, 1] = doc
             cand[n_cand, 2] = out_start[t]
             cand[n_cand, 3] = j0 + t
@@ -68,18 +85,21 @@ def _emit(out_cost, out_start, j0, m, thr, doc, cand, n_cand):
 
 
 @njit(nogil=True, cache=True)
-def dense_scan(q, ct, m, doc, cand, n_cand):
-    """Every end of ``ct`` (d, stride) appended to ``cand`` (brute force); -1 when ``cand`` is too small."""
+def dense_scan(q, ct, m, doc, cand, n_cand, runs=1, weighted=False):
+    """Every end of ``ct`` (d, stride) appended to ``cand`` (brute force); -1 when ``cand`` is too small.
+
+    ``runs``, ``weighted``: :class:`app.core.dtw.excerpt.rule.ExcerptRule`'s.
+    """
     n = q.shape[0]
-    last = np.full((2, n), np.inf)
-    starts = np.zeros((2, n), dtype=np.int64)
+    last = np.full((runs + 1, n), np.inf)
+    starts = np.zeros((runs + 1, n), dtype=np.int64)
     no_tail = np.zeros(n)
     out_cost = np.empty(WIDTH)
     out_start = np.empty(WIDTH, dtype=np.int64)
     for J in range((m + WIDTH - 1) // WIDTH):
         j0 = J * WIDTH
-        block_rows(ct, j0, m, q, 0, n, n, np.inf, no_tail, last, starts, out_cost, out_start)
-        n_cand = _emit(out_cost, out_start, j0, m, np.inf, doc, cand, n_cand)
+        block_rows(runs, ct, j0, m, q, 0, n, n, np.inf, no_tail, last, starts, out_cost, out_start, int(weighted))
+        n_cand = _emit(out_cost, out_start, j0, m, n, weighted, np.inf, doc, cand, n_cand)
         if n_cand < 0:
             return -1
     return n_cand
@@ -110,11 +130,12 @@ def take_apart(cand, order, k, gap, taken):
 def separated_kth(cand, count, k, gap):
     """An upper bound of the final k-th cost from the candidates found so far (inf if it cannot tell yet).
 
-    Takes candidates in ascending cost whose frames are more than ``gap``
-    (>= the longest possible match) apart from every one taken in the same
-    document.  No match overlaps two of them, so the brute force's greedy
-    takes, for each, it or a distinct cheaper one that blocks it: its k-th
-    cost is at most the k-th taken here.  Valid before a document is finished.
+    Takes candidates in ascending cost with at least ``gap`` frames between
+    them and every one taken in the same document (``gap`` >= the longest
+    possible match plus twice the merge gap, and a margin).  No match clashes
+    with two of them, so the brute force's greedy takes, for each, it or a
+    distinct cheaper one that blocks it: its k-th cost is at most the k-th
+    taken here.  Valid before a document is finished.
     """
     taken = np.empty(k, dtype=np.int64)
     if take_apart(cand, np.argsort(cand[:count, 0]), k, gap, taken) == k:
@@ -140,24 +161,33 @@ CHUNK = 1024
 
 
 @njit(nogil=True, cache=True)
-def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, stats):
+def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, stats, runs=1, weighted=False,
+                gap=0):
     """The ends of ``ct`` with cost <= ``tau[0]`` appended to ``cand``, exactly; -1 when ``cand`` is too small.
 
     ``lo``, ``hi``: :func:`~app.core.dtw.excerpt.bound.block_boxes`; ``q_lo``, ``q_hi``:
     :func:`~app.core.dtw.excerpt.bound.query_boxes`.  ``tau`` (1,) falls during the scan to
     :func:`separated_kth` of the candidates (those above it are dropped from
     ``cand``).  ``stats`` (3,) int64 accumulates cells computed, blocks visited,
-    blocks skipped.
+    blocks skipped.  ``runs``, ``weighted``: the rule; ``gap``: its merge gap.
+
+    Normalised costs are not monotone along a path, so the cells are pruned on
+    the weighted sum against ``tau`` times the largest ``n + L`` a match can
+    have: a match whose normalised cost is within ``tau`` has a weighted sum
+    within that, and so has every cell of its path with the bound of the rest.
     """
     n = q.shape[0]
     nb = lo.shape[1] - SPAN  # the boxes carry SPAN columns of padding
+    longest = (runs + 1) * (n - 1) + 1  # frames of the longest slope-limited match
+    most = n + longest if weighted else 1  # the largest n + L: raw sums within tau * most can still make it
     thr = tau[0] * (1.0 + slack)
-    longest = 2 * n + 2  # frames of the longest slope-limited match, with a margin
+    raw = tau[0] * most * (1.0 + slack)
+    apart = longest + 2 * gap + 2
     rev = np.empty((n + 1, min(CHUNK, nb) + n + 2), dtype=np.float32)
     scale = shrink(n, q.shape[1])
     after = np.empty(n)  # the bound after each row, for the block being scanned
-    last = np.full((2, n), np.inf)
-    starts = np.zeros((2, n), dtype=np.int64)
+    last = np.full((runs + 1, n), np.inf)
+    starts = np.zeros((runs + 1, n), dtype=np.int64)
     out_cost = np.full(WIDTH, np.inf)
     out_start = np.empty(WIDTH, dtype=np.int64)
     lo_row, hi_row = n, -1  # rows alive in the column left of the block
@@ -166,38 +196,39 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
         tails(n, q_lo, q_hi, lo, hi, J0, min(nb, J1 + n), rev, scale)
         for J in range(J0, J1):
             col = J - J0
-            can_start = rev[0, col] <= thr
+            can_start = rev[0, col] <= raw
             if hi_row < lo_row and not can_start:
                 stats[2] += 1
                 continue
             stats[1] += 1
             r0 = 0 if can_start else lo_row
-            # a path descends at most two rows per column: nothing below this row can come alive in the block
-            reach = min(n, max(hi_row + 1, 1) + 2 * WIDTH + 2)
+            # a path descends at most runs + 1 rows per column: nothing below this row can come alive in the block
+            reach = min(n, max(hi_row + 1, 1) + (runs + 1) * WIDTH + 2)
             for i in range(r0, reach):
                 after[i] = min(rev[i + 1, col], rev[i + 1, col + 1])
             j0 = J * WIDTH
             out_cost[:] = np.inf
-            stop = block_rows(ct, j0, m, q, r0, reach, hi_row + 1, thr, after, last, starts, out_cost, out_start)
+            stop = block_rows(runs, ct, j0, m, q, r0, reach, hi_row + 1, raw, after, last, starts, out_cost,
+                              out_start, int(weighted))
             stats[0] += (stop - r0) * WIDTH
             old_lo, old_hi = lo_row, hi_row
             lo_row, hi_row = n, -1
             for i in range(min(r0, old_lo), max(reach, old_hi + 1)):
                 if i < r0 or i >= stop:
-                    last[0, i] = np.inf
-                    last[1, i] = np.inf
-                elif last[0, i] < np.inf:  # D >= E: E is finite wherever D is
+                    last[:, i] = np.inf
+                elif last[0, i] < np.inf:  # E is the least state: finite wherever any is
                     if lo_row > i:
                         lo_row = i
                     hi_row = i
             if stop == n:
-                n_cand = _emit(out_cost, out_start, j0, m, thr, doc, cand, n_cand)
+                n_cand = _emit(out_cost, out_start, j0, m, n, weighted, thr, doc, cand, n_cand)
                 if n_cand < 0:
                     return -1
             if (J + 1) % TAU_EVERY == 0 and n_cand >= k:
-                bound = separated_kth(cand, n_cand, k, longest)
+                bound = separated_kth(cand, n_cand, k, apart)
                 if bound < tau[0]:
                     tau[0] = bound
                     thr = bound * (1.0 + slack)
+                    raw = bound * most * (1.0 + slack)
                     n_cand = _compact(cand, n_cand, thr)
     return n_cand

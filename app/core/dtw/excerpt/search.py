@@ -1,12 +1,16 @@
 """Excerpt search: the k best non-overlapping excerpts of long documents for a query, exactly.
 
 A candidate is every end frame ``e`` of every document with its slope-limited
-subsequence DTW cost ``S[e]`` and the start of its optimal match
-(:mod:`app.core.dtw.excerpt.scan`: a match spans about n/2 to 2n document
-frames).  The answer is the greedy choice over all candidates in ascending
+subsequence DTW cost ``S[e]`` and the start of its optimal match, under an
+:class:`~app.core.dtw.excerpt.rule.ExcerptRule` (the tempo range, default 1/3x
+to 3x, and the cost, default normalised; :mod:`app.core.dtw.excerpt.scan`).
+``start`` and ``end`` are the path's first and last document frames.  The
+answer is the greedy choice over all candidates in ascending
 ``(cost, document, end)``: a candidate is taken unless its frames
-``[start, end]`` overlap an excerpt already taken from the same document; the
-first ``k`` taken are the result.
+``[start, end]`` overlap an excerpt already taken from the same document or
+come within fewer than ``rule.gap(n)`` frames (half the query) of one: those
+are the same performance found again, one frame further on; the first ``k``
+taken are the result.
 
 :func:`brute_force_excerpts` computes every ``S[e]`` (the dense SIMD scan) and
 makes that choice.  :func:`find_excerpts` gives the same excerpts with the same
@@ -35,13 +39,14 @@ import numpy as np
 from numba import njit
 
 from app.core.dtw.excerpt.bound import block_boxes, query_boxes
+from app.core.dtw.excerpt.rule import ExcerptRule
 from app.core.dtw.excerpt.scan import dense_scan, padded_transpose, pruned_scan, take_apart
 from app.core.dtw.pair.inputs import as_sequence, as_sequences
 
 
 @dataclass(frozen=True)
 class Excerpt:
-    """One hit: frames ``start..end`` (inclusive) of document ``document``, accumulated DTW ``cost``."""
+    """One hit: frames ``start..end`` (inclusive) of document ``document``, DTW ``cost`` under the search's rule."""
 
     document: int
     start: int
@@ -65,37 +70,38 @@ class ExcerptStats:
         return self.cells / max(1, self.cells_brute_force)
 
 
-def excerpt_frames(n: int) -> tuple[int, int]:
+def excerpt_frames(n: int, rule: ExcerptRule = ExcerptRule()) -> tuple[int, int]:
     """Shortest and longest excerpt, in document frames, that a query of ``n`` frames can match.
 
-    Under the slope limit a path covers two query frames per document frame at
-    the steepest (vertical after diagonal) and two document frames per query
-    frame at the flattest (horizontal after diagonal, none in the first row).
+    Under the slope limit a path covers ``tempo`` query frames per document
+    frame at the steepest (vertical run after diagonal) and ``tempo`` document
+    frames per query frame at the flattest (horizontal run after diagonal, none
+    in the first row).
     """
-    return -(-n // 2), 2 * n - 1
+    return rule.frames(n)
 
 
-def no_excerpt_reason(n: int, lengths) -> str:
+def no_excerpt_reason(n: int, lengths, rule: ExcerptRule = ExcerptRule()) -> str:
     """Why a search found nothing: the one sentence a user needs (documents too short, or none)."""
-    shortest = excerpt_frames(n)[0]
+    shortest, most = rule.frames(n)
     longest = max(lengths, default=0)
     if longest < shortest:
-        return (f"no excerpt: a query of {n} frames matches {shortest} to {2 * n - 1} frames, and the longest "
+        return (f"no excerpt: a query of {n} frames matches {shortest} to {most} frames, and the longest "
                 f"document has {longest}")
     return "no excerpt found"
 
 
 @njit(cache=True)
-def greedy(cand, count, k, taken):
+def greedy(cand, count, k, taken, gap=0):
     """Indices of the greedy choice (see the module docstring) into ``taken`` (k,); returns how many."""
     costs = cand[:count, 0]
     order = np.argsort(cand[:count, 3], kind="mergesort")
     order = order[np.argsort(cand[order, 1], kind="mergesort")]
     order = order[np.argsort(costs[order], kind="mergesort")]
-    return take_apart(cand, order, k, 0, taken)
+    return take_apart(cand, order, k, gap, taken)
 
 
-def _choose(cand, count, k) -> list[Excerpt]:
+def _choose(cand, count, k, gap) -> list[Excerpt]:
     """The greedy choice over ``cand[:count]``, looking only at the cheapest candidates it needs.
 
     The choice of a candidate depends only on those before it in ascending
@@ -111,7 +117,7 @@ def _choose(cand, count, k) -> list[Excerpt]:
         else:
             cut, subset = np.inf, cand[:count]
         taken = np.empty(k, dtype=np.int64)
-        got = greedy(subset, len(subset), k, taken)
+        got = greedy(subset, len(subset), k, taken, gap)
         if got == k or cut == np.inf:
             return [Excerpt(int(subset[t, 1]), int(subset[t, 2]), int(subset[t, 3]), float(subset[t, 0]))
                     for t in taken[:got]]
@@ -146,21 +152,21 @@ def _prepare(query, documents):
     return q, documents
 
 
-def brute_force_excerpts(query, documents, k: int) -> list[Excerpt]:
-    """The k best non-overlapping excerpts from the full subsequence DTW of every document."""
+def brute_force_excerpts(query, documents, k: int, rule: ExcerptRule = ExcerptRule()) -> list[Excerpt]:
+    """The k best separate excerpts (see the module docstring) from the full subsequence DTW of every document."""
     if k < 1:
         raise ValueError(f"k must be at least 1, not {k}")
     q, docs = _prepare(query, documents)
     cand, count = np.empty((max(4096, sum(docs.lengths)), 4)), 0
-    shortest = excerpt_frames(len(q))[0]
+    shortest = rule.frames(len(q))[0]
     for index, (ct, m) in enumerate(zip(docs.transposed, docs.lengths)):
         if m >= shortest:  # a shorter document holds no match
-            count = dense_scan(q, ct, m, index, cand, count)
-    return _choose(cand, count, k)
+            count = dense_scan(q, ct, m, index, cand, count, rule.runs, rule.weighted)
+    return _choose(cand, count, k, rule.gap(len(q)))
 
 
-def find_excerpts(query, documents, k: int, tau: float = np.inf,
-                  document_ids=None) -> tuple[list[Excerpt], ExcerptStats]:
+def find_excerpts(query, documents, k: int, tau: float = np.inf, document_ids=None,
+                  rule: ExcerptRule = ExcerptRule()) -> tuple[list[Excerpt], ExcerptStats]:
     """The k best non-overlapping excerpts, as :func:`brute_force_excerpts`, with pruning.
 
     Parameters
@@ -172,6 +178,8 @@ def find_excerpts(query, documents, k: int, tau: float = np.inf,
         A known upper bound of the k-th cost (default: none).
     document_ids : sequence of int or None
         Numbers reported as ``Excerpt.document`` (default 0, 1, ...), for shards.
+    rule : ExcerptRule
+        Tempo range and cost (default: 1/3x to 3x, normalised).
 
     Returns
     -------
@@ -189,7 +197,8 @@ def find_excerpts(query, documents, k: int, tau: float = np.inf,
     stats = np.zeros(3, dtype=np.int64)
     taken = np.empty(k, dtype=np.int64)
     q_lo, q_hi = query_boxes(q)
-    shortest = excerpt_frames(n)[0]
+    shortest = rule.frames(n)[0]
+    gap = rule.gap(n)
     for ct, m, (lo, hi), doc_id in zip(docs.transposed, docs.lengths, docs.boxes, ids):
         if m < shortest:  # a shorter document holds no match
             continue
@@ -197,17 +206,18 @@ def find_excerpts(query, documents, k: int, tau: float = np.inf,
         if len(cand) < count + m:  # room for every end of the document: the scan never runs out
             cand = np.concatenate([cand[:count], np.empty((max(count + m, 2 * len(cand)) - count, 4))])
         bound = np.array([tau])
-        count = pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc_id, k, bound, slack, cand, count, stats)
+        count = pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc_id, k, bound, slack, cand, count, stats,
+                            rule.runs, rule.weighted, gap)
         if count < 0:
             raise RuntimeError("excerpt candidate buffer overflow")  # cannot happen: one row per end at most
         tau = float(bound[0])
-        if count and greedy(cand, count, k, taken) == k:
+        if count and greedy(cand, count, k, taken, gap) == k:
             tau = min(tau, float(cand[taken[k - 1], 0]))
             keep = cand[:count, 0] <= tau * (1 + slack)
             count = int(keep.sum())
             cand[:count] = cand[:len(keep)][keep]
     keep = cand[:count, 0] <= tau
-    chosen = _choose(np.ascontiguousarray(cand[:count][keep]), int(keep.sum()), k)
+    chosen = _choose(np.ascontiguousarray(cand[:count][keep]), int(keep.sum()), k, gap)
     out = ExcerptStats(int(stats[0]), n * sum(docs.lengths), int(stats[1]) * 8, int(stats[2]), tau)
     return chosen, out
 

@@ -133,71 +133,98 @@ def subsequence_match(query, document, end=None):
 
 
 @njit(cache=True)
-def slope_accumulated(c):
+def slope_accumulated(c, runs=1, weighted=False):
     """Slope-limited subsequence DTW of a cost matrix ``c`` (n, m): ``(E, choice)``, both (n, m).
 
-    A path takes at most one horizontal or vertical step between two diagonal
-    ones (Sakoe and Chiba's slope constraint P = 1, unweighted), so a match of
-    the n query frames spans between about n/2 and 2n document frames.
-    ``D(i, j)`` is the best path to ``(i, j)`` whose last step is diagonal,
-    ``E(i, j)`` the best of all: ``D(0, j) = E(0, j) = c(0, j)`` (free start),
-    ``D(i, j) = c(i, j) + E(i-1, j-1)``,
-    ``E(i, j) = c(i, j) + min(E(i-1, j-1), D(i-1, j), D(i, j-1))``.
-    ``choice`` is 0 (diagonal), 1 (vertical), 2 (horizontal) for ``E``, 3 in the first row;
-    ties in that order.
+    Sakoe and Chiba's slope constraint P = 1 / ``runs``: at most ``runs``
+    horizontal or vertical steps in a row, each run after a diagonal step, so
+    n query frames match ``ceil(n / (runs + 1))`` to ``(runs + 1)(n - 1) + 1``
+    document frames (runs = 1: half to twice the query's tempo; 2: a third to
+    three times).  ``weighted``: the symmetric weights, a cell entered
+    diagonally and a match's first cell count twice, so a path's weights sum to
+    n + L (L document frames); otherwise every cell counts once.
+    ``G`` is the best path to ``(i, j)`` whose last step is diagonal, ``V_k``/``H_k`` the
+    best whose last ``k`` steps are vertical/horizontal (``V_0 = H_0 = G``), ``E`` the best of all:
+    ``G(0, j) = E(0, j) = w c(0, j)`` (free start; w = 2 weighted, else 1),
+    ``G(i, j) = c + [c +] E(i-1, j-1)`` (the bracket when weighted),
+    ``V_k(i, j) = c + V_{k-1}(i-1, j)``, ``H_k(i, j) = c + H_{k-1}(i, j-1)``,
+    ``E(i, j) = c + min([c +] E(i-1, j-1), V_0..V_{runs-1}(i-1, j), H_0..H_{runs-1}(i, j-1))``.
+    ``choice`` is 0 (diagonal), ``k`` in 1..runs (the k-th vertical step in a row),
+    ``runs + k`` (the k-th horizontal one) for ``E``, -1 in the first row; ties in that order.
     """
     n, m = c.shape
     inf = c.dtype.type(np.inf)
     big_e = np.full((n, m), inf, dtype=c.dtype)
-    big_d = np.full((n, m), inf, dtype=c.dtype)
-    choice = np.full((n, m), 3, dtype=np.int8)
+    vert = np.full((runs, n, m), inf, dtype=c.dtype)  # vert[k]: last k steps vertical after a diagonal one
+    horz = np.full((runs, n, m), inf, dtype=c.dtype)
+    choice = np.full((n, m), -1, dtype=np.int8)
     for j in range(m):
-        big_e[0, j] = c[0, j]
-        big_d[0, j] = c[0, j]
+        first = c[0, j] + c[0, j] if weighted else c[0, j]
+        big_e[0, j] = vert[0, 0, j] = horz[0, 0, j] = first
     for i in range(1, n):
         for j in range(m):
+            cc = c[i, j]
             diag = big_e[i - 1, j - 1] if j > 0 else inf
-            up = big_d[i - 1, j]
-            big_d[i, j] = c[i, j] + diag
-            left = big_d[i, j - 1] if j > 0 else inf
-            if diag <= up and diag <= left:
-                best, choice[i, j] = diag, 0
-            elif up <= left:
-                best, choice[i, j] = up, 1
-            else:
-                best, choice[i, j] = left, 2
-            big_e[i, j] = c[i, j] + best
+            if weighted:
+                diag = diag + cc
+            best, pick = diag, 0
+            for k in range(runs):
+                if vert[k, i - 1, j] < best:
+                    best, pick = vert[k, i - 1, j], 1 + k
+            for k in range(runs):
+                left = horz[k, i, j - 1] if j > 0 else inf
+                if left < best:
+                    best, pick = left, runs + 1 + k
+            vert[0, i, j] = horz[0, i, j] = cc + diag
+            for k in range(1, runs):
+                vert[k, i, j] = cc + vert[k - 1, i - 1, j]
+                horz[k, i, j] = cc + (horz[k - 1, i, j - 1] if j > 0 else inf)
+            big_e[i, j] = cc + best
+            choice[i, j] = pick
     return big_e, choice
 
 
 @njit(cache=True)
-def slope_backtrack(choice, j_end):
+def slope_backtrack(choice, j_end, runs=1):
     """Path (L, 2) int64 of the slope-limited match ending at ``(n - 1, j_end)``, first row first."""
     n, m = choice.shape
     path = np.empty((2 * (n + m), 2), dtype=np.int64)
-    i, j, diagonal_only = n - 1, j_end, False  # after a vertical or horizontal step the cell was reached diagonally
-    count = 0
-    while True:
-        path[count, 0], path[count, 1] = i, j
-        count += 1
-        if i == 0:
-            break
-        step = 0 if diagonal_only else choice[i, j]
-        diagonal_only = step != 0
-        if step == 0:
+    i, j = n - 1, j_end
+    path[0, 0], path[0, 1] = i, j
+    count = 1
+    while i > 0:
+        step = choice[i, j]
+        if step > 0:  # a run of vertical or horizontal steps back to a cell entered diagonally
+            for _ in range(step if step <= runs else step - runs):
+                if step <= runs:
+                    i -= 1
+                else:
+                    j -= 1
+                path[count, 0], path[count, 1] = i, j
+                count += 1
+        if i > 0:
             i, j = i - 1, j - 1
-        elif step == 1:
-            i -= 1
-        else:
-            j -= 1
+            path[count, 0], path[count, 1] = i, j
+            count += 1
     return path[:count][::-1].copy()
 
 
-def slope_subsequence(query, document):
-    """``(cost (m,), starts (m,))``: the best slope-limited match of ``query`` ending at each document frame."""
+def slope_subsequence(query, document, runs=1, weighted=False):
+    """``(cost (m,), starts (m,))``: the best slope-limited match of ``query`` ending at each document frame.
+
+    ``cost`` is ``E`` of the last row (the weighted sum when ``weighted``), ``starts`` -1 where no match ends.
+    """
     q, y = _pair(query, document)
-    cost, choice = slope_accumulated(cost_matrix(q, y))
+    cost, choice = slope_accumulated(cost_matrix(q, y), runs, weighted)
     last = cost[-1].copy()
-    starts = np.array([slope_backtrack(choice, j)[0, 1] if np.isfinite(last[j]) else -1
+    starts = np.array([slope_backtrack(choice, j, runs)[0, 1] if np.isfinite(last[j]) else -1
                        for j in range(len(last))], dtype=np.int64)
     return last, starts
+
+
+def slope_normalized(query, document, runs=1):
+    """``(cost (m,), starts (m,))`` of the normalised cost: the weighted ``E`` of each end over ``n + L``."""
+    last, starts = slope_subsequence(query, document, runs, True)
+    n = len(np.atleast_1d(query))
+    with np.errstate(invalid="ignore"):
+        return last / (n + np.arange(len(last)) - starts + 1).astype(np.float64), starts
