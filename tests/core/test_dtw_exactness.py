@@ -103,8 +103,8 @@ def test_subsequence_equals_the_reference(dtype):
                                               for x in reference.subsequence_match(q, y))
 
 
-@pytest.mark.parametrize("tempo, cost", [(2, "accumulated"), (3, "normalized"), (3, "accumulated"),
-                                         (2, "normalized")])
+@pytest.mark.parametrize("tempo, cost", [(2, "accumulated"), (3, "per-frame"), (3, "normalized"), (3, "accumulated"),
+                                         (2, "normalized"), (2, "per-frame")])
 def test_excerpt_kernels_equal_the_reference(tempo, cost):
     """The excerpt search's <8 x double> block kernel and its float32 <16 x float> bound, on this target."""
     from app.core.dtw import excerpt_warping_path
@@ -116,10 +116,12 @@ def test_excerpt_kernels_equal_the_reference(tempo, cost):
         q, y = walk(n, n, d, np.float64), walk(m + 1, m, d, np.float64)
         if rule.weighted:
             want, starts = reference.slope_normalized(q, y, rule.runs)
+        elif rule.free_horizontal:
+            want, starts = reference.slope_per_frame(q, y, rule.runs)
         else:
             want, starts = reference.slope_subsequence(q, y, rule.runs)
         cand = np.empty((m + 8, 4))
-        count = dense_scan(q, padded_transpose(y), m, 0, cand, 0, rule.runs, rule.weighted)
+        count = dense_scan(q, padded_transpose(y), m, 0, cand, 0, rule.runs, rule.mode)
         ends = cand[:count, 3].astype(int)
         assert np.array_equal(cand[:count, 0], want[ends]) and np.array_equal(cand[:count, 2], starts[ends])
         assert np.isinf(np.delete(want, ends)).all(), (n, m, d)

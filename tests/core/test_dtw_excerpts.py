@@ -25,7 +25,8 @@ from app.core.dtw.excerpt.search import ExcerptDocuments, brute_force_excerpts, 
 from app.core.dtw.pair import reference
 
 
-RULES = [CLASSIC, ExcerptRule(), ExcerptRule(2, "normalized"), ExcerptRule(3, "accumulated")]
+RULES = [CLASSIC, ExcerptRule(), ExcerptRule(3, "normalized"), ExcerptRule(2, "normalized"), ExcerptRule(3, "accumulated"),
+         ExcerptRule(2, "per-frame")]
 rules = pytest.mark.parametrize("rule", RULES, ids=lambda r: f"{r.tempo}x-{r.cost}")
 
 
@@ -33,6 +34,8 @@ def ref(q, y, rule):
     """The plain reference's cost and start of every end under ``rule``."""
     if rule.weighted:
         return reference.slope_normalized(q, y, rule.runs)
+    if rule.free_horizontal:
+        return reference.slope_per_frame(q, y, rule.runs)
     return reference.slope_subsequence(q, y, rule.runs)
 
 
@@ -44,7 +47,7 @@ def dense_row(q, y, rule=CLASSIC):
     """Cost and start of every end from the dense kernel (inf / -1 where no match ends)."""
     cand = np.empty((len(y) + 8, 4))
     count = dense_scan(np.ascontiguousarray(q, dtype=float), padded_transpose(y), len(y), 0, cand, 0, rule.runs,
-                       rule.weighted)
+                       rule.mode)
     cost, start = np.full(len(y), np.inf), np.full(len(y), -1)
     ends = cand[:count, 3].astype(int)
     cost[ends], start[ends] = cand[:count, 0], cand[:count, 2]
@@ -125,7 +128,7 @@ def test_the_pruned_scan_finds_exactly_the_ends_within_tau(seed, rule):
     q_lo, q_hi = query_boxes(np.ascontiguousarray(q))
     cand, stats = np.empty((len(y) + 8, 4)), np.zeros(3, dtype=np.int64)
     count = pruned_scan(np.ascontiguousarray(q), ct, len(y), lo, hi, q_lo, q_hi, 0, 10 ** 9, np.array([tau]),
-                        1e-9, cand, 0, stats, rule.runs, rule.weighted, rule.gap(len(q)))
+                        1e-9, cand, 0, stats, rule.runs, rule.mode, rule.gap(len(q)))
     found = cand[:count]
     ends = np.flatnonzero(want <= tau)
     kept = found[found[:, 0] <= tau]

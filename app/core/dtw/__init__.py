@@ -97,7 +97,7 @@ def excerpt_warping_path(query, excerpt, rule=None) -> tuple[np.ndarray, float]:
     """The path of a whole query through an excerpt of the excerpt search, under its rule, and its cost.
 
     The step rule of :mod:`app.core.dtw.excerpt.rule` (default: 1/3x to 3x,
-    normalised cost), from ``(0, 0)`` to ``(n - 1, L - 1)``.  For an excerpt
+    cost per query frame), from ``(0, 0)`` to ``(n - 1, L - 1)``.  For an excerpt
     ``document[start:end + 1]`` of a hit the path is the hit's own match and the
     cost its cost, bit for bit (every cell of the match lies inside the excerpt
     and the arithmetic is the kernels').
@@ -112,10 +112,10 @@ def excerpt_warping_path(query, excerpt, rule=None) -> tuple[np.ndarray, float]:
     q, c = _prepare(query, excerpt)
     cells = reference.cost_matrix(q, c)
     cells[0, 1:] = np.inf  # the match starts at the excerpt's first frame
-    acc, choice = reference.slope_accumulated(cells, rule.runs, rule.weighted)
+    acc, choice = reference.slope_accumulated(cells, rule.runs, rule.weighted, rule.free_horizontal)
     if not np.isfinite(acc[-1, -1]):
         return np.empty((0, 2), dtype=np.int64), float("inf")
-    cost = acc[-1, -1] / (len(q) + len(c)) if rule.weighted else acc[-1, -1]
+    cost = acc[-1, -1] / (1, len(q) + len(c), len(q))[rule.mode]
     return reference.slope_backtrack(choice, len(c) - 1, rule.runs), float(cost)
 
 

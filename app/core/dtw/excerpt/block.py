@@ -33,7 +33,7 @@ def _make_block_rows(runs: int):
     """The intrinsic for slope constraint P = 1 / ``runs`` (the state it carries depends on it)."""
 
     def block_rows(typingctx, ct, j0, m, q, r0, r1, alive_below, thr, tail, last, starts, out_cost, out_start,
-                   weighted):
+                   mode):
         """Rows ``[r0, r1)`` of the block of columns ``[j0, j0 + 8)``; returns the row after the last one computed.
 
         Parameters (numba types)
@@ -54,11 +54,11 @@ def _make_block_rows(runs: int):
         alive_below : int64
             Rows ``>= alive_below`` have nothing alive on the left: the loop stops at the first row
             at or past it where the whole block is ``inf``.
-        weighted : int64
-            Nonzero: the symmetric step weights (a diagonal step and the first row count twice).
+        mode : int64
+            The cost's weights (:attr:`app.core.dtw.excerpt.rule.ExcerptRule.mode`): 0 every cell once,
+            1 symmetric (a diagonal step and the first row count twice), 2 horizontal steps free.
         """
-        sig = types.int64(ct, j0, m, q, r0, r1, alive_below, thr, tail, last, starts, out_cost, out_start,
-                          weighted)
+        sig = types.int64(ct, j0, m, q, r0, r1, alive_below, thr, tail, last, starts, out_cost, out_start, mode)
         return sig, _codegen(runs)
 
     block_rows.__name__ = block_rows.__qualname__ = f"block_rows_{runs}"
@@ -74,7 +74,8 @@ def _codegen(runs: int):
                                   ("os", 12))}
         f64, i64, i32 = ir.DoubleType(), ir.IntType(64), ir.IntType(32)
         vf, vi = ir.VectorType(f64, WIDTH), ir.VectorType(i64, WIDTH)
-        weighted = builder.icmp_signed("!=", args[13], ir.Constant(i64, 0))
+        weighted = builder.icmp_signed("==", args[13], ir.Constant(i64, 1))
+        free = builder.icmp_signed("==", args[13], ir.Constant(i64, 2))
         ct_ptr, q_ptr = arrays["ct"].data, arrays["q"].data
         tail_ptr, last_ptr, starts_ptr = arrays["tail"].data, arrays["last"].data, arrays["starts"].data
         dims, stride = cgutils.unpack_tuple(builder, arrays["ct"].shape)
@@ -145,20 +146,25 @@ def _codegen(runs: int):
             g_new = builder.fadd(cost, diag)
             # candidates in the order of the ties: diagonal, vertical runs, horizontal runs
             cands = [(builder.load(state[f"V{k}"]), builder.load(state[f"SV{k}"])) for k in range(runs)]
+            best, s_best = diag, s_diag
+            for value, s_value in cands:
+                take = builder.fcmp_ordered("<", value, best)
+                best, s_best = builder.select(take, value, best), builder.select(take, s_value, s_best)
+            total, s_total = builder.fadd(cost, best), s_best  # free horizontal steps: compared with the total
             h_vec, s_h = g_new, s_diag
             h_new = []  # H_1 .. H_{runs-1} of this row
             for k in range(runs):
                 left = shift_in(h_vec, builder.load(state_row(last_ptr, 1 + k, i)))
                 s_left = shift_in(s_h, builder.load(state_row(starts_ptr, 1 + k, i)))
-                cands.append((left, s_left))
+                take = builder.fcmp_ordered("<", left, best)
+                best, s_best = builder.select(take, left, best), builder.select(take, s_left, s_best)
+                take = builder.fcmp_ordered("<", left, total)
+                total, s_total = builder.select(take, left, total), builder.select(take, s_left, s_total)
                 if k + 1 < runs:
-                    h_vec, s_h = builder.fadd(cost, left), s_left
+                    h_vec, s_h = builder.select(free, left, builder.fadd(cost, left)), s_left
                     h_new.append((h_vec, s_h))
-            best, s_best = diag, s_diag
-            for value, s_value in cands:
-                take = builder.fcmp_ordered("<", value, best)
-                best, s_best = builder.select(take, value, best), builder.select(take, s_value, s_best)
-            e_new = builder.fadd(cost, best)
+            e_new = builder.select(free, total, builder.fadd(cost, best))
+            s_best = builder.select(free, s_total, s_best)
             first = builder.select(weighted, builder.fadd(cost, cost), cost)
             v_new = [(builder.fadd(cost, cands[k - 1][0]), cands[k - 1][1]) for k in range(1, runs)]
             limit = splat(builder.fsub(thr_v, builder.load(scalar(tail_ptr, i))), vf)

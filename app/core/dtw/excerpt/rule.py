@@ -10,21 +10,30 @@ So a query of ``n`` frames matches between ``ceil(n / (runs + 1))`` and
 issue 23).
 
 **Cost.** ``"accumulated"``: the plain sum of the cell costs ``c(i, j)`` along
-the path (every cell weight 1).  ``"normalized"`` (the default): Sakoe and
+the path (every cell weight 1): a path pays one cell per query frame plus one
+per horizontal step, so a long match is dearer than a short one.
+``"per-frame"`` (the default): the mean cost per query frame, Sakoe and Chiba's
+asymmetric weights: a cell entered horizontally counts zero times, so every
+path pays exactly one cell per query frame (the weights sum to ``n`` whatever
+the match's length) and the cost is that sum over ``n``.  The least sum for an
+end is then also the least mean, so the DP's path is the best path by the
+reported value, and nothing favours a short or a long match.
+``"normalized"``: Sakoe and
 Chiba's symmetric weights, a cell entered diagonally (and the match's first
 cell) counts twice, one entered horizontally or vertically once, so the weights
 of a path from ``(0, s)`` to ``(n - 1, e)`` sum to ``n + L`` with ``L = e - s + 1``
 the matched document frames, whatever the path; the cost is the weighted sum
 divided by ``n + L``, a mean cost per frame of query and excerpt.  For each end
 the path is the one of least weighted sum (a proper DP), and its ``n + L``
-divides it: a long match is no longer dearer than a short one for being long.
+divides it.  The least sum still favours fewer cells, a later start, so at the
+tempo limit the start comes out late (docs/retrieval.md has the measurements).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-COSTS = ("normalized", "accumulated")
+COSTS = ("per-frame", "normalized", "accumulated")
 TEMPOS = (2, 3)
 
 
@@ -33,7 +42,7 @@ class ExcerptRule:
     """The tempo range (``tempo``: the largest speed ratio, 2 or 3) and the cost (:data:`COSTS`) of a match."""
 
     tempo: int = 3
-    cost: str = "normalized"
+    cost: str = "per-frame"
 
     def __post_init__(self):
         if self.tempo not in TEMPOS:
@@ -51,6 +60,16 @@ class ExcerptRule:
     def weighted(self) -> bool:
         """Symmetric step weights (diagonal 2, horizontal and vertical 1), divided by ``n + L`` at the end."""
         return self.cost == "normalized"
+
+    @property
+    def free_horizontal(self) -> bool:
+        """Horizontal steps cost nothing (one cell per query frame), divided by ``n`` at the end."""
+        return self.cost == "per-frame"
+
+    @property
+    def mode(self) -> int:
+        """The kernels' code of the cost: 0 accumulated, 1 normalised by n + L, 2 per query frame."""
+        return {"accumulated": 0, "normalized": 1, "per-frame": 2}[self.cost]
 
     def frames(self, n: int) -> tuple[int, int]:
         """Shortest and longest excerpt, in document frames, that a query of ``n`` frames can match."""

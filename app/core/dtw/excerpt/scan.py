@@ -55,24 +55,25 @@ def padded_transpose(y: np.ndarray) -> np.ndarray:
 
 
 @njit(nogil=True, cache=True, inline="always")
-def block_rows(runs, ct, j0, m, q, r0, r1, alive_below, thr, tail, last, starts, out_cost, out_start, weighted):
+def block_rows(runs, ct, j0, m, q, r0, r1, alive_below, thr, tail, last, starts, out_cost, out_start, mode):
     """:func:`app.core.dtw.excerpt.block.block_rows_p1` or ``_p2`` for ``runs`` 1 or 2."""
     if runs == 1:
-        return block_rows_p1(ct, j0, m, q, r0, r1, alive_below, thr, tail, last, starts, out_cost, out_start,
-                             weighted)
-    return block_rows_p2(ct, j0, m, q, r0, r1, alive_below, thr, tail, last, starts, out_cost, out_start, weighted)
+        return block_rows_p1(ct, j0, m, q, r0, r1, alive_below, thr, tail, last, starts, out_cost, out_start, mode)
+    return block_rows_p2(ct, j0, m, q, r0, r1, alive_below, thr, tail, last, starts, out_cost, out_start, mode)
 
 
 @njit(nogil=True, cache=True)
-def _emit(out_cost, out_start, j0, m, n, weighted, thr, doc, cand, n_cand):
+def _emit(out_cost, out_start, j0, m, n, mode, thr, doc, cand, n_cand):
     """Append the block's ends with cost <= thr as rows (cost, doc, start, end); -1 when ``cand`` is full.
 
-    ``weighted``: the cost is the weighted sum over ``n + L`` (the normalised cost).
+    ``mode`` 1: the cost is the weighted sum over ``n + L``; 2: the sum over ``n``.
     """
     for t in range(WIDTH):
         value = out_cost[t]
-        if weighted and value < np.inf:
+        if mode == 1 and value < np.inf:
             value = value / (n + j0 + t - out_start[t] + 1)
+        elif mode == 2:
+            value = value / n
         if j0 + t < m and value <= thr and value < np.inf:  # inf: no match ends here
             if n_cand >= cand.shape[0]:
                 return -1
@@ -85,10 +86,10 @@ def _emit(out_cost, out_start, j0, m, n, weighted, thr, doc, cand, n_cand):
 
 
 @njit(nogil=True, cache=True)
-def dense_scan(q, ct, m, doc, cand, n_cand, runs=1, weighted=False):
+def dense_scan(q, ct, m, doc, cand, n_cand, runs=1, mode=0):
     """Every end of ``ct`` (d, stride) appended to ``cand`` (brute force); -1 when ``cand`` is too small.
 
-    ``runs``, ``weighted``: :class:`app.core.dtw.excerpt.rule.ExcerptRule`'s.
+    ``runs``, ``mode``: :class:`app.core.dtw.excerpt.rule.ExcerptRule`'s.
     """
     n = q.shape[0]
     last = np.full((runs + 1, n), np.inf)
@@ -98,8 +99,8 @@ def dense_scan(q, ct, m, doc, cand, n_cand, runs=1, weighted=False):
     out_start = np.empty(WIDTH, dtype=np.int64)
     for J in range((m + WIDTH - 1) // WIDTH):
         j0 = J * WIDTH
-        block_rows(runs, ct, j0, m, q, 0, n, n, np.inf, no_tail, last, starts, out_cost, out_start, int(weighted))
-        n_cand = _emit(out_cost, out_start, j0, m, n, weighted, np.inf, doc, cand, n_cand)
+        block_rows(runs, ct, j0, m, q, 0, n, n, np.inf, no_tail, last, starts, out_cost, out_start, mode)
+        n_cand = _emit(out_cost, out_start, j0, m, n, mode, np.inf, doc, cand, n_cand)
         if n_cand < 0:
             return -1
     return n_cand
@@ -161,15 +162,14 @@ CHUNK = 1024
 
 
 @njit(nogil=True, cache=True)
-def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, stats, runs=1, weighted=False,
-                gap=0):
+def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, stats, runs=1, mode=0, gap=0):
     """The ends of ``ct`` with cost <= ``tau[0]`` appended to ``cand``, exactly; -1 when ``cand`` is too small.
 
     ``lo``, ``hi``: :func:`~app.core.dtw.excerpt.bound.block_boxes`; ``q_lo``, ``q_hi``:
     :func:`~app.core.dtw.excerpt.bound.query_boxes`.  ``tau`` (1,) falls during the scan to
     :func:`separated_kth` of the candidates (those above it are dropped from
     ``cand``).  ``stats`` (3,) int64 accumulates cells computed, blocks visited,
-    blocks skipped.  ``runs``, ``weighted``: the rule; ``gap``: its merge gap.
+    blocks skipped.  ``runs``, ``mode``: the rule; ``gap``: its merge gap.
 
     Normalised costs are not monotone along a path, so the cells are pruned on
     the weighted sum against ``tau`` times the largest ``n + L`` a match can
@@ -179,7 +179,7 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
     n = q.shape[0]
     nb = lo.shape[1] - SPAN  # the boxes carry SPAN columns of padding
     longest = (runs + 1) * (n - 1) + 1  # frames of the longest slope-limited match
-    most = n + longest if weighted else 1  # the largest n + L: raw sums within tau * most can still make it
+    most = (1, n + longest, n)[mode]  # the largest divisor: raw sums within tau * most can still make it
     thr = tau[0] * (1.0 + slack)
     raw = tau[0] * most * (1.0 + slack)
     apart = longest + 2 * gap + 2
@@ -209,7 +209,7 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
             j0 = J * WIDTH
             out_cost[:] = np.inf
             stop = block_rows(runs, ct, j0, m, q, r0, reach, hi_row + 1, raw, after, last, starts, out_cost,
-                              out_start, int(weighted))
+                              out_start, mode)
             stats[0] += (stop - r0) * WIDTH
             old_lo, old_hi = lo_row, hi_row
             lo_row, hi_row = n, -1
@@ -221,7 +221,7 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
                         lo_row = i
                     hi_row = i
             if stop == n:
-                n_cand = _emit(out_cost, out_start, j0, m, n, weighted, thr, doc, cand, n_cand)
+                n_cand = _emit(out_cost, out_start, j0, m, n, mode, thr, doc, cand, n_cand)
                 if n_cand < 0:
                     return -1
             if (J + 1) % TAU_EVERY == 0 and n_cand >= k:

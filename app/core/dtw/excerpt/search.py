@@ -161,7 +161,7 @@ def brute_force_excerpts(query, documents, k: int, rule: ExcerptRule = ExcerptRu
     shortest = rule.frames(len(q))[0]
     for index, (ct, m) in enumerate(zip(docs.transposed, docs.lengths)):
         if m >= shortest:  # a shorter document holds no match
-            count = dense_scan(q, ct, m, index, cand, count, rule.runs, rule.weighted)
+            count = dense_scan(q, ct, m, index, cand, count, rule.runs, rule.mode)
     return _choose(cand, count, k, rule.gap(len(q)))
 
 
@@ -207,7 +207,7 @@ def find_excerpts(query, documents, k: int, tau: float = np.inf, document_ids=No
             cand = np.concatenate([cand[:count], np.empty((max(count + m, 2 * len(cand)) - count, 4))])
         bound = np.array([tau])
         count = pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc_id, k, bound, slack, cand, count, stats,
-                            rule.runs, rule.weighted, gap)
+                            rule.runs, rule.mode, gap)
         if count < 0:
             raise RuntimeError("excerpt candidate buffer overflow")  # cannot happen: one row per end at most
         tau = float(bound[0])

@@ -133,7 +133,7 @@ def subsequence_match(query, document, end=None):
 
 
 @njit(cache=True)
-def slope_accumulated(c, runs=1, weighted=False):
+def slope_accumulated(c, runs=1, weighted=False, free_horizontal=False):
     """Slope-limited subsequence DTW of a cost matrix ``c`` (n, m): ``(E, choice)``, both (n, m).
 
     Sakoe and Chiba's slope constraint P = 1 / ``runs``: at most ``runs``
@@ -143,6 +143,8 @@ def slope_accumulated(c, runs=1, weighted=False):
     three times).  ``weighted``: the symmetric weights, a cell entered
     diagonally and a match's first cell count twice, so a path's weights sum to
     n + L (L document frames); otherwise every cell counts once.
+    ``free_horizontal``: a cell entered horizontally counts zero times, so every
+    path pays exactly one cell per query frame (the weights sum to n).
     ``G`` is the best path to ``(i, j)`` whose last step is diagonal, ``V_k``/``H_k`` the
     best whose last ``k`` steps are vertical/horizontal (``V_0 = H_0 = G``), ``E`` the best of all:
     ``G(0, j) = E(0, j) = w c(0, j)`` (free start; w = 2 weighted, else 1),
@@ -171,15 +173,20 @@ def slope_accumulated(c, runs=1, weighted=False):
             for k in range(runs):
                 if vert[k, i - 1, j] < best:
                     best, pick = vert[k, i - 1, j], 1 + k
+            total = cc + best
             for k in range(runs):
                 left = horz[k, i, j - 1] if j > 0 else inf
-                if left < best:
+                if free_horizontal and left < total:
+                    total, pick = left, runs + 1 + k
+                elif not free_horizontal and left < best:
                     best, pick = left, runs + 1 + k
+                    total = cc + best
             vert[0, i, j] = horz[0, i, j] = cc + diag
             for k in range(1, runs):
                 vert[k, i, j] = cc + vert[k - 1, i - 1, j]
-                horz[k, i, j] = cc + (horz[k - 1, i, j - 1] if j > 0 else inf)
-            big_e[i, j] = cc + best
+                left = horz[k - 1, i, j - 1] if j > 0 else inf
+                horz[k, i, j] = left if free_horizontal else cc + left
+            big_e[i, j] = total
             choice[i, j] = pick
     return big_e, choice
 
@@ -209,13 +216,13 @@ def slope_backtrack(choice, j_end, runs=1):
     return path[:count][::-1].copy()
 
 
-def slope_subsequence(query, document, runs=1, weighted=False):
+def slope_subsequence(query, document, runs=1, weighted=False, free_horizontal=False):
     """``(cost (m,), starts (m,))``: the best slope-limited match of ``query`` ending at each document frame.
 
     ``cost`` is ``E`` of the last row (the weighted sum when ``weighted``), ``starts`` -1 where no match ends.
     """
     q, y = _pair(query, document)
-    cost, choice = slope_accumulated(cost_matrix(q, y), runs, weighted)
+    cost, choice = slope_accumulated(cost_matrix(q, y), runs, weighted, free_horizontal)
     last = cost[-1].copy()
     starts = np.array([slope_backtrack(choice, j, runs)[0, 1] if np.isfinite(last[j]) else -1
                        for j in range(len(last))], dtype=np.int64)
@@ -228,3 +235,9 @@ def slope_normalized(query, document, runs=1):
     n = len(np.atleast_1d(query))
     with np.errstate(invalid="ignore"):
         return last / (n + np.arange(len(last)) - starts + 1).astype(np.float64), starts
+
+
+def slope_per_frame(query, document, runs=1):
+    """``(cost (m,), starts (m,))`` of the cost per query frame: ``E`` with free horizontal steps over ``n``."""
+    last, starts = slope_subsequence(query, document, runs, False, True)
+    return last / len(np.atleast_1d(query)), starts
