@@ -66,3 +66,16 @@ def test_a_query_longer_than_twice_every_document_says_why_nothing_is_found(libr
     assert main(["query", str(long_query), "--library", str(tmp_path / "lib"), "--set", "a", "--excerpts"]) == 0
     out = capsys.readouterr().out
     assert "no excerpt: a query of" in out and "the longest document has 121" in out  # 4 s at 30 Hz, both ends
+
+
+def test_the_excerpt_rule_is_chosen_and_printed(library, capsys):
+    root, lib = library
+    query = root / "squat" / "squat_1.c3d"
+    base = ["query", str(query), "--library", str(lib), "--set", "a", "-k", "3", "--excerpts"]
+    assert main(base) == 0
+    assert "per-frame cost, tempo 1/3x to 3x" in capsys.readouterr().out  # the default
+    assert main(base + ["--excerpt-tempo", "2", "--excerpt-cost", "accumulated"]) == 0
+    out = capsys.readouterr().out
+    assert "accumulated cost, tempo 1/2x to 2x" in out and "hits closer than 60 frames are one" in out
+    rows = [line.split() for line in out.splitlines() if line.strip()[:1].isdigit() and len(line.split()) == 6]
+    assert float(rows[0][1]) == 0.0 and rows[0][5] == str(query.resolve())

@@ -41,9 +41,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="exact search: pruned (lower bounds, early abandoning) or exhaustive (SIMD lanes); "
                              "auto picks the faster for the library (docs/performance.md)")
     parser.add_argument("--excerpts", action="store_true",
-                        help="find the k best non-overlapping excerpts of the documents (subsequence DTW, exact; "
-                             "an excerpt lasts half to twice the query) with their times, instead of ranking "
+                        help="find the k best separate excerpts of the documents (subsequence DTW, exact; "
+                             "hits closer than half the query are one) with their times, instead of ranking "
                              "whole documents")
+    parser.add_argument("--excerpt-tempo", type=int, choices=(2, 3), default=3,
+                        help="with --excerpts: the largest speed ratio of a match, 3 (1/3x to 3x, default) or 2 "
+                             "(1/2x to 2x)")
+    parser.add_argument("--excerpt-cost", choices=("per-frame", "normalized", "accumulated"), default="per-frame",
+                        help="with --excerpts: the mean cost per query frame (default; a match's length does not "
+                             "count), the symmetric cost over query + excerpt frames, or the plain sum")
     parser.add_argument("--scheduler", metavar="ADDRESS",
                         help="with --excerpts: search shards of the library on this dask scheduler")
     parser.add_argument("--distributed", action="store_true",

@@ -10,6 +10,7 @@ import pytest
 from PySide6.QtCore import Qt
 
 from app.core.demo import generate_clip, generate_sequence
+from app.core.dtw.excerpt.rule import ExcerptRule
 from app.io.c3d.file import write_c3d
 from app.io.library import MotionLibrary, index_folder
 from app.io.library.excerpt_search import search_excerpts
@@ -62,10 +63,11 @@ def test_excerpt_hits_are_the_libraries_with_their_times(qtbot, window, take_lib
     hits = panel.excerpts.hits
     assert [(h.record.path, h.excerpt) for h in hits] == [(h.record.path, h.excerpt) for h in expected]
     table = panel.excerpts
-    # the 15 s take holds several non-overlapping excerpts, each at least half as long as the 4 s query
+    # the 15 s take holds several separate excerpts, each a third to three times as long as the 4 s query
     assert table.row_count() == len(expected) >= 5
     n = len(panel.query.sequences[panel.feature_set])
-    assert all(n // 2 <= h.excerpt.end - h.excerpt.start + 1 <= 2 * n for h in expected)
+    shortest, longest = ExcerptRule().frames(n)
+    assert all(shortest <= h.excerpt.end - h.excerpt.start + 1 <= longest for h in expected)
     for row, hit in enumerate(expected):
         assert table.text(row, 0) == str(row + 1) and float(table.text(row, 1)) == pytest.approx(hit.cost, abs=1e-3)
         start, end = map(float, table.text(row, 3).split("–"))

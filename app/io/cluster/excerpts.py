@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from app.core.dtw.excerpt.rule import ExcerptRule
 from app.core.dtw.excerpt.search import find_excerpts, merge_excerpts
 
 
@@ -22,11 +23,12 @@ def shards_by_frames(lengths, parts: int) -> list[range]:
     return [range(int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
 
 
-def _search_shard(query, documents, ids, k):
-    return find_excerpts(query, documents, k, document_ids=ids)[0]
+def _search_shard(query, documents, ids, k, rule):
+    return find_excerpts(query, documents, k, document_ids=ids, rule=rule)[0]
 
 
-def distributed_excerpts(client, query, documents, k: int, shards_per_worker: int = 2):
+def distributed_excerpts(client, query, documents, k: int, shards_per_worker: int = 2,
+                         rule: ExcerptRule = ExcerptRule()):
     """:func:`app.core.dtw.excerpt.search.find_excerpts` of ``query`` over ``documents``, sharded on ``client``."""
     workers = max(1, len(client.scheduler_info().get("workers", {})))
     query = np.array(query, dtype=np.float64)
@@ -34,6 +36,6 @@ def distributed_excerpts(client, query, documents, k: int, shards_per_worker: in
     for shard in shards_by_frames([len(d) for d in documents], shards_per_worker * workers):
         part = [np.array(documents[i], dtype=np.float64) for i in shard]  # plain arrays: memory maps do not travel
         # scattered, not embedded in the task: a task carrying megabytes makes dask warn and resend it
-        futures.append(client.submit(_search_shard, query, client.scatter(part, hash=False), list(shard), k,
+        futures.append(client.submit(_search_shard, query, client.scatter(part, hash=False), list(shard), k, rule,
                                      pure=False))
     return merge_excerpts(client.gather(futures), k)

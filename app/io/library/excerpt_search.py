@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from app.core.dtw.excerpt.rule import ExcerptRule
 from app.core.dtw.excerpt.search import Excerpt, ExcerptStats, find_excerpts
 
 from .library import FeatureCollection
@@ -17,11 +18,13 @@ class ExcerptHit:
 
     ``start_s`` is the time of the first matched frame, ``end_s`` the time just
     after the last one (``(end + 1) / rate``), so ``end_s - start_s`` is the duration.
+    ``rule`` is the search's (its tempo range and cost).
     """
 
     record: object  # DocumentRecord
     excerpt: Excerpt
     rate: float
+    rule: ExcerptRule = ExcerptRule()
 
     @property
     def start_s(self) -> float:
@@ -36,9 +39,9 @@ class ExcerptHit:
         return self.excerpt.cost
 
 
-def search_excerpts(collection: FeatureCollection, query, k: int = 10, client=None) -> tuple[list[ExcerptHit],
-                                                                                              ExcerptStats | None]:
-    """The k best non-overlapping excerpts of the collection's documents for ``query`` (T, d) at its rate.
+def search_excerpts(collection: FeatureCollection, query, k: int = 10, client=None, rule: ExcerptRule = ExcerptRule()
+                    ) -> tuple[list[ExcerptHit], ExcerptStats | None]:
+    """The k best separate excerpts of the collection's documents for ``query`` (T, d) at its rate, under ``rule``.
 
     With a dask ``client`` the documents are searched in shards on its workers
     (the same hits; no statistics come back then).
@@ -46,7 +49,7 @@ def search_excerpts(collection: FeatureCollection, query, k: int = 10, client=No
     documents = collection.sequences
     if client is not None:
         from app.io.cluster.excerpts import distributed_excerpts
-        hits, stats = distributed_excerpts(client, query, documents, k), None
+        hits, stats = distributed_excerpts(client, query, documents, k, rule=rule), None
     else:
-        hits, stats = find_excerpts(np.asarray(query, dtype=np.float64), collection.excerpt_documents, k)
-    return [ExcerptHit(collection.records[h.document], h, collection.rate) for h in hits], stats
+        hits, stats = find_excerpts(np.asarray(query, dtype=np.float64), collection.excerpt_documents, k, rule=rule)
+    return [ExcerptHit(collection.records[h.document], h, collection.rate, rule) for h in hits], stats

@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from app.core.dtw import excerpt_warping_path
+from app.core.dtw.excerpt.rule import ExcerptRule
 from app.core.dtw.excerpt.search import find_excerpts, no_excerpt_reason
 from app.io.library.excerpt_search import ExcerptHit, search_excerpts
 from app.state.document import MotionDocument
@@ -22,8 +23,9 @@ from app.state.retrieval.search import Alignment, Query, align, document_columns
 EXCERPTS_K = 10  # hits the panel asks for: a screenful, and the pruned search stays cheap
 
 
-def excerpts_of_query(query: Query, collection, k: int = EXCERPTS_K) -> list[ExcerptHit]:
-    """The ``k`` best non-overlapping excerpts of ``collection``'s documents for ``query``, cheapest first.
+def excerpts_of_query(query: Query, collection, k: int = EXCERPTS_K, rule: ExcerptRule = ExcerptRule()
+                      ) -> list[ExcerptHit]:
+    """The ``k`` best separate excerpts of ``collection``'s documents for ``query``, cheapest first, under ``rule``.
 
     A query with only some of the five body places compares those columns of every document
     (as :func:`~app.state.retrieval.search.rank_query` does).
@@ -31,24 +33,25 @@ def excerpts_of_query(query: Query, collection, k: int = EXCERPTS_K) -> list[Exc
     fs = collection.feature_set
     sequence = query_sequence(query, fs)
     if query.all_sensors:
-        hits, _stats = search_excerpts(collection, sequence, k)
+        hits, _stats = search_excerpts(collection, sequence, k, rule=rule)
         return hits
     documents = [document_columns(query, fs, doc) for doc in collection.sequences]
-    found, _stats = find_excerpts(np.asarray(sequence, dtype=np.float64), documents, k)
-    return [ExcerptHit(collection.records[h.document], h, collection.rate) for h in found]
+    found, _stats = find_excerpts(np.asarray(sequence, dtype=np.float64), documents, k, rule=rule)
+    return [ExcerptHit(collection.records[h.document], h, collection.rate, rule) for h in found]
 
 
-def nothing_found(query: Query, collection) -> str:
-    """The status when a search found no excerpt: why (e.g. every document is shorter than half the query)."""
-    return no_excerpt_reason(len(query_sequence(query, collection.feature_set)), [len(s) for s in collection.sequences])
+def nothing_found(query: Query, collection, rule: ExcerptRule = ExcerptRule()) -> str:
+    """The status when a search found no excerpt: why (e.g. every document is shorter than a third of the query)."""
+    return no_excerpt_reason(len(query_sequence(query, collection.feature_set)), [len(s) for s in collection.sequences],
+                             rule)
 
 
-def excerpt_worker(state, query: Query | None, make: tuple, collection, k: int = EXCERPTS_K
-                   ) -> tuple[Query, list[ExcerptHit]]:
+def excerpt_worker(state, query: Query | None, make: tuple, collection, k: int = EXCERPTS_K,
+                   rule: ExcerptRule = ExcerptRule()) -> tuple[Query, list[ExcerptHit]]:
     """Worker: make the query unless cached (:func:`~app.state.retrieval.search.made_query`), then find its
-    excerpts."""
+    excerpts under ``rule``."""
     query = made_query(state, query, make)
-    return query, excerpts_of_query(query, collection, k)
+    return query, excerpts_of_query(query, collection, k, rule)
 
 
 def excerpt_alignment(query: Query, feature_set: str, match_sequence: np.ndarray, hit: ExcerptHit,
@@ -63,7 +66,8 @@ def excerpt_alignment(query: Query, feature_set: str, match_sequence: np.ndarray
         ``hit.excerpt.start .. end`` are frames of ``match_sequence``.
     """
     cut = document_columns(query, feature_set, match_sequence)[hit.excerpt.start:hit.excerpt.end + 1]
-    return align(query_sequence(query, feature_set), cut, rate, warp=excerpt_warping_path)
+    return align(query_sequence(query, feature_set), cut, rate,
+                 warp=lambda q, d: excerpt_warping_path(q, d, hit.rule))
 
 
 def match_frame(hit: ExcerptHit, document_rate: float) -> int:

@@ -76,7 +76,8 @@ class ExcerptMode:
         best = (f"best {hits[0].record.name} {hits[0].start_s:.2f}–{hits[0].end_s:.2f} s" if hits else
                 rx.nothing_found(query, collection))
         compared = query.describe()
-        self.status.setText(f"{Path(query.name).name}: {len(hits)} excerpts by subsequence DTW on "
+        rule = hits[0].rule.describe() if hits else "no hit"
+        self.status.setText(f"{Path(query.name).name}: {len(hits)} excerpts by subsequence DTW ({rule}) on "
                             f"{rs.FEATURE_LABELS[self.feature_set]}" + (f" ({compared})" if compared else "")
                             + f"; {best}")
         self.rankingChanged.emit()
