@@ -1,6 +1,7 @@
 """Excerpt search on a >= 10 h archive: brute-force subsequence DTW vs the pruned search, same run, same hits.
 
     python benchmarks/bench_excerpts.py [--hours 10] [--queries 6] [--k 10] [--rounds 3] [--distributed]
+                                        [--tempo 3] [--cost per-frame]
 
 The archive (``app.io.library.archive``) is built from ../shared/data on the
 first run and cached (``$XMODAL_CACHE/archive`` or ``~/.cache/xmodal/archive``).
@@ -30,6 +31,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
+from app.core.dtw.excerpt.rule import COSTS, TEMPOS, ExcerptRule  # noqa: E402
 from app.core.dtw.excerpt.search import ExcerptDocuments, brute_force_excerpts, find_excerpts  # noqa: E402
 from app.io.library.archive import _varied, build_archive  # noqa: E402
 
@@ -68,7 +70,10 @@ def main() -> int:
     parser.add_argument("--k", type=int, default=10)
     parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--distributed", action="store_true")
+    parser.add_argument("--tempo", type=int, choices=TEMPOS, default=3, help="the rule's largest speed ratio")
+    parser.add_argument("--cost", choices=COSTS, default="per-frame", help="the rule's cost")
     args = parser.parse_args()
+    rule = ExcerptRule(args.tempo, args.cost)
     cache = Path(os.environ.get("XMODAL_CACHE", Path.home() / ".cache" / "xmodal")) / "archive"
     start = time.perf_counter()
     archive = build_archive(args.data, hours=args.hours, cache=cache)
@@ -80,9 +85,9 @@ def main() -> int:
     prepared = ExcerptDocuments(docs)
     print(f"documents laid out for the scans once: {time.perf_counter() - start:.2f} s")
     qs = queries(args.data, args.queries, archive.rate)
-    find_excerpts(qs[0][1][:20], docs[:1], 2)  # compile outside the timings
-    brute_force_excerpts(qs[0][1][:20], docs[:1], 2)
-    print(f"{load()}; {args.rounds} rounds, interleaved, one core, k = {args.k}")
+    find_excerpts(qs[0][1][:20], docs[:1], 2, rule=rule)  # compile outside the timings
+    brute_force_excerpts(qs[0][1][:20], docs[:1], 2, rule)
+    print(f"{load()}; {args.rounds} rounds, interleaved, one core, k = {args.k}; {rule.describe()}")
     times = {name: ([], []) for name, _ in qs}
     cpu = {name: ([], []) for name, _ in qs}  # process CPU time: what one core spent, whatever the neighbours do
     fractions = {}
@@ -90,15 +95,15 @@ def main() -> int:
     for r in range(args.rounds):
         for name, q in qs:
             t0, c0 = time.perf_counter(), time.process_time()
-            want = brute_force_excerpts(q, prepared, args.k)
+            want = brute_force_excerpts(q, prepared, args.k, rule)
             t1, c1 = time.perf_counter(), time.process_time()
-            got, stats = find_excerpts(q, prepared, args.k)
+            got, stats = find_excerpts(q, prepared, args.k, rule=rule)
             t2, c2 = time.perf_counter(), time.process_time()
             if got != want:
                 print(f"MISMATCH for {name}: {got} vs {want}")
                 return 1
             t3 = time.process_time()
-            known, _ = find_excerpts(q, prepared, args.k, tau=want[-1].cost if want else np.inf)
+            known, _ = find_excerpts(q, prepared, args.k, tau=want[-1].cost if want else np.inf, rule=rule)
             cpu_known.setdefault(name, []).append(time.process_time() - t3)
             if known != want:
                 print(f"MISMATCH with the k-th cost known for {name}")
@@ -136,8 +141,8 @@ def main() -> int:
         with dask_client() as client:
             for name, q in qs:
                 t0 = time.perf_counter()
-                hits = distributed_excerpts(client, q, docs, args.k)
-                same = hits == find_excerpts(q, prepared, args.k)[0]
+                hits = distributed_excerpts(client, q, docs, args.k, rule=rule)
+                same = hits == find_excerpts(q, prepared, args.k, rule=rule)[0]
                 print(f"dask LocalCluster {name}: {time.perf_counter() - t0:.2f} s, hits "
                       f"{'identical' if same else 'DIFFERENT'}")
                 if not same:

@@ -131,7 +131,7 @@ def tails(n, q_lo, q_hi, lo, hi, J0, J1, rev, scale, group=GROUP):
     ``low(g, J)``: the distance between the box of query frames
     ``[g * group, (g + 1) * group)`` and block J's box (blocks of any width >= 3
     frames), a lower bound of every cell of the tile.
-    With each row represented by its first cell, which moves 0-2 columns per
+    With each row represented by its first cell, which moves 0-3 columns per
     row (so at most one block), ``R(i, J) = low(g(i), J) + min(R(i+1, J),
     R(i+1, J+1))`` (``R(n, .) = 0``) bounds rows ``i..n-1`` of any path whose row i
     starts in J; a cell of row i in J is followed by at least
