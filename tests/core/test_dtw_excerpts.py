@@ -25,8 +25,8 @@ from app.core.dtw.excerpt.search import ExcerptDocuments, brute_force_excerpts, 
 from app.core.dtw.pair import reference
 
 
-RULES = [CLASSIC, ExcerptRule(), ExcerptRule(3, "normalized"), ExcerptRule(2, "normalized"), ExcerptRule(3, "accumulated"),
-         ExcerptRule(2, "per-frame")]
+RULES = [CLASSIC, ExcerptRule(), ExcerptRule(3, "normalized"), ExcerptRule(2, "normalized"),
+         ExcerptRule(3, "accumulated"), ExcerptRule(2, "per-frame")]
 rules = pytest.mark.parametrize("rule", RULES, ids=lambda r: f"{r.tempo}x-{r.cost}")
 
 
