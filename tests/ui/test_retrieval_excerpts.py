@@ -74,10 +74,19 @@ def test_excerpt_hits_are_the_libraries_with_their_times(qtbot, window, take_lib
         assert (start, end) == (pytest.approx(hit.start_s, abs=0.005), pytest.approx(hit.end_s, abs=0.005))
         assert table.text(row, 4) == Path(hit.record.path).name and table.text(row, 2) == hit.record.label
     assert hits[0].record.name == "long_take.c3d" or hits[0].record.label == "squat"
-    assert "excerpts by subsequence DTW" in panel.status.text()
+    assert "excerpts by subsequence DTW (per-frame cost, tempo 1/3x to 3x)" in panel.status.text()
     assert not panel.class_box.isEnabled()  # the filters are for rankings
+    # another rule: the window searches with it, as the command line would
+    classic = ExcerptRule(2, "accumulated")
+    panel.set_excerpt_rule(classic)
+    with qtbot.waitSignal(panel.rankingChanged, timeout=180_000):
+        panel.search()
+    expected, _ = search_excerpts(collection, panel.query.sequences[panel.feature_set], 10, rule=classic)
+    assert [h.excerpt for h in panel.excerpts.hits] == [h.excerpt for h in expected]
+    assert all(h.rule == classic for h in panel.excerpts.hits) and "accumulated cost" in panel.status.text()
     panel.set_mode("documents")
     assert panel.table.isVisible() and not panel.excerpts.isVisible() and panel.class_box.isEnabled()
+    assert not panel.rule_box.isEnabled()
     panel.set_mode("excerpts")
     with qtbot.waitSignal(panel.libraryChanged, timeout=120_000):  # another library: its hits would index it
         panel.open_library(take_library[2])

@@ -16,20 +16,27 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from PySide6.QtWidgets import QComboBox
+from PySide6.QtWidgets import QComboBox, QHBoxLayout
 
+from app.core.dtw.excerpt.rule import ExcerptRule
 from app.state.retrieval import excerpts as rx
 from app.state.retrieval import search as rs
 from app.ui.retrieval.excerpt_table import ExcerptTable
 
 MODES = {"documents": "whole documents", "excerpts": f"the {rx.EXCERPTS_K} best excerpts of long takes"}
+#: The excerpt rules offered (docs/retrieval.md compares them), the default first.
+RULES = [ExcerptRule(), ExcerptRule(2, "per-frame"), ExcerptRule(3, "normalized"), ExcerptRule(3, "accumulated"),
+         ExcerptRule(2, "accumulated")]
 
 
 class ExcerptMode:
-    """Excerpt search for the panel: ``mode_box``, ``excerpts`` (the table) and the methods behind them."""
+    """Excerpt search for the panel: ``mode_box``, ``rule_box``, ``excerpts`` (the table) and the methods behind them.
+
+    ``find_row`` holds the mode and rule selectors for the panel's form.
+    """
 
     def build_excerpt_widgets(self) -> None:
-        """Create the mode selector and the excerpt table (hidden until the mode is chosen)."""
+        """Create the mode and rule selectors and the excerpt table (hidden until the mode is chosen)."""
         self.excerpt_hits: list = []
         self._excerpt_collection = None  # the collection the hits index (the feature set may change since)
         self.mode_box = QComboBox()
@@ -38,6 +45,15 @@ class ExcerptMode:
         for key, text in MODES.items():
             self.mode_box.addItem(text, key)
         self.mode_box.currentIndexChanged.connect(self._on_mode_changed)
+        self.rule_box = QComboBox()
+        self.rule_box.setToolTip("How an excerpt is matched: the tempo range a match may take and the cost it is "
+                                 "ranked by (per query frame: a match's length does not count)")
+        for rule in RULES:
+            self.rule_box.addItem(rule.describe(), rule)
+        self.rule_box.setEnabled(False)
+        self.find_row = QHBoxLayout()
+        self.find_row.addWidget(self.mode_box, 1)
+        self.find_row.addWidget(self.rule_box, 1)
         self.excerpts = ExcerptTable()
         self.excerpts.hitSelected.connect(self.play_excerpt)
         self.excerpts.openRequested.connect(self.open_excerpt)
@@ -47,6 +63,14 @@ class ExcerptMode:
     def mode(self) -> str:
         return self.mode_box.currentData()
 
+    @property
+    def excerpt_rule(self) -> ExcerptRule:
+        return self.rule_box.currentData()
+
+    def set_excerpt_rule(self, rule: ExcerptRule) -> None:
+        """Choose one of :data:`RULES` for the next excerpt search."""
+        self.rule_box.setCurrentIndex(RULES.index(rule))
+
     def set_mode(self, key: str) -> None:
         """Find ``"documents"`` (rank whole documents) or ``"excerpts"`` (the best excerpts of long takes)."""
         self.mode_box.setCurrentIndex(list(MODES).index(key))
@@ -54,13 +78,15 @@ class ExcerptMode:
     def _on_mode_changed(self, _index: int) -> None:
         self.table.setVisible(self.mode == "documents")
         self.excerpts.setVisible(self.mode == "excerpts")
+        self.rule_box.setEnabled(self.mode == "excerpts")
         for box in (self.class_box, self.actor_box):
             box.setEnabled(self.mode == "documents")  # the filters hide rows of a ranking; k excerpts are few
 
     def search_excerpts(self, query, make: tuple, collection, key, what: str) -> None:
         """Find the excerpts of ``collection`` for the query (cached ``query``, else made by ``make``)."""
         self.status.setText(f"finding excerpts in {len(collection)} documents …")
-        self.search_tasks.start(rx.excerpt_worker, query, make, collection, on_error=self._error,
+        self.search_tasks.start(rx.excerpt_worker, query, make, collection, rx.EXCERPTS_K, self.excerpt_rule,
+                                on_error=self._error,
                                 on_done=lambda r, k=key, c=collection: self._on_excerpts(r, k, c), what=what)
 
     def show_excerpts(self, hits, collection=None) -> None:

@@ -101,7 +101,7 @@ class RetrievalPanel(ExcerptMode, QWidget):
         form = QFormLayout()
         self.query_source.add_rows(form)
         form.addRow("Features:", self.feature_box)
-        form.addRow("Find:", self.mode_box)
+        form.addRow("Find:", self.find_row)
         form.addRow("Filter:", filters)
         layout = QVBoxLayout(self)
         layout.addWidget(self.library_box)
