@@ -1,11 +1,13 @@
 """Where the retrieval panel's query comes from: the shown file, a time range of it, a recording or real units.
 
 :class:`QuerySource` owns the "Query:" rows of the retrieval panel (the source
-selector, "search when a recording stops", "level real units…") and the time
-range item it draws on the window's pitch plot through the plots' overlay API
-(:meth:`~app.ui.plots.panel.PlotsPanel.add_overlay`).  It turns the chosen
-source into what :func:`app.state.retrieval.search.search_worker` needs to make
-the query off the GUI thread (:meth:`QuerySource.spec`), and says when a cached
+selector, "search when a recording stops", "level real units…", the body places
+compared) and shows or hides the query's time range, a model
+(:class:`~app.state.time_range.TimeRange`) that the plots panel draws and the
+user drags.  It describes the chosen source as plain data
+(:meth:`QuerySource.description`, a
+:class:`~app.state.retrieval.query.QueryDescription`) that the search service
+builds the query from off the GUI thread, as ``xmodal query`` does; and it says when a cached
 query no longer matches what the source would give (``stale``): another motion
 shown for "current"/"range", levelling switched for "measured".  The panel
 (:mod:`app.ui.retrieval.panel`) keeps the cache and runs the search.
@@ -13,12 +15,15 @@ shown for "current"/"range", levelling switched for "measured".  The panel
 
 from __future__ import annotations
 
-import pyqtgraph as pg
 from PySide6.QtCore import QObject, Signal
-from PySide6.QtWidgets import QCheckBox, QComboBox, QFormLayout
+from PySide6.QtWidgets import QCheckBox, QComboBox, QFormLayout, QGridLayout, QWidget
 
-from app.state.retrieval import search as rs
+from app.core.placements import PAPER_SENSORS
+from app.state.retrieval.query import QueryDescription
+from app.state.time_range import TimeRange
 
+SHORT_PLACES = {"hip": "hip", "left_lower_leg": "L shank", "right_lower_leg": "R shank",
+                "left_lower_arm": "L forearm", "right_lower_arm": "R forearm"}  # the check boxes' labels
 SOURCES = {"current": "the current file", "range": "time range selected in the plots",
            "recording": "the last live recording", "measured": "the real units drawn over the file"}
 
@@ -34,18 +39,18 @@ class QuerySource(QObject):
     ----------
     session
         The window's :class:`~app.ui.session.Session` (its document, overlay and rate).
-    plots
-        The window's plots panel (for the time range item), or None (no "range" item is drawn).
+    query_range : TimeRange, optional
+        The query's time range (seconds), shared with the plots panel that draws it; a new one if not given.
     parent
         The owning Qt object (the panel).
     """
 
     stale = Signal()  # a query made earlier from this source would differ now
 
-    def __init__(self, session, plots=None, parent: QObject | None = None):
+    def __init__(self, session, query_range: TimeRange | None = None, parent: QObject | None = None):
         super().__init__(parent)
-        self.session, self.plots = session, plots
-        self.region: pg.LinearRegionItem | None = None  # drawn when "range" is first chosen
+        self.session = session
+        self.query_range = query_range if query_range is not None else TimeRange()
         self.source_box = QComboBox()
         for key, text in SOURCES.items():
             self.source_box.addItem(text, key)
@@ -59,6 +64,17 @@ class QuerySource(QObject):
         self.level_box.setChecked(True)
         self.level_box.setVisible(False)  # only for the real-units source
         self.level_box.toggled.connect(lambda _on: self.stale.emit())
+        self.sensor_boxes = {}  # body place -> its check box; all checked: every place the recording has
+        self.sensor_row = QWidget()
+        grid = QGridLayout(self.sensor_row)  # three a row: the dock stays narrow
+        grid.setContentsMargins(0, 0, 0, 0)
+        for number, place in enumerate(PAPER_SENSORS):
+            box = QCheckBox(SHORT_PLACES.get(place, place))
+            box.setToolTip(f"compare {place} (unchecked: left out on both sides, as xmodal query --sensors)")
+            box.setChecked(True)
+            box.toggled.connect(lambda _on: self.stale.emit())
+            grid.addWidget(box, number // 3, number % 3)
+            self.sensor_boxes[place] = box
         session.motionChanged.connect(self._on_session_motion)
 
     def add_rows(self, form: QFormLayout) -> None:
@@ -66,11 +82,23 @@ class QuerySource(QObject):
         form.addRow("Query:", self.source_box)
         form.addRow("", self.auto_box)
         form.addRow("", self.level_box)
+        form.addRow("Sensors:", self.sensor_row)
 
     @property
     def source(self) -> str:
         """The chosen source: a key of :data:`SOURCES`."""
         return self.source_box.currentData()
+
+    @property
+    def sensors(self) -> tuple | None:
+        """The body places chosen, or None when all five are (every one the recording has is compared)."""
+        chosen = tuple(place for place, box in self.sensor_boxes.items() if box.isChecked())
+        return None if len(chosen) == len(PAPER_SENSORS) else chosen
+
+    def set_sensors(self, places) -> None:
+        """Compare only ``places`` (None: all five)."""
+        for place, box in self.sensor_boxes.items():
+            box.setChecked(places is None or place in places)
 
     def set_source(self, key: str) -> None:
         self.source_box.setCurrentIndex(list(SOURCES).index(key))
@@ -78,18 +106,14 @@ class QuerySource(QObject):
     def set_range(self, start_s: float, stop_s: float) -> None:
         """Select the query's time range (seconds) as if dragged in the plots."""
         self.set_source("range")
-        if self.region is not None:
-            self.region.setRegion((start_s, stop_s))
+        self.query_range.set_span(start_s, stop_s)
 
     def _on_source_changed(self, _index: int) -> None:
-        if self.source == "range" and self.region is None and self.plots is not None:
+        if self.source == "range" and self.query_range.span is None:
             doc = self.session.document
             end = doc.n_frames / doc.rate if doc else 1.0
-            self.region = pg.LinearRegionItem(values=(0.25 * end, 0.5 * end), brush=pg.mkBrush(80, 160, 80, 50))
-            self.region.setZValue(-5)
-            self.plots.add_overlay("query range", self.region, "pitch")
-        if self.region is not None:
-            self.region.setVisible(self.source == "range")
+            self.query_range.set_span(0.25 * end, 0.5 * end)
+        self.query_range.set_shown(self.source == "range")
         self.level_box.setVisible(self.source == "measured")
 
     def _on_session_motion(self) -> None:
@@ -98,23 +122,13 @@ class QuerySource(QObject):
 
     def _range_frames(self) -> tuple[int, int] | None:
         """The selected range as frames ``(start, stop)`` of the shown motion (stop exclusive), or None."""
-        if self.region is None:
-            return None
-        rate = self.session.rate
-        lo, hi = self.region.getRegion()
-        return round(lo * rate), round(hi * rate) + 1
+        return self.query_range.frames(self.session.rate)
 
-    def spec(self, rate: float, last_recording: str | None) -> tuple[tuple, str, tuple]:
-        """What makes the query of the chosen source, at the library's ``rate`` (Hz).
+    def description(self, last_recording: str | None) -> QueryDescription:
+        """The chosen source as the search service takes it (:func:`app.state.retrieval.service.search`).
 
-        Returns
-        -------
-        key : tuple
-            Names the query: equal keys make equal queries (the panel's cache key).
-        what : str
-            The file or folder the query comes from (named in a worker's error).
-        make : tuple
-            ``(function, *args)`` that makes the :class:`~app.state.retrieval.search.Query`.
+        Its :attr:`~app.state.retrieval.query.QueryDescription.key` names the query: equal keys
+        build equal queries (the panel's cache key).
 
         Raises
         ------
@@ -125,16 +139,15 @@ class QuerySource(QObject):
         if self.source == "recording":
             if not last_recording:
                 raise QueryUnavailable("no live recording yet: record one in the capture panel")
-            return ("recording", last_recording), last_recording, (rs.query_from_path, last_recording, rate)
+            return QueryDescription("file", str(last_recording), sensors=self.sensors)
         if self.source == "measured":
             overlay = self.session.overlay
             if doc is None or overlay is None:
                 raise QueryUnavailable("open an Xsens recording beside the take first (File ▸ Open Xsens folder "
                                        "beside…); its real units are the query")
-            level = self.level_box.isChecked()
-            return (("measured", id(overlay), level), str(overlay.recording.provenance.source),
-                    (rs.query_of_units, overlay.recording, str(doc.path), rate, level))
+            return QueryDescription("units", str(doc.path), sensors=self.sensors, level=self.level_box.isChecked(),
+                                    origin=str(overlay.recording.provenance.source), data=overlay.recording)
         if doc is None:
             raise QueryUnavailable("open a file first; it is the query")
         frames = self._range_frames() if self.source == "range" else None
-        return (self.source, id(doc), frames), str(doc.path), (rs.query_of_document, doc, frames, rate)
+        return QueryDescription("document", str(doc.path), frames=frames, sensors=self.sensors, data=doc)
