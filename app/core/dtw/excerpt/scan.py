@@ -11,8 +11,9 @@ vertical/horizontal and ``E`` the best of all
 (:func:`app.core.dtw.pair.reference.slope_accumulated` is the plain definition),
 nothing in a row depends on the row's own ``E``, and ``H_k`` only on the row's
 ``G`` shifted by k columns, so eight columns are one SIMD step
-(:mod:`app.core.dtw.excerpt.block`).  The normalised cost of an end is its
-weighted ``E`` over ``n + L`` (L the matched frames, from the carried start).
+(:mod:`app.core.dtw.excerpt.block`).  The cost per query frame of an end is its
+``E`` (horizontal steps free) over ``n``; the normalised cost its weighted ``E``
+over ``n + L`` (L the matched frames, from the carried start).
 
 Documents are scanned block by block (8 frames), each block down its rows.
 :func:`dense_scan` computes every cell: the brute force.  :func:`pruned_scan`

@@ -3,7 +3,7 @@
 A candidate is every end frame ``e`` of every document with its slope-limited
 subsequence DTW cost ``S[e]`` and the start of its optimal match, under an
 :class:`~app.core.dtw.excerpt.rule.ExcerptRule` (the tempo range, default 1/3x
-to 3x, and the cost, default normalised; :mod:`app.core.dtw.excerpt.scan`).
+to 3x, and the cost, default per query frame; :mod:`app.core.dtw.excerpt.scan`).
 ``start`` and ``end`` are the path's first and last document frames.  The
 answer is the greedy choice over all candidates in ascending
 ``(cost, document, end)``: a candidate is taken unless its frames
@@ -179,7 +179,7 @@ def find_excerpts(query, documents, k: int, tau: float = np.inf, document_ids=No
     document_ids : sequence of int or None
         Numbers reported as ``Excerpt.document`` (default 0, 1, ...), for shards.
     rule : ExcerptRule
-        Tempo range and cost (default: 1/3x to 3x, normalised).
+        Tempo range and cost (default: 1/3x to 3x, per query frame).
 
     Returns
     -------
