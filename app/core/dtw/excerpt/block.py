@@ -10,8 +10,8 @@ d = 10 and 15, one vector per dimension, loaded once per block).
 
 :func:`block_rows_p1` (P = 1) and :func:`block_rows_p2` (P = 1/2) are numba
 intrinsics built by one generator (inlined, so numba's cache works); the cost's
-weights are a runtime ``mode`` of selects:
-LLVM would not vectorise this from numba loops (it cannot prove the state
+weights are a runtime ``mode`` of selects.  Intrinsics because LLVM would not
+vectorise this from numba loops (it cannot prove the state
 arrays do not alias).  Cell costs use the operations of every other kernel in
 their order (:func:`app.core.dtw.codegen.target.mul_add`, then ``sqrt``), so values are
 bit-for-bit those of :func:`app.core.dtw.pair.reference.slope_subsequence`.
