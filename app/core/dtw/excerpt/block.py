@@ -4,9 +4,10 @@ The recurrence (:func:`app.core.dtw.pair.reference.slope_accumulated`) has no
 chain along a row: ``G(i, j) = c + [c +] E(i-1, j-1)`` and ``V_k`` read only the
 row above, ``H_k(i, j)`` reads ``G`` of the row itself k columns left (a shift
 within the vector, and the column left of the block), and ``E`` is the least of
-them.  So eight neighbouring columns of one row are one ``<8 x double>`` step, and the recurrence runs down the rows of a block of eight
-columns with the block's document frames held in registers (for the paper's
-d = 10 and 15, one vector per dimension, loaded once per block).
+them.  So eight neighbouring columns of one row are one ``<8 x double>`` step,
+and the recurrence runs down the rows of a block of eight columns with the
+block's document frames held in registers (for the paper's d = 10 and 15, one
+vector per dimension, loaded once per block).
 
 :func:`block_rows_p1` (P = 1) and :func:`block_rows_p2` (P = 1/2) are numba
 intrinsics built by one generator (inlined, so numba's cache works); the cost's
