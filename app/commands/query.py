@@ -40,11 +40,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="exact search: pruned (lower bounds, early abandoning) or exhaustive (SIMD lanes); "
                              "auto picks the faster for the library (docs/performance.md)")
     parser.add_argument("--excerpts", action="store_true",
-                        help="find the k best non-overlapping excerpts of the documents (subsequence DTW, exact; "
-                             "an excerpt lasts half to twice the query) with their times, instead of ranking "
+                        help="find the k best separate excerpts of the documents (subsequence DTW, exact; "
+                             "hits closer than half the query are one) with their times, instead of ranking "
                              "whole documents")
-    from app.commands._query_cluster import add_cluster_arguments
-    add_cluster_arguments(parser)
+    parser.add_argument("--excerpt-tempo", type=int, choices=(2, 3), default=3,
+                        help="with --excerpts: the largest speed ratio of a match, 3 (1/3x to 3x, default) or 2 "
+                             "(1/2x to 2x)")
+    parser.add_argument("--excerpt-cost", choices=("per-frame", "normalized", "accumulated"), default="per-frame",
+                        help="with --excerpts: the mean cost per query frame (default; a match's length does not "
+                             "count), the symmetric cost over query + excerpt frames, or the plain sum")
     parser.add_argument("--mapping", type=Path, help="TOML mapping Xsens device ids to body places")
     parser.add_argument("--skeleton", help="ASF skeleton for an AMC query (default: found by name)")
     parser.add_argument("--placements", type=Path, help="virtual-sensor placement TOML (default: built-in HDM05)")
@@ -73,7 +77,7 @@ def describe(args: argparse.Namespace) -> tuple:
                                    placements=args.placements, skeleton=args.skeleton)
     options = SearchOptions("excerpts" if args.excerpts else "documents", args.k, args.band, args.normalization,
                             args.strategy, args.feedback, args.feedback_weight, args.scheduler, args.distributed,
-                            args.workers)
+                            args.excerpt_tempo, args.excerpt_cost, workers=args.workers)
     return description, options
 
 

@@ -23,6 +23,7 @@ import pytest
 
 pytest.importorskip("distributed")
 
+from app.core.dtw.excerpt.rule import ExcerptRule  # noqa: E402
 from app.core.dtw.excerpt.search import brute_force_excerpts, find_excerpts  # noqa: E402
 from app.core.retrieval.ranking import rank  # noqa: E402
 from app.io.cluster.shards import ResidentLibrary, ShardError  # noqa: E402
@@ -113,6 +114,8 @@ def test_excerpts_and_ranking_on_a_real_scheduler_are_the_single_process_hits(cl
             assert want == find_excerpts(query, collection.excerpt_documents, k)[0]
             assert service.excerpts(query, k) == want
             assert service.excerpts(query, k, share_tau=False) == want
+        rule = ExcerptRule(2, "accumulated")  # the other tempo range and cost travel with the query
+        assert service.excerpts(query, 5, rule=rule) == brute_force_excerpts(query, collection.sequences, 5, rule)
         alone = rank(query, collection.dtw_library, 4)
         spread = service.rank(query, 4)
         assert spread.indices.tolist() == alone.indices.tolist()

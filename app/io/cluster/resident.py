@@ -32,6 +32,7 @@ from functools import cached_property
 
 import numpy as np
 
+from app.core.dtw.excerpt.rule import ExcerptRule
 from app.core.dtw.excerpt.search import ExcerptDocuments, find_excerpts, merge_excerpts
 from app.io.cluster.tau_exchange import SharedTau
 
@@ -225,7 +226,7 @@ def resident_memory() -> int:
 
 
 def search_excerpts_shard(spec: ShardSpec, query, k: int, channel: str | None = None, shard: int = 0,
-                          shards: int = 1) -> dict:
+                          shards: int = 1, rule: ExcerptRule = ExcerptRule()) -> dict:
     """Task: the k best excerpts of the shard's documents (global document ids), sharing tau on ``channel``."""
     started = time.perf_counter()
     held, resident = resident_shard(spec)
@@ -235,7 +236,7 @@ def search_excerpts_shard(spec: ShardSpec, query, k: int, channel: str | None = 
     try:
         for index in held.group_order(query):
             ids, documents = groups[index]
-            found, stats = find_excerpts(query, documents, k, tau=tau, document_ids=ids)
+            found, stats = find_excerpts(query, documents, k, tau=tau, document_ids=ids, rule=rule)
             hits = merge_excerpts([hits, found], k)
             cells += stats.cells
             tau = min(tau, stats.tau)

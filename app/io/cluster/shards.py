@@ -29,6 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
+from app.core.dtw.excerpt.rule import ExcerptRule
 from app.core.dtw.excerpt.search import Excerpt, merge_excerpts
 from app.core.dtw.search.topk import SearchStats
 from app.core.retrieval.ranking import Ranking, choose_strategy
@@ -112,15 +113,15 @@ class ResidentLibrary:
         """Forget the resident shards on every worker (a cold start for a benchmark)."""
         self.client.run(drop_shards)
 
-    def excerpts(self, query, k: int, share_tau: bool = True) -> list[Excerpt]:
-        """The k best non-overlapping excerpts of the library for ``query`` (n, d), as the single-process search."""
+    def excerpts(self, query, k: int, share_tau: bool = True, rule: ExcerptRule = ExcerptRule()) -> list[Excerpt]:
+        """The k best excerpts of the library for ``query`` (n, d) under ``rule``, as the single-process search."""
         self._current()
         query = np.ascontiguousarray(query, dtype=np.float64)
         channel = f"xmodal-tau-{uuid.uuid4().hex}" if share_tau and len(self.specs) > 1 else None
         try:
             if channel is not None:  # published empty first: a shard reads its peers without ever waiting
                 self._publish_empty(channel)
-            parts = self._run(search_excerpts_shard, [(spec, query, k, channel, i, len(self.specs))
+            parts = self._run(search_excerpts_shard, [(spec, query, k, channel, i, len(self.specs), rule)
                                                       for i, spec in enumerate(self.specs)])
         finally:
             if channel is not None:

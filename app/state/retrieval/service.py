@@ -11,6 +11,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
+from app.core.dtw.excerpt.rule import COSTS, TEMPOS, ExcerptRule
 from app.core.dtw.pair.inputs import NORMALIZATIONS
 from app.io.errors import MotionFileError
 from app.state.retrieval.excerpts import EXCERPTS_K, excerpts_of_query
@@ -42,6 +43,9 @@ class SearchOptions:
         Search resident shards of the library on this dask scheduler's workers.
     distributed : bool
         Search resident shards on a dask LocalCluster.
+    excerpt_tempo, excerpt_cost : int, str
+        The excerpt rule (:class:`~app.core.dtw.excerpt.rule.ExcerptRule`): the largest speed ratio of a
+        match (3: 1/3x to 3x; 2: 1/2x to 2x) and the cost (``"per-frame"``, ``"normalized"``, ``"accumulated"``).
     workers : int or None
         Workers of that LocalCluster (default: one per core).
     """
@@ -55,11 +59,17 @@ class SearchOptions:
     feedback_weight: float = 1.0
     scheduler: str | None = None
     distributed: bool = False
+    excerpt_tempo: int = 3
+    excerpt_cost: str = "per-frame"
     workers: int | None = None
 
     @property
     def sharded(self) -> bool:
         return bool(self.scheduler or self.distributed or self.workers)
+
+    @property
+    def excerpt_rule(self) -> ExcerptRule:
+        return ExcerptRule(self.excerpt_tempo, self.excerpt_cost)
 
 
 def refusal(options: SearchOptions) -> str | None:
@@ -77,6 +87,9 @@ def refusal(options: SearchOptions) -> str | None:
                 "M must be >= 0 and W > 0")
     if options.normalization not in NORMALIZATIONS or options.strategy not in STRATEGIES:
         return f"--normalization {options.normalization} --strategy {options.strategy}: unknown"
+    if options.excerpt_tempo not in TEMPOS or options.excerpt_cost not in COSTS:
+        return (f"--excerpt-tempo {options.excerpt_tempo} --excerpt-cost {options.excerpt_cost}: choose a tempo of "
+                f"{' or '.join(map(str, TEMPOS))} and a cost of {', '.join(COSTS)}")
     if options.mode == "excerpts" and options.feedback:
         return "--feedback ranks whole documents; leave it out with --excerpts"
     if options.sharded:
@@ -146,5 +159,5 @@ def search(description: QueryDescription | None, collection, options: SearchOpti
                              strategy=options.strategy, feedback=options.feedback,
                              feedback_weight=options.feedback_weight)
         return Found(query, options, ranking=ranking, seconds=time.perf_counter() - start)
-    hits, stats = excerpts_of_query(query, collection, k)
+    hits, stats = excerpts_of_query(query, collection, k, rule=options.excerpt_rule)
     return Found(query, options, hits=hits, excerpt_stats=stats, seconds=time.perf_counter() - start)

@@ -50,7 +50,7 @@ def sharded_search(query: Query, collection, options, k: int):
                                       band=options.band, normalization=options.normalization,
                                       strategy=options.strategy)
                 return ranking, None, time.perf_counter() - start
-            hits, _ = search_excerpts(collection, sequence, k, shards=shards)
+            hits, _ = search_excerpts(collection, sequence, k, rule=options.excerpt_rule, shards=shards)
             return None, hits, time.perf_counter() - start
     except ShardError as exc:
         raise MotionFileError(where, str(exc)) from None

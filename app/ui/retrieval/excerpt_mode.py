@@ -18,8 +18,9 @@ from __future__ import annotations
 from pathlib import Path
 
 from PySide6.QtCore import QObject, Signal
-from PySide6.QtWidgets import QComboBox
+from PySide6.QtWidgets import QComboBox, QHBoxLayout
 
+from app.core.dtw.excerpt.rule import ExcerptRule
 from app.state.retrieval import excerpts as rx
 from app.state.retrieval import search as rs
 from app.state.retrieval.model import Excerpts, RetrievalState
@@ -28,10 +29,14 @@ from app.ui.models import listen
 from app.ui.retrieval.excerpt_table import ExcerptTable
 
 MODES = {"documents": "whole documents", "excerpts": f"the {rx.EXCERPTS_K} best excerpts of long takes"}
+#: The excerpt rules offered (docs/retrieval.md compares them), the default first.
+RULES = [ExcerptRule(), ExcerptRule(2, "per-frame"), ExcerptRule(3, "normalized"), ExcerptRule(3, "accumulated"),
+         ExcerptRule(2, "accumulated")]
 
 
 class ExcerptSearch(QObject):
-    """The mode selector (``mode_box``), the excerpt table (``table``) and the search behind them.
+    """The mode and rule selectors (``mode_box``, ``rule_box``; both in ``find_row``), the excerpt table
+    (``table``) and the search behind them.
 
     Parameters
     ----------
@@ -57,6 +62,15 @@ class ExcerptSearch(QObject):
         for key, text in MODES.items():
             self.mode_box.addItem(text, key)
         self.mode_box.currentIndexChanged.connect(lambda _i: self._on_mode_changed())
+        self.rule_box = QComboBox()
+        self.rule_box.setToolTip("How an excerpt is matched: the tempo range a match may take and the cost it is "
+                                 "ranked by (per query frame: a match's length does not count)")
+        for rule in RULES:
+            self.rule_box.addItem(rule.describe(), rule)
+        self.rule_box.setEnabled(False)
+        self.find_row = QHBoxLayout()
+        self.find_row.addWidget(self.mode_box, 1)
+        self.find_row.addWidget(self.rule_box, 1)
         self.table = ExcerptTable()
         self.table.hitSelected.connect(self.play)
         self.table.openRequested.connect(self.open_at)
@@ -71,8 +85,17 @@ class ExcerptSearch(QObject):
         """Find ``"documents"`` (rank whole documents) or ``"excerpts"`` (the best excerpts of long takes)."""
         self.mode_box.setCurrentIndex(list(MODES).index(key))
 
+    @property
+    def rule(self) -> ExcerptRule:
+        return self.rule_box.currentData()
+
+    def set_rule(self, rule: ExcerptRule) -> None:
+        """Choose one of :data:`RULES` for the next excerpt search."""
+        self.rule_box.setCurrentIndex(RULES.index(rule))
+
     def _on_mode_changed(self) -> None:
         self.table.setVisible(self.mode == "excerpts")
+        self.rule_box.setEnabled(self.mode == "excerpts")
         self.modeChanged.emit(self.mode)
 
     @property
@@ -88,7 +111,8 @@ class ExcerptSearch(QObject):
     def search(self, query, description, collection, on_error) -> None:
         """Find the excerpts of ``collection`` for the query (cached ``query``, else built from ``description``)."""
         self.status.emit(f"finding excerpts in {len(collection)} documents …")
-        rate, options = self.retrieval.library.library.rate, SearchOptions("excerpts", rx.EXCERPTS_K)
+        rate = self.retrieval.library.library.rate
+        options = SearchOptions("excerpts", rx.EXCERPTS_K, excerpt_tempo=self.rule.tempo, excerpt_cost=self.rule.cost)
         key = description.key
         self.tasks.start(lambda _task: search(description, collection, options, rate, query), on_error=on_error,
                          on_done=lambda found, k=key, c=collection: self._on_found(found, k, c),
@@ -98,10 +122,11 @@ class ExcerptSearch(QObject):
         query, hits = found.query, found.hits
         self.retrieval.set_excerpts(Excerpts(tuple(hits), collection))
         self.retrieval.set_query(query)
+        rule = found.options.excerpt_rule
         best = (f"best {hits[0].record.name} {hits[0].start_s:.2f}–{hits[0].end_s:.2f} s" if hits else
-                rx.nothing_found(query, collection))
+                rx.nothing_found(query, collection, rule))
         compared = query.describe()
-        self.status.emit(f"{Path(query.name).name}: {len(hits)} excerpts by subsequence DTW on "
+        self.status.emit(f"{Path(query.name).name}: {len(hits)} excerpts by subsequence DTW ({rule.describe()}) on "
                          f"{rs.FEATURE_LABELS[collection.feature_set]}" + (f" ({compared})" if compared else "")
                          + f"; {best}")
         self.found.emit(key)
