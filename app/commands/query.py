@@ -49,6 +49,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--excerpt-cost", choices=("per-frame", "normalized", "accumulated"), default="per-frame",
                         help="with --excerpts: the mean cost per query frame (default; a match's length does not "
                              "count), the symmetric cost over query + excerpt frames, or the plain sum")
+    from app.commands._query_cluster import add_cluster_arguments
+    add_cluster_arguments(parser)
     parser.add_argument("--mapping", type=Path, help="TOML mapping Xsens device ids to body places")
     parser.add_argument("--skeleton", help="ASF skeleton for an AMC query (default: found by name)")
     parser.add_argument("--placements", type=Path, help="virtual-sensor placement TOML (default: built-in HDM05)")
