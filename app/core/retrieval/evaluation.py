@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from app.core.retrieval import measures as ev
+from app.core.retrieval.chance import class_chance
 
 
 @dataclass(frozen=True, eq=False)
@@ -35,6 +36,11 @@ class Evaluation:
     mean_max_f : float
         Average of ``class_max_f`` over the classes (the last column of Fig. 4 c).
     top : int
+    class_sizes : (C_q,) int
+        T, the documents of each query class in the ranked library.
+    chance : (C_q,) float
+        The expected maximum F-measure of a random ranking with that T of all N documents
+        (:func:`app.core.retrieval.chance.chance_max_f`); ``mean_chance`` its average over the classes.
     """
 
     classes: np.ndarray
@@ -46,6 +52,9 @@ class Evaluation:
     query_classes_present: np.ndarray
     mean_max_f: float
     top: int
+    class_sizes: np.ndarray
+    chance: np.ndarray
+    mean_chance: float
 
 
 def class_order(query_classes, document_classes) -> np.ndarray:
@@ -79,5 +88,7 @@ def evaluate(distances, query_classes, document_classes, top: int = 10) -> Evalu
     max_f = ev.max_f_measure(query_classes, ranking, document_classes)
     present = np.array(sorted(set(query_classes.tolist())))
     _, class_f, mean_f = ev.mean_per_class(query_classes, max_f, present)
+    sizes = np.array([int((document_classes == c).sum()) for c in present], dtype=np.int64)
+    chance = class_chance(present, document_classes)
     return Evaluation(classes, confusion, counts, ev.true_match_distribution(counts, top=top), max_f, class_f,
-                      present, mean_f, top)
+                      present, mean_f, top, sizes, chance, float(np.nanmean(chance)) if len(chance) else float("nan"))

@@ -32,6 +32,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from app.core.placements import PAPER_SENSORS
+from app.core.retrieval.balanced import EqualSizeResult, equal_size_scores
 from app.core.retrieval.evaluation import Evaluation, evaluate
 from app.core.retrieval.feedback import nearest, with_feedback
 from app.core.retrieval.ranking import all_distances
@@ -164,21 +165,36 @@ def choose(candidates: list[Candidate]) -> dict[str, Candidate]:
     return out
 
 
+def held_out_matrices(settings: RetrievalSettings, database: Motions, queries: Motions, document_subset=None):
+    """The query x document distances (Q, N) of ``settings`` before its feedback, and the document x document
+    ones (N, N) the feedback needs (None without feedback); standardised on the documents used."""
+    docs = database.documents
+    if document_subset is not None:
+        docs = [docs[i] for i in document_subset]
+    if settings.feedback:
+        matrices, doc_matrices = _matrices(settings, docs, queries.queries, [settings.normalization], True)
+        return matrices[settings.normalization], doc_matrices[settings.normalization]
+    return _matrices(settings, docs, queries.queries, [settings.normalization])[settings.normalization], None
+
+
 def held_out_evaluation(settings: RetrievalSettings, database: Motions, queries: Motions, top: int = 10,
-                    document_subset=None) -> Evaluation:
+                        document_subset=None) -> Evaluation:
     """The one evaluation on the query actors: their simulated queries against the database documents.
 
     ``document_subset`` (indices into ``database``) restricts the library, e.g.
     to the balanced variant; the standardisation is fitted on the documents used.
     """
-    docs, labels = database.documents, database.labels
-    if document_subset is not None:
-        docs, labels = [docs[i] for i in document_subset], labels[np.asarray(document_subset)]
-    if settings.feedback:
-        matrices, doc_matrices = _matrices(settings, docs, queries.queries, [settings.normalization], True)
-    else:
-        matrices, doc_matrices = _matrices(settings, docs, queries.queries, [settings.normalization]), None
-    return evaluate(_scored(settings, matrices, doc_matrices), queries.labels, labels, top=top)
+    labels = database.labels if document_subset is None else database.labels[np.asarray(document_subset)]
+    matrix, doc_matrix = held_out_matrices(settings, database, queries, document_subset)
+    scored = _scored(settings, {settings.normalization: matrix}, {settings.normalization: doc_matrix})
+    return evaluate(scored, queries.labels, labels, top=top)
+
+
+def equal_size_evaluation(settings: RetrievalSettings, database: Motions, queries: Motions, draws: int = 5,
+                          seed: int = 0) -> EqualSizeResult:
+    """The balanced variant with equal class sizes (:mod:`app.core.retrieval.balanced`), one DTW run."""
+    matrix, doc_matrix = held_out_matrices(settings, database, queries)
+    return equal_size_scores(matrix, queries.labels, database.labels, draws, seed, doc_matrix, settings)
 
 
 def query_distances(settings: RetrievalSettings, docs, query_raw: np.ndarray) -> np.ndarray:

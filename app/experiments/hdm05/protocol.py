@@ -18,10 +18,13 @@ from app.core.features.sets import FEATURE_SETS
 from app.core.placements import PAPER_SENSORS
 from app.core.retrieval.settings import RetrievalSettings
 from app.core.retrieval.simulation import QuerySimulation
-from app.core.retrieval.validation import (CLASSICAL, Motions, balanced_subset, choose, held_out_evaluation,
-                                           settings_grid, validate)
+from app.core.retrieval.validation import (CLASSICAL, Motions, balanced_subset, choose, equal_size_evaluation,
+                                           held_out_evaluation, settings_grid, validate)
 from app.experiments.hdm05.motions import CutMotions
 from app.io.errors import MotionFileError
+
+EQUAL_DRAWS = 5
+"""Draws of the equal-class-size variant (seeds ``[seed, 0..4]``)."""
 
 
 @dataclass
@@ -42,6 +45,9 @@ class ProtocolResult:
         The same on the balanced database.
     short_classes : dict of str to int
         Classes with fewer than ten database documents.
+    equal_test, equal_classical : dict of str to EqualSizeResult
+        The same on databases with every class subsampled to the smallest class's size
+        (:func:`~app.core.retrieval.validation.equal_size_evaluation`, averaged over ``EQUAL_DRAWS`` draws).
     """
 
     database_actors: tuple
@@ -58,6 +64,8 @@ class ProtocolResult:
     balanced_classical: dict = field(default_factory=dict)
     n_balanced: int = 0
     short_classes: dict = field(default_factory=dict)
+    equal_test: dict = field(default_factory=dict)
+    equal_classical: dict = field(default_factory=dict)
 
 
 def classical_settings(feature_set: str, sensors=tuple(PAPER_SENSORS)) -> RetrievalSettings:
@@ -101,9 +109,13 @@ def run_protocol(motions: CutMotions, database_actors, query_actors, *, setup=Qu
     balanced = {name: held_out_evaluation(c.settings, database, queries, top, subset) for name, c in chosen.items()}
     balanced_classical = {fs: held_out_evaluation(classical_settings(fs, sensors), database, queries, top, subset)
                           for fs in FEATURE_SETS}
+    equal = {name: equal_size_evaluation(c.settings, database, queries, EQUAL_DRAWS, seed)
+             for name, c in chosen.items()}
+    equal_classical = {fs: equal_size_evaluation(classical_settings(fs, sensors), database, queries, EQUAL_DRAWS,
+                                                 seed) for fs in FEATURE_SETS}
     return ProtocolResult(tuple(database_actors), tuple(query_actors), setup, seed, len(database.labels),
                           len(queries.labels), candidates, chosen, test, classical, balanced, balanced_classical,
-                          len(subset), short)
+                          len(subset), short, equal, equal_classical)
 
 
 def error_levels(residuals: tuple) -> dict:

@@ -46,7 +46,8 @@ def _chosen_rows(result: ProtocolResult):
             continue
         single = c.settings.sets[0] if len(c.settings.sets) == 1 else None
         yield (name, c, result.test[name], result.classical.get(single) if single else None,
-               result.balanced_test.get(name), result.balanced_classical.get(single) if single else None)
+               result.balanced_test.get(name), result.balanced_classical.get(single) if single else None,
+               result.equal_test.get(name), result.equal_classical.get(single) if single else None)
 
 
 def protocol_markdown(result: ProtocolResult, extra: list[str] = (), degradation_lines: list[str] = ()) -> str:
@@ -63,14 +64,19 @@ def protocol_markdown(result: ProtocolResult, extra: list[str] = (), degradation
              f"- grid: {grid_statement(result.candidates)}",
              f"- **chosen overall: {best.settings.describe()}** (validation {best.score:.3f})", ""]
     lines += ["## Chosen per feature-set option, then tested once on the query actors", "",
-              "| option | chosen settings | validation (per fold) | validation | test | classical test "
-              "| balanced test | balanced classical |", "|---|---|---|---|---|---|---|---|"]
-    for name, c, test, classical, bal, bal_classical in _chosen_rows(result):
+              "| option | chosen settings | validation (per fold) | validation | test | classical test (paper's protocol) "
+              "| balanced test | balanced paper's | equal sizes test | equal sizes paper's |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
+    for name, c, test, classical, bal, bal_classical, equal, equal_classical in _chosen_rows(result):
         lines.append(f"| {name}{' **(best)**' if c is best else ''} | {c.settings.describe()} | "
                      f"{' / '.join(f'{s:.3f}' for s in c.fold_scores)} | {c.score:.3f} | {test.mean_max_f:.3f} | "
                      f"{_f(classical.mean_max_f if classical else None)} | {_f(bal.mean_max_f if bal else None)} | "
-                     f"{_f(bal_classical.mean_max_f if bal_classical else None)} |")
-    lines += ["", "Classical: the paper's setting (30 Hz, raw units, no derivative, accumulated cost, no band).", ""]
+                     f"{_f(bal_classical.mean_max_f if bal_classical else None)} | "
+                     f"{_f(equal.mean_max_f if equal else None)} | "
+                     f"{_f(equal_classical.mean_max_f if equal_classical else None)} |")
+    lines += ["", "Paper's protocol (the classical setting): 30 Hz, raw units, no derivative, accumulated cost, no band, "
+                  "no feedback. Chance level of the average over classes (random ranking): "
+                  f"{_f(result.test['best'].mean_chance)}.", ""]
     lines += _per_class(result)
     short = ", ".join(f"{k} ({v})" for k, v in sorted(result.short_classes.items())) or "none"
     lines += ["", f"**Balanced variant:** at most 10 documents per class drawn round-robin over the database actors "
@@ -82,20 +88,45 @@ def protocol_markdown(result: ProtocolResult, extra: list[str] = (), degradation
 
 
 def _per_class(result: ProtocolResult) -> list[str]:
+    """Per query class: T, the chance level, the paper's protocol beside the validated settings (full database),
+    then the same with equal class sizes."""
     names = [n for n in result.chosen if n != "best"]
     singles = [fs for fs in FEATURE_SETS if SET_TITLES[fs] in names]
+    stacked = [n for n in names if n not in SET_TITLES.values()]
     first = result.test[names[0]]
-    header = ([SET_TITLES[fs] for fs in singles] + [n for n in names if n not in SET_TITLES.values()]
-              + [f"classical {SET_TITLES[fs]}" for fs in FEATURE_SETS])
-    keys = [SET_TITLES[fs] for fs in singles] + [n for n in names if n not in SET_TITLES.values()]
-    lines = ["## Averaged maximum F-measure per query class (test, chosen settings)", "",
+    header = (["T", "chance"] + [f"paper {SET_TITLES[fs]}" for fs in FEATURE_SETS]
+              + [f"validated {SET_TITLES[fs]}" for fs in singles] + [f"validated {n}" for n in stacked])
+    keys = [SET_TITLES[fs] for fs in singles] + stacked
+    lines = ["## Averaged maximum F-measure per query class: the paper's protocol beside the validated settings", "",
+             f"Full database ({result.n_documents} documents). T = the class's documents; chance = the expected "
+             "maximum F of a random ranking with T relevant of all documents (exact, `app/core/retrieval/chance.py`). "
+             "Paper's protocol: 30 Hz, plain DTW, accumulated cost, raw units, no derivative, no band, no "
+             "pseudo-relevance feedback.", "",
              "| class | " + " | ".join(header) + " |", "|---|" + "---|" * len(header)]
     for k, label in enumerate(first.query_classes_present):
-        cells = [result.test[n].class_max_f[k] for n in keys] + [result.classical[fs].class_max_f[k]
-                                                                for fs in FEATURE_SETS]
-        lines.append(f"| {label} | " + " | ".join(f"{v:.2f}" for v in cells) + " |")
-    cells = [result.test[n].mean_max_f for n in keys] + [result.classical[fs].mean_max_f for fs in FEATURE_SETS]
-    lines.append("| **average** | " + " | ".join(f"**{v:.3f}**" for v in cells) + " |")
+        cells = ([result.classical[fs].class_max_f[k] for fs in FEATURE_SETS]
+                 + [result.test[n].class_max_f[k] for n in keys])
+        lines.append(f"| {label} | {first.class_sizes[k]} | {first.chance[k]:.2f} | "
+                     + " | ".join(f"{v:.2f}" for v in cells) + " |")
+    cells = [result.classical[fs].mean_max_f for fs in FEATURE_SETS] + [result.test[n].mean_max_f for n in keys]
+    lines.append(f"| **average** | {int(first.class_sizes.sum())} | **{first.mean_chance:.3f}** | "
+                 + " | ".join(f"**{v:.3f}**" for v in cells) + " |")
+    if result.equal_test:
+        lines += _equal_per_class(result, keys)
+    return lines
+
+
+def _equal_per_class(result: ProtocolResult, keys) -> list[str]:
+    eq = next(iter(result.equal_classical.values()))
+    header = [f"paper {SET_TITLES[fs]}" for fs in FEATURE_SETS] + [f"validated {n}" for n in keys]
+    lines = ["", f"### Balanced: every class subsampled to T = {eq.size} documents ({eq.documents} in all), mean of "
+                 f"{eq.draws} draws (seeds [{result.seed}, 0..{eq.draws - 1}]); chance {eq.chance:.3f} for every "
+                 "class", "",
+             "| class | " + " | ".join(header) + " |", "|---|" + "---|" * len(header)]
+    rows = [result.equal_classical[fs] for fs in FEATURE_SETS] + [result.equal_test[n] for n in keys]
+    for k, label in enumerate(eq.classes):
+        lines.append(f"| {label} | " + " | ".join(f"{r.class_max_f[k]:.2f}" for r in rows) + " |")
+    lines.append("| **average** | " + " | ".join(f"**{r.mean_max_f:.3f}** ± {r.spread:.3f}" for r in rows) + " |")
     return lines
 
 
