@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from app.core.demo import generate_clip
+from app.core.retrieval.chance import chance_max_f
 from app.io.c3d.file import write_c3d
 from app.main import main
 
@@ -123,6 +124,23 @@ def test_evaluate_writes_tables_markdown_and_figure(clips, library, tmp_path, ca
     assert len(counts) == 4 and sum(counts) == 9 and counts[0] == 0
     text = (out / "evaluation.md").read_text(encoding="utf-8")
     assert "| average |" in text and "normalization 'none'" in text
+    # three classes of three documents among nine: T and the chance level beside every class
+    assert f"| squat | 3 | {chance_max_f(3, 9):.2f} |" in text
+    assert "paper's protocol = given v_a" in text and "Equal class sizes: every class subsampled to T = 3" in text
+
+
+def test_evaluate_puts_the_papers_protocol_beside_other_settings(clips, library, tmp_path, capsys):
+    out = tmp_path / "eval_norm"
+    assert main(["evaluate", "--queries", str(clips), "--library", str(library), "--out", str(out),
+                 "--sets", "ghat", "--normalization", "n_plus_m"]) == 0
+    printed = capsys.readouterr().out
+    assert "paper's protocol" in printed and "chance" in printed
+    text = (out / "evaluation.md").read_text(encoding="utf-8")
+    section = text[text.index("beside the paper's protocol"):]
+    assert "| class | T | chance | given v_ĝ | paper's protocol v_ĝ |" in section
+    average = next(line for line in section.splitlines() if line.startswith("| **average** |"))
+    given, paper = (float(c.strip(" *")) for c in average.split("|")[4:6])
+    assert 0 < given <= 1 and 0 < paper <= 1
 
 
 @pytest.mark.data
@@ -143,9 +161,11 @@ def test_hdm05_benchmark_on_a_subset(shared_data, tmp_path, capsys):
     assert "5° about a random axis and 2 cm" in printed
     with open(out / "max_f.csv", encoding="utf-8") as handle:
         rows = {r[0]: r[1:] for r in csv.reader(handle)}
-    assert rows["class"] == ["v_a", "v_â", "v_ĝ", "paper v_a", "paper v_â", "paper v_ĝ"]
-    assert rows["rotateArmsBothBackward1Reps"][3:] == ["0.39", "0.43", "0.64"]
-    values = np.array([float(v) for v in rows["average"][:3]])
+    assert rows["class"] == ["T", "chance", "v_a", "v_â", "v_ĝ", "paper v_a", "paper v_â", "paper v_ĝ"]
+    assert rows["rotateArmsBothBackward1Reps"][5:] == ["0.39", "0.43", "0.64"]
+    # six of the 18 documents per class: a random ranking's expected max F with T = 6 of N = 18
+    assert rows["rotateArmsBothBackward1Reps"][:2] == ["6", f"{chance_max_f(6, 18):.2f}"]
+    values = np.array([float(v) for v in rows["average"][2:5]])
     assert np.all((values > 0) & (values <= 1))
     # three very different classes: far better than the 1/3 chance level in v_ĝ
     assert values[2] > 0.6
@@ -191,6 +211,8 @@ def test_hdm05_validated_protocol_on_a_subset(shared_data, tmp_path, capsys):
     assert rows[0][-3:] == ["held_out_bk", "held_out_dg", "held_out_tr"] and len(rows) == 25
     assert rows[0][7:9] == ["feedback_documents", "feedback_weight"]
     text = (out / "protocol.md").read_text(encoding="utf-8")
-    for part in ("**chosen overall:", "classical test", "Balanced variant", "as a query", "three sensors"):
+    for part in ("**chosen overall:", "classical test", "Balanced variant", "as a query", "three sensors",
+                 "| class | T | chance | paper v_a | paper v_â | paper v_ĝ | validated v_a |",
+                 "every class subsampled to T = 6 documents"):
         assert part in text
     assert (out / "chosen" / "fig4.png").stat().st_size > 0 and (out / "classical" / "max_f.csv").is_file()

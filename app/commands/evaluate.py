@@ -143,8 +143,11 @@ def _validated_benchmark(args, progress) -> int:
             print(f"{name:>16}: validation {c.score:.3f}  test {result.test[name].mean_max_f:.3f}  "
                   f"({c.settings.describe()})")
     print(f"chosen overall: {best.settings.describe()}: validation {best.score:.3f}, test "
-          f"{result.test['best'].mean_max_f:.3f}; classical test "
-          + ", ".join(f"{fs} {e.mean_max_f:.3f}" for fs, e in result.classical.items()))
+          f"{result.test['best'].mean_max_f:.3f}; classical test (the paper's protocol) "
+          + ", ".join(f"{fs} {e.mean_max_f:.3f}" for fs, e in result.classical.items())
+          + f"; equal class sizes: best {result.equal_test['best'].mean_max_f:.3f}, paper's protocol "
+          + ", ".join(f"{fs} {e.mean_max_f:.3f}" for fs, e in result.equal_classical.items())
+          + f"; chance {result.test['best'].mean_chance:.3f}")
     print(f"{time.perf_counter() - start:.0f} s; wrote {len(written)} files to {args.out} (protocol.md)")
     return 0
 
@@ -156,7 +159,7 @@ def run(args: argparse.Namespace) -> int:
     from app.io.cluster.ranking import dask_missing
     from app.io.errors import MotionFileError
     from app.io.library import MotionLibrary
-    from app.experiments.library_evaluation import evaluate_library, queries_from_paths, write_evaluation
+    from app.experiments.library_evaluation import compare_protocols, queries_from_paths, write_evaluation
     from app.io.placements import read_placements
     from app.io.xsens.trial import load_device_mapping
 
@@ -192,19 +195,24 @@ def run(args: argparse.Namespace) -> int:
         from app.io.cluster.ranking import dask_client, distributed_distances
         with dask_client(args.scheduler, workers=args.workers) as client:
             setup.append(f"computed on dask ({args.scheduler or 'LocalCluster'})")
-            evaluations = evaluate_library(library, queries, sets, band=args.band, normalization=args.normalization,
+            comparison = compare_protocols(library, queries, sets, band=args.band, normalization=args.normalization,
                                            top=args.top, distances=distributed_distances(client),
                                            sensors=args.sensors)
     else:
-        evaluations = evaluate_library(library, queries, sets, band=args.band, normalization=args.normalization,
+        comparison = compare_protocols(library, queries, sets, band=args.band, normalization=args.normalization,
                                        top=args.top, sensors=args.sensors)
+    evaluations = comparison.given
     seconds = time.perf_counter() - start
     written = write_evaluation(args.out, evaluations, queries, setup, paper,
-                               title="xmodal evaluate" + (f" --benchmark {args.benchmark}" if args.benchmark else ""))
+                               title="xmodal evaluate" + (f" --benchmark {args.benchmark}" if args.benchmark else ""),
+                               comparison=comparison)
     for line in setup:
         print(line)
     for fs, result in evaluations.items():
-        per_class = ", ".join(f"{c} {v:.2f}" for c, v in zip(result.query_classes_present, result.class_max_f))
-        print(f"{fs:>5}: average max F {result.mean_max_f:.3f}  ({per_class})")
+        per_class = ", ".join(f"{c} {v:.2f} (chance {p:.2f})" for c, v, p in
+                              zip(result.query_classes_present, result.class_max_f, result.chance))
+        paper_f = "" if comparison.same else f"; paper's protocol {comparison.paper[fs].mean_max_f:.3f}"
+        print(f"{fs:>5}: average max F {result.mean_max_f:.3f}{paper_f}; equal class sizes "
+              f"{comparison.equal_given[fs].mean_max_f:.3f}; chance {result.mean_chance:.3f}  ({per_class})")
     print(f"distances in {seconds:.2f} s; wrote {len(written)} files to {args.out} (evaluation.md, fig4.png, CSV)")
     return 0

@@ -9,6 +9,7 @@ from typing import Callable
 import numpy as np
 
 from app.core.features.sets import FEATURE_SETS
+from app.core.retrieval.balanced import equal_size_scores
 from app.core.retrieval.evaluation import Evaluation, evaluate
 from app.core.retrieval.hdm05 import abbreviations
 from app.core.retrieval.ranking import all_distances
@@ -98,10 +99,10 @@ def _add_library(queries: QuerySet, library: MotionLibrary, rate: float, feature
             queries.failed[record.path] = "lacks a feature set in its library"
 
 
-def evaluate_library(library: MotionLibrary, queries: QuerySet, feature_sets=tuple(FEATURE_SETS), *,
-                     band: int | None = None, normalization: str = "none", top: int = 10,
-                     distances: DistanceFunction = all_distances, sensors=None) -> dict[str, Evaluation]:
-    """Feature set -> :class:`Evaluation` of ``queries`` against every document of ``library``.
+def library_distances(library: MotionLibrary, queries: QuerySet, feature_sets=tuple(FEATURE_SETS), *,
+                      band: int | None = None, normalization: str = "none",
+                      distances: DistanceFunction = all_distances, sensors=None) -> dict:
+    """Feature set -> ((Q, N) distances of ``queries`` to every document, (N,) document labels).
 
     ``sensors`` compares only those body places: the documents' columns are
     restricted to them, and the queries must hold exactly those (in that
@@ -119,19 +120,76 @@ def evaluate_library(library: MotionLibrary, queries: QuerySet, feature_sets=tup
         if sensors:
             columns = sensor_columns(fs, sensors)
             documents = [np.ascontiguousarray(doc[:, columns]) for doc in documents]
-        matrix = distances(queries.sequences[fs], documents, band=band, normalization=normalization)
-        out[fs] = evaluate(matrix, queries.labels, collection.labels, top=top)
+        out[fs] = (distances(queries.sequences[fs], documents, band=band, normalization=normalization),
+                   np.asarray(collection.labels))
     return out
 
 
+def evaluate_library(library: MotionLibrary, queries: QuerySet, feature_sets=tuple(FEATURE_SETS), *,
+                     band: int | None = None, normalization: str = "none", top: int = 10,
+                     distances: DistanceFunction = all_distances, sensors=None) -> dict[str, Evaluation]:
+    """Feature set -> :class:`Evaluation` of ``queries`` against every document of ``library``
+    (arguments as :func:`library_distances`)."""
+    matrices = library_distances(library, queries, feature_sets, band=band, normalization=normalization,
+                                 distances=distances, sensors=sensors)
+    return {fs: evaluate(m, queries.labels, labels, top=top) for fs, (m, labels) in matrices.items()}
+
+
+@dataclass
+class ProtocolComparison:
+    """The settings given beside the paper's protocol, each also with equal class sizes.
+
+    Attributes
+    ----------
+    given, paper : dict of str to Evaluation
+        Per feature set; ``paper`` is ``given`` itself when the settings given are the paper's.
+    equal_given, equal_paper : dict of str to EqualSizeResult
+        Every class subsampled to the smallest class's size (:mod:`app.core.retrieval.balanced`).
+    same : bool
+        The settings given are the paper's protocol (plain DTW, accumulated cost, no band).
+    """
+
+    given: dict
+    paper: dict
+    equal_given: dict
+    equal_paper: dict
+    same: bool
+
+
+def compare_protocols(library: MotionLibrary, queries: QuerySet, feature_sets=tuple(FEATURE_SETS), *,
+                      band: int | None = None, normalization: str = "none", top: int = 10,
+                      distances: DistanceFunction = all_distances, sensors=None, draws: int = 5,
+                      seed: int = 0) -> ProtocolComparison:
+    """:func:`evaluate_library` with the settings given and with the paper's (one more DTW run if they differ)."""
+    same = band is None and normalization == "none"
+    runs = {"given": library_distances(library, queries, feature_sets, band=band, normalization=normalization,
+                                       distances=distances, sensors=sensors)}
+    runs["paper"] = runs["given"] if same else library_distances(library, queries, feature_sets,
+                                                                 distances=distances, sensors=sensors)
+    ev = {k: {fs: evaluate(m, queries.labels, labels, top=top) for fs, (m, labels) in r.items()}
+          for k, r in runs.items()}
+    eq = {k: {fs: equal_size_scores(m, queries.labels, labels, draws, seed) for fs, (m, labels) in r.items()}
+          for k, r in runs.items()}
+    return ProtocolComparison(ev["given"], ev["paper"], eq["given"], eq["paper"], same)
+
+
 def write_evaluation(out: str | Path, evaluations: dict[str, Evaluation], queries: QuerySet, setup: list[str],
-                     paper=None, title: str = "") -> list[Path]:
-    """CSV tables, ``evaluation.md`` and ``fig4.png`` in ``out``; returns the files written."""
+                     paper=None, title: str = "", comparison: ProtocolComparison | None = None) -> list[Path]:
+    """CSV tables, ``evaluation.md`` and ``fig4.png`` in ``out``; returns the files written.
+
+    ``comparison`` adds the settings given beside the paper's protocol (and with equal class sizes).
+    """
     out = Path(out)
     first = next(iter(evaluations.values()))
     codes = abbreviations([str(c) for c in first.classes])
     written = write_tables(out, evaluations, queries.names, queries.labels, paper)
-    write_text_atomic(out / "evaluation.md", markdown(evaluations, setup, paper, codes))
+    protocols = equal = None
+    if comparison is not None:
+        protocols = ({"paper's protocol = given": comparison.paper} if comparison.same
+                     else {"given": comparison.given, "paper's protocol": comparison.paper})
+        equal = ({"paper's protocol = given": comparison.equal_paper} if comparison.same
+                 else {"given": comparison.equal_given, "paper's protocol": comparison.equal_paper})
+    write_text_atomic(out / "evaluation.md", markdown(evaluations, setup, paper, codes, protocols, equal))
     written.append(out / "evaluation.md")
     written.append(write_figure(out / "fig4.png", evaluations, codes, title))
     return written

@@ -3,7 +3,8 @@
 (a) the motion classes and their codes; (b) per feature set the confusion
 matrix of the ten best-ranked documents (dark = large share; rows: query class)
 and the true-match distribution beside it; (c) the averaged maximum F-measure
-per feature set and class, the average over the classes in the last column.
+per feature set and class, the average over the classes in the last column, and the chance
+level of each class (the expected maximum F of a random ranking with the class's T of N documents).
 
 matplotlib (Agg canvas, no pyplot) is imported here only, so nothing else of xmodal needs it.
 """
@@ -54,7 +55,9 @@ def _f_table(ax, evaluations, codes) -> None:
     columns = [codes[str(c)] for c in first.query_classes_present] + ["avg"]
     cells = [[f"{v:.2f}" for v in result.class_max_f] + [f"{result.mean_max_f:.2f}"]
              for result in evaluations.values()]
-    table = ax.table(cellText=cells, rowLabels=[_MATH_TITLES[fs] for fs in evaluations], colLabels=columns,
+    cells.append([f"{v:.2f}" for v in first.chance] + [f"{first.mean_chance:.2f}"])  # a random ranking, T of N
+    table = ax.table(cellText=cells, rowLabels=[_MATH_TITLES[fs] for fs in evaluations] + ["chance"],
+                     colLabels=columns,
                      loc="upper center", cellLoc="center")
     table.auto_set_font_size(False)
     table.set_fontsize(8)
