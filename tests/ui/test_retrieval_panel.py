@@ -180,7 +180,9 @@ def test_evaluation_view_heat_map_cell_lists_and_plays_pairs_and_exports(qtbot, 
     ev = view.result.evaluations[view.feature_set]
     assert ev.confusion.shape == (3, 3) and ev.true_match_distribution.sum() == 6
     assert view.heat_image.image.shape == (3, 3)
-    assert view.f_table.rowCount() == 4 and view.f_table.item(3, 0).text() == "average"
+    assert view.f_table.rowCount() == 5 and view.f_table.item(3, 0).text() == "average"
+    assert view.f_table.item(4, 0).text() == "equal sizes (T = 2)"  # two database documents per class (bd)
+    assert "validation needs two or more database actors" in view.status.text()  # bd alone: nothing chosen
     row = int(np.argmax(ev.confusion.diagonal()))
     view.show_cell(row, row)
     assert view.cell_list.count() > 0
@@ -360,3 +362,41 @@ def test_building_in_the_window_is_xmodal_index_in_a_worker(qtbot, panels, tmp_p
     assert [(d.path, d.content_hash, d.frames) for d in window_lib.documents] == \
         [(d.path, d.content_hash, d.frames) for d in cli_lib.documents]
     assert window_lib.rate == cli_lib.rate
+
+
+@pytest.fixture(scope="module")
+def three_actor_library(tmp_path_factory) -> Path:
+    root = write_clips(tmp_path_factory.mktemp("clips3"), actors=("bd", "bk", "tr"), per_actor=1, duration=4.0)
+    library = tmp_path_factory.mktemp("library3")
+    index_folder(root, library)
+    return library
+
+
+def _header(table) -> list[str]:
+    return [table.horizontalHeaderItem(c).text() for c in range(table.columnCount())]
+
+
+def test_evaluation_view_shows_the_papers_protocol_beside_the_validated_one_with_chance(qtbot, panels,
+                                                                                      three_actor_library):
+    from app.core.retrieval.chance import chance_max_f
+
+    panel, view = panels["retrieval"], panels["evaluation"]
+    _open(qtbot, panel, three_actor_library)
+    view.actors_edit.setText("tr")
+    with qtbot.waitSignal(view.evaluated, timeout=120_000):
+        view.run()
+    header = _header(view.f_table)
+    assert header[:3] == ["class", "T", "chance"]
+    assert header[3:] == ["paper v_a", "paper v_â", "paper v_ĝ", "validated v_a", "validated v_â", "validated v_ĝ"]
+    validated = view.result.validated
+    assert validated.note == "" and set(validated.test) == {"a", "ahat", "ghat"}
+    # chosen on the database actors bd and bk only: one fold each
+    assert all(s.sets == (fs,) for fs, s in validated.settings.items())
+    rows = {view.f_table.item(r, 0).text(): [view.f_table.item(r, c).text() for c in range(len(header))]
+            for r in range(view.f_table.rowCount())}
+    # three classes, two database documents each (bd, bk): T = 2 of N = 6
+    assert rows["squat"][1:3] == ["2", f"{chance_max_f(2, 6):.2f}"]
+    paper, tuned = view.result.evaluations["ghat"], validated.test["ghat"]
+    assert rows["average"][5] == f"{paper.mean_max_f:.2f}" and rows["average"][8] == f"{tuned.mean_max_f:.2f}"
+    assert "equal sizes (T = 2)" in rows
+    assert "paper's protocol" in view.status.text() and "validated" in view.status.text()

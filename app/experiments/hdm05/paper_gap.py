@@ -14,7 +14,10 @@ feedback) and under one change at a time:
 * **length-normalised cost** -- ``n_plus_m`` (accumulated cost / (n + m));
 * **pitch only** -- v_ĝ with every roll column held at 0: roll φ is ill-defined
   where a sensor's axis points near the vertical (the database's sensor
-  placement decides how often), so this asks whether roll carries the loss.
+  placement decides how often), so this asks whether roll carries the loss;
+
+then :func:`length_bias`: how long the ten nearest documents are and how many
+belong to the two large classes of short cuts, per set and cost.
 
 Run it on the default split (already looked at), so no new split is spent on a
 diagnosis.  Research code: queries and documents come from the cached cut
@@ -32,7 +35,7 @@ from app.core.features.sets import FEATURE_SETS
 from app.core.retrieval.hdm05 import DATABASE_ACTORS, QUERY_ACTORS
 from app.core.retrieval.settings import SET_TITLES, BaseFeatures
 from app.core.retrieval.simulation import QuerySimulation
-from app.core.retrieval.validation import Motions, equal_size_evaluation, held_out_evaluation
+from app.core.retrieval.validation import Motions, equal_size_evaluation, held_out_evaluation, held_out_matrices
 from app.experiments.hdm05.motions import CutMotions
 from app.experiments.hdm05.protocol import classical_settings
 
@@ -101,6 +104,33 @@ def markdown(out, classes, base) -> str:
     return "\n".join(lines)
 
 
+SHORT_CLASSES = ("hopBothLegs1hops", "squat1Reps")
+"""The two large classes of short cuts (median 0.75 s and 1.44 s, against 1.61 s over all documents)."""
+
+
+def length_bias(motions: CutMotions, database_actors, query_actors, seed: int = 0) -> list[str]:
+    """Markdown: how long the ten nearest documents are, and how many are of the short large classes
+    among the other classes' queries, under the accumulated and the ``n_plus_m`` cost."""
+    db = np.flatnonzero(np.isin(motions.actors, list(database_actors)))
+    qs = np.flatnonzero(np.isin(motions.actors, list(query_actors)))
+    docs = motions.documents(db)
+    database = Motions(motions.labels[db], motions.actors[db], docs, [])
+    queries = Motions(motions.labels[qs], motions.actors[qs], [],
+                      motions.queries(qs, QuerySimulation(angle_deg=5.0, offset_m=0.02), seed))
+    seconds = np.array([len(d.sets["a"]) / d.rate for d in docs])
+    others = ~np.isin(queries.labels, SHORT_CLASSES)
+    lines = ["", f"| set, cost | mean length of the 10 nearest (s) | share of {' + '.join(SHORT_CLASSES)} among the "
+                 "10 nearest, queries of the other classes |", "|---|---|---|"]
+    for fs in ("a", "ghat"):
+        for norm in ("none", "n_plus_m"):
+            matrix, _ = held_out_matrices(replace(classical_settings(fs), normalization=norm), database, queries)
+            top = np.argsort(matrix, axis=1, kind="stable")[:, :10]
+            short = np.isin(database.labels[top], SHORT_CLASSES)
+            lines.append(f"| {SET_TITLES[fs]}, {norm} | {seconds[top].mean():.2f} | {short[others].mean():.2f} |")
+    return lines + ["", f"(all documents: median {np.median(seconds):.2f} s; the two classes are "
+                        f"{int(np.isin(database.labels, SHORT_CLASSES).sum())} of {len(docs)} documents)"]
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--data", required=True, help="the HDM05 folder (with cut_amc/)")
@@ -112,6 +142,7 @@ def main(argv=None) -> int:
 
     motions = CutMotions(args.data, cache_dir() / "hdm05-protocol")
     print(markdown(*rows(motions, args.database_actors, args.query_actors, args.seed)))
+    print("\n".join(length_bias(motions, args.database_actors, args.query_actors, args.seed)))
     return 0
 
 

@@ -9,16 +9,18 @@ else, so no query ever finds itself.  Distances come from
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
+from app.core.retrieval.balanced import equal_size_scores
 from app.core.retrieval.evaluation import Evaluation, evaluate
 from app.core.retrieval.hdm05 import abbreviations
 from app.core.retrieval.ranking import all_distances
 from app.io.errors import MotionFileError
 from app.io.evaluation.figure import write_figure
 from app.io.evaluation.report import write_tables
+from app.state.retrieval.protocols import EQUAL_DRAWS, ValidatedProtocol, validate_library
 from app.state.retrieval.search import Progress, ShouldStop, _never, _no_progress
 
 
@@ -34,6 +36,11 @@ class EvaluationResult:
     rankings : dict of str to (Q, N) int
         Database positions (into ``database[fs]``) ranked per query, nearest first.
     collections : dict of str to FeatureCollection
+    equal : dict of str to EqualSizeResult
+        The paper's protocol with every class subsampled to the smallest class's size.
+    validated : ValidatedProtocol
+        The settings chosen on the database actors, tested on the query actors
+        (:mod:`app.state.retrieval.protocols`).
     """
 
     evaluations: dict
@@ -41,6 +48,8 @@ class EvaluationResult:
     database: dict
     rankings: dict
     collections: dict
+    equal: dict = field(default_factory=dict)
+    validated: ValidatedProtocol = field(default_factory=ValidatedProtocol)
 
     def cell(self, feature_set: str, row: int, column: int) -> list[tuple[int, int, int]]:
         """(query record, hit record, rank) of the queries of class ``row`` whose top hits are of class ``column``.
@@ -62,9 +71,11 @@ class EvaluationResult:
 
 
 def evaluate_actors(collections: dict, query_actors, top: int = 10, progress: Progress = _no_progress,
-                    should_stop: ShouldStop = _never) -> EvaluationResult:
+                    should_stop: ShouldStop = _never, validated: bool = True) -> EvaluationResult:
     """Evaluate the documents of ``query_actors`` as queries against the others, per feature set.
 
+    The paper's protocol (plain DTW on the raw features) per set, with equal class sizes too; with
+    ``validated`` also the settings chosen on the database actors (:func:`validate_library`).
     ``progress(done, total, message)`` after each set; ``should_stop()`` true stops before the next.
 
     Raises
@@ -73,7 +84,7 @@ def evaluate_actors(collections: dict, query_actors, top: int = 10, progress: Pr
         No document of those actors, or none of the others, is in the library.
     """
     query_actors = {a.strip() for a in query_actors if a.strip()}
-    evaluations, queries, database, rankings = {}, {}, {}, {}
+    evaluations, queries, database, rankings, equal = {}, {}, {}, {}, {}
     for number, (fs, collection) in enumerate(collections.items(), start=1):
         if should_stop():
             break
@@ -86,10 +97,16 @@ def evaluate_actors(collections: dict, query_actors, top: int = 10, progress: Pr
                                   f"({len(q)} queries, {len(d)} database documents)")
         distances = all_distances([collection.sequences[k] for k in q], [collection.sequences[k] for k in d])
         evaluations[fs] = evaluate(distances, [records[k].label for k in q], [records[k].label for k in d], top)
+        equal[fs] = equal_size_scores(distances, [records[k].label for k in q], [records[k].label for k in d],
+                                      EQUAL_DRAWS)
         queries[fs], database[fs] = q, d
         rankings[fs] = np.argsort(distances, axis=1, kind="stable")
         progress(number, len(collections), f"evaluated {fs}: {len(q)} queries × {len(d)} documents")
-    return EvaluationResult(evaluations, queries, database, rankings, collections)
+    chosen = ValidatedProtocol(note="not asked")
+    if validated and not should_stop():
+        chosen = validate_library(collections, query_actors,
+                                  lambda done, total, message: progress(done, total, f"validation: {message}"))
+    return EvaluationResult(evaluations, queries, database, rankings, collections, equal, chosen)
 
 
 def export(result: EvaluationResult, png_path, csv_folder) -> list:

@@ -1,5 +1,9 @@
 """The evaluation view: confusion heat map, per-class maximum F-measure, true-match distribution.
 
+The max-F table shows, per query class, T (its database documents), the chance level (a random
+ranking's expected max F) and the paper's protocol beside the settings validated on the database
+actors (:mod:`app.state.retrieval.protocols`), with an extra row for equal class sizes.
+
 Runs :func:`app.state.retrieval.evaluation.evaluate_actors` on the open library
 of the window's :class:`~app.state.retrieval.model.RetrievalState` in a worker.  A click on a heat-map cell lists the
 queries of that row's class and their hits of that column's class among the
@@ -21,10 +25,39 @@ from PySide6.QtWidgets import (QComboBox, QFileDialog, QGridLayout, QLabel, QLin
 
 from app.core.features.sets import FEATURE_SETS
 from app.core.retrieval.hdm05 import abbreviations
+from app.core.retrieval.settings import SET_TITLES
 from app.state.retrieval import evaluation as rev
 from app.state.retrieval import search as rs
 from app.state.retrieval.model import RetrievalState
 from app.ui.workers.tasks import TaskRunner
+
+
+#: The max-F table's columns: (header, (protocol, feature set) or a per-class field).
+F_COLUMNS = ([("class", "class"), ("T", "T"), ("chance", "chance")]
+             + [(f"paper {SET_TITLES[fs]}", ("paper", fs)) for fs in FEATURE_SETS]
+             + [(f"validated {SET_TITLES[fs]}", ("validated", fs)) for fs in FEATURE_SETS])
+
+
+def f_table_rows(result: rev.EvaluationResult) -> list[list[str]]:
+    """The max-F table's text: a row per query class, the average, and the average with equal class sizes."""
+    sources = {"paper": result.evaluations, "validated": result.validated.test}
+    equal = {"paper": result.equal, "validated": result.validated.equal}
+    first = next(iter(result.evaluations.values()))
+    rows = []
+    for k, label in enumerate(first.query_classes_present):
+        cells = [str(label), str(first.class_sizes[k]), f"{first.chance[k]:.2f}"]
+        for _title, (protocol, fs) in F_COLUMNS[3:]:
+            ev = sources[protocol].get(fs)
+            where = np.flatnonzero(ev.query_classes_present == label) if ev is not None else []
+            cells.append(f"{ev.class_max_f[where[0]]:.2f}" if len(where) else "")
+        rows.append(cells)
+    rows.append(["average", str(int(first.class_sizes.sum())), f"{first.mean_chance:.2f}"]
+                + [f"{sources[p][fs].mean_max_f:.2f}" if fs in sources[p] else "" for _t, (p, fs) in F_COLUMNS[3:]])
+    some = next(iter(result.equal.values()), None)
+    if some is not None:
+        rows.append([f"equal sizes (T = {some.size})", str(some.documents), f"{some.chance:.2f}"]
+                    + [f"{equal[p][fs].mean_max_f:.2f}" if fs in equal[p] else "" for _t, (p, fs) in F_COLUMNS[3:]])
+    return rows
 
 
 class EvaluationView(QWidget):
@@ -71,8 +104,12 @@ class EvaluationView(QWidget):
         self.bars = pg.PlotWidget(background="w", title="true-match distribution")
         self.bars.setLabel("bottom", "true matches in the top 10")
         self.bars.setLabel("left", "queries")
-        self.f_table = QTableWidget(0, len(FEATURE_SETS) + 1)
-        self.f_table.setHorizontalHeaderLabels(["class", *FEATURE_SETS])
+        self.f_table = QTableWidget(0, len(F_COLUMNS))
+        self.f_table.setHorizontalHeaderLabels([title for title, _ in F_COLUMNS])
+        self.f_table.setToolTip("Averaged maximum F-measure per query class. paper: plain DTW on the raw features "
+                                "(accumulated cost, no standardisation, no feedback); validated: the setting chosen "
+                                "by leave-one-actor-out on the database actors, tested once on the query actors. "
+                                "T: the class's database documents; chance: a random ranking's expected max F.")
         self.cell_list = QListWidget()
         self.cell_list.currentRowChanged.connect(self.play_listed)
         head = QGridLayout()  # two rows, so the view fits beside the docks on a 1280-pixel screen
@@ -117,23 +154,23 @@ class EvaluationView(QWidget):
         self.result = result
         first = next(iter(result.evaluations.values()))
         self.codes = abbreviations([str(c) for c in first.classes])
-        self.status.setText(f"{len(next(iter(result.queries.values())))} queries; mean max F " + ", ".join(
-            f"{fs} {ev.mean_max_f:.2f}" for fs, ev in result.evaluations.items()))
+        validated = result.validated
+        self.status.setText(
+            f"{len(next(iter(result.queries.values())))} queries; mean max F, paper's protocol " + ", ".join(
+                f"{fs} {ev.mean_max_f:.2f}" for fs, ev in result.evaluations.items())
+            + ("; validated " + ", ".join(f"{fs} {ev.mean_max_f:.2f}" for fs, ev in validated.test.items())
+               if validated.test else f"; {validated.note}")
+            + f"; chance {first.mean_chance:.2f}")
         self._fill_f_table()
         self._draw()
         self.evaluated.emit()
 
     def _fill_f_table(self) -> None:
-        evaluations = self.result.evaluations
-        first = next(iter(evaluations.values()))
-        classes = [str(c) for c in first.query_classes_present] + ["average"]
-        self.f_table.setRowCount(len(classes))
-        for row, label in enumerate(classes):
-            self.f_table.setItem(row, 0, QTableWidgetItem(label))
-            for col, fs in enumerate(FEATURE_SETS, start=1):
-                ev = evaluations.get(fs)
-                value = None if ev is None else (ev.mean_max_f if label == "average" else ev.class_max_f[row])
-                self.f_table.setItem(row, col, QTableWidgetItem("" if value is None else f"{value:.2f}"))
+        rows = f_table_rows(self.result)
+        self.f_table.setRowCount(len(rows))
+        for r, cells in enumerate(rows):
+            for c, text in enumerate(cells):
+                self.f_table.setItem(r, c, QTableWidgetItem(text))
         self.f_table.resizeColumnsToContents()
 
     def _draw(self) -> None:
