@@ -80,3 +80,16 @@ def test_equal_size_scores_average_the_subsets_evaluations():
     expected = np.mean([evaluate(distances[:, k], queries, labels[k]).mean_max_f for k in subsets])
     assert result.mean_max_f == pytest.approx(expected)
     assert result.size == 3 and result.documents == 6 and result.chance == pytest.approx(chance_max_f(3, 6))
+
+
+def test_a_large_library_uses_the_threshold_grid_within_its_bound(monkeypatch):
+    import app.core.retrieval.chance as chance
+
+    exact = chance.chance_max_f(36, 188)
+    monkeypatch.setattr(chance, "MAX_THRESHOLDS", 512)
+    chance.chance_max_f.cache_clear()
+    try:
+        gridded = chance.chance_max_f(36, 188)
+    finally:
+        chance.chance_max_f.cache_clear()
+    assert exact - 1 / 512 <= gridded <= exact

@@ -12,7 +12,8 @@ Exact, not simulated: ``E[M] = sum_j (v_j - v_{j-1}) P(M >= v_j)`` over the
 distinct values ``v_j`` that ``F_k`` can take, and ``P(M < v)`` is the
 probability that the random walk (k, h_k) never enters a state with
 ``2h / (k + T) >= v`` -- a dynamic programme over k with the hypergeometric
-step probability ``(T - h) / (N - k)``, run for every threshold at once.
+step probability ``(T - h) / (N - k)``, run for every threshold at once
+(for large N * T on a grid of 4096 thresholds instead, low by less than 1/4096).
 :func:`simulated_max_f` is the Monte-Carlo estimate the tests compare it with.
 
 Pure numpy.
@@ -23,6 +24,10 @@ from __future__ import annotations
 from functools import lru_cache
 
 import numpy as np
+
+
+MAX_THRESHOLDS = 4096
+"""More distinct values of F_k than this (N * T large): thresholds on a uniform grid instead (error < 1/4096)."""
 
 
 @lru_cache(maxsize=512)
@@ -43,6 +48,8 @@ def chance_max_f(relevant: int, documents: int) -> float:
     h = np.arange(t + 1)[None, :]
     f = np.where(h <= np.minimum(k, t), 2.0 * h / (k + t), 0.0)  # (N, T+1): F at state (k, h)
     values = np.unique(f[f > 0])  # the thresholds v_j, ascending
+    if len(values) > MAX_THRESHOLDS:  # a large library: a uniform grid, E[M] low by at most 1 / MAX_THRESHOLDS
+        values = np.arange(1, MAX_THRESHOLDS + 1) / MAX_THRESHOLDS
     # p[v, h]: probability of being at h after k steps with every F so far below values[v]
     p = np.zeros((len(values), t + 1))
     p[:, 0] = 1.0
