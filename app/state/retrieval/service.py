@@ -11,6 +11,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
+from app.core.dtw.excerpt.rule import COSTS, TEMPOS, ExcerptRule
 from app.core.dtw.pair.inputs import NORMALIZATIONS
 from app.io.errors import MotionFileError
 from app.state.retrieval.excerpts import EXCERPTS_K, excerpts_of_query
@@ -42,6 +43,9 @@ class SearchOptions:
         Search excerpt shards on this dask scheduler.
     distributed : bool
         Search excerpt shards on a dask LocalCluster.
+    excerpt_tempo, excerpt_cost : int, str
+        The excerpt rule (:class:`~app.core.dtw.excerpt.rule.ExcerptRule`): the largest speed ratio of a
+        match (3: 1/3x to 3x; 2: 1/2x to 2x) and the cost (``"per-frame"``, ``"normalized"``, ``"accumulated"``).
     """
 
     mode: str = "documents"
@@ -53,10 +57,16 @@ class SearchOptions:
     feedback_weight: float = 1.0
     scheduler: str | None = None
     distributed: bool = False
+    excerpt_tempo: int = 3
+    excerpt_cost: str = "per-frame"
 
     @property
     def sharded(self) -> bool:
         return bool(self.scheduler or self.distributed)
+
+    @property
+    def excerpt_rule(self) -> ExcerptRule:
+        return ExcerptRule(self.excerpt_tempo, self.excerpt_cost)
 
 
 def refusal(options: SearchOptions) -> str | None:
@@ -74,6 +84,9 @@ def refusal(options: SearchOptions) -> str | None:
                 "M must be >= 0 and W > 0")
     if options.normalization not in NORMALIZATIONS or options.strategy not in STRATEGIES:
         return f"--normalization {options.normalization} --strategy {options.strategy}: unknown"
+    if options.excerpt_tempo not in TEMPOS or options.excerpt_cost not in COSTS:
+        return (f"--excerpt-tempo {options.excerpt_tempo} --excerpt-cost {options.excerpt_cost}: choose a tempo of "
+                f"{' or '.join(map(str, TEMPOS))} and a cost of {', '.join(COSTS)}")
     if options.mode == "excerpts":
         if options.feedback:
             return "--feedback ranks whole documents; leave it out with --excerpts"
@@ -143,7 +156,7 @@ def search(description: QueryDescription | None, collection, options: SearchOpti
         from app.io.cluster.ranking import dask_client
         with dask_client(options.scheduler) as client:
             start = time.perf_counter()  # the cluster's start-up is not the search's
-            hits, stats = excerpts_of_query(query, collection, k, client)
+            hits, stats = excerpts_of_query(query, collection, k, client, options.excerpt_rule)
     else:
-        hits, stats = excerpts_of_query(query, collection, k)
+        hits, stats = excerpts_of_query(query, collection, k, rule=options.excerpt_rule)
     return Found(query, options, hits=hits, excerpt_stats=stats, seconds=time.perf_counter() - start)
