@@ -34,6 +34,7 @@ from app.core.dtw.excerpt.spring import StreamingMatcher
 from app.core.features.stream import StreamFeatures
 from app.core.placements import PAPER_SENSORS
 from app.core.retrieval.settings import sensor_columns
+from app.state.capture.rejection import REST, Decision, Rejection
 
 
 @dataclass(frozen=True)
@@ -47,6 +48,7 @@ class RecognitionSettings:
     excerpts: int = 5
     recent_s: float = 0.1  # a match must end this close to the newest frame (0.5 s: 21 of 120 switches > 1 s)
     still: float = 0.0  # leave out snippets moving less than this share of their document's liveliest (0: keep all)
+    rest: float = 0.0  # snippets moving less than this share are the "standing still" reference, no class's
 
 
 @dataclass(frozen=True)
@@ -81,6 +83,10 @@ class LiveRanking:
         The device's (unwrapped) sample counter at that frame.
     received : float
         ``time.monotonic()`` when the newest device sample used arrived (NaN when unknown).
+    decision : Decision or None
+        The class named or "nothing known" (None: the recogniser has no rejection thresholds).
+    rest : float
+        The best cost of the library's standing-still snippets (``RecognitionSettings.rest``; inf: none).
     """
 
     classes: tuple
@@ -88,10 +94,18 @@ class LiveRanking:
     stream_s: float
     counter: int
     received: float = float("nan")
+    decision: Decision | None = None
+    rest: float = float("inf")
 
     @property
     def top(self) -> str | None:
+        """The best-ranked class (whether or not it is under its threshold)."""
         return self.classes[0][0] if self.classes else None
+
+    @property
+    def named(self) -> str | None:
+        """The class this update names: the decision's (None: nothing known), or the top one without thresholds."""
+        return self.decision.label if self.decision is not None else self.top
 
 
 class LiveRecognizer:
@@ -106,6 +120,9 @@ class LiveRecognizer:
     sensors : sequence of str
         Body places of the device's units, in bus order (a subset of the paper's five is allowed).
     settings : RecognitionSettings
+    rejection : Rejection, optional
+        Per-class thresholds (:mod:`app.state.capture.heldout` calibrates them); None: every ranking names its
+        top class.
 
     Raises
     ------
@@ -114,7 +131,7 @@ class LiveRecognizer:
     """
 
     def __init__(self, collection, library_rate: float, device_rate: float, sensors,
-                 settings: RecognitionSettings = RecognitionSettings()):
+                 settings: RecognitionSettings = RecognitionSettings(), rejection: Rejection | None = None):
         if not len(collection):
             raise ValueError(f"the library holds no documents with the {collection.feature_set} features")
         # units on places the library has no features of (not one of the paper's five) are left out
@@ -122,8 +139,10 @@ class LiveRecognizer:
         if not self.units:
             raise ValueError(f"none of the units ({', '.join(sensors) or 'none'}) is on a body place the library "
                              f"knows ({', '.join(PAPER_SENSORS)}); set the body places")
-        columns = sensor_columns(collection.feature_set, [sensors[k] for k in self.units])
-        self.feature_set, self.settings = collection.feature_set, settings
+        self.sensors = [sensors[k] for k in self.units]
+        rest_label = REST if settings.rest > 0 else None
+        columns = sensor_columns(collection.feature_set, self.sensors)
+        self.feature_set, self.settings, self.rejection = collection.feature_set, settings, rejection
         self.library_rate, self.device_rate = float(library_rate), float(device_rate)
         self.window = max(1, int(round(settings.window_s * self.library_rate)))
         self.step = max(1, int(round(settings.step_s * self.library_rate)))
@@ -140,7 +159,7 @@ class LiveRecognizer:
                 if moving < settings.still * motion.max():
                     continue  # standing still, as clips begin and end: every class has it, it tells none apart
                 templates.append(piece)
-                labels.append(record.label or record.name)
+                labels.append(rest_label if moving < settings.rest * motion.max() else record.label or record.name)
                 self.snippets.append((record, first, len(piece)))
         self.matcher = StreamingMatcher(templates, labels, history=self.window)
         self.features = StreamFeatures(self.feature_set, self.device_rate, self.library_rate)
@@ -189,8 +208,10 @@ class LiveRecognizer:
         matcher, rate = self.matcher, self.library_rate
         scores, starts, ends = matcher.best_matches(self.window, recent=self.recent)
         ranked = matcher.rank_classes(scores, starts, ends)
+        rest = next((r.score for r in ranked if r.label == REST), float("inf"))
+        ranked = [r for r in ranked if r.label != REST]
         excerpts = []
-        for k in np.argsort(scores, kind="stable")[:self.settings.excerpts]:
+        for k in [k for k in np.argsort(scores, kind="stable") if matcher.labels[k] != REST][:self.settings.excerpts]:
             if not np.isfinite(scores[k]):
                 break
             record, first, frames = self.snippets[k]
@@ -199,4 +220,6 @@ class LiveRecognizer:
                                          (ends[k] - matcher.samples + 1) / rate))
         stream_s = (matcher.samples - 1) / rate
         counter = (self._first_counter or 0) + int(round(stream_s * self.device_rate))
-        return LiveRanking(tuple((r.label, r.score) for r in ranked), tuple(excerpts), stream_s, counter, received)
+        classes = tuple((r.label, r.score) for r in ranked)
+        decision = self.rejection.decide(classes, rest) if self.rejection is not None else None
+        return LiveRanking(classes, tuple(excerpts), stream_s, counter, received, decision, rest)
