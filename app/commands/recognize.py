@@ -12,10 +12,17 @@ simulated device at the pace it was recorded (``--speed`` times faster): the
 same path as ``--port``, only the units are a recording's
 (:class:`~app.state.capture.replay.ReplayDevice`); ``--level`` turns real units
 strapped on at any angle into the library's sensor frames by their mean gravity.
-A positional FILE is turned into library features as a whole, as the window's
-query side does (the body places it has, ``--mapping``, ``--level``:
-:func:`~app.state.retrieval.search.make_query`), and fed as fast as it is computed.  One line per step: seconds, then the best classes with
-their scores.
+A positional FILE is fed as fast as it is computed through the same causal
+features as a device stream (:class:`~app.core.features.stream.StreamFeatures`);
+``--level`` levels it on a running estimate of gravity (each frame by the frames
+before it), and ``--level whole-take`` on the whole take's mean, with the
+window's query features (zero-phase): labelled *offline*, as the future is used.
+
+One line per step: seconds, what the step names -- a class only when its cost
+per frame is under that class's threshold, calibrated on held-out demo
+performers to hold 5 % false alarms (:mod:`app.state.capture.heldout`), else
+"nothing known" with the best class, its cost and threshold -- then the best
+classes' costs (``--no-reject``: the top class always, as before).
 """
 
 from __future__ import annotations
@@ -42,9 +49,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                                                              "C3D, AMC) as a live device instead")
     parser.add_argument("--speed", type=float, default=1.0, help="with --replay: times real time (default 1; the "
                                                                  "device rate must stay a valid MTx rate)")
-    parser.add_argument("--level", type=float, nargs="?", const=0.0, metavar="SECONDS",
-                        help="level the units by their mean gravity over the first SECONDS (standing still; "
-                             "no number: the whole take; a FILE: the whole take only)")
+    parser.add_argument("--level", type=_level, nargs="?", const=0.0, metavar="SECONDS|whole-take",
+                        help="level the units by their mean gravity: with --replay over the first SECONDS "
+                             "(standing still; no number or whole-take: the whole take); a FILE on a running "
+                             "estimate (causal), or whole-take (offline)")
+    parser.add_argument("--no-reject", action="store_true", help="name the top class at every step (no "
+                                                                  "'nothing known' thresholds)")
     parser.add_argument("--library", required=True, type=Path, metavar="LIB", help="library made by xmodal index")
     parser.add_argument("--set", dest="feature_set", required=True, choices=sorted(FEATURE_SETS))
     parser.add_argument("--window", type=float, default=3.0, help="seconds searched at each step (default 3)")
@@ -59,10 +69,32 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                                                        " --replay stops after one pass)")
 
 
+WHOLE_TAKE = -1.0  # --level whole-take
+
+
+def _level(text: str) -> float:
+    if text == "whole-take":
+        return WHOLE_TAKE
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"give seconds or whole-take, not {text!r}") from None
+
+
 def _line(ranking, top: int, rate: float) -> str:
-    """Seconds of stream ranked (up to the end of the newest frame), then the best classes."""
+    """Seconds of stream ranked (up to the end of the newest frame), what the step names, the best classes' costs."""
     shown = "  ".join(f"{label} {score:.3g}" for label, score in ranking.classes[:top]) or "-"
-    return f"{ranking.stream_s + 1 / rate:7.1f} s  {shown}"
+    said = ranking.decision.text() if ranking.decision is not None else (ranking.top or "-")
+    return f"{ranking.stream_s + 1 / rate:7.1f} s  {said}  | cost per frame: {shown}"
+
+
+def _about(recognizer) -> str:
+    """How to read the lines (printed once)."""
+    if recognizer.rejection is None:
+        return "score = cost per frame, not a confidence; the top class is named at every step"
+    return (f"a class is named when its cost per frame is under its threshold (calibrated on "
+            f"{recognizer.rejection.source}, {100 * recognizer.rejection.false_alarm:g} % false alarms), else "
+            f"nothing known; costs are not confidences")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -93,25 +125,52 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _replay(args, library, collection, settings) -> int:
-    """A FILE as the window's query side makes it (the body places it has, levelled with --level), fed whole."""
+    """A FILE fed whole: causal (device-stream features, running levelling) or, --level whole-take, offline."""
+    import numpy as np
+
     from app.io.errors import MotionFileError
-    from app.io.loader import load_motion, sensors_of
     from app.io.xsens.trial import load_device_mapping
-    from app.state.capture.recognizer import LiveRecognizer
+    from app.state.capture.recognition import prepare
+
+    if args.level not in (None, 0.0, WHOLE_TAKE):
+        raise MotionFileError(args.file, "a FILE is levelled on a running estimate (--level) or the whole take "
+                                         "(--level whole-take); --level SECONDS goes with --replay")
+    mapping = load_device_mapping(args.mapping) if args.mapping else None
+    if args.level == WHOLE_TAKE:
+        return _offline(args, library, collection, settings, mapping)
+    from app.io.mtx.signals import recording_signals
+    signals = recording_signals(args.file, mapping=mapping, skeleton=args.skeleton, running=args.level is not None)
+    try:
+        recognizer = prepare(collection, library.rate, signals.rate, list(signals.names), settings,
+                             reject=not args.no_reject)
+    except ValueError as exc:
+        raise MotionFileError(args.file, str(exc)) from None
+    levelled = "; levelled on a running estimate of gravity" if args.level is not None else ""
+    print(f"replaying {args.file} causally ({signals.n_frames / signals.rate:.1f} s at {signals.rate:g} Hz, "
+          f"{', '.join(recognizer.sensors)}{levelled}) against {len(recognizer.snippets)} snippets of "
+          f"{len(collection)} documents; last {args.window:g} s every {args.step:g} s; {_about(recognizer)}")
+    for first in range(0, signals.n_frames, 10):  # device-sized blocks, as a live stream
+        c = np.arange(first, min(first + 10, signals.n_frames))
+        for ranking in recognizer.feed(c, signals.acc[c], signals.quat[c]):
+            print(_line(ranking, args.top, library.rate))
+    return 0
+
+
+def _offline(args, library, collection, settings, mapping) -> int:
+    """--level whole-take: the window's query of the FILE (whole-take levelling, zero-phase features), fed whole."""
+    from app.io.loader import load_motion, sensors_of
+    from app.state.capture.recognition import prepare
     from app.state.retrieval.search import make_query, query_sequence
 
-    if args.level not in (None, 0.0):
-        raise MotionFileError(args.file, "a FILE is levelled on the whole take (--level without a number); "
-                                         "--level SECONDS goes with --replay")
-    mapping = load_device_mapping(args.mapping) if args.mapping else None
     recording = sensors_of(load_motion(args.file, skeleton=args.skeleton, mapping=mapping))
-    query = make_query(recording, str(args.file), library.rate, level=args.level is not None)
+    query = make_query(recording, str(args.file), library.rate, level=True)
     stream = query_sequence(query, args.feature_set)
-    recognizer = LiveRecognizer(collection, library.rate, library.rate, query.sensors, settings)
+    recognizer = prepare(collection, library.rate, library.rate, query.sensors, settings, reject=not args.no_reject)
     shown = f"; {query.describe()}" if query.describe() else ""
-    print(f"replaying {args.file}: {len(stream) / library.rate:.1f} s at {library.rate:g} Hz against "
+    print(f"OFFLINE (levelled on the whole take's mean gravity, zero-phase features: not what a live stream "
+          f"knows) {args.file}: {len(stream) / library.rate:.1f} s at {library.rate:g} Hz against "
           f"{len(recognizer.snippets)} snippets of {len(collection)} documents; last {args.window:g} s every "
-          f"{args.step:g} s (score = cost per frame){shown}")
+          f"{args.step:g} s; {_about(recognizer)}{shown}")
     for ranking in recognizer.feed_frames(stream):
         print(_line(ranking, args.top, library.rate))
     return 0
@@ -124,15 +183,38 @@ def _replay_live(args, collection, settings, library_rate: float) -> int:
     from app.state.capture.replay import ReplayDevice
 
     mapping = load_device_mapping(args.mapping) if args.mapping else None
-    replay = ReplayDevice(args.replay, mapping=mapping, level_s=args.level, speed=args.speed,
-                          skeleton=args.skeleton)
+    level = 0.0 if args.level == WHOLE_TAKE else args.level
+    replay = ReplayDevice(args.replay, mapping=mapping, level_s=level, speed=args.speed, skeleton=args.skeleton)
     try:
         return _live(args, collection, settings, library_rate, replay)
     except MtxPortError as exc:  # the simulated link: name the recording, and what to change
-        raise MotionFileError(args.replay, f"cannot be replayed at {args.speed:g}x: {exc.problem}"
-                                           + ("; choose a lower --speed" if args.speed > 1 else "")) from None
+        raise MotionFileError(args.replay, f"cannot be replayed at {args.speed:g}x: "
+                                           f"{_what_fits(exc, replay, args)}") from None
     finally:
         replay.stop()
+
+
+def _what_fits(exc, replay, args) -> str:
+    """Why the simulated link refused, the --speed it carries (a valid MTx rate) and the --baud that would."""
+    from app.io.mtx.session import LINK_HEADROOM, UPGRADE_BAUDRATES
+
+    need, speed = getattr(exc, "need_bps", None), args.speed
+    if need is None:
+        return exc.problem + ("; choose a lower --speed" if speed > 1 else "")
+    baud = args.baud or UPGRADE_BAUDRATES[-1]  # without --baud the link is raised as far as it goes
+    per_sample = need / (replay.rate * speed)  # bits per sample of all units
+    rates = [115200 / period for period in range(225, 65536)]  # the valid MTx rates, fastest first
+    fits = next((r / replay.rate for r in rates if r <= replay.rate * speed and per_sample * r
+                 <= LINK_HEADROOM * baud), None)
+    faster = next((b for b in UPGRADE_BAUDRATES if need <= LINK_HEADROOM * b), None)
+    text = (f"{replay.signals.acc.shape[1]} units at {replay.rate * speed:g} Hz need {need / 1000:.0f} kbit/s, "
+            f"more than the simulated {baud} bd link carries")
+    if fits:
+        text += f"; --speed {fits:.3g} fits"
+    if faster and faster > baud:
+        text += f", or --baud {faster} carries {speed:g}x"
+    return text
+
 
 
 def _live(args, collection, settings, library_rate: float, replay=None) -> int:
@@ -159,14 +241,14 @@ def _live(args, collection, settings, library_rate: float, replay=None) -> int:
         # a replay's sample k is at k / (the recording's rate), whatever pace the device plays it at
         rate = replay.rate if replay is not None else session.configuration.sample_rate_hz
         try:
-            recognizer = prepare(collection, library_rate, rate, places, settings)
+            recognizer = prepare(collection, library_rate, rate, places, settings, reject=not args.no_reject)
         except ValueError as exc:
             raise dev.MtxPortError(port, str(exc)) from None
         source = (f"replaying {args.replay} ({replay.duration_s:.1f} s at {args.speed:g}x) through {port}"
                   if replay is not None else f"recognising live from {port}")
         print(f"{source} ({len(ids)} units: {', '.join(places)}; {rate:g} Hz) against "
               f"{len(recognizer.snippets)} snippets of {len(collection)} documents; last {args.window:g} s every "
-              f"{args.step:g} s (score = cost per frame); Ctrl-C stops", file=sys.stderr)
+              f"{args.step:g} s; {_about(recognizer)}; Ctrl-C stops", file=sys.stderr)
         first = replay.start_pass(session.buffer) if replay is not None else 0  # the recogniser is ready now
         deadline = time.monotonic() + args.duration if args.duration else float("inf")
         done = False

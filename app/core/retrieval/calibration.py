@@ -61,3 +61,33 @@ def level_to_library(recording: InertialRecording, upright_up=HDM05_UPRIGHT_UP,
         angles[track.name] = float(np.degrees(2 * np.arccos(min(1.0, abs(mounting[0])))))
         tracks.append(apply_mounting(track, mounting))
     return replace(recording, sensors=tuple(tracks)), angles
+
+
+def level_running(recording: InertialRecording, upright_up=HDM05_UPRIGHT_UP) -> InertialRecording:
+    """:func:`level_to_library` with a running estimate: frame t turned by the mean up of frames 0..t only.
+
+    Causal (what a live stream knows at each frame), so a recording fed as a stream is levelled as it would be
+    live; the turn settles as the take goes on (the first frames use the few seen so far).  Frames before the
+    first with an orientation stay as mounted.
+    """
+    tracks = []
+    for track in recording.sensors:
+        if track.name not in upright_up or not track.has_orientation:
+            tracks.append(track)
+            continue
+        up = gravity_direction(track.quat)  # (T, 3)
+        ok = np.isfinite(up).all(axis=1)
+        mean = np.cumsum(np.where(ok[:, None], up, 0.0), axis=0)
+        seen = np.linalg.norm(mean, axis=1)
+        mean = mean / np.where(seen > 0, seen, 1.0)[:, None]
+        target = np.asarray(upright_up[track.name], dtype=np.float64)
+        target = target / np.linalg.norm(target)
+        axis = np.cross(mean, target)
+        angle = np.arctan2(np.linalg.norm(axis, axis=1), mean @ target)
+        norm = np.linalg.norm(axis, axis=1)
+        axis = np.where(norm[:, None] > 1e-12, axis / np.where(norm > 1e-12, norm, 1.0)[:, None],
+                        [1.0, 0.0, 0.0])  # parallel (angle 0) or opposite (angle pi: any perpendicular... x)
+        rotvec = np.where((seen > 0)[:, None], axis * angle[:, None], 0.0)
+        mounting = Rotation.from_rotvec(rotvec).as_quat(canonical=True, scalar_first=True)
+        tracks.append(apply_mounting(track, mounting))
+    return replace(recording, sensors=tuple(tracks))

@@ -203,10 +203,12 @@ class MtxSession:
             return
         faster = [b for b in UPGRADE_BAUDRATES if need <= LINK_HEADROOM * b]
         if not self.auto_baud or not faster:
-            raise MtxPortError(self.port_name, f"{len(config.devices)} MTx at {config.sample_rate_hz:g} Hz need "
-                                               f"{need / 1000:.0f} kbit/s, more than {self.link.baudrate} bd "
-                                               f"carry; lower the rate or the outputs"
-                                               + ("" if faster else " (921600 bd is the maximum)"))
+            error = MtxPortError(self.port_name, f"{len(config.devices)} MTx at {config.sample_rate_hz:g} Hz need "
+                                                 f"{need / 1000:.0f} kbit/s, more than {self.link.baudrate} bd "
+                                                 f"carry; lower the rate or the outputs"
+                                                 + ("" if faster else " (921600 bd is the maximum)"))
+            error.need_bps, error.baudrate = need, self.link.baudrate  # what would fit (xmodal recognize --speed)
+            raise error
         self.link.change_baudrate(faster[0])
         if self.info is not None:
             self.info = replace(self.info, baudrate=self.link.baudrate, configuration=self.configuration)

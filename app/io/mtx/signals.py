@@ -199,7 +199,7 @@ def load_signals(path=None, rate: float = 100.0, n_sensors: int = 5, *, noise: b
 
 
 def recording_signals(path, *, mapping: dict[str, str] | None = None, level_s: float | None = None,
-                      skeleton=None) -> SensorSignals:
+                      skeleton=None, running: bool = False) -> SensorSignals:
     """The units of a recording on the paper's body places, at its own rate, to be replayed as a device.
 
     Parameters
@@ -214,13 +214,16 @@ def recording_signals(path, *, mapping: dict[str, str] | None = None, level_s: f
         (:func:`~app.core.retrieval.calibration.level_to_library`), from the first ``level_s``
         seconds (standing still before the movement: what a live stream knows then), or from the
         whole take with 0.  None: the units as mounted.
+    running : bool
+        Level instead on a running estimate of gravity (frame t by frames 0..t:
+        :func:`~app.core.retrieval.calibration.level_running`), causal at every frame; ``level_s`` is ignored.
 
     Raises
     ------
     MotionFileError
         The file cannot be read, has none of the paper's body places, or no orientation to level by.
     """
-    from app.core.retrieval.calibration import level_to_library
+    from app.core.retrieval.calibration import level_running, level_to_library
     from app.io.loader import load_motion, sensors_of
 
     recording = sensors_of(load_motion(path, skeleton=skeleton, mapping=mapping))
@@ -229,7 +232,9 @@ def recording_signals(path, *, mapping: dict[str, str] | None = None, level_s: f
         raise MotionFileError(path, f"has none of the body places {', '.join(PAPER_SENSORS)}; name its units "
                                     f"with a device mapping (its sensors: {', '.join(recording.names)[:60]})")
     recording = recording.select(places)
-    if level_s is not None:
+    if running:
+        recording = level_running(recording)
+    elif level_s is not None:
         frames = slice(0, max(1, int(round(level_s * recording.rate)))) if level_s > 0 else None
         try:
             recording, _angles = level_to_library(recording, frames=frames)

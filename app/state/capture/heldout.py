@@ -122,9 +122,10 @@ def calibrate_on_demo(make_recognizer, labels, *, seeds=CALIBRATION_SEEDS, false
             for c in labels:
                 negatives[c].append(scores.get(c, np.inf))
             rest.append(ranking.rest)
-    source = (f"demo performers {', '.join(map(str, seeds))}: standing, "
-              + ("walking between motions, " if between else "")
-              + "motions not in the library" + (f" (not {', '.join(exclude)})" if exclude else ""))
+    unknown = [c for c in DEMO_CLASSES if c not in labels and c != "walk" and c not in exclude]
+    source = (f"demo performers {', '.join(map(str, seeds))}: standing"
+              + (", walking between motions" if between else "")
+              + (f", motions not in the library ({', '.join(unknown)})" if unknown else ""))
     return calibrate_thresholds(negatives, false_alarm, source, rest=rest)
 
 

@@ -39,6 +39,7 @@ class RecognitionState(Observable):
         self.ranking: LiveRanking | None = None
         self.history: deque[LiveRanking] = deque(maxlen=history)  # the last rankings (tests, the benchmark)
         self.feature_set: str | None = None
+        self.rejection = None  # the recogniser's Rejection (per-class thresholds), None before one is prepared
         self.status = NO_LIBRARY
 
     def publish(self, rankings) -> None:
@@ -50,7 +51,7 @@ class RecognitionState(Observable):
         self.notify("ranking", self.ranking)
 
     def clear(self) -> None:
-        self.ranking = None
+        self.ranking = self.rejection = None
         self.history.clear()
         self.notify("ranking", None)
 
@@ -74,15 +75,25 @@ def choose_feature_set(available, preferred: str | None = None) -> str | None:
 
 
 def prepare(collection, library_rate: float, device_rate: float, sensors,
-            settings: RecognitionSettings) -> LiveRecognizer:
-    """Worker: a :class:`LiveRecognizer` for a library's feature collection and the connected device."""
+            settings: RecognitionSettings, reject: bool = True) -> LiveRecognizer:
+    """Worker: a :class:`LiveRecognizer` for a library's feature collection and the connected device.
+
+    ``reject``: calibrate its "nothing known" thresholds on held-out demo performers
+    (:func:`~app.state.capture.heldout.calibrate_on_demo`; seconds of work, the same every time for the same
+    library and units); False: every ranking names its top class.
+    """
     import numpy as np
 
     from app.core.dtw.excerpt.spring import StreamingMatcher
+    from app.state.capture.heldout import RATE, calibrate_on_demo
 
     recognizer = LiveRecognizer(collection, library_rate, device_rate, sensors, settings)
     d = recognizer.matcher.d  # compile (or load from the cache) the matcher here, not in the first step
     StreamingMatcher([np.zeros((2, d))], ["warm-up"], history=2).push(np.zeros((1, d)))
+    if reject:
+        labels = {r.label or r.name for r in collection.records}
+        recognizer.rejection = calibrate_on_demo(
+            lambda: LiveRecognizer(collection, library_rate, RATE, recognizer.sensors, settings), labels)
     return recognizer
 
 

@@ -38,7 +38,8 @@ def _table(headers) -> QTableWidget:
 
 
 class LiveRankingView(QWidget):
-    """Ranked classes (distance = DTW cost per frame) and top excerpts of the newest live ranking."""
+    """What the newest live ranking names ("nothing known" when no class is under its threshold), the ranked
+    classes (DTW cost per frame beside each class's threshold: not a confidence) and the top excerpts."""
 
     featureSetChosen = Signal(str)
 
@@ -55,7 +56,12 @@ class LiveRankingView(QWidget):
             self.set_box.addItem(label, key)
         self.set_box.currentIndexChanged.connect(
             lambda _i: self.featureSetChosen.emit(self.set_box.currentData()))
-        self.classes = _table(["class", "distance"])
+        self.decision = QLabel("")  # what the newest update names, or "nothing known"
+        self.decision.setWordWrap(True)
+        self.decision.setSizePolicy(QSizePolicy.Policy.Ignored, QSizePolicy.Policy.Preferred)
+        self.decision.setToolTip("A class is named only when its cost per frame is under its threshold, calibrated "
+                                 "on held-out performers to hold 5 % false alarms; the cost is not a confidence")
+        self.classes = _table(["class", "cost", "threshold"])
         self.excerpts = _table(["excerpt (library document)", "in it", "distance"])
         header = QHBoxLayout()
         header.addWidget(QLabel("Features:"))
@@ -64,6 +70,7 @@ class LiveRankingView(QWidget):
         layout.setContentsMargins(0, 0, 0, 0)
         layout.addLayout(header)
         layout.addWidget(self.status)
+        layout.addWidget(self.decision)
         layout.addWidget(self.classes, 3)
         layout.addWidget(self.excerpts, 2)
         self.signals.changed.connect(self._on_state)
@@ -91,11 +98,15 @@ class LiveRankingView(QWidget):
             self.set_box.blockSignals(False)
 
     def show_ranking(self, ranking) -> None:
+        decision = ranking.decision if ranking is not None else None
+        self.decision.setText(f"Now: {decision.text()}" if decision is not None else "")
         classes = ranking.classes[:CLASS_ROWS] if ranking is not None else ()
+        limits = self.state.rejection.thresholds if self.state.rejection is not None else {}
         self.classes.setRowCount(len(classes))
         for row, (label, score) in enumerate(classes):
             self._set(self.classes, row, 0, label)
             self._set(self.classes, row, 1, f"{score:.3g}")
+            self._set(self.classes, row, 2, f"{limits[label]:.3g}" if label in limits else "–")
         excerpts = ranking.excerpts if ranking is not None else ()
         self.excerpts.setRowCount(len(excerpts))
         for row, hit in enumerate(excerpts):

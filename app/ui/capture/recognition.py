@@ -71,7 +71,8 @@ class LiveRecognition(QObject):
         if session is None or getattr(session, "buffer", None) is None or not self.capture.sensors:
             self.state.set_status(rec.NO_DEVICE.format(window=settings.window_s, step=settings.step_s))
             return
-        self.state.set_status(f"preparing {opened.folder.name} ({self.state.feature_set}) …")
+        self.state.set_status(f"preparing {opened.folder.name} ({self.state.feature_set}) and calibrating its "
+                              f"'nothing known' thresholds on held-out demo performers …")
         generation = self._generation
         rate = session.configuration.sample_rate_hz
         collection, sensors = collections[self.state.feature_set], self.capture.sensors
@@ -83,9 +84,11 @@ class LiveRecognition(QObject):
         if generation != self._generation:
             return
         self.recognizer = recognizer
+        self.state.rejection = recognizer.rejection
         settings = self.state.settings
         self.state.set_status(f"ranking the last {settings.window_s:g} s every {settings.step_s:g} s against "
-                              f"{len(recognizer.snippets)} snippets of {self.retrieval.library.folder.name}")
+                              f"{len(recognizer.snippets)} snippets of {self.retrieval.library.folder.name}; a class "
+                              f"is named only under its threshold (5 % false alarms on held-out performers)")
         self.timer.start()
 
     def tick(self) -> None:
