@@ -63,6 +63,29 @@ def tally(rankings_of_takes, labels, between, named):
     return counts
 
 
+def stream_delay(take, feature_set: str, library_rate: float) -> tuple[float, float]:
+    """Measured lag (s) of the streamed features behind the offline (zero-phase) ones of the same samples: the
+    shift of the offline sequence that best matches the streamed one (1 ms steps, up to 0.2 s), and the stated
+    :attr:`StreamFeatures.delay`."""
+    from app.core.features.library_rate import to_rate
+    from app.core.features.pipeline import sample_features
+    from app.core.features.stream import StreamFeatures
+
+    n = len(take.acc)
+    offline = to_rate(sample_features(feature_set, take.acc, take.quat).reshape(n, -1), take.rate, library_rate)
+    features = StreamFeatures(feature_set, take.rate, library_rate)
+    streamed = np.vstack([features.push(np.arange(s, min(s + 10, n)), take.acc[s:s + 10], take.quat[s:s + 10])
+                          for s in range(0, n, 10)])
+    m = min(len(offline), len(streamed))
+    t = np.arange(m) / library_rate
+    grid = np.arange(0.0, 0.2, 0.001)
+    errors = []
+    for lag in grid:
+        shifted = np.column_stack([np.interp(t - lag, t, offline[:m, j]) for j in range(offline.shape[1])])
+        errors.append(np.mean((shifted[30:] - streamed[30:m]) ** 2))
+    return float(grid[int(np.argmin(errors))]), float(features.delay)
+
+
 def pct(pair) -> str:
     n, k = pair
     return f"{100 * k / n:5.1f} % ({k}/{n})" if n else "   -   (0)"
@@ -90,6 +113,9 @@ def main() -> int:
     print(f"library {library.folder if hasattr(library, 'folder') else demo_library()} (performers 1..6, 101..106), "
           f"set {args.set}, rest {settings.rest:g}; calibration performers {args.calibrate}, measurement performers {args.measure}; "
           f"load {os.getloadavg()[0]:.2f}")
+    lag, stated = stream_delay(takes_for(CASES["4 classes"], args.measure[:1])[0], args.set, library.rate)
+    print(f"stream delay: the streamed features lag the offline ones by {1e3 * lag:.0f} ms (measured, best shift "
+          f"of performer {args.measure[0]}'s take); StreamFeatures.delay states {1e3 * stated:.0f} ms")
     for case in args.cases:
         labels = CASES[case]
         collection = subset(library.features(args.set), labels)

@@ -28,13 +28,32 @@ def test_recognize_from_the_demo_device_prints_a_line_per_step_with_the_performe
                  "--set", "a", "--duration", "4"]) == 0
     captured = capsys.readouterr()
     assert "recognising live from xmodalsim://demo" in captured.err and "3 s every 0.5 s" in captured.err
+    assert "a class is named when its cost per frame is under its threshold" in captured.err
     lines = [line.split() for line in captured.out.splitlines()]
     times = [float(x[0]) for x in lines]
     assert len(lines) >= 6 and times == [0.5 * (k + 1) for k in range(len(lines))]  # every step, none skipped
-    scores = [float(x[3]) for x in lines]
-    assert all(s >= 0 for s in scores)
-    tops = [x[2] for x in lines]
-    assert tops.count("jumping_jack") > len(tops) / 2, tops
+    costs = [float(line.split("| cost per frame: ")[1].split()[1]) for line in captured.out.splitlines()]
+    assert all(c >= 0 for c in costs)
+    named = [x[2] for x in lines]  # "nothing" (known) or the class named
+    assert named.count("jumping_jack") > len(named) / 2, named
+    assert all(x[3] == "(cost" and "< threshold" in " ".join(x) for x in lines if x[2] == "jumping_jack")
+
+
+def test_recognize_says_nothing_known_while_the_demo_device_stands_still_or_kicks(library, capsys):
+    """The library holds squat, jumping_jack and rotate_arms: a kick is none of them."""
+    assert main(["recognize", "--port", "xmodalsim://demo?motion=kick", "--library", str(library),
+                 "--set", "a", "--duration", "4"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    nothing = [line for line in lines if "nothing known (best: " in line and " > threshold " in line]
+    assert len(lines) >= 6 and len(nothing) >= 0.8 * len(lines), lines
+
+
+def test_recognize_without_rejection_names_the_top_class_every_step(library, capsys):
+    assert main(["recognize", "--port", "xmodalsim://demo?motion=kick", "--library", str(library),
+                 "--set", "a", "--duration", "2", "--no-reject"]) == 0
+    captured = capsys.readouterr()
+    assert "the top class is named at every step" in captured.err
+    assert captured.out and "nothing known" not in captured.out
 
 
 @pytest.mark.parametrize("args, says", [
@@ -68,12 +87,23 @@ def test_recognize_replays_a_real_xsens_trial_through_the_device_path_every_step
     assert times == [0.5 * (k + 1) for k in range(50)]  # one pass, no step lost or repeated
 
 
-def test_recognize_a_real_trial_file_ranks_on_its_three_units_levelled(library, walk, capsys):
-    """A FILE (no device): the window's query of the walk, hip and shanks levelled, fed whole; 50 steps of 0.5 s."""
+def test_recognize_a_real_trial_file_ranks_on_its_three_units_levelled_causally(library, walk, capsys):
+    """A FILE (no device): the walk's hip and shanks levelled on a running gravity estimate, fed as a stream."""
     mapping = Path(__file__).resolve().parents[1] / "resources" / "devices" / "neura_sparse.toml"
     assert main(["recognize", str(walk), "--mapping", str(mapping), "--level", "--library", str(library),
                  "--set", "ghat"]) == 0
     out = capsys.readouterr().out.splitlines()
+    assert "causally" in out[0] and "hip, left_lower_leg, right_lower_leg; levelled on a running estimate" in out[0]
+    assert [float(line.split()[0]) for line in out[1:]] == [0.5 * (k + 1) for k in range(len(out) - 1)]
+    assert len(out) - 1 >= 49  # 25 s (the causal filter's delay may leave the last frame out)
+
+
+def test_recognize_a_file_levelled_on_the_whole_take_is_labelled_offline(library, walk, capsys):
+    mapping = Path(__file__).resolve().parents[1] / "resources" / "devices" / "neura_sparse.toml"
+    assert main(["recognize", str(walk), "--mapping", str(mapping), "--level", "whole-take", "--library",
+                 str(library), "--set", "ghat"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[0].startswith("OFFLINE (levelled on the whole take's mean gravity")
     assert "sensors hip, left_lower_leg, right_lower_leg only; real units levelled" in out[0]
     assert [float(line.split()[0]) for line in out[1:]] == [0.5 * (k + 1) for k in range(50)]
 
@@ -86,7 +116,9 @@ def test_recognize_a_real_trial_file_ranks_on_its_three_units_levelled(library, 
     (["--replay", "{walk}/missing"], "no such file"),
     (["--replay", "{walk}", "--mapping", "{mapping}", "--speed", "5"], "cannot be replayed at 5x its 100 Hz"),
     (["--port", "xmodalsim://demo", "--level"], "--speed and --level go with --replay"),
-    (["--replay", "{hdm05_c3d}", "--speed", "4"], "cannot be replayed at 4x: 5 MTx at 480 Hz need"),  # > 921600 bd
+    (["--replay", "{hdm05_c3d}", "--speed", "4"],  # 5 units at 480 Hz > 921600 bd: the speed that fits
+     "cannot be replayed at 4x: 5 units at 480 Hz need 1420 kbit/s, more than the simulated 921600 bd link "
+     "carries; --speed 2.34 fits"),
 ])
 def test_recognize_replay_refuses_bad_input_in_one_line(library, walk, capsys, args, says):
     mapping = Path(__file__).resolve().parents[1] / "resources" / "devices" / "neura_sparse.toml"
