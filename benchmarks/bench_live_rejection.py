@@ -110,8 +110,8 @@ def main() -> int:
 
     library = MotionLibrary(demo_library())
     settings = RecognitionSettings() if args.rest is None else RecognitionSettings(rest=args.rest)
-    print(f"library {library.folder if hasattr(library, 'folder') else demo_library()} (performers 1..6, 101..106), "
-          f"set {args.set}, rest {settings.rest:g}; calibration performers {args.calibrate}, measurement performers {args.measure}; "
+    print(f"library {demo_library()} (performers 1..6, 101..106), set {args.set}, rest {settings.rest:g}; "
+          f"calibration performers {args.calibrate}, measurement performers {args.measure}; "
           f"load {os.getloadavg()[0]:.2f}")
     lag, stated = stream_delay(takes_for(CASES["4 classes"], args.measure[:1])[0], args.set, library.rate)
     print(f"stream delay: the streamed features lag the offline ones by {1e3 * lag:.0f} ms (measured, best shift "

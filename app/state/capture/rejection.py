@@ -88,7 +88,10 @@ class Decision:
         return self.label is not None
 
     def text(self) -> str:
-        """One line: ``squat (cost 0.81 < threshold 1.2)`` or ``nothing known (best: squat, cost 1.9 > threshold 1.2)``."""
+        """One line: ``squat (cost 0.81 < threshold 1.2)`` or
+        ``nothing known (best: squat, cost 1.9 > threshold 1.2)``."""
+        if self.label is not None and not np.isfinite(self.threshold):
+            return f"{self.label} (cost {self.cost:.3g}; no threshold: only standing still is rejected)"
         if self.label is not None:
             return f"{self.label} (cost {self.cost:.3g} < threshold {self.threshold:.3g})"
         if self.best is None:
@@ -135,5 +138,8 @@ def calibrate_thresholds(negatives: dict, false_alarm: float = FALSE_ALARM, sour
         if measured > false_alarm:
             break  # the rate only grows with q
         best_q, best, rate = float(q), thresholds, measured
+    else:  # even every negative's cost as threshold holds the rate (the standing reference rejects them):
+        best = np.full(len(labels), np.inf)  # nothing bounds the thresholds; only standing still is rejected
+        rate = float(open_.mean())
     return Rejection({c: float(t) for c, t in zip(labels, best)}, float(false_alarm), rate, len(costs),
                      source or f"{len(costs)} negative updates (quantile {best_q:.4f})")
