@@ -67,6 +67,10 @@ def test_the_top_class_follows_the_performed_class_within_a_second(qtbot, window
           f"after the first sample of the new movement arrived; {capture.live_tabs.recognition.steps} steps published")
     assert latency_stream_s <= 1.0, f"the top class changed {latency_stream_s:.2f} s after the switch"
     qtbot.waitUntil(lambda: view.top_class == state.ranking.top, timeout=5_000)  # the view shows the newest
+    # what the step names (a class under its threshold, or nothing known) above the classes, thresholds beside
+    assert state.rejection is not None and state.ranking.decision is not None
+    qtbot.waitUntil(lambda: view.decision.text() == f"Now: {state.ranking.decision.text()}", timeout=5_000)
+    assert view.classes.item(0, 2).text() == f"{state.rejection.thresholds[view.top_class]:.3g}"
     capture.disconnect_device()
     qtbot.waitUntil(lambda: capture.state == "idle", timeout=30_000)
     qtbot.waitUntil(lambda: "Connect a device" in view.status.text(), timeout=5_000)

@@ -48,7 +48,7 @@ class RecognitionSettings:
     excerpts: int = 5
     recent_s: float = 0.1  # a match must end this close to the newest frame (0.5 s: 21 of 120 switches > 1 s)
     still: float = 0.0  # leave out snippets moving less than this share of their document's liveliest (0: keep all)
-    rest: float = 0.2  # snippets moving less than this share: the standing-still reference (bench_live_rejection)
+    rest: float = 0.1  # snippets moving less than this share: the standing-still reference (0.15+ slows a switch)
 
 
 @dataclass(frozen=True)

@@ -59,10 +59,10 @@ class Rejection:
     def decide(self, classes, rest: float = float("inf")) -> "Decision":
         """The decision for a ranking's ``classes`` ((label, cost) pairs, best first); nothing known as well
         when the library's standing still matches better (``rest``: its cost) than every class."""
-        under = [(cost / self.thresholds[label], label, cost) for label, cost in classes
+        under = [(cost / self.thresholds[label], cost, label) for label, cost in classes
                  if label in self.thresholds and cost < self.thresholds[label]]
         if under and classes and classes[0][1] < rest:
-            _ratio, label, cost = min(under)
+            _ratio, cost, label = min(under)  # furthest under its threshold; unbounded ones (ratio 0) by cost
             return Decision(label, label, float(cost), float(self.thresholds[label]))
         if not classes:
             return Decision(None, None, float("nan"), float("nan"))
