@@ -16,7 +16,8 @@ A positional FILE is fed as fast as it is computed through the same causal
 features as a device stream (:class:`~app.core.features.stream.StreamFeatures`);
 ``--level`` levels it on a running estimate of gravity (each frame by the frames
 before it), and ``--level whole-take`` on the whole take's mean, with the
-window's query features (zero-phase): labelled *offline*, as the future is used.
+window's query features (zero-phase, :func:`~app.state.retrieval.query.build_query`): labelled
+*offline*, as the future is used.
 
 One line per step: seconds, what the step names -- a class only when its cost
 per frame is under that class's threshold, calibrated on held-out demo
@@ -135,9 +136,9 @@ def _replay(args, library, collection, settings) -> int:
     if args.level not in (None, 0.0, WHOLE_TAKE):
         raise MotionFileError(args.file, "a FILE is levelled on a running estimate (--level) or the whole take "
                                          "(--level whole-take); --level SECONDS goes with --replay")
-    mapping = load_device_mapping(args.mapping) if args.mapping else None
     if args.level == WHOLE_TAKE:
-        return _offline(args, library, collection, settings, mapping)
+        return _offline(args, library, collection, settings)
+    mapping = load_device_mapping(args.mapping) if args.mapping else None
     from app.io.mtx.signals import recording_signals
     signals = recording_signals(args.file, mapping=mapping, skeleton=args.skeleton, running=args.level is not None)
     try:
@@ -156,14 +157,13 @@ def _replay(args, library, collection, settings) -> int:
     return 0
 
 
-def _offline(args, library, collection, settings, mapping) -> int:
+def _offline(args, library, collection, settings) -> int:
     """--level whole-take: the window's query of the FILE (whole-take levelling, zero-phase features), fed whole."""
-    from app.io.loader import load_motion, sensors_of
     from app.state.capture.recognition import prepare
-    from app.state.retrieval.search import make_query, query_sequence
+    from app.state.retrieval.query import QueryDescription, build_query, query_sequence
 
-    recording = sensors_of(load_motion(args.file, skeleton=args.skeleton, mapping=mapping))
-    query = make_query(recording, str(args.file), library.rate, level=True)
+    description = QueryDescription("file", str(args.file), level=True, mapping=args.mapping, skeleton=args.skeleton)
+    query = build_query(description, library.rate)
     stream = query_sequence(query, args.feature_set)
     recognizer = prepare(collection, library.rate, library.rate, query.sensors, settings, reject=not args.no_reject)
     shown = f"; {query.describe()}" if query.describe() else ""
