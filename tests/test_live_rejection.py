@@ -67,8 +67,8 @@ def test_standing_still_and_walking_between_motions_say_nothing_known(recognizer
     standing, walking = _named(rankings, take, "standing"), _named(rankings, take, "between")
     assert len(standing) >= 10 and len(walking) >= 5
     assert sum(n is None for n, _ in standing) >= 0.9 * len(standing), standing
-    # walking right after a squat still names squat at times (4 of 9 updates for this performer; the rate over
-    # performers is the benchmark's, bench_live_rejection.py): most of them say nothing known
+    # walking right after a squat can still name squat at times (4 of 9 updates did with a 20 % standing reference;
+    # the rate over performers is the benchmark's, bench_live_rejection.py): most of them say nothing known
     assert sum(n is None for n, _ in walking) > 0.5 * len(walking), walking
     assert all(r.decision is not None and REST not in dict(r.classes) for r in rankings)
 
