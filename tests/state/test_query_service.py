@@ -92,9 +92,10 @@ def test_an_excerpt_search_is_the_same_from_the_command_line_and_the_window(libr
     assert cli.hits and [(h.record.path, h.excerpt) for h in cli.hits] == \
         [(h.record.path, h.excerpt) for h in window.hits]
     assert np.array([h.cost for h in cli.hits]).tobytes() == np.array([h.cost for h in window.hits]).tobytes()
-    assert window.hits[0].record.name.startswith("squat_")
     inside = next(h for h in window.hits if h.record.name == "long_take.c3d")
     assert 4.5 <= inside.start_s < inside.end_s <= 10.5  # the squat inside the long take
+    # a squat first: a squat clip, or (per query frame, the lower body) the squat inside the long take
+    assert window.hits[0].record.name.startswith("squat_") or window.hits[0] == inside
     printed = [line.split() for line in lines[2:2 + len(window.hits)]]
     assert [(row[2], row[3], row[-1]) for row in printed] == \
         [(f"{h.start_s:.2f}", f"{h.end_s:.2f}", str(h.record.path)) for h in window.hits]

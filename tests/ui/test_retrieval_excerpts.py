@@ -10,6 +10,7 @@ import pytest
 from PySide6.QtCore import Qt
 
 from app.core.demo import generate_clip, generate_sequence
+from app.core.dtw.excerpt.rule import ExcerptRule
 from app.io.c3d.file import write_c3d
 from app.io.library import MotionLibrary, index_folder
 from app.io.library.excerpt_search import search_excerpts
@@ -62,20 +63,31 @@ def test_excerpt_hits_are_the_libraries_with_their_times(qtbot, window, take_lib
     hits = window.retrieval_state.excerpts.hits
     assert [(h.record.path, h.excerpt) for h in hits] == [(h.record.path, h.excerpt) for h in expected]
     table = panel.excerpt_search.table
-    # the 15 s take holds several non-overlapping excerpts, each at least half as long as the 4 s query
+    # the 15 s take holds several separate excerpts, each a third to three times as long as the 4 s query
     assert table.row_count() == len(expected) >= 5
     n = len(panel.query.sequences[panel.feature_set])
-    assert all(n // 2 <= h.excerpt.end - h.excerpt.start + 1 <= 2 * n for h in expected)
+    shortest, longest = ExcerptRule().frames(n)
+    assert all(shortest <= h.excerpt.end - h.excerpt.start + 1 <= longest for h in expected)
     for row, hit in enumerate(expected):
         assert table.text(row, 0) == str(row + 1) and float(table.text(row, 1)) == pytest.approx(hit.cost, abs=1e-3)
         start, end = map(float, table.text(row, 3).split("–"))
         assert (start, end) == (pytest.approx(hit.start_s, abs=0.005), pytest.approx(hit.end_s, abs=0.005))
         assert table.text(row, 4) == Path(hit.record.path).name and table.text(row, 2) == hit.record.label
     assert hits[0].record.name == "long_take.c3d" or hits[0].record.label == "squat"
-    assert "excerpts by subsequence DTW" in panel.status.text()
+    assert "excerpts by subsequence DTW (per-frame cost, tempo 1/3x to 3x)" in panel.status.text()
     assert not panel.class_box.isEnabled()  # the filters are for rankings
+    # another rule: the window searches with it, as the command line would
+    classic = ExcerptRule(2, "accumulated")
+    panel.excerpt_search.set_rule(classic)
+    with qtbot.waitSignal(panel.rankingChanged, timeout=180_000):
+        panel.search()
+    expected, _ = search_excerpts(collection, panel.query.sequences[panel.feature_set], 10, rule=classic)
+    hits = window.retrieval_state.excerpts.hits
+    assert [h.excerpt for h in hits] == [h.excerpt for h in expected]
+    assert all(h.rule == classic for h in hits) and "accumulated cost" in panel.status.text()
     panel.set_mode("documents")
     assert panel.table.isVisible() and not panel.excerpt_search.table.isVisible() and panel.class_box.isEnabled()
+    assert not panel.excerpt_search.rule_box.isEnabled()
     panel.set_mode("excerpts")
     with qtbot.waitSignal(panel.libraryChanged, timeout=120_000):  # another library: its hits would index it
         panel.open_library(take_library[2])
