@@ -74,9 +74,10 @@ def bare_view(library: Path, width: int, height: int):
     view = View3D(Session())
     view.resize(width, height)
     view.show()
-    session, demo = open_connection(None, CaptureRequest(port=""), 5)
+    session, demo = open_connection(CaptureRequest(port=""), 5)
     mapping = demo.mapping()
     capture = CaptureState()
+    capture.set_state("connecting")
     capture.set_state("connected")
     capture.set_connection(session, [mapping[device_id_text(d)] for d in session.info.device_ids])
     state = ReconstructionState()
@@ -164,7 +165,7 @@ def main() -> int:
     else:
         live.shutdown()
         from app.state.capture.device import close_connection
-        close_connection(None, (session, demo))
+        close_connection((session, demo))
     window.close()
     app.processEvents()
 
