@@ -185,3 +185,36 @@ def test_a_unit_missing_mid_take_is_held_and_reported(small_kb):
         results.append(rec.push(SensorFrame(small_kb.sensor_names, acc, quat)))
     assert results[19].held_units == () and results[25].held_units == ("left_lower_arm",)
     assert np.isfinite(results[25].local).all()
+
+
+def test_a_backlog_advanced_then_pushed_gives_the_newest_frames_pose(small_kb):
+    """Live with frames queued: all but the newest only advance the graph; the pose is the newest frame's."""
+    rec = Reconstructor(small_kb, ReconstructionSettings(k=16))
+    rows = np.flatnonzero(small_kb.motion == 0)[:90]  # bd's squat: the body moves a lot over these frames
+    frames = [SensorFrame(small_kb.sensor_names, small_kb.acc[r], small_kb.quat[r]) for r in rows]
+    every = [rec.push(f) for f in frames]  # one full push per frame: the reference
+    rec.reset()
+    for f in frames[:30]:
+        rec.push(f)
+    for f in frames[30:-1]:  # a backlog of 59 frames
+        rec.advance(f)
+    newest = rec.push(frames[-1])
+    # the search, the graph and the travel advanced exactly as with a push per frame (the height is low-passed)
+    assert newest.nearest_row == every[-1].nearest_row and np.isclose(newest.score, every[-1].score)
+    np.testing.assert_allclose(newest.root_position[:2], every[-1].root_position[:2], atol=1e-12)
+    assert abs(newest.root_position[2] - every[-1].root_position[2]) < 0.05
+
+    def angle(a, b):  # mean rotation angle between two poses' bones, rad
+        return np.mean(2 * np.arccos(np.clip(np.abs(np.sum(a * b, axis=1)), 0.0, 1.0)))
+
+    to_newest, to_start = angle(newest.local[1:], every[-1].local[1:]), angle(newest.local[1:], every[29].local[1:])
+    assert to_newest < 0.5 * to_start, f"{to_newest:.3f} rad from the newest frame, {to_start:.3f} from the old"
+
+
+def test_offline_reconstruct_never_skips(small_kb):
+    rec = Reconstructor(small_kb, ReconstructionSettings(k=16))
+    rows = np.flatnonzero(small_kb.motion == 2)[:40]
+    before = rec.reconstruct(small_kb.sensor_names, small_kb.acc[rows], small_kb.quat[rows])
+    rec.advance(SensorFrame(small_kb.sensor_names, small_kb.acc[rows[0]], small_kb.quat[rows[0]]))
+    again = rec.reconstruct(small_kb.sensor_names, small_kb.acc[rows], small_kb.quat[rows])  # resets the skip
+    assert np.array_equal(np.stack([b.local for b in before]), np.stack([a.local for a in again]))

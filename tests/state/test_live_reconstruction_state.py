@@ -78,3 +78,16 @@ def test_the_child_process_gives_the_same_poses_as_in_process(kb_and_units, libr
     assert not child.process.is_alive()
     with pytest.raises(ReconstructionInputError, match="runs at 60 Hz"):
         ReconstructionProcess(path, str(library), PAPER_SENSORS, 60.0)
+
+
+def test_a_backlog_of_samples_gives_the_newest_frames_pose(kb_and_units, library):
+    kb, _path, units = kb_and_units
+    step = rec.live_reconstructor(kb, str(library), PAPER_SENSORS, kb.rate)
+    poses = [step.feed(_block(units, t, t + 1)) for t in range(90)]  # one frame at a time: no backlog
+    queued = rec.live_reconstructor(kb, str(library), PAPER_SENSORS, kb.rate)
+    queued.feed(_block(units, 0, 10))
+    newest = queued.feed(_block(units, 10, 90))  # 80 frames queued at once
+    assert newest.counter == 89 == poses[-1].counter
+    to_newest = np.linalg.norm(newest.joints - poses[-1].joints, axis=1).mean()
+    to_old = np.linalg.norm(newest.joints - poses[9].joints, axis=1).mean()
+    assert to_newest < 0.5 * to_old, f"{100 * to_newest:.1f} cm from the newest pose, {100 * to_old:.1f} from the old"

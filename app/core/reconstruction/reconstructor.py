@@ -147,6 +147,7 @@ class Reconstructor:
         self._position = np.zeros(2)
         self._last = None  # (acc, quat) of the last complete frame
         self._previous = None  # the previous output pose (for the low-pass)
+        self._skipped = 0  # frames advanced since the last pose synthesised
 
     def _inputs(self, frame: SensorFrame) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
         missing = [n for n in self.settings.sensors if n not in frame.names]
@@ -174,6 +175,27 @@ class Reconstructor:
         feats = frame_features(acc[None], quat[None], self.reference)[0]
         return self._step(feats, self.window.push(feats), quat[self.reference], held)
 
+    def advance(self, frame: SensorFrame) -> None:
+        """Take a frame that will not be drawn: the cheap per-frame state only (live backlog).
+
+        The feature window, the neighbour search, the neighbourhood graph and
+        the root's travel advance exactly as in :meth:`push`; the blend of the
+        bone rotations and the refinement (most of a push's time) are skipped,
+        so the next :meth:`push` starts from the last pose synthesised: its
+        low-pass then moves as far as it would have over all the frames since
+        (``1 - (1 - follow)^(n+1)``), so the pose is the newest frame's, not
+        an old one's.  The offline :meth:`reconstruct` never skips.  A live worker with several frames queued advances all
+        but the newest and pushes the newest: it never falls behind the device.
+        """
+        acc, quat, _held = self._inputs(frame)
+        feats = frame_features(acc[None], quat[None], self.reference)[0]
+        state, _rows = self._track(self.window.push(feats))
+        best, weights = self._best(state)
+        w = weights / weights.sum()
+        yaw = np.angle(w @ np.exp(1j * self.kb.sensor_yaw[best, self.units[self.reference]]))
+        self._travel(quat[self.reference], float(yaw), w @ self.kb.root_velocity[best])
+        self._skipped += 1
+
     def reconstruct(self, names, acc: np.ndarray, quat: np.ndarray) -> list[PoseResult]:
         """Batch: :meth:`reset`, then every frame of (T, S, 3) ``acc`` and (T, S, 4) ``quat`` in turn.
 
@@ -199,6 +221,9 @@ class Reconstructor:
     def _smoothed(self, pose):
         """One-pole causal low-pass of the pose (``settings.follow`` = 1: none), rotations as rotations."""
         a = self.settings.follow
+        if self._skipped:  # move as far as the low-pass would have over the frames advanced meanwhile too
+            a = 1.0 - (1.0 - a) ** (1 + self._skipped)
+        self._skipped = 0
         if self._previous is not None and a < 1.0:
             prev = self._previous
             pose = replace(pose, local=blend_quaternions(np.stack([prev.local, pose.local]), np.array([1 - a, a])),
@@ -207,26 +232,40 @@ class Reconstructor:
         self._previous = pose
         return pose
 
-    def _step(self, feats: np.ndarray, vector: np.ndarray, reference_quat: np.ndarray, held) -> PoseResult:
-        s = self.settings
-        dist, rows = self.index.query(vector, s.k)
+    def _track(self, vector: np.ndarray):
+        """Search and graph update of one search vector: the graph's state and the K nearest rows."""
+        dist, rows = self.index.query(vector, self.settings.k)
         lazy = self.graph.lazy_rows()
         state = self.graph.update(np.concatenate([rows, lazy]),
                                   np.concatenate([dist, self.index.distances(vector, lazy)]))
-        top = slice(0, min(s.blend, len(state.rows)))
-        best, weights = state.rows[top], path_weights(state.score[top], s.sharpness)
+        return state, rows
+
+    def _best(self, state):
+        """The best paths' rows and their blend weights."""
+        top = slice(0, min(self.settings.blend, len(state.rows)))
+        return state.rows[top], path_weights(state.score[top], self.settings.sharpness)
+
+    def _travel(self, reference_quat: np.ndarray, reference_yaw: float, velocity: np.ndarray) -> float:
+        """Integrate the root's horizontal travel by one frame; the root's heading (rad)."""
+        # no heading without orientations: the body then faces the heading frame's +x
+        yaw = 0.0 if self.settings.acceleration_only else float(heading_split(reference_quat)[0]) - reference_yaw
+        c, sn = np.cos(yaw), np.sin(yaw)
+        v = velocity
+        self._position += np.array([c * v[0] - sn * v[1], sn * v[0] + c * v[1]]) / self.kb.rate
+        return yaw
+
+    def _step(self, feats: np.ndarray, vector: np.ndarray, reference_quat: np.ndarray, held) -> PoseResult:
+        s = self.settings
+        state, rows = self._track(vector)
+        best, weights = self._best(state)
         pose = blend(self.kb, best, weights, self.units[self.reference])
         blended = pose.local
         if s.refine:
             measured = (feats * self.scaling.channels)[..., self.scaling.used_channels].reshape(-1)
             pose = self.refiner.refine(self.kb, best, weights, pose, measured)
         pose = self._smoothed(pose)
-        # no heading without orientations: the body then faces the heading frame's +x
-        yaw = 0.0 if s.acceleration_only else float(heading_split(reference_quat)[0]) - pose.reference_yaw
+        yaw = self._travel(reference_quat, pose.reference_yaw, pose.velocity)
         root_orientation = rotations.multiply(yaw_quaternion(yaw), pose.tilt)
-        c, sn = np.cos(yaw), np.sin(yaw)
-        v = pose.velocity
-        self._position += np.array([c * v[0] - sn * v[1], sn * v[0] + c * v[1]]) / self.kb.rate
         position = np.array([self._position[0], self._position[1], pose.height])
         score = float(state.matched[0])
         local = pose.local.copy()

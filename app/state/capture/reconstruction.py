@@ -19,7 +19,11 @@ worker thread now only moves samples and poses through a pipe, waiting
 with the GIL released.  The GUI
 takes it from there on its own timer and draws it; the worker never touches
 Qt, the GUI thread never computes a pose.  Forward kinematics runs for the
-newest frame of each batch only: frames the GUI would never draw cost no FK.
+newest frame of each batch only, and so do the blend and the refinement
+(:meth:`~app.core.reconstruction.Reconstructor.advance` for the older ones):
+frames the GUI would never draw cost only the search and the graph, so a
+backlog is worked off at several times the device rate and the pose sent is
+always the newest frame's.
 
 A unit that stops giving data mid-take is held at its last values by the
 reconstructor while the others go on; each pose names the units held
@@ -183,9 +187,10 @@ class LiveReconstructor:
         if not len(counter):
             return None
         received = block.received[keep]
-        result = None
-        for t in range(len(counter)):
-            result = self.reconstructor.push(SensorFrame(self.names, acc[t][self.columns], quat[t][self.columns]))
+        frames = [SensorFrame(self.names, acc[t][self.columns], quat[t][self.columns]) for t in range(len(counter))]
+        for frame in frames[:-1]:  # queued frames nobody will see: graph and windows only, so it never lags
+            self.reconstructor.advance(frame)
+        result = self.reconstructor.push(frames[-1])
         self.last_counter = int(counter[-1])
         self.lost = set(result.held_units)
         return self._pose(result, quat[-1][self.columns], int(counter[-1]), float(received[-1]))
