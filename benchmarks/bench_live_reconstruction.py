@@ -180,6 +180,11 @@ def main() -> int:
         print(f"{name:45s} {value:7.1f} ms   limit {limit:5.0f} ms   {'ok' if value <= limit else 'OVER'}")
     print(f"(latency max {latency.max():.1f} ms over {len(latency)} poses; stall max {stalls.max():.1f} ms over "
           f"{len(stalls)} ticks)")
+    worker = np.array([(pose.computed - pose.received) * 1e3 for pose, _ in drawn])
+    gui = latency - worker
+    print(f"(of the latency: sample -> pose computed (worker, pipe, child process) median {np.median(worker):.1f} ms, "
+          f"p99 {np.percentile(worker, 99):.1f} ms; pose computed -> on screen (GUI timer, render) median "
+          f"{np.median(gui):.1f} ms, p99 {np.percentile(gui, 99):.1f} ms)")
     print(f"load: {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f} {os.getloadavg()[2]:.2f} (1, 5, 15 min), "
           f"{os.cpu_count()} CPUs")
     return 0
