@@ -113,7 +113,7 @@ class RetrievalPanel(QWidget):
         form = QFormLayout()
         self.query_source.add_rows(form)
         form.addRow("Features:", self.feature_box)
-        form.addRow("Find:", self.excerpt_search.mode_box)
+        form.addRow("Find:", self.excerpt_search.find_row)
         form.addRow("Filter:", filters)
         layout = QVBoxLayout(self)
         layout.addWidget(self.library_box)
