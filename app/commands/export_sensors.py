@@ -22,14 +22,15 @@ def run(args: argparse.Namespace) -> int:
     from app.io.loader import load_motion, sensors_of
     from app.io.placements import read_placements
     from app.io.xsens_trial import load_device_mapping
+    from app.io.safe_names import check_stem, stem_of
     from app.io.xsens_writer import write_mtmanager
 
+    stem = check_stem(args.stem) if args.stem is not None else stem_of(args.file)  # before any work
     mapping = load_device_mapping(args.mapping) if args.mapping else None
     motion = load_motion(args.file, skeleton=args.skeleton, mapping=mapping)
     recording = sensors_of(motion, read_placements(args.placements) if args.placements else None)
     if args.rate:
         recording = recording.resample(args.rate)
-    stem = args.stem or Path(args.file).stem
     for written in write_mtmanager(recording, args.out, stem=stem):
         print(f"export: {written}")
     return 0

@@ -80,6 +80,7 @@ def run(args: argparse.Namespace) -> int:
     for path in args.files:
         results[path] = _features_of(path, args)
     from app.io.atomic import commit, temporary_path
+    from app.io.safe_names import safe_token
     out.parent.mkdir(parents=True, exist_ok=True)
     keys = dict(zip(results, output_names(list(results))))
     if out.suffix.lower() == ".npz":
@@ -97,7 +98,7 @@ def run(args: argparse.Namespace) -> int:
               f"{', '.join(keys.values())})")
         return 0
     for path, (times, values) in results.items():
-        target = out if len(results) == 1 else out.with_name(f"{out.stem}-{keys[path]}.csv")
+        target = out if len(results) == 1 else out.with_name(f"{out.stem}-{safe_token(keys[path], limit=100)}.csv")
         write_csv(target, times, values, names)
         print(f"wrote {target} ({values.shape[0]} frames x {values.shape[1]} features)")
     return 0

@@ -18,8 +18,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from app.io.mtx.replay import log_path_of, replay_log
     from app.io.xsens_trial import load_device_mapping
+    from app.io.safe_names import check_stem, stem_of
     from app.io.xsens_writer import write_mtmanager
 
+    stem = check_stem(args.stem) if args.stem is not None else None  # refused before any work
     mapping = load_device_mapping(args.mapping) if args.mapping else None
     path = log_path_of(args.log)
     result = replay_log(path, mapping)
@@ -28,6 +30,6 @@ def run(args: argparse.Namespace) -> int:
     if result.recording is None:
         print("no sample to export")
         return 1
-    for written in write_mtmanager(result.recording, args.out, stem=args.stem or path.stem):
+    for written in write_mtmanager(result.recording, args.out, stem=stem or stem_of(path)):
         print(f"export: {written}")
     return 0

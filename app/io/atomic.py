@@ -48,7 +48,8 @@ def temporary_path(path: str | Path, suffix: str = ".part") -> Path:
     need a name, not a handle, e.g. numpy or ezc3d); the caller renames it with :func:`commit`
     or removes it."""
     path = Path(path)
-    fd, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix, dir=path.parent)
+    # the prefix is bounded: a target name near NAME_MAX (255) must not give a temporary name beyond it
+    fd, name = tempfile.mkstemp(prefix=f".{path.name[:100]}.", suffix=suffix, dir=path.parent)
     os.close(fd)
     os.chmod(name, 0o666 & ~_umask())
     return Path(name)

@@ -20,7 +20,7 @@ the same frames.  Values carry 9 significant digits.
 
 from __future__ import annotations
 
-import re
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -29,6 +29,7 @@ import numpy as np
 from app.core.inertial import InertialRecording
 from app.io.atomic import commit, temporary_path
 from app.io.errors import MotionFileError
+from app.io.safe_names import MAX_STEM, clean_text, inside, safe_token
 from app.io.xsens_mtmanager import ACC, BODY_PLACE_KEY, GYR, MAG, QUAT_CURRENT
 from app.io.xsens_table import COUNTER_MODULUS
 
@@ -36,24 +37,20 @@ COLUMNS = ("PacketCounter", *ACC, *GYR, *MAG, *QUAT_CURRENT)
 _SIGNIFICANT = "%.9g"
 
 
-def _safe(text: str) -> str:
-    """A file-name-safe version of a sensor name."""
-    return re.sub(r"[^A-Za-z0-9_.-]+", "-", text).strip("-") or "sensor"
-
-
 def file_name(stem: str, track) -> str:
     """``<stem>-<place>_<DEVICEID>.txt`` or ``<stem>-<place>.txt`` without a
     device id; the header, not the name, is what the reader trusts.  ``track``
     is anything with ``name`` and ``device_id`` (a :class:`SensorTrack`)."""
-    suffix = f"_{track.device_id}" if track.device_id else ""
-    return f"{stem}-{_safe(track.name)}{suffix}.txt"
+    # every piece sanitised and bounded (a label "p/../../x" or "hip\nx" must not become a path or a line)
+    suffix = f"_{safe_token(track.device_id, fallback='device')}" if track.device_id else ""
+    return f"{safe_token(stem, fallback='export', limit=MAX_STEM)}-{safe_token(track.name)}{suffix}.txt"
 
 
 def _header(rate: float, track) -> list[str]:
     lines = ["// Start Time: Unknown", f"// Update Rate: {float(rate)!r}Hz"]
     if track.device_id:
-        lines.append(f"// Device ID: {track.device_id}")
-    lines.append(f"// {BODY_PLACE_KEY}: {track.name}")
+        lines.append(f"// Device ID: {clean_text(track.device_id)}")
+    lines.append(f"// {BODY_PLACE_KEY}: {clean_text(track.name)}")
     lines.append("// Written by: xmodal")
     return lines
 
@@ -115,7 +112,7 @@ class MtManagerStream:
         names = [file_name(stem, sensor) for sensor in sensors]
         if len(set(names)) != len(names):
             raise MotionFileError(self.folder, f"sensor names {[s.name for s in sensors]} give clashing file names")
-        self.paths = tuple(self.folder / name for name in names)
+        self.paths = tuple(inside(self.folder, name) for name in names)
         self._files = []
         self._writing = self.paths
         try:
@@ -129,10 +126,16 @@ class MtManagerStream:
             self.discard()  # no half-made set of exports left behind
             raise
 
-    @staticmethod
-    def _open(path: Path):
+    def _open(self, path: Path):
+        # O_EXCL | O_NOFOLLOW: a stream creates its files (the recorder's take folder is its own, the
+        # atomic temporaries are new); it never truncates another writer's file or writes through a link
+        flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0)
         try:
-            return open(path, "w", encoding="utf-8")
+            if self.atomic:
+                flags &= ~os.O_EXCL  # the unique, empty temporary file made for this stream
+            return open(os.open(path, flags, 0o666), "w", encoding="utf-8")
+        except FileExistsError:
+            raise MotionFileError(path, "exists already; it is not overwritten (another recording?)") from None
         except OSError as exc:
             raise MotionFileError(path, f"cannot be written ({exc.strerror or exc})") from None
 
