@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Iterator
 
 from app.io.errors import MotionFileError
+from app.io.lock_files import open_lock_file
 
 LOCK_NAME = ".writer.lock"
 
@@ -69,7 +70,7 @@ def library_writer(folder: str | Path, *, wait: float = 0.0) -> Iterator[None]:
     path = folder / LOCK_NAME
     try:
         folder.mkdir(parents=True, exist_ok=True)
-        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+        fd = open_lock_file(path)
     except OSError as exc:
         raise MotionFileError(folder, f"the library cannot be locked for writing ({exc.strerror or exc})") from None
     try:

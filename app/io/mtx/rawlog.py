@@ -52,7 +52,7 @@ class RawLogWriter:
         try:
             self.path.parent.mkdir(parents=True, exist_ok=True)
             # O_EXCL: a raw log is never replaced (the recorder picks a free take name first)
-            self._fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644)
+            self._fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0), 0o644)
         except FileExistsError:
             raise MotionFileError(self.path, "a raw log of this name exists already; it is not overwritten "
                                              "(record into a new take)") from None

@@ -35,6 +35,7 @@ from .reader import StreamMark
 from .replay import sensor_names
 from .samples import SampleBlock
 from .session import DeviceInfo, MtxSession
+from .take_folder import release, reserve_take_folder
 
 
 @dataclass(frozen=True)
@@ -116,7 +117,8 @@ class Recorder:
                  baudrate: int | None = None, keep_samples: bool = False, **session_options):
         self.port = port
         self.requested_out = Path(out)
-        self.out = free_take_folder(self.requested_out)  # never into an existing take: nothing is overwritten
+        # reserved atomically: never into an existing take, nor into one another recorder is starting
+        self.out = reserve_take_folder(self.requested_out)
         self.rate = rate
         self.mapping = mapping
         self.session_options = dict(session_options, baudrate=baudrate)
@@ -168,6 +170,7 @@ class Recorder:
                 self.exports.discard()
                 if self.log is not None:
                     self.log.close()
+                release(self.out)
                 raise
             return self._begun()
         self.session = session = MtxSession(self.port, **self.session_options)
@@ -184,6 +187,7 @@ class Recorder:
                 self.exports.discard()
             if self.log is not None:
                 self.log.close()
+            release(self.out)
             raise
         return self._begun()
 
@@ -270,6 +274,7 @@ class Recorder:
                     self.export_error = str(exc)
             if not self._samples or self.export_error is not None:
                 self.exports.discard()  # nothing received, or the exports broke off: the raw log counts
+            release(self.out)  # the raw log now holds the folder
         exports = self.exports.paths if self._samples and self.export_error is None else ()
         gaps = session.buffer.stats.gaps[self._first.gaps:self._last.gaps if self._last else None]
         return RecordResult(self.log_path, exports, status, gaps, self.export_error)
