@@ -83,8 +83,10 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.command is None:
         return _open_window([])
+    from app.commands._arguments import check_arguments
     from app.io.errors import MotionFileError
     try:
+        check_arguments(args)  # ranges of every number given, before the command sizes anything by them
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("default")
             code = int(args._run(args) or 0)

@@ -21,6 +21,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from app.io.c3d_params import ezc3d_frame_layout, parse_parameters
+from app.io.c3d_limits import check_c3d_rates
 from app.io.errors import MotionFileError, check_regular_file
 
 BLOCK = 512
@@ -187,6 +188,7 @@ def inspect_c3d(path: str | Path) -> C3dLayout:
                                                                   header_rate)
     except (struct.error, IndexError, KeyError, ValueError, OverflowError) as exc:
         raise MotionFileError(path, f"damaged C3D file: the parameter section cannot be decoded ({exc})") from None
+    check_c3d_rates(path, parameters, header_rate)  # before ezc3d or a resampling is sized by them
     if ez_points != n_points:
         raise MotionFileError(path, f"damaged C3D file: the header counts {n_points} points, POINT:USED "
                                     f"{ez_points}")

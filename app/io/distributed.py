@@ -37,6 +37,9 @@ def dask_missing() -> str | None:
     return None if found else MISSING_DASK
 
 
+SCHEDULER_TIMEOUT_S = 10  # seconds to reach a --scheduler before giving up
+
+
 @contextmanager
 def dask_client(scheduler: str | None = None, *, workers: int | None = None, processes: bool = True,
                 threads_per_worker: int = 1):
@@ -46,7 +49,12 @@ def dask_client(scheduler: str | None = None, *, workers: int | None = None, pro
     from distributed import Client, LocalCluster
 
     if scheduler:
-        client = Client(scheduler)
+        try:  # an unreachable or malformed address is the user's to fix: one line, not a traceback
+            client = Client(scheduler, timeout=SCHEDULER_TIMEOUT_S)
+        except (OSError, TimeoutError, ValueError, TypeError) as exc:
+            from app.io.errors import MotionFileError
+            raise MotionFileError("--scheduler", f"cannot connect to the dask scheduler {scheduler!r} "
+                                                 f"({type(exc).__name__}: {exc})") from None
         try:
             yield client
         finally:

@@ -9,7 +9,9 @@ from pathlib import Path
 MAX_MESSAGE = 300  # characters of "xmodal: error: path: problem", the most a user should have to read
 _PREFIX = len("xmodal: error: ")
 MAX_QUOTE = 40  # characters of a quoted bad token
-_QUOTED = re.compile(r"'([^'\n]{%d,})'" % (MAX_QUOTE + 1))
+# a quoted token opens after a non-word character and closes before one (so the text between the
+# closing quote of one token and the opening quote of the next is never taken for a token)
+_QUOTED = re.compile(r"(?<!\w)'([^'\n]{%d,})'(?!\w)" % (MAX_QUOTE + 1))
 
 
 def short_quote(token: object) -> str:
@@ -17,6 +19,19 @@ def short_quote(token: object) -> str:
     "number" megabytes long)."""
     text = repr(str(token))
     return text if len(text) <= MAX_QUOTE else text[:MAX_QUOTE - 4] + "...'"
+
+
+MAX_PATH_SHOWN = 120  # characters of a path in a message: its start and its end (the file's name)
+_CONTROL = re.compile(r"[\x00-\x1f\x7f]")
+
+
+def short_path(path: str) -> str:
+    """``path`` for a one-line message: control characters (a newline in a name) as ``?``, and a path
+    longer than :data:`MAX_PATH_SHOWN` cut in the middle (the file's name at the end stays)."""
+    text = _CONTROL.sub("?", str(path))
+    if len(text) <= MAX_PATH_SHOWN:
+        return text
+    return text[:30] + "..." + text[-(MAX_PATH_SHOWN - 33):]
 
 
 def _shorten(path: str, problem: str) -> str:
@@ -40,8 +55,9 @@ class MotionFileError(Exception):
 
     def __init__(self, path: str | Path, problem: str):
         self.path = str(path)
-        self.problem = _shorten(self.path, str(problem))
-        super().__init__(f"{self.path}: {self.problem}")
+        shown = short_path(self.path)
+        self.problem = _shorten(shown, str(problem))
+        super().__init__(f"{shown}: {self.problem}")
 
 
 def check_regular_file(path: str | Path, what: str = "the file") -> int:
@@ -75,3 +91,5 @@ def read_toml(path: str | Path, what: str) -> dict:
         raise MotionFileError(path, f"{what} cannot be read ({exc.strerror or exc})") from None
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise MotionFileError(path, f"{what} is not valid TOML: {exc}") from None
+    except (RecursionError, MemoryError):  # arrays or tables nested thousands deep
+        raise MotionFileError(path, f"{what} nests arrays or tables too deeply to be a settings file") from None

@@ -11,6 +11,7 @@ from pathlib import Path
 
 from app.core.placements import AxisRule, BonePlacement, MarkerPlacement, PlacementSet, mounting_quaternion
 from app.io.errors import MotionFileError, read_toml
+from app.io.toml_schema import check_placement_file
 from app.paths import resource
 
 BUILT_IN = {"markers": "hdm05_markers.toml", "bones": "hdm05_bones.toml"}
@@ -75,6 +76,7 @@ def read_placements(path: str | Path) -> PlacementSet:
     """Parse a placement TOML file into a :class:`PlacementSet`."""
     path = Path(path)
     data = read_toml(path, "the placement file")
+    check_placement_file(path, data)  # types and ranges of every key, before anything is built
     meta = data.get("placement", {})
     kind = meta.get("kind")
     if kind not in ("markers", "bones"):

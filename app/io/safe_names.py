@@ -82,3 +82,24 @@ def inside(folder: str | Path, name: str) -> Path:
 def clean_text(text: object) -> str:
     """``text`` with control characters replaced by spaces (for one-line header fields)."""
     return _CONTROL.sub(" ", str(text))
+
+
+MAX_NAME = 64  # characters of a sensor label or body place a file states
+
+
+def check_sensor_names(path: str | Path, names: list, field: str, *, unique: bool = True) -> list[str]:
+    """``names`` (sensor labels or places read from ``path``) if each is a non-empty text of at most
+    :data:`MAX_NAME` characters without control characters and none repeats; else
+    :class:`MotionFileError` naming ``path``, ``field`` and the first bad name (quoted short)."""
+    seen = set()
+    for k, name in enumerate(names):
+        if not isinstance(name, str) or not name.strip():
+            raise MotionFileError(path, f"{field} {k + 1} has no name (missing or empty)")
+        if has_control(name):
+            raise MotionFileError(path, f"{field} {short_quote(name)} holds a control character (a newline?)")
+        if len(name) > MAX_NAME:
+            raise MotionFileError(path, f"{field} {short_quote(name)} is longer than {MAX_NAME} characters")
+        if unique and name in seen:
+            raise MotionFileError(path, f"{field} {short_quote(name)} appears twice; each sensor needs its own")
+        seen.add(name)
+    return list(names)

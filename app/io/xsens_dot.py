@@ -24,7 +24,8 @@ from app.core.rotations import rotate_inverse
 from app.io.errors import MotionFileError
 from app.io.xsens_mtmanager import UnknownRateError
 from app.io.xsens_names import body_place
-from app.io.xsens_table import parse_table, place_on_grid, rate_from_text, read_lines, unwrap_counter
+from app.io.xsens_rates import header_rate, sample_time_rate
+from app.io.xsens_table import parse_table, place_on_grid, read_lines, unwrap_counter
 
 GRAVITY = np.array([0.0, 0.0, 9.81])  # what an accelerometer at rest measures, global frame
 QUAT = ("Quat_W", "Quat_X", "Quat_Y", "Quat_Z")
@@ -77,14 +78,14 @@ def read_xsens_dot(path, *, rate: float | None = None, name: str | None = None) 
                                     "sensor fusion mode with quaternion and free acceleration")
     counter, keep = unwrap_counter(path, table.column("PacketCounter"), table.line_numbers)
     signals = np.hstack([table.block(QUAT), table.block(FREE_ACC)])[keep]
-    found = rate_from_text(header.get("OutputRate", ""))
+    found = header_rate(path, "OutputRate", header.get("OutputRate", ""))
     rate_source = "header"
     if found is None and table.has("SampleTimeFine"):
         stf = table.column("SampleTimeFine")[keep]
         ok = np.isfinite(np.diff(stf))
         if ok.any():
             per_sample = np.mod(np.diff(stf)[ok], 2.0 ** 32) / np.diff(counter)[ok]
-            found, rate_source = SAMPLE_TIME_TICKS_PER_S / float(np.median(per_sample)), "SampleTimeFine"
+            found, rate_source = sample_time_rate(path, per_sample, SAMPLE_TIME_TICKS_PER_S), "SampleTimeFine"
     if found is None:
         if rate is None:
             raise UnknownRateError(path, "the sampling rate is unknown: no OutputRate line and no SampleTimeFine "

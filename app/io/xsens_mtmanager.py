@@ -27,7 +27,8 @@ from app.core.motion import Provenance
 from app.core.rotations import from_matrices
 from app.io.errors import MotionFileError
 from app.io.xsens_names import device_id_from_filename, device_id_from_header
-from app.io.xsens_table import TextTable, parse_table, place_on_grid, rate_from_text, read_lines, \
+from app.io.xsens_rates import header_rate, sample_time_rate
+from app.io.xsens_table import TextTable, parse_table, place_on_grid, read_lines, \
     unwrap_counter
 
 ACC = ("Acc_X", "Acc_Y", "Acc_Z")
@@ -71,7 +72,7 @@ def _separator(line: str) -> str:
 def _rate(path: Path, header: dict[str, str], table: TextTable, counter: np.ndarray | None,
           keep: np.ndarray | None, rate: float | None) -> tuple[float, str]:
     for key, value in header.items():
-        if key.lower() in _RATE_KEYS and (found := rate_from_text(value)):
+        if key.lower() in _RATE_KEYS and (found := header_rate(path, f"'// {key}'", value)):
             return found, "header"
     if counter is not None and table.has("SampleTimeFine"):
         stf = table.column("SampleTimeFine")[keep]
@@ -79,7 +80,7 @@ def _rate(path: Path, header: dict[str, str], table: TextTable, counter: np.ndar
         if ok.sum() >= 1:
             ticks = np.mod(np.diff(stf)[ok], 2.0 ** 32)  # SampleTimeFine is 32-bit
             per_sample = ticks / np.diff(counter)[ok]
-            return SAMPLE_TIME_TICKS_PER_S / float(np.median(per_sample)), "SampleTimeFine"
+            return sample_time_rate(path, per_sample, SAMPLE_TIME_TICKS_PER_S), "SampleTimeFine"
     if rate is not None:
         return float(rate), "argument"
     raise UnknownRateError(path, "the sampling rate is unknown: the file has no '// Update Rate' header and no "

@@ -28,6 +28,7 @@ from app.core.inertial import InertialRecording, SensorTrack
 from app.core.motion import Provenance
 from app.core.rotations import rotate_inverse
 from app.io.errors import MotionFileError, check_regular_file, short_quote
+from app.io.safe_names import check_sensor_names
 from app.io.xsens_names import body_place
 from app.io.xsens_table import place_on_grid
 
@@ -61,7 +62,7 @@ def _index(path: Path, frame, default: int) -> int:
     text = frame.get("index")
     if text is None:
         return default
-    if not text.strip().isdigit() or len(text.strip()) > 10 or int(text) >= 2**31:
+    if not text.strip().isascii() or not text.strip().isdigit() or len(text.strip()) > 10 or int(text) >= 2**31:
         raise MotionFileError(path, f"frame index {short_quote(text)} is not a whole number from 0 to {2**31 - 1}")
     return int(text)
 
@@ -143,6 +144,7 @@ def read_mvnx(path) -> InertialRecording:
     labels = [s.get("label") for s in _children(sensors_el, "sensor")] if sensors_el is not None else []
     if not labels:
         raise MotionFileError(path, "lists no inertial sensors (<sensors> is empty or missing)")
+    check_sensor_names(path, labels, "sensor label")  # they become names in exports and file names
     indices, data = _frames(path, subject, len(labels))
     if "sensorOrientation" not in data:
         raise MotionFileError(path, "has no sensorOrientation data")

@@ -17,6 +17,7 @@ import numpy as np
 from app.core.inertial import InertialRecording
 from app.core.motion import Provenance
 from app.io.errors import MotionFileError, read_toml
+from app.io.toml_schema import check_mapping_file
 from app.io.xsens_detect import detect_xsens_format
 from app.io.xsens_dot import read_xsens_dot
 from app.io.xsens_mtmanager import UnknownRateError, read_mtmanager
@@ -45,6 +46,7 @@ def load_device_mapping(path) -> dict[str, str]:
     if not path.exists() and path.suffix == "" and (resources_dir() / "devices" / f"{path}.toml").exists():
         path = resources_dir() / "devices" / f"{path}.toml"
     data = read_toml(path, "the device mapping")
+    check_mapping_file(path, data)
     mapping: dict[str, str] = {}
     for k, entry in enumerate(data.get("sensors", []), start=1):
         if not isinstance(entry, dict) or "device_id" not in entry or "name" not in entry:

@@ -16,7 +16,9 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from app.io.errors import MotionFileError, check_regular_file
 from app.state.options import DEFAULT_OPTIONS
+from app.state.session_values import MAX_SESSION_BYTES, check_session_values
 
 FORMAT = "xmodal-session"
 VERSION = 1
@@ -56,11 +58,18 @@ def read_session_file(path: str | Path) -> dict:
     """
     path = Path(path)
     try:
+        size = check_regular_file(path, "a session file")  # a FIFO would block the window
+        if size > MAX_SESSION_BYTES:
+            raise ValueError(f"{path}: not a session file ({size} bytes; a session file is a few hundred)")
         state = json.loads(path.read_text(encoding="utf-8"))
+    except MotionFileError as exc:
+        raise ValueError(str(exc)) from None
     except OSError as exc:
         raise ValueError(f"{path}: cannot read the session file ({exc.strerror or exc})") from None
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise ValueError(f"{path}: not a session file (invalid JSON: {exc})") from None
+    except RecursionError:
+        raise ValueError(f"{path}: not a session file (JSON nested too deeply)") from None
     if not isinstance(state, dict) or state.get("format") != FORMAT:
         raise ValueError(f"{path}: not an xmodal session file (no \"format\": \"{FORMAT}\")")
     if state.get("version") != VERSION:
@@ -72,4 +81,5 @@ def read_session_file(path: str | Path) -> dict:
     for key, kind in (("frame", int), ("sensor", str), ("selection", str)):
         if key in state and not isinstance(state[key], kind):
             raise ValueError(f"{path}: \"{key}\" must be a {kind.__name__}")
+    check_session_values(path, state)
     return state

@@ -126,6 +126,7 @@ def _demo_for(name: str, query: dict[str, list[str]]) -> LoopbackSimulator:
     """An unregistered NAME: a device on the demo performer, chosen by the URL's query."""
     from .signals import class_signals, load_signals
     from .simulator import VirtualDevice
+    from .url_limits import check_url_values
 
     def number(key, default, kind):
         try:
@@ -139,6 +140,7 @@ def _demo_for(name: str, query: dict[str, list[str]]) -> LoopbackSimulator:
                               "(known: sensors, rate, baud, motion)")
     sensors, rate, baud = number("sensors", 5, int), number("rate", 100.0, float), number("baud", 115200, int)
     motion = query.get("motion", [""])[0]
+    check_url_values(f"{SCHEME}://{name}", sensors=sensors, rate=rate, baud=baud, motion=motion)
     try:  # motion=walk,squat: the performer does these classes in turn (looped), else the whole demo take
         signals = class_signals(motion.split(","), rate, sensors) if motion else load_signals(None, rate, sensors)
     except ValueError as exc:

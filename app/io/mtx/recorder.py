@@ -160,7 +160,15 @@ class Recorder:
 
     def start(self) -> DeviceInfo:
         """Open the raw log and record from the next frame on; a recorder of its own first opens the
-        port, configures the device and starts measuring.  On failure everything opened is closed."""
+        port, configures the device and starts measuring.  On failure everything opened is closed
+        and the take folder's reservation released."""
+        try:
+            return self._start()
+        except BaseException:
+            release(self.out)
+            raise
+
+    def _start(self) -> DeviceInfo:
         if not self.owns_session:
             self._open_exports()
             try:
@@ -170,7 +178,6 @@ class Recorder:
                 self.exports.discard()
                 if self.log is not None:
                     self.log.close()
-                release(self.out)
                 raise
             return self._begun()
         self.session = session = MtxSession(self.port, **self.session_options)
@@ -187,7 +194,6 @@ class Recorder:
                 self.exports.discard()
             if self.log is not None:
                 self.log.close()
-            release(self.out)
             raise
         return self._begun()
 
