@@ -104,6 +104,11 @@ def main(argv: list[str] | None = None) -> int:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
     except Exception as exc:  # a bug: say so plainly, keep the traceback for those who ask
+        from app.io.write_faults import fault_message
+        fault = fault_message(exc, getattr(args, "out", None))
+        if fault:  # a full disk, a read-only folder: the user's to fix, not a bug
+            print(f"xmodal: error: {fault}", file=sys.stderr)
+            return 2
         if os.environ.get("XMODAL_DEBUG"):
             raise
         print(f"xmodal: internal error ({type(exc).__name__}: {exc}). This is a bug in xmodal; "

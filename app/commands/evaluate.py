@@ -160,6 +160,8 @@ def run(args: argparse.Namespace) -> int:
     from app.io.placements import read_placements
     from app.io.xsens_trial import load_device_mapping
 
+    from app.io.write_faults import check_output_folder
+    check_output_folder(args.out)  # a read-only or full --out is said before minutes of computing
     if (args.distributed or args.scheduler) and dask_missing():  # said before any data is read
         print(f"xmodal: error: {dask_missing()}", file=sys.stderr)
         return 2

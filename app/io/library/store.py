@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from app.io.atomic import commit, temporary_path
+from app.io.write_faults import preallocate
 
 STORE_DTYPE = np.float32
 
@@ -62,6 +63,7 @@ def write_generation(folder: str | Path, generation: int, feature_sets, sequence
         partial = temporary_path(target, ".partial")  # unique per run: never another run's file
         try:
             out = np.lib.format.open_memmap(partial, mode="w+", dtype=STORE_DTYPE, shape=(total, dims.pop()))
+            preallocate(partial, target)  # a full disk is an OSError here, not a SIGBUS while the rows go in
             row = 0
             for k, a in arrays:
                 out[row:row + len(a)] = a
