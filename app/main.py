@@ -59,11 +59,22 @@ def _open_window(argv: list[str]) -> int:
     return gui.launch(argv)
 
 
+_NUMERICAL = ("encountered in", "empty slice", "All-NaN", "Degrees of freedom", "overflow", "divide by zero")
+
+
+def _numerical(item) -> bool:
+    """numpy's floating-point warnings (NaN gaps met by a mean, inf by a product): the readers refuse the
+    values that would make a result wrong, so on a successful run these only say gaps were met."""
+    return issubclass(item.category, RuntimeWarning) and any(n in str(item.message) for n in _NUMERICAL)
+
+
 def _report_warnings(caught) -> None:
     """Warnings of a command that succeeded, one short line each (at most three), instead of
     Python's two-line dump with a source line."""
     seen = []
     for item in caught:
+        if _numerical(item):
+            continue
         text = " ".join(str(item.message).split())[:200]
         if text not in seen:
             seen.append(text)

@@ -124,8 +124,8 @@ def _parse_units(text: AcclaimText, lines: list[Line]) -> dict:
         key, *values = line.tokens
         if key == "length":
             units["length"] = text.floats(line, values, 1)[0]
-            if units["length"] <= 0:
-                text.fail(line, "the length unit must be a positive number")
+            if not 1e-6 <= units["length"] <= 1e6:  # 1/u inches: beyond these a body is not metres to km
+                text.fail(line, "the length unit must be a positive number from 1e-6 to 1e6")
         elif key == "angle":
             unit = values[0].lower() if values else ""
             if unit not in ("deg", "rad"):
@@ -151,8 +151,9 @@ def _parse_root(text: AcclaimText, lines: list[Line], angle_scale: float) -> dic
         key, *values = line.tokens
         if key == "order":
             dofs = tuple(v.lower() for v in values)
-            if not set(dofs) <= set(_ROTATION_DOFS + _TRANSLATION_DOFS) or len(set(dofs)) != len(dofs):
-                text.fail(line, "root order must list each of TX TY TZ RX RY RZ at most once")
+            # all six: every AMC root line holds six values, so a shorter order is the skeleton's fault
+            if sorted(dofs) != sorted(_ROTATION_DOFS + _TRANSLATION_DOFS):
+                text.fail(line, "root order must list each of TX TY TZ RX RY RZ once")
             root["dofs"] = dofs
         elif key == "axis":
             if not values or sorted(values[0].lower()) != ["x", "y", "z"]:

@@ -165,7 +165,7 @@ def read_c3d(path: str | Path) -> MarkerMotion:
         _no_marker_points(layout, outputs)
     # model outputs (angles in degrees, forces...) are not positions: drawn, they would sit at the origin
     positions = np.transpose(points[:3, markers], (2, 1, 0))  # (T, M, 3)
-    missing = (np.isnan(positions).any(axis=2) | np.all(positions == 0.0, axis=2)
+    missing = ((~np.isfinite(positions)).any(axis=2) | np.all(positions == 0.0, axis=2)  # inf: missing too
                | (residuals[0][markers].T < 0))
     positions = np.where(missing[:, :, None], np.nan, positions) * LENGTH_UNITS[info["units"]]
     first_frame = int(c3d["header"]["points"]["first_frame"])

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from app.io.limits import MAX_ANALOG_RATE_HZ, MIN_FILE_RATE_HZ, check_rate
+from app.io.limits import MAX_ANALOG_RATE_HZ, MIN_FILE_RATE_HZ, check_rate, check_real
 
 
 def _first(parameters: dict, group: str, name: str):
@@ -26,6 +26,9 @@ def check_c3d_rates(path: str | Path, parameters: dict, header_rate: float) -> N
         check_rate(point_rate, path, "POINT:RATE", low=MIN_FILE_RATE_HZ)
     elif header_rate:
         check_rate(header_rate, path, "the header's frame rate", low=MIN_FILE_RATE_HZ)
+    scale = _first(parameters, "POINT", "SCALE")
+    if scale is not None:  # every integer coordinate is multiplied by it: inf would make them all inf
+        check_real(scale, path, "POINT:SCALE", low=-1e6, high=1e6)
     analog_rate = _first(parameters, "ANALOG", "RATE")
     if analog_rate not in (None, 0):
         check_rate(analog_rate, path, "ANALOG:RATE", high=MAX_ANALOG_RATE_HZ)
