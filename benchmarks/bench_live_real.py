@@ -105,12 +105,12 @@ def run_leaders(args, libs, walk) -> None:
 
 
 def neura_mapping():
-    from app.io.xsens_trial import load_device_mapping
+    from app.io.xsens.trial import load_device_mapping
     return load_device_mapping(REPO / "resources" / "devices" / "neura_sparse.toml")
 
 
 def neura_rate() -> float:
-    from app.io.xsens_trial import read_xsens_trial
+    from app.io.xsens.trial import read_xsens_trial
     return read_xsens_trial(WALK, neura_mapping()).rate
 
 
@@ -188,7 +188,7 @@ def main() -> int:
     if not WALK.is_dir():
         print(f"no Neura walk at {WALK}")
         return 2
-    from app.validation import walking_window
+    from app.experiments.validation.real_data import walking_window
     frames = walking_window(WALK)
     rate = neura_rate()
     walk = (frames.start / rate, frames.stop / rate)

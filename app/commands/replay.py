@@ -17,9 +17,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from app.io.mtx.replay import log_path_of, replay_log
-    from app.io.xsens_trial import load_device_mapping
+    from app.io.xsens.trial import load_device_mapping
     from app.io.safe_names import check_stem, stem_of
-    from app.io.xsens_writer import write_mtmanager
+    from app.io.xsens.writer import write_mtmanager
 
     stem = check_stem(args.stem) if args.stem is not None else None  # refused before any work
     mapping = load_device_mapping(args.mapping) if args.mapping else None

@@ -1,6 +1,6 @@
 """Types and ranges of the placement and device-mapping TOML files, checked before they are used.
 
-The readers (:mod:`app.io.placements`, :func:`app.io.xsens_trial.load_device_mapping`) assume a
+The readers (:mod:`app.io.placements`, :func:`app.io.xsens.trial.load_device_mapping`) assume a
 shape: ``mounting_deg = 5`` or ``"abc"``, ``origin_weights = "ab"``, ``order = 5``, ``placement = 5``,
 ``sensors = 5`` or a ``[sensors]`` table, ``along = "x"`` used to end in a ``TypeError`` (exit 3), and a
 NaN mounting or a zero ``local`` axis was only met later, blaming the motion file.  Each check

@@ -201,7 +201,7 @@ def test_simulator_url_values_are_refused_at_once(tmp_path, query):
 
 def test_an_unreachable_scheduler_is_one_line(tmp_path):
     pytest.importorskip("distributed")
-    from app.io.distributed import dask_client
+    from app.io.cluster.ranking import dask_client
     from app.io.errors import MotionFileError
     with pytest.raises(MotionFileError, match="--scheduler"):
         with dask_client("tcp://127.0.0.1:9"):

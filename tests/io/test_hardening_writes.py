@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from app.io.xsens_names import body_place
+from app.io.xsens.names import body_place
 
 REPO = Path(__file__).resolve().parents[2]
 EVIL = "p/../../../../../../../../../elsewhere/ESCAPED"
@@ -78,7 +78,7 @@ def test_export_sensors_writes_nothing_outside_out_whatever_the_labels(tmp_path)
     assert not outside, outside
     assert not list((tmp_path / "elsewhere").iterdir())
     if done.returncode == 0:  # every export written reads back (no header line broken by a newline)
-        from app.io.xsens_mtmanager import read_mtmanager
+        from app.io.xsens.mtmanager import read_mtmanager
         for line in done.stdout.splitlines():
             read_mtmanager(line.removeprefix("export: "))
 

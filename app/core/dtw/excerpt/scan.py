@@ -1,0 +1,203 @@
+"""numba kernels of excerpt search: slope-limited subsequence DTW over long documents, dense and pruned.
+
+Subsequence DTW (Mueller, *Information Retrieval for Music and Motion*, ch. 4)
+with Sakoe and Chiba's slope constraint P = 1: a warping path takes at most one
+horizontal or vertical step between two diagonal ones, so the n query frames
+match ceil(n/2) to 2n - 1 document frames (the motion at half to twice the
+query's tempo).  Without it a query can match a handful of document frames (all
+its frames on one still pose), which ranks near-empty excerpts first.  With
+``D`` the best path whose last step is diagonal and ``E`` the best of all
+(:func:`app.core.dtw.pair.reference.slope_accumulated` is the plain definition):
+``D(i, j) = c + E(i-1, j-1)``, ``E(i, j) = c + min(E(i-1, j-1), D(i-1, j), D(i, j-1))``.
+Nothing in a row depends on the row's own ``E``, so eight columns are one SIMD
+step (:func:`app.core.dtw.excerpt.block.block_rows`).
+
+Documents are scanned block by block (8 frames), each block down its rows.
+:func:`dense_scan` computes every cell: the brute force.  :func:`pruned_scan`
+keeps a cell only while its value plus a lower bound of what the rest of any
+path still pays stays within ``tau`` (UCR suite's cumulative bound) and skips
+blocks where nothing is alive and no match can start below ``tau``; every cell
+on an optimal path of a match with ``S[j] <= tau`` passes, so those ends and
+their starts come out exactly, bit for bit (the bound:
+:mod:`app.core.dtw.excerpt.bound`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from app.core.dtw.excerpt.block import WIDTH, block_rows
+from app.core.dtw.excerpt.bound import SPAN, shrink, tails
+from app.core.dtw.pair.kernels import FASTMATH
+from app.core.dtw.pair.kernels import subsequence_last_row as last_row  # noqa: F401  classic subsequence DTW (SPRING)
+from app.core.dtw.codegen.target import mul_add
+
+
+@njit(nogil=True, cache=True, fastmath=FASTMATH)
+def cell_cost(q, i, y, j):
+    """``||q[i] - y[j]||`` with the kernels' operations in their order (bit-identical to the block kernel)."""
+    acc = q.dtype.type(0)
+    for k in range(q.shape[1]):
+        diff = q[i, k] - y[j, k]
+        acc = mul_add(diff, diff, acc)
+    return np.sqrt(acc)
+
+
+def padded_transpose(y: np.ndarray) -> np.ndarray:
+    """``y`` (m, d) as (d, stride) float64 with ``stride`` a multiple of 8 frames, zeros after frame m."""
+    m, d = y.shape
+    out = np.zeros((d, max(WIDTH, -(-m // WIDTH) * WIDTH)))
+    out[:, :m] = y.T
+    return out
+
+
+@njit(nogil=True, cache=True)
+def _emit(out_cost, out_start, j0, m, thr, doc, cand, n_cand):
+    """Append the block's ends with cost <= thr as rows (cost, doc, start, end); -1 when ``cand`` is full."""
+    for t in range(WIDTH):
+        if j0 + t < m and out_cost[t] <= thr and out_cost[t] < np.inf:  # inf: no match ends here
+            if n_cand >= cand.shape[0]:
+                return -1
+            cand[n_cand, 0] = out_cost[t]
+            cand[n_cand, 1] = doc
+            cand[n_cand, 2] = out_start[t]
+            cand[n_cand, 3] = j0 + t
+            n_cand += 1
+    return n_cand
+
+
+@njit(nogil=True, cache=True)
+def dense_scan(q, ct, m, doc, cand, n_cand):
+    """Every end of ``ct`` (d, stride) appended to ``cand`` (brute force); -1 when ``cand`` is too small."""
+    n = q.shape[0]
+    last = np.full((2, n), np.inf)
+    starts = np.zeros((2, n), dtype=np.int64)
+    no_tail = np.zeros(n)
+    out_cost = np.empty(WIDTH)
+    out_start = np.empty(WIDTH, dtype=np.int64)
+    for J in range((m + WIDTH - 1) // WIDTH):
+        j0 = J * WIDTH
+        block_rows(ct, j0, m, q, 0, n, n, np.inf, no_tail, last, starts, out_cost, out_start)
+        n_cand = _emit(out_cost, out_start, j0, m, np.inf, doc, cand, n_cand)
+        if n_cand < 0:
+            return -1
+    return n_cand
+
+
+@njit(nogil=True, cache=True)
+def take_apart(cand, order, k, gap, taken):
+    """Walk ``cand`` rows (cost, doc, start, end) in ``order``, taking each unless its frames come within ``gap``
+    of one already taken from its document; fills ``taken`` (k,), returns how many (at most k)."""
+    got = 0
+    for idx in order:
+        doc, start, end = cand[idx, 1], cand[idx, 2], cand[idx, 3]
+        clash = False
+        for t in range(got):
+            other = taken[t]
+            if cand[other, 1] == doc and cand[other, 2] - gap <= end and start - gap <= cand[other, 3]:
+                clash = True
+                break
+        if not clash:
+            taken[got] = idx
+            got += 1
+            if got == k:
+                break
+    return got
+
+
+@njit(nogil=True, cache=True)
+def separated_kth(cand, count, k, gap):
+    """An upper bound of the final k-th cost from the candidates found so far (inf if it cannot tell yet).
+
+    Takes candidates in ascending cost whose frames are more than ``gap``
+    (>= the longest possible match) apart from every one taken in the same
+    document.  No match overlaps two of them, so the brute force's greedy
+    takes, for each, it or a distinct cheaper one that blocks it: its k-th
+    cost is at most the k-th taken here.  Valid before a document is finished.
+    """
+    taken = np.empty(k, dtype=np.int64)
+    if take_apart(cand, np.argsort(cand[:count, 0]), k, gap, taken) == k:
+        return cand[taken[k - 1], 0]
+    return np.inf
+
+
+@njit(nogil=True, cache=True)
+def _compact(cand, count, thr):
+    """Drop the candidates above ``thr``; returns the new count."""
+    kept = 0
+    for r in range(count):
+        if cand[r, 0] <= thr:
+            cand[kept] = cand[r]
+            kept += 1
+    return kept
+
+
+#: Blocks between two updates of tau from the candidates found so far.
+TAU_EVERY = 128
+#: Blocks of the bound computed at once (its rows stay in L2); chunks overlap by n blocks.
+CHUNK = 1024
+
+
+@njit(nogil=True, cache=True)
+def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, stats):
+    """The ends of ``ct`` with cost <= ``tau[0]`` appended to ``cand``, exactly; -1 when ``cand`` is too small.
+
+    ``lo``, ``hi``: :func:`~app.core.dtw.excerpt.bound.block_boxes`; ``q_lo``, ``q_hi``:
+    :func:`~app.core.dtw.excerpt.bound.query_boxes`.  ``tau`` (1,) falls during the scan to
+    :func:`separated_kth` of the candidates (those above it are dropped from
+    ``cand``).  ``stats`` (3,) int64 accumulates cells computed, blocks visited,
+    blocks skipped.
+    """
+    n = q.shape[0]
+    nb = lo.shape[1] - SPAN  # the boxes carry SPAN columns of padding
+    thr = tau[0] * (1.0 + slack)
+    longest = 2 * n + 2  # frames of the longest slope-limited match, with a margin
+    rev = np.empty((n + 1, min(CHUNK, nb) + n + 2), dtype=np.float32)
+    scale = shrink(n, q.shape[1])
+    after = np.empty(n)  # the bound after each row, for the block being scanned
+    last = np.full((2, n), np.inf)
+    starts = np.zeros((2, n), dtype=np.int64)
+    out_cost = np.full(WIDTH, np.inf)
+    out_start = np.empty(WIDTH, dtype=np.int64)
+    lo_row, hi_row = n, -1  # rows alive in the column left of the block
+    for J0 in range(0, nb, CHUNK):
+        J1 = min(nb, J0 + CHUNK)
+        tails(n, q_lo, q_hi, lo, hi, J0, min(nb, J1 + n), rev, scale)
+        for J in range(J0, J1):
+            col = J - J0
+            can_start = rev[0, col] <= thr
+            if hi_row < lo_row and not can_start:
+                stats[2] += 1
+                continue
+            stats[1] += 1
+            r0 = 0 if can_start else lo_row
+            # a path descends at most two rows per column: nothing below this row can come alive in the block
+            reach = min(n, max(hi_row + 1, 1) + 2 * WIDTH + 2)
+            for i in range(r0, reach):
+                after[i] = min(rev[i + 1, col], rev[i + 1, col + 1])
+            j0 = J * WIDTH
+            out_cost[:] = np.inf
+            stop = block_rows(ct, j0, m, q, r0, reach, hi_row + 1, thr, after, last, starts, out_cost, out_start)
+            stats[0] += (stop - r0) * WIDTH
+            old_lo, old_hi = lo_row, hi_row
+            lo_row, hi_row = n, -1
+            for i in range(min(r0, old_lo), max(reach, old_hi + 1)):
+                if i < r0 or i >= stop:
+                    last[0, i] = np.inf
+                    last[1, i] = np.inf
+                elif last[0, i] < np.inf:  # D >= E: E is finite wherever D is
+                    if lo_row > i:
+                        lo_row = i
+                    hi_row = i
+            if stop == n:
+                n_cand = _emit(out_cost, out_start, j0, m, thr, doc, cand, n_cand)
+                if n_cand < 0:
+                    return -1
+            if (J + 1) % TAU_EVERY == 0 and n_cand >= k:
+                bound = separated_kth(cand, n_cand, k, longest)
+                if bound < tau[0]:
+                    tau[0] = bound
+                    thr = bound * (1.0 + slack)
+                    n_cand = _compact(cand, n_cand, thr)
+    return n_cand
