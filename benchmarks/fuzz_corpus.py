@@ -39,6 +39,8 @@ class Case:
     files: dict = field(default_factory=dict)
     argv: list = field(default_factory=list)
     special: Callable[[Path], None] | None = None  # makes FIFOs and the like in the case folder
+    expect: tuple = ()  # what a refusal must name (default: the case's files)
+    outputs: tuple = ()  # folders (relative) the command may write into; a file elsewhere is "escaped"
 
 
 # -- mutators ---------------------------------------------------------------------------------------------

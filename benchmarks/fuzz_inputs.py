@@ -44,10 +44,12 @@ sys.path.insert(0, str(REPO / "benchmarks"))
 
 import fuzz_corpus  # noqa: E402
 import fuzz_faults  # noqa: E402
+import fuzz_values  # noqa: E402
 
-FAMILIES = {**fuzz_corpus.FAMILIES, **fuzz_faults.FAULT_FAMILIES}
+FAMILIES = {**fuzz_corpus.FAMILIES, **fuzz_faults.FAULT_FAMILIES, **fuzz_values.VALUE_FAMILIES}
 
-OUTCOMES = ("accepted", "refused", "segfault", "exit3", "hang", "long", "warnings", "wrong_file", "other")
+OUTCOMES = ("accepted", "refused", "segfault", "exit3", "hang", "long", "warnings", "wrong_file", "escaped",
+            "other")
 MAX_MESSAGE = 300
 
 
@@ -70,8 +72,22 @@ def classify(case, returncode: int | None, stderr: str) -> str:
         return "warnings" if len(lines) > 1 and "error" in lines[-1] else "long"
     if len(lines[0]) > MAX_MESSAGE:
         return "long"
-    names = [Path(a).name for a in case.argv[1:] if "{dir}" in a or "/" in a]
+    names = list(case.expect) or [Path(a).name for a in case.argv[1:] if "{dir}" in a or "/" in a]
     return "refused" if any(n and n in lines[0] for n in names) else "wrong_file"
+
+
+def escaped(case, folder: Path, before: set) -> bool:
+    """True when the command left a file in the case folder outside the folders it may write
+    (``case.outputs``): a name from the file that became a path."""
+    if not case.outputs:
+        return False
+    allowed = [folder / out for out in case.outputs]
+    for path in folder.rglob("*"):
+        if path.is_dir() or path in before or path.name == ".stderr":
+            continue
+        if not any(path.is_relative_to(a) for a in allowed):
+            return True
+    return False
 
 
 def _limit_memory(gigabytes: float) -> None:
@@ -198,8 +214,11 @@ def main() -> int:
     def one(case):
         folder = work / f"{case.family}-{case.number}"
         folder.mkdir()
+        before = {folder / name for name in case.files}
         code, stderr = runner(case, folder, args.timeout, args.memory)
         outcome = classify(case, code, stderr)
+        if escaped(case, folder, before):
+            outcome = "escaped"
         if outcome not in ("accepted", "refused") and args.keep:
             shutil.copytree(folder, args.keep / folder.name, symlinks=True, dirs_exist_ok=True)
         shutil.rmtree(folder, ignore_errors=True)

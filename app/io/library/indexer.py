@@ -23,7 +23,6 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Callable
 
-import numpy as np
 
 from app.core.features import FEATURE_SETS
 from app.core.retrieval.features import LIBRARY_RATE
@@ -32,6 +31,7 @@ from app.io.xsens.detect import detect_xsens_format
 
 from .catalog import CATALOG_NAME, Catalog, CatalogDamaged, DocumentRecord
 from .isolation import probe_native_reader
+from .consistency import catalog_problem, store_problem
 from .lock import library_writer
 from .extract import file_features, hash_of_motion
 from .labels import parse_labels
@@ -154,14 +154,13 @@ def index_folder(root: str | Path, library: str | Path, *, rate: float | None = 
 
 def _store_is_sound(library: Path) -> bool:
     """Whether every feature file of the current generation opens and covers its catalog rows."""
-    with Catalog(library) as catalog:
-        generation = catalog.generation
+    with Catalog(library) as catalog:  # the readers' checks (consistency.py), so index repairs what they refuse
+        generation, documents = catalog.generation, catalog.documents()
+        segments = {fs: catalog.segments(fs) for fs in FEATURE_SETS}
+        if catalog_problem(catalog.rate, documents, segments):
+            return False
         for fs in catalog.feature_sets():
-            rows = catalog.segments(fs).values()
-            store = open_feature_file(library, fs, generation)
-            if any(start < 0 or stop > len(store) or stop < start for start, stop in rows):
-                return False
-            if not np.isfinite(store).all():
+            if store_problem(fs, open_feature_file(library, fs, generation), documents, segments[fs]):
                 return False
     return True
 

@@ -15,6 +15,7 @@ from app.core.features import FEATURE_SETS
 from app.io.errors import MotionFileError
 
 from .catalog import CATALOG_NAME, Catalog, CatalogDamaged, DocumentRecord, damaged
+from .consistency import catalog_problem, store_problem
 from .store import open_feature_file
 
 
@@ -105,6 +106,9 @@ class MotionLibrary:
             raise MotionFileError(self.folder, damaged(str(exc))) from None
         if self.rate is None:
             raise MotionFileError(self.folder, "the library was never completely written; index it again")
+        problem = catalog_problem(self.rate, self.documents, self._segments)
+        if problem:
+            raise MotionFileError(self.folder, damaged(problem))
 
     def features(self, feature_set: str) -> FeatureCollection:
         """The documents with ``feature_set`` and their sequences (memory-mapped)."""
@@ -120,12 +124,10 @@ class MotionLibrary:
             store = open_feature_file(self.folder, feature_set, self.generation).view(np.ndarray)
         except (OSError, ValueError) as exc:
             raise MotionFileError(self.folder, damaged(str(exc))) from None
+        problem = store_problem(feature_set, store, self.documents, segments)  # what index would repair
+        if problem:
+            raise MotionFileError(self.folder, damaged(problem))
         sequences = [store[segments[d.id][0]:segments[d.id][1]] for d in records]
-        if any(len(s) != d.frames or segments[d.id][0] < 0 for s, d in zip(sequences, records)):
-            raise MotionFileError(self.folder, damaged(f"the {feature_set} feature store does not match the catalog"))
-        if not np.isfinite(store).all():  # features are finite by construction; NaN/inf means damage
-            raise MotionFileError(self.folder, damaged(f"the {feature_set} feature store holds values that are "
-                                                       "not numbers"))
         rows = np.array([segments[d.id] for d in records], dtype=np.int64)
         adjacent = bool(np.all(rows[1:, 0] == rows[:-1, 1]))
         store_rows = None
