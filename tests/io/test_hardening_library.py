@@ -60,3 +60,13 @@ def test_what_query_refuses_as_damage_index_repairs(library, capsys, damage):
     assert main(["index", str(docs), "--out", str(lib), "--sets", "ghat", "--quiet"]) == 0
     assert "rebuilt" in capsys.readouterr().out
     assert main(query_args) == 0
+
+
+def test_a_reader_opened_before_an_index_run_reads_the_new_generation_not_damage(library, shared_data):
+    from app.io.library import MotionLibrary
+    lib, docs, _ = library
+    reader = MotionLibrary(lib)  # the catalog of generation 1 is read now
+    extra = sorted((shared_data / "hdm05/cut_amc").rglob("HDM_dg_*.amc"))[3]
+    shutil.copy(extra, docs / extra.name)
+    assert main(["index", str(docs), "--out", str(lib), "--sets", "ghat", "--quiet"]) == 0  # generation 2
+    assert len(reader.features("ghat").records) == 4

@@ -93,6 +93,9 @@ class MotionLibrary:
         if not is_library(self.folder):
             raise MotionFileError(self.folder, "is not a motion library (no catalog.sqlite); "
                                                "make one with: xmodal index DIR --out LIB")
+        self._read_catalog()
+
+    def _read_catalog(self) -> None:
         try:
             # every table is read here, once, so damage the reader's quick check leaves to the reads
             # shows now, inside this handler, and not in the middle of a query
@@ -122,6 +125,14 @@ class MotionLibrary:
             # a plain ndarray over the mapped pages: a slice of a np.memmap costs 15x more (3 us against
             # 0.2 us, its __array_finalize__), 0.1 s for the 30,000 slices of a library of 10,000 documents
             store = open_feature_file(self.folder, feature_set, self.generation).view(np.ndarray)
+        except FileNotFoundError as exc:
+            # an index run may have committed a new generation (and removed this one) since the catalog
+            # was read: read it again, once, instead of calling a library in the middle of an update damaged
+            generation = self.generation
+            self._read_catalog()
+            if self.generation == generation:
+                raise MotionFileError(self.folder, damaged(str(exc))) from None
+            return self.features(feature_set)
         except (OSError, ValueError) as exc:
             raise MotionFileError(self.folder, damaged(str(exc))) from None
         problem = store_problem(feature_set, store, self.documents, segments)  # what index would repair
