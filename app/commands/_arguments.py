@@ -13,12 +13,12 @@ import argparse
 import numbers
 from functools import partial
 
-from app.io.limits import MAX_SEED, check_count, check_duration, check_rate, check_real, check_weight
+from app.io.limits import MAX_SEED, MIN_FILE_RATE_HZ, check_count, check_duration, check_rate, check_real, check_weight
 
 MAX_K = 100_000  # documents or excerpts asked for; a library is bounded far below what memory allows for k
 
 RULES = {
-    "rate": check_rate,
+    "rate": partial(check_rate, low=MIN_FILE_RATE_HZ),  # 1e-300 Hz overflowed a resampling's frame count
     "duration": check_duration,
     "window": partial(check_duration, high=3600.0),
     "step": partial(check_duration, high=3600.0),

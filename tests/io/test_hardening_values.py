@@ -167,6 +167,8 @@ def test_mapping_toml_types_are_refused(shared_data, tmp_path, text, field):
     (["export-sensors", "F", "--out", "O", "--rate", "inf"], "--rate"),
     (["export-sensors", "F", "--out", "O", "--rate", "1e9"], "--rate"),
     (["export-sensors", "F", "--out", "O", "--rate", "0"], "--rate"),
+    (["features", "F", "--set", "ghat", "--out", "O", "--rate", "1e-300"], "--rate"),
+    (["record", "--port", "P", "--out", "O", "--rate", "1e-300"], "--rate"),
     (["record", "--port", "P", "--out", "O", "--rate", "0"], "--rate"),
     (["record", "--port", "P", "--out", "O", "--duration", "nan"], "--duration"),
     (["simulate-mtx", "--rate", "0"], "--rate"),
