@@ -13,8 +13,9 @@ worker and calls :meth:`MainWindow.compose_stage` for each stage.  ``MainWindow(
 
 Where new UI goes: :meth:`MainWindow.add_dock` for a panel (named workspaces),
 :meth:`MainWindow.add_document` for a large view beside the 3D view, a
-:class:`~app.ui.view3d.layers.SceneLayer` for a drawing in the 3D view and
-:meth:`~app.ui.plots.panel.PlotsPanel.add_overlay` for one on the plots.
+:class:`~app.ui.view3d.layers.SceneLayer` for a drawing in the 3D view; what a panel wants
+shown on the plots is a model the plots panel draws (as the query range,
+:class:`~app.state.time_range.TimeRange`, see docs/architecture.md "Models and events").
 """
 
 from __future__ import annotations
@@ -80,6 +81,7 @@ class MainWindow(QMainWindow):
 
         from app.state.capture.model import CaptureState
         from app.state.retrieval.model import RetrievalState
+        from app.state.time_range import TimeRange
         from app.ui.playback.clock import PlaybackClock
         from app.ui.session import Session
         from app.ui.window.file_controller import FileController
@@ -92,6 +94,8 @@ class MainWindow(QMainWindow):
         # the Qt-free state beside the session that the docks share (app.state; adapters in app.ui.models)
         self.retrieval_state = RetrievalState()
         self.capture_state = CaptureState()
+        self.query_range = TimeRange()  # the retrieval query's time range, drawn and dragged on the plots
+        self.plots_range = TimeRange()  # the time range the plots show (the calibration's fit window)
         self.clock = PlaybackClock(self.session, self)
         self.files = FileController(self.session, self.settings, self)
         self.files.loading.connect(self._on_loading)
@@ -109,8 +113,9 @@ class MainWindow(QMainWindow):
         from app.ui.window.workspaces import WORKSPACES, Workspaces
 
         self.view3d = View3D(self.session)
-        self.plots = PlotsPanel(self.session)
-        self.live_plots = LiveFollower(self.plots, self.capture_state)  # the plots follow a live preview
+        self.plots = PlotsPanel(self.session, self.query_range, self.plots_range)
+        # the plots follow a live preview
+        self.live_plots = LiveFollower(self.plots.live_curves, self.capture_state, self.plots)
         self.sync = SyncPanel(self.session)
         self.inspector = InspectorPanel(self.session)
         self.transport = TransportBar(self.session, self.clock)
@@ -266,6 +271,7 @@ class MainWindow(QMainWindow):
             return
         self.clock.pause()
         self.files.shutdown()
+        self.actions_.export_tasks.shutdown()  # an export being written is finished, not cut off
         self.workspaces.save()
         save_options(self.settings, self.session)
         self.settings.sync()

@@ -21,6 +21,7 @@ from PySide6.QtWidgets import QMainWindow, QScrollArea
 from app.state.retrieval.model import RetrievalState
 from app.ui.capture.panel import PANEL_WIDTH_PX, CapturePanel
 from app.ui.retrieval.evaluation_view import EvaluationView
+from app.ui.retrieval.pair_player import PairPlayer
 from app.ui.retrieval.paired_playback import PairedPlaybackView
 from app.ui.retrieval.panel import RetrievalPanel
 from app.ui.session import Session
@@ -78,8 +79,10 @@ def install_panels(window: QMainWindow, session: Session) -> dict:
     Returns
     -------
     dict
-        ``capture``, ``retrieval``, ``paired``, ``evaluation``, ``calibration`` (the widgets), ``places``
-        (the calibration's places controller), ``docks`` (title -> QDockWidget) and ``documents``
+        ``capture``, ``retrieval``, ``paired``, ``evaluation``, ``calibration`` (the widgets), ``player`` (the
+        :class:`~app.ui.retrieval.pair_player.PairPlayer` every view plays pairs with), ``places``
+        (the calibration's places controller), ``reconstruction`` (the live reconstruction, or None without
+        a capture state), ``docks`` (title -> QDockWidget) and ``documents``
         (title -> the document tab's widget).
     """
     settings = getattr(window, "settings", None)
@@ -90,8 +93,9 @@ def install_panels(window: QMainWindow, session: Session) -> dict:
     capture = CapturePanel(getattr(window, "view3d", None), open_path, out_root,
                            state=getattr(window, "capture_state", None), retrieval=state)
     paired = PairedPlaybackView()
-    retrieval = RetrievalPanel(session, getattr(window, "plots", None), paired, state)
-    evaluation = EvaluationView(state)
+    player = PairPlayer(session, paired, state, window)  # plays the pairs the retrieval and evaluation ask for
+    retrieval = RetrievalPanel(session, state, player, getattr(window, "query_range", None))
+    evaluation = EvaluationView(state, player)
     capture.recordingFinished.connect(state.set_last_recording)
     left = Qt.DockWidgetArea.LeftDockWidgetArea
     capture_scroll = QScrollArea()  # a fixed width whatever the panel shows; scrolls when the window is short
@@ -132,10 +136,16 @@ def install_panels(window: QMainWindow, session: Session) -> dict:
     from app.ui.calibration.install import install_calibration  # sensor placements, device places (issue 11)
     calibration = install_calibration(window)
     panels = [capture, retrieval, evaluation, paired, calibration["panel"], calibration["controller"]]
+    reconstruction = None
+    if getattr(window, "capture_state", None) is not None and getattr(window, "view3d", None) is not None:
+        from app.ui.reconstruction.install import install_reconstruction  # the live body (issue 21)
+        reconstruction = install_reconstruction(window)
+        panels.append(reconstruction)
     window.installEventFilter(_CloseWatcher(window, panels))
     if settings is not None:
         capture.stateChanged.connect(lambda _s: settings.setValue("capture/folder", str(capture.form.out_root)))
     docks["Calibration"] = calibration["dock"]
-    return {"capture": capture, "retrieval": retrieval, "paired": paired, "evaluation": evaluation,
+    return {"capture": capture, "retrieval": retrieval, "paired": paired, "player": player, "evaluation": evaluation,
             "calibration": calibration["panel"], "places": calibration["controller"], "docks": docks,
+            "reconstruction": reconstruction,
             "documents": {"Paired playback": paired, "Evaluation": evaluation}}
