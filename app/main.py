@@ -59,11 +59,22 @@ def _open_window(argv: list[str]) -> int:
     return gui.launch(argv)
 
 
+_NUMERICAL = ("encountered in", "empty slice", "All-NaN", "Degrees of freedom", "overflow", "divide by zero")
+
+
+def _numerical(item) -> bool:
+    """numpy's floating-point warnings (NaN gaps met by a mean, inf by a product): the readers refuse the
+    values that would make a result wrong, so on a successful run these only say gaps were met."""
+    return issubclass(item.category, RuntimeWarning) and any(n in str(item.message) for n in _NUMERICAL)
+
+
 def _report_warnings(caught) -> None:
     """Warnings of a command that succeeded, one short line each (at most three), instead of
     Python's two-line dump with a source line."""
     seen = []
     for item in caught:
+        if _numerical(item):
+            continue
         text = " ".join(str(item.message).split())[:200]
         if text not in seen:
             seen.append(text)
@@ -83,8 +94,10 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.command is None:
         return _open_window([])
+    from app.commands._arguments import check_arguments
     from app.io.errors import MotionFileError
     try:
+        check_arguments(args)  # ranges of every number given, before the command sizes anything by them
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("default")
             code = int(args._run(args) or 0)
@@ -102,6 +115,11 @@ def main(argv: list[str] | None = None) -> int:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
     except Exception as exc:  # a bug: say so plainly, keep the traceback for those who ask
+        from app.io.write_faults import fault_message
+        fault = fault_message(exc, getattr(args, "out", None))
+        if fault:  # a full disk, a read-only folder: the user's to fix, not a bug
+            print(f"xmodal: error: {fault}", file=sys.stderr)
+            return 2
         if os.environ.get("XMODAL_DEBUG"):
             raise
         print(f"xmodal: internal error ({type(exc).__name__}: {exc}). This is a bug in xmodal; "

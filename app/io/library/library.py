@@ -15,6 +15,7 @@ from app.core.features.sets import FEATURE_SETS
 from app.io.errors import MotionFileError
 
 from .catalog import CATALOG_NAME, Catalog, CatalogDamaged, DocumentRecord, damaged
+from .consistency import catalog_problem, store_problem
 from .store import open_feature_file
 
 
@@ -92,6 +93,9 @@ class MotionLibrary:
         if not is_library(self.folder):
             raise MotionFileError(self.folder, "is not a motion library (no catalog.sqlite); "
                                                "make one with: xmodal index DIR --out LIB")
+        self._read_catalog()
+
+    def _read_catalog(self) -> None:
         try:
             # every table is read here, once, so damage the reader's quick check leaves to the reads
             # shows now, inside this handler, and not in the middle of a query
@@ -105,6 +109,9 @@ class MotionLibrary:
             raise MotionFileError(self.folder, damaged(str(exc))) from None
         if self.rate is None:
             raise MotionFileError(self.folder, "the library was never completely written; index it again")
+        problem = catalog_problem(self.rate, self.documents, self._segments)
+        if problem:
+            raise MotionFileError(self.folder, damaged(problem))
 
     def features(self, feature_set: str) -> FeatureCollection:
         """The documents with ``feature_set`` and their sequences (memory-mapped)."""
@@ -118,14 +125,20 @@ class MotionLibrary:
             # a plain ndarray over the mapped pages: a slice of a np.memmap costs 15x more (3 us against
             # 0.2 us, its __array_finalize__), 0.1 s for the 30,000 slices of a library of 10,000 documents
             store = open_feature_file(self.folder, feature_set, self.generation).view(np.ndarray)
+        except FileNotFoundError as exc:
+            # an index run may have committed a new generation (and removed this one) since the catalog
+            # was read: read it again, once, instead of calling a library in the middle of an update damaged
+            generation = self.generation
+            self._read_catalog()
+            if self.generation == generation:
+                raise MotionFileError(self.folder, damaged(str(exc))) from None
+            return self.features(feature_set)
         except (OSError, ValueError) as exc:
             raise MotionFileError(self.folder, damaged(str(exc))) from None
+        problem = store_problem(feature_set, store, self.documents, segments)  # what index would repair
+        if problem:
+            raise MotionFileError(self.folder, damaged(problem))
         sequences = [store[segments[d.id][0]:segments[d.id][1]] for d in records]
-        if any(len(s) != d.frames or segments[d.id][0] < 0 for s, d in zip(sequences, records)):
-            raise MotionFileError(self.folder, damaged(f"the {feature_set} feature store does not match the catalog"))
-        if not np.isfinite(store).all():  # features are finite by construction; NaN/inf means damage
-            raise MotionFileError(self.folder, damaged(f"the {feature_set} feature store holds values that are "
-                                                       "not numbers"))
         rows = np.array([segments[d.id] for d in records], dtype=np.int64)
         adjacent = bool(np.all(rows[1:, 0] == rows[:-1, 1]))
         store_rows = None

@@ -38,6 +38,7 @@ from .reader import StreamMark
 from .replay import sensor_names
 from .samples import SampleBlock
 from .session import DeviceInfo, MtxSession
+from .take_folder import release, reserve_take_folder
 
 
 @dataclass(frozen=True)
@@ -119,7 +120,8 @@ class Recorder:
                  baudrate: int | None = None, keep_samples: bool = False, **session_options):
         self.port = port
         self.requested_out = Path(out)
-        self.out = free_take_folder(self.requested_out)  # never into an existing take: nothing is overwritten
+        # reserved atomically: never into an existing take, nor into one another recorder is starting
+        self.out = reserve_take_folder(self.requested_out)
         self.rate = rate
         self.mapping = mapping
         self.session_options = dict(session_options, baudrate=baudrate)
@@ -162,7 +164,15 @@ class Recorder:
 
     def start(self) -> DeviceInfo:
         """Open the raw log and record from the next frame on; a recorder of its own first opens the
-        port, configures the device and starts measuring.  On failure everything opened is closed."""
+        port, configures the device and starts measuring.  On failure everything opened is closed
+        and the take folder's reservation released."""
+        try:
+            return self._start()
+        except BaseException:
+            release(self.out)
+            raise
+
+    def _start(self) -> DeviceInfo:
         if not self.owns_session:
             self._open_exports()
             try:
@@ -283,6 +293,7 @@ class Recorder:
                     self.export_error = str(exc)
             if not self._samples or self.export_error is not None:
                 self.exports.discard()  # nothing received, or the exports broke off: the raw log counts
+            release(self.out)  # the raw log now holds the folder
         exports = self.exports.paths if self._samples and self.export_error is None else ()
         gaps = session.buffer.stats.gaps[self._first.gaps:self._last.gaps if self._last else None]
         return RecordResult(self.log_path, exports, status, gaps, self.export_error)
