@@ -74,9 +74,10 @@ def bare_view(library: Path, width: int, height: int):
     view = View3D(Session())
     view.resize(width, height)
     view.show()
-    session, demo = open_connection(None, CaptureRequest(port=""), 5)
+    session, demo = open_connection(CaptureRequest(port=""), 5)
     mapping = demo.mapping()
     capture = CaptureState()
+    capture.set_state("connecting")
     capture.set_state("connected")
     capture.set_connection(session, [mapping[device_id_text(d)] for d in session.info.device_ids])
     state = ReconstructionState()
@@ -164,7 +165,7 @@ def main() -> int:
     else:
         live.shutdown()
         from app.state.capture.device import close_connection
-        close_connection(None, (session, demo))
+        close_connection((session, demo))
     window.close()
     app.processEvents()
 
@@ -179,6 +180,11 @@ def main() -> int:
         print(f"{name:45s} {value:7.1f} ms   limit {limit:5.0f} ms   {'ok' if value <= limit else 'OVER'}")
     print(f"(latency max {latency.max():.1f} ms over {len(latency)} poses; stall max {stalls.max():.1f} ms over "
           f"{len(stalls)} ticks)")
+    worker = np.array([(pose.computed - pose.received) * 1e3 for pose, _ in drawn])
+    gui = latency - worker
+    print(f"(of the latency: sample -> pose computed (worker, pipe, child process) median {np.median(worker):.1f} ms, "
+          f"p99 {np.percentile(worker, 99):.1f} ms; pose computed -> on screen (GUI timer, render) median "
+          f"{np.median(gui):.1f} ms, p99 {np.percentile(gui, 99):.1f} ms)")
     print(f"load: {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f} {os.getloadavg()[2]:.2f} (1, 5, 15 min), "
           f"{os.cpu_count()} CPUs")
     return 0
