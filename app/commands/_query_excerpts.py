@@ -24,7 +24,7 @@ def print_excerpts(args: argparse.Namespace, collection, found) -> int:
     if not hits:
         print(nothing_found(query, collection, rule))
     total = sum(len(s) for s in collection.sequences)
-    where = f"dask ({args.scheduler or 'LocalCluster'})" if stats is None else (
+    where = f"dask ({args.scheduler or 'LocalCluster'}, resident shards)" if stats is None else (
         f"{100 * stats.cell_fraction:.1f} % of the {stats.cells_brute_force:,} DTW cells computed")
     print(f"{len(collection)} documents, {total:,} frames ({total / rate / 3600:.2f} h); {where}; "
           f"{1000 * found.seconds:.1f} ms")

@@ -49,10 +49,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--excerpt-cost", choices=("per-frame", "normalized", "accumulated"), default="per-frame",
                         help="with --excerpts: the mean cost per query frame (default; a match's length does not "
                              "count), the symmetric cost over query + excerpt frames, or the plain sum")
-    parser.add_argument("--scheduler", metavar="ADDRESS",
-                        help="with --excerpts: search shards of the library on this dask scheduler")
-    parser.add_argument("--distributed", action="store_true",
-                        help="with --excerpts: search shards on a dask LocalCluster (one worker per core)")
+    from app.commands._query_cluster import add_cluster_arguments
+    add_cluster_arguments(parser)
     parser.add_argument("--mapping", type=Path, help="TOML mapping Xsens device ids to body places")
     parser.add_argument("--skeleton", help="ASF skeleton for an AMC query (default: found by name)")
     parser.add_argument("--placements", type=Path, help="virtual-sensor placement TOML (default: built-in HDM05)")
@@ -81,7 +79,7 @@ def describe(args: argparse.Namespace) -> tuple:
                                    placements=args.placements, skeleton=args.skeleton)
     options = SearchOptions("excerpts" if args.excerpts else "documents", args.k, args.band, args.normalization,
                             args.strategy, args.feedback, args.feedback_weight, args.scheduler, args.distributed,
-                            args.excerpt_tempo, args.excerpt_cost)
+                            args.excerpt_tempo, args.excerpt_cost, workers=args.workers)
     return description, options
 
 
@@ -125,5 +123,6 @@ def print_ranking(args: argparse.Namespace, collection, found) -> int:
     print("classes among them: " + class_tally(collection.records, result.indices))
     print(f"{stats.dtw_completed} full DTW of {stats.n_documents} documents ({stats.dtw_abandoned} abandoned, "
           f"{stats.pruned_by_query_envelope + stats.pruned_by_document_envelope} pruned by lower bounds), "
-          f"{1000 * found.seconds:.1f} ms")
+          f"{1000 * found.seconds:.1f} ms" + (f" on dask ({args.scheduler or 'LocalCluster'}, resident shards)"
+                                              if found.options.sharded else ""))
     return 0

@@ -40,15 +40,22 @@ class ExcerptHit:
 
 
 def search_excerpts(collection: FeatureCollection, query, k: int = 10, client=None, documents=None,
-                    rule: ExcerptRule = ExcerptRule()) -> tuple[list[ExcerptHit], ExcerptStats | None]:
+                    rule: ExcerptRule = ExcerptRule(), shards=None) -> tuple[list[ExcerptHit], ExcerptStats | None]:
     """The k best separate excerpts of the collection's documents for ``query`` (T, d) at its rate, under ``rule``.
 
-    With a dask ``client`` the documents are searched in shards on its workers
-    (the same hits; no statistics come back then).  ``documents``: the
-    collection's documents with fewer columns, (m, d) arrays in the same order
-    (a query comparing a subset of the sensors); default: the collection's own.
+    With ``shards`` (a :class:`app.io.cluster.shards.ResidentLibrary` of the same
+    library and feature set) the search runs on the workers that keep the
+    documents; with a dask ``client`` the documents are sent to its workers in
+    shards for this query.  The same hits either way; no statistics come back then.
+    ``documents``: the collection's documents with fewer columns, (m, d) arrays in
+    the same order (a query comparing a subset of the sensors); default: the
+    collection's own (not with ``shards``, which hold every column).
     """
-    if client is not None:
+    if shards is not None:
+        if documents is not None:
+            raise ValueError("resident shards hold every sensor's columns; search a subset without them")
+        hits, stats = shards.excerpts(query, k, rule=rule), None
+    elif client is not None:
         from app.io.cluster.excerpts import distributed_excerpts
         shipped = collection.sequences if documents is None else documents
         hits, stats = distributed_excerpts(client, query, shipped, k, rule=rule), None

@@ -40,12 +40,14 @@ class SearchOptions:
         Re-rank by the query's ``feedback`` nearest documents (0: off; rankings only).
     feedback_weight : float
     scheduler : str or None
-        Search excerpt shards on this dask scheduler.
+        Search resident shards of the library on this dask scheduler's workers.
     distributed : bool
-        Search excerpt shards on a dask LocalCluster.
+        Search resident shards on a dask LocalCluster.
     excerpt_tempo, excerpt_cost : int, str
         The excerpt rule (:class:`~app.core.dtw.excerpt.rule.ExcerptRule`): the largest speed ratio of a
         match (3: 1/3x to 3x; 2: 1/2x to 2x) and the cost (``"per-frame"``, ``"normalized"``, ``"accumulated"``).
+    workers : int or None
+        Workers of that LocalCluster (default: one per core).
     """
 
     mode: str = "documents"
@@ -59,10 +61,11 @@ class SearchOptions:
     distributed: bool = False
     excerpt_tempo: int = 3
     excerpt_cost: str = "per-frame"
+    workers: int | None = None
 
     @property
     def sharded(self) -> bool:
-        return bool(self.scheduler or self.distributed)
+        return bool(self.scheduler or self.distributed or self.workers)
 
     @property
     def excerpt_rule(self) -> ExcerptRule:
@@ -87,11 +90,11 @@ def refusal(options: SearchOptions) -> str | None:
     if options.excerpt_tempo not in TEMPOS or options.excerpt_cost not in COSTS:
         return (f"--excerpt-tempo {options.excerpt_tempo} --excerpt-cost {options.excerpt_cost}: choose a tempo of "
                 f"{' or '.join(map(str, TEMPOS))} and a cost of {', '.join(COSTS)}")
-    if options.mode == "excerpts":
-        if options.feedback:
-            return "--feedback ranks whole documents; leave it out with --excerpts"
-    elif options.sharded:
-        return "--scheduler and --distributed search excerpts; use them with --excerpts"
+    if options.mode == "excerpts" and options.feedback:
+        return "--feedback ranks whole documents; leave it out with --excerpts"
+    if options.sharded:
+        from app.state.retrieval.sharded import sharded_refusal
+        return sharded_refusal(options)
     return None
 
 
@@ -145,18 +148,16 @@ def search(description: QueryDescription | None, collection, options: SearchOpti
         raise MotionFileError(description.what if description is not None else query.name, why)
     if query is None:
         query = build_query(description, rate)
+    k = EXCERPTS_K if options.k is None else options.k
+    if options.sharded:
+        from app.state.retrieval.sharded import sharded_search
+        ranking, hits, seconds = sharded_search(query, collection, options, k)
+        return Found(query, options, ranking=ranking, hits=hits, seconds=seconds)
     start = time.perf_counter()
     if options.mode == "documents":
         ranking = rank_query(query, collection, options.k, band=options.band, normalization=options.normalization,
                              strategy=options.strategy, feedback=options.feedback,
                              feedback_weight=options.feedback_weight)
         return Found(query, options, ranking=ranking, seconds=time.perf_counter() - start)
-    k = EXCERPTS_K if options.k is None else options.k
-    if options.sharded:
-        from app.io.cluster.ranking import dask_client
-        with dask_client(options.scheduler) as client:
-            start = time.perf_counter()  # the cluster's start-up is not the search's
-            hits, stats = excerpts_of_query(query, collection, k, client, options.excerpt_rule)
-    else:
-        hits, stats = excerpts_of_query(query, collection, k, rule=options.excerpt_rule)
+    hits, stats = excerpts_of_query(query, collection, k, rule=options.excerpt_rule)
     return Found(query, options, hits=hits, excerpt_stats=stats, seconds=time.perf_counter() - start)
