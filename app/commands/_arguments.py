@@ -13,9 +13,8 @@ import argparse
 import numbers
 from functools import partial
 
-from app.io.limits import MAX_SEED, MIN_FILE_RATE_HZ, check_count, check_duration, check_rate, check_real, check_weight
-
-MAX_K = 100_000  # documents or excerpts asked for; a library is bounded far below what memory allows for k
+from app.io.limits import (MAX_K, MAX_SEED, MIN_FILE_RATE_HZ, check_count, check_duration, check_feedback,
+                           check_feedback_weight, check_k, check_rate, check_real)
 
 RULES = {
     "rate": partial(check_rate, low=MIN_FILE_RATE_HZ),  # 1e-300 Hz overflowed a resampling's frame count
@@ -26,12 +25,12 @@ RULES = {
     "level": partial(check_duration, high=3600.0, allow_zero=True),
     "max_lag": partial(check_duration, high=3600.0, allow_zero=True),
     "top": partial(check_count, low=1, high=MAX_K),
-    "k": partial(check_count, low=1, high=MAX_K),
+    "k": check_k,  # the same rules as the search service's (app.state.retrieval.service.refusal)
     "workers": partial(check_count, low=1, high=1024),
     "seed": partial(check_count, low=0, high=MAX_SEED),
     "band": partial(check_count, low=0, high=10_000_000),
-    "feedback": partial(check_count, low=0, high=MAX_K),
-    "feedback_weight": check_weight,
+    "feedback": check_feedback,
+    "feedback_weight": check_feedback_weight,
     "mounting_deg": partial(check_real, low=0.0, high=180.0),
     "mounting_cm": partial(check_real, low=0.0, high=100.0),
     "limit_per_class": partial(check_count, low=1, high=10_000_000),

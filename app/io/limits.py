@@ -104,6 +104,24 @@ def check_count(value, source, field: str = "", *, low: int = 0, high: int) -> i
     return int(value)
 
 
+MAX_K = 100_000  # documents or excerpts asked for; a library is bounded far below what memory allows for k
+
+
+def check_k(value, source, field: str = "") -> int:
+    """How many hits a search returns: ``1 <= k <= MAX_K``."""
+    return check_count(value, source, field, low=1, high=MAX_K)
+
+
+def check_feedback(value, source, field: str = "") -> int:
+    """How many nearest documents pseudo-relevance feedback uses: ``0 <= M <= MAX_K`` (0: off)."""
+    return check_count(value, source, field, low=0, high=MAX_K)
+
+
+def check_feedback_weight(value, source, field: str = "") -> float:
+    """The weight of the feedback documents' mean distance: finite, ``0 < W <= 1e6``."""
+    return check_real(value, source, field, low=0.0, high=1e6, low_open=True)
+
+
 def check_weight(value, source, field: str = "", *, high: float = 1e6) -> float:
     """A weight: finite, ``0 <= value <= high``."""
     return check_real(value, source, field, low=0.0, high=high)

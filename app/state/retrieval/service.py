@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from app.core.dtw.excerpt.rule import COSTS, TEMPOS, ExcerptRule
 from app.core.dtw.pair.inputs import NORMALIZATIONS
 from app.io.errors import MotionFileError
+from app.io.limits import InvalidValue, check_feedback, check_feedback_weight, check_k
 from app.state.retrieval.excerpts import EXCERPTS_K, excerpts_of_query
 from app.state.retrieval.query import Query, QueryDescription, build_query
 from app.state.retrieval.search import rank_query
@@ -80,11 +81,14 @@ def refusal(options: SearchOptions) -> str | None:
     """
     if options.mode not in MODES:
         return f"find {options.mode!r}: choose one of {', '.join(MODES)}"
-    if options.k is not None and options.k < 1:
-        return f"-k must be at least 1, not {options.k}"
-    if options.feedback < 0 or options.feedback_weight <= 0:
-        return (f"--feedback {options.feedback} --feedback-weight {options.feedback_weight:g}: "
-                "M must be >= 0 and W > 0")
+    # the command line checks these numbers with the same rules before it gets here: one reason for both
+    for option, value, check in (("-k", options.k, check_k), ("--feedback", options.feedback, check_feedback),
+                                 ("--feedback-weight", options.feedback_weight, check_feedback_weight)):
+        if value is not None:
+            try:
+                check(value, option)
+            except InvalidValue as exc:
+                return f"{option}: {exc.problem}"
     if options.normalization not in NORMALIZATIONS or options.strategy not in STRATEGIES:
         return f"--normalization {options.normalization} --strategy {options.strategy}: unknown"
     if options.excerpt_tempo not in TEMPOS or options.excerpt_cost not in COSTS:
