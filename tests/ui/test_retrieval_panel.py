@@ -248,13 +248,16 @@ def test_paired_view_draws_a_skeleton_as_a_framed_body_with_bones(qtbot, window)
     paired.show_pair(pair, play=False)  # while the tab is hidden, as a selected hit does: framed again when shown
     window.show_document(paired)
     renderer = paired._sides[0].renderer
-    played = skeleton_doc.body.points[np.unique([pair.frames_at(s)[0] for s in range(pair.steps)])]
 
-    def framed() -> bool:  # every pose in view, and the body fills it (not a small figure in a corner)
-        extent = np.nanmax(np.abs(_ndc(renderer, played.reshape(-1, 3))[:, :2]))
-        return paired.plotter.interactor.isVisible() and 0.8 < extent < 1
+    def framed(fill: float = 0.6) -> bool:  # the pose shown in view, and the body fills it (not a small figure)
+        shown = skeleton_doc.body.points[paired.frames[0]]
+        extent = np.nanmax(np.abs(_ndc(renderer, shown.reshape(-1, 3))[:, :2]))
+        return paired.plotter.interactor.isVisible() and fill < extent < 1
 
     qtbot.waitUntil(framed)
+    for step in range(0, pair.steps, 5):  # the camera follows the body (issue 24, point 1): every pose in view
+        paired.set_step(step)
+        assert framed(fill=0.4), step  # a squat framed with the standing poses around it: smaller
     skeleton, cloud = paired._sides[0].scene, paired._sides[1].scene
     # bones as tubes and joints as spheres, sized relative to the body, on every edge of the hierarchy
     size = body_size(skeleton_doc.body.points)

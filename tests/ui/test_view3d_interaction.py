@@ -1,4 +1,5 @@
-"""Issue 12, points 2-3: VTK's own keys do nothing, the body stays in view, a click selects a marker or a bone."""
+"""Issue 12, points 2-3: VTK's own keys do nothing, the body stays in view (issue 24, point 1: zoomed too),
+a click selects a marker or a bone."""
 
 from __future__ import annotations
 
@@ -96,3 +97,39 @@ def test_an_inertial_only_file_is_drawn_as_sensor_frames_without_an_empty_floor(
     window.files.open(demo.c3d)
     qtbot.waitUntil(lambda: not session.document.is_inertial and not window.files.loader.busy, timeout=60_000)
     assert "sensor frames" not in view.layers and all(renderer.HasViewProp(actor) for actor in view._static)
+
+
+def test_playing_the_demo_at_1280x720_keeps_every_marker_in_view(qtbot, demo_window):
+    """Issue 24, point 1: the follow camera zooms as well as pans (the hands at 5.6 s, the jumping jack's
+    raised arms at 21.2 s left the view), and moves smoothly."""
+    view, session = demo_window.view3d, demo_window.session
+    demo_window.resize(1280, 720)
+    qtbot.waitUntil(lambda: tuple(view.plotter.renderer.GetSize()) == (
+        round(view.plotter.interactor.width() * view.plotter.interactor.devicePixelRatioF()),
+        round(view.plotter.interactor.height() * view.plotter.interactor.devicePixelRatioF())))
+    session.set_frame(0)
+    distances, focals, outside = [], [], []
+    for frame in range(0, session.n_frames, 2):  # as playback steps through the take
+        session.set_frame(frame)
+        if _body_in_view(view, frame) < 1.0:
+            outside.append(frame / session.document.rate)
+        camera = view.plotter.renderer.GetActiveCamera()
+        focals.append(camera.GetFocalPoint())
+        distances.append(camera.GetDistance())
+    assert not outside, f"markers outside the view at {outside[:5]} s"
+    distances = np.array(distances)
+    assert distances.max() > 1.15 * distances.min()  # it zoomed out and in again, not only panned
+    assert np.max(np.abs(np.diff(distances)) / distances[1:]) < 0.05  # no jump between two shown frames
+    assert np.max(np.linalg.norm(np.diff(focals, axis=0), axis=1)) < 0.1  # metres per two frames
+
+
+def test_the_follow_camera_keeps_the_direction_the_user_turned_it_to(qtbot, demo_window):
+    view, session = demo_window.view3d, demo_window.session
+    session.set_frame(100)
+    view.camera_preset("side")
+    camera = view.plotter.renderer.GetActiveCamera()
+    before = np.subtract(camera.GetPosition(), camera.GetFocalPoint())
+    session.set_frame(900)
+    after = np.subtract(camera.GetPosition(), camera.GetFocalPoint())
+    assert np.allclose(before / np.linalg.norm(before), after / np.linalg.norm(after), atol=1e-6)
+    assert _body_in_view(view, 900) == 1.0

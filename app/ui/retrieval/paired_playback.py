@@ -11,9 +11,10 @@ once per pair; a step only rewrites points.
 The plotter (an off-screen VTK render window with two renderers, shown as an image,
 :mod:`app.ui.view3d.raster_plotter`, so the window stays raster; from its
 first show an OpenGL context) is created only when the view is first shown or
-given a pair, not with the window; until then its place holds an empty widget.  Each side frames every pose it will play
-(:func:`~app.ui.view3d.camera.frame_points`), and again when the view is resized
-unless the user has moved that camera since.
+given a pair, not with the window; until then its place holds an empty widget.  Each side's camera follows its
+body as the main view's does (:class:`~app.ui.view3d.camera.FollowCamera`: the body's reach over a short
+window, panned and zoomed, from the direction the user left the camera in); a side without a body frames
+the reference pose.
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from PySide6.QtCore import QEvent, QObject, Qt, QTimer, Signal
 from PySide6.QtWidgets import QHBoxLayout, QLabel, QPushButton, QSlider, QSplitter, QVBoxLayout, QWidget
 
 from app.state.retrieval.pairs import PairData
-from app.ui.view3d.camera import frame_points
+from app.ui.view3d.camera import FollowCamera, frame_points
 from app.ui.view3d.interaction import install_app_interaction
 from app.ui.view3d.raster_plotter import RasterPlotter
 from app.ui.view3d.scene import BodyScene
@@ -39,24 +40,26 @@ REFERENCE_POSE_BOX = np.array([[x, y, z] for x in (-0.4, 0.4) for y in (-0.4, 0.
 class _Side:
     """One document in one renderer of the paired view."""
 
-    def __init__(self, plotter, column: int, document, frames: np.ndarray):
+    def __init__(self, plotter, column: int, document, first_frame: int):
         plotter.subplot(0, column)
         self.renderer = plotter.renderer
         self.document = document
-        self.scene = self.figure = None
+        self.scene = self.figure = self.follower = None
+        self.frame = first_frame
         body = document.body
         if body is not None:
             self.scene = BodyScene(plotter)
             self.scene.build(document)
-            self.framed = body.points[np.unique(frames)]  # every pose this side will play, (F, N, 3)
+            self.follower = FollowCamera(body.points, document.rate, margin=0.04)
         else:
             self.figure = SensorFigure(plotter, document.sensor_names, prefix=f"pair{column}")
-            self.framed = REFERENCE_POSE_BOX
         self.plotter, self.column = plotter, column
 
     def show(self, frame: int) -> None:
+        self.frame = frame
         if self.scene is not None:
             self.scene.show_frame(frame)
+            self.follower.frame(self.renderer, frame)
         else:
             self.figure.show(np.stack([t.quat[frame] for t in self.document.sensors.sensors]))
         # the interactor resets the clipping range to the current pose when the user turns the camera;
@@ -64,18 +67,18 @@ class _Side:
         self.renderer.ResetCameraClippingRange()
 
     def fit_camera(self) -> None:
-        if not frame_points(self.renderer, self.framed, VIEW_DIRECTION, VIEW_UP, margin=0.04):
-            frame_points(self.renderer, REFERENCE_POSE_BOX, VIEW_DIRECTION, VIEW_UP)
-        self._fitted = self._camera_pose()
-
-    def refit_if_untouched(self) -> None:
-        """Fit again (after a resize) unless the user has turned or zoomed the camera since the last fit."""
-        if self._camera_pose() == self._fitted:
-            self.fit_camera()
-
-    def _camera_pose(self) -> tuple:
+        """Look from the main view's "reset" direction at the body around the frame shown."""
         camera = self.renderer.GetActiveCamera()
-        return camera.GetPosition(), camera.GetFocalPoint(), camera.GetViewUp(), camera.GetViewAngle()
+        camera.SetFocalPoint(0.0, 0.0, 0.0)
+        camera.SetPosition(*VIEW_DIRECTION)
+        camera.SetViewUp(*VIEW_UP)
+        if self.follower is None or not self.follower.frame(self.renderer, self.frame):
+            frame_points(self.renderer, REFERENCE_POSE_BOX, VIEW_DIRECTION, VIEW_UP)
+
+    def refit(self) -> None:
+        """Frame again for the renderer's new size, from the camera's current direction."""
+        if self.follower is None or not self.follower.frame(self.renderer, self.frame):
+            frame_points(self.renderer, REFERENCE_POSE_BOX, VIEW_DIRECTION, VIEW_UP)
 
     def remove(self) -> None:
         if self.scene is not None:
@@ -175,7 +178,7 @@ class PairedPlaybackView(QWidget):
         self._refit_queued = False
         if self.plotter is not None and self._sides:
             for side in self._sides:
-                side.refit_if_untouched()
+                side.refit()
             self.plotter.render()
 
     # -- pair -----------------------------------------------------------------------------------
@@ -186,9 +189,9 @@ class PairedPlaybackView(QWidget):
         for side in self._sides:
             side.remove()
         self.pair = pair
-        frames = np.array([pair.frames_at(step) for step in range(pair.steps)]).reshape(-1, 2)
-        self._sides = [_Side(plotter, 0, pair.query_document, frames[:, 0]),
-                       _Side(plotter, 1, pair.match_document, frames[:, 1])]
+        first = pair.frames_at(0)
+        self._sides = [_Side(plotter, 0, pair.query_document, first[0]),
+                       _Side(plotter, 1, pair.match_document, first[1])]
         for side in self._sides:
             side.fit_camera()
         self.title.setText(f"{pair.query_label}   ↔   {pair.match_label}")

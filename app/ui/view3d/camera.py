@@ -63,3 +63,71 @@ def frame_points(renderer, points: np.ndarray, direction, up, margin: float = 0.
     depth = max(float(np.ptp(w)), MIN_EXTENT_M)
     camera.SetClippingRange(max(distance - w.max() - depth, 1e-3), distance - w.min() + depth)
     return True
+
+
+FOLLOW_WINDOW_S = 1.0  # either side of the frame shown: the body's reach over this is kept in view
+FOLLOW_SAMPLES = 20  # poses sampled on each side (a fixed grid of frames, so the framed set slides)
+
+
+def window_frames(frame: int, n_frames: int, rate: float, half_window_s: float = FOLLOW_WINDOW_S) -> np.ndarray:
+    """Frames framed while following ``frame``: itself and a fixed grid of frames within ``half_window_s``.
+
+    The grid is anchored at frame 0 (not at ``frame``), so from one frame to the next the set gains
+    or loses only its end poses, and the framed extent changes as smoothly as the body moves.
+    """
+    half = max(int(round(half_window_s * rate)), 0)
+    step = max(half // FOLLOW_SAMPLES, 1)
+    lo, hi = max(frame - half, 0), min(frame + half, n_frames - 1)
+    grid = np.arange(-(-lo // step) * step, hi + 1, step)
+    return np.union1d(grid, [min(max(frame, 0), n_frames - 1)]).astype(int)
+
+
+class FollowCamera:
+    """Keeps a moving body in one renderer's view: pans *and* zooms to the body's reach over a short window.
+
+    The direction the camera looks from and its view-up are the renderer's current ones, so a camera the
+    user turned stays turned; the distance follows the body (a jumping jack's raised arms, a walk across
+    the room), with the extent over :data:`FOLLOW_WINDOW_S` either side, so the view does not pump with
+    every step.
+
+    Parameters
+    ----------
+    points : (F, N, 3) float, metres
+        The body's points per frame (NaN where missing).
+    rate : float
+        Frames per second of ``points``.
+    margin : float
+        Fraction of the view left free around the framed points.
+    """
+
+    def __init__(self, points: np.ndarray, rate: float, margin: float = 0.08):
+        self.points, self.rate, self.margin = points, float(rate), margin
+
+    def framed_points(self, frame: int) -> np.ndarray:
+        """(K, 3) the points kept in view while ``frame`` is shown.
+
+        The poses of the window are drawn towards the shown pose's centre the farther they are from it in
+        time (fully at the window's ends), so a pose entering the window moves the camera by nothing and
+        the shown pose is always entirely in view.
+        """
+        n_frames = len(self.points)
+        frames = window_frames(frame, n_frames, self.rate)
+        now = finite_points(self.points[min(max(frame, 0), n_frames - 1)])
+        if not len(now):
+            return finite_points(self.points[frames])
+        centre = (now.min(axis=0) + now.max(axis=0)) / 2
+        half = max(FOLLOW_WINDOW_S * self.rate, 1.0)
+        weight = 1.0 - (np.abs(frames - frame) / (half + 1.0)) ** 2  # 1 at the shown frame, ~0 at the ends
+        poses = centre + (self.points[frames] - centre) * weight[:, None, None]
+        return finite_points(poses)
+
+    def frame(self, renderer, frame: int) -> bool:
+        """Move ``renderer``'s camera so the body around ``frame`` is in view; False if no point is finite."""
+        camera = renderer.GetActiveCamera()
+        direction = np.subtract(camera.GetPosition(), camera.GetFocalPoint())
+        if not np.linalg.norm(direction):
+            return False
+        up = np.asarray(camera.GetViewUp(), float)
+        if np.linalg.norm(np.cross(direction, up)) < 1e-9 * np.linalg.norm(direction):
+            up = np.array([1.0, 0.0, 0.0])  # looking straight along the up axis: any other up does
+        return frame_points(renderer, self.framed_points(frame), direction, up, margin=self.margin)

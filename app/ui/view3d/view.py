@@ -21,7 +21,7 @@ from PySide6.QtCore import QEvent, QObject, QPoint
 from PySide6.QtWidgets import QToolTip, QVBoxLayout, QWidget
 
 from app.ui.session import Session
-from app.ui.view3d.camera import frame_points
+from app.ui.view3d.camera import FollowCamera
 from app.ui.view3d.floor import floor_grid
 from app.ui.view3d.interaction import install_app_interaction
 from app.ui.view3d.layer_host import LayerStack
@@ -61,7 +61,7 @@ class View3D(QWidget):
         self._floor_key: tuple | None = None  # (size, centre) of the floor drawn
         self._floor_mesh = None
         self._press: QPoint | None = None
-        self._follow_anchor: np.ndarray | None = None
+        self._follower: FollowCamera | None = None  # the body's points of the document shown
         self._clip_bounds: tuple | None = None  # see _scene_bounds
         self.layers = LayerStack(self.plotter, self.scene, self._static, self._on_uncovered, self._on_layers_changed)
         self.plotter.interactor.installEventFilter(self)
@@ -82,6 +82,7 @@ class View3D(QWidget):
             self._floor_key = None
             return
         self.scene.build(doc)
+        self._follower = FollowCamera(doc.body.points, doc.rate, FRAME_MARGIN) if doc.body is not None else None
         self.layers.show_sensor_frames(doc, self.session.frame)
         self._add_floor_and_axes()
         self.scene.set_labels_visible(self.session.options["labels"])
@@ -139,7 +140,6 @@ class View3D(QWidget):
         elif name == "trajectory":
             self.scene.set_trajectory(self.session.selection, value)
         elif name == "follow":
-            self._follow_anchor = None
             if value:
                 self._follow(self.session.frame)
         else:
@@ -161,8 +161,6 @@ class View3D(QWidget):
 
     def _on_layers_changed(self, camera_moved: bool) -> None:
         self._clip_bounds = None  # other actors are drawn: the follow camera's clipping bounds change
-        if camera_moved:
-            self._follow_anchor = None
         self.render()
 
     def render(self) -> None:
@@ -176,30 +174,21 @@ class View3D(QWidget):
 
     # -- camera ---------------------------------------------------------------------------------
     def camera_preset(self, name: str) -> None:
-        """Look at the body from ``name`` in :data:`PRESETS` and fit it in the view."""
+        """Look at the body from ``name`` in :data:`PRESETS` and fit it in the view (its reach over the
+        follow window around the current frame, so following from here does not jump)."""
         direction, up = PRESETS[name]
-        centre = self.scene.body_centre(self.session.frame)
         self.plotter.view_vector(direction, viewup=up)
-        doc = self.session.document
-        if centre is None or not frame_points(self.plotter.renderer, doc.body.points[self.session.frame],
-                                              direction, up, margin=FRAME_MARGIN):
+        if self._follower is None or not self._follower.frame(self.plotter.renderer, self.session.frame):
             self.plotter.reset_camera()
         self.plotter.renderer.ResetCameraClippingRange()  # the floor and the axes too, not only the body
-        self._follow_anchor = centre
         self.render()
 
     def _follow(self, frame: int) -> None:
-        centre = self.scene.body_centre(frame)
-        if centre is None:
-            return
-        if self._follow_anchor is not None:
-            delta = centre - self._follow_anchor
-            delta[2] = 0.0  # follow across the floor; bobbing up and down would shake the view
-            camera = self.plotter.renderer.GetActiveCamera()  # VTK's setters: pyvista's re-clip on each
-            camera.SetPosition(*np.add(camera.GetPosition(), delta))
-            camera.SetFocalPoint(*np.add(camera.GetFocalPoint(), delta))
+        """Pan and zoom to the body's reach around ``frame`` (:class:`FollowCamera`), from the camera's
+        current direction; the clipping range from the cached scene bounds (cheaper than VTK's walk)."""
+        if self._follower is not None and self.layers.covering() is None \
+                and self._follower.frame(self.plotter.renderer, frame):
             self.plotter.renderer.ResetCameraClippingRange(self._scene_bounds())
-        self._follow_anchor = centre
 
     def _scene_bounds(self) -> tuple:
         """(xmin, xmax, ymin, ymax, zmin, zmax), metres: what is drawn now and the body over the whole take.
@@ -231,7 +220,6 @@ class View3D(QWidget):
             return
         camera = self.plotter.camera
         camera.position, camera.focal_point, camera.up = position, focal, up
-        self._follow_anchor = self.scene.body_centre(self.session.frame)
         self.render()
 
     # -- picking --------------------------------------------------------------------------------
