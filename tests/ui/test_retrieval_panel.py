@@ -147,6 +147,35 @@ def test_selecting_a_hit_plays_both_in_lockstep_along_the_warping_path(qtbot, wi
     assert paired.slider.value() == paired.step
 
 
+def test_a_new_result_clears_the_old_pair_and_the_matrix_axes_follow_each_pair(qtbot, window, panels,
+                                                                               clip_library, wait_opened):
+    """Issue 24, point 3: no stale pair after a new search, no previous pair's axes, opened files in front."""
+    root, library = clip_library
+    panel, paired = panels["retrieval"], panels["paired"]
+    _open(qtbot, panel, library)
+    window.files.open(sorted((root / "squat").glob("*.c3d"))[0])
+    wait_opened(window)
+    shapes = []
+    for query_range in (None, (0.5, 2.0)):  # two pairs of different sizes (the whole take, then a part)
+        if query_range:
+            panel.set_range(*query_range)
+        _search(qtbot, panel)
+        # a new result: the last result's pair is gone, the view says what to do
+        assert paired.pair is None and not paired._sides and not paired.playing
+        assert paired.title.text().startswith("Select a hit") and paired.cost_image.image is None
+        window.show_document(window.view3d)  # the pair is given while another tab is in front
+        with qtbot.waitSignal(panel.hitPlayed, timeout=30_000):
+            panel.table.select_row(1)
+        cost = paired.pair.alignment.cost
+        (x0, x1), (y0, y1) = paired.cost_plot.getViewBox().viewRange()
+        assert (x0, x1, y0, y1) == pytest.approx((0, cost.shape[0], 0, cost.shape[1]), abs=0.5)
+        shapes.append(cost.shape)
+    assert shapes[0][0] > shapes[1][0]
+    window.files.open(sorted((root / "rotate_arms").glob("*.c3d"))[0])
+    wait_opened(window)
+    assert window.documents.currentWidget() is window.view3d  # an opened file comes to the front
+
+
 def test_build_lists_broken_files_and_cancel_stops_a_long_build(qtbot, panels, tmp_path):
     panel = panels["retrieval"]
     root = write_clips(tmp_path / "clips", classes=("squat",), actors=("bd",), per_actor=2, duration=4.0)

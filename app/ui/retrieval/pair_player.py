@@ -7,7 +7,8 @@ GUI thread (:func:`app.state.retrieval.pairs.prepare_pair`,
 :func:`app.state.retrieval.excerpts.prepare_excerpt_pair`) in its own task
 runner (a newer pair drops an older one's result) and shows it in the paired
 view.  Its events are its own signals: ``aligning(text)`` when it starts,
-``played(pair)`` when the pair is shown, ``failed(message)``.
+``played(pair)`` when the pair is shown, ``failed(message)``.  A new ranking, new excerpts or another
+library clear the paired view (and drop an alignment under way): its pair belonged to the last result.
 """
 
 from __future__ import annotations
@@ -40,6 +41,12 @@ class PairPlayer(QObject):
         super().__init__(parent)
         self.session, self.paired, self.retrieval = session, paired, retrieval
         self.tasks = TaskRunner(self)
+        self._unsubscribe = retrieval.subscribe(self._on_retrieval)
+
+    def _on_retrieval(self, event: str, value) -> None:
+        if event in ("ranking", "excerpts", "library") and self.paired is not None:
+            self.tasks.cancel()
+            self.paired.clear()
 
     @property
     def available(self) -> bool:
@@ -74,4 +81,5 @@ class PairPlayer(QObject):
         self.played.emit(pair)
 
     def shutdown(self) -> None:
+        self._unsubscribe()
         self.tasks.shutdown()

@@ -32,6 +32,7 @@ from app.ui.view3d.scene import BodyScene
 from app.ui.view3d.sensor_figure import SensorFigure
 from app.ui.view3d.view import MULTI_SAMPLES
 
+EMPTY_TITLE = "Select a hit in the retrieval panel to play it beside the query"
 VIEW_DIRECTION, VIEW_UP = (1, -1.2, 0.5), (0, 0, 1)  # the main view's "reset" preset
 # where SensorFigure draws its reference pose (metres): framed like a body of that size
 REFERENCE_POSE_BOX = np.array([[x, y, z] for x in (-0.4, 0.4) for y in (-0.4, 0.4) for z in (0.0, 1.8)])
@@ -113,7 +114,7 @@ class PairedPlaybackView(QWidget):
         self.cursor = pg.ScatterPlotItem(size=12, brush=pg.mkBrush("#ffffff"), pen=pg.mkPen("#000", width=2))
         self.cost_plot.addItem(self.cursor)
         self.cost_plot.scene().sigMouseClicked.connect(self._on_cost_clicked)
-        self.title = QLabel("Select a hit in the retrieval panel to play it beside the query")
+        self.title = QLabel(EMPTY_TITLE)
         self.title.setWordWrap(True)
         self.play_button = QPushButton("▶ Play")
         self.play_button.clicked.connect(self.toggle_play)
@@ -195,10 +196,13 @@ class PairedPlaybackView(QWidget):
         for side in self._sides:
             side.fit_camera()
         self.title.setText(f"{pair.query_label}   ↔   {pair.match_label}")
-        self.cost_image.setImage(pair.alignment.cost, autoLevels=True)
+        cost = pair.alignment.cost
+        self.cost_image.setImage(cost, autoLevels=True)
         path = pair.alignment.path
         self.path_curve.setData(path[:, 0] + 0.5, path[:, 1] + 0.5)
-        self.cost_plot.autoRange()
+        # this pair's matrix, whatever the last one's range or the user's zoom: autoRange() on a hidden view
+        # (a pair given while another tab is in front) kept the previous pair's axes
+        self.cost_plot.getViewBox().setRange(xRange=(0, cost.shape[0]), yRange=(0, cost.shape[1]), padding=0)
         self.slider.blockSignals(True)
         self.slider.setRange(0, pair.steps - 1)
         self.slider.blockSignals(False)
@@ -207,6 +211,25 @@ class PairedPlaybackView(QWidget):
         self.set_step(0)
         if play:
             self.play()
+
+    def clear(self, title: str = "") -> None:
+        """Show no pair (a new result came: the last pair belonged to the one before), with ``title``."""
+        self.pause()
+        for side in self._sides:
+            side.remove()
+        self._sides = []
+        self.pair = None
+        self.step = -1
+        self.title.setText(title or EMPTY_TITLE)
+        self.cost_image.clear()
+        self.path_curve.setData([], [])
+        self.cursor.setData([], [])
+        self.slider.blockSignals(True)
+        self.slider.setRange(0, 0)
+        self.slider.blockSignals(False)
+        self.readout.setText("")
+        if self.plotter is not None:
+            self.plotter.render()
 
     def set_step(self, step: int) -> None:
         """Show path cell ``step``: both bodies at their aligned frames, the cursor on the path."""

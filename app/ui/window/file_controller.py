@@ -30,6 +30,7 @@ class FileController(QObject):
     recentChanged = Signal(list)
     idle = Signal()  # no load is running and nothing is pending
     loading = Signal(str)  # a load of this path started (the window shows it with a busy bar)
+    opened = Signal(str)  # this path is now the shown file (the window brings the 3D view to the front)
 
     def __init__(self, session: Session, settings: QSettings, parent: QObject | None = None):
         super().__init__(parent)
@@ -114,6 +115,7 @@ class FileController(QObject):
             return
         self.session.set_document(document)  # drops the overlay of the file it replaces
         self.measured_path = None
+        self.opened.emit(path)
         if self._pending_measured is not None:
             pending, self._pending_measured = self._pending_measured, None
             self._apply_measured(*pending)

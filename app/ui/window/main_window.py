@@ -142,6 +142,9 @@ class MainWindow(QMainWindow):
         self.actions_ = WindowActions(self)
         self.panels = install_panels(self, self.session)
         self.files.error.connect(self.show_error)
+        # a file opened (File ▸ Open, "Open at excerpt", a take just recorded) is shown, not left behind the
+        # Paired playback or Evaluation tab
+        self.files.opened.connect(lambda _path: self.show_document(self.view3d))
         self.session.motionChanged.connect(self._on_session_motion)
         restore_options(self.settings, self.session)
         self.workspaces.restore_last()
