@@ -14,8 +14,8 @@ same path as ``--port``, only the units are a recording's
 strapped on at any angle into the library's sensor frames by their mean gravity.
 A positional FILE is turned into library features as a whole, as the window's
 query side does (the body places it has, ``--mapping``, ``--level``:
-:func:`~app.state.retrieval.search.make_query`), and fed as fast as it is computed.  One line per step: seconds, then the best classes with
-their scores.
+:func:`~app.state.retrieval.query.build_query`), and fed as fast as it is
+computed.  One line per step: seconds, then the best classes with their scores.
 """
 
 from __future__ import annotations
@@ -95,17 +95,15 @@ def run(args: argparse.Namespace) -> int:
 def _replay(args, library, collection, settings) -> int:
     """A FILE as the window's query side makes it (the body places it has, levelled with --level), fed whole."""
     from app.io.errors import MotionFileError
-    from app.io.loader import load_motion, sensors_of
-    from app.io.xsens.trial import load_device_mapping
     from app.state.capture.recognizer import LiveRecognizer
-    from app.state.retrieval.search import make_query, query_sequence
+    from app.state.retrieval.query import QueryDescription, build_query, query_sequence
 
     if args.level not in (None, 0.0):
         raise MotionFileError(args.file, "a FILE is levelled on the whole take (--level without a number); "
                                          "--level SECONDS goes with --replay")
-    mapping = load_device_mapping(args.mapping) if args.mapping else None
-    recording = sensors_of(load_motion(args.file, skeleton=args.skeleton, mapping=mapping))
-    query = make_query(recording, str(args.file), library.rate, level=args.level is not None)
+    description = QueryDescription("file", str(args.file), level=args.level is not None, mapping=args.mapping,
+                                   skeleton=args.skeleton)
+    query = build_query(description, library.rate)
     stream = query_sequence(query, args.feature_set)
     recognizer = LiveRecognizer(collection, library.rate, library.rate, query.sensors, settings)
     shown = f"; {query.describe()}" if query.describe() else ""
@@ -145,7 +143,7 @@ def _live(args, collection, settings, library_rate: float, replay=None) -> int:
 
     port = replay.port if replay is not None else args.port
     request_rate = replay.device_rate if replay is not None else args.rate
-    session = dev.connect(None, dev.CaptureRequest(port, args.baud, None, request_rate))
+    session = dev.connect(dev.CaptureRequest(port, args.baud, None, request_rate))
     stop = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stop.set())
@@ -159,7 +157,7 @@ def _live(args, collection, settings, library_rate: float, replay=None) -> int:
         # a replay's sample k is at k / (the recording's rate), whatever pace the device plays it at
         rate = replay.rate if replay is not None else session.configuration.sample_rate_hz
         try:
-            recognizer = prepare(None, collection, library_rate, rate, places, settings)
+            recognizer = prepare(collection, library_rate, rate, places, settings)
         except ValueError as exc:
             raise dev.MtxPortError(port, str(exc)) from None
         source = (f"replaying {args.replay} ({replay.duration_s:.1f} s at {args.speed:g}x) through {port}"
@@ -173,9 +171,9 @@ def _live(args, collection, settings, library_rate: float, replay=None) -> int:
         poll = min(POLL_S, args.step / 2)
         while not done and not stop.wait(poll) and time.monotonic() < deadline:
             if replay is not None:
-                rankings, done = replay_step(None, recognizer, session.buffer, first, replay.n_frames)
+                rankings, done = replay_step(recognizer, session.buffer, first, replay.n_frames)
             else:
-                rankings = recognize_step(None, recognizer, session.buffer)
+                rankings = recognize_step(recognizer, session.buffer)
             for ranking in rankings:
                 print(_line(ranking, args.top, library_rate), flush=True)
             if session.ended:

@@ -62,9 +62,9 @@ class PairPlayer(QObject):
         if not self.available:
             return
         self.aligning.emit(f"aligning with {record.name} …")
-        self.tasks.start(prepare_pair, query, self._shown(query), query.name, record, sequence, feature_set,
-                         self.retrieval.library.library.rate, on_done=self._on_ready,
-                         on_error=self.failed.emit, what=record.path)
+        shown, rate = self._shown(query), self.retrieval.library.library.rate
+        self.tasks.start(lambda _task: prepare_pair(query, shown, query.name, record, sequence, feature_set, rate),
+                         on_done=self._on_ready, on_error=self.failed.emit, what=record.path)
 
     def play_excerpt(self, query, hit, sequence, feature_set: str) -> None:
         """Align ``query`` with excerpt ``hit`` (its document's feature ``sequence``) and play both, the take
@@ -72,9 +72,10 @@ class PairPlayer(QObject):
         if not self.available:
             return
         self.aligning.emit(f"aligning with {hit.record.name} {hit.start_s:.2f}–{hit.end_s:.2f} s …")
-        self.tasks.start(rx.prepare_excerpt_pair, query, self._shown(query), query.name, hit, sequence,
-                         feature_set, self.retrieval.library.library.rate, on_done=self._on_ready,
-                         on_error=self.failed.emit, what=hit.record.path)
+        shown, rate = self._shown(query), self.retrieval.library.library.rate
+        self.tasks.start(lambda _task: rx.prepare_excerpt_pair(query, shown, query.name, hit, sequence, feature_set,
+                                                               rate),
+                         on_done=self._on_ready, on_error=self.failed.emit, what=hit.record.path)
 
     def _on_ready(self, pair) -> None:
         self.paired.show_pair(pair)
