@@ -83,6 +83,9 @@ def launch(argv: list[str]) -> int:
     previous_hook, sys.excepthook = sys.excepthook, on_exception
     if os.environ.get("XMODAL_STARTUP_REPORT"):
         _report_startup(app, window, startup)
+    if not smoke and not os.environ.get("XMODAL_NO_WARMUP"):
+        # after the first paint and the files: the search kernels compile while the user looks around
+        startup.ready.connect(lambda: window.composed and window.panels["retrieval"].warm_up.start())
     try:
         window.show()
         startup.start_when_shown()

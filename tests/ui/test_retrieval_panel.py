@@ -10,6 +10,7 @@ import pytest
 from app.core.demo import generate_clip
 from app.core.motion import Provenance
 from app.core.skeleton import Skeleton, SkeletonMotion
+from app.core.features.sets import FEATURE_SETS
 from app.io.c3d.file import write_c3d
 from app.io.library import MotionLibrary, index_folder
 from app.io.loader import sensors_of
@@ -392,3 +393,41 @@ def test_building_in_the_window_is_xmodal_index_in_a_worker(qtbot, panels, tmp_p
     assert [(d.path, d.content_hash, d.frames) for d in window_lib.documents] == \
         [(d.path, d.content_hash, d.frames) for d in cli_lib.documents]
     assert window_lib.rate == cli_lib.rate
+
+
+def test_building_a_library_and_searching_say_what_they_do_and_how_far(qtbot, panels, tmp_path):
+    """Issue 24, point 2: no wait without feedback. Every step of a build (indexing, preparing each feature
+    set: the first may compile) and a search shows what it does and how far along; no "1 / 1" is left."""
+    root = write_clips(tmp_path / "clips", classes=("squat", "kick"), actors=("bd",), per_actor=2, duration=4.0)
+    panel = panels["retrieval"]
+    box = panel.library_box
+    seen = []
+    box.tasks.progress.connect(lambda done, total, _m: seen.append((box.progress_text.text(), box.progress.text())))
+    with qtbot.waitSignal(panel.libraryChanged, timeout=120_000):
+        panel.build_library(root, tmp_path / "lib")
+        assert box.progress_text.text().startswith("reading ")  # before the first report
+    assert seen and all(text for text, _bar in seen)
+    preparing = [text for text, _bar in seen if text.startswith("preparing the ")]
+    assert len(preparing) == len(FEATURE_SETS) and preparing[0].endswith(f"(1/{len(FEATURE_SETS)}) …")
+    assert all("/" in bar for _text, bar in seen)  # the bar counts while busy
+    assert box.progress.text() == ""  # and says nothing when done ("1 / 1" was left)
+    window = panel.window()
+    window.files.open(sorted((root / "squat").glob("*.c3d"))[0])
+    qtbot.waitUntil(lambda: window.session.document is not None and not window.files.loader.busy, timeout=60_000)
+    with qtbot.waitSignal(panel.rankingChanged, timeout=60_000):
+        panel.search()
+        assert panel.status.text() == "searching 4 documents …"
+    assert "4 ranked" in panel.status.text()
+
+
+def test_the_search_warm_up_reports_its_steps_and_ends_quiet(qtbot, panels):
+    """Issue 24, point 2: the kernels are compiled in the background (the launcher starts this after the
+    first paint), each step said in the panel, nothing left when done."""
+    panel = panels["retrieval"]
+    steps = []
+    panel.warm_up.status.connect(steps.append)
+    panel.warm_up.start()
+    assert panel.warm_up.running
+    qtbot.waitUntil(lambda: not panel.warm_up.running, timeout=180_000)
+    assert [s for s in steps if s.startswith("preparing the search")] and steps[-1] == ""
+    assert panel.status.text() == ""

@@ -77,6 +77,8 @@ def open_library(folder, progress: Progress = _no_progress) -> OpenLibrary:
     library = MotionLibrary(folder)
     collections = {}
     for number, fs in enumerate(FEATURE_SETS, start=1):
+        # said before the set, not after: the first may take seconds (numba compiling the search kernels)
+        progress(number - 1, len(FEATURE_SETS), f"preparing the {fs} features for search ({number}/{len(FEATURE_SETS)}) …")
         collection = library.features(fs)
         if len(collection):
             # Pack the documents once and warm the search kernels up here, not on the first query:

@@ -43,6 +43,7 @@ from app.ui.retrieval.library import LibraryBox
 from app.ui.retrieval.pair_player import PairPlayer
 from app.ui.retrieval.query_source import QuerySource, QueryUnavailable
 from app.ui.retrieval.table import ALL, RankedTable
+from app.ui.retrieval.warm_up import SearchWarmUp
 from app.ui.workers.tasks import TaskRunner
 
 
@@ -80,6 +81,8 @@ class RetrievalPanel(QWidget):
         self.library_box.opened.connect(self._on_library_opened)
         self.library_box.failed.connect(self._error)
         self.search_tasks = TaskRunner(self)
+        self.warm_up = SearchWarmUp(self)  # started by the launcher after the first paint
+        self.warm_up.status.connect(self._say_while_idle)
         self._query_key = None
         self.ranking = None
         self.errors: list[str] = []
@@ -220,7 +223,8 @@ class RetrievalPanel(QWidget):
         query = self.query if key == self._query_key else None
         if self.mode == "excerpts":
             return self.excerpt_search.search(query, description, collection, self._error)
-        self.status.setText(f"searching {len(collection)} documents …")
+        self.status.setText(f"searching {len(collection)} documents …" + (
+            " (the search kernels are still being compiled, first run only)" if self.warm_up.running else ""))
         rate, options = self.opened.library.rate, SearchOptions("documents")
         self.search_tasks.start(lambda _task: search(description, collection, options, rate, query),
                                 on_done=lambda found, k=key: self._on_ranked(found, k), on_error=self._error,
@@ -268,6 +272,11 @@ class RetrievalPanel(QWidget):
     def _say(self, text: str) -> None:
         self.status.setText(text)
 
+    def _say_while_idle(self, text: str) -> None:
+        """The warm-up's step, unless the panel is saying something else (a search, a result)."""
+        if not self.search_tasks.busy and (not self.status.text() or self.status.text().startswith("preparing")):
+            self.status.setText(text)
+
     def _error(self, message: str) -> None:
         self.errors.append(message)
         self.status.setText(message)
@@ -275,5 +284,6 @@ class RetrievalPanel(QWidget):
     def shutdown(self) -> None:
         self.library_box.shutdown()
         self.search_tasks.shutdown()
+        self.warm_up.shutdown()
         self.player.shutdown()
 
