@@ -431,3 +431,16 @@ def test_the_search_warm_up_reports_its_steps_and_ends_quiet(qtbot, panels):
     qtbot.waitUntil(lambda: not panel.warm_up.running, timeout=180_000)
     assert [s for s in steps if s.startswith("preparing the search")] and steps[-1] == ""
     assert panel.status.text() == ""
+
+
+def test_the_library_opened_last_is_opened_again_next_session(qtbot, make_window, clip_library):
+    """Issue 24, point 5: the library reopened next session, the dialogs starting beside it."""
+    _root, library = clip_library
+    first = make_window()
+    _open(qtbot, first.panels["retrieval"], library)
+    assert first.settings.value("retrieval/library") == str(library)
+    second = make_window()
+    panel = second.panels["retrieval"]
+    qtbot.waitUntil(lambda: panel.opened is not None, timeout=120_000)
+    assert str(panel.opened.folder) == str(library)
+    assert panel.library_box.last_folder == str(library.parent)

@@ -21,6 +21,21 @@ from app.state.retrieval import search as rs
 from app.ui.workers.tasks import TaskRunner
 
 
+def choose_new_or_existing_folder(parent: QWidget, title: str, start: str = "") -> str:
+    """A folder the user picks or names (a new name is created by the build, in its worker); "" if cancelled.
+
+    ``QFileDialog.getExistingDirectory`` refuses a name that does not exist yet ("Directory not found").
+    """
+    dialog = QFileDialog(parent, title, start)
+    dialog.setFileMode(QFileDialog.FileMode.AnyFile)  # a typed new name is accepted
+    dialog.setAcceptMode(QFileDialog.AcceptMode.AcceptSave)
+    dialog.setOption(QFileDialog.Option.ShowDirsOnly, True)
+    dialog.setOption(QFileDialog.Option.DontUseNativeDialog, True)  # the native one cannot name a new folder
+    dialog.setOption(QFileDialog.Option.DontConfirmOverwrite, True)  # an existing library is updated, not lost
+    dialog.setLabelText(QFileDialog.DialogLabel.Accept, "Choose")
+    return dialog.selectedFiles()[0] if dialog.exec() and dialog.selectedFiles() else ""
+
+
 class LibraryBox(QWidget):
     """Open/build a motion library in the background; ``opened`` carries the prepared library."""
 
@@ -31,13 +46,14 @@ class LibraryBox(QWidget):
         super().__init__(parent)
         self.tasks = TaskRunner(self)
         self.library: rs.OpenLibrary | None = None
+        self.last_folder = ""  # where the folder dialogs start (the window keeps it in its settings)
         self.label = QLabel("no library open")
         self.label.setWordWrap(True)
         open_button, build_button = QPushButton("Open library…"), QPushButton("Build from folder…")
         open_button.clicked.connect(self.choose_library)
         build_button.clicked.connect(self.choose_build)
         self.progress = QProgressBar()
-        self.progress.setFormat("%v / %m")
+        self.progress.setFormat("")
         self.cancel_button = QPushButton("Cancel")
         self.cancel_button.setEnabled(False)
         self.cancel_button.clicked.connect(self.cancel_build)
@@ -63,14 +79,15 @@ class LibraryBox(QWidget):
         self.tasks.busyChanged.connect(self.cancel_button.setEnabled)
 
     def choose_library(self) -> None:
-        folder = QFileDialog.getExistingDirectory(self, "Open a motion library")
+        folder = QFileDialog.getExistingDirectory(self, "Open a motion library", self.last_folder)
         if folder:
             self.open_library(folder)
 
     def choose_build(self) -> None:
-        root = QFileDialog.getExistingDirectory(self, "Folder of motion files to index")
+        root = QFileDialog.getExistingDirectory(self, "Folder of motion files to index", self.last_folder)
         if root:
-            out = QFileDialog.getExistingDirectory(self, "Folder for the library (new or existing)")
+            out = choose_new_or_existing_folder(self, "Folder for the library (new or existing)",
+                                                str(Path(root).parent))
             if out:
                 self.build_library(root, out)
 
@@ -84,6 +101,7 @@ class LibraryBox(QWidget):
 
     def _start(self, fn, what: str) -> None:
         self.progress.setRange(0, 0)  # busy until the first progress report says how many
+        self.progress.setFormat("%v / %m")
         self.progress_text.setText(f"reading {what} …")
         self.tasks.start(fn, on_done=self._on_opened, on_error=self._on_failed, what=what)
 
@@ -100,11 +118,11 @@ class LibraryBox(QWidget):
 
     def _on_opened(self, library: rs.OpenLibrary) -> None:
         self.library = library
+        self.last_folder = str(Path(library.folder).parent)
         docs = library.library.documents
         self.label.setText(f"{library.folder}: {len(docs)} documents at {library.library.rate:g} Hz")
         self.progress_text.setText(library.report.summary() if library.report else "library open")
-        self.progress.setRange(0, 1)
-        self.progress.setValue(1)
+        self._idle_bar()
         self.failures.clear()
         for path, problem in sorted(library.failures.items()):
             self.failures.addItem(f"{Path(path).name}: {problem}")
@@ -112,8 +130,14 @@ class LibraryBox(QWidget):
         self.opened.emit(library)
 
     def _on_failed(self, message: str) -> None:
-        self.progress.setRange(0, 1)  # not busy any more
+        self._idle_bar()
         self.failed.emit(message)
+
+    def _idle_bar(self) -> None:
+        """Not busy any more: an empty bar, not a "1 / 1" left over from the last step."""
+        self.progress.setRange(0, 1)
+        self.progress.setValue(0)
+        self.progress.setFormat("")
 
     def shutdown(self) -> None:
         self.tasks.shutdown()

@@ -138,7 +138,19 @@ def install_panels(window: QMainWindow, session: Session) -> dict:
     window.installEventFilter(_CloseWatcher(window, panels))
     if settings is not None:
         capture.stateChanged.connect(lambda _s: settings.setValue("capture/folder", str(capture.form.out_root)))
+        _remember_library(retrieval, settings)
     docks["Calibration"] = calibration["dock"]
     return {"capture": capture, "retrieval": retrieval, "paired": paired, "player": player, "evaluation": evaluation,
             "calibration": calibration["panel"], "places": calibration["controller"], "docks": docks,
             "documents": {"Paired playback": paired, "Evaluation": evaluation}}
+
+
+def _remember_library(retrieval, settings) -> None:
+    """The library opened last is opened again next session, and the folder dialogs start beside it."""
+    box = retrieval.library_box
+    folder = settings.value("retrieval/library", "") or ""
+    box.last_folder = str(Path(folder).parent) if folder else ""
+    retrieval.libraryChanged.connect(lambda: settings.setValue("retrieval/library", str(retrieval.opened.folder))
+                                     if retrieval.opened is not None else None)
+    if folder and Path(folder).is_dir():
+        retrieval.open_library(folder)  # in the background, like Open library…
