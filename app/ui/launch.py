@@ -132,6 +132,13 @@ def _report_startup(app: QApplication, window, startup) -> None:
     startup.stage.connect(lambda message: _report(f"step: {message}"))
 
 
+def expected_frames(rate: float) -> float:
+    """Frames :data:`SMOKE_PLAY_S` of playback should show: the clock ticks at the data's rate, at most
+    :data:`~app.ui.playback.clock.MAX_TICK_HZ` (a 120 Hz take shows every other frame by design)."""
+    from app.ui.playback.clock import MAX_TICK_HZ
+    return SMOKE_PLAY_S * min(rate, MAX_TICK_HZ)
+
+
 def _smoke(app: QApplication, window, startup, failures: list[str]) -> int:
     """Wait for the loads, play SMOKE_PLAY_S seconds, close; 0 only if nothing failed."""
     result = {"code": 1, "why": "timed out waiting for the files to load"}
@@ -155,10 +162,14 @@ def _smoke(app: QApplication, window, startup, failures: list[str]) -> int:
             result["why"] = "; ".join(window.errors) or failures[-1].strip().splitlines()[-1]
         elif shown == 0:
             result["why"] = "playback showed no frame"
+        elif shown < expected_frames(doc.rate) / 2:  # under half the screen's pace: not usable
+            result["why"] = (f"played {SMOKE_PLAY_S:g} s: {shown} frames shown, {dropped} dropped; fewer than "
+                             f"half the {expected_frames(doc.rate):.0f} it should show")
         else:
             result.update(code=0, why=f"opened {Path(doc.path).name} ({doc.n_frames} frames at {doc.rate:g} Hz"
                                       f"{', Xsens overlay' if window.session.overlay else ''}); played "
-                                      f"{SMOKE_PLAY_S:g} s: {shown} frames shown, {dropped} dropped")
+                                      f"{SMOKE_PLAY_S:g} s: {shown} of {expected_frames(doc.rate):.0f} frames "
+                                      f"shown, {dropped} skipped")
         app.quit()
 
     def when_idle():

@@ -250,3 +250,12 @@ def test_smoke_test_fails_on_a_broken_file(tmp_path):
     out = subprocess.run([sys.executable, "-m", "app", "--smoke-test", str(broken)], capture_output=True,
                          text=True, env=env, timeout=240)
     assert out.returncode != 0 and "broken.c3d" in out.stderr and "Traceback" not in out.stderr
+
+
+def test_the_smoke_test_expects_the_screen_pace_not_every_frame_of_a_fast_take():
+    """Issue 24, point 8: the smoke test fails below half of what it should show; a 120 Hz take shows
+    every other frame at the clock's 60 Hz by design (not dropped frames)."""
+    from app.ui.launch import SMOKE_PLAY_S, expected_frames
+    from app.ui.playback.clock import MAX_TICK_HZ
+    assert expected_frames(120.0) == SMOKE_PLAY_S * MAX_TICK_HZ
+    assert expected_frames(30.0) == SMOKE_PLAY_S * 30.0
