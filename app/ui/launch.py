@@ -139,6 +139,15 @@ def expected_frames(rate: float) -> float:
     return SMOKE_PLAY_S * min(rate, MAX_TICK_HZ)
 
 
+def min_share() -> float:
+    """Share of :func:`expected_frames` the smoke test must show: ``$XMODAL_SMOKE_MIN_SHARE``, default 0.5
+    (the unit tests set 0: their machine's load is no property of the code)."""
+    try:
+        return float(os.environ.get("XMODAL_SMOKE_MIN_SHARE", "0.5"))
+    except ValueError:
+        return 0.5
+
+
 def _smoke(app: QApplication, window, startup, failures: list[str]) -> int:
     """Wait for the loads, play SMOKE_PLAY_S seconds, close; 0 only if nothing failed."""
     result = {"code": 1, "why": "timed out waiting for the files to load"}
@@ -162,9 +171,9 @@ def _smoke(app: QApplication, window, startup, failures: list[str]) -> int:
             result["why"] = "; ".join(window.errors) or failures[-1].strip().splitlines()[-1]
         elif shown == 0:
             result["why"] = "playback showed no frame"
-        elif shown < expected_frames(doc.rate) / 2:  # under half the screen's pace: not usable
+        elif shown < expected_frames(doc.rate) * min_share():  # under half the screen's pace: not usable
             result["why"] = (f"played {SMOKE_PLAY_S:g} s: {shown} frames shown, {dropped} dropped; fewer than "
-                             f"half the {expected_frames(doc.rate):.0f} it should show")
+                             f"{min_share():g} of the {expected_frames(doc.rate):.0f} it should show")
         else:
             result.update(code=0, why=f"opened {Path(doc.path).name} ({doc.n_frames} frames at {doc.rate:g} Hz"
                                       f"{', Xsens overlay' if window.session.overlay else ''}); played "

@@ -236,11 +236,20 @@ def test_view_options_and_layout_persist(qtbot, make_window):
 
 
 def test_smoke_test_entry_point(tmp_path, demo):
-    env = dict(os.environ, XDG_CONFIG_HOME=str(tmp_path / "config"))
+    # no frame-rate gate here: this machine's load is no property of the code (the gate is tested below)
+    env = dict(os.environ, XDG_CONFIG_HOME=str(tmp_path / "config"), XMODAL_SMOKE_MIN_SHARE="0")
     out = subprocess.run([sys.executable, "-m", "app", "--smoke-test", str(demo.c3d)], capture_output=True,
                          text=True, env=env, timeout=240)
     assert out.returncode == 0, out.stderr
     assert "xmodal smoke test: ok: opened demo.c3d" in out.stdout
+
+
+def test_smoke_test_fails_when_it_shows_too_few_frames(tmp_path, demo):
+    """Issue 24, point 8: a share of the expected frames no window reaches fails the smoke test, saying so."""
+    env = dict(os.environ, XDG_CONFIG_HOME=str(tmp_path / "config"), XMODAL_SMOKE_MIN_SHARE="1000")
+    out = subprocess.run([sys.executable, "-m", "app", "--smoke-test", str(demo.c3d)], capture_output=True,
+                         text=True, env=env, timeout=240)
+    assert out.returncode == 1 and "FAILED" in out.stderr and "it should show" in out.stderr, out.stderr
 
 
 def test_smoke_test_fails_on_a_broken_file(tmp_path):
