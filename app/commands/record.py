@@ -13,7 +13,8 @@ HELP = "record from an Xsens MTx or Xbus Master: raw log and one MT Manager expo
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--port", required=True, help="serial port, e.g. /dev/ttyUSB0, COM3, or a simulator's pty")
+    parser.add_argument("--port", required=True, help="serial port, e.g. /dev/ttyUSB0, COM3, a simulator's pty, or "
+                        "xmodalsim://demo (the built-in simulated Xbus Master, see xmodal simulate-mtx)")
     parser.add_argument("--out", required=True, type=Path, help="folder for the take (created); its name "
                                                                 "starts every file name")
     parser.add_argument("--rate", type=float, default=100.0, help="sampling rate in Hz (default 100)")
@@ -35,6 +36,8 @@ def run(args: argparse.Namespace) -> int:
     if recorder.renamed:
         print(f"{args.out} holds a take already; recording into {recorder.out} instead (nothing is overwritten)",
               file=sys.stderr)
+    print(f"{args.port}: connecting (the device is configured first; this takes a few seconds) …",
+          file=sys.stderr, flush=True)
     info = recorder.start()
     for line in info.lines():
         print(line, file=sys.stderr)

@@ -203,3 +203,20 @@ def test_poll_drains_and_the_writer_thread_appends_the_exports(tmp_path, monkeyp
     assert writers == {"xmodal-export-take"}
     assert threading.current_thread().name not in writers
     assert len(result.exports) == 5 and read_xsens_trial(tmp_path / "take").n_frames >= 40
+
+
+def test_the_status_line_gives_no_rate_in_the_first_second():
+    """Issue 24, point 7: "0.0 Hz" in the first second read as a device sending nothing."""
+    from app.io.mtx.recorder import RecorderStatus
+    early = RecorderStatus(0.4, 12, 0.0, 0, 0, None).line()
+    assert "0.0 Hz" not in early and "… Hz" in early
+    assert "100.0 Hz" in RecorderStatus(2.0, 200, 100.0, 0, 0, None).line()
+
+
+def test_record_help_names_the_simulator():
+    import argparse
+
+    from app.commands import record
+    parser = argparse.ArgumentParser()
+    record.add_arguments(parser)
+    assert "xmodalsim://" in parser.format_help()

@@ -52,7 +52,8 @@ class RecorderStatus:
     ended: str | None
 
     def line(self) -> str:
-        text = (f"{self.elapsed_s:7.1f} s  {self.samples:8d} samples  {self.rate_hz:6.1f} Hz  "
+        rate = f"{self.rate_hz:6.1f} Hz" if self.elapsed_s >= 1.0 else "  … Hz"  # no rate from < 1 s of data
+        text = (f"{self.elapsed_s:7.1f} s  {self.samples:8d} samples  {rate}  "
                 f"dropped {self.dropped}  checksum errors {self.checksum_errors}")
         return text + (f"  ({self.ended})" if self.ended else "")
 
