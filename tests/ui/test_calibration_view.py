@@ -98,3 +98,29 @@ def test_sensor_placements_dialog_rebuilds_the_virtual_sensors(make_window, wait
     dialog._accept()
     assert window.session.document.sensor_names == ("hip", "left_lower_leg")
     assert window.session.document.placements.name == "two sensors"
+
+
+def test_the_hint_says_what_is_missing_and_nothing_once_both_are_open(window, demo, wait_opened):
+    """Issue 24, point 6: "Open a mocap take and its Xsens units" showed with both open."""
+    from app.ui.calibration.panel import HINTS
+    panel = window.panels["calibration"]
+    assert panel.summary.text() == HINTS[0]
+    window.files.open(demo.c3d)
+    wait_opened(window)
+    assert panel.summary.text() == HINTS[1]
+    window.files.open_measured(demo.xsens)
+    wait_opened(window, overlay=True)
+    assert panel.summary.text() == HINTS[2]
+
+
+def test_a_result_worse_than_its_baseline_is_explained():
+    from types import SimpleNamespace
+
+    from app.ui.calibration.panel import worse_than_baseline
+    unit = dict(rms_pitch_deg=1.72, rms_roll_deg=2.51, baseline_pitch_deg=1.6, baseline_roll_deg=1.8, spread_deg=2.4)
+    result = SimpleNamespace(sensors=[SimpleNamespace(name="pelvis", **unit),
+                                      SimpleNamespace(name="left_shank", **dict(unit, rms_pitch_deg=1.0,
+                                                                                 rms_roll_deg=1.0))])
+    (line,) = worse_than_baseline(result)
+    assert line.startswith("pelvis: calibrated 1.72/2.51° is worse than its baseline 1.6/1.8°")
+    assert "fit window" in line and "scored frames" in line and "2.4°" in line

@@ -32,6 +32,26 @@ COLUMNS = ("unit", "Δθ °", "Δφ °", "baseline Δθ/Δφ", "mounting ° (fol
            "r(a) x y z", "ω RMS rad/s")
 
 
+HINTS = ("Open a mocap take and its Xsens units, then Calibrate.",
+         "Open the take's Xsens units (File ▸ Open measured), then Calibrate.",
+         "Take and units are open: choose the windows, then Calibrate.")
+
+
+def worse_than_baseline(result) -> list[str]:
+    """One line per unit whose calibrated Δθ/Δφ is worse than its baseline, saying why that can be."""
+    lines = []
+    for r in result.sensors:
+        if r.rms_pitch_deg > r.baseline_pitch_deg or r.rms_roll_deg > r.baseline_roll_deg:
+            why = (f"{r.name.replace('_', ' ')}: calibrated {r.rms_pitch_deg:.2f}/{r.rms_roll_deg:.2f}° is worse than "
+                   f"its baseline {r.baseline_pitch_deg:.1f}/{r.baseline_roll_deg:.1f}° (Δθ/Δφ RMS, degrees): the "
+                   "baseline removes a constant offset fitted on the scored frames themselves, the calibration "
+                   "a mounting fitted on the fit window and scored on other frames")
+            if np.isfinite(r.spread_deg) and r.spread_deg >= 1.0:
+                why += f"; this unit's mounting moves {r.spread_deg:.1f}° over the take (not rigid)"
+            lines.append(why + ".")
+    return lines
+
+
 def _seconds() -> QDoubleSpinBox:
     box = QDoubleSpinBox()
     box.setRange(0.0, 1e5)
@@ -68,7 +88,7 @@ class CalibrationPanel(QWidget):
         self._mounted = None  # (overlay recording with mountings removed, the recording as read)
         self.run_button = QPushButton("Calibrate")
         self.run_button.clicked.connect(self.run)
-        self.summary = QLabel("Open a mocap take and its Xsens units, then Calibrate.")
+        self.summary = QLabel(HINTS[0])
         self.summary.setWordWrap(True)
         self.table = QTableWidget(0, len(COLUMNS))
         self.table.setHorizontalHeaderLabels(COLUMNS)
@@ -88,6 +108,7 @@ class CalibrationPanel(QWidget):
         layout.addWidget(self.summary)
         layout.addWidget(self.table, 1)
         session.motionChanged.connect(self._on_motion)
+        session.measuredChanged.connect(self._say_what_is_missing)
         self._on_motion()
 
     @staticmethod
@@ -109,6 +130,19 @@ class CalibrationPanel(QWidget):
         self.score_end.setValue(duration)
         self.fit_start.setValue(0.0)
         self.fit_end.setValue(duration / 2)
+        self._say_what_is_missing()
+
+    def _say_what_is_missing(self) -> None:
+        """The hint names what is still to open; with both open it says what to do next."""
+        if self.summary.text() and not self.summary.text().startswith(HINTS):
+            return  # a result or an error is shown: keep it
+        doc, overlay = self.session.document, self.session.overlay
+        if doc is None or doc.is_inertial:
+            self.summary.setText(HINTS[0])
+        elif overlay is None:
+            self.summary.setText(HINTS[1])
+        else:
+            self.summary.setText(HINTS[2])
 
     def set_mode(self, mode: str) -> None:
         self.mode_box.setCurrentIndex([m for m, _ in MODES].index(mode))
@@ -164,8 +198,9 @@ class CalibrationPanel(QWidget):
         self.result = result
         self.run_button.setEnabled(True)
         offsets = ", ".join(f"{f.offset_s * 1000:.1f} ms" for f in result.folds)
-        self.summary.setText(f"Time offset {offsets} (a real sample at t belongs to mocap time t + offset). "
-                             f"{result.protocol[0].upper()}{result.protocol[1:]}.")
+        self.summary.setText("\n".join([f"Time offset {offsets} (a real sample at t belongs to mocap time t + "
+                                        f"offset). {result.protocol[0].upper()}{result.protocol[1:]}."]
+                                       + worse_than_baseline(result)))
         self.table.setRowCount(len(result.sensors))
         for row, r in enumerate(result.sensors):
             change = f" ({r.mounting_change_deg:.1f})" if np.isfinite(r.mounting_change_deg) else ""
