@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from PySide6.QtCore import Qt
 
 from app.core.demo import generate_clip
 from app.core.motion import Provenance
@@ -76,6 +77,8 @@ def test_current_file_query_ranks_itself_first_with_class_colours_and_filters(qt
     table = panel.table
     assert table.row_count() == 12
     assert table.text(0, 4) == query_file.name and float(table.text(0, 1)) == pytest.approx(0, abs=1e-3)
+    tip = table.ranking.data(table.ranking.index(0, 2), Qt.ItemDataRole.ToolTipRole)  # full names, whatever
+    assert tip.startswith("squat · actor bd") and tip.endswith(query_file.name)  # a column cuts
     distances = [float(table.text(r, 1)) for r in range(12)]
     assert distances == sorted(distances)
     colours = {table.text(r, 2): table.class_colour(r).name() for r in range(12)}
@@ -210,6 +213,8 @@ def test_evaluation_view_heat_map_cell_lists_and_plays_pairs_and_exports(qtbot, 
     ev = view.result.evaluations[view.feature_set]
     assert ev.confusion.shape == (3, 3) and ev.true_match_distribution.sum() == 6
     assert view.heat_image.image.shape == (3, 3)
+    for name in CLASSES:  # a key for the heat map's initials (issue 24, point 5)
+        assert f"{view.codes[name]} = {name}" in view.key.text()
     assert view.f_table.rowCount() == 4 and view.f_table.item(3, 0).text() == "average"
     row = int(np.argmax(ev.confusion.diagonal()))
     view.show_cell(row, row)

@@ -65,6 +65,8 @@ class EvaluationView(QWidget):
         self.heat_image.setColorMap(pg.ColorMap([0.0, 1.0], [(255, 255, 255), (20, 20, 20)]))  # dark = large, as Fig. 4
         self.heat.addItem(self.heat_image)
         self.heat.scene().sigMouseClicked.connect(self._on_heat_clicked)
+        self.key = QLabel("")  # what the heat map's initials stand for
+        self.key.setWordWrap(True)
         self.bars = pg.PlotWidget(background="w", title="true-match distribution")
         self.bars.setLabel("bottom", "true matches in the top 10")
         self.bars.setLabel("left", "queries")
@@ -82,8 +84,13 @@ class EvaluationView(QWidget):
         side = QSplitter(Qt.Orientation.Vertical)  # distribution above the max-F table, beside the heat map
         side.addWidget(self.bars)
         side.addWidget(self.f_table)
+        heat_box = QWidget()
+        heat_layout = QVBoxLayout(heat_box)
+        heat_layout.setContentsMargins(0, 0, 0, 0)
+        heat_layout.addWidget(self.heat, 1)
+        heat_layout.addWidget(self.key)
         top = QSplitter(Qt.Orientation.Horizontal)
-        top.addWidget(self.heat)
+        top.addWidget(heat_box)
         top.addWidget(side)
         top.setSizes([520, 420])
         split = QSplitter(Qt.Orientation.Vertical)
@@ -114,6 +121,7 @@ class EvaluationView(QWidget):
         self.result = result
         first = next(iter(result.evaluations.values()))
         self.codes = abbreviations([str(c) for c in first.classes])
+        self.key.setText("Key: " + ", ".join(f"{code} = {name}" for name, code in self.codes.items()))
         self.status.setText(f"{len(next(iter(result.queries.values())))} queries; mean max F " + ", ".join(
             f"{fs} {ev.mean_max_f:.2f}" for fs, ev in result.evaluations.items()))
         self._fill_f_table()

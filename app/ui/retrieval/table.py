@@ -70,8 +70,9 @@ class RankingModel(QAbstractTableModel):
             return self.colour(self.records[self.documents[row]].label)
         if role == Qt.ItemDataRole.TextAlignmentRole and col < 2:
             return int(_RIGHT.value)
-        if role == Qt.ItemDataRole.ToolTipRole:
-            return self.records[self.documents[row]].path
+        if role == Qt.ItemDataRole.ToolTipRole:  # the full names, whatever a narrow column cuts
+            record = self.records[self.documents[row]]
+            return f"{record.label or 'unlabelled'} · actor {record.actor or '-'}\n{record.path}"
         return None
 
     def headerData(self, section, orientation, role=Qt.ItemDataRole.DisplayRole):  # noqa: N802
