@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from app.core.dtw import excerpt_warping_path
+from app.core.dtw.excerpt.rule import ExcerptRule
 from app.core.dtw.excerpt.search import ExcerptStats, no_excerpt_reason
 from app.io.errors import MotionFileError
 from app.io.library.excerpt_search import ExcerptHit, search_excerpts
@@ -25,9 +26,9 @@ from app.state.retrieval.sensors import document_columns, subset_documents
 EXCERPTS_K = 10  # hits the panel asks for: a screenful, and the pruned search stays cheap
 
 
-def excerpts_of_query(query: Query, collection, k: int = EXCERPTS_K, client=None
+def excerpts_of_query(query: Query, collection, k: int = EXCERPTS_K, client=None, rule: ExcerptRule = ExcerptRule()
                       ) -> tuple[list[ExcerptHit], ExcerptStats | None]:
-    """The ``k`` best non-overlapping excerpts of ``collection``'s documents for ``query``, cheapest first.
+    """The ``k`` best separate excerpts of ``collection``'s documents for ``query``, cheapest first, under ``rule``.
 
     A query comparing some of the five body places searches those columns of every document
     (:func:`~app.state.retrieval.sensors.subset_documents`), locally or sharded on the dask ``client``.
@@ -45,14 +46,15 @@ def excerpts_of_query(query: Query, collection, k: int = EXCERPTS_K, client=None
     """
     sequence = query_sequence(query, collection.feature_set)
     try:
-        return search_excerpts(collection, sequence, k, client, subset_documents(collection, query.sensors))
+        return search_excerpts(collection, sequence, k, client, subset_documents(collection, query.sensors), rule)
     except ValueError as exc:
         raise MotionFileError(query.name, str(exc)) from None
 
 
-def nothing_found(query: Query, collection) -> str:
-    """The status when a search found no excerpt: why (e.g. every document is shorter than half the query)."""
-    return no_excerpt_reason(len(query_sequence(query, collection.feature_set)), [len(s) for s in collection.sequences])
+def nothing_found(query: Query, collection, rule: ExcerptRule = ExcerptRule()) -> str:
+    """The status when a search found no excerpt: why (e.g. every document is shorter than a third of the query)."""
+    return no_excerpt_reason(len(query_sequence(query, collection.feature_set)), [len(s) for s in collection.sequences],
+                             rule)
 
 
 def excerpt_alignment(query: Query, feature_set: str, match_sequence: np.ndarray, hit: ExcerptHit,
@@ -67,7 +69,8 @@ def excerpt_alignment(query: Query, feature_set: str, match_sequence: np.ndarray
         ``hit.excerpt.start .. end`` are frames of ``match_sequence``.
     """
     cut = document_columns(query.sensors, feature_set, match_sequence)[hit.excerpt.start:hit.excerpt.end + 1]
-    return align(query_sequence(query, feature_set), cut, rate, warp=excerpt_warping_path)
+    return align(query_sequence(query, feature_set), cut, rate,
+                 warp=lambda q, d: excerpt_warping_path(q, d, hit.rule))
 
 
 def match_frame(hit: ExcerptHit, document_rate: float) -> int:
