@@ -145,3 +145,17 @@ def test_align_with_a_calibration_trial_scores_the_whole_take(capsys):
     assert "mountings fitted on the calibration trial" in out and "time offset (fit 1)" in out
     rows = [line for line in out.splitlines() if line.startswith("| left_lower_arm")]
     assert float(rows[0].split("|")[2]) < 3.0
+
+
+def test_features_on_a_partial_sensor_set_say_what_is_missing_and_offer_sensors(tmp_path, capsys):
+    """Issue 24, point 7: which sensors the set needs, which the recording has, and --sensors."""
+    path = _demo_c3d(tmp_path)
+    out = tmp_path / "f.csv"
+    assert main(["features", str(path), "--set", "ahat", "--out", str(out), "--sensors", "hip,nose"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and str(path) in err and err.count(str(path)) == 1
+    assert "need hip, nose" in err and "missing nose: use --sensors hip" in err and "..." not in err
+    assert main(["features", str(path), "--set", "ahat", "--out", str(out), "--sensors", "hip,left_lower_leg"]) == 0
+    with out.open() as handle:
+        header = next(csv.reader(handle))
+    assert len(header) == 5 and header[1:3] == ["theta_tilde_hip", "phi_tilde_hip"]

@@ -24,6 +24,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--placements", type=Path, help="sensor placement TOML (default: built-in HDM05)")
     parser.add_argument("--mapping", type=Path, help="TOML mapping Xsens device ids to body places")
     parser.add_argument("--rate", type=float, help="sampling rate in Hz for files that do not state it")
+    parser.add_argument("--sensors", help="comma-separated body places to compute the features on, in this "
+                        "order (default: the paper's five: hip, lower arms, lower legs)")
 
 
 def _features_of(path: str, args) -> tuple[np.ndarray, np.ndarray]:
@@ -35,11 +37,31 @@ def _features_of(path: str, args) -> tuple[np.ndarray, np.ndarray]:
     motion = load_motion(path, skeleton=args.skeleton, rate=args.rate, mapping=mapping)
     placements = read_placements(args.placements) if args.placements else None
     recording = sensors_of(motion, placements)
+    order = sensor_order(args)
+    missing = [name for name in order if name not in recording.names]
+    if missing:
+        raise MotionFileError(path, partial_set_message(args.feature_set, order, recording.names, missing))
     try:
-        values = feature_matrix(recording, args.feature_set)
+        values = feature_matrix(recording, args.feature_set, order)
     except (KeyError, ValueError) as exc:
         raise MotionFileError(path, str(exc.args[0])) from None
     return recording.times, values
+
+
+def sensor_order(args) -> tuple[str, ...]:
+    """The body places of ``--sensors`` (comma-separated), or the paper's five."""
+    from app.core.placements import PAPER_SENSORS
+    return tuple(s.strip() for s in args.sensors.split(",") if s.strip()) if args.sensors else PAPER_SENSORS
+
+
+def partial_set_message(feature_set: str, order, names, missing) -> str:
+    """One short line: which sensors the set needs, which the recording has, and what to do."""
+    present = [name for name in order if name in names]
+    has = ", ".join(names[:4]) + (f" and {len(names) - 4} more" if len(names) > 4 else "")
+    text = f"the {feature_set} features need {', '.join(order)}; it has {has or 'none'}"
+    if present:
+        return text + f"; missing {', '.join(missing)}: use --sensors {','.join(present)}"
+    return text + "; name them by body place (--mapping FILE.toml) or choose with --sensors"
 
 
 def output_names(paths: list[str]) -> list[str]:
@@ -71,7 +93,8 @@ def write_csv(out: Path, times: np.ndarray, values: np.ndarray, names: list[str]
 
 def run(args: argparse.Namespace) -> int:
     from app.core.features.sets import feature_names
-    names = feature_names(args.feature_set)
+    order = sensor_order(args)
+    names = feature_names(args.feature_set, order)
     out: Path = args.out
     if out.suffix.lower() not in (".csv", ".npz"):
         print(f"xmodal: error: {out}: the output must end in .csv or .npz", file=sys.stderr)
