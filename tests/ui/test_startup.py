@@ -163,3 +163,13 @@ def test_startup_on_the_demo_data_applies_it_only_to_the_whole_window(qtbot, dem
     finally:
         startup.shutdown()
         window.close()
+
+
+def test_the_plots_say_which_file_opens_while_it_opens(qtbot, window, demo, wait_opened):
+    """Issue 24, point 2: the plots said "No file is open" while the status bar said "opening demo.c3d"."""
+    from app.ui.plots.panel import EMPTY_TEXT
+    assert window.plots.empty.text() == EMPTY_TEXT
+    window.files.open(demo.c3d)
+    assert window.plots.empty.text() == "Opening demo.c3d …"
+    wait_opened(window)
+    assert window.plots.empty.text() == EMPTY_TEXT and window.plots.stack.currentWidget() is window.plots.graphics

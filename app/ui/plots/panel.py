@@ -255,3 +255,7 @@ class PlotsPanel(QWidget):
             names.append(f"{key[0]}_{key[1].replace('None', '')}")
             columns.append(np.asarray(y)[keep])
         return names, np.column_stack(columns)
+
+    def show_opening(self, names: list[str]) -> None:
+        """While files are being opened the empty plots say so, not "No file is open" (``[]``: back to that)."""
+        self.empty.setText(f"Opening {', '.join(names)} …" if names else EMPTY_TEXT)

@@ -114,6 +114,7 @@ class MainWindow(QMainWindow):
 
         self.view3d = View3D(self.session)
         self.plots = PlotsPanel(self.session, self.query_range, self.plots_range)
+        self.plots.show_opening(list(getattr(self, "_loading", [])))
         # the plots follow a live preview
         self.live_plots = LiveFollower(self.plots.live_curves, self.capture_state, self.plots)
         self.sync = SyncPanel(self.session)
@@ -220,12 +221,16 @@ class MainWindow(QMainWindow):
     def _on_loading(self, path: str) -> None:
         self._loading.append(Path(path).name)
         self.load_label.setText("opening " + ", ".join(self._loading) + " …")
+        if getattr(self, "plots", None) is not None:  # the demo starts loading before the panels are built
+            self.plots.show_opening(self._loading)
         self.load_bar.setRange(0, 0)
         self.load_bar.show()
 
     def _on_busy(self, running: bool) -> None:
         if not running:
             self._loading = []
+            if getattr(self, "plots", None) is not None:
+                self.plots.show_opening([])
             self.load_label.setText("")
             self.load_bar.hide()
 
