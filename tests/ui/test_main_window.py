@@ -167,8 +167,10 @@ def test_camera_presets_and_follow(qtbot, demo_window):
     start = view.scene.body_centre(session.frame)
     session.set_time(30.0)  # the performer has walked away from the start by then
     moved = view.scene.body_centre(session.frame) - start
-    new_focal = np.array(view.plotter.camera.focal_point)
-    assert np.allclose(new_focal[:2] - focal[:2], moved[:2], atol=1e-6)
+    new_position, new_focal = np.array(view.plotter.camera.position), np.array(view.plotter.camera.focal_point)
+    # the camera went with the body (framing its reach around the frame, issue 24: not exactly its centroid)
+    assert np.linalg.norm(moved[:2]) > 1.0 and np.linalg.norm(new_focal[:2] - focal[:2] - moved[:2]) < 0.5
+    assert np.allclose((new_position - new_focal)[:2], 0, atol=1e-6)  # still looking from the top
 
 
 def test_the_window_docks_each_panel_once(window):
