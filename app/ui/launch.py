@@ -83,6 +83,9 @@ def launch(argv: list[str]) -> int:
     previous_hook, sys.excepthook = sys.excepthook, on_exception
     if os.environ.get("XMODAL_STARTUP_REPORT"):
         _report_startup(app, window, startup)
+    if not smoke and not os.environ.get("XMODAL_NO_WARMUP"):
+        # after the first paint and the files: the search kernels compile while the user looks around
+        startup.ready.connect(lambda: window.composed and window.panels["retrieval"].warm_up.start())
     try:
         window.show()
         startup.start_when_shown()
@@ -129,6 +132,22 @@ def _report_startup(app: QApplication, window, startup) -> None:
     startup.stage.connect(lambda message: _report(f"step: {message}"))
 
 
+def expected_frames(rate: float) -> float:
+    """Frames :data:`SMOKE_PLAY_S` of playback should show: the clock ticks at the data's rate, at most
+    :data:`~app.ui.playback.clock.MAX_TICK_HZ` (a 120 Hz take shows every other frame by design)."""
+    from app.ui.playback.clock import MAX_TICK_HZ
+    return SMOKE_PLAY_S * min(rate, MAX_TICK_HZ)
+
+
+def min_share() -> float:
+    """Share of :func:`expected_frames` the smoke test must show: ``$XMODAL_SMOKE_MIN_SHARE``, default 0.5
+    (the unit tests set 0: their machine's load is no property of the code)."""
+    try:
+        return float(os.environ.get("XMODAL_SMOKE_MIN_SHARE", "0.5"))
+    except ValueError:
+        return 0.5
+
+
 def _smoke(app: QApplication, window, startup, failures: list[str]) -> int:
     """Wait for the loads, play SMOKE_PLAY_S seconds, close; 0 only if nothing failed."""
     result = {"code": 1, "why": "timed out waiting for the files to load"}
@@ -152,10 +171,14 @@ def _smoke(app: QApplication, window, startup, failures: list[str]) -> int:
             result["why"] = "; ".join(window.errors) or failures[-1].strip().splitlines()[-1]
         elif shown == 0:
             result["why"] = "playback showed no frame"
+        elif shown < expected_frames(doc.rate) * min_share():  # under half the screen's pace: not usable
+            result["why"] = (f"played {SMOKE_PLAY_S:g} s: {shown} frames shown, {dropped} dropped; fewer than "
+                             f"{min_share():g} of the {expected_frames(doc.rate):.0f} it should show")
         else:
             result.update(code=0, why=f"opened {Path(doc.path).name} ({doc.n_frames} frames at {doc.rate:g} Hz"
                                       f"{', Xsens overlay' if window.session.overlay else ''}); played "
-                                      f"{SMOKE_PLAY_S:g} s: {shown} frames shown, {dropped} dropped")
+                                      f"{SMOKE_PLAY_S:g} s: {shown} of {expected_frames(doc.rate):.0f} frames "
+                                      f"shown, {dropped} skipped")
         app.quit()
 
     def when_idle():

@@ -6,10 +6,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from PySide6.QtCore import Qt
 
 from app.core.demo import generate_clip
 from app.core.motion import Provenance
 from app.core.skeleton import Skeleton, SkeletonMotion
+from app.core.features.sets import FEATURE_SETS
 from app.io.c3d.file import write_c3d
 from app.io.library import MotionLibrary, index_folder
 from app.io.loader import sensors_of
@@ -75,6 +77,8 @@ def test_current_file_query_ranks_itself_first_with_class_colours_and_filters(qt
     table = panel.table
     assert table.row_count() == 12
     assert table.text(0, 4) == query_file.name and float(table.text(0, 1)) == pytest.approx(0, abs=1e-3)
+    tip = table.ranking.data(table.ranking.index(0, 2), Qt.ItemDataRole.ToolTipRole)  # full names, whatever
+    assert tip.startswith("squat · actor bd") and tip.endswith(query_file.name)  # a column cuts
     distances = [float(table.text(r, 1)) for r in range(12)]
     assert distances == sorted(distances)
     colours = {table.text(r, 2): table.class_colour(r).name() for r in range(12)}
@@ -147,6 +151,35 @@ def test_selecting_a_hit_plays_both_in_lockstep_along_the_warping_path(qtbot, wi
     assert paired.slider.value() == paired.step
 
 
+def test_a_new_result_clears_the_old_pair_and_the_matrix_axes_follow_each_pair(qtbot, window, panels,
+                                                                               clip_library, wait_opened):
+    """Issue 24, point 3: no stale pair after a new search, no previous pair's axes, opened files in front."""
+    root, library = clip_library
+    panel, paired = panels["retrieval"], panels["paired"]
+    _open(qtbot, panel, library)
+    window.files.open(sorted((root / "squat").glob("*.c3d"))[0])
+    wait_opened(window)
+    shapes = []
+    for query_range in (None, (0.5, 2.0)):  # two pairs of different sizes (the whole take, then a part)
+        if query_range:
+            panel.set_range(*query_range)
+        _search(qtbot, panel)
+        # a new result: the last result's pair is gone, the view says what to do
+        assert paired.pair is None and not paired._sides and not paired.playing
+        assert paired.title.text().startswith("Select a hit") and paired.cost_image.image is None
+        window.show_document(window.view3d)  # the pair is given while another tab is in front
+        with qtbot.waitSignal(panel.hitPlayed, timeout=30_000):
+            panel.table.select_row(1)
+        cost = paired.pair.alignment.cost
+        (x0, x1), (y0, y1) = paired.cost_plot.getViewBox().viewRange()
+        assert (x0, x1, y0, y1) == pytest.approx((0, cost.shape[0], 0, cost.shape[1]), abs=0.5)
+        shapes.append(cost.shape)
+    assert shapes[0][0] > shapes[1][0]
+    window.files.open(sorted((root / "rotate_arms").glob("*.c3d"))[0])
+    wait_opened(window)
+    assert window.documents.currentWidget() is window.view3d  # an opened file comes to the front
+
+
 def test_build_lists_broken_files_and_cancel_stops_a_long_build(qtbot, panels, tmp_path):
     panel = panels["retrieval"]
     root = write_clips(tmp_path / "clips", classes=("squat",), actors=("bd",), per_actor=2, duration=4.0)
@@ -180,6 +213,8 @@ def test_evaluation_view_heat_map_cell_lists_and_plays_pairs_and_exports(qtbot, 
     ev = view.result.evaluations[view.feature_set]
     assert ev.confusion.shape == (3, 3) and ev.true_match_distribution.sum() == 6
     assert view.heat_image.image.shape == (3, 3)
+    for name in CLASSES:  # a key for the heat map's initials (issue 24, point 5)
+        assert f"{view.codes[name]} = {name}" in view.key.text()
     assert view.f_table.rowCount() == 5 and view.f_table.item(3, 0).text() == "average"
     assert view.f_table.item(4, 0).text() == "equal sizes (T = 2)"  # two database documents per class (bd)
     assert "validation needs two or more database actors" in view.status.text()  # bd alone: nothing chosen
@@ -250,13 +285,16 @@ def test_paired_view_draws_a_skeleton_as_a_framed_body_with_bones(qtbot, window)
     paired.show_pair(pair, play=False)  # while the tab is hidden, as a selected hit does: framed again when shown
     window.show_document(paired)
     renderer = paired._sides[0].renderer
-    played = skeleton_doc.body.points[np.unique([pair.frames_at(s)[0] for s in range(pair.steps)])]
 
-    def framed() -> bool:  # every pose in view, and the body fills it (not a small figure in a corner)
-        extent = np.nanmax(np.abs(_ndc(renderer, played.reshape(-1, 3))[:, :2]))
-        return paired.plotter.interactor.isVisible() and 0.8 < extent < 1
+    def framed(fill: float = 0.6) -> bool:  # the pose shown in view, and the body fills it (not a small figure)
+        shown = skeleton_doc.body.points[paired.frames[0]]
+        extent = np.nanmax(np.abs(_ndc(renderer, shown.reshape(-1, 3))[:, :2]))
+        return paired.plotter.interactor.isVisible() and fill < extent < 1
 
     qtbot.waitUntil(framed)
+    for step in range(0, pair.steps, 5):  # the camera follows the body (issue 24, point 1): every pose in view
+        paired.set_step(step)
+        assert framed(fill=0.4), step  # a squat framed with the standing poses around it: smaller
     skeleton, cloud = paired._sides[0].scene, paired._sides[1].scene
     # bones as tubes and joints as spheres, sized relative to the body, on every edge of the hierarchy
     size = body_size(skeleton_doc.body.points)
@@ -362,6 +400,57 @@ def test_building_in_the_window_is_xmodal_index_in_a_worker(qtbot, panels, tmp_p
     assert [(d.path, d.content_hash, d.frames) for d in window_lib.documents] == \
         [(d.path, d.content_hash, d.frames) for d in cli_lib.documents]
     assert window_lib.rate == cli_lib.rate
+
+
+def test_building_a_library_and_searching_say_what_they_do_and_how_far(qtbot, panels, tmp_path):
+    """Issue 24, point 2: no wait without feedback. Every step of a build (indexing, preparing each feature
+    set: the first may compile) and a search shows what it does and how far along; no "1 / 1" is left."""
+    root = write_clips(tmp_path / "clips", classes=("squat", "kick"), actors=("bd",), per_actor=2, duration=4.0)
+    panel = panels["retrieval"]
+    box = panel.library_box
+    seen = []
+    box.tasks.progress.connect(lambda done, total, _m: seen.append((box.progress_text.text(), box.progress.text())))
+    with qtbot.waitSignal(panel.libraryChanged, timeout=120_000):
+        panel.build_library(root, tmp_path / "lib")
+        assert box.progress_text.text().startswith("reading ")  # before the first report
+    assert seen and all(text for text, _bar in seen)
+    preparing = [text for text, _bar in seen if text.startswith("preparing the ")]
+    assert len(preparing) == len(FEATURE_SETS) and preparing[0].endswith(f"(1/{len(FEATURE_SETS)}) …")
+    assert all("/" in bar for _text, bar in seen)  # the bar counts while busy
+    assert box.progress.text() == ""  # and says nothing when done ("1 / 1" was left)
+    window = panel.window()
+    window.files.open(sorted((root / "squat").glob("*.c3d"))[0])
+    qtbot.waitUntil(lambda: window.session.document is not None and not window.files.loader.busy, timeout=60_000)
+    with qtbot.waitSignal(panel.rankingChanged, timeout=60_000):
+        panel.search()
+        assert panel.status.text() == "searching 4 documents …"
+    assert "4 ranked" in panel.status.text()
+
+
+def test_the_search_warm_up_reports_its_steps_and_ends_quiet(qtbot, panels):
+    """Issue 24, point 2: the kernels are compiled in the background (the launcher starts this after the
+    first paint), each step said in the panel, nothing left when done."""
+    panel = panels["retrieval"]
+    steps = []
+    panel.warm_up.status.connect(steps.append)
+    panel.warm_up.start()
+    assert panel.warm_up.running
+    qtbot.waitUntil(lambda: not panel.warm_up.running, timeout=180_000)
+    assert [s for s in steps if s.startswith("preparing the search")] and steps[-1] == ""
+    assert panel.status.text() == ""
+
+
+def test_the_library_opened_last_is_opened_again_next_session(qtbot, make_window, clip_library):
+    """Issue 24, point 5: the library reopened next session, the dialogs starting beside it."""
+    _root, library = clip_library
+    first = make_window()
+    _open(qtbot, first.panels["retrieval"], library)
+    assert first.settings.value("retrieval/library") == str(library)
+    second = make_window()
+    panel = second.panels["retrieval"]
+    qtbot.waitUntil(lambda: panel.opened is not None, timeout=120_000)
+    assert str(panel.opened.folder) == str(library)
+    assert panel.library_box.last_folder == str(library.parent)
 
 
 @pytest.fixture(scope="module")
