@@ -141,7 +141,11 @@ class SimulatorThread:
             for frame in device.poll(now):  # may switch the device's baud rate: compare afterwards
                 self._send(frame, self._host_baud_matches())
             matches = self._host_baud_matches()
-            due = device.due_samples(now)
+            due = list(device.due_samples(now))
+            if faults.disconnect_after is not None:
+                # a late loop (a loaded machine) finds several samples due at once: never make more than the
+                # fault plan's count, or the port would vanish after 41 samples instead of 40
+                due = due[:max(0, faults.disconnect_after - self.samples_made)]
             for counter, frame in due:
                 number = self.samples_made
                 self.samples_made += 1
