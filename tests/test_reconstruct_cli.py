@@ -106,9 +106,8 @@ def test_units_that_are_not_the_sensor_set_are_named_exit_2(library, held_out_un
     code = main(["reconstruct", str(folder), "--library", str(library), "--out", str(tmp_path / "out")])
     line = _one_error_line(capsys.readouterr().err)
     assert code == 2 and "three_units" in line
-    assert "has the units hip, left_lower_arm, right_lower_leg" in line
-    assert "needs hip, left_lower_arm, right_lower_arm, left_lower_leg, right_lower_leg" in line
-    assert "missing right_lower_arm, left_lower_leg" in line
+    assert "lacks the units right_lower_arm, left_lower_leg that the knowledge base needs" in line
+    assert "(it has hip, left_lower_arm, right_lower_leg)" in line
     assert not list(tmp_path.glob("out.*"))
 
 

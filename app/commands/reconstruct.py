@@ -83,9 +83,9 @@ def run(args: argparse.Namespace) -> int:
     missing = [n for n in needed if n not in units.names
                or not np.isfinite(units.acc[:, units.names.index(n)]).any()]
     if missing:
-        raise MotionFileError(args.recording, f"has the units {', '.join(units.names)}; the knowledge base's sensor "
-                                              f"set needs {', '.join(needed)} (missing {', '.join(missing)}); name "
-                                              "the units with --mapping")
+        # the missing units first: a long path may cut the line at 300 characters, never the part that matters
+        raise MotionFileError(args.recording, f"lacks the units {', '.join(missing)} that the knowledge base needs "
+                                              f"(it has {', '.join(units.names)}); name them with --mapping")
     skeleton = read_asf(args.skeleton) if args.skeleton else library_skeleton(args.library)
     try:
         reconstructor = Reconstructor(kb, skeleton=skeleton)
