@@ -102,7 +102,7 @@ def run(args: argparse.Namespace) -> int:
     results = {}
     for path in args.files:
         results[path] = _features_of(path, args)
-    from app.io.atomic import commit, temporary_path
+    from app.io.atomic import write_npz_atomic
     from app.io.safe_names import safe_token
     out.parent.mkdir(parents=True, exist_ok=True)
     keys = dict(zip(results, output_names(list(results))))
@@ -110,13 +110,7 @@ def run(args: argparse.Namespace) -> int:
         arrays = {"names": np.array(names), "feature_set": np.array(args.feature_set)}
         for path, (times, values) in results.items():
             arrays[keys[path]], arrays[f"{keys[path]}__time"] = values, times
-        tmp = temporary_path(out, ".part.npz")  # numpy appends .npz to any other name
-        try:
-            np.savez_compressed(tmp, **arrays)
-            commit(tmp, out)
-        except BaseException:
-            tmp.unlink(missing_ok=True)
-            raise
+        write_npz_atomic(out, arrays, compressed=True)
         print(f"wrote {out} ({len(results)} feature matrices, {len(names)} columns: "
               f"{', '.join(keys.values())})")
         return 0

@@ -108,3 +108,15 @@ def write_text_atomic(path: str | Path, text: str, encoding: str = "utf-8") -> P
     with atomic_write(path, encoding=encoding, newline="") as handle:
         handle.write(text)
     return Path(path)
+
+
+def write_npz_atomic(path: str | Path, arrays: dict, *, compressed: bool = False) -> Path:
+    """Write ``arrays`` (name -> array) as a NumPy ``.npz`` archive replacing ``path`` atomically.
+
+    Written through a file handle, so numpy does not append ``.npz`` to the temporary name.
+    """
+    import numpy as np  # the one writer here that needs it; the text writers stay numpy-free
+
+    with atomic_write(path, "wb") as handle:
+        (np.savez_compressed if compressed else np.savez)(handle, **arrays)
+    return Path(path)

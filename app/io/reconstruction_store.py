@@ -21,7 +21,7 @@ import numpy as np
 
 from app.core.reconstruction.knowledge_base import KnowledgeBase, build_knowledge_base
 from app.core.skeleton import SkeletonMotion
-from app.io.atomic import commit, temporary_path
+from app.io.atomic import write_npz_atomic
 from app.io.errors import MotionFileError
 from app.io.loader import load_motion
 
@@ -75,15 +75,7 @@ def save_knowledge_base(kb: KnowledgeBase, path: Path) -> Path:
         else:
             arrays[f.name] = np.asarray(value)
     arrays["format"] = np.array(FORMAT)
-    tmp = temporary_path(path, suffix=".npz")
-    try:
-        with open(tmp, "wb") as handle:
-            np.savez(handle, **arrays)
-        commit(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-    return path
+    return write_npz_atomic(path, arrays)
 
 
 def load_knowledge_base(path: Path) -> KnowledgeBase:

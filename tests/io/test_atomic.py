@@ -40,3 +40,25 @@ def test_temporary_names_are_unique_and_beside_the_target(tmp_path):
     commit(first, target)
     second.unlink()
     assert target.read_bytes() == b"data" and sorted(tmp_path.iterdir()) == [target]
+
+
+def test_an_npz_archive_replaces_its_file_whole_or_not_at_all(tmp_path):
+    import numpy as np
+
+    from app.io.atomic import write_npz_atomic
+
+    path = tmp_path / "arrays.npz"
+    write_npz_atomic(path, {"a": np.arange(3)})
+    write_npz_atomic(path, {"a": np.arange(5), "b": np.ones(2)}, compressed=True)
+    with np.load(path) as z:
+        assert sorted(z.files) == ["a", "b"] and z["a"].tolist() == [0, 1, 2, 3, 4]
+
+    class Unsavable:
+        def __array__(self, *args, **kwargs):
+            raise RuntimeError("cannot be saved")
+
+    with pytest.raises(RuntimeError, match="cannot be saved"):
+        write_npz_atomic(path, {"a": Unsavable()})
+    with np.load(path) as z:  # the old archive, whole; no temporary file left beside it
+        assert z["a"].tolist() == [0, 1, 2, 3, 4]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["arrays.npz"]

@@ -14,7 +14,6 @@ cache.
 from __future__ import annotations
 
 import hashlib
-import os
 from pathlib import Path
 
 import numpy as np
@@ -24,6 +23,7 @@ from app.core.features.sets import FEATURE_SETS
 from app.core.retrieval.settings import BaseFeatures
 from app.core.retrieval.simulation import QuerySimulation, simulate_mtx
 from app.experiments.hdm05.benchmark import cut_folder
+from app.io.atomic import write_npz_atomic
 from app.io.library.labels import parse_labels
 from app.io.loader import load_motion, sensors_of
 
@@ -97,9 +97,7 @@ class CutMotions:
             arrays[f"rate_{i}"] = np.array(base.rate)
             arrays.update({f"{fs}_{i}": base.sets[fs] for fs in FEATURE_SETS})
         path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(path.name + f".{os.getpid()}.tmp.npz")
-        np.savez(tmp, **arrays)
-        os.replace(tmp, path)
+        write_npz_atomic(path, arrays)
 
     def documents(self, indices, progress=None) -> list[BaseFeatures]:
         """Raw virtual-sensor features of the motions ``indices`` (the library side)."""

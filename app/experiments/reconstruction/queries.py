@@ -17,7 +17,7 @@ from typing import Sequence
 import numpy as np
 
 from app.core.retrieval.simulation import QuerySimulation, simulate_mtx
-from app.io.atomic import commit, temporary_path
+from app.io.atomic import write_npz_atomic
 from app.experiments.hdm05.motions import setup_key
 from app.io.loader import load_motion, sensors_of
 from app.io.reconstruction_store import files_key
@@ -44,12 +44,5 @@ def simulated_units(paths: Sequence[Path], setup: QuerySimulation, seed: int, ca
             progress(i + 1, len(paths), f"simulated units: {Path(p).name}")
     arrays["names"] = np.array(out[0][0]) if out else np.array([], dtype=str)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = temporary_path(path, suffix=".npz")
-    try:
-        with open(tmp, "wb") as handle:
-            np.savez(handle, **arrays)
-        commit(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
+    write_npz_atomic(path, arrays)
     return out
