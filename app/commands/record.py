@@ -36,8 +36,8 @@ def run(args: argparse.Namespace) -> int:
     if recorder.renamed:
         print(f"{args.out} holds a take already; recording into {recorder.out} instead (nothing is overwritten)",
               file=sys.stderr)
-    print(f"{args.port}: connecting (the device is configured first; this takes a few seconds) …",
-          file=sys.stderr, flush=True)
+    # progress, like the lines that follow it: stdout (stderr holds only the one line of an error)
+    print(f"{args.port}: connecting (the device is configured first; this takes a few seconds) …", flush=True)
     info = recorder.start()
     for line in info.lines():
         print(line, file=sys.stderr)
