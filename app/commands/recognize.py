@@ -70,11 +70,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                                                        " --replay stops after one pass)")
 
 
-WHOLE_TAKE = -1.0  # --level whole-take
+WHOLE_TAKE = "whole-take"  # --level whole-take: a word, not a number, so no range check takes it for seconds
 
 
-def _level(text: str) -> float:
-    if text == "whole-take":
+def _level(text: str) -> float | str:
+    if text == WHOLE_TAKE:
         return WHOLE_TAKE
     try:
         return float(text)
