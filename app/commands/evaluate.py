@@ -168,10 +168,10 @@ def run(args: argparse.Namespace) -> int:
     from app.io.xsens.trial import load_device_mapping
 
     from app.io.write_faults import check_output_folder
-    check_output_folder(args.out)  # a read-only or full --out is said before minutes of computing
-    if (args.distributed or args.scheduler) and dask_missing():  # said before any data is read
+    if (args.distributed or args.scheduler) and dask_missing():  # said before any data is read or written
         print(f"xmodal: error: {dask_missing()}", file=sys.stderr)
         return 2
+    check_output_folder(args.out)  # a read-only or full --out is said before minutes of computing
     progress = terminal_progress(quiet=False)
     sets = tuple(fs for fs in FEATURE_SETS if fs in args.sets)
     if args.benchmark == "reconstruction":
