@@ -51,8 +51,12 @@ def test_recognize_prints_the_running_ranking(library, capsys):
     lines = [line.split() for line in capsys.readouterr().out.splitlines()[1:]]
     times = [float(x[0]) for x in lines]
     assert times[:8] == [0.5 * (k + 1) for k in range(8)] and len(lines) <= 9  # 4 s (+ a last frame) by 0.5 s
-    assert all(x[2] == "squat" for x in lines)  # its own template leads from the start
-    assert lines[-1][2:4] == ["squat", "0"]  # the whole clip is in the window: cost 0
+    # the stream is fed causally and a class is named only under its threshold and when it matches better
+    # than standing still (the clip starts and ends standing): its own template ranks first at every update,
+    # is named while the squat is performed
+    ranked = [x[x.index("frame:") + 1:] for x in lines]
+    assert all(r[0] == "squat" and float(r[1]) < float(r[3]) for r in ranked)
+    assert any(x[2] == "squat" and x[3] == "(cost" for x in lines)
 
 
 def test_a_query_longer_than_twice_every_document_says_why_nothing_is_found(library, capsys, tmp_path):

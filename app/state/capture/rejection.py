@@ -67,7 +67,9 @@ class Rejection:
         if not classes:
             return Decision(None, None, float("nan"), float("nan"))
         best, cost = classes[0]
-        return Decision(None, best, float(cost), float(self.thresholds.get(best, float("nan"))))
+        # under its threshold, but the standing-still reference matched better: say so, not "cost > threshold"
+        standing = float(rest) if under and rest <= cost else float("nan")
+        return Decision(None, best, float(cost), float(self.thresholds.get(best, float("nan"))), standing)
 
 
 @dataclass(frozen=True)
@@ -75,13 +77,15 @@ class Decision:
     """What one update says: ``label`` the class named, or None ("nothing known").
 
     ``best``/``cost``/``threshold``: the class the decision rests on (the named one, or the
-    best-ranked one when nothing is known), its cost per frame and its threshold.
+    best-ranked one when nothing is known), its cost per frame and its threshold; ``standing``: the
+    standing-still reference's cost when it, not the threshold, made the update "nothing known" (else NaN).
     """
 
     label: str | None
     best: str | None
     cost: float
     threshold: float
+    standing: float = float("nan")
 
     @property
     def known(self) -> bool:
@@ -96,6 +100,9 @@ class Decision:
             return f"{self.label} (cost {self.cost:.3g} < threshold {self.threshold:.3g})"
         if self.best is None:
             return "nothing known (no match yet)"
+        if np.isfinite(self.standing):
+            return (f"nothing known (standing still, cost {self.standing:.3g}, matches better than {self.best}, "
+                    f"cost {self.cost:.3g} < threshold {self.threshold:.3g})")
         return f"nothing known (best: {self.best}, cost {self.cost:.3g} > threshold {self.threshold:.3g})"
 
 
