@@ -146,7 +146,8 @@ def test_the_command_line_and_the_window_accept_and_refuse_the_same_combinations
 
 
 def test_the_library_services_take_progress_and_stop_as_plain_callables(library, tmp_path):
-    """No worker object: opening reports one step per feature set; a stop asked for before the first file
+    """No worker object: opening reports each feature set before it prepares it (0/3 ..) and the end (3/3),
+    so a long first set is not a silent wait; a stop asked for before the first file
     keeps an empty index (what was indexed so far), and the evaluation stops before its first set."""
     from app.state.retrieval.evaluation import evaluate_actors
     from app.state.retrieval.search import build_library, open_library
@@ -154,7 +155,9 @@ def test_the_library_services_take_progress_and_stop_as_plain_callables(library,
     lib, _query_file = library
     steps = []
     opened = open_library(lib, lambda done, total, message: steps.append((done, total)))
-    assert steps == [(n, steps[0][1]) for n in range(1, steps[0][1] + 1)] and opened.collections
+    total = steps[0][1]
+    assert steps[0] == (0, total) and steps[-1] == (total, total) and steps == sorted(steps)
+    assert {done for done, _ in steps} == set(range(total + 1)) and opened.collections
     built = build_library(lib.parent / "takes", tmp_path / "stopped", should_stop=lambda: True)
     assert not built.collections and not built.library.documents
     assert evaluate_actors(opened.collections, ["x"], should_stop=lambda: True).evaluations == {}
