@@ -152,18 +152,28 @@ class FileWrites:
                 note(self._path)
                 return self._handle.close()
 
+        def named(file, dir_fd=None) -> str:
+            """The path a write goes to: a descriptor by the path it was opened as (the exports are
+            created with os.open relative to their folder's descriptor, then wrapped by open(fd))."""
+            if isinstance(file, int):
+                return self._fds.get(file) or os.readlink(f"/proc/self/fd/{file}")
+            if dir_fd is not None and not os.path.isabs(file):
+                return os.path.join(os.readlink(f"/proc/self/fd/{dir_fd}"), os.fsdecode(file))
+            return str(file)
+
         def hooked_open(file, mode="r", *args, **kwargs):
             handle = real_open(file, mode, *args, **kwargs)
             if isinstance(mode, str) and any(c in mode for c in "wax+"):
-                note(file)
-                return Handle(handle, file)
+                path = named(file)
+                note(path)
+                return Handle(handle, path)
             return handle
 
         def hooked_os_open(path, flags, *args, **kwargs):
             fd = real_os_open(path, flags, *args, **kwargs)
             if flags & (os.O_WRONLY | os.O_RDWR | os.O_CREAT | os.O_APPEND):
-                self._fds[fd] = str(path)
-                note(path)
+                self._fds[fd] = named(path, kwargs.get("dir_fd"))
+                note(self._fds[fd])
             return fd
 
         def hooked_write(fd, data):
