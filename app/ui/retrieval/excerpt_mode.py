@@ -63,6 +63,10 @@ class ExcerptSearch(QObject):
             self.mode_box.addItem(text, key)
         self.mode_box.currentIndexChanged.connect(lambda _i: self._on_mode_changed())
         self.rule_box = QComboBox()
+        # the rules' descriptions are long: sized by them, the box widened the retrieval dock and squeezed the
+        # plots at 1280x720; they elide, the tooltip and the list say them whole
+        self.rule_box.setSizeAdjustPolicy(QComboBox.SizeAdjustPolicy.AdjustToMinimumContentsLengthWithIcon)
+        self.rule_box.setMinimumContentsLength(12)
         self.rule_box.setToolTip("How an excerpt is matched: the tempo range a match may take and the cost it is "
                                  "ranked by (per query frame: a match's length does not count)")
         for rule in RULES:
