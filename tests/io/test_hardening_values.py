@@ -17,6 +17,9 @@ from pathlib import Path
 
 import pytest
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
+import fuzz_values  # noqa: E402
+
 REPO = Path(__file__).resolve().parents[2]
 
 
@@ -39,25 +42,10 @@ def refused(done: subprocess.CompletedProcess, *names: str) -> str:
 
 
 def param_offset(data: bytes, group: str, name: str) -> int:
-    """Byte offset of the first value of parameter GROUP:NAME in an Intel C3D file."""
-    start = (data[0] - 1) * 512
-    assert data[start + 3] == 84, "Intel floats expected"
-    pos, groups, records = start + 4, {}, []
-    while True:
-        nlen, gid = struct.unpack("bb", data[pos:pos + 2])
-        if nlen == 0:
-            break
-        label = data[pos + 2:pos + 2 + abs(nlen)].decode("ascii", "replace").upper()
-        p = pos + 2 + abs(nlen)
-        (step,) = struct.unpack("<h", data[p:p + 2])
-        (groups.__setitem__(-gid, label) if gid < 0 else records.append((gid, label, p + 2)))
-        if step == 0:
-            break
-        pos = p + step
-    for gid, label, p in records:
-        if groups.get(gid) == group and label == name:
-            return p + 2 + data[p + 1]
-    raise KeyError(f"{group}:{name}")
+    """Byte offset of the first value of parameter GROUP:NAME in an Intel C3D file (the fuzz benchmark's
+    parameter walk, which edits the same fields)."""
+    assert data[(data[0] - 1) * 512 + 3] == 84, "Intel floats expected"
+    return fuzz_values.param_offset(data, group, name)
 
 
 @pytest.mark.parametrize("source, field, value", [
