@@ -41,14 +41,20 @@ def take_library(tmp_path_factory) -> tuple[Path, Path, Path]:
     return long_take, query, library
 
 
-def _find_excerpts(qtbot, window, take_library, wait_opened):
-    long_take, query, library = take_library
+def _open_in_retrieval(qtbot, window, library, query, wait_opened):
+    """The retrieve workspace with ``library`` open and ``query`` the open file; the retrieval panel."""
     window.workspaces.switch("retrieve")
     panel = window.panels["retrieval"]
     with qtbot.waitSignal(panel.libraryChanged, timeout=120_000):
         panel.open_library(library)
     window.files.open(query)
     wait_opened(window)
+    return panel
+
+
+def _find_excerpts(qtbot, window, take_library, wait_opened):
+    long_take, query, library = take_library
+    panel = _open_in_retrieval(qtbot, window, library, query, wait_opened)
     panel.set_mode("excerpts")
     assert panel.excerpt_search.table.isVisible() and not panel.table.isVisible()
     with qtbot.waitSignal(panel.rankingChanged, timeout=180_000):
@@ -133,12 +139,7 @@ def test_the_window_and_xmodal_query_find_the_same_with_a_sensor_subset(qtbot, w
     from app.state.retrieval import service
 
     _long_take, query, library = take_library
-    window.workspaces.switch("retrieve")
-    panel = window.panels["retrieval"]
-    with qtbot.waitSignal(panel.libraryChanged, timeout=120_000):
-        panel.open_library(library)
-    window.files.open(query)
-    wait_opened(window)
+    panel = _open_in_retrieval(qtbot, window, library, query, wait_opened)
     lower = ("hip", "left_lower_leg", "right_lower_leg")
     panel.query_source.set_sensors(lower)
     panel.set_mode(mode)
