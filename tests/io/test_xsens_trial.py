@@ -113,6 +113,21 @@ def test_different_rates_are_refused(tmp_path):
         read_xsens_trial(paths)
 
 
+def test_a_unit_named_by_its_device_id_is_not_named_twice(tmp_path):
+    """Issue 24, point 7: ``take_cli-00300A10_00300A10.txt`` repeated the id; MT Manager's own pattern
+    ``<stem>_<DEVICEID>.txt`` is used, and the id reads back from the name and the header."""
+    from app.io.xsens.names import device_id_from_filename
+    from app.io.xsens.writer import ExportSensor, file_name
+    unit = _track("00300A10", np.arange(10), device_id="00300A10")
+    paths = write_mtmanager(_recording(unit, _track("hip", np.arange(10), device_id="00B40B91")), tmp_path,
+                            stem="take_cli")
+    assert [p.name for p in paths] == ["take_cli_00300A10.txt", "take_cli-hip_00B40B91.txt"]
+    assert [device_id_from_filename(p) for p in paths] == ["00300A10", "00B40B91"]
+    assert [s.device_id for s in read_xsens_trial(paths).sensors] == ["00300A10", "00B40B91"]
+    assert file_name("t", ExportSensor("00300a10", "00300A10")) == "t_00300A10.txt"  # any case
+    assert file_name("../t", ExportSensor("../x", "00300A10")) == "t-x_00300A10.txt"  # still sanitised
+
+
 def test_round_trip_keeps_numbers_names_and_gaps(tmp_path):
     hip = _track("hip", np.arange(1000, 1020), device_id="00B40B91")
     acc = np.array(hip.acc)

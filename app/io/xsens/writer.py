@@ -38,12 +38,20 @@ _SIGNIFICANT = "%.9g"
 
 
 def file_name(stem: str, track) -> str:
-    """``<stem>-<place>_<DEVICEID>.txt`` or ``<stem>-<place>.txt`` without a
-    device id; the header, not the name, is what the reader trusts.  ``track``
-    is anything with ``name`` and ``device_id`` (a :class:`SensorTrack`)."""
+    """``<stem>-<place>_<DEVICEID>.txt``, ``<stem>-<place>.txt`` without a device id, and
+    ``<stem>_<DEVICEID>.txt`` (MT Manager's own pattern) for a unit named by its device id alone (a
+    recording whose places are not known yet: ``take-00300A10_00300A10.txt`` repeated it, issue 24).
+
+    The one naming function of every export (the recorder of ``xmodal record`` and of the window's
+    capture, ``export-sensors``, the demo data); the header, not the name, is what the reader trusts.
+    ``track`` is anything with ``name`` and ``device_id`` (a :class:`SensorTrack`).
+    """
     # every piece sanitised and bounded (a label "p/../../x" or "hip\nx" must not become a path or a line)
-    suffix = f"_{safe_token(track.device_id, fallback='device')}" if track.device_id else ""
-    return f"{safe_token(stem, fallback='export', limit=MAX_STEM)}-{safe_token(track.name)}{suffix}.txt"
+    head = safe_token(stem, fallback="export", limit=MAX_STEM)
+    device = safe_token(track.device_id, fallback="device") if track.device_id else ""
+    if device and str(track.name).strip().upper() == str(track.device_id).strip().upper():
+        return f"{head}_{device}.txt"
+    return f"{head}-{safe_token(track.name)}" + (f"_{device}" if device else "") + ".txt"
 
 
 def _header(rate: float, track) -> list[str]:
