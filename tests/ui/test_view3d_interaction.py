@@ -133,3 +133,49 @@ def test_the_follow_camera_keeps_the_direction_the_user_turned_it_to(qtbot, demo
     after = np.subtract(camera.GetPosition(), camera.GetFocalPoint())
     assert np.allclose(before / np.linalg.norm(before), after / np.linalg.norm(after), atol=1e-6)
     assert _body_in_view(view, 900) == 1.0
+
+
+def _wheel(widget, notches: int) -> None:
+    """Turn the mouse wheel over ``widget``'s centre by ``notches`` (forward: positive, zooms in)."""
+    from PySide6.QtCore import QPoint, QPointF
+    from PySide6.QtGui import QWheelEvent
+    from PySide6.QtWidgets import QApplication
+    centre = QPointF(widget.width() / 2, widget.height() / 2)
+    for _ in range(abs(notches)):
+        event = QWheelEvent(centre, widget.mapToGlobal(centre), QPoint(0, 0), QPoint(0, 120 if notches > 0 else -120),
+                            Qt.MouseButton.NoButton, Qt.KeyboardModifier.NoModifier, Qt.ScrollPhase.NoScrollPhase,
+                            False)
+        QApplication.sendEvent(widget, event)
+
+
+def test_a_wheel_zoom_sticks_while_the_camera_follows(qtbot, demo_window):
+    """Issue 24, point 1: the next followed frame undid a wheel zoom; now the zoom is kept as a factor on the
+    distance that fits the body (followed on, nearer), and a camera preset frames the whole body again."""
+    view, session = demo_window.view3d, demo_window.session
+    assert session.options["follow"]
+    camera = view.plotter.renderer.GetActiveCamera()
+    session.set_frame(100)
+    view.camera_preset("front")
+    session.set_frame(400)
+    fitted = camera.GetDistance()  # following, without a zoom of the user's
+    session.set_frame(100)
+    before = camera.GetDistance()
+    _wheel(view.plotter.interactor, 3)
+    factor = camera.GetDistance() / before
+    assert factor < 0.9  # the wheel zoomed in
+    for frame in [*range(101, 400, 3), 400]:  # playing on: the zoom stays
+        session.set_frame(frame)
+    assert camera.GetDistance() == pytest.approx(fitted * factor, rel=1e-3)
+    focal = np.array(camera.GetFocalPoint())
+    body = np.nanmean(session.document.body.points[400], axis=0)
+    assert np.linalg.norm(focal[:2] - body[:2]) < 0.3  # still following the body (metres)
+    _wheel(view.plotter.interactor, -3)  # back out again: the factor returns to 1
+    session.set_frame(401)
+    session.set_frame(400)
+    assert camera.GetDistance() == pytest.approx(fitted, rel=1e-2)
+    _wheel(view.plotter.interactor, 2)
+    view.camera_preset("front")  # a preset frames the whole body: the zoom is dropped
+    session.set_frame(401)
+    session.set_frame(400)
+    assert camera.GetDistance() == pytest.approx(fitted, rel=1e-3)
+    assert _body_in_view(view, 400) == 1.0

@@ -21,7 +21,7 @@ def finite_points(points: np.ndarray) -> np.ndarray:
     return xyz[np.isfinite(xyz).all(axis=1)]
 
 
-def frame_points(renderer, points: np.ndarray, direction, up, margin: float = 0.08) -> bool:
+def frame_points(renderer, points: np.ndarray, direction, up, margin: float = 0.08, zoom: float = 1.0) -> bool:
     """Look at ``points`` from ``direction`` (towards the camera) with ``up`` roughly up, all in view.
 
     Parameters
@@ -34,6 +34,9 @@ def frame_points(renderer, points: np.ndarray, direction, up, margin: float = 0.
         Camera direction from the focal point and view-up (need not be unit or orthogonal).
     margin : float
         Fraction of the view left free around the points.
+    zoom : float
+        The camera's distance over the one that fits the points (the user's zoom while following:
+        < 1 nearer, > 1 farther).
 
     Returns
     -------
@@ -56,7 +59,7 @@ def frame_points(renderer, points: np.ndarray, direction, up, margin: float = 0.
     camera = renderer.GetActiveCamera()
     tan_half = np.tan(np.radians(camera.GetViewAngle()) / 2)
     half = np.maximum(np.maximum(v, u / aspect), MIN_EXTENT_M / 2) * (1 + 2 * margin)
-    distance = float(np.max(w + half / tan_half))  # the nearest points need the most room
+    distance = float(np.max(w + half / tan_half)) * zoom  # the nearest points need the most room
     camera.SetFocalPoint(*centre)
     camera.SetPosition(*(centre + distance * d))
     camera.SetViewUp(*v_up)
@@ -65,6 +68,7 @@ def frame_points(renderer, points: np.ndarray, direction, up, margin: float = 0.
     return True
 
 
+ZOOM_RANGE = (0.1, 20.0)  # the user's zoom factor while following, nearest and farthest
 FOLLOW_WINDOW_S = 1.0  # either side of the frame shown: the body's reach over this is kept in view
 FOLLOW_SAMPLES = 20  # poses sampled on each side (a fixed grid of frames, so the framed set slides)
 
@@ -90,6 +94,11 @@ class FollowCamera:
     the room), with the extent over :data:`FOLLOW_WINDOW_S` either side, so the view does not pump with
     every step.
 
+    A zoom of the user's (the wheel, a right drag: anything that changes the camera's distance between two
+    followed frames) sticks: it is kept as a factor :attr:`zoom` on the distance that fits the body, so
+    following goes on panning and zooming with the body, nearer or farther by that factor (issue 24: the
+    next followed frame used to undo a wheel zoom).  A camera preset frames with ``reset_zoom``.
+
     Parameters
     ----------
     points : (F, N, 3) float, metres
@@ -102,6 +111,12 @@ class FollowCamera:
 
     def __init__(self, points: np.ndarray, rate: float, margin: float = 0.08):
         self.points, self.rate, self.margin = points, float(rate), margin
+        self.zoom = 1.0  # the user's zoom: the camera's distance over the one that fits the body
+        self._distance: float | None = None  # the distance this follower left the camera at
+
+    def forget_camera(self) -> None:
+        """The camera was placed by someone else (a restored session): its distance is no user zoom."""
+        self._distance = None
 
     def framed_points(self, frame: int) -> np.ndarray:
         """(K, 3) the points kept in view while ``frame`` is shown.
@@ -121,13 +136,22 @@ class FollowCamera:
         poses = centre + (self.points[frames] - centre) * weight[:, None, None]
         return finite_points(poses)
 
-    def frame(self, renderer, frame: int) -> bool:
-        """Move ``renderer``'s camera so the body around ``frame`` is in view; False if no point is finite."""
+    def frame(self, renderer, frame: int, reset_zoom: bool = False) -> bool:
+        """Move ``renderer``'s camera so the body around ``frame`` is in view, at the user's zoom (1 after
+        ``reset_zoom``); False if no point is finite."""
         camera = renderer.GetActiveCamera()
         direction = np.subtract(camera.GetPosition(), camera.GetFocalPoint())
-        if not np.linalg.norm(direction):
+        distance = float(np.linalg.norm(direction))
+        if not distance:
             return False
+        if reset_zoom:
+            self.zoom = 1.0
+        elif self._distance is not None and abs(distance - self._distance) > 1e-6 * self._distance:
+            self.zoom = float(np.clip(self.zoom * distance / self._distance, *ZOOM_RANGE))  # zoomed since
         up = np.asarray(camera.GetViewUp(), float)
-        if np.linalg.norm(np.cross(direction, up)) < 1e-9 * np.linalg.norm(direction):
+        if np.linalg.norm(np.cross(direction, up)) < 1e-9 * distance:
             up = np.array([1.0, 0.0, 0.0])  # looking straight along the up axis: any other up does
-        return frame_points(renderer, self.framed_points(frame), direction, up, margin=self.margin)
+        if not frame_points(renderer, self.framed_points(frame), direction, up, self.margin, self.zoom):
+            return False
+        self._distance = float(camera.GetDistance())
+        return True

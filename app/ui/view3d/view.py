@@ -178,7 +178,8 @@ class View3D(QWidget):
         follow window around the current frame, so following from here does not jump)."""
         direction, up = PRESETS[name]
         self.plotter.view_vector(direction, viewup=up)
-        if self._follower is None or not self._follower.frame(self.plotter.renderer, self.session.frame):
+        if self._follower is None or not self._follower.frame(self.plotter.renderer, self.session.frame,
+                                                              reset_zoom=True):
             self.plotter.reset_camera()
         self.plotter.renderer.ResetCameraClippingRange()  # the floor and the axes too, not only the body
         self.render()
@@ -220,6 +221,8 @@ class View3D(QWidget):
             return
         camera = self.plotter.camera
         camera.position, camera.focal_point, camera.up = position, focal, up
+        if self._follower is not None:
+            self._follower.forget_camera()  # a restored distance is not a zoom of the user's
         self.render()
 
     # -- picking --------------------------------------------------------------------------------
