@@ -10,9 +10,10 @@ from __future__ import annotations
 
 from PySide6.QtCore import QAbstractTableModel, QModelIndex, Qt, Signal
 from PySide6.QtGui import QColor
-from PySide6.QtWidgets import QAbstractItemView, QHeaderView, QMenu, QPushButton, QTableView, QVBoxLayout, QWidget
+from PySide6.QtWidgets import QMenu, QPushButton, QVBoxLayout, QWidget
 
 from app.state.retrieval.search import class_colour
+from app.ui.retrieval.columns import FittedTable
 
 COLUMNS = ("rank", "distance", "class", "start–end (s)", "file")
 _RIGHT = Qt.AlignmentFlag.AlignRight | Qt.AlignmentFlag.AlignVCenter
@@ -49,8 +50,10 @@ class ExcerptModel(QAbstractTableModel):
             return QColor(*class_colour(self.hits[row].record.label))
         if role == Qt.ItemDataRole.TextAlignmentRole and col in (0, 1, 3):
             return int(_RIGHT.value)
-        if role == Qt.ItemDataRole.ToolTipRole:
-            return self.hits[row].record.path
+        if role == Qt.ItemDataRole.ToolTipRole:  # the full names, whatever a narrow column cuts
+            hit = self.hits[row]
+            return (f"{hit.record.label or 'unlabelled'} · actor {hit.record.actor or '-'} · "
+                    f"{hit.start_s:.2f}–{hit.end_s:.2f} s\n{hit.record.path}")
         return None
 
     def headerData(self, section, orientation, role=Qt.ItemDataRole.DisplayRole):  # noqa: N802
@@ -68,14 +71,8 @@ class ExcerptTable(QWidget):
     def __init__(self, parent=None):
         super().__init__(parent)
         self.model = ExcerptModel(self)
-        self.view = QTableView()
+        self.view = FittedTable(shrink_column=2)  # the columns fit the panel, the class giving way first
         self.view.setModel(self.model)
-        self.view.setSelectionBehavior(QAbstractItemView.SelectionBehavior.SelectRows)
-        self.view.setSelectionMode(QAbstractItemView.SelectionMode.SingleSelection)
-        self.view.setEditTriggers(QAbstractItemView.EditTrigger.NoEditTriggers)
-        self.view.verticalHeader().setVisible(False)
-        self.view.horizontalHeader().setSectionResizeMode(QHeaderView.ResizeMode.Interactive)  # sized per search
-        self.view.horizontalHeader().setStretchLastSection(True)
         self.view.setContextMenuPolicy(Qt.ContextMenuPolicy.CustomContextMenu)
         self.view.customContextMenuRequested.connect(self._context_menu)
         self.view.selectionModel().selectionChanged.connect(self._on_selection)
@@ -101,14 +98,8 @@ class ExcerptTable(QWidget):
         """Show ``hits`` (cheapest first)."""
         self.model.set_hits(hits)
         self.open_button.setEnabled(False)
-        # widths from the texts, a long class name capped so that the file keeps some room
-        metrics, header = self.view.fontMetrics(), self.view.horizontalHeader().fontMetrics()
-        padding = metrics.horizontalAdvance("00")
-        for col in range(len(COLUMNS) - 1):
-            widest = max((metrics.horizontalAdvance(self.model.text(r, col)) for r in range(len(self.hits))),
-                         default=0)
-            width = max(widest, header.horizontalAdvance(COLUMNS[col])) + padding
-            self.view.setColumnWidth(col, min(width, 7 * metrics.horizontalAdvance("M")) if col == 2 else width)
+        self.view.set_column_texts(COLUMNS, [[self.model.text(r, col) for r in range(len(self.hits))]
+                                             for col in range(len(COLUMNS) - 1)])
 
     def row_count(self) -> int:
         return self.model.rowCount()

@@ -12,9 +12,9 @@ from __future__ import annotations
 import numpy as np
 from PySide6.QtCore import QAbstractTableModel, QModelIndex, Qt, Signal
 from PySide6.QtGui import QColor
-from PySide6.QtWidgets import QAbstractItemView, QHeaderView, QTableView
 
 from app.state.retrieval.search import class_colour
+from app.ui.retrieval.columns import FittedTable
 
 COLUMNS = ("rank", "distance", "class", "actor", "file")
 ALL = "(all)"
@@ -81,23 +81,18 @@ class RankingModel(QAbstractTableModel):
         return None
 
 
-class RankedTable(QTableView):
-    """Rows of one ranking; ``hitSelected(document index)`` when a row is chosen."""
+class RankedTable(FittedTable):
+    """Rows of one ranking; ``hitSelected(document index)`` when a row is chosen.
+
+    The columns fit the panel's width, the class giving way first (:mod:`app.ui.retrieval.columns`).
+    """
 
     hitSelected = Signal(int)
 
     def __init__(self, parent=None):
-        super().__init__(parent)
+        super().__init__(shrink_column=2, parent=parent)
         self.ranking = RankingModel(self)
         self.setModel(self.ranking)
-        self.setSelectionBehavior(QAbstractItemView.SelectionBehavior.SelectRows)
-        self.setSelectionMode(QAbstractItemView.SelectionMode.SingleSelection)
-        self.setEditTriggers(QAbstractItemView.EditTrigger.NoEditTriggers)
-        self.verticalHeader().setVisible(False)
-        self.verticalHeader().setSectionResizeMode(QHeaderView.ResizeMode.Fixed)  # no per-row measuring
-        header = self.horizontalHeader()
-        header.setSectionResizeMode(QHeaderView.ResizeMode.Interactive)  # sized once per ranking
-        header.setStretchLastSection(True)
         self.selectionModel().selectionChanged.connect(self._on_selection)
 
     @property
@@ -107,16 +102,7 @@ class RankedTable(QTableView):
     def show_ranking(self, indices, distances, records) -> None:
         """Show ``indices`` (k,) into ``records``, nearest first, with their ``distances``."""
         self.ranking.set_ranking(indices, distances, records)
-        # Widths from the font metrics of the texts: resizeColumnToContents asks the model for every
-        # role of every row through Python (~24 ms for 287 rows).
-        metrics = self.fontMetrics()
-        header_metrics = self.horizontalHeader().fontMetrics()
-        padding = 3 * metrics.horizontalAdvance("M")
-        cap = max(12 * metrics.horizontalAdvance("M"), self.viewport().width() // 4)
-        for col in range(len(COLUMNS) - 1):
-            widest = max((metrics.horizontalAdvance(text) for text in self.ranking.column_texts(col)), default=0)
-            width = max(widest, header_metrics.horizontalAdvance(COLUMNS[col])) + padding
-            self.setColumnWidth(col, min(width, cap))  # a long class name must not squeeze out the file
+        self.set_column_texts(COLUMNS, [self.ranking.column_texts(col) for col in range(len(COLUMNS) - 1)])
 
     def row_count(self) -> int:
         return self.ranking.rowCount()

@@ -1,0 +1,89 @@
+"""A results table whose columns fit its width: the retrieval panel's ranked and excerpt tables.
+
+At 1280x720 the retrieval dock is ~390 px wide.  Each column but the last gets
+the width of its widest text (measured with the font, once per result); when
+that leaves the last column (the file) less than a minimum, one column (the
+class, whose HDM05 names run to 27 characters) gives up its width first, down
+to its header's.  The last column stretches over the rest, so no column sits
+beyond the viewport and there is no horizontal scrolling unless the dock is
+narrower than the minimum widths (issue 24, point 5).  A cut text is elided
+(the file in its middle, so the actor and the take number both show) and the
+rows' tooltips hold the full names.  Widening the dock gives the class its
+full width again: the fit is redone whenever the viewport changes size.
+"""
+
+from __future__ import annotations
+
+from PySide6.QtCore import Qt
+from PySide6.QtWidgets import QAbstractItemView, QHeaderView, QStyledItemDelegate, QTableView
+
+FILE_MIN_EMS = 8  # the last column keeps room for ~8 wide characters ("HDM_mm_s…120.amc")
+
+
+class ElideMiddle(QStyledItemDelegate):
+    """Draws a cut text as "start…end" (the view's own mode cuts every column the same way)."""
+
+    def initStyleOption(self, option, index) -> None:  # noqa: N802 - Qt override
+        super().initStyleOption(option, index)
+        option.textElideMode = Qt.TextElideMode.ElideMiddle
+
+
+class FittedTable(QTableView):
+    """A read-only, row-selecting table view whose columns fit the viewport (see the module).
+
+    Parameters
+    ----------
+    shrink_column : int
+        The column that gives up width first when the texts do not fit.
+    """
+
+    def __init__(self, shrink_column: int, parent=None):
+        super().__init__(parent)
+        self.shrink_column = shrink_column
+        self._natural: list[int] = []  # per column but the last, px
+        self._minimum: list[int] = []
+        self.setSelectionBehavior(QAbstractItemView.SelectionBehavior.SelectRows)
+        self.setSelectionMode(QAbstractItemView.SelectionMode.SingleSelection)
+        self.setEditTriggers(QAbstractItemView.EditTrigger.NoEditTriggers)
+        self.setHorizontalScrollMode(QAbstractItemView.ScrollMode.ScrollPerPixel)
+        self.verticalHeader().setVisible(False)
+        self.verticalHeader().setSectionResizeMode(QHeaderView.ResizeMode.Fixed)  # no per-row measuring
+        header = self.horizontalHeader()
+        header.setSectionResizeMode(QHeaderView.ResizeMode.Interactive)  # sized by fit_columns
+        # not setStretchLastSection: a stretched last section never shrinks below its default 100 px
+
+    def set_column_texts(self, headers, texts_per_column) -> None:
+        """Measure the columns: ``headers`` (n,) names, ``texts_per_column`` (n - 1,) iterables of cell texts.
+
+        Widths from the font metrics: ``resizeColumnToContents`` asks the model for every role of every row
+        through Python (~24 ms for 287 rows).
+        """
+        metrics, header_metrics = self.fontMetrics(), self.horizontalHeader().fontMetrics()
+        padding = metrics.horizontalAdvance("MM")
+        self._natural, self._minimum = [], []
+        for col, texts in enumerate(texts_per_column):
+            head = header_metrics.horizontalAdvance(headers[col]) + padding
+            widest = max((metrics.horizontalAdvance(text) for text in texts), default=0) + padding
+            self._natural.append(max(widest, head))
+            self._minimum.append(head)
+        self.setItemDelegateForColumn(len(headers) - 1, ElideMiddle(self))
+        self.fit_columns()
+
+    def fit_columns(self) -> None:
+        """Set the widths for the current viewport: the last column takes what is left, at least its minimum."""
+        if not self._natural:
+            return
+        widths = list(self._natural)
+        last_min = FILE_MIN_EMS * self.fontMetrics().horizontalAdvance("M")
+        excess = sum(widths) + last_min - self.viewport().width()
+        if excess > 0:
+            col = self.shrink_column
+            widths[col] = max(self._minimum[col], widths[col] - excess)
+        widths.append(max(last_min, self.viewport().width() - sum(widths)))  # the last takes what is left
+        for col, width in enumerate(widths):
+            if self.columnWidth(col) != width:
+                self.setColumnWidth(col, width)
+
+    def updateGeometries(self) -> None:  # noqa: N802 - Qt override: the viewport resized or a scroll bar came
+        self.fit_columns()  # first: the scroll bars' ranges are set from the widths
+        super().updateGeometries()
