@@ -124,3 +124,32 @@ def test_a_result_worse_than_its_baseline_is_explained():
     (line,) = worse_than_baseline(result)
     assert line.startswith("pelvis: calibrated 1.72/2.51° is worse than its baseline 1.6/1.8°")
     assert "fit window" in line and "scored frames" in line and "2.4°" in line
+
+
+@pytest.mark.parametrize("size", [(1280, 720), (1600, 1000)])
+def test_the_calibration_table_fits_the_dock_without_scrolling(qtbot, demo_window, size):
+    """Issue 24, point 6: the result's columns needed horizontal scrolling at 1280x720 (inspect workspace,
+    the calibration view tabbed behind the plots). Every column's header and cells fit; the full numbers
+    are in the tooltips."""
+    window = demo_window
+    window.resize(*size)
+    qtbot.waitUntil(lambda: (window.width(), window.height()) == size)
+    window.workspaces.switch("inspect")
+    dock = window.panels["docks"]["Calibration"]
+    dock.show()
+    dock.raise_()
+    panel = window.panels["calibration"]
+    qtbot.waitUntil(panel.isVisible)
+    panel.run()
+    qtbot.waitUntil(lambda: panel.result is not None, timeout=120_000)
+    table = panel.table
+    bar, header = table.horizontalScrollBar(), table.horizontalHeader()
+    qtbot.waitUntil(lambda: bar.maximum() == 0 and not bar.isVisible(), timeout=5_000)
+    width = table.viewport().width()
+    for col in range(table.columnCount()):
+        left, size_px = header.sectionViewportPosition(col), header.sectionSize(col)
+        assert left >= 0 and left + size_px <= width, (table.horizontalHeaderItem(col).text(), left, size_px, width)
+        for row in range(table.rowCount()):
+            item = table.item(row, col)
+            assert table.fontMetrics().horizontalAdvance(item.text()) <= size_px, item.text()  # not cut
+            assert item.toolTip(), (row, col)

@@ -28,8 +28,16 @@ from app.ui.workers.tasks import TaskRunner
 MODES = ((FOLDS, "two folds of the score window"), (FIT_WINDOW, "fit window"),
          (STATIC_POSE, "static pose (stillest second)"), (CALIBRATION_TRIAL, "calibration trial"))
 RATES = (("ĝ only", False), ("ĝ and rates of turn", True), ("ĝ and agreeing rates", "agreeing"))
-COLUMNS = ("unit", "Δθ °", "Δφ °", "baseline Δθ/Δφ", "mounting ° (folds apart)", "axis", "non-rigid °",
-           "r(a) x y z", "ω RMS rad/s")
+# Two-line headers and one number per cell, so the table fits the plots' dock at 1280x720 without
+# scrolling (issue 24, point 6: nine one-line columns needed ~840 px); every cell's tooltip says what it
+# is in full, with what the cell leaves out (the mounting's axis, r(a) per axis): the numbers of `xmodal align`.
+COLUMNS = ("unit", "Δθ\n°", "Δφ\n°", "baseline\nΔθ/Δφ °", "mounting °\n(folds apart)", "non-\nrigid °", "r(a)\nmin",
+           "ω RMS\nrad/s")
+MEANINGS = ("unit", "held-out RMS Δθ (pitch), degrees", "held-out RMS Δφ (roll), degrees",
+            "naive baseline: RMS Δθ/Δφ after removing a constant offset, degrees",
+            "mounting angle, degrees (how far the two folds' mountings lie apart), about the axis",
+            "non-rigid residual, degrees", "correlation of the accelerations, the lowest of x y z",
+            "rate-of-turn RMS difference, rad/s (relative to the virtual sensor's)")
 
 
 HINTS = ("Open a mocap take and its Xsens units, then Calibrate.",
@@ -92,6 +100,8 @@ class CalibrationPanel(QWidget):
         self.summary.setWordWrap(True)
         self.table = QTableWidget(0, len(COLUMNS))
         self.table.setHorizontalHeaderLabels(COLUMNS)
+        for col, meaning in enumerate(MEANINGS):
+            self.table.horizontalHeaderItem(col).setToolTip(meaning)
         self.table.verticalHeader().setVisible(False)
         self.table.horizontalHeader().setSectionResizeMode(QHeaderView.ResizeMode.ResizeToContents)
         form = QFormLayout()
@@ -203,14 +213,19 @@ class CalibrationPanel(QWidget):
                                        + worse_than_baseline(result)))
         self.table.setRowCount(len(result.sensors))
         for row, r in enumerate(result.sensors):
+            name = r.name.replace("_", " ")
             change = f" ({r.mounting_change_deg:.1f})" if np.isfinite(r.mounting_change_deg) else ""
-            cells = (r.name.replace("_", " "), f"{r.rms_pitch_deg:.2f}", f"{r.rms_roll_deg:.2f}",
+            axis = " ".join(f"{v:+.1f}" for v in r.mounting_axis)
+            correlations = " ".join(f"{c:.2f}" for c in r.acc_correlation)
+            lowest = np.nanmin(r.acc_correlation) if np.isfinite(r.acc_correlation).any() else np.nan
+            cells = (name, f"{r.rms_pitch_deg:.2f}", f"{r.rms_roll_deg:.2f}",
                      f"{r.baseline_pitch_deg:.1f}/{r.baseline_roll_deg:.1f}", f"{r.mounting_deg:.1f}{change}",
-                     " ".join(f"{v:+.1f}" for v in r.mounting_axis), f"{r.spread_deg:.1f}",
-                     " ".join(f"{c:.2f}" for c in r.acc_correlation), f"{r.gyr_rms:.2f} ({r.gyr_relative:.0%})")
-            cells = cells[:7] + (" ".join(f"{c:.2f}" for c in r.acc_correlation),) + cells[8:]
+                     f"{r.spread_deg:.1f}", f"{lowest:.2f}", f"{r.gyr_rms:.2f} ({r.gyr_relative:.0%})")
+            full = dict(enumerate(cells)) | {4: f"{cells[4]} about {axis}", 6: f"x y z {correlations}"}
             for col, text in enumerate(cells):
-                self.table.setItem(row, col, QTableWidgetItem(text))
+                item = QTableWidgetItem(text)
+                item.setToolTip(f"{name}: {MEANINGS[col]}: {full[col]}" if col else name)
+                self.table.setItem(row, col, item)
         if self.mounted_box.isChecked() and result.mountings:
             self.draw_mounted(result)
         self.calibrated.emit(result)
