@@ -159,3 +159,22 @@ def test_features_on_a_partial_sensor_set_say_what_is_missing_and_offer_sensors(
     with out.open() as handle:
         header = next(csv.reader(handle))
     assert len(header) == 5 and header[1:3] == ["theta_tilde_hip", "phi_tilde_hip"]
+
+
+def test_record_help_names_the_simulator_and_a_take_says_it_connects_and_names_units_once(tmp_path, capsys):
+    """Issue 24, point 7: nothing said that connecting takes seconds, --help did not name xmodalsim://, and
+    a unit named by its device id was written as take-<ID>_<ID>.txt."""
+    import re
+    with pytest.raises(SystemExit) as done:
+        main(["record", "--help"])
+    assert done.value.code == 0 and "xmodalsim://demo" in capsys.readouterr().out
+    out = tmp_path / "take_cli"
+    assert main(["record", "--port", "xmodalsim://demo?sensors=2&rate=50", "--out", str(out),
+                 "--duration", "1"]) == 0
+    printed = capsys.readouterr().out
+    assert printed.splitlines()[0].startswith("xmodalsim://demo?sensors=2&rate=50: connecting (")
+    names = sorted(p.name for p in out.rglob("*.txt") if "log" not in p.name)
+    assert len(names) == 2, names
+    for name in names:
+        ids = re.findall(r"[0-9A-F]{8}", name)
+        assert len(ids) == 1, name  # the device id once
