@@ -1,7 +1,7 @@
 """Screenshots of the capture and retrieve workspaces for docs/panels.md, at 1280x720 (under Xvfb).
 
     xvfb-run -a -s "-screen 0 1280x720x24" python docs/make_panel_screenshots.py \
-        [--data ../shared/data] [--library DIR] [--capture-only]
+        [--data ../shared/data] [--library DIR] [--capture-only | --retrieval-only] [--size 1600x1000]
 
 Writes docs/screenshots/capture_preview.png (capture workspace, connected to the
 demo device, not recording: live triads on the reference pose, the plots
@@ -13,7 +13,8 @@ against the HDM05 cut library, the ranked table), paired_playback.png (the best
 hit in the paired playback tab) and evaluation_view.png (the evaluation tab:
 actors mm and tr as queries against bd, bk, dg).  The HDM05 cut library is
 indexed into ``--library`` (a temporary folder by default).  Settings go to a
-temporary folder so the user's layout does not leak into the pictures.
+temporary folder so the user's layout does not leak into the pictures.  With ``--size WxH`` other than
+1280x720 (the screen must be as large) the names get ``_WxH`` before ``.png``.
 """
 
 from __future__ import annotations
@@ -46,6 +47,8 @@ SIZE = (1280, 720)
 def grab(window, name: str) -> Path:
     assert (window.width(), window.height()) == SIZE, (window.width(), window.height())  # never grown
     settle()
+    if SIZE != (1280, 720):
+        name = name.replace(".png", f"_{SIZE[0]}x{SIZE[1]}.png")
     path = OUT / name
     # grabWindow reads the X server's framebuffer, which holds the OpenGL views too (QWidget.grab does not).
     window.screen().grabWindow(window.winId()).save(str(path), "PNG")
@@ -134,12 +137,17 @@ def main() -> int:
     parser.add_argument("--data", type=Path, default=ROOT.parent / "shared" / "data")
     parser.add_argument("--library", type=Path, default=None)
     parser.add_argument("--capture-only", action="store_true", help="only the capture panel's screenshots")
+    parser.add_argument("--retrieval-only", action="store_true", help="only the retrieval screenshots")
+    parser.add_argument("--size", default="1280x720", help="window size WxH (default 1280x720)")
     args = parser.parse_args()
+    global SIZE
+    SIZE = tuple(int(v) for v in args.size.split("x"))
     OUT.mkdir(parents=True, exist_ok=True)
     temp = Path(tempfile.mkdtemp(prefix="xmodal-shots-"))
     QSettings.setPath(QSettings.Format.IniFormat, QSettings.Scope.UserScope, str(temp / "settings"))
     app = QApplication.instance() or QApplication(sys.argv)
-    capture_shot(temp)
+    if not args.retrieval_only:
+        capture_shot(temp)
     if (args.data / "hdm05" / "cut_amc").is_dir() and not args.capture_only:
         retrieval_shots(temp, args.data, args.library or temp / "library")
     elif not args.capture_only:
