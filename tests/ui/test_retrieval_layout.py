@@ -69,12 +69,17 @@ def test_the_ranked_table_fits_the_panel_and_its_tooltips_hold_the_full_names(qt
         record = model.records[model.documents[row]]
         assert tip.startswith(f"{record.label} · actor bd") and tip.endswith(record.name)
         assert model.data(model.index(row, 4), Qt.ItemDataRole.ToolTipRole) == tip  # on every cell
-    # the dock can be widened: then the long class name gets its whole width
+    # the dock can be widened: the class and the file get the room (the class whole when both fit)
     dock = window.panels["docks"]["Retrieval"]
-    class_width = table.fontMetrics().horizontalAdvance(LONG_CLASS)
+    class_before, file_before = table.columnWidth(2), table.columnWidth(4)
+    assert class_before < table.fontMetrics().horizontalAdvance(LONG_CLASS)  # cut (elided) in the narrow dock
     window.resizeDocks([dock], [dock.width() + 300], Qt.Orientation.Horizontal)
-    qtbot.waitUntil(lambda: table.columnWidth(2) >= class_width, timeout=5_000)
+    qtbot.waitUntil(lambda: table.columnWidth(2) > class_before and table.columnWidth(4) > file_before,
+                    timeout=5_000)
     _headers_inside(qtbot, table)
+    widest_file = max(table.fontMetrics().horizontalAdvance(table.text(r, 4)) for r in range(table.row_count()))
+    if table.viewport().width() >= sum(table.columnWidth(c) for c in (0, 1, 3)) + 2 * widest_file:
+        assert table.columnWidth(2) >= table.fontMetrics().horizontalAdvance(LONG_CLASS)
 
 
 def test_the_excerpt_table_fits_the_panel_at_1280x720(qtbot, window):

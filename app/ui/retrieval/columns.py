@@ -1,10 +1,10 @@
 """A results table whose columns fit its width: the retrieval panel's ranked and excerpt tables.
 
-At 1280x720 the retrieval dock is ~390 px wide.  Each column but the last gets
-the width of its widest text (measured with the font, once per result); when
-that leaves the last column (the file) less than a minimum, one column (the
-class, whose HDM05 names run to 27 characters) gives up its width first, down
-to its header's.  The last column stretches over the rest, so no column sits
+At 1280x720 the retrieval dock is ~450 px wide.  Each column gets the width of
+its widest text (measured with the font, once per result); when the class
+(HDM05 names run to 27 characters) and the file do not both fit, they share
+what the other columns leave in proportion to those widths (the class down to
+its header, the file to 8 ems).  The last column takes the rest, so no column sits
 beyond the viewport and there is no horizontal scrolling unless the dock is
 narrower than the minimum widths (issue 24, point 5).  A cut text is elided
 (the file in its middle, so the actor and the take number both show) and the
@@ -53,7 +53,7 @@ class FittedTable(QTableView):
         # not setStretchLastSection: a stretched last section never shrinks below its default 100 px
 
     def set_column_texts(self, headers, texts_per_column) -> None:
-        """Measure the columns: ``headers`` (n,) names, ``texts_per_column`` (n - 1,) iterables of cell texts.
+        """Measure the columns: ``headers`` (n,) names, ``texts_per_column`` (n,) iterables of cell texts.
 
         Widths from the font metrics: ``resizeColumnToContents`` asks the model for every role of every row
         through Python (~24 ms for 287 rows).
@@ -66,23 +66,30 @@ class FittedTable(QTableView):
             widest = max((metrics.horizontalAdvance(text) for text in texts), default=0) + padding
             self._natural.append(max(widest, head))
             self._minimum.append(head)
+        self._minimum[-1] = max(self._minimum[-1], FILE_MIN_EMS * metrics.horizontalAdvance("M"))
         self.setItemDelegateForColumn(len(headers) - 1, ElideMiddle(self))
         self.fit_columns()
 
     def fit_columns(self) -> None:
-        """Set the widths for the current viewport: the last column takes what is left, at least its minimum."""
+        """Set the widths for the current viewport.
+
+        The columns other than the shrinking one and the last get their natural widths; what is left is
+        theirs when both fit, else shared in proportion to their natural widths (each at least its
+        minimum), so a long class name never squeezes the file to "HDM…amc".  The last column takes the
+        rest.
+        """
         if not self._natural:
             return
         widths = list(self._natural)
-        last_min = FILE_MIN_EMS * self.fontMetrics().horizontalAdvance("M")
-        excess = sum(widths) + last_min - self.viewport().width()
-        if excess > 0:
-            col = self.shrink_column
-            widths[col] = max(self._minimum[col], widths[col] - excess)
-        widths.append(max(last_min, self.viewport().width() - sum(widths)))  # the last takes what is left
-        for col, width in enumerate(widths):
-            if self.columnWidth(col) != width:
-                self.setColumnWidth(col, width)
+        col, last = self.shrink_column, len(widths) - 1
+        room = self.viewport().width() - sum(w for c, w in enumerate(widths) if c not in (col, last))
+        if widths[col] + widths[last] > room:
+            share = room * widths[col] / (widths[col] + widths[last])
+            widths[col] = int(max(self._minimum[col], min(widths[col], share, room - self._minimum[last])))
+        widths[last] = max(self._minimum[last], room - widths[col])  # the last takes what is left
+        for c, width in enumerate(widths):
+            if self.columnWidth(c) != width:
+                self.setColumnWidth(c, width)
 
     def updateGeometries(self) -> None:  # noqa: N802 - Qt override: the viewport resized or a scroll bar came
         self.fit_columns()  # first: the scroll bars' ranges are set from the widths

@@ -99,7 +99,7 @@ class ExcerptTable(QWidget):
         self.model.set_hits(hits)
         self.open_button.setEnabled(False)
         self.view.set_column_texts(COLUMNS, [[self.model.text(r, col) for r in range(len(self.hits))]
-                                             for col in range(len(COLUMNS) - 1)])
+                                             for col in range(len(COLUMNS))])
 
     def row_count(self) -> int:
         return self.model.rowCount()

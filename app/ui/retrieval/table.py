@@ -102,7 +102,7 @@ class RankedTable(FittedTable):
     def show_ranking(self, indices, distances, records) -> None:
         """Show ``indices`` (k,) into ``records``, nearest first, with their ``distances``."""
         self.ranking.set_ranking(indices, distances, records)
-        self.set_column_texts(COLUMNS, [self.ranking.column_texts(col) for col in range(len(COLUMNS) - 1)])
+        self.set_column_texts(COLUMNS, [self.ranking.column_texts(col) for col in range(len(COLUMNS))])
 
     def row_count(self) -> int:
         return self.ranking.rowCount()
