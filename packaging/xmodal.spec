@@ -60,8 +60,12 @@ a = Analysis(
            (str(ROOT / "packaging" / "install-desktop-entry.sh"), ".")],
     hiddenimports=hidden,
     hookspath=[str(ROOT / "packaging" / "hooks")],
-    # not matplotlib: pyvista.plotting.colors imports it at import time (only its Agg backend is used)
-    excludes=["tkinter", "_tkinter", "PyQt5", "PyQt6", "PySide2", "IPython", "jupyter", "notebook", "pytest",
+    # not matplotlib: pyvista.plotting.colors imports it at import time (only its Agg backend is used).
+    # numba.np.ufunc.tbbpool: numba's TBB threading layer links libtbb.so.12, which a bundle does not carry
+    # (the build warned it could not resolve it); numba then takes the OpenMP layer (omppool, libgomp bundled),
+    # the same on every machine instead of depending on whether the user happens to have TBB installed.
+    excludes=["numba.np.ufunc.tbbpool",
+              "tkinter", "_tkinter", "PyQt5", "PyQt6", "PySide2", "IPython", "jupyter", "notebook", "pytest",
               "hypothesis", "dask", "distributed", "tslearn", "dtaidistance", "sklearn", "pandas", "trame",
               "trame_vtk", "vtk", "vtkmodules.all", "vtkmodules.web", "vtkmodules.qt", "matplotlib.backends.backend_qtagg",
               "matplotlib.backends.backend_tkagg", "matplotlib.backends.backend_webagg", "importlinter",

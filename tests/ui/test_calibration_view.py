@@ -122,7 +122,7 @@ def test_a_result_worse_than_its_baseline_is_explained():
                                       SimpleNamespace(name="left_shank", **dict(unit, rms_pitch_deg=1.0,
                                                                                  rms_roll_deg=1.0))])
     (line,) = worse_than_baseline(result)
-    assert line.startswith("pelvis: calibrated 1.72/2.51° is worse than its baseline 1.6/1.8°")
+    assert line.startswith("pelvis: calibrated 1.72/2.51° is worse than its baseline 1.60/1.80°")
     assert "fit window" in line and "scored frames" in line and "2.4°" in line
 
 

@@ -48,10 +48,10 @@ HINTS = ("Open a mocap take and its Xsens units, then Calibrate.",
 def worse_than_baseline(result) -> list[str]:
     """One line per unit whose calibrated Δθ/Δφ is worse than its baseline, saying why that can be."""
     lines = []
-    for r in result.sensors:
+    for r in result.sensors:  # both to 2 decimals: "2.07 is worse than 2.1" read as a contradiction
         if r.rms_pitch_deg > r.baseline_pitch_deg or r.rms_roll_deg > r.baseline_roll_deg:
             why = (f"{r.name.replace('_', ' ')}: calibrated {r.rms_pitch_deg:.2f}/{r.rms_roll_deg:.2f}° is worse than "
-                   f"its baseline {r.baseline_pitch_deg:.1f}/{r.baseline_roll_deg:.1f}° (Δθ/Δφ RMS, degrees): the "
+                   f"its baseline {r.baseline_pitch_deg:.2f}/{r.baseline_roll_deg:.2f}° (Δθ/Δφ RMS, degrees): the "
                    "baseline removes a constant offset fitted on the scored frames themselves, the calibration "
                    "a mounting fitted on the fit window and scored on other frames")
             if np.isfinite(r.spread_deg) and r.spread_deg >= 1.0:
@@ -219,7 +219,7 @@ class CalibrationPanel(QWidget):
             correlations = " ".join(f"{c:.2f}" for c in r.acc_correlation)
             lowest = np.nanmin(r.acc_correlation) if np.isfinite(r.acc_correlation).any() else np.nan
             cells = (name, f"{r.rms_pitch_deg:.2f}", f"{r.rms_roll_deg:.2f}",
-                     f"{r.baseline_pitch_deg:.1f}/{r.baseline_roll_deg:.1f}", f"{r.mounting_deg:.1f}{change}",
+                     f"{r.baseline_pitch_deg:.2f}/{r.baseline_roll_deg:.2f}", f"{r.mounting_deg:.1f}{change}",
                      f"{r.spread_deg:.1f}", f"{lowest:.2f}", f"{r.gyr_rms:.2f} ({r.gyr_relative:.0%})")
             full = dict(enumerate(cells)) | {4: f"{cells[4]} about {axis}", 6: f"x y z {correlations}"}
             for col, text in enumerate(cells):
