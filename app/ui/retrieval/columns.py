@@ -7,7 +7,7 @@ what the other columns leave in proportion to those widths (the class down to
 its header, the file to 8 ems).  The last column takes the rest, so no column sits
 beyond the viewport and there is no horizontal scrolling unless the dock is
 narrower than the minimum widths (issue 24, point 5).  A cut text is elided
-(the file in its middle, so the actor and the take number both show) and the
+(the file at its start, "…squat1Reps_037_120.amc": the take number shows, the actor has its own column) and the
 rows' tooltips hold the full names.  Widening the dock gives the class its
 full width again: the fit is redone whenever the viewport changes size.
 """
@@ -17,15 +17,15 @@ from __future__ import annotations
 from PySide6.QtCore import Qt
 from PySide6.QtWidgets import QAbstractItemView, QHeaderView, QStyledItemDelegate, QTableView
 
-FILE_MIN_EMS = 8  # the last column keeps room for ~8 wide characters ("HDM_mm_s…120.amc")
+FILE_MIN_EMS = 8  # the last column keeps room for ~8 wide characters ("…s_037_120.amc")
 
 
-class ElideMiddle(QStyledItemDelegate):
-    """Draws a cut text as "start…end" (the view's own mode cuts every column the same way)."""
+class ElideStart(QStyledItemDelegate):
+    """Draws a cut text as "…end" (the view's own mode cuts every column the same way)."""
 
     def initStyleOption(self, option, index) -> None:  # noqa: N802 - Qt override
         super().initStyleOption(option, index)
-        option.textElideMode = Qt.TextElideMode.ElideMiddle
+        option.textElideMode = Qt.TextElideMode.ElideLeft
 
 
 class FittedTable(QTableView):
@@ -67,7 +67,7 @@ class FittedTable(QTableView):
             self._natural.append(max(widest, head))
             self._minimum.append(head)
         self._minimum[-1] = max(self._minimum[-1], FILE_MIN_EMS * metrics.horizontalAdvance("M"))
-        self.setItemDelegateForColumn(len(headers) - 1, ElideMiddle(self))
+        self.setItemDelegateForColumn(len(headers) - 1, ElideStart(self))
         self.fit_columns()
 
     def fit_columns(self) -> None:
