@@ -61,14 +61,14 @@ def main() -> int:
     retrieval.set_mode("excerpts")
     retrieval.search()
     wait_until(lambda: done, 120)
-    row = next(r for r, h in enumerate(retrieval.excerpt_hits) if h.record.name.endswith("_take.c3d")
+    row = next(r for r, h in enumerate(retrieval.excerpt_search.hits) if h.record.name.endswith("_take.c3d")
                or h.record.name == "three_moves.c3d")
-    retrieval.excerpts.select_row(row)
+    retrieval.excerpt_search.table.select_row(row)
     wait_until(lambda: paired.pair is not None and window.documents.currentWidget() is paired, 60)
     wait_until(lambda: paired.step > 40)
     paired.pause()
     grab(window, "retrieval_excerpts.png")
-    for r, h in enumerate(retrieval.excerpt_hits, start=1):
+    for r, h in enumerate(retrieval.excerpt_search.hits, start=1):
         print(r, f"{h.cost:.3f}", f"{h.start_s:.2f}-{h.end_s:.2f}", h.record.label, h.record.name)
     window.close()
     app.processEvents()
