@@ -84,9 +84,35 @@ def test_the_cached_knowledge_base_is_rebuilt_when_the_library_changes(library, 
         grown, new_path = library_knowledge_base(library)
         assert new_path != path and not path.exists()  # the old build is removed
         assert grown.n_frames > kb.n_frames and len(grown.motion_names) == len(kb.motion_names) + 1
+        assert not list(path.parent.glob(f"{path.stem}-threshold-*.json"))  # and its threshold with it
+        assert list(new_path.parent.glob(f"{new_path.stem}-threshold-*.json"))
     finally:
         (extra / "HDM_bd_squat1Reps_900_120.amc").unlink()
         extra.rmdir()
+
+
+def test_the_threshold_is_calibrated_when_the_knowledge_base_is_built_and_read_on_open(library, monkeypatch):
+    from app.core.reconstruction import reconstructor as module
+    from app.core.reconstruction.settings import ReconstructionSettings
+    from app.io import reconstruction_calibration as calibration
+    from app.io.reconstruction_library import library_knowledge_base
+
+    kb, path = library_knowledge_base(library)
+    settings = ReconstructionSettings(sensors=kb.sensor_names)
+    stored = calibration.stored_threshold(path, settings)
+    assert stored is not None and stored > 0  # written with the knowledge base
+    calls = []
+    original = module.calibrate_threshold
+    monkeypatch.setattr(module, "calibrate_threshold", lambda *a, **k: calls.append(1) or original(*a, **k))
+    assert calibration.calibrated_reconstructor(kb, path).threshold == stored and not calls  # opened: not again
+    other = ReconstructionSettings(sensors=kb.sensor_names, lags=(0, 5))  # another search space: its own threshold
+    assert calibration.stored_threshold(path, other) is None
+    fresh = calibration.calibrated_reconstructor(kb, path, other).threshold
+    assert calls == [1] and calibration.stored_threshold(path, other) == fresh
+    calibration.calibration_path(path, other).write_text("{not json", encoding="utf-8")
+    assert calibration.stored_threshold(path, other) is None  # a damaged file: calibrated again, not trusted
+    calibration.calibration_path(path, other).unlink()
+    assert not [p for p in path.parent.iterdir() if p.name.endswith(".part")]  # atomic: no temporary left
 
 
 def test_a_library_without_skeleton_motions_is_one_line_exit_2(tmp_path, shared_data, capsys):

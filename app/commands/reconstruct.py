@@ -65,12 +65,13 @@ def _progress(done: int, total: int, _what) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from app.core.dof_motion import DofMotion
-    from app.core.reconstruction import ReconstructionInputError, Reconstructor
+    from app.core.reconstruction import ReconstructionInputError
     from app.io.acclaim.amc_writer import write_amc
     from app.io.acclaim.asf import read_asf
     from app.io.acclaim.asf_writer import write_asf
     from app.io.bvh.writer import write_bvh
     from app.io.errors import MotionFileError
+    from app.io.reconstruction_calibration import calibrated_reconstructor
     from app.io.reconstruction_library import library_knowledge_base, library_skeleton, recording_units
     from app.io.xsens.trial import load_device_mapping
 
@@ -88,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
                                               f"(it has {', '.join(units.names)}); name them with --mapping")
     skeleton = read_asf(args.skeleton) if args.skeleton else library_skeleton(args.library)
     try:
-        reconstructor = Reconstructor(kb, skeleton=skeleton)
+        reconstructor = calibrated_reconstructor(kb, cache, skeleton=skeleton)
     except ReconstructionInputError as exc:
         raise MotionFileError(args.skeleton or args.library, str(exc)) from None
     print(f"{units.source}: {len(units.acc)} frames at {kb.rate:g} Hz ({units.kind}); knowledge base of "

@@ -7,7 +7,9 @@ folder (:func:`library_motions`), their knowledge base
 ``LIB/.xmodal/reconstruction-kb-<key>.npz``, written atomically.  The key
 digests every AMC's and ASF's relative path, size and modification time, the
 rate and the store's format, so an added, removed or edited file means a new
-build (older builds in that folder are then removed).  A library folder that
+build (older builds in that folder are then removed).  The no-similar-motion threshold is calibrated
+when the knowledge base is built and stored beside it
+(:mod:`app.io.reconstruction_calibration`), so opening it does not calibrate again.  A library folder that
 cannot be written (a read-only share) keeps its cache under the user cache
 folder instead, one subfolder per library path.
 
@@ -30,6 +32,7 @@ from app.core.inertial import InertialRecording
 from app.core.reconstruction import KnowledgeBase
 from app.io.acclaim.amc import find_skeleton
 from app.io.errors import MotionFileError
+from app.io.reconstruction_calibration import calibrated_reconstructor, remove_stale
 from app.io.reconstruction_store import FORMAT, knowledge_base_of_files, load_knowledge_base, save_knowledge_base
 
 CACHE_FOLDER = ".xmodal"
@@ -103,9 +106,11 @@ def library_knowledge_base(folder: str | Path, rate: float = 100.0, progress=Non
             pass  # damaged or of an older format: build it again
     kb = knowledge_base_of_files([amc for amc, _ in pairs], rate, progress=progress)
     save_knowledge_base(kb, path)
+    calibrated_reconstructor(kb, path)  # the no-similar-motion threshold, stored now instead of on every open
     for old in store.glob(f"{PREFIX}*.npz"):
         if old != path:
             old.unlink(missing_ok=True)
+    remove_stale(store, path.stem, PREFIX)
     return kb, path
 
 

@@ -208,14 +208,20 @@ class LiveReconstructor:
                         counter, received, time.monotonic(), tuple(result.held_units))
 
 
-def live_reconstructor(kb, folder: str, sensors, device_rate: float) -> LiveReconstructor:
-    """The :class:`LiveReconstructor` of knowledge base ``kb`` of ``folder`` for the device's places and rate."""
+def live_reconstructor(kb, folder: str, sensors, device_rate: float, kb_path=None) -> LiveReconstructor:
+    """The :class:`LiveReconstructor` of knowledge base ``kb`` of ``folder`` for the device's places and rate.
+
+    With ``kb_path`` (the stored knowledge base) its stored no-similar-motion threshold is used (calibrated and
+    stored when missing, :func:`app.io.reconstruction_calibration.calibrated_reconstructor`).
+    """
     from app.io.placements import builtin_placements
+    from app.io.reconstruction_calibration import calibrated_reconstructor
     from app.io.reconstruction_library import library_skeleton
 
     skeleton = library_skeleton(folder)
     places = {p.name: (skeleton.index(p.bone), float(p.along)) for p in builtin_placements("bones").sensors}
-    live = LiveReconstructor(Reconstructor(kb), skeleton, places, sensors, device_rate)
+    reconstructor = calibrated_reconstructor(kb, kb_path) if kb_path is not None else Reconstructor(kb)
+    live = LiveReconstructor(reconstructor, skeleton, places, sensors, device_rate)
     live.description = f"{Path(folder).name} ({len(kb.motion_names)} motions)"
     return live
 

@@ -81,7 +81,7 @@ def _serve(conn, kb_path: str, folder: str, sensors, device_rate: float) -> None
     from app.state.capture.reconstruction import live_reconstructor
 
     try:
-        live = live_reconstructor(load_knowledge_base(Path(kb_path)), folder, sensors, device_rate)
+        live = live_reconstructor(load_knowledge_base(Path(kb_path)), folder, sensors, device_rate, Path(kb_path))
     except (ValueError, OSError) as exc:  # ReconstructionInputError and MotionFileError are ValueErrors
         conn.send(("error", str(exc)))
         return
