@@ -60,6 +60,46 @@ def held_out_library(actor: str) -> Path:
     return folder
 
 
+def stored_before(library: Path) -> bool:
+    """Whether the library's knowledge base already has its no-similar-motion threshold stored
+    (``--recalibrate`` removes it first, to measure the start-up as it was: calibrated on every open)."""
+    from app.io.reconstruction_calibration import SUFFIX
+    from app.io.reconstruction_library import cache_folder
+
+    stored = list(cache_folder(library).glob(f"*{SUFFIX}*.json"))
+    if "--recalibrate" in sys.argv:
+        for path in stored:
+            path.unlink()
+        return False
+    return bool(stored)
+
+
+def thread_cpu() -> dict[str, float]:
+    """CPU seconds (user + system) of each thread of this process by name (Linux /proc; empty elsewhere)."""
+    found: dict[str, float] = {}
+    tick = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
+    for task in Path("/proc/self/task").glob("*"):
+        try:
+            name = (task / "comm").read_text().strip()
+            fields = (task / "stat").read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        found[f"{name} ({task.name})"] = (int(fields[11]) + int(fields[12])) / tick
+    return found
+
+
+def print_profile(profiler, cpu1: dict, cpu0: dict, top: int = 25) -> None:
+    """The GUI thread's most expensive functions (cumulative) and the CPU each thread used meanwhile."""
+    import io
+    import pstats
+
+    out = io.StringIO()
+    pstats.Stats(profiler, stream=out).sort_stats("tottime").print_stats(top)
+    print(out.getvalue())
+    used = sorted(((cpu1[k] - cpu0.get(k, 0.0), k) for k in cpu1), reverse=True)
+    print("CPU seconds per thread while measured: " + ", ".join(f"{k} {v:.2f}" for v, k in used if v > 0.05))
+
+
 def bare_view(library: Path, width: int, height: int):
     """A 3D view alone with the window's live reconstruction, fed by the demo device (no panels, no plots)."""
     from app.io.mtx.session import device_id_text
@@ -84,7 +124,7 @@ def bare_view(library: Path, width: int, height: int):
     live = LiveReconstruction(capture, state, view)
     live.choose_library(str(library))
     wait_until(lambda: live.live is not None, 900)
-    return view, live, session, demo, state
+    return view, live, session, demo, state, capture
 
 
 def main() -> int:
@@ -97,6 +137,10 @@ def main() -> int:
     parser.add_argument("--library", type=Path, help="reconstruction library (default: HDM05 without the actor)")
     parser.add_argument("--screenshot", type=Path)
     parser.add_argument("--size", default="1280x720")
+    parser.add_argument("--recalibrate", action="store_true",
+                        help="remove the stored threshold first (the start-up as before it was stored)")
+    parser.add_argument("--profile", action="store_true",
+                        help="also print cProfile's top functions on the GUI thread and CPU seconds per thread")
     args = parser.parse_args()
     if not (shared_data() / "hdm05").is_dir() and (args.library is None or args.motion is None):
         print(f"needs the HDM05 data in {shared_data()} (set XMODAL_SHARED_DATA) or --library and --motion")
@@ -105,14 +149,15 @@ def main() -> int:
     from PySide6.QtCore import QTimer
     from PySide6.QtWidgets import QApplication
 
-    from app.io.mtx.signals import load_signals
     from app.state.capture.device import DEMO_PORT
+    from app.state.capture.reconstruction_truth import perform_motion
     from app.ui.event_wait import wait_until
     from app.ui.window.main_window import MainWindow
 
     library = args.library or held_out_library(args.held_out)
     motion = args.motion or next((shared_data() / "hdm05" / "cut_amc" / "rotateArmsBothBackward1Reps")
                                  .glob(f"HDM_{args.held_out}_*.amc"))
+    threshold_stored = stored_before(library)
     app = QApplication.instance() or QApplication(sys.argv[:1])
     width, height = (int(v) for v in args.size.split("x"))
     started = time.monotonic()
@@ -128,13 +173,16 @@ def main() -> int:
         capture.connect_button.click()
         wait_until(lambda: capture.state == "connected", 60)
         session, demo, state = capture.session, capture.demo, window.reconstruction_state
+        capture_model = window.capture_state
     else:
-        window, live, session, demo, state = bare_view(library, width, height)
+        window, live, session, demo, state, capture_model = bare_view(library, width, height)
     rate = session.configuration.sample_rate_hz
-    demo.device.perform(load_signals(str(motion), rate, 5))
+    capture_model.set_truth(perform_motion(demo, motion))  # the true body drawn beside the reconstruction
     wait_until(lambda: live.layer is not None and live.layer.shown > 0, 900)
     print(f"{args.mode}: library {library} ready {time.monotonic() - started:.1f} s after it was chosen "
           f"({live.live.description}); the demo device performs {motion.name} at {rate:g} Hz")
+    print(f"reconstruction start-up (child process: knowledge base, index, no-similar-motion threshold "
+          f"{'stored' if threshold_stored else 'calibrated and stored now'}): {live.live.startup_s:.1f} s")
     layer = live.layer
 
     ticks: list[float] = []
@@ -143,11 +191,19 @@ def main() -> int:
     clock.timeout.connect(lambda: ticks.append(time.perf_counter()))
     begin, published0, counter0 = time.monotonic(), state.published, live.live.last_counter
     clock.start()
+    profiler, cpu0 = None, thread_cpu()
+    if args.profile:
+        import cProfile
+        profiler = cProfile.Profile()
+        profiler.enable()
     try:
         wait_until(lambda: time.monotonic() - begin >= args.seconds, args.seconds + 60)
     except RuntimeError:
         pass
     clock.stop()
+    if profiler is not None:
+        profiler.disable()
+        print_profile(profiler, thread_cpu(), cpu0)
     end = time.monotonic()
     frames = live.live.last_counter - counter0
     drawn = [(pose, t) for pose, t in list(layer.rendered) if pose.received >= begin]

@@ -12,6 +12,10 @@ and anything else subscribe to it.  Qt-free: see :mod:`app.state.observable`.
 ``finished``     a :class:`TakeFinished` after a take was written
 ``lost``         the reason (str) the device was lost
 ``live``         a :class:`~app.state.capture.live_feed.LiveSnapshot` of the stream, once per preview tick
+``truth``        a :class:`~app.state.capture.reconstruction_truth.TruthTrack`: the true body when a motion
+                 file drives the device (the demo device performing an AMC, a replayed AMC), else None
+``live_rate``    how often (Hz) the preview ticks: :data:`LIVE_HZ`, or less while the reconstructed body
+                 is drawn (it asks for the GUI thread's time at the device rate)
 ===============  ==============================================================
 
 The states and their transitions are :mod:`app.state.capture.machine`:
@@ -28,7 +32,9 @@ from app.state.capture.live_feed import LIVE_WINDOW_S, LiveSnapshot, take_snapsh
 from app.state.capture.machine import STATES, check_transition
 from app.state.observable import Observable
 
-__all__ = ["STATES", "CaptureState", "TakeFinished"]
+__all__ = ["LIVE_HZ", "STATES", "CaptureState", "TakeFinished"]
+
+LIVE_HZ = 30.0
 
 
 @dataclass(frozen=True)
@@ -50,6 +56,8 @@ class CaptureState(Observable):
         self.take: str | None = None
         self.last_take: TakeFinished | None = None
         self.live: LiveSnapshot | None = None  # the last published snapshot of the stream
+        self.live_rate = LIVE_HZ
+        self.truth = None  # the true body of a motion file driving the device
 
     def set_state(self, state: str) -> None:
         """Go to ``state``; :class:`ValueError` for a transition :mod:`~app.state.capture.machine` forbids."""
@@ -62,6 +70,8 @@ class CaptureState(Observable):
         self.connection = connection
         self.sensors = tuple(sensors) if connection is not None else ()
         self.live = None
+        if connection is None and self.truth is not None:
+            self.set_truth(None)
         self.notify("connection", connection)
         self.notify("sensors", self.sensors)
 
@@ -70,6 +80,18 @@ class CaptureState(Observable):
         if sensors != self.sensors:
             self.sensors = sensors
             self.notify("sensors", sensors)
+
+    def set_truth(self, track) -> None:
+        """What the device's input really was (a TruthTrack), or None."""
+        self.truth = track
+        self.notify("truth", track)
+
+    def set_live_rate(self, hz: float | None) -> None:
+        """The preview's tick rate from now on (None: the default :data:`LIVE_HZ`)."""
+        hz = LIVE_HZ if hz is None else float(hz)
+        if hz != self.live_rate:
+            self.live_rate = hz
+            self.notify("live_rate", hz)
 
     def set_take(self, folder: str | None) -> None:
         self.take = None if folder is None else str(folder)

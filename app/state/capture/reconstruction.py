@@ -104,11 +104,20 @@ class ReconstructionState(Observable):
         self._newest: LivePose | None = None
         self.published = 0
         self.drawn: deque = deque(maxlen=history)  # the poses handed to the view, oldest first (tests)
+        self.truth_mode = "beside"  # the true body, when a motion file drives the device: off, over, beside
 
     def set_library(self, folder: str | None) -> None:
         if folder != self.library:
             self.library = folder
             self.notify("library", folder)
+
+    def set_truth_mode(self, mode: str) -> None:
+        """How the true body is drawn: "off", "over" or "beside" the reconstruction (event ``truth_mode``)."""
+        if mode not in ("off", "over", "beside"):
+            raise ValueError(f"unknown true-body mode {mode!r}; use off, over or beside")
+        if mode != self.truth_mode:
+            self.truth_mode = mode
+            self.notify("truth_mode", mode)
 
     def set_status(self, text: str) -> None:
         if text != self.status:
@@ -249,12 +258,16 @@ def stream(state, live: LiveReconstructor, buffer, model: ReconstructionState, p
     fed = 0
     window = int(live.rate) + 1  # a second of samples: more than a GUI stall will leave unread
     try:
+        wait = getattr(buffer, "wait_for", None)
         while not state.should_stop():
+            arrived = buffer.stats.samples if wait is not None else 0
             block = buffer.snapshot(last=window)
             before = live.last_counter
             pose = live.feed(block) if block.n_samples else None
             if pose is None:
-                time.sleep(poll_s)
+                # Sleep until the reader appends (woken by the buffer): polling every few ms took the GIL
+                # from the GUI thread hundreds of times a second, each hand-over slow on a loaded machine.
+                wait(arrived + 1, 0.05) if wait is not None else time.sleep(poll_s)
                 continue
             fed += pose.counter - (before if before is not None else pose.counter - 1)
             model.publish(pose)

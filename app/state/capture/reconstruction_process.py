@@ -13,6 +13,7 @@ order, over a pipe.
 from __future__ import annotations
 
 import multiprocessing
+import time
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -31,6 +32,7 @@ class ReconstructionProcess:
     """
 
     def __init__(self, kb_path: Path, folder: str, sensors, device_rate: float):
+        started = time.monotonic()
         context = multiprocessing.get_context("spawn")
         self._conn, child = context.Pipe()
         self.process = context.Process(target=_serve, name="xmodal-reconstruction", daemon=True,
@@ -49,6 +51,7 @@ class ReconstructionProcess:
         self.skeleton = library_skeleton(folder)  # the child's, read again (a Skeleton does not pickle)
         self.rate = float(device_rate)
         self.last_counter: int | None = None
+        self.startup_s = time.monotonic() - started  # child start, knowledge base, index, threshold (benchmark)
 
     def feed(self, block):
         """Send the samples of ``block`` not fed yet; the newest pose (None: nothing new)."""

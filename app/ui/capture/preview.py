@@ -30,11 +30,11 @@ from PySide6.QtCore import QObject, QTimer, Signal
 from PySide6.QtWidgets import QLabel
 
 from app.io.mtx.recorder import Recorder, RecorderStatus
-from app.state.capture.model import CaptureState
+from app.state.capture.model import LIVE_HZ, CaptureState
 from app.ui.capture.plots import LivePlots
 from app.ui.view3d.live_figure import LiveFigureLayer
 
-LIVE_HZ = 30
+__all__ = ["LIVE_HZ", "LivePreview", "RateMeter", "counters_text"]
 LIVE_LAYER = "live"  # the name of the live figure among the 3D view's layers
 LIVE_PRIORITY = 10  # over an inertial file's sensor frames: the device is what is shown while connected
 
@@ -76,7 +76,7 @@ class LivePreview(QObject):
         self.model = model
         self.view3d = view3d
         self.timer = QTimer(self)
-        self.timer.setInterval(round(1000 / LIVE_HZ))
+        self.timer.setInterval(round(1000 / model.live_rate))
         self.timer.timeout.connect(self.tick)
         self.session = None
         self.recorder: Recorder | None = None  # attached by the panel while recording
@@ -93,6 +93,8 @@ class LivePreview(QObject):
     def _on_model(self, event: str, value) -> None:
         if event == "sensors" and self.session is not None and tuple(value) != tuple(self.names):
             self.set_names(value)
+        elif event == "live_rate":
+            self.timer.setInterval(round(1000 / value))
 
     # -- connection -----------------------------------------------------------------------------
     def begin(self, session, names) -> None:
@@ -137,7 +139,8 @@ class LivePreview(QObject):
             self.plots.show(snapshot.signals)
             if self.figure is not None:
                 self.figure.show(snapshot.orientation)
-                self.view3d.render()
+                if self.figure.attached:  # under a covering layer (the reconstructed body) nothing to render
+                    self.view3d.render()
         if status.ended and not self._lost:
             self._lost = True
             self.lost.emit(status.ended)

@@ -3,13 +3,15 @@
 *Choose library…* picks a folder of skeleton motions (ASF/AMC) whose knowledge
 base the connected device's body is reconstructed from (remembered in the
 settings); *No reconstruction* forgets it (the capture preview's reference
-figure is shown again).  The status line of the reconstruction goes to the
+figure is shown again).  *True body* draws the body of a motion file that drives the device (the demo
+device performing an AMC, a replayed AMC) beside or over the reconstruction, or hides it.  The status line of the reconstruction goes to the
 window's status bar; the body itself is drawn in the 3D view
 (:mod:`app.ui.view3d.reconstruction_layer`).
 """
 
 from __future__ import annotations
 
+from PySide6.QtGui import QActionGroup
 from PySide6.QtWidgets import QFileDialog, QMainWindow
 
 from app.state.capture.reconstruction import ReconstructionState
@@ -33,4 +35,12 @@ def install_reconstruction(window: QMainWindow) -> LiveReconstruction:
     menu = window.menuBar().addMenu("Reco&nstruction")
     menu.addAction("Choose &library…", choose)
     menu.addAction("&No reconstruction", lambda: live.choose_library(None))
+    truth = menu.addMenu("&True body (when a motion file drives the device)")
+    group = QActionGroup(truth)
+    for mode, label in (("beside", "&Beside the reconstruction"), ("over", "&Over the reconstruction"),
+                        ("off", "&Hidden")):
+        action = truth.addAction(label, lambda m=mode: state.set_truth_mode(m))
+        action.setCheckable(True)
+        action.setChecked(mode == state.truth_mode)
+        group.addAction(action)
     return live

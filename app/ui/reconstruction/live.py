@@ -25,6 +25,9 @@ from app.ui.view3d.reconstruction_layer import ReconstructionLayer
 from app.ui.workers.tasks import TaskRunner
 
 DRAW_MS = 10  # at most the device's 100 Hz; a tick without a new pose draws nothing
+#: The capture preview's rate (scrolling plots, counters) while the body is drawn: at its usual 30 Hz the two
+#: plot panes cost the GUI thread more than the body does (profiled: docs/reconstruction_output.md).
+PREVIEW_HZ = 10.0
 LAYER = "reconstruction"
 SETTINGS_KEY = "reconstruction/library"
 
@@ -55,6 +58,17 @@ class LiveReconstruction(QObject):
     def _on_change(self, event: str, _value) -> None:
         if event in ("connection", "sensors", "library"):
             self.rebuild()
+        elif event in ("truth", "truth_mode"):
+            self._apply_truth()
+
+    def _apply_truth(self) -> None:
+        """Draw the true body of the motion file driving the device as the state says (re-attaching the layer
+        aims the view at it)."""
+        if self.layer is None:
+            return
+        truth = self.capture.truth
+        self.layer.set_truth(truth.edges if truth is not None else None, self.state.truth_mode)
+        self.view3d.add_layer(LAYER, self.layer)
 
     def choose_library(self, folder: str | None) -> None:
         """Reconstruct with the skeleton motions of ``folder`` from now on (None: no reconstruction); remembered."""
@@ -74,6 +88,7 @@ class LiveReconstruction(QObject):
             self.live.close()
         self.live, self._streaming = None, False
         self.state.clear()
+        self.capture.set_live_rate(None)
         if self.layer is not None:
             self.layer = None
             self.view3d.remove_layer(LAYER)
@@ -110,11 +125,13 @@ class LiveReconstruction(QObject):
         self.state.edges, self.state.sensor_names = sk.edges, live.names
         self.layer = self.view3d.add_layer(LAYER, ReconstructionLayer(sk.edges, sk.n_bones, live.names,
                                                                       library=Path(self.state.library).name))
+        self._apply_truth()
         self.state.set_status(f"reconstruction: {live.description}")
         self._streaming = True
         self.stream_runner.start(rec.stream, live, session.buffer, self.state,
                                  on_error=lambda message: self._on_error(message, generation),
                                  what="live reconstruction")
+        self.capture.set_live_rate(PREVIEW_HZ)
         self.timer.start()
 
     def tick(self) -> None:
@@ -122,7 +139,9 @@ class LiveReconstruction(QObject):
         pose = self.state.take()
         if pose is None or self.layer is None:
             return
-        self.layer.show(pose)
+        truth = self.capture.truth
+        drawn = truth is not None and self.state.truth_mode != "off"
+        self.layer.show(pose, truth.joints_at(pose.counter) if drawn else None)  # a table look-up, no computing
         self.view3d.render()
         self.state.drawn.append(pose)
         if pose.held:

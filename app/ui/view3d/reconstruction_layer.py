@@ -28,11 +28,18 @@ from app.ui.view3d.scene import TRIAD_RGB
 from app.ui.view3d.sensor_figure import TRIAD_LENGTH_M
 
 RECONSTRUCTION_VIEW = LayerView(direction=(1, -1.2, 0.45), up=(0, 0, 1), bounds=(-0.55, 0.55, -0.55, 0.55, 0.0, 1.9))
+#: Where the true body stands "beside" the reconstruction: to its right on screen (the view's right vector).
+BESIDE_M = 0.95 * np.array([0.768, 0.640, 0.0])
+BESIDE_VIEW = LayerView(direction=RECONSTRUCTION_VIEW.direction, up=(0, 0, 1),
+                        bounds=(-0.55, 0.55 + BESIDE_M[0], -0.55, 0.55 + BESIDE_M[1], 0.0, 1.9))
+TRUTH_MODES = ("off", "over", "beside")  # the true body (a motion file drives the device): hidden, over, beside
+TRUTH_COLOR = "#2e9d5b"
 SIMILAR_COLOR = "#2f6db5"
 NOT_SIMILAR_COLOR = "#a8adb3"
 TEXT_COLOR = "#1d2733"
 WARNING_COLOR = "#c0392b"
 FLOOR_COLOR = "#d9dee4"
+READOUT_S = 0.25  # the confidence read-out changes at most this often (a new text is a new texture to render)
 
 
 def readout(pose: LivePose, library: str = "") -> str:
@@ -49,7 +56,6 @@ class ReconstructionLayer(SceneLayer):
     """Bones ``edges`` (E, 2) between B joints and S unit triads, updated by :meth:`show`."""
 
     covers_body = True
-    view = RECONSTRUCTION_VIEW
 
     def __init__(self, edges: np.ndarray, n_joints: int, sensor_names, library: str = "", priority: int = 20):
         super().__init__()
@@ -64,6 +70,22 @@ class ReconstructionLayer(SceneLayer):
         self.rendered: deque = deque(maxlen=4000)  # (pose, monotonic time its render ended): 40 s at 100 Hz
         self._pending: LivePose | None = None
         self._observer = None
+        self._readout = ("", 0.0, None)  # (text shown, when, (similar, held) shown)
+        self.truth_mode = "off"
+        self.truth_edges: np.ndarray | None = None  # (E, 2) of the true body's skeleton, when there is one
+        self._truth: np.ndarray | None = None  # (B', 3) its joints at the pose shown
+
+    @property
+    def view(self) -> LayerView:  # the view aims here when the layer is (re)attached
+        return BESIDE_VIEW if self.truth_mode == "beside" and self.truth_edges is not None else RECONSTRUCTION_VIEW
+
+    def set_truth(self, edges: np.ndarray | None, mode: str) -> None:
+        """The true body's bones (None: none known) and how it is drawn (:data:`TRUTH_MODES`); re-attach to
+        apply (the view then aims at :attr:`view`)."""
+        if mode not in TRUTH_MODES:
+            raise ValueError(f"unknown true-body mode {mode!r}; one of {', '.join(TRUTH_MODES)}")
+        self.truth_edges = None if edges is None else np.asarray(edges, dtype=np.int64).reshape(-1, 2)
+        self.truth_mode = mode
 
     def attach(self, plotter) -> None:
         super().attach(plotter)
@@ -87,10 +109,20 @@ class ReconstructionLayer(SceneLayer):
             "text": plotter.add_text("reconstruction: waiting for the first frame", position="upper_left",
                                      font_size=12, color=TEXT_COLOR, name="reconstruction_text"),
         }
+        if self.truth_edges is not None and self.truth_mode != "off":
+            n = int(self.truth_edges.max()) + 1 if len(self.truth_edges) else 1
+            self.truth_body = pv.PolyData(np.zeros((n, 3)))
+            self.truth_body.lines = np.column_stack([np.full(len(self.truth_edges), 2), self.truth_edges]).ravel()
+            over = self.truth_mode == "over"
+            self.actors["truth"] = plotter.add_mesh(self.truth_body, color=TRUTH_COLOR, line_width=3 if over else 6,
+                                                    opacity=0.8 if over else 1.0, name="reconstruction_truth", **add)
+            self.actors["truth_label"] = plotter.add_text(
+                "true body (the motion file)" + (": green, over the reconstruction" if over else ": green, right"),
+                position="lower_left", font_size=10, color=TRUTH_COLOR, name="reconstruction_truth_text")
         if plotter.render_window is not None:
             self._observer = plotter.render_window.AddObserver("EndEvent", self._on_rendered)
         if self.pose is not None:
-            self.show(self.pose)
+            self.show(self.pose, self._truth)
 
     def detach(self) -> None:
         if self.plotter is not None:
@@ -98,7 +130,7 @@ class ReconstructionLayer(SceneLayer):
                 self.plotter.render_window.RemoveObserver(self._observer)
             for actor in self.actors.values():
                 self.plotter.remove_actor(actor, render=False)
-        self.actors, self._observer = {}, None
+        self.actors, self._observer, self._readout = {}, None, ("", 0.0, None)
         super().detach()
 
     def _on_rendered(self, *_args) -> None:
@@ -106,11 +138,15 @@ class ReconstructionLayer(SceneLayer):
             self.rendered.append((self._pending, time.monotonic()))
             self._pending = None
 
-    def show(self, pose: LivePose) -> None:
-        """Move the body and the triads to ``pose``; set the read-out and colours."""
-        self.pose = pose
+    def show(self, pose: LivePose, truth: np.ndarray | None = None) -> None:
+        """Move the body and the triads to ``pose`` (and the true body to ``truth`` (B', 3), when drawn); set the
+        read-out and colours."""
+        self.pose, self._truth = pose, truth
         if not self.attached:
             return
+        if truth is not None and "truth" in self.actors:
+            self.truth_body.points[:len(truth)] = truth + (BESIDE_M if self.truth_mode == "beside" else 0.0)
+            self.truth_body.GetPoints().Modified()
         self.body.points[:] = pose.joints
         self.body.GetPoints().Modified()
         points = np.repeat(pose.sensor_positions, 4, axis=0)
@@ -120,14 +156,26 @@ class ReconstructionLayer(SceneLayer):
                                                                 np.eye(3) * TRIAD_LENGTH_M)
         self.triads.points[:] = points
         self.triads.GetPoints().Modified()
-        colour = SIMILAR_COLOR if pose.similar else NOT_SIMILAR_COLOR
-        for name in ("bones", "joints"):
-            self.actors[name].prop.color = colour
-        text = self.actors["text"]
-        text.SetText(2, readout(pose, self.library))
-        text.GetTextProperty().SetColor(pv.Color(TEXT_COLOR if pose.similar else WARNING_COLOR).float_rgb)
+        self._set_readout(pose)
         self.shown += 1
         self._pending = pose
+
+    def _set_readout(self, pose: LivePose) -> None:
+        """Colours and read-out: at once when the state (similar, units held) changes, else every READOUT_S."""
+        shown, when, state = self._readout
+        now = time.monotonic()
+        if state == (pose.similar, pose.held) and now - when < READOUT_S:
+            return
+        if state is None or state[0] != pose.similar:
+            colour = SIMILAR_COLOR if pose.similar else NOT_SIMILAR_COLOR
+            for name in ("bones", "joints"):
+                self.actors[name].prop.color = colour
+            self.actors["text"].GetTextProperty().SetColor(
+                pv.Color(TEXT_COLOR if pose.similar else WARNING_COLOR).float_rgb)
+        text = readout(pose, self.library)
+        if text != shown:
+            self.actors["text"].SetText(2, text)
+        self._readout = (text, now, (pose.similar, pose.held))
 
     @property
     def readout_text(self) -> str:
