@@ -85,7 +85,7 @@ def _report_warnings(caught) -> None:
 def main(argv: list[str] | None = None) -> int:
     """Run xmodal; returns the process exit code."""
     argv = sys.argv[1:] if argv is None else list(argv)
-    if not argv or argv[0].startswith("--smoke-test"):
+    if not argv or argv[0].startswith("--smoke-test") or argv[0] == "--replay":
         return _open_window(argv)
     if argv[0] not in {n.replace("_", "-") for n in command_names()} and not argv[0].startswith("-") \
             and os.path.exists(argv[0]):

@@ -28,7 +28,7 @@ from app.ui.display_check import display_problem  # noqa: E402
 
 SMOKE_PLAY_S = 1.0
 SMOKE_TIMEOUT_S = 120.0
-USAGE = "usage: xmodal [FILE] | xmodal --smoke-test [FILE]"
+USAGE = "usage: xmodal [FILE] | xmodal --replay RECORDING | xmodal --smoke-test [FILE]"
 
 
 def _application() -> QApplication:
@@ -49,17 +49,42 @@ def _icon() -> QIcon:
     return icon
 
 
-def _parse(argv: list[str]) -> tuple[bool, str | None]:
+def _usage_error(line: str) -> None:
+    """One line on stderr, exit 2 (the project's answer to bad arguments)."""
+    print(line, file=sys.stderr)
+    raise SystemExit(2)
+
+
+def _parse(argv: list[str]) -> tuple[bool, str | None, str | None]:
+    """(smoke test, file to open, recording to replay as the live device)."""
+    replay = None
+    if argv and argv[0] == "--replay":
+        if len(argv) != 2 or argv[1].startswith("-"):
+            _usage_error(f"xmodal: error: --replay takes one RECORDING; {USAGE}")
+        if not Path(argv[1]).exists():
+            _usage_error(f"xmodal: error: {argv[1]}: no such file or folder to replay")
+        return False, None, argv[1]
     smoke = bool(argv) and argv[0] == "--smoke-test"
     rest = argv[1:] if smoke else argv
     if len(rest) > 1 or any(a.startswith("-") for a in rest):
-        raise SystemExit(f"xmodal: error: unexpected arguments {rest!r}\n{USAGE}")
-    return smoke, (rest[0] if rest else None)
+        _usage_error(f"xmodal: error: unexpected arguments {rest!r}; {USAGE}")
+    return smoke, (rest[0] if rest else None), replay
+
+
+def replay_when_ready(window, recording: str) -> None:
+    """Connect the window's capture panel to ``recording`` replayed as the device (``xmodal --replay``):
+    the same port the panel offers (:func:`~app.state.capture.device.replay_port`)."""
+    from app.state.capture.device import replay_port
+
+    if not getattr(window, "composed", False):
+        return
+    window.workspaces.switch("capture")
+    window.panels["capture"].connect_port(replay_port(Path(recording).resolve()))
 
 
 def launch(argv: list[str]) -> int:
     """Run the window; returns the process exit code (2 when no window can open here, with one line why)."""
-    smoke, path = _parse(list(argv))
+    smoke, path, replay = _parse(list(argv))
     problem = "" if QApplication.instance() is not None else display_problem()
     if problem:
         print(problem, file=sys.stderr)
@@ -86,6 +111,8 @@ def launch(argv: list[str]) -> int:
     if not smoke and not os.environ.get("XMODAL_NO_WARMUP"):
         # after the first paint and the files: the search kernels compile while the user looks around
         startup.ready.connect(lambda: window.composed and window.panels["retrieval"].warm_up.start())
+    if replay:
+        startup.ready.connect(lambda: replay_when_ready(window, replay))
     try:
         window.show()
         startup.start_when_shown()

@@ -39,7 +39,8 @@ def _angle_deg(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def test_the_reconstructed_body_follows_the_demo_devices_units(qtbot, window, library, shared_data):
-    from app.io.mtx.signals import load_signals
+    from app.state.capture.reconstruction_truth import perform_motion
+    from app.ui.view3d.reconstruction_layer import BESIDE_M
 
     live, capture, state = window.panels["reconstruction"], window.panels["capture"], window.reconstruction_state
     assert state.status == rec.NO_LIBRARY  # says what to do
@@ -50,8 +51,9 @@ def test_the_reconstructed_body_follows_the_demo_devices_units(qtbot, window, li
     capture.connect_button.click()
     qtbot.waitUntil(lambda: capture.state == "connected", timeout=30_000)
     rate = capture.session.configuration.sample_rate_hz
-    capture.demo.device.perform(load_signals(str(shared_data / "hdm05" / MOTION), rate, 5))
-    qtbot.waitUntil(lambda: capture.demo.device.switched_at is not None, timeout=10_000)
+    assert window.capture_state.truth is None  # the demo performer: no motion file, no true body
+    window.capture_state.set_truth(perform_motion(capture.demo, shared_data / "hdm05" / MOTION))
+    assert capture.demo.device.switched_at is not None
     qtbot.waitUntil(lambda: live.layer is not None, timeout=300_000)  # the knowledge base is built once
     layer = live.layer
     assert window.view3d.layers["reconstruction"] is layer and layer.attached  # over the preview's figure
@@ -93,7 +95,61 @@ def test_the_reconstructed_body_follows_the_demo_devices_units(qtbot, window, li
     assert rec.NOT_SIMILAR.upper() in layer.readout_text
     live.timer.start()
 
+    # the true body (the motion file the device performs) stands beside the reconstruction, at the same frame
+    truth = window.capture_state.truth
+    assert state.truth_mode == "beside" and "truth" in layer.actors
+    live.timer.stop()
+    pose = drawn[-1]
+    layer.show(pose, truth.joints_at(pose.counter))
+    np.testing.assert_allclose(np.asarray(layer.truth_body.points)[:len(truth.joints[0])],
+                               truth.joints_at(pose.counter) + BESIDE_M, atol=1e-6)
+    assert truth.frame_of(switched + 7) == 7 and truth.frame_of(switched + truth.period + 3) == 3  # looped
+    live.timer.start()
+    state.set_truth_mode("over")  # the menu's toggle: over the reconstruction, then hidden
+    assert live.layer is layer and layer.attached and layer.truth_mode == "over" and "truth" in layer.actors
+    state.set_truth_mode("off")
+    assert layer.attached and "truth" not in layer.actors
+    state.set_truth_mode("beside")
+
+    # a unit without data: the body goes on with the others, the window says which
+    live.timer.stop()
+    state.publish(replace(drawn[-1], held=("left_lower_arm",)))
+    live.tick()
+    assert "no data from left_lower_arm" in layer.readout_text
+    assert "no data from left_lower_arm" in state.status and "goes on with the other units" in state.status
+    assert window.statusBar().currentMessage() == state.status
+    live.timer.start()
+
     capture.disconnect_device()
     qtbot.waitUntil(lambda: capture.state == "idle", timeout=30_000)
     qtbot.waitUntil(lambda: state.status == rec.NO_DEVICE, timeout=10_000)
     assert "reconstruction" not in window.view3d.layers and live.layer is None
+
+
+def test_a_replayed_motion_file_is_the_live_device_with_its_true_body(qtbot, window, shared_data):
+    """``xmodal --replay RECORDING``: the capture panel connects to the recording replayed as the device (the
+    ``replay:`` port, resampled to the panel's 100 Hz), and a skeleton motion brings its true body along."""
+    from app.state.capture.device import replay_port
+    from app.ui.launch import replay_when_ready
+
+    path = (shared_data / "hdm05" / MOTION).resolve()
+    capture = window.panels["capture"]
+    replay_when_ready(window, str(path))
+    qtbot.waitUntil(lambda: capture.state == "connected", timeout=60_000)
+    assert capture.form.port_box.currentText() == replay_port(path)
+    rate = capture.session.configuration.sample_rate_hz
+    assert rate == 100.0 and capture.demo.signals.rate == 100.0  # the 120 Hz AMC resampled for the device
+    truth = window.capture_state.truth
+    assert truth is not None and truth.source == str(path) and truth.period == capture.demo.n_frames
+    assert truth.joints.shape[1:] == (31, 3) and np.ptp(truth.joints[:, :, 2]).max() > 0.2  # a moving body
+    first = truth.start
+    qtbot.waitUntil(lambda: capture.session.buffer.stats.samples > 0 and
+                    int(capture.session.buffer.snapshot(last=1).counter[-1]) >= first + 30, timeout=30_000)
+    block = capture.session.buffer.snapshot()
+    keep = (block.counter >= first) & (block.counter < first + 30)
+    # what the buffer holds from the pass's first sample on is the recording's (hip unit, acceleration)
+    np.testing.assert_allclose(block.acc[keep][:, 0], capture.demo.signals.acc[block.counter[keep] - first, 0],
+                               atol=1e-3)
+    capture.disconnect_device()
+    qtbot.waitUntil(lambda: capture.state == "idle", timeout=30_000)
+    assert window.capture_state.truth is None

@@ -199,8 +199,9 @@ def load_signals(path=None, rate: float = 100.0, n_sensors: int = 5, *, noise: b
 
 
 def recording_signals(path, *, mapping: dict[str, str] | None = None, level_s: float | None = None,
-                      skeleton=None, running: bool = False) -> SensorSignals:
-    """The units of a recording on the paper's body places, at its own rate, to be replayed as a device.
+                      skeleton=None, running: bool = False, rate: float | None = None) -> SensorSignals:
+    """The units of a recording on the paper's body places, at its own rate (or resampled to ``rate`` Hz), to be
+    replayed as a device.
 
     Parameters
     ----------
@@ -241,7 +242,7 @@ def recording_signals(path, *, mapping: dict[str, str] | None = None, level_s: f
         except ValueError as exc:
             raise MotionFileError(path, f"cannot be levelled: {exc}") from None
     try:
-        signals = signals_from_recording(recording, recording.rate, len(places), noise=None)
+        signals = signals_from_recording(recording, rate or recording.rate, len(places), noise=None)
     except ValueError as exc:
         raise MotionFileError(path, str(exc)) from None
     return replace(signals, source=str(path))

@@ -33,6 +33,8 @@ from app.io.mtx.session import DEFAULT_SETTINGS, DeviceInfo, MtxSession, device_
 from app.io.xbus.constants import OutputMode
 
 DEMO_PORT = "demo device (simulator)"
+#: A port of this form replays a recording as the device (``xmodal --replay RECORDING``, the capture panel).
+REPLAY_PREFIX = "replay: "
 BAUD_CHOICES = (115200, 230400, 460800, 921600, 57600, 38400, 19200, 9600)
 #: Output choices of the panel: label -> MTx output-mode bits (the project's features need acc and orientation).
 OUTPUTS = {"calibrated (acc, gyr, mag)": OutputMode.CALIBRATED, "orientation (quaternion)": OutputMode.ORIENTATION}
@@ -90,8 +92,26 @@ def connect(request: CaptureRequest) -> MtxSession:
     return session
 
 
+def replay_port(recording) -> str:
+    """The port that replays ``recording`` as a device (see :func:`open_connection`)."""
+    return f"{REPLAY_PREFIX}{recording}"
+
+
 def open_connection(request: CaptureRequest, demo_sensors: int | None):
-    """Worker: start the demo device if asked, then :func:`connect`; returns (session, demo or None)."""
+    """Worker: start the demo device if asked, then :func:`connect`; returns (session, demo or None).
+
+    A port ``replay: RECORDING`` (:func:`replay_port`) replays the recording as the device instead
+    (:class:`~app.state.capture.replay.ReplayDevice`, resampled to the requested rate, looped): the demo
+    returned is that replay, and when the recording is a skeleton motion its ``truth`` is the true body
+    (:func:`~app.state.capture.reconstruction_truth.truth_track`) from the first sample of its first pass.
+
+    Raises
+    ------
+    MotionFileError
+        The recording cannot be read or replayed (naming it).
+    """
+    if request.port.startswith(REPLAY_PREFIX):
+        return _open_replay(request, request.port[len(REPLAY_PREFIX):].strip())
     demo = DemoDevice(demo_sensors) if demo_sensors else None
     try:
         if demo is not None:
@@ -102,6 +122,30 @@ def open_connection(request: CaptureRequest, demo_sensors: int | None):
         if demo is not None:
             demo.stop()
         raise
+
+
+def _open_replay(request: CaptureRequest, recording: str):
+    from app.io.errors import MotionFileError
+    from app.state.capture.reconstruction_truth import truth_track
+    from app.state.capture.replay import ReplayDevice
+
+    replay = ReplayDevice(recording, rate=request.rate)
+    try:
+        session = connect(CaptureRequest(replay.port, request.baudrate, request.expect_master, replay.device_rate,
+                                         request.output_mode))
+        try:
+            first = replay.start_pass(session.buffer)
+            try:
+                replay.truth = truth_track(recording, replay.device_rate, first, replay.n_frames, wrapped=False)
+            except MotionFileError:
+                pass  # real units (an Xsens take): no true body to draw
+        except BaseException:
+            session.close()
+            raise
+    except BaseException:
+        replay.stop()
+        raise
+    return session, replay
 
 
 def close_connection(connection) -> None:
@@ -156,6 +200,7 @@ class DemoDevice:
 
         signals = load_signals(motion, rate, n_sensors)
         self.rate, self.n_sensors = rate, n_sensors
+        self.truth = None  # the demo performer is no motion file; perform_motion gives the truth of one
         self.device = VirtualDevice(signals, xbus_master=n_sensors > 1)
         self.simulator = serve(self.device)
 

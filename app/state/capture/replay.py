@@ -43,6 +43,8 @@ class ReplayDevice:
         Level the units by their mean gravity over the first ``level_s`` seconds (0: the whole take).
     speed : float
         Times real time; the device rate ``speed * rate`` must be a valid MTx rate (115200 Hz / integer).
+    rate : float, optional
+        Resample the recording to this rate first (a 120 Hz AMC replayed as a 100 Hz device; default: its own).
 
     Raises
     ------
@@ -50,7 +52,8 @@ class ReplayDevice:
         The recording cannot be read or replayed at that speed (naming the file).
     """
 
-    def __init__(self, path, *, mapping=None, level_s: float | None = None, speed: float = 1.0, skeleton=None):
+    def __init__(self, path, *, mapping=None, level_s: float | None = None, speed: float = 1.0, skeleton=None,
+                 rate: float | None = None):
         from app.io.mtx.protocol_xmodalsim import serve
         from app.io.mtx.signals import recording_signals
         from app.io.mtx.simulator import VirtualDevice
@@ -58,7 +61,8 @@ class ReplayDevice:
         self.path = Path(path)
         if not speed > 0:
             raise MotionFileError(self.path, f"the replay speed must be positive, not {speed:g}")
-        self.signals = recording_signals(path, mapping=mapping, level_s=level_s, skeleton=skeleton)
+        self.signals = recording_signals(path, mapping=mapping, level_s=level_s, skeleton=skeleton, rate=rate)
+        self.truth = None  # the true body, when the recording is a skeleton motion (set by open_connection)
         self.rate, self.speed = self.signals.rate, float(speed)
         self.device_rate = self.rate * self.speed
         try:
