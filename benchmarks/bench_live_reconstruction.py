@@ -1,9 +1,13 @@
 """Live reconstruction in the window (issue 21): sample -> pose-on-screen latency and the event loop's stalls.
 
-    xvfb-run -a -s "-screen 0 1280x720x24" python benchmarks/bench_live_reconstruction.py [window|view]
-        [--seconds 30] [--held-out tr] [--motion AMC] [--library FOLDER] [--screenshot PNG]
+    xvfb-run -a -s "-screen 0 1280x720x24" python benchmarks/bench_live_reconstruction.py [window|view|startup]
+        [--seconds 30] [--held-out tr] [--motion AMC] [--library FOLDER] [--screenshot PNG] [--profile]
+        [--recalibrate]
 
 ``window`` (default): the real main window at 1280x720, in the capture workspace, live plots and all.
+``startup``: no window; the reconstruction's start-up with the no-similar-motion threshold calibrated (as on
+every open before it was stored with the knowledge base) and stored, for the live child process and for the
+reconstructor alone with each index (HNSW; scipy's kd-tree, what a build without hnswlib uses).
 ``view``: the same worker and drawing (:class:`app.ui.reconstruction.live.LiveReconstruction`) in a bare
 3D view of that size and a Qt event loop, without the window's other live consumers (the scrolling plots,
 the preview figure): what the reconstruction path itself costs.  The library: every HDM05 cut motion of the other actors (``--held-out``
@@ -19,7 +23,12 @@ the MTx noise model, looped).  For ``--seconds`` of streaming:
   limit p99 <= 50 ms;
 * frames reconstructed per second (the device's 100 Hz is the target) and poses drawn per second.
 
-Prints the figures against the limits with the machine's load.  ``--screenshot`` saves the window at the end.
+Prints the figures against the limits with the machine's load, and the reconstruction's start-up (the child
+process: knowledge base, index, threshold).  The device performs the motion through
+:func:`~app.state.capture.reconstruction_truth.perform_motion`, so the true body is drawn beside the
+reconstruction as a user sees it.  ``--screenshot`` saves the window at the end; ``--profile`` prints cProfile's
+top functions on the GUI thread and the CPU seconds of each thread; ``--recalibrate`` removes the stored
+threshold first (the start-up as it was before the threshold was stored).
 """
 
 from __future__ import annotations
@@ -58,6 +67,44 @@ def held_out_library(actor: str) -> Path:
             link.parent.mkdir(parents=True, exist_ok=True)
             link.symlink_to(amc)
     return folder
+
+
+def startup(library: Path, repeats: int = 3) -> int:
+    """The live child process's start-up (spawn, imports, knowledge base, index, threshold) with the
+    no-similar-motion threshold calibrated (as on every open before it was stored) and read from the store,
+    alternated ``repeats`` times; and the reconstructor alone with scipy's kd-tree (a build without hnswlib),
+    where the calibration's 1,000 searches cost most."""
+    from dataclasses import replace
+
+    from app.core.reconstruction.settings import ReconstructionSettings
+    from app.io.reconstruction_calibration import calibrated_reconstructor, calibration_path
+    from app.io.reconstruction_library import library_knowledge_base
+    from app.state.capture.reconstruction_process import BLAS_THREADS, ReconstructionProcess
+
+    kb, path = library_knowledge_base(library)
+    blas = ", ".join(f"{n}={os.environ[n]}" for n in BLAS_THREADS if n in os.environ) or "1 thread (the default)"
+    print(f"knowledge base {path.name}: {len(kb.motion_names)} motions, {kb.n_frames} frames; child BLAS: {blas}")
+    default = ReconstructionSettings(sensors=kb.sensor_names)
+    kdtree = replace(default, index_kind="kdtree")
+    times: dict[str, list[float]] = {}
+    for _ in range(repeats):
+        for what in ("calibrated", "stored"):
+            if what == "calibrated":
+                calibration_path(path, default).unlink(missing_ok=True)
+                calibration_path(path, kdtree).unlink(missing_ok=True)
+            process = ReconstructionProcess(path, str(library), kb.sensor_names, kb.rate)
+            times.setdefault(f"live child process ({default.index_kind} index), threshold {what}", []).append(
+                process.startup_s)
+            process.close()
+            began = time.perf_counter()
+            calibrated_reconstructor(kb, path, kdtree)
+            times.setdefault(f"Reconstructor in process (kd-tree), threshold {what}", []).append(
+                time.perf_counter() - began)
+    for name, values in sorted(times.items()):
+        print(f"{name:62s} min {min(values):6.2f} s, median {np.median(values):6.2f} s ({len(values)} runs)")
+    print(f"load: {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f} {os.getloadavg()[2]:.2f} (1, 5, 15 min), "
+          f"{os.cpu_count()} CPUs")
+    return 0
 
 
 def stored_before(library: Path) -> bool:
@@ -129,7 +176,7 @@ def bare_view(library: Path, width: int, height: int):
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("mode", nargs="?", choices=("window", "view"), default="window")
+    parser.add_argument("mode", nargs="?", choices=("window", "view", "startup"), default="window")
     parser.add_argument("--seconds", type=float, default=30.0)
     parser.add_argument("--held-out", default="tr")
     parser.add_argument("--motion", type=Path, help="AMC the demo device performs (default: a held-out actor's "
@@ -145,6 +192,9 @@ def main() -> int:
     if not (shared_data() / "hdm05").is_dir() and (args.library is None or args.motion is None):
         print(f"needs the HDM05 data in {shared_data()} (set XMODAL_SHARED_DATA) or --library and --motion")
         return 2
+
+    if args.mode == "startup":
+        return startup(args.library or held_out_library(args.held_out))
 
     from PySide6.QtCore import QTimer
     from PySide6.QtWidgets import QApplication

@@ -91,3 +91,15 @@ def test_a_backlog_of_samples_gives_the_newest_frames_pose(kb_and_units, library
     to_newest = np.linalg.norm(newest.joints - poses[-1].joints, axis=1).mean()
     to_old = np.linalg.norm(newest.joints - poses[9].joints, axis=1).mean()
     assert to_newest < 0.5 * to_old, f"{100 * to_newest:.1f} cm from the newest pose, {100 * to_old:.1f} from the old"
+
+
+def test_the_child_process_is_started_with_one_blas_thread_and_the_users_choice_kept(monkeypatch):
+    import os
+
+    from app.state.capture.reconstruction_process import single_threaded_blas
+
+    monkeypatch.delenv("OPENBLAS_NUM_THREADS", raising=False)
+    monkeypatch.setenv("OMP_NUM_THREADS", "3")
+    with single_threaded_blas():
+        assert os.environ["OPENBLAS_NUM_THREADS"] == "1" and os.environ["OMP_NUM_THREADS"] == "3"
+    assert "OPENBLAS_NUM_THREADS" not in os.environ and os.environ["OMP_NUM_THREADS"] == "3"

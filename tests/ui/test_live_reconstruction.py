@@ -58,6 +58,9 @@ def test_the_reconstructed_body_follows_the_demo_devices_units(qtbot, window, li
     layer = live.layer
     assert window.view3d.layers["reconstruction"] is layer and layer.attached  # over the preview's figure
     assert not window.view3d.layers["live"].attached
+    # the scrolling plots give the body the GUI thread's time: the preview ticks at 10 Hz, not 30 Hz
+    from app.ui.reconstruction.live import PREVIEW_HZ
+    assert window.capture_state.live_rate == PREVIEW_HZ and capture.preview.timer.interval() == 100
     switched = capture.demo.device.switched_at
     # a second into the motion, 15 poses on screen (on a loaded machine the worker answers batches of frames)
     qtbot.waitUntil(lambda: sum(p.counter >= switched + rate for p, _ in list(layer.rendered)) >= 15,
@@ -124,6 +127,7 @@ def test_the_reconstructed_body_follows_the_demo_devices_units(qtbot, window, li
     qtbot.waitUntil(lambda: capture.state == "idle", timeout=30_000)
     qtbot.waitUntil(lambda: state.status == rec.NO_DEVICE, timeout=10_000)
     assert "reconstruction" not in window.view3d.layers and live.layer is None
+    assert window.capture_state.live_rate == 30.0 and capture.preview.timer.interval() == 33
 
 
 def test_a_replayed_motion_file_is_the_live_device_with_its_true_body(qtbot, window, shared_data):

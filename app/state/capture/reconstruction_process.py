@@ -12,7 +12,9 @@ order, over a pipe.
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
+import os
 import time
 from pathlib import Path
 from types import SimpleNamespace
@@ -20,6 +22,30 @@ from types import SimpleNamespace
 import numpy as np
 
 from app.core.reconstruction import ReconstructionInputError
+
+
+BLAS_THREADS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+@contextlib.contextmanager
+def single_threaded_blas():
+    """A child started inside runs its BLAS on one thread (the variables are read when numpy loads).
+
+    OpenBLAS starts a thread per core, and on the loaded 2-core build machine its waiting threads made the one
+    covariance of the knowledge base's principal axes (47,224 x 135) take 6 s instead of 0.3 s at the child's
+    start (profiled at load 14-16); the per-frame solves are far too small for threads to help.  Variables the
+    user set are kept.
+    """
+    saved = {name: os.environ.get(name) for name in BLAS_THREADS}
+    for name, value in saved.items():
+        if value is None:
+            os.environ[name] = "1"
+    try:
+        yield
+    finally:
+        for name, value in saved.items():
+            if value is None:
+                os.environ.pop(name, None)
 
 
 class ReconstructionProcess:
@@ -37,7 +63,8 @@ class ReconstructionProcess:
         self._conn, child = context.Pipe()
         self.process = context.Process(target=_serve, name="xmodal-reconstruction", daemon=True,
                                        args=(child, str(kb_path), str(folder), tuple(sensors), float(device_rate)))
-        self.process.start()
+        with single_threaded_blas():
+            self.process.start()
         child.close()
         try:
             reply = self._conn.recv()

@@ -10,7 +10,11 @@ starts :func:`~app.state.capture.reconstruction.stream` in a second
 mechanism): that thread reconstructs every device frame as it arrives.  A
 ``QTimer`` on the GUI thread takes the newest pose (if any) and draws it in
 a :class:`~app.ui.view3d.reconstruction_layer.ReconstructionLayer`; the GUI
-thread computes nothing.  A change of device, places or library starts over;
+thread computes nothing (the true body of a motion file driving the device is
+a table look-up by the pose's sample counter).  While the body is drawn the
+capture preview ticks at :data:`PREVIEW_HZ` instead of 30 Hz (through the
+capture state's ``live_rate``): its scrolling plots cost the GUI thread more
+than the body.  A change of device, places or library starts over;
 results for an old generation are dropped.
 """
 

@@ -6,7 +6,11 @@ the preview's figure and frames a standing person.  :meth:`ReconstructionLayer.s
 moves the bones, joints and the units' triads in place (the actors are made
 once) and sets the read-out; the caller asks the view to render.  A body that
 matches nothing in the library is drawn grey under the words
-"no similar motion in the library".
+"no similar motion in the library"; the read-out is re-set at once when that state or the
+units without data change, else at most every :data:`READOUT_S` (each new text is a texture to
+rasterise in the render).  When a motion file drives the device its true body
+(:mod:`app.state.capture.reconstruction_truth`) is drawn green beside or over the
+reconstruction (:data:`TRUTH_MODES`; "beside" widens the view to the right).
 
 The layer notes when each shown pose was really rendered (the render window's
 ``EndEvent``), so the latency from a sample to its pose on screen can be
