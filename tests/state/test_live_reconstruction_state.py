@@ -103,3 +103,29 @@ def test_the_child_process_is_started_with_one_blas_thread_and_the_users_choice_
     with single_threaded_blas():
         assert os.environ["OPENBLAS_NUM_THREADS"] == "1" and os.environ["OMP_NUM_THREADS"] == "3"
     assert "OPENBLAS_NUM_THREADS" not in os.environ and os.environ["OMP_NUM_THREADS"] == "3"
+
+
+def test_the_true_body_follows_the_device_counter_through_its_wrap_and_loops():
+    from app.state.capture.reconstruction_truth import TruthTrack
+
+    joints = np.arange(20 * 2 * 3, dtype=float).reshape(20, 2, 3)
+    # the device's 16-bit counter was 65530 at the file's first sample; the buffer unwraps it
+    track = TruthTrack("f.amc", joints, np.array([[0, 1]]), start=65530, period=20)
+    assert track.frame_of(65530 + 3) == 3
+    assert track.frame_of(65536 + 4) == 10  # past the device's wrap
+    assert track.frame_of(65530 + 20 + 5) == 5  # the device loops the file
+    np.testing.assert_array_equal(track.joints_at(65530 + 45), joints[5])
+    # a replay's start is the buffer's (unwrapped) counter already; a period longer than the frames holds the last
+    replayed = TruthTrack("f.amc", joints, np.array([[0, 1]]), start=70000, period=25, wrapped=False)
+    assert replayed.frame_of(70000 + 22) == 19 and replayed.frame_of(70000 + 26) == 1
+
+
+def test_a_file_without_a_skeleton_has_no_true_body(shared_data):
+    from app.io.errors import MotionFileError
+    from app.state.capture.reconstruction_truth import truth_track
+
+    markers = next(iter(sorted((shared_data / "c3d_misc").rglob("*.c3d"))), None)
+    if markers is None:
+        pytest.skip("no C3D file in the shared data")
+    with pytest.raises(MotionFileError, match="not a skeleton motion"):
+        truth_track(markers, 100.0, 0)

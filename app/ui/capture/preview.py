@@ -1,6 +1,7 @@
 """The live view of a connected device: plots, sensor triads and counters at 30 Hz, before and while recording.
 
-From Connect to Disconnect a 30 Hz ``QTimer`` (whatever the device rate) is the
+From Connect to Disconnect a 30 Hz ``QTimer`` (whatever the device rate; the capture state's ``live_rate``, which
+the live reconstruction lowers while it draws the body) is the
 one clock of the live views: each tick takes one snapshot of the session's
 :class:`~app.io.mtx.buffer.SampleBuffer` through
 :meth:`CaptureState.sample_live <app.state.capture.model.CaptureState.sample_live>`,
@@ -30,11 +31,10 @@ from PySide6.QtCore import QObject, QTimer, Signal
 from PySide6.QtWidgets import QLabel
 
 from app.io.mtx.recorder import Recorder, RecorderStatus
-from app.state.capture.model import LIVE_HZ, CaptureState
+from app.state.capture.model import CaptureState
 from app.ui.capture.plots import LivePlots
 from app.ui.view3d.live_figure import LiveFigureLayer
 
-__all__ = ["LIVE_HZ", "LivePreview", "RateMeter", "counters_text"]
 LIVE_LAYER = "live"  # the name of the live figure among the 3D view's layers
 LIVE_PRIORITY = 10  # over an inertial file's sensor frames: the device is what is shown while connected
 
