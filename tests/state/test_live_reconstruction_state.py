@@ -129,3 +129,14 @@ def test_a_file_without_a_skeleton_has_no_true_body(shared_data):
         pytest.skip("no C3D file in the shared data")
     with pytest.raises(MotionFileError, match="not a skeleton motion"):
         truth_track(markers, 100.0, 0)
+
+
+def test_a_replay_port_of_a_file_that_is_no_recording_says_which_file(tmp_path):
+    from app.io.errors import MotionFileError
+    from app.state.capture.device import CaptureRequest, open_connection, replay_port
+
+    bad = tmp_path / "notes.txt"
+    bad.write_text("not a recording\n", encoding="utf-8")
+    with pytest.raises(MotionFileError) as caught:
+        open_connection(CaptureRequest(port=replay_port(bad)), None)
+    assert str(bad) in str(caught.value) and "\n" not in str(caught.value)

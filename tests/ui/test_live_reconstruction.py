@@ -108,7 +108,11 @@ def test_the_reconstructed_body_follows_the_demo_devices_units(qtbot, window, li
                                truth.joints_at(pose.counter) + BESIDE_M, atol=1e-6)
     assert truth.frame_of(switched + 7) == 7 and truth.frame_of(switched + truth.period + 3) == 3  # looped
     live.timer.start()
-    state.set_truth_mode("over")  # the menu's toggle: over the reconstruction, then hidden
+    from PySide6.QtGui import QAction
+    over = [a for a in window.findChildren(QAction) if a.text() == "&Over the reconstruction"]
+    assert len(over) == 1
+    over[0].trigger()  # the menu's toggle (Reconstruction > True body): over the reconstruction, then hidden
+    assert state.truth_mode == "over"
     assert live.layer is layer and layer.attached and layer.truth_mode == "over" and "truth" in layer.actors
     state.set_truth_mode("off")
     assert layer.attached and "truth" not in layer.actors
