@@ -79,7 +79,9 @@ def replay_when_ready(window, recording: str) -> None:
     if not getattr(window, "composed", False):
         return
     window.workspaces.switch("capture")
-    window.panels["capture"].connect_port(replay_port(Path(recording).resolve()))
+    capture = window.panels["capture"]
+    capture.form.choose_port(replay_port(Path(recording).resolve()))
+    capture.connect_device()
 
 
 def launch(argv: list[str]) -> int:

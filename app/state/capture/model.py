@@ -66,13 +66,14 @@ class CaptureState(Observable):
             self.state = state
             self.notify("state", state)
 
-    def set_connection(self, connection, sensors=()) -> None:
+    def set_connection(self, connection, sensors=(), truth=None) -> None:
+        """The open session (None: disconnected), its body places and the true body of what drives it, if known."""
         self.connection = connection
         self.sensors = tuple(sensors) if connection is not None else ()
         self.live = None
-        if connection is None and self.truth is not None:
-            self.set_truth(None)
+        self.truth = truth if connection is not None else None
         self.notify("connection", connection)
+        self.notify("truth", self.truth)
         self.notify("sensors", self.sensors)
 
     def set_sensors(self, sensors) -> None:

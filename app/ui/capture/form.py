@@ -81,6 +81,12 @@ class CaptureForm(QWidget):
         index = self.port_box.findText(current)
         self.port_box.setCurrentIndex(max(index, 0))
 
+    def choose_port(self, port: str) -> None:
+        """Choose ``port``, added to the list when missing (a ``replay: RECORDING`` port, a typed URL)."""
+        if self.port_box.findText(port) < 0:
+            self.port_box.addItem(port)
+        self.port_box.setCurrentText(port)
+
     def set_out_root(self, folder: Path) -> None:
         self.out_root = Path(folder)
         self.folder_label.setText(str(self.out_root))

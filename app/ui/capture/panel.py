@@ -157,13 +157,6 @@ class CapturePanel(QWidget):
         else:
             self.connect_device()
 
-    def connect_port(self, port: str) -> None:
-        """Choose ``port`` (added to the list when missing, e.g. a ``replay: RECORDING`` port) and connect."""
-        if self.form.port_box.findText(port) < 0:
-            self.form.port_box.addItem(port)
-        self.form.port_box.setCurrentText(port)
-        self.connect_device()
-
     def connect_device(self) -> None:
         """Open the chosen port (the demo device starts the simulator first) and start the live preview."""
         if not allows(self.state, "connect"):
@@ -186,8 +179,7 @@ class CapturePanel(QWidget):
         self.body_places.connected(self.session.info, default)
         self._set_state("connected")
         names = self.body_places.names()
-        self.model.set_connection(self.session, names)
-        self.model.set_truth(getattr(self.demo, "truth", None))  # a replayed skeleton motion: its true body
+        self.model.set_connection(self.session, names, truth=getattr(self.demo, "truth", None))  # of a replayed AMC
         self.preview.begin(self.session, names)
 
     def disconnect_device(self) -> None:

@@ -3,9 +3,10 @@
 *Choose library…* picks a folder of skeleton motions (ASF/AMC) whose knowledge
 base the connected device's body is reconstructed from (remembered in the
 settings); *No reconstruction* forgets it (the capture preview's reference
-figure is shown again).  *True body* draws the body of a motion file that drives the device (the demo
-device performing an AMC, a replayed AMC) beside or over the reconstruction, or hides it.  The status line of the reconstruction goes to the
-window's status bar; the body itself is drawn in the 3D view
+figure is shown again).  *True body* draws the body of a motion file that
+drives the device (the demo device performing an AMC, a replayed AMC) beside or
+over the reconstruction, or hides it.  The status line of the reconstruction
+goes to the window's status bar; the body itself is drawn in the 3D view
 (:mod:`app.ui.view3d.reconstruction_layer`).
 """
 
