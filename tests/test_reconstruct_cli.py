@@ -68,6 +68,13 @@ def test_reconstruct_writes_bvh_amc_and_asf_that_read_back(library, shared_data,
     text = out.with_suffix(".bvh").read_text()
     assert text.startswith("HIERARCHY\nROOT root") and f"Frames: {held_out_units.n_frames}\n" in text
     assert list((library / ".xmodal").glob("reconstruction-kb-*.npz"))  # cached beside the library
+    from app.io.c3d.file import read_c3d
+    from app.io.reconstruction_output import result_source
+    markers = read_c3d(out.with_suffix(".c3d"))  # the joint centres as named virtual markers
+    assert markers.labels == motion.skeleton.names and markers.n_frames == motion.n_frames
+    np.testing.assert_allclose(markers.positions, motion.joint_positions, atol=1e-4)
+    source = result_source(out.with_suffix(".bvh"))  # what the window opens the result with
+    assert source.recording == str((shared_data / "hdm05" / HELD_OUT).resolve()) and source.rate == 100.0
 
 
 def test_the_cached_knowledge_base_is_rebuilt_when_the_library_changes(library, tmp_path):

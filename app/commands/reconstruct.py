@@ -5,8 +5,11 @@ a motion file through its virtual sensors) are reconstructed causally
 (:class:`app.core.reconstruction.Reconstructor`, the same as live in the
 window) from the knowledge base of the library's skeleton motions, cached
 beside the library (:func:`app.io.reconstruction_library.library_knowledge_base`).
-Written: ``OUT.amc`` with ``OUT.asf`` (xmodal, HDM05/CMU tools) and
-``OUT.bvh`` (Blender, MotionBuilder), all atomically.
+Written (:func:`app.io.reconstruction_output.write_reconstruction`, all
+atomically): ``OUT.amc`` with ``OUT.asf`` (xmodal, HDM05/CMU tools),
+``OUT.bvh`` (Blender, MotionBuilder), ``OUT.c3d`` (the body's joint centres as
+named virtual markers: the library's skeleton motions carry no markers) and
+``OUT.reconstruction.json`` (the recording it came from, for the window).
 
 Bad input is one line and exit 2: a library without skeleton motions, a
 recording whose units are not the knowledge base's sensor set, and a unit that
@@ -24,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 HELP = ("reconstruct full-body motion from the recording's inertial units with the knowledge base of a motion "
-        "library (ASF/AMC); writes OUT.bvh, OUT.amc and OUT.asf")
+        "library (ASF/AMC); writes OUT.bvh, OUT.amc + OUT.asf and OUT.c3d (joint centres)")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -42,7 +45,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _stem(out: Path) -> Path:
-    return out.with_suffix("") if out.suffix.lower() in (".bvh", ".amc", ".asf") else out
+    return out.with_suffix("") if out.suffix.lower() in (".bvh", ".amc", ".asf", ".c3d") else out
 
 
 def gaps(names, acc, quat, needed, rate: float) -> str | None:
@@ -66,12 +69,10 @@ def _progress(done: int, total: int, _what) -> None:
 def run(args: argparse.Namespace) -> int:
     from app.core.dof_motion import DofMotion
     from app.core.reconstruction import ReconstructionInputError, Reconstructor
-    from app.io.acclaim.amc_writer import write_amc
     from app.io.acclaim.asf import read_asf
-    from app.io.acclaim.asf_writer import write_asf
-    from app.io.bvh.writer import write_bvh
     from app.io.errors import MotionFileError
     from app.io.reconstruction_library import library_knowledge_base, library_skeleton, recording_units
+    from app.io.reconstruction_output import ResultSource, write_reconstruction
     from app.io.xsens.trial import load_device_mapping
 
     if not 0 < args.rate < 10_000:
@@ -99,10 +100,11 @@ def run(args: argparse.Namespace) -> int:
     motion = DofMotion.from_rotations(skeleton, np.stack([r.root_position for r in results]),
                                       np.stack([r.local for r in results]), kb.rate)
     out = _stem(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    asf = write_asf(out.with_suffix(".asf"), skeleton, name=out.name)
-    written = [asf, write_amc(out.with_suffix(".amc"), motion, asf_name=asf.name),
-               write_bvh(out.with_suffix(".bvh"), motion)]
+    absolute = lambda p: str(Path(p).resolve()) if p else None  # noqa: E731
+    source = ResultSource(recording=absolute(args.recording), library=absolute(args.library), rate=float(kb.rate),
+                          motion=absolute(out.with_suffix(".amc")), mapping=absolute(args.mapping),
+                          recording_skeleton=absolute(args.recording_skeleton))
+    written = write_reconstruction(out, motion, source)
     similar = np.array([r.similar for r in results])
     confidence = np.array([r.confidence for r in results])
     print(f"reconstructed {len(results)} frames: mean confidence {confidence.mean():.2f}; "
