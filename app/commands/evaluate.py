@@ -27,9 +27,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="query files, folders of them (class from the name or folder) or a query library")
     parser.add_argument("--library", type=Path, metavar="LIB",
                         help="the library to search (for --benchmark: where to build it, default in the cache)")
-    parser.add_argument("--benchmark", choices=["hdm05", "reconstruction"],
+    parser.add_argument("--benchmark", choices=["hdm05", "reconstruction", "neura-reconstruction"],
                         help="run a built-in benchmark instead of --queries (reconstruction: full-body motion from "
-                             "five units, leave one actor out on the HDM05 cuts, realistic sensor errors)")
+                             "five units, leave one actor out on the HDM05 cuts, realistic sensor errors; "
+                             "neura-reconstruction: the real Neura walk's units against its Vicon joint centres)")
     parser.add_argument("--data", type=Path, metavar="DIR", help="benchmark data (the HDM05 folder with cut_amc/)")
     parser.add_argument("--out", required=True, type=Path, metavar="DIR", help="folder for the results")
     parser.add_argument("--sets", nargs="+", default=list(FEATURE_SETS), choices=sorted(FEATURE_SETS), metavar="SET",
@@ -66,6 +67,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--placements", type=Path, help="virtual-sensor placement TOML (default: built-in HDM05)")
     from app.commands._evaluate_reconstruction import add_arguments as add_reconstruction_arguments
     add_reconstruction_arguments(parser)
+    from app.commands._evaluate_neura import add_arguments as add_neura_arguments
+    add_neura_arguments(parser)
 
 
 def _benchmark_inputs(args, progress):
@@ -174,6 +177,9 @@ def run(args: argparse.Namespace) -> int:
     check_output_folder(args.out)  # a read-only or full --out is said before minutes of computing
     progress = terminal_progress(quiet=False)
     sets = tuple(fs for fs in FEATURE_SETS if fs in args.sets)
+    if args.benchmark == "neura-reconstruction":
+        from app.commands._evaluate_neura import run_neura_benchmark
+        return run_neura_benchmark(args, progress)
     if args.benchmark == "reconstruction":
         from app.commands._evaluate_reconstruction import run_reconstruction
         return run_reconstruction(args, progress, _realistic_setup(_walk(args)))

@@ -107,11 +107,20 @@ def files_key(paths: Sequence[Path], rate: float) -> str:
     return hashlib.sha256(repr((FORMAT, float(rate), stats)).encode()).hexdigest()[:20]
 
 
-def cached_knowledge_base(paths: Sequence[Path], cache: Path, rate: float = 100.0, progress=None) -> KnowledgeBase:
-    """:func:`knowledge_base_of_files`, kept in ``cache`` under :func:`files_key`."""
-    path = Path(cache) / f"reconstruction-kb-{files_key(paths, rate)}.npz"
+def cached_knowledge_base(paths: Sequence[Path], cache: Path, rate: float = 100.0, progress=None,
+                          placements=None) -> KnowledgeBase:
+    """:func:`knowledge_base_of_files`, kept in ``cache`` under :func:`files_key`.
+
+    ``placements`` (a PlacementSet; default the built-in HDM05 bones) is part of the key: the same motions
+    with units at other places are another knowledge base.
+    """
+    key = files_key(paths, rate)
+    if placements is not None:  # the default keeps the key it always had (existing caches stay valid)
+        key = hashlib.sha256(repr((key, placements.name, [repr(s) for s in placements.sensors])).encode()
+                             ).hexdigest()[:20]
+    path = Path(cache) / f"reconstruction-kb-{key}.npz"
     if path.exists():
         return load_knowledge_base(path)
-    kb = knowledge_base_of_files(paths, rate, progress=progress)
+    kb = knowledge_base_of_files(paths, rate, placements=placements, progress=progress)
     save_knowledge_base(kb, path)
     return kb
