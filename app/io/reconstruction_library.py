@@ -127,9 +127,11 @@ class RecordingUnits:
     kind: str
 
 
-def recording_units(path: str | Path, rate: float, mapping: dict | None = None,
-                    skeleton: str | Path | None = None) -> RecordingUnits:
-    """The units of a recording at ``rate`` Hz (see the module docstring).
+def recording_of(path: str | Path, rate: float, mapping: dict | None = None,
+                 skeleton: str | Path | None = None) -> tuple[InertialRecording, str]:
+    """The recording's units as an :class:`InertialRecording` at ``rate`` Hz, and what kind of input it was.
+
+    What the reconstruction reads and what the window draws over a reconstruction's result.
 
     Raises
     ------
@@ -151,6 +153,13 @@ def recording_units(path: str | Path, rate: float, mapping: dict | None = None,
         kind = "inertial recording" if isinstance(motion, InertialRecording) else "virtual sensors of a motion file"
     if abs(recording.rate - rate) > 1e-9 * rate:
         recording = recording.resample(rate)
+    return recording, kind
+
+
+def recording_units(path: str | Path, rate: float, mapping: dict | None = None,
+                    skeleton: str | Path | None = None) -> RecordingUnits:
+    """The units of a recording at ``rate`` Hz as arrays (:func:`recording_of`)."""
+    recording, kind = recording_of(path, rate, mapping, skeleton)
     acc = np.stack([s.acc for s in recording.sensors], axis=1)
     quat = np.stack([s.quat for s in recording.sensors], axis=1)
     return RecordingUnits(str(path), recording.names, acc, quat, float(rate), kind)

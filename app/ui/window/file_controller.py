@@ -17,6 +17,7 @@ from PySide6.QtCore import QObject, QSettings, Signal
 
 from app.core.inertial import InertialRecording
 from app.state.document import MotionDocument
+from app.state.reconstruction_result import result_overlay
 from app.state.signals import MeasuredOverlay, prepare_overlay
 from app.ui.session import Session
 from app.ui.settings import add_recent, set_last_folder
@@ -116,6 +117,12 @@ class FileController(QObject):
         self.session.set_document(document)  # drops the overlay of the file it replaces
         self.measured_path = None
         self.opened.emit(path)
+        if prepared is not None and not document.is_inertial:  # a reconstruction result: its recording over it
+            overlay, _virtual, problem = prepared
+            if problem is not None:
+                self.error.emit(problem)  # the body is shown all the same
+            else:
+                self.apply_measured(str(overlay.recording.provenance.source), overlay.recording, 0.0, prepared)
         if self._pending_measured is not None:
             pending, self._pending_measured = self._pending_measured, None
             self._apply_measured(*pending)
@@ -184,6 +191,8 @@ def _beside(virtual: InertialRecording | None, offset_s: float | None, result):
     ``result`` is what the loader read (a motion, or a document for a primary load); when it is an Xsens
     recording and a mocap file was shown (``virtual``), its overlay is prepared here, off the GUI thread.
     """
+    if isinstance(result, MotionDocument) and not result.is_inertial:
+        return result, result_overlay(result)  # None unless it is a reconstruction result
     recording = result.motion if isinstance(result, MotionDocument) and result.is_inertial else result
     if virtual is None or not isinstance(recording, InertialRecording):
         return result, None

@@ -113,6 +113,8 @@ class MainWindow(QMainWindow):
         from app.ui.window.workspaces import WORKSPACES, Workspaces
 
         self.view3d = View3D(self.session)
+        from app.ui.view3d.measured_units_layer import MeasuredUnits
+        self.measured_units = MeasuredUnits(self.session, self.view3d, self)  # a recording's units on the take
         self.plots = PlotsPanel(self.session, self.query_range, self.plots_range)
         self.plots.show_opening(list(getattr(self, "_loading", [])))
         # the plots follow a live preview

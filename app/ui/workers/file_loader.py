@@ -16,6 +16,7 @@ from PySide6.QtCore import QObject, Signal
 
 from app.io.loader import load_motion
 from app.state.document import load_document
+from app.state.reconstruction_result import document_path
 from app.ui.workers.failures import describe_failure
 from app.ui.workers.tasks import TaskRunner
 
@@ -26,7 +27,8 @@ MEASURED = "measured"  # an Xsens recording drawn over the primary file's virtua
 
 
 def _read(_state, role: str, path: Path, prepare):
-    result = load_document(path) if role == PRIMARY else load_motion(path)
+    # a reconstruction result (its BVH, C3D or folder too) opens as its AMC (app.state.reconstruction_result)
+    result = load_document(document_path(path)) if role == PRIMARY else load_motion(path)
     return prepare(result) if prepare is not None else result
 
 
