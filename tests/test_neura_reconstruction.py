@@ -90,7 +90,8 @@ def test_the_neura_benchmark_on_a_short_window(shared_data, tmp_path, capsys):
     text = (tmp_path / "neura_reconstruction.md").read_text()
     assert "### walking (150 frames, 1.5 s)" in text and "the nearest frames came from" in text
     walking = _table(text, "walking")
-    assert set(walking) == {"reconstruction", "nearest", "mean pose", "oracle"}
+    assert set(walking) == {"reconstruction", "nearest", "reconstruction (pelvis + shanks)",
+                            "nearest (pelvis + shanks)", "mean pose", "oracle"}
     for method, row in walking.items():
         assert row[2] < 3.0 and row[3] < 3.0, method  # the hips: aligned, only their width differs
     assert walking["oracle"][0] <= walking["nearest"][0]  # the floor of reusing one stored pose per frame

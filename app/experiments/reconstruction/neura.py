@@ -25,7 +25,7 @@ frame closest in the six aligned, scaled joints.
 from __future__ import annotations
 
 from collections import Counter
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -35,7 +35,9 @@ from app.experiments.reconstruction.metrics import body_joints, mean_pose, neare
 from app.experiments.reconstruction.neura_inputs import (LEG_JOINTS, NEURA_UNITS, calibrate_standing,
                                                         forward_angle, standing_row, walk_headings, walk_inputs)
 
-METHODS = ("reconstruction", "nearest", "mean pose", "oracle")
+#: the unit sets reconstructed in one run: the walk's seven units, and the three of them at the places of the
+#: paper's leg units (its five minus the forearms; no thighs, no feet)
+UNIT_SETS = {"": NEURA_UNITS, " (pelvis + shanks)": ("hip", "left_lower_leg", "right_lower_leg")}
 
 
 def leg_frame(joints: np.ndarray) -> np.ndarray:
@@ -99,18 +101,22 @@ def run_neura(walk_folder, kb, skeletons: dict, *, seconds: float | None = None,
     headings = walk_headings(inputs.acc, inputs.quat, inputs.standing, steps, inputs.rate, forward_angle(kb, row))
     acc, quat, mounting = calibrate_standing(inputs.acc, inputs.quat, inputs.standing, kb.quat[row, cols], headings)
     first, last = inputs.standing.start, walking.stop
-    rec = Reconstructor(kb, settings or ReconstructionSettings(sensors=NEURA_UNITS))  # root: global, as the LOAO
-    if progress is not None:
-        progress(0, 1, f"reconstructing {last - first} frames on {actor}'s skeleton")
-    results = rec.reconstruct(NEURA_UNITS, acc[first:last], quat[first:last])
-    local = np.stack([r.local for r in results])
-    _, tilt = heading_split(local[:, 0])
-    near = np.array([r.nearest_row for r in results])
+    estimates, every = {}, {}
+    for suffix, names in UNIT_SETS.items():
+        if progress is not None:
+            progress(0, 1, f"reconstructing {last - first} frames from {len(names)} units on {actor}'s skeleton")
+        base = settings or ReconstructionSettings(sensors=names)
+        rec = Reconstructor(kb, replace(base, sensors=names))  # root: its global orientation, as in the LOAO
+        every[suffix] = rec.reconstruct(NEURA_UNITS, acc[first:last], quat[first:last])  # extra units ignored
+        local = np.stack([r.local for r in every[suffix]])
+        _, tilt = heading_split(local[:, 0])
+        near = np.array([r.nearest_row for r in every[suffix]])
+        estimates["reconstruction" + suffix] = skeleton_legs(sk, local, tilt)
+        estimates["nearest" + suffix] = skeleton_legs(sk, kb.local[near], kb.root_tilt[near])
+    results, near = every[""], np.array([r.nearest_row for r in every[""]])
     mean_local, mean_tilt = mean_pose(kb.local, kb.root_tilt)
-    estimates = {"reconstruction": skeleton_legs(sk, local, tilt),
-                 "nearest": skeleton_legs(sk, kb.local[near], kb.root_tilt[near]),
-                 "mean pose": np.broadcast_to(skeleton_legs(sk, mean_local[None], mean_tilt[None]),
-                                              (len(results), 6, 3))}
+    estimates["mean pose"] = np.broadcast_to(skeleton_legs(sk, mean_local[None], mean_tilt[None]),
+                                             (len(results), 6, 3))
     candidates = leg_frame(skeleton_legs(sk, kb.local, kb.root_tilt)) * scale
     errors, frames = {}, {}
     for window, frames_of in (("walking", walking), ("standing", inputs.standing)):
@@ -141,8 +147,8 @@ def report_lines(result: NeuraResult, rate: float = 100.0) -> list[str]:
         lines += [f"### {window} ({result.frames[window]} frames, {result.frames[window] / rate:.1f} s)", "",
                   "| method | mean cm | knees + ankles cm | " + " | ".join(names) + " |",
                   "|---|---|---|" + "---|" * len(names)]
-        for method in METHODS:
-            e = 100 * per[method]
+        for method, e in per.items():
+            e = 100 * e
             lines.append(f"| {method} | {e.mean():.1f} | {e[2:].mean():.1f} | "
                          + " | ".join(f"{v:.1f}" for v in e) + " |")
         lines.append("")

@@ -40,7 +40,8 @@ class ActionHost(Protocol):
     def close(self) -> bool: ...
 
 MOTION_FILTER = ("Motion files (*.c3d *.C3D *.amc *.AMC *.txt *.csv *.mvnx);;C3D (*.c3d *.C3D);;"
-                 "ASF/AMC motion (*.amc *.AMC);;Xsens exports (*.txt *.csv *.mvnx);;All files (*)")
+                 "ASF/AMC motion (*.amc *.AMC);;Xsens exports (*.txt *.csv *.mvnx);;"
+                 "Reconstruction results (*.reconstruction.json *.bvh *.amc);;All files (*)")
 
 
 class WindowActions(QObject):
