@@ -89,6 +89,9 @@ def test_the_neura_benchmark_on_a_short_window(shared_data, tmp_path, capsys):
     assert code == 0, printed.err
     text = (tmp_path / "neura_reconstruction.md").read_text()
     assert "### walking (150 frames, 1.5 s)" in text and "the nearest frames came from" in text
+    shake = re.search(r"jitter .*: truth ([\d,]+), reconstruction ([\d,]+), nearest ([\d,]+)", text)
+    truth, rec, near = (float(v.replace(",", "")) for v in shake.groups())
+    assert 0 < truth < rec < near  # the single nearest frame jumps most; the real legs move smoothest
     walking = _table(text, "walking")
     assert set(walking) == {"reconstruction", "nearest", "reconstruction (pelvis + shanks)",
                             "nearest (pelvis + shanks)", "mean pose", "oracle"}

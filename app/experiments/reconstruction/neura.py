@@ -31,7 +31,7 @@ import numpy as np
 
 from app.core.reconstruction import ReconstructionSettings, Reconstructor
 from app.core.reconstruction.pose import heading_split
-from app.experiments.reconstruction.metrics import body_joints, mean_pose, nearest_poses
+from app.experiments.reconstruction.metrics import body_joints, jitter, mean_pose, nearest_poses
 from app.experiments.reconstruction.neura_inputs import (LEG_JOINTS, NEURA_UNITS, calibrate_standing,
                                                         forward_angle, standing_row, walk_headings, walk_inputs)
 
@@ -78,6 +78,7 @@ class NeuraResult:
     similar: float
     confidence: float
     classes: list
+    jitter: dict
 
 
 def run_neura(walk_folder, kb, skeletons: dict, *, seconds: float | None = None,
@@ -129,6 +130,9 @@ def run_neura(walk_folder, kb, skeletons: dict, *, seconds: float | None = None,
         per["oracle"] = np.linalg.norm(candidates[nearest_poses(candidates, truth)] - truth, axis=-1).mean(axis=0)
         errors[window], frames[window] = per, len(rows)
     scored = slice(walking.start - first, walking.stop - first)
+    moving = {"truth": leg_frame(truth_all[walking]),
+              **{m: leg_frame(estimates[m][scored]) * scale for m in ("reconstruction", "nearest")}}
+    shake = {m: jitter(j[np.isfinite(j).all(axis=(1, 2))], inputs.rate) for m, j in moving.items()}
     drawn = Counter(kb.motion_labels[kb.motion[r]] for r in near[scored])
     total = sum(drawn.values())
     angle = {n: float(np.degrees(2 * np.arccos(min(1.0, abs(m[0]))))) for n, m in zip(NEURA_UNITS, mounting)}
@@ -136,7 +140,7 @@ def run_neura(walk_folder, kb, skeletons: dict, *, seconds: float | None = None,
     return NeuraResult(errors, frames, actor, scale, inputs.offset_s, angle, turn,
                        float(np.mean([r.similar for r in results[scored]])),
                        float(np.mean([r.confidence for r in results[scored]])),
-                       [(label, count / total) for label, count in drawn.most_common(4)])
+                       [(label, count / total) for label, count in drawn.most_common(4)], shake)
 
 
 def report_lines(result: NeuraResult, rate: float = 100.0) -> list[str]:
@@ -161,5 +165,7 @@ def report_lines(result: NeuraResult, rate: float = 100.0) -> list[str]:
               + ", ".join(f"{n} {v:+.0f}" for n, v in result.heading_deg.items() if n != "hip"),
               f"- walking frames with a similar motion in the library: {100 * result.similar:.0f} %, mean confidence "
               f"{result.confidence:.2f}",
-              f"- the nearest frames came from: {classes}"]
+              f"- the nearest frames came from: {classes}",
+              "- jitter of the six joints on the walk (mean |d³p/dt³|, m/s³): "
+              + ", ".join(f"{m} {v:,.0f}" for m, v in result.jitter.items())]
     return lines
