@@ -29,7 +29,8 @@ def _folders(args) -> tuple[Path, Path]:
     data = Path(args.data)
     hdm05 = data if (data / "cut_amc").is_dir() else data / "hdm05"
     if not any((hdm05 / "cut_amc").rglob("HDM_*_*_*_120.amc")):
-        raise MotionFileError(data, "holds no HDM05 cut motions (expected hdm05/cut_amc/<class>/HDM_<actor>_..._120.amc)")
+        raise MotionFileError(data, "holds no HDM05 cut motions "
+                                    "(expected hdm05/cut_amc/<class>/HDM_<actor>_..._120.amc)")
     return hdm05, walk_folder(args.walk if args.walk is not None else (data if hdm05 != data else data.parent))
 
 
@@ -51,7 +52,8 @@ def run_neura_benchmark(args, progress) -> int:
     paths = sorted((hdm05 / "cut_amc").rglob("HDM_*_*_*_120.amc"))[::args.motion_stride]
     placements = read_placements(resource("placements", "hdm05_bones_lower_body.toml"))
     kb = cached_knowledge_base(paths, cache_dir() / "reconstruction", 100.0, progress=progress, placements=placements)
-    skeletons = {a: read_asf(hdm05 / "asf" / f"HDM_{a}.asf") for a in ACTORS if (hdm05 / "asf" / f"HDM_{a}.asf").is_file()}
+    asf = {a: hdm05 / "asf" / f"HDM_{a}.asf" for a in ACTORS}
+    skeletons = {a: read_asf(path) for a, path in asf.items() if path.is_file()}
     if not skeletons:
         raise MotionFileError(hdm05 / "asf", "holds no HDM05 actor skeleton (HDM_<actor>.asf)")
     try:
