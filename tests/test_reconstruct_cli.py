@@ -140,3 +140,14 @@ def test_a_unit_lost_mid_take_is_said_once_and_the_body_goes_on(library, held_ou
     assert np.isfinite(motion.joint_positions).all()
     legs = motion.joint_positions[55:115, motion.skeleton.index("ltibia")]
     assert np.ptp(legs[:, 2]) > 0.02  # the body keeps moving with the other units during the gap
+
+
+def test_an_out_that_cannot_be_written_is_one_line_exit_2_and_nothing_half_written(library, shared_data, tmp_path,
+                                                                                    capsys):
+    blocker = tmp_path / "result"
+    blocker.write_text("a file where the output folder should be")
+    code = main(["reconstruct", str(shared_data / "hdm05" / HELD_OUT), "--library", str(library),
+                 "--out", str(blocker / "squat")])
+    line = _one_error_line(capsys.readouterr().err)
+    assert code == 2 and str(blocker) in line
+    assert blocker.read_text() == "a file where the output folder should be"

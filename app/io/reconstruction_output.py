@@ -30,6 +30,7 @@ import numpy as np
 from app.core.dof_motion import DofMotion
 from app.core.motion import MarkerMotion, Provenance
 from app.io.atomic import write_text_atomic
+from app.io.errors import MotionFileError
 
 SOURCE_SUFFIX = ".reconstruction.json"
 FORMAT = 1
@@ -62,7 +63,11 @@ def write_reconstruction(out: Path, motion: DofMotion, source: ResultSource | No
     from app.io.c3d.file import write_c3d
 
     out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+    except (FileExistsError, NotADirectoryError):  # a file where a folder of the path should be
+        raise MotionFileError(out.parent, "cannot be made a folder for the output: a file is in the way "
+                                          "(give --out a path inside a folder)") from None
     asf = write_asf(out.with_suffix(".asf"), motion.skeleton, name=out.name)
     written = [asf, write_amc(out.with_suffix(".amc"), motion, asf_name=asf.name),
                write_bvh(out.with_suffix(".bvh"), motion),
