@@ -17,25 +17,31 @@ the index kind, so other settings never read a threshold calibrated for others.
 from __future__ import annotations
 
 import hashlib
+import inspect
 import json
 from dataclasses import replace
 from pathlib import Path
 
 from app.core.reconstruction import Reconstructor
 from app.core.reconstruction.index import hnsw_available
-from app.core.reconstruction.settings import ReconstructionSettings
+from app.core.reconstruction.settings import ReconstructionSettings, calibrate_threshold
 from app.io.atomic import write_text_atomic
 
 SUFFIX = "-threshold-"
+VERSION = 1
+"""Bumped when what the threshold means changes in a way the key does not see (the calibration's code)."""
 
 
 def calibration_key(settings: ReconstructionSettings) -> str:
-    """Digest of what the threshold depends on: the units, features, weights, axes and the index kind used."""
+    """Digest of what the threshold depends on: the units, features, weights, axes, the index kind used and the
+    calibration's parameters."""
     kind = settings.index_kind
     if kind == "auto":
         kind = "hnsw" if hnsw_available() else "kdtree"
-    shape = (tuple(settings.sensors), settings.acceleration_only, tuple(settings.lags), settings.orientation_weight,
-             settings.acceleration_weight, settings.dims, kind)
+    # the calibration's own parameters too (quantile, factor, samples): a changed calibration is a new key
+    shape = (VERSION, tuple(settings.sensors), settings.acceleration_only, tuple(settings.lags),
+             settings.orientation_weight, settings.acceleration_weight, settings.dims, kind,
+             str(inspect.signature(calibrate_threshold)))
     return hashlib.sha256(repr(shape).encode()).hexdigest()[:16]
 
 
