@@ -2,8 +2,9 @@
 #
 # The window never uses pyqtgraph.opengl (no QOpenGLWidget may be in the window: docs/gui.md), and it needs
 # PyOpenGL, which is not installed: collecting it warned "Failed to collect submodules for
-# 'pyqtgraph.opengl'" (pyqtgraph.jupyter the same for jupyter_rfb).  The rest is as the community hook: data files, the Qt Designer templates that
-# pyqtgraph imports by name, the multiprocess bootstrap, and no other Qt binding.
+# 'pyqtgraph.opengl'" (pyqtgraph.jupyter the same for jupyter_rfb).  The rest is as the community hook:
+# data files, the Qt Designer templates that pyqtgraph imports by name, the multiprocess bootstrap, and no
+# other Qt binding.
 from PyInstaller.utils.hooks import collect_data_files, collect_submodules
 
 

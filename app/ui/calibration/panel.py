@@ -31,8 +31,8 @@ RATES = (("ĝ only", False), ("ĝ and rates of turn", True), ("ĝ and agreeing r
 # Two-line headers and one number per cell, so the table fits the plots' dock at 1280x720 without
 # scrolling (issue 24, point 6: nine one-line columns needed ~840 px); every cell's tooltip says what it
 # is in full, with what the cell leaves out (the mounting's axis, r(a) per axis): the numbers of `xmodal align`.
-COLUMNS = ("unit", "Δθ\n°", "Δφ\n°", "baseline\nΔθ/Δφ °", "mounting °\n(folds apart)", "non-\nrigid °", "r(a)\nmin",
-           "ω RMS\nrad/s")
+COLUMNS = ("unit", "Δθ\n°", "Δφ\n°", "baseline\nΔθ/Δφ °", "mounting °\n(folds apart)", "non-\nrigid °",
+           "r(a)\nmin", "ω RMS\nrad/s")
 MEANINGS = ("unit", "held-out RMS Δθ (pitch), degrees", "held-out RMS Δφ (roll), degrees",
             "naive baseline: RMS Δθ/Δφ after removing a constant offset, degrees",
             "mounting angle, degrees (how far the two folds' mountings lie apart), about the axis",
