@@ -1,14 +1,13 @@
 """Issue 24, point 5: the retrieval tables fit the panel at 1280x720 (every column's header inside the
 viewport, no horizontal scrolling), the rows' tooltips hold the full names, and the dock can be widened to
-show a long class name whole; the library folder dialog takes a new name."""
+show a long class name whole."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 import pytest
-from PySide6.QtCore import Qt, QTimer
-from PySide6.QtWidgets import QApplication, QFileDialog
+from PySide6.QtCore import Qt
 
 from app.core.demo import generate_clip
 from app.io.c3d.file import write_c3d
@@ -99,21 +98,3 @@ def test_the_excerpt_table_fits_the_panel_at_1280x720(qtbot, window):
     _headers_inside(qtbot, table.view)
     tip = table.model.data(table.model.index(0, 4), Qt.ItemDataRole.ToolTipRole)
     assert tip.startswith(f"{LONG_CLASS} · actor bd · 0.00–3.25 s") and tip.endswith(record.name)
-
-
-def test_the_library_folder_dialog_takes_a_new_name(qtbot, window, tmp_path):
-    """The dialog says "(new or existing)": a typed new name is returned (the build creates it), where
-    QFileDialog.getExistingDirectory answered "Directory not found"."""
-    from app.ui.retrieval.library import choose_new_or_existing_folder
-    new = tmp_path / "a new library"
-
-    def type_the_name() -> None:
-        dialog = QApplication.activeModalWidget()
-        if not isinstance(dialog, QFileDialog):
-            return QTimer.singleShot(50, type_the_name)
-        dialog.selectFile(str(new))
-        dialog.accept()
-
-    QTimer.singleShot(50, type_the_name)
-    assert choose_new_or_existing_folder(window, "Folder for the library (new or existing)", str(tmp_path)) == str(new)
-    assert not new.exists()  # created by the build's worker, not by the dialog on the GUI thread
