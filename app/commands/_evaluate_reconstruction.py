@@ -19,11 +19,19 @@ def add_arguments(parser) -> None:
     parser.add_argument("--no-subsets", action="store_true", help="reconstruction: skip the sensor-subset table")
 
 
+def _root_positions(paths) -> list:
+    """(T, 3) true global root positions (m) at 100 Hz of each motion file (the drift's truth)."""
+    from app.io.loader import load_motion
+
+    return [load_motion(p).in_units("m").resample(100.0).joint_positions[:, 0] for p in paths]
+
+
 def run_reconstruction(args, progress, setup) -> int:
     from app.core.reconstruction import ReconstructionInputError
     from app.experiments.reconstruction.benchmark import run_benchmark
     from app.io.acclaim.asf import read_asf
     from app.io.errors import MotionFileError
+    from app.io.placements import builtin_placements
     from app.io.reconstruction_store import cached_knowledge_base
     from app.paths import cache_dir
 
@@ -41,7 +49,8 @@ def run_reconstruction(args, progress, setup) -> int:
                               subset_stride=args.subset_stride, score_every=args.score_every,
                               subsets=not args.no_subsets, progress=progress,
                               load_kb=lambda paths: cached_knowledge_base(paths, cache, 100.0, progress=progress),
-                              skeleton_of=lambda actor: read_asf(data / "asf" / f"HDM_{actor}.asf"))
+                              skeleton_of=lambda actor: read_asf(data / "asf" / f"HDM_{actor}.asf"),
+                              roots_of=_root_positions, placements=builtin_placements("bones"))
     except ReconstructionInputError as exc:
         raise MotionFileError(data, str(exc)) from None
     for line in lines:

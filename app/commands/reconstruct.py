@@ -71,6 +71,7 @@ def run(args: argparse.Namespace) -> int:
     from app.io.acclaim.asf_writer import write_asf
     from app.io.bvh.writer import write_bvh
     from app.io.errors import MotionFileError
+    from app.io.placements import builtin_placements
     from app.io.reconstruction_library import library_knowledge_base, library_skeleton, recording_units
     from app.io.xsens.trial import load_device_mapping
 
@@ -88,7 +89,8 @@ def run(args: argparse.Namespace) -> int:
                                               f"(it has {', '.join(units.names)}); name them with --mapping")
     skeleton = read_asf(args.skeleton) if args.skeleton else library_skeleton(args.library)
     try:
-        reconstructor = Reconstructor(kb, skeleton=skeleton)
+        # the knowledge base's units are the built-in bone placements: the kinematic refinement reads them
+        reconstructor = Reconstructor(kb, skeleton=skeleton, placements=builtin_placements("bones"))
     except ReconstructionInputError as exc:
         raise MotionFileError(args.skeleton or args.library, str(exc)) from None
     print(f"{units.source}: {len(units.acc)} frames at {kb.rate:g} Hz ({units.kind}); knowledge base of "

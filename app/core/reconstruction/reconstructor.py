@@ -15,11 +15,12 @@ stacked over a causal window, search the knowledge base
 (:class:`~app.core.reconstruction.index.NeighbourIndex`); the candidates feed
 the online lazy neighbourhood graph (:mod:`~app.core.reconstruction.olng`);
 the best paths' poses are blended and refined
-(:mod:`~app.core.reconstruction.synthesis`).  The root's heading comes from
+(:mod:`~app.core.reconstruction.synthesis`), then refined on the forward kinematics
+(:mod:`~app.core.reconstruction.kinematic_refine`).  The root's heading comes from
 the reference unit (hip, else the first unit) minus its blended offset to the
-body, its height from the neighbours, its travel from the neighbours'
-heading-frame velocity (so height never drifts; horizontal travel is dead
-reckoning).  When the best path's mean distance exceeds the threshold calibrated on
+body (refined), its height from the neighbours, its travel pinned by planted
+feet (:mod:`~app.core.reconstruction.contacts`, with an output skeleton) and
+otherwise the neighbours' heading-frame velocity integrated (dead reckoning).  When the best path's mean distance exceeds the threshold calibrated on
 the knowledge base (:func:`calibrate_threshold`) the result says
 ``similar=False`` ("no similar motion in the library"); a body is still
 returned, with confidence 0.
@@ -27,12 +28,15 @@ returned, with confidence 0.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 
 import numpy as np
 
 from app.core import rotations
+from app.core.reconstruction.contacts import ContactTravel
+from app.core.reconstruction.frames import PoseResult, SensorFrame
 from app.core.reconstruction.index import NeighbourIndex
+from app.core.reconstruction.kinematic_refine import KinematicRefiner, refine_pose
 from app.core.reconstruction.knowledge_base import KnowledgeBase, ReconstructionInputError, reference_unit
 from app.core.reconstruction.olng import LazyNeighbourhoodGraph
 from app.core.reconstruction.pose import (blend_quaternions, heading_split, pose_positions, root_local_from_global,
@@ -41,58 +45,6 @@ from app.core.reconstruction.sensor_features import CausalWindow, frame_features
 from app.core.reconstruction.settings import ReconstructionSettings, calibrate_threshold
 from app.core.reconstruction.synthesis import LocalRefiner, blend, path_weights
 from app.core.skeleton import Skeleton
-
-
-@dataclass(frozen=True)
-class SensorFrame:
-    """One frame of the units: ``names`` (S,), ``acc`` (S, 3) m/s² local, ``quat`` (S, 4) unit -> global
-    (NaN when a unit gives no orientation).  Extra units beyond the reconstructor's are ignored."""
-
-    names: tuple[str, ...]
-    acc: np.ndarray
-    quat: np.ndarray
-
-
-@dataclass(frozen=True)
-class PoseResult:
-    """The reconstructed pose of one frame.
-
-    Attributes
-    ----------
-    local : (B, 4) float
-        Bone dof rotations ``M_b`` (the root entry is ``root_rotation``).
-    root_rotation : (4,) float
-        ``M_root`` on the output skeleton (the AMC root rotation); without an
-        output skeleton, the root's global orientation.
-    root_position : (3,) float
-        Metres, Z up; height from the neighbours, travel integrated.
-    joints : (B, 3) float or None
-        Joint positions on the output skeleton (None without one).
-    confidence : float
-        1 - score / threshold, clipped to [0, 1].
-    similar : bool
-        False: no similar motion in the library (score above the threshold).
-    score : float
-        The best path's mean distance over the frames it was followed
-        (search-space distance; the threshold is on the same scale).
-    nearest_row : int
-        The single nearest knowledge-base row of this frame (no temporal model).
-    blended : (B, 4) float
-        ``local`` before the refinement.
-    held_units : tuple of str
-        Units whose values were missing in this frame and held at their last value.
-    """
-
-    local: np.ndarray
-    root_rotation: np.ndarray
-    root_position: np.ndarray
-    joints: np.ndarray | None
-    confidence: float
-    similar: bool
-    score: float
-    nearest_row: int
-    blended: np.ndarray
-    held_units: tuple[str, ...] = field(default=())
 
 
 class Reconstructor:
@@ -107,6 +59,12 @@ class Reconstructor:
         it :attr:`PoseResult.joints` is None.
     index : NeighbourIndex, optional
         A prebuilt index of the same settings (sharing one between runs).
+    placements : PlacementSet, optional
+        The units' bone placements (the knowledge base's); with ``skeleton``
+        they enable the kinematic refinement (``settings.kinematic``).
+    joints : bool
+        Compute :attr:`PoseResult.joints` (with a skeleton); the evaluation,
+        which puts the poses on its own skeleton, skips it.
 
     Raises
     ------
@@ -115,7 +73,8 @@ class Reconstructor:
     """
 
     def __init__(self, kb: KnowledgeBase, settings: ReconstructionSettings | None = None,
-                 skeleton: Skeleton | None = None, index: NeighbourIndex | None = None):
+                 skeleton: Skeleton | None = None, index: NeighbourIndex | None = None, placements=None,
+                 joints: bool = True):
         self.kb = kb
         self.settings = settings or ReconstructionSettings(sensors=kb.sensor_names)
         names = self.settings.sensors
@@ -124,7 +83,7 @@ class Reconstructor:
         if skeleton is not None and (skeleton.names != kb.bone_names or skeleton.dofs != kb.bone_dofs):
             raise ReconstructionInputError(f"skeleton {skeleton.provenance.source}: its bones differ from the "
                                            "knowledge base's; use a skeleton of the library's hierarchy")
-        self.skeleton = skeleton
+        self.skeleton, self.joints = skeleton, bool(joints)
         self.scaling = self.settings.scaling(kb)
         vectors = kb.vectors(names, self.scaling)
         self.index = index or NeighbourIndex(vectors, dims=self.settings.dims, kind=self.settings.index_kind)
@@ -134,6 +93,13 @@ class Reconstructor:
         rotating = np.array([len(d) > 0 for d in kb.bone_dofs])
         rotating[0] = False
         self.refiner = LocalRefiner(self._frame_features, rotating, self.settings.prior, self.settings.smoothness)
+        s = self.settings
+        self.kinematic = None
+        if s.kinematic and not s.acceleration_only and skeleton is not None and placements is not None:
+            self.kinematic = KinematicRefiner(skeleton, placements, names, s.kinematic_noise, s.kinematic_prior,
+                                              s.kinematic_smoothness, s.kinematic_iterations, s.mounting_prior)
+        self.contacts = None if not (s.contacts and skeleton is not None) else ContactTravel(
+            kb, skeleton, s.contact_height, s.contact_speed)
         self.graph = LazyNeighbourhoodGraph(kb.motion, self.settings.max_step, self.settings.horizon,
                                             unmatched=self.threshold, successors=self.settings.successors)
         self.window = CausalWindow(self.scaling, len(names))
@@ -144,6 +110,9 @@ class Reconstructor:
         self.graph.reset()
         self.window.reset()
         self.refiner.reset()
+        for part in (self.kinematic, self.contacts):
+            if part is not None:
+                part.reset()
         self._position = np.zeros(2)
         self._last = None  # (acc, quat) of the last complete frame
         self._previous = None  # the previous output pose (for the low-pass)
@@ -173,7 +142,7 @@ class Reconstructor:
         """Reconstruct the newest frame (causal: uses this and earlier frames only)."""
         acc, quat, held = self._inputs(frame)
         feats = frame_features(acc[None], quat[None], self.reference)[0]
-        return self._step(feats, self.window.push(feats), quat[self.reference], held)
+        return self._step(feats, self.window.push(feats), quat, held)
 
     def advance(self, frame: SensorFrame) -> None:
         """Take a frame that will not be drawn: the cheap per-frame state only (live backlog).
@@ -194,6 +163,8 @@ class Reconstructor:
         w = weights / weights.sum()
         yaw = np.angle(w @ np.exp(1j * self.kb.sensor_yaw[best, self.units[self.reference]]))
         self._travel(quat[self.reference], float(yaw), w @ self.kb.root_velocity[best])
+        if self.contacts is not None:
+            self.contacts.forget()
         self._skipped += 1
 
     def reconstruct(self, names, acc: np.ndarray, quat: np.ndarray) -> list[PoseResult]:
@@ -216,7 +187,7 @@ class Reconstructor:
         q = np.stack([i[1] for i in inputs])
         feats = frame_features(a, q, self.reference)
         vectors = window_vectors(feats, self.scaling)
-        return [self._step(feats[t], vectors[t], q[t, self.reference], ()) for t in range(len(frames))]
+        return [self._step(feats[t], vectors[t], q[t], ()) for t in range(len(frames))]
 
     def _smoothed(self, pose):
         """One-pole causal low-pass of the pose (``settings.follow`` = 1: none), rotations as rotations."""
@@ -245,16 +216,24 @@ class Reconstructor:
         top = slice(0, min(self.settings.blend, len(state.rows)))
         return state.rows[top], path_weights(state.score[top], self.settings.sharpness)
 
-    def _travel(self, reference_quat: np.ndarray, reference_yaw: float, velocity: np.ndarray) -> float:
-        """Integrate the root's horizontal travel by one frame; the root's heading (rad)."""
+    def _travel(self, reference_quat: np.ndarray, reference_yaw: float, velocity: np.ndarray,
+                contact=None) -> float:
+        """Integrate the root's horizontal travel by one frame; the root's heading (rad).
+
+        ``contact``: None (dead reckoning), or a callable of the heading giving
+        the planted feet's move (m) or None.
+        """
         # no heading without orientations: the body then faces the heading frame's +x
         yaw = 0.0 if self.settings.acceleration_only else float(heading_split(reference_quat)[0]) - reference_yaw
-        c, sn = np.cos(yaw), np.sin(yaw)
-        v = velocity
-        self._position += np.array([c * v[0] - sn * v[1], sn * v[0] + c * v[1]]) / self.kb.rate
+        move = contact(yaw) if contact is not None else None
+        if move is None:
+            c, sn = np.cos(yaw), np.sin(yaw)
+            move = np.array([c * velocity[0] - sn * velocity[1], sn * velocity[0] + c * velocity[1]]) / self.kb.rate
+        self._position += move
         return yaw
 
-    def _step(self, feats: np.ndarray, vector: np.ndarray, reference_quat: np.ndarray, held) -> PoseResult:
+    def _step(self, feats: np.ndarray, vector: np.ndarray, quat: np.ndarray, held) -> PoseResult:
+        reference_quat = quat[self.reference]
         s = self.settings
         state, rows = self._track(vector)
         best, weights = self._best(state)
@@ -263,8 +242,13 @@ class Reconstructor:
         if s.refine:
             measured = (feats * self.scaling.channels)[..., self.scaling.used_channels].reshape(-1)
             pose = self.refiner.refine(self.kb, best, weights, pose, measured)
+        if self.kinematic is not None:
+            pose = refine_pose(self.kinematic, self.kb, pose, best, weights, quat, self.reference,
+                               self.units[self.reference])
         pose = self._smoothed(pose)
-        yaw = self._travel(reference_quat, pose.reference_yaw, pose.velocity)
+        feet = None if self.contacts is None else (lambda yaw: self.contacts.step(
+            best, weights, pose.local, rotations.multiply(yaw_quaternion(yaw), pose.tilt)))
+        yaw = self._travel(reference_quat, pose.reference_yaw, pose.velocity, feet)
         root_orientation = rotations.multiply(yaw_quaternion(yaw), pose.tilt)
         position = np.array([self._position[0], self._position[1], pose.height])
         score = float(state.matched[0])
@@ -272,6 +256,7 @@ class Reconstructor:
         joints, local[0] = None, root_orientation
         if self.skeleton is not None:
             local[0] = root_local_from_global(self.skeleton, root_orientation[None])[0]
+        if self.skeleton is not None and self.joints:
             joints = pose_positions(self.skeleton, position[None], local[None, 0], local[None])[0][0]
         return PoseResult(local=local, root_rotation=local[0].copy(), root_position=position, joints=joints,
                           confidence=float(np.clip(1.0 - score / self.threshold, 0.0, 1.0)),

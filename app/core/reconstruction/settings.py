@@ -44,6 +44,18 @@ class ReconstructionSettings:
         Best paths blended; ``sharpness`` the exponent of their weights.
     refine : bool
         Run the local refinement; ``prior`` (λ) and ``smoothness`` (μ) its weights.
+    kinematic : bool
+        Run the refinement on the forward kinematics
+        (:mod:`~app.core.reconstruction.kinematic_refine`; needs the output
+        skeleton and the units' placements, and orientations).
+    kinematic_noise, kinematic_prior, kinematic_smoothness : float
+        Its σ (rad), κ and μ; ``kinematic_iterations`` its Gauss-Newton steps;
+        ``mounting_prior`` the frames of identity its mounting estimate starts
+        from (``inf``: no estimate).
+    contacts : bool
+        Planted feet pin the horizontal travel (:mod:`~app.core.reconstruction.contacts`;
+        needs the output skeleton); ``contact_height`` (m) and ``contact_speed``
+        (m/s) the label thresholds.
     follow : float
         Output low-pass: each frame moves this fraction of the way to the new
         pose (1: no smoothing; 0.5 delays by about one frame).
@@ -67,6 +79,15 @@ class ReconstructionSettings:
     refine: bool = True
     prior: float = 1.0
     smoothness: float = 0.5
+    kinematic: bool = True
+    kinematic_noise: float = 0.1
+    kinematic_prior: float = 1.0
+    kinematic_smoothness: float = 10.0
+    kinematic_iterations: int = 2
+    mounting_prior: float = 50.0
+    contacts: bool = True
+    contact_height: float = 0.08
+    contact_speed: float = 0.3
     follow: float = 0.3
     threshold: float | None = None
 
@@ -88,6 +109,11 @@ class ReconstructionSettings:
                 f"{self.max_step}, horizon {self.horizon}, {self.successors} lazy successors; blend {self.blend} "
                 f"paths (sharpness {self.sharpness:g}); refinement "
                 + (f"λ={self.prior:g}, μ={self.smoothness:g}" if self.refine else "off")
+                + (f"; kinematic refinement σ={self.kinematic_noise:g} rad, κ={self.kinematic_prior:g}, "
+                   f"μ={self.kinematic_smoothness:g}, {self.kinematic_iterations} steps, mounting prior "
+                   f"{self.mounting_prior:g} frames" if self.kinematic and not self.acceleration_only else "")
+                + (f"; foot contacts below {self.contact_height:g} m and {self.contact_speed:g} m/s"
+                   if self.contacts else "")
                 + (f"; output low-pass {self.follow:g}" if self.follow < 1 else ""))
 
 

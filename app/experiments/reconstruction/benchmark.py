@@ -57,7 +57,7 @@ def aggregate(scores, config: str, key=lambda s: "overall") -> dict:
 
 def run_benchmark(data: Path, cache: Path, out: Path, setup, *, seed: int = 0, settings=None,
                   motion_stride: int = 1, subset_stride: int = 4, score_every: int = 4, subsets: bool = True,
-                  load_kb=None, skeleton_of=None, progress=None) -> list[str]:
+                  load_kb=None, skeleton_of=None, roots_of=None, placements=None, progress=None) -> list[str]:
     """Run the evaluation; returns the summary lines (also at the top of the report)."""
     settings = settings or ReconstructionSettings()
     paths = sorted((Path(data) / "cut_amc").rglob("HDM_*_*_*_120.amc"))
@@ -65,8 +65,11 @@ def run_benchmark(data: Path, cache: Path, out: Path, setup, *, seed: int = 0, s
     queries = simulated_units(paths, setup, seed, cache, progress=progress)
     skeletons = {a: skeleton_of(a) for a in sorted(set(kb.motion_actors))}
     start = time.perf_counter()
-    main = run_loao(kb, skeletons, queries, {"5 units": settings}, motions=range(0, len(paths), motion_stride),
-                    score_every=score_every, progress=progress)
+    motions = range(0, len(paths), motion_stride)
+    roots = roots_of([paths[i] for i in motions]) if roots_of is not None else None
+    roots = None if roots is None else dict(zip(motions, roots))
+    main = run_loao(kb, skeletons, queries, {"5 units": settings}, motions=motions, score_every=score_every,
+                    placements=placements, roots=roots, progress=progress)
     main_s = time.perf_counter() - start
     subset_scores = []
     if subsets:
@@ -75,7 +78,8 @@ def run_benchmark(data: Path, cache: Path, out: Path, setup, *, seed: int = 0, s
             configs[f"{name}, orientation + acceleration"] = replace(settings, sensors=units)
             configs[f"{name}, acceleration only"] = replace(settings, sensors=units, acceleration_only=True)
         subset_scores = run_loao(kb, skeletons, queries, configs, motions=range(0, len(paths), subset_stride),
-                                 baselines=True, score_every=score_every, progress=progress)
+                                 baselines=True, score_every=score_every, placements=placements,
+                                 progress=progress)
     lines = _report(kb, main, subset_scores, settings, setup, seed, motion_stride, subset_stride, score_every,
                     main_s, len(paths))
     out = Path(out)
@@ -127,20 +131,22 @@ def _report(kb, main, subset_scores, settings, setup, seed, motion_stride, subse
              f"**Overall: reconstruction {rec:.2f} cm; oracle {oracle:.2f} cm (ratio {rec / oracle:.2f}, target "
              f"<= 1.5); database mean pose {mean:.2f} cm (ratio {rec / mean:.2f}, target <= 0.5).**", "",
              "| class | frames | " + " | ".join(f"{m} cm" for m in METHODS) + " | reconstruction deg | "
-             "nearest deg | oracle deg | jitter rec. | jitter truth |",
-             "|---" * (len(METHODS) + 7) + "|"]
+             "nearest deg | oracle deg | jitter rec. | jitter truth | drift cm/10 s |",
+             "|---" * (len(METHODS) + 8) + "|"]
     per_class = aggregate(main, "5 units", key=lambda s: s.label)
     for label in sorted({s.label for s in main}) + ["overall"]:
         table = overall if label == "overall" else per_class
-        row = {m: table.get((label, m)) for m in METHODS + ("truth",)}
+        row = {m: table.get((label, m)) for m in METHODS + ("truth", "drift")}
         if row["reconstruction"] is None:
             continue
         cells = [f"{row[m][0]:.2f}" if row[m] else "" for m in METHODS]
         lines.append(f"| {label} | {row['reconstruction'][4]} | " + " | ".join(cells)
                      + f" | {row['reconstruction'][1]:.1f} | {row['nearest'][1]:.1f} | {row['oracle'][1]:.1f} | "
-                     f"{row['reconstruction'][2]:.0f} | {row['truth'][2]:.0f} |")
+                     f"{row['reconstruction'][2]:.0f} | {row['truth'][2]:.0f} | "
+                     + (f"{row['drift'][0]:.1f} |" if row["drift"] else " |"))
     lines += ["", f"Compute per frame (search, OLNG, blend, refinement): {get('reconstruction')[3]:.2f} ms mean.",
-              "Jitter: mean |d³p/dt³| of the joints in m/s³."]
+              "Jitter: mean |d³p/dt³| of the joints in m/s³.  Drift: the root's horizontal travel from the "
+              "first frame to the last against the truth's, not aligned, per 10 s of take (frame-weighted)."]
     if subset_scores:
         lines += ["", f"## Sensor subsets (every {subset_stride}th motion)", "",
                   "| units | reconstruction cm | nearest cm | reconstruction deg | oracle cm | mean pose cm |",

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from app.core.reconstruction import Reconstructor
-from app.core.reconstruction.pose import heading_split
+from app.core.reconstruction.pose import heading_split, root_global
 from app.experiments.reconstruction.metrics import (angle_errors, body_joints, jitter, mean_pose, nearest_poses,
                                                     position_errors, rotating_bones)
 
@@ -53,8 +53,16 @@ def _score(config, method, kb, i, pos, ang, jit, ms=float("nan")) -> Score:
                  float(pos.sum()), float(ang.sum()), jit, ms)
 
 
+def drift(estimate: np.ndarray, truth: np.ndarray, rate: float) -> float:
+    """Horizontal travel error over a take, m per 10 s: ``|Δ_est - Δ_true|`` of the root's (T, 3)
+    positions from the first frame to the last (no alignment), over the take's duration."""
+    d_est, d_true = estimate[-1, :2] - estimate[0, :2], truth[-1, :2] - truth[0, :2]
+    return float(np.linalg.norm(d_est - d_true) / ((len(truth) - 1) / rate) * 10.0)
+
+
 def run_loao(kb, skeletons: dict, queries: list, configs: dict, *, actors=None, motions=None,
-             baselines: bool = True, score_every: int = 4, progress=None) -> list[Score]:
+             baselines: bool = True, score_every: int = 4, placements=None, roots=None,
+             progress=None) -> list[Score]:
     """Scores of every config (name -> ReconstructionSettings) and baseline, per held-out motion.
 
     Parameters
@@ -69,6 +77,10 @@ def run_loao(kb, skeletons: dict, queries: list, configs: dict, *, actors=None, 
         Folds (held-out actors); default every actor.
     motions : sequence of int, optional
         Motions evaluated (default all).
+    placements : PlacementSet, optional
+        The units' bone placements (enables the kinematic refinement).
+    roots : dict of int to (T, 3) float, optional
+        True global root positions (m) of motions: scores the travel's drift.
     """
     all_actors = np.array(kb.motion_actors)
     actors = list(actors or sorted(set(kb.motion_actors)))
@@ -86,7 +98,7 @@ def run_loao(kb, skeletons: dict, queries: list, configs: dict, *, actors=None, 
             mean_local, mean_tilt = mean_pose(train.local, train.root_tilt)
             mean_joints = body_joints(sk, mean_local[None], mean_tilt[None])
         for name, settings in configs.items():
-            rec = Reconstructor(train, settings)
+            rec = Reconstructor(train, settings, skeleton=sk, placements=placements, joints=False)
             for n, i in enumerate(held):
                 rows = np.flatnonzero(kb.motion == i)
                 names, acc, quat = queries[i]
@@ -99,11 +111,15 @@ def run_loao(kb, skeletons: dict, queries: list, configs: dict, *, actors=None, 
                 truth = body_joints(sk, truth_local, kb.root_tilt[rows])
                 scored = np.arange(0, t, score_every)
                 local = np.stack([r.local for r in results])
-                _, tilt = heading_split(local[:, 0])
+                _, tilt = heading_split(root_global(sk, local[:, 0]))
                 estimate = body_joints(sk, local, tilt)
                 scores.append(_score(name, "reconstruction", kb, i, position_errors(estimate[scored], truth[scored]),
                                      angle_errors(local[scored], truth_local[scored], rotating),
                                      jitter(estimate, kb.rate), ms))
+                if roots is not None and i in roots and t > 1:
+                    travel = np.stack([r.root_position for r in results])
+                    scores.append(_score(name, "drift", kb, i, np.full(t, drift(travel, roots[i][:t], kb.rate)),
+                                         np.zeros(t), float("nan")))
                 blended = np.stack([r.blended for r in results])
                 est_b = body_joints(sk, blended, tilt)
                 scores.append(_score(name, "blend", kb, i, position_errors(est_b[scored], truth[scored]),

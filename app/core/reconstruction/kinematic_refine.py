@@ -1,0 +1,242 @@
+"""Refinement on the true forward kinematics: the body's virtual units should read what the real units read.
+
+Per frame, damped Gauss-Newton (a few iterations) on the bone rotations of the
+chains from the pelvis to every unit's segment (root, spine, thighs and knees,
+upper and lower arms, wrist twist; two-dof bones such as the clavicles and
+every bone below a unit stay at the blend).  Unknowns are tangent increments
+``M_b ← M_b · exp(δ_b)`` in each bone's own axis frame (one component about
+the dof axis for one-dof bones).  Minimised, in the reference unit's heading frame::
+
+    Σ_u ‖log(q_u(M) · q̂_u⁻¹)‖² / σ²            (units: orientation residuals)
+  + Σ_b,a (log(M̄_b⁻¹ M_b)·a)² / (κ s_b,a)²     (prior toward the blend M̄,
+                                                 s: the neighbours' spread)
+  + μ Σ_b ‖log(M_prev,b⁻¹ M_b)‖²                (smoothness toward the previous output)
+
+``q_u(M) = O_f(M) · S_u`` is the unit's orientation on the body (``O_f`` the
+global orientation of its frame bone, ``S_u`` the placement's fixed rotation);
+``q̂_u`` the measured orientation with the unit's estimated mounting rotation
+removed.  The mounting estimate is causal: the running mean of
+``q_u(M̄)⁻¹ · q_measured`` over the take (the blend's reading of the unit,
+whose errors average out while the mounting stays), shrunk toward the
+identity by ``mounting_prior`` frames.  A left (world) rotation ``exp(ω)`` of
+bone ``b`` moves every unit below it, ``ω = R(O_b) δ_b``: the Jacobian is
+those columns (first order in the residual).
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from app.core import rotations
+from app.core.reconstruction.pose import heading_split, yaw_quaternion
+from app.core.kinematics import rotation_sequence
+from app.core.reconstruction.synthesis import _exp, _tangent
+from app.core.skeleton import Skeleton
+
+_AXES = {"x": np.array([1.0, 0.0, 0.0]), "y": np.array([0.0, 1.0, 0.0]), "z": np.array([0.0, 0.0, 1.0])}
+
+
+def matrices(quat: np.ndarray) -> np.ndarray:
+    """(n, 3, 3) rotation matrices of (n, 4) unit quaternions ``(w, x, y, z)``."""
+    w, x, y, z = quat.T
+    return np.stack([np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
+                     np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
+                     np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1)], 1)
+
+
+def log_matrices(r: np.ndarray) -> np.ndarray:
+    """(n, 3) rotation vectors of (n, 3, 3) rotation matrices (angles below π)."""
+    axis = np.stack([r[:, 2, 1] - r[:, 1, 2], r[:, 0, 2] - r[:, 2, 0], r[:, 1, 0] - r[:, 0, 1]], -1)
+    angle = np.arccos(np.clip((np.trace(r, axis1=1, axis2=2) - 1) / 2, -1.0, 1.0))
+    s = np.sin(angle)
+    scale = np.where(s > 1e-9, angle / np.maximum(2 * s, 1e-12), 0.5)
+    return axis * scale[:, None]
+
+
+def unit_offsets(skeleton: Skeleton, placements, names) -> tuple[list[int], np.ndarray]:
+    """Frame bone of each unit ``names`` and (S, 4) ``S_u = O_f⁻¹ q_u`` (constant: placement and mounting)."""
+    from app.core.kinematics import forward_kinematics
+    from app.core.motion import Provenance
+    from app.core.skeleton import SkeletonMotion
+    from app.core.virtual_sensors import bone_frame
+
+    by_name = {p.name: p for p in placements.sensors}
+    angles = [None if not rotation_sequence(d) else np.zeros((1, len(rotation_sequence(d)))) for d in skeleton.dofs]
+    joints, orient = forward_kinematics(skeleton, np.zeros((1, 3)), np.array([[1.0, 0, 0, 0]]), angles)
+    rest = SkeletonMotion(skeleton, joints, orient, 100.0, Provenance(source="rest pose", format="virtual"))
+    bones, offsets = [], []
+    for name in names:
+        p = by_name[name]
+        f = skeleton.index(p.frame_bone)
+        quat, _ = bone_frame(rest, p)
+        bones.append(f)
+        offsets.append(rotations.multiply(rotations.conjugate(orient[0, f]), quat[0]))
+    return bones, np.array(offsets)
+
+
+class KinematicRefiner:
+    """The refinement of the module docstring for one skeleton and one set of units.
+
+    Parameters
+    ----------
+    skeleton : Skeleton
+        The body the units are on (its rest axes; lengths do not matter here).
+    placements : PlacementSet
+        Bone placements of the units (the knowledge base's).
+    names : sequence of str
+        The units used, in input order.
+    noise : float
+        σ, radians: expected orientation residual of a unit (sensor error and
+        what the model cannot fit).
+    prior, smoothness : float
+        κ (multiplies the neighbours' spread) and μ (per rad⁻²).
+    iterations : int
+        Gauss-Newton steps per frame.
+    mounting_prior : float
+        Frames of "identity" the causal mounting estimate starts from (0: no estimate... use inf to disable).
+    """
+
+    def __init__(self, skeleton: Skeleton, placements, names, noise: float = 0.1, prior: float = 1.0,
+                 smoothness: float = 10.0, iterations: int = 2, mounting_prior: float = 50.0,
+                 spread_floor: float = 0.02):
+        self.frame_bones, self.offsets = unit_offsets(skeleton, placements, names)
+        parents = skeleton.parents
+        chain: set[int] = set()
+        for f in self.frame_bones:
+            b = f
+            while b >= 0:
+                chain.add(b)
+                b = int(parents[b])
+        self.chain = sorted(chain)  # parents before children (ASF order)
+        assert all(parents[b] < b for b in self.chain[1:])
+        axes = skeleton.axes
+        self._parent_of = {b: int(parents[b]) for b in self.chain[1:]}
+        self.link = {b: matrices(rotations.multiply(rotations.conjugate(axes[parents[b]]), axes[b])[None])[0]
+                     for b in self.chain[1:]}
+        self.offset_matrices = matrices(self.offsets)
+        self.unknown, cols = [0], [np.eye(3)]  # the root: its global orientation, 3 dofs
+        for b in self.chain[1:]:
+            seq = rotation_sequence(skeleton.dofs[b])
+            if len(seq) in (1, 3):
+                self.unknown.append(b)
+                cols.append(np.eye(3) if len(seq) == 3 else _AXES[seq][None])
+        self.cols = cols  # per unknown bone: (k, 3) axes in its frame
+        self.n = sum(len(c) for c in cols)
+        ancestors = [set() for _ in names]
+        for u, f in enumerate(self.frame_bones):
+            b = f
+            while b >= 0:
+                ancestors[u].add(b)
+                b = int(parents[b])
+        self.moves = np.array([[b in ancestors[u] for b in self.unknown] for u in range(len(names))])
+        self.noise, self.prior, self.smoothness = float(noise), float(prior), float(smoothness)
+        self.iterations, self.mounting_prior, self.spread_floor = int(iterations), float(mounting_prior), spread_floor
+        self.reset()
+
+    def reset(self) -> None:
+        self._mount_sum = np.zeros((len(self.frame_bones), 4))
+        self._previous: tuple[np.ndarray, np.ndarray] | None = None
+
+    def _orientations(self, local: np.ndarray, root: np.ndarray) -> dict[int, np.ndarray]:
+        """Global orientation matrices ``O_b = O_p · (C_p⁻¹ C_b) · M_b`` of the chain bones (3x3 each)."""
+        m = matrices(local[self.chain[1:]])
+        out = {0: matrices(root[None])[0]}
+        for i, b in enumerate(self.chain[1:]):
+            out[b] = out[self._parent_of[b]] @ self.link[b] @ m[i]
+        return out
+
+    def _units(self, o: dict[int, np.ndarray]) -> np.ndarray:
+        """(S, 3, 3) the units' orientation matrices from the chain's."""
+        return np.stack([o[f] for f in self.frame_bones]) @ self.offset_matrices
+
+    def unit_orientations(self, local: np.ndarray, root: np.ndarray) -> np.ndarray:
+        """(S, 4) the units' orientations on the body of (B, 4) ``local`` and (4,) global ``root`` orientation."""
+        return rotations.from_matrices(self._units(self._orientations(local, root)))
+
+    def refine(self, local: np.ndarray, root: np.ndarray, measured: np.ndarray, neighbours: np.ndarray,
+               neighbour_roots: np.ndarray, weights: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The refined pose.
+
+        Parameters
+        ----------
+        local : (B, 4) float
+            The blend's bone rotations ``M̄``.
+        root : (4,) float
+            The blend's root orientation (global, in the reference heading frame).
+        measured : (S, 4) float
+            The units' measured orientations in the same frame.
+        neighbours : (K, B, 4) float; neighbour_roots : (K, 4) float; weights : (K,) float
+            The blended neighbours (their spread sets the prior's scale per dof).
+
+        Returns
+        -------
+        (B, 4) refined ``M`` and (4,) refined root orientation.
+        """
+        w = np.asarray(weights, float) / np.sum(weights)
+        blend_q = np.vstack([root[None], local[self.unknown[1:]]])  # (U, 4)
+        neigh_q = np.concatenate([neighbour_roots[:, None], neighbours[:, self.unknown[1:]]], axis=1)
+        spread_t = np.sqrt(np.einsum("k,kuc->uc", w, _tangent(blend_q, neigh_q) ** 2))  # (U, 3)
+        measured_m = matrices(measured)
+        if np.isfinite(self.mounting_prior):
+            seen = rotations.from_matrices(np.swapaxes(self._units(self._orientations(local, root)), 1, 2)
+                                           @ measured_m)
+            self._mount_sum += seen * np.where(seen[:, :1] < 0, -1.0, 1.0)
+            mount = self._mount_sum + np.array([self.mounting_prior, 0, 0, 0])
+            mount /= np.linalg.norm(mount, axis=1, keepdims=True)
+            target_t = np.swapaxes(measured_m @ np.swapaxes(matrices(mount), 1, 2), 1, 2)  # target⁻¹
+        else:
+            target_t = np.swapaxes(measured_m, 1, 2)
+        p_weight = np.concatenate([1.0 / (self.prior * (np.abs(c) @ s + self.spread_floor)) ** 2
+                                   for c, s in zip(self.cols, spread_t)])
+        current = blend_q.copy()
+        sig2 = self.noise ** 2
+        for _ in range(self.iterations):
+            full = local.copy()
+            full[self.unknown[1:]] = current[1:]
+            o = self._orientations(full, current[0])
+            resid = log_matrices(self._units(o) @ target_t)  # (S, 3) world rotation vectors
+            rot = np.stack([o[b] for b in self.unknown])  # (U, 3, 3)
+            jac = np.zeros((len(self.frame_bones), 3, self.n))
+            k = 0
+            for i, c in enumerate(self.cols):
+                world = rot[i] @ c.T  # (3, k)
+                jac[self.moves[:, i], :, k:k + len(c)] = world
+                k += len(c)
+            jac = jac.reshape(-1, self.n)
+            e0 = np.concatenate([c @ t for c, t in zip(self.cols, _tangent(blend_q, current[None])[0])])
+            h = jac.T @ jac / sig2 + np.diag(p_weight)
+            g = jac.T @ resid.reshape(-1) / sig2 + p_weight * e0
+            if self._previous is not None and self.smoothness > 0:
+                s0 = np.concatenate([c @ t for c, t in zip(self.cols, _tangent(current, self._previous[None])[0])])
+                h += self.smoothness * np.eye(self.n)
+                g -= self.smoothness * s0
+            delta = -np.linalg.solve(h, g)
+            k, steps = 0, []
+            for c in self.cols:
+                steps.append(delta[k:k + len(c)] @ c)
+                k += len(c)
+            current = _exp(current, np.stack(steps))
+        self._previous = current
+        out = local.copy()
+        out[self.unknown[1:]] = current[1:]
+        return out, current[0]
+
+
+def refine_pose(refiner: KinematicRefiner, kb, pose, rows: np.ndarray, weights: np.ndarray, quat: np.ndarray,
+                reference: int, reference_kb: int):
+    """``pose`` (a :class:`~app.core.reconstruction.synthesis.BlendedPose`) refined against (S, 4) measured ``quat``.
+
+    Everything is turned into the reference unit's heading frame (``reference``:
+    its index in ``quat``; ``reference_kb``: in the knowledge base), where the
+    blend's root is ``R_z(-reference_yaw) · tilt``; the refined root gives the
+    new tilt and reference offset.  ``rows``/``weights``: the blended neighbours.
+    """
+    yaw_meas, _ = heading_split(quat[reference])
+    measured = rotations.multiply(np.broadcast_to(yaw_quaternion(-yaw_meas), quat.shape), quat)
+    root = rotations.multiply(yaw_quaternion(-pose.reference_yaw), pose.tilt)
+    roots = rotations.multiply(yaw_quaternion(-kb.sensor_yaw[rows, reference_kb]), kb.root_tilt[rows])
+    local, root = refiner.refine(pose.local, root, measured, kb.local[rows], roots, weights)
+    yaw, tilt = heading_split(root)
+    return replace(pose, local=local, tilt=tilt, reference_yaw=-float(yaw))

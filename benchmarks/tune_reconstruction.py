@@ -1,0 +1,90 @@
+"""The reconstruction's settings on the TUNING split only, one line per setting.
+
+Split (docs/reconstruction.md, "Choosing the settings"): knowledge base = actors
+bd and bk, held out = every third motion of actor dg, realistic simulated units
+(seed 0).  Actors mm and tr never take part.  Each ``--config`` is
+``name:key=value,key=value`` over :class:`ReconstructionSettings` fields::
+
+    PYTHONPATH=$PWD XMODAL_CACHE=/tmp/xmcache python benchmarks/tune_reconstruction.py \
+        --data ../shared/data/hdm05 --config "default:" --config "no fk:kinematic=False"
+
+Prints per config: reconstruction / blend / nearest cm, degrees, jitter (m/s³),
+drift (cm per 10 s, root horizontal, not aligned), ms per frame; and the split's
+oracle and mean pose.
+"""
+
+from __future__ import annotations
+
+import argparse
+import ast
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from app.core.reconstruction import ReconstructionSettings
+from app.experiments.reconstruction.benchmark import aggregate
+from app.experiments.reconstruction.queries import simulated_units
+from app.experiments.reconstruction.runner import run_loao
+
+TRAIN, HELD = ("bd", "bk"), "dg"
+
+
+def _config(text: str) -> tuple[str, ReconstructionSettings]:
+    name, _, body = text.partition(":")
+    values = {}
+    for item in filter(None, body.split(",")):
+        key, _, value = item.partition("=")
+        try:
+            values[key.strip()] = ast.literal_eval(value.strip())
+        except (ValueError, SyntaxError):
+            values[key.strip()] = value.strip()
+    return name, replace(ReconstructionSettings(), **values)
+
+
+def main() -> None:
+    from app.commands.evaluate import _realistic_setup, _walk
+    from app.io.acclaim.asf import read_asf
+    from app.io.reconstruction_store import cached_knowledge_base
+    from app.paths import cache_dir
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--data", type=Path, required=True)
+    parser.add_argument("--config", action="append", required=True)
+    parser.add_argument("--stride", type=int, default=3, help="every Nth motion of the held-out actor (3)")
+    args = parser.parse_args()
+    paths = sorted((args.data / "cut_amc").rglob("HDM_*_*_*_120.amc"))
+    cache = cache_dir() / "reconstruction"
+    kb = cached_knowledge_base(paths, cache, 100.0)
+    queries = simulated_units(paths, _realistic_setup(_walk(argparse.Namespace(walk=None, data=args.data))), 0,
+                              cache)
+    actors = np.array(kb.motion_actors)
+    keep = np.flatnonzero(np.isin(actors[kb.motion], TRAIN + (HELD,)))
+    held = [i for i in range(len(paths)) if actors[i] == HELD][::args.stride]
+    sub = kb.subset(keep)
+    old = np.flatnonzero(np.isin(actors, TRAIN + (HELD,)))  # sub's motion order is the sorted original order
+    sub_queries = [queries[i] for i in old]
+    sub_held = [int(np.searchsorted(old, i)) for i in held]
+    skeletons = {a: read_asf(args.data / "asf" / f"HDM_{a}.asf") for a in TRAIN + (HELD,)}
+    configs = dict(_config(c) for c in args.config)
+    from app.io.loader import load_motion
+    from app.io.placements import builtin_placements
+
+    roots = {j: load_motion(paths[i]).in_units("m").resample(100.0).joint_positions[:, 0]
+             for i, j in zip(held, sub_held)}
+    scores = run_loao(sub, skeletons, sub_queries, configs, actors=[HELD], motions=sub_held,
+                      placements=builtin_placements("bones"), roots=roots)
+    for name in configs:
+        agg = aggregate(scores, name)
+        row = lambda m: agg[("overall", m)]  # noqa: E731
+        rec = row("reconstruction")
+        print(f"{name:40s} rec {rec[0]:6.2f} cm {rec[1]:5.1f} deg jitter {rec[2]:8.0f} | blend "
+              f"{row('blend')[0]:6.2f} nearest {row('nearest')[0]:6.2f} | drift {row('drift')[0]:6.1f} cm/10s "
+              f"| {rec[3]:.2f} ms/frame", flush=True)
+    base = aggregate(scores, next(iter(configs)))
+    print(f"split: oracle {base[('overall', 'oracle')][0]:.2f} cm, mean pose {base[('overall', 'mean pose')][0]:.2f}"
+          f" cm, truth jitter {base[('overall', 'truth')][2]:.0f} m/s³, {base[('overall', 'oracle')][4]} frames")
+
+
+if __name__ == "__main__":
+    main()
