@@ -80,12 +80,12 @@ class ReconstructionSettings:
     prior: float = 1.0
     smoothness: float = 0.5
     kinematic: bool = True
-    kinematic_noise: float = 0.1
-    kinematic_prior: float = 1.0
+    kinematic_noise: float = 0.05
+    kinematic_prior: float = 2.0
     kinematic_smoothness: float = 10.0
     kinematic_iterations: int = 2
     mounting_prior: float = 50.0
-    contacts: bool = True
+    contacts: bool = False
     contact_height: float = 0.08
     contact_speed: float = 0.3
     follow: float = 0.3
