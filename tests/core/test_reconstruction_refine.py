@@ -124,7 +124,7 @@ def test_the_reconstructor_uses_the_refinement_and_the_feet_and_stays_causal(jog
     placements = builtin_placements("bones")
     names = placements.names
     acc, quat = kb.acc, kb.quat
-    settings = ReconstructionSettings(k=8, blend=4, threshold=10.0)  # one motion: no other to calibrate on
+    settings = ReconstructionSettings(k=8, blend=4, threshold=10.0, contacts=True)  # one motion
     rec = Reconstructor(kb, settings, skeleton=motion.skeleton, placements=placements)
     assert rec.kinematic is not None and rec.contacts is not None
     batch = rec.reconstruct(names, acc, quat)

@@ -1,0 +1,70 @@
+"""Per-frame cost of the reconstruction with and without the kinematic refinement, against the 10 ms of a 100 Hz frame.
+
+Knowledge base actors bd + bk (cached like the evaluation's), input the realistic simulated units of actor dg's
+first ``--motions`` motions, one frame at a time (``Reconstructor.push``, as live), single process::
+
+    PYTHONPATH=$PWD XMODAL_CACHE=/tmp/xmcache python benchmarks/bench_reconstruction_refine.py \\
+        --data ../shared/data/hdm05
+
+Prints the median and p90 ms per frame of each variant and the kinematic refinement's own share; say the
+machine's load beside the figures (timings on a loaded machine are pessimistic).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+BUDGET_MS = 10.0  # one frame at 100 Hz
+
+
+def main() -> None:
+    from app.commands.evaluate import _realistic_setup, _walk
+    from app.core.reconstruction import ReconstructionSettings, Reconstructor, SensorFrame
+    from app.experiments.reconstruction.queries import simulated_units
+    from app.io.acclaim.asf import read_asf
+    from app.io.placements import builtin_placements
+    from app.io.reconstruction_store import cached_knowledge_base
+    from app.paths import cache_dir
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--data", type=Path, required=True)
+    parser.add_argument("--motions", type=int, default=3)
+    args = parser.parse_args()
+    paths = sorted((args.data / "cut_amc").rglob("HDM_*_*_*_120.amc"))
+    cache = cache_dir() / "reconstruction"
+    kb = cached_knowledge_base(paths, cache, 100.0)
+    queries = simulated_units(paths, _realistic_setup(_walk(argparse.Namespace(walk=None, data=args.data))), 0,
+                              cache)
+    actors = np.array(kb.motion_actors)
+    train = kb.subset(np.flatnonzero(np.isin(actors[kb.motion], ("bd", "bk"))))
+    held = [i for i in range(len(paths)) if actors[i] == "dg"][:args.motions]
+    skeleton = read_asf(args.data / "asf" / "HDM_dg.asf")
+    base = ReconstructionSettings()
+    variants = {"with the kinematic refinement": base, "without it": replace(base, kinematic=False)}
+    times = {}
+    for name, settings in variants.items():
+        rec = Reconstructor(train, settings, skeleton=skeleton, placements=builtin_placements("bones"),
+                            joints=False)
+        per = []
+        for i in held:
+            names, acc, quat = queries[i]
+            rec.reset()
+            for t in range(len(acc)):
+                start = time.perf_counter()
+                rec.push(SensorFrame(names, acc[t], quat[t]))
+                per.append(1000 * (time.perf_counter() - start))
+        times[name] = np.array(per)
+        print(f"{name:32s} median {np.median(per):6.2f} ms  p90 {np.percentile(per, 90):6.2f} ms per frame "
+              f"({len(per)} frames); budget {BUDGET_MS:g} ms at 100 Hz: "
+              f"{'within' if np.median(per) <= BUDGET_MS else 'OVER'}")
+    extra = np.median(times["with the kinematic refinement"]) - np.median(times["without it"])
+    print(f"the kinematic refinement's own cost: {extra:.2f} ms per frame (difference of the medians)")
+
+
+if __name__ == "__main__":
+    main()
