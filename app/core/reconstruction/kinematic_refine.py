@@ -124,6 +124,9 @@ class KinematicRefiner:
                 cols.append(np.eye(3) if len(seq) == 3 else _AXES[seq][None])
         self.cols = cols  # per unknown bone: (k, 3) axes in its frame
         self.n = sum(len(c) for c in cols)
+        self._bone_of = np.concatenate([np.full(len(c), i) for i, c in enumerate(cols)])  # (n,) unknown of a column
+        self._axis = np.concatenate(cols)  # (n, 3) each column's axis in its bone's frame
+        self._member = (self._bone_of[None, :] == np.arange(len(cols))[:, None]).astype(float)  # (U, n)
         ancestors = [set() for _ in names]
         for u, f in enumerate(self.frame_bones):
             b = f
@@ -188,8 +191,9 @@ class KinematicRefiner:
             target_t = np.swapaxes(measured_m @ np.swapaxes(matrices(mount), 1, 2), 1, 2)  # target⁻¹
         else:
             target_t = np.swapaxes(measured_m, 1, 2)
-        p_weight = np.concatenate([1.0 / (self.prior * (np.abs(c) @ s + self.spread_floor)) ** 2
-                                   for c, s in zip(self.cols, spread_t)])
+        axis, bone_of = self._axis, self._bone_of
+        p_weight = 1.0 / (self.prior * ((np.abs(axis) * spread_t[bone_of]).sum(1) + self.spread_floor)) ** 2
+        moves = self.moves[:, bone_of][:, None, :]  # (S, 1, n)
         current = blend_q.copy()
         sig2 = self.noise ** 2
         for _ in range(self.iterations):
@@ -198,26 +202,17 @@ class KinematicRefiner:
             o = self._orientations(full, current[0])
             resid = log_matrices(self._units(o) @ target_t)  # (S, 3) world rotation vectors
             rot = np.stack([o[b] for b in self.unknown])  # (U, 3, 3)
-            jac = np.zeros((len(self.frame_bones), 3, self.n))
-            k = 0
-            for i, c in enumerate(self.cols):
-                world = rot[i] @ c.T  # (3, k)
-                jac[self.moves[:, i], :, k:k + len(c)] = world
-                k += len(c)
-            jac = jac.reshape(-1, self.n)
-            e0 = np.concatenate([c @ t for c, t in zip(self.cols, _tangent(blend_q, current[None])[0])])
+            world = np.einsum("kij,kj->ik", rot[bone_of], axis)  # (3, n) each column's world axis
+            jac = (moves * world[None]).reshape(-1, self.n)
+            e0 = np.einsum("kj,kj->k", axis, _tangent(blend_q, current[None])[0][bone_of])
             h = jac.T @ jac / sig2 + np.diag(p_weight)
             g = jac.T @ resid.reshape(-1) / sig2 + p_weight * e0
             if self._previous is not None and self.smoothness > 0:
-                s0 = np.concatenate([c @ t for c, t in zip(self.cols, _tangent(current, self._previous[None])[0])])
+                s0 = np.einsum("kj,kj->k", axis, _tangent(current, self._previous[None])[0][bone_of])
                 h += self.smoothness * np.eye(self.n)
                 g -= self.smoothness * s0
             delta = -np.linalg.solve(h, g)
-            k, steps = 0, []
-            for c in self.cols:
-                steps.append(delta[k:k + len(c)] @ c)
-                k += len(c)
-            current = _exp(current, np.stack(steps))
+            current = _exp(current, self._member @ (delta[:, None] * axis))
         self._previous = current
         out = local.copy()
         out[self.unknown[1:]] = current[1:]
