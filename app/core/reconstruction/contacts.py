@@ -82,13 +82,17 @@ class ContactTravel:
         The output skeleton (labels and feet on it).
     height, speed : float
         Label thresholds, m and m/s.
+    min_speed : float
+        m/s: below this blended root speed the body is taken to stand in place
+        and the travel is dead reckoning (the contacts' state still advances).
     flight : int
         Frames without a planted foot that keep the last stance's velocity
         (a jog's or hop's flight); longer, the travel is dead reckoning again.
     """
 
-    def __init__(self, kb, skeleton: Skeleton, height: float = 0.08, speed: float = 0.3, flight: int = 40):
-        self.flight = int(flight)
+    def __init__(self, kb, skeleton: Skeleton, height: float = 0.08, speed: float = 0.3, flight: int = 40,
+                 min_speed: float = 0.0):
+        self.flight, self.min_speed = int(flight), float(min_speed)
         self.labels = contact_labels(kb, skeleton, height, speed).astype(float)
         self.feet = FootChains(skeleton)
         self.reset()
@@ -98,11 +102,13 @@ class ContactTravel:
         self._stance: np.ndarray | None = None  # smoothed move per frame (m) of the latest stance
         self._air = 0  # frames since a foot was last planted
 
-    def step(self, rows: np.ndarray, weights: np.ndarray, local: np.ndarray, root: np.ndarray):
+    def step(self, rows: np.ndarray, weights: np.ndarray, local: np.ndarray, root: np.ndarray,
+             velocity: np.ndarray | None = None):
         """The root's horizontal move (2,) m over the last frame, or None (no foot planted: dead reckoning).
 
         ``rows``/``weights``: the blended neighbours; ``local`` (B, 4) and
-        ``root`` (4,) the output pose, the root's orientation global.
+        ``root`` (4,) the output pose, the root's orientation global;
+        ``velocity`` (3,) the blended root velocity, m/s (for ``min_speed``).
         """
         w = np.asarray(weights, float) / np.sum(weights)
         planted = (w @ self.labels[rows]) > 0.5
@@ -113,6 +119,9 @@ class ContactTravel:
             self._air += 1
             return self._stance if self._stance is not None and self._air <= self.flight else None
         move = -(offsets[both] - previous[1][both]).mean(axis=0)
+        if velocity is not None and np.hypot(velocity[0], velocity[1]) < self.min_speed:
+            self._stance, self._air = None, self.flight + 1
+            return None
         self._stance = move if self._stance is None or self._air else 0.7 * self._stance + 0.3 * move
         self._air = 0
         return move

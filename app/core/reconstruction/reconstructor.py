@@ -99,7 +99,7 @@ class Reconstructor:
             self.kinematic = KinematicRefiner(skeleton, placements, names, s.kinematic_noise, s.kinematic_prior,
                                               s.kinematic_smoothness, s.kinematic_iterations, s.mounting_prior)
         self.contacts = None if not (s.contacts and skeleton is not None) else ContactTravel(
-            kb, skeleton, s.contact_height, s.contact_speed)
+            kb, skeleton, s.contact_height, s.contact_speed, min_speed=s.contact_min_speed)
         self.graph = LazyNeighbourhoodGraph(kb.motion, self.settings.max_step, self.settings.horizon,
                                             unmatched=self.threshold, successors=self.settings.successors)
         self.window = CausalWindow(self.scaling, len(names))
@@ -247,7 +247,7 @@ class Reconstructor:
                                self.units[self.reference])
         pose = self._smoothed(pose)
         feet = None if self.contacts is None else (lambda yaw: self.contacts.step(
-            best, weights, pose.local, rotations.multiply(yaw_quaternion(yaw), pose.tilt)))
+            best, weights, pose.local, rotations.multiply(yaw_quaternion(yaw), pose.tilt), pose.velocity))
         yaw = self._travel(reference_quat, pose.reference_yaw, pose.velocity, feet)
         root_orientation = rotations.multiply(yaw_quaternion(yaw), pose.tilt)
         position = np.array([self._position[0], self._position[1], pose.height])

@@ -55,7 +55,8 @@ class ReconstructionSettings:
     contacts : bool
         Planted feet pin the horizontal travel (:mod:`~app.core.reconstruction.contacts`;
         needs the output skeleton); ``contact_height`` (m) and ``contact_speed``
-        (m/s) the label thresholds.
+        (m/s) the label thresholds; ``contact_min_speed`` (m/s) the blended root
+        speed below which the travel stays dead reckoning (standing in place).
     follow : float
         Output low-pass: each frame moves this fraction of the way to the new
         pose (1: no smoothing; 0.5 delays by about one frame).
@@ -88,6 +89,7 @@ class ReconstructionSettings:
     contacts: bool = False
     contact_height: float = 0.08
     contact_speed: float = 0.3
+    contact_min_speed: float = 0.0
     follow: float = 0.3
     threshold: float | None = None
 
