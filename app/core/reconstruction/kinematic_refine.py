@@ -30,10 +30,12 @@ from dataclasses import replace
 import numpy as np
 
 from app.core import rotations
+from app.core.kinematics import forward_kinematics, rotation_sequence
+from app.core.motion import Provenance
 from app.core.reconstruction.pose import heading_split, yaw_quaternion
-from app.core.kinematics import rotation_sequence
 from app.core.reconstruction.synthesis import _exp, _tangent
-from app.core.skeleton import Skeleton
+from app.core.skeleton import Skeleton, SkeletonMotion
+from app.core.virtual_sensors import bone_frame
 
 _AXES = {"x": np.array([1.0, 0.0, 0.0]), "y": np.array([0.0, 1.0, 0.0]), "z": np.array([0.0, 0.0, 1.0])}
 
@@ -57,11 +59,6 @@ def log_matrices(r: np.ndarray) -> np.ndarray:
 
 def unit_offsets(skeleton: Skeleton, placements, names) -> tuple[list[int], np.ndarray]:
     """Frame bone of each unit ``names`` and (S, 4) ``S_u = O_f⁻¹ q_u`` (constant: placement and mounting)."""
-    from app.core.kinematics import forward_kinematics
-    from app.core.motion import Provenance
-    from app.core.skeleton import SkeletonMotion
-    from app.core.virtual_sensors import bone_frame
-
     by_name = {p.name: p for p in placements.sensors}
     angles = [None if not rotation_sequence(d) else np.zeros((1, len(rotation_sequence(d)))) for d in skeleton.dofs]
     joints, orient = forward_kinematics(skeleton, np.zeros((1, 3)), np.array([[1.0, 0, 0, 0]]), angles)
@@ -95,7 +92,9 @@ class KinematicRefiner:
     iterations : int
         Gauss-Newton steps per frame.
     mounting_prior : float
-        Frames of "identity" the causal mounting estimate starts from (0: no estimate... use inf to disable).
+        Frames of identity the causal mounting estimate starts from (its shrinkage; ``inf``: no estimate).
+    spread_floor : float
+        Radians added to the neighbours' spread in the prior (a dof all neighbours agree on still moves).
     """
 
     def __init__(self, skeleton: Skeleton, placements, names, noise: float = 0.1, prior: float = 1.0,
@@ -110,7 +109,8 @@ class KinematicRefiner:
                 chain.add(b)
                 b = int(parents[b])
         self.chain = sorted(chain)  # parents before children (ASF order)
-        assert all(parents[b] < b for b in self.chain[1:])
+        if any(parents[b] > b for b in self.chain[1:]):
+            raise ValueError("the skeleton's bones must come after their parents (ASF order)")
         axes = skeleton.axes
         self._parent_of = {b: int(parents[b]) for b in self.chain[1:]}
         self.link = {b: matrices(rotations.multiply(rotations.conjugate(axes[parents[b]]), axes[b])[None])[0]
