@@ -142,6 +142,20 @@ class ExcerptDocuments:
     def __len__(self) -> int:
         return len(self.lengths)
 
+    @property
+    def coarse(self):
+        """The documents' coarse summaries (:class:`app.core.dtw.excerpt.seed.CoarseDocuments`), built on first use
+        unless given (a library stores them at index time)."""
+        if getattr(self, "_coarse", None) is None:
+            from app.core.dtw.excerpt.seed import CoarseDocuments
+
+            self._coarse = CoarseDocuments(self)
+        return self._coarse
+
+    @coarse.setter
+    def coarse(self, value) -> None:
+        self._coarse = value
+
 
 def _prepare(query, documents):
     q = np.ascontiguousarray(as_sequence(query, np.float64, "query"))
@@ -165,8 +179,13 @@ def brute_force_excerpts(query, documents, k: int, rule: ExcerptRule = ExcerptRu
     return _choose(cand, count, k, rule.gap(len(q)))
 
 
+#: Seed tau from the coarse summaries when the documents hold more than this many query lengths.
+SEED_ABOVE = 64
+
+
 def find_excerpts(query, documents, k: int, tau: float = np.inf, document_ids=None,
-                  rule: ExcerptRule = ExcerptRule()) -> tuple[list[Excerpt], ExcerptStats]:
+                  rule: ExcerptRule = ExcerptRule(), seed: bool | None = None, exchange=None,
+                  order=None) -> tuple[list[Excerpt], ExcerptStats]:
     """The k best non-overlapping excerpts, as :func:`brute_force_excerpts`, with pruning.
 
     Parameters
@@ -180,6 +199,16 @@ def find_excerpts(query, documents, k: int, tau: float = np.inf, document_ids=No
         Numbers reported as ``Excerpt.document`` (default 0, 1, ...), for shards.
     rule : ExcerptRule
         Tempo range and cost (default: 1/3x to 3x, per query frame).
+    seed : bool or None
+        Start from the threshold of a coarse search (:func:`app.core.dtw.excerpt.seed.seed_tau`) and scan
+        its documents first; None: when the documents hold more than :data:`SEED_ABOVE` query lengths.
+        The hits are the same either way.
+    exchange : callable or None
+        ``exchange(costs, tau) -> tau`` after every document: ``costs`` are the current picks' costs (each a
+        pick of the exact choice, see the module docstring), the returned threshold may be lowered by what
+        other searches of disjoint documents found (threads, shards).
+    order : sequence of int or None
+        Positions of the documents in the order to scan them (default: the seed's, then as given).
 
     Returns
     -------
@@ -199,7 +228,17 @@ def find_excerpts(query, documents, k: int, tau: float = np.inf, document_ids=No
     q_lo, q_hi = query_boxes(q)
     shortest = rule.frames(n)[0]
     gap = rule.gap(n)
-    for ct, m, (lo, hi), doc_id in zip(docs.transposed, docs.lengths, docs.boxes, ids):
+    first = []
+    if seed or (seed is None and sum(docs.lengths) > SEED_ABOVE * n):
+        from app.core.dtw.excerpt.seed import seed_tau
+
+        start_tau, _, first = seed_tau(q, docs, k, rule)
+        tau = min(tau, start_tau)
+    if order is None:
+        seen = set(first)
+        order = first + [i for i in range(len(docs)) if i not in seen]
+    for index in order:
+        ct, m, (lo, hi), doc_id = docs.transposed[index], docs.lengths[index], docs.boxes[index], ids[index]
         if m < shortest:  # a shorter document holds no match
             continue
         slack = 1e-9 + 4 * (n + m) * eps
@@ -211,8 +250,12 @@ def find_excerpts(query, documents, k: int, tau: float = np.inf, document_ids=No
         if count < 0:
             raise RuntimeError("excerpt candidate buffer overflow")  # cannot happen: one row per end at most
         tau = float(bound[0])
-        if count and greedy(cand, count, k, taken, gap) == k:
+        got = greedy(cand, count, k, taken, gap) if count else 0
+        if got == k:
             tau = min(tau, float(cand[taken[k - 1], 0]))
+        if exchange is not None:
+            tau = min(tau, exchange([float(c) for c in cand[taken[:got], 0] if c <= tau], tau))
+        if got == k or exchange is not None:
             keep = cand[:count, 0] <= tau * (1 + slack)
             count = int(keep.sum())
             cand[:count] = cand[:len(keep)][keep]

@@ -1,0 +1,82 @@
+"""Excerpt search on several cores of one process: threads over disjoint documents, sharing tau.
+
+The scan kernels release the GIL, so threads of one process scan in parallel.
+Each thread runs :func:`app.core.dtw.excerpt.search.find_excerpts` over its
+share of the documents (dealt round-robin in the seed's order, so every thread
+starts with some of the coarse search's best places); after each document it
+hands its picks to a :class:`PickPool` and takes the k-th smallest cost of all
+threads' picks as its threshold when that is lower.  Every pick is a pick of
+the single-process greedy choice and the threads hold disjoint documents, so
+that k-th cost bounds the final one (the argument of
+:mod:`app.io.cluster.tau_exchange`); the merge of the threads' results is exact.
+"""
+
+from __future__ import annotations
+
+import threading
+
+import numpy as np
+
+from app.core.dtw.excerpt.rule import ExcerptRule
+from app.core.dtw.excerpt.search import SEED_ABOVE, Excerpt, ExcerptStats, _prepare, find_excerpts, merge_excerpts
+
+
+class PickPool:
+    """The current picks of every thread of one search; :meth:`exchange` is ``find_excerpts``' hook."""
+
+    def __init__(self, k: int, parts: int):
+        self.k, self.picks, self._lock = k, [[] for _ in range(parts)], threading.Lock()
+
+    def exchange(self, part: int):
+        def hand_over(costs: list[float], tau: float) -> float:
+            with self._lock:
+                self.picks[part] = costs
+                pool = [c for picks in self.picks for c in picks]
+            if len(pool) < self.k:
+                return tau
+            return min(tau, float(np.partition(np.asarray(pool), self.k - 1)[self.k - 1]))
+
+        return hand_over
+
+
+def find_excerpts_threaded(query, documents, k: int, threads: int = 2,
+                           rule: ExcerptRule = ExcerptRule()) -> tuple[list[Excerpt], ExcerptStats]:
+    """:func:`~app.core.dtw.excerpt.search.find_excerpts` on ``threads`` threads; the same hits.
+
+    Returns the hits and the summed statistics (``tau``: the lowest final threshold of the threads).
+    """
+    from app.core.dtw.excerpt.seed import seed_tau
+
+    if k < 1:
+        raise ValueError(f"k must be at least 1, not {k}")
+    q, docs = _prepare(query, documents)
+    tau, first = np.inf, []
+    if sum(docs.lengths) > SEED_ABOVE * len(q):
+        tau, _, first = seed_tau(q, docs, k, rule)
+    seen = set(first)
+    order = first + sorted((i for i in range(len(docs)) if i not in seen), key=lambda i: -docs.lengths[i])
+    parts = max(1, min(threads, len(order)))
+    shares = [order[p::parts] for p in range(parts)]
+    pool = PickPool(k, parts)
+    results: list = [None] * parts
+
+    def run(p: int) -> None:
+        try:
+            results[p] = find_excerpts(q, docs, k, tau=tau, rule=rule, seed=False, exchange=pool.exchange(p),
+                                       order=shares[p])
+        except BaseException as exc:  # noqa: BLE001 -- raised in the caller below
+            results[p] = exc
+
+    workers = [threading.Thread(target=run, args=(p,), daemon=True) for p in range(1, parts)]
+    for worker in workers:
+        worker.start()
+    run(0)
+    for worker in workers:
+        worker.join()
+    for result in results:
+        if isinstance(result, BaseException):
+            raise result
+    stats = ExcerptStats(sum(r[1].cells for r in results), len(q) * sum(docs.lengths),
+                         sum(r[1].columns for r in results), sum(r[1].blocks_skipped for r in results),
+                         min(r[1].tau for r in results))
+    return merge_excerpts([r[0] for r in results], k), stats
