@@ -104,8 +104,8 @@ def cluster(tmp_path_factory):
 def test_excerpts_and_ranking_on_a_real_scheduler_are_the_single_process_hits(cluster, class_clip_library):
     client, _ = cluster
     collection = MotionLibrary(class_clip_library).features("a")
-    # groups of ~2 documents: the shards exchange their threshold several times per query
-    service = ResidentLibrary(client, class_clip_library, "a", group_frames=400)
+    # the shards exchange their seeds and picks after every document
+    service = ResidentLibrary(client, class_clip_library, "a")
     assert len(service.specs) == 2 and len(set(service.placement)) == 2
     rng = np.random.default_rng(3)
     for query in _queries(collection, rng):

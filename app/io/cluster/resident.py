@@ -11,10 +11,11 @@ is keyed by the library generation: a re-index (a new generation) replaces the
 shard instead of searching stale features.
 
 Excerpt search shares its threshold between shards while they run.  Each
-shard scans its documents in groups (:func:`app.core.dtw.excerpt.search.find_excerpts`
-per group, with the current threshold; the groups most like the query first)
-while a thread publishes the costs of its current picks and reads the other
-shards' picks through one dask ``Variable`` per shard.  Every such pick is a pick of the single-process
+shard seeds it from its coarse summaries (:mod:`app.core.dtw.excerpt.seed`), then
+scans its documents (:func:`app.core.dtw.excerpt.search.find_excerpts`, the seed's
+documents first) while a thread publishes the seed's costs and the costs of its
+current picks after every document and reads the other shards' through one dask
+``Variable`` per shard.  Every such pick is a pick of the single-process
 greedy choice (a pick of cost ``c`` depends only on cheaper candidates of its
 own document, and all candidates ``<= tau`` are found), and shards hold
 disjoint documents, so the k-th smallest cost of the union of all published
@@ -36,16 +37,11 @@ from app.core.dtw.excerpt.rule import ExcerptRule
 from app.core.dtw.excerpt.search import ExcerptDocuments, find_excerpts, merge_excerpts
 from app.io.cluster.tau_exchange import SharedTau
 
-#: Frames per group of the excerpt scan: the threshold is exchanged between groups.
-GROUP_FRAMES = 20_000
-
-
 @dataclass(frozen=True)
 class ShardSpec:
     """Shard ``shard`` of ``shards`` of ``feature_set`` in the library ``folder`` at ``generation``
     (its documents: :func:`shard_documents`).
 
-    ``group_frames``: frames per group of the excerpt scan (the threshold is exchanged between groups).
     """
 
     folder: str
@@ -53,11 +49,10 @@ class ShardSpec:
     feature_set: str
     shard: int
     shards: int
-    group_frames: int = GROUP_FRAMES
 
     @property
     def key(self) -> tuple:
-        return self.folder, self.feature_set, self.shard, self.shards, self.group_frames
+        return self.folder, self.feature_set, self.shard, self.shards
 
 
 class Shard:
@@ -78,49 +73,11 @@ class Shard:
         self.open_seconds = time.perf_counter() - started
 
     @cached_property
-    def excerpt_groups(self) -> list[tuple[list[int], ExcerptDocuments]]:
-        """``(document ids, ExcerptDocuments)`` per group of about ``spec.group_frames`` frames."""
-        groups, ids, docs, frames = [], [], [], 0
-        for offset, (doc_id, seq) in enumerate(zip(self.ids, self.sequences)):
-            ids.append(int(doc_id))
-            docs.append(seq)
-            frames += len(seq)
-            if frames >= self.spec.group_frames or offset == len(self.sequences) - 1:
-                groups.append((ids, ExcerptDocuments(docs)))
-                ids, docs, frames = [], [], 0
-        return groups
-
-    @cached_property
-    def prefix_sums(self) -> list[list[np.ndarray]]:
-        """Per group, per document, the float64 running sums of its frames at every 8th frame
-        ((m // 8 + 1, d), for :meth:`group_order`)."""
-        out, position = [], 0
-        for ids, _ in self.excerpt_groups:
-            sums = []
-            for seq in self.sequences[position:position + len(ids)]:
-                running = np.concatenate([np.zeros((1, seq.shape[1])), np.cumsum(seq, axis=0, dtype=np.float64)])
-                sums.append(running[::8].copy())
-            out.append(sums)
-            position += len(ids)
-        return out
-
-    def group_order(self, query: np.ndarray) -> np.ndarray:
-        """Groups in the order to scan them for ``query``: the group whose documents hold the window of the
-        query's length with the mean frame nearest the query's mean frame first.
-
-        A heuristic only (any order gives the same hits): the threshold falls fastest when the best
-        matches are scanned first, and with the final threshold known a scan computes ~5 % of the cells
-        it computes from none (10 h archive, measured).
-        """
-        blocks, mean = max(1, len(query) // 8), query.mean(axis=0)
-        scores = []
-        for sums in self.prefix_sums:
-            best = np.inf
-            for c in sums:  # windows of the query's length starting every 8th frame
-                if len(c) > blocks:
-                    best = min(best, float((((c[blocks:] - c[:-blocks]) / (8 * blocks) - mean) ** 2).sum(1).min()))
-            scores.append(best)
-        return np.argsort(scores, kind="stable")
+    def excerpt_documents(self) -> ExcerptDocuments:
+        """The shard's documents laid out for the excerpt search, with their coarse summaries."""
+        documents = ExcerptDocuments(self.sequences)
+        _ = documents.coarse
+        return documents
 
     @cached_property
     def dtw_library(self):
@@ -137,7 +94,7 @@ class Shard:
     def prepare(self, kind: str) -> float:
         """Build the layout of ``kind`` ("excerpts" or "ranking") now; returns the seconds it took."""
         started = time.perf_counter()
-        _ = self.prefix_sums if kind == "excerpts" else self.dtw_library
+        _ = self.excerpt_documents if kind == "excerpts" else self.dtw_library
         return time.perf_counter() - started
 
 
@@ -227,26 +184,33 @@ def resident_memory() -> int:
 
 def search_excerpts_shard(spec: ShardSpec, query, k: int, channel: str | None = None, shard: int = 0,
                           shards: int = 1, rule: ExcerptRule = ExcerptRule()) -> dict:
-    """Task: the k best excerpts of the shard's documents (global document ids), sharing tau on ``channel``."""
+    """Task: the k best excerpts of the shard's documents (global document ids), sharing tau on ``channel``.
+
+    The shard seeds its threshold from its coarse summaries (:func:`app.core.dtw.excerpt.seed.seed_tau`)
+    and publishes the seed's costs beside its picks, so every shard starts from the best seed of all.
+    """
+    from app.core.dtw.excerpt.search import SEED_ABOVE
+    from app.core.dtw.excerpt.seed import seed_tau
+
     started = time.perf_counter()
     held, resident = resident_shard(spec)
+    query = np.ascontiguousarray(query, dtype=np.float64)
+    documents = held.excerpt_documents
     exchange = SharedTau(channel, shard, shards, k)
-    hits, tau, cells = [], np.inf, 0
-    groups = held.excerpt_groups
     try:
-        for index in held.group_order(query):
-            ids, documents = groups[index]
-            found, stats = find_excerpts(query, documents, k, tau=tau, document_ids=ids, rule=rule)
-            hits = merge_excerpts([hits, found], k)
-            cells += stats.cells
-            tau = min(tau, stats.tau)
-            if len(hits) == k:  # the shard's own picks so far (true picks): their k-th bounds the global k-th
-                tau = min(tau, hits[-1].cost)
-            tau = exchange.bound([h.cost for h in hits], tau)
+        tau, first = np.inf, []
+        if sum(documents.lengths) > SEED_ABOVE * len(query):
+            tau, costs, first = seed_tau(query, documents, k, rule)
+            exchange.seeds(costs)
+        seeded = time.perf_counter() - started
+        seen = set(first)
+        order = first + [i for i in range(len(documents)) if i not in seen]
+        hits, stats = find_excerpts(query, documents, k, tau=exchange.bound([], tau), document_ids=held.ids,
+                                    rule=rule, seed=False, exchange=exchange.bound, order=order)
     finally:
         exchange.close()
-    return {"hits": hits, "cells": cells, "resident": resident, "seconds": time.perf_counter() - started,
-            "tau": tau, "pid": os.getpid(), "worker": _here()}
+    return {"hits": hits, "cells": stats.cells, "resident": resident, "seconds": time.perf_counter() - started,
+            "seed_s": seeded, "tau": stats.tau, "pid": os.getpid(), "worker": _here()}
 
 
 def rank_shard(spec: ShardSpec, query, k: int, band, normalization: str, strategy: str) -> dict:

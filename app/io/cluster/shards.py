@@ -33,7 +33,7 @@ from app.core.dtw.excerpt.rule import ExcerptRule
 from app.core.dtw.excerpt.search import Excerpt, merge_excerpts
 from app.core.dtw.search.topk import SearchStats
 from app.core.retrieval.ranking import Ranking, choose_strategy
-from app.io.cluster.resident import GROUP_FRAMES, ShardSpec, drop_shards, load_shard, rank_shard, search_excerpts_shard
+from app.io.cluster.resident import ShardSpec, drop_shards, load_shard, rank_shard, search_excerpts_shard
 
 
 class ShardError(RuntimeError):
@@ -52,13 +52,10 @@ class ResidentLibrary:
     shards_per_worker : int
     no_worker_grace_s : float
         How long a query waits with no worker at all before it fails.
-    group_frames : int
-        Frames per group of the excerpt scan; the shards exchange their threshold between groups.
     """
 
     def __init__(self, client, folder, feature_set: str, shards_per_worker: int = 1,
-                 no_worker_grace_s: float = 10.0, group_frames: int = GROUP_FRAMES):
-        self.group_frames = group_frames
+                 no_worker_grace_s: float = 10.0):
         self.client, self.feature_set = client, feature_set
         self.folder = str(Path(folder).resolve())
         self.shards_per_worker, self.grace = max(1, shards_per_worker), no_worker_grace_s
@@ -76,7 +73,7 @@ class ResidentLibrary:
         self.lengths = np.array([len(s) for s in self.collection.sequences])
         workers = self._workers()
         count = min(len(self.lengths), self.shards_per_worker * len(workers))
-        self.specs = [ShardSpec(self.folder, self.generation, self.feature_set, i, count, self.group_frames)
+        self.specs = [ShardSpec(self.folder, self.generation, self.feature_set, i, count)
                       for i in range(count)]
         self.placement = [workers[i % len(workers)] for i in range(len(self.specs))]
 

@@ -4,7 +4,11 @@ Every pick a shard publishes is a pick of the single-process greedy choice, and
 shards hold disjoint documents, so the k-th smallest cost of the union of the
 published picks bounds the global k-th cost from above: a shard may lower its
 threshold to it and still find every hit of the exact merge
-(:mod:`app.io.cluster.resident`).  The exchange goes through one dask
+(:mod:`app.io.cluster.resident`).  The shards' seeds (ends kept apart, costs
+of real paths: :mod:`app.core.dtw.excerpt.seed`) are kept apart over disjoint
+documents too, so the k-th smallest of their union is another such bound; the
+two pools are not mixed (one's end may be the other's pick, counted twice).
+The exchange goes through one dask
 ``Variable`` per shard, which the client publishes empty before the shards start.
 """
 
@@ -19,12 +23,12 @@ class SharedTau:
     """The threshold exchange of one query between shards (see the module docstring).
 
     A background thread publishes this shard's pick costs and reads its peers' every ``period`` seconds
-    (the scan kernels release the GIL), so the scan never waits for the scheduler: between groups it
+    (the scan kernels release the GIL), so the scan never waits for the scheduler: after each document it
     takes whatever bound has arrived.
     """
 
     def __init__(self, channel: str | None, shard: int, shards: int, k: int, period: float = 0.01):
-        self.k, self.period, self.costs, self.tau = k, period, [], np.inf
+        self.k, self.period, self.costs, self.seed_costs, self.tau = k, period, [], [], np.inf
         self._stop, self._thread = threading.Event(), None
         if channel is None or shards < 2:
             return
@@ -40,18 +44,26 @@ class SharedTau:
         last = None
         try:
             while not self._stop.wait(self.period):
-                costs = self.costs  # replaced, never mutated, by the scan: a consistent list
-                if costs != last:
-                    self._mine.set(costs)
-                    last = costs
-                pool = list(costs)
+                mine = (self.costs, self.seed_costs)  # replaced, never mutated, by the scan: consistent lists
+                if mine != last:
+                    self._mine.set(list(mine))
+                    last = mine
+                picks, seeds = list(mine[0]), list(mine[1])
                 for peer in self._peers:  # published empty by the client before the shards start: never waits
-                    pool += peer.get()
-                if len(pool) >= self.k:
-                    kth = np.partition(np.asarray(pool, dtype=float), self.k - 1)[self.k - 1]
-                    self.tau = min(self.tau, float(kth))
+                    value = peer.get()
+                    if len(value) == 2:
+                        picks += value[0]
+                        seeds += value[1]
+                for pool in (picks, seeds):  # picks and seeds bound apart: a seed's end may be another's pick
+                    if len(pool) >= self.k:
+                        kth = np.partition(np.asarray(pool, dtype=float), self.k - 1)[self.k - 1]
+                        self.tau = min(self.tau, float(kth))
         except Exception:  # noqa: BLE001 -- the exchange only speeds the scan up; without it a shard keeps its tau
             return
+
+    def seeds(self, costs: list[float]) -> None:
+        """Hand over the costs of this shard's seed (:func:`app.core.dtw.excerpt.seed.seed_tau`) to publish."""
+        self.seed_costs = list(costs)
 
     def bound(self, costs: list[float], tau: float) -> float:
         """Hand over ``costs`` (this shard's pick costs) to publish; ``tau`` lowered by what the peers sent."""
