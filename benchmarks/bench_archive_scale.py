@@ -38,6 +38,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from app.core.dtw.excerpt.search import ExcerptDocuments, brute_force_excerpts, find_excerpts  # noqa: E402
+from app.core.dtw.excerpt.threads import find_excerpts_threaded  # noqa: E402
 from app.io.library.archive import build_archive  # noqa: E402
 
 
@@ -85,7 +86,8 @@ def excerpt_scale(args, archive, hours: float, client, cache: Path) -> None:
           f"{collection.store_rows[0].nbytes / 1e6:.0f} MB of float32 features; {load()}")
     started = time.perf_counter()
     prepared = ExcerptDocuments(collection.sequences)
-    print(f"  1 core: documents prepared in {time.perf_counter() - started:.1f} s")
+    _ = prepared.coarse
+    print(f"  1 process: documents and coarse summaries prepared in {time.perf_counter() - started:.1f} s")
     qs = queries(args.data, args.queries, archive.rate)
     started = time.perf_counter()
     shards = ResidentLibrary(client, folder, "a")
@@ -93,30 +95,44 @@ def excerpt_scale(args, archive, hours: float, client, cache: Path) -> None:
     load_s = time.perf_counter() - started
     print(f"  {len(shards.specs)} resident shards loaded once in {load_s:.1f} s (cold: open + prepare); "
           "worker memory " + ", ".join(f"{r['rss_bytes'] / 1e6:.0f} MB" for r in loaded))
-    brute, pruned, resident, sent, received, identical = [], [], [], [], [], True
+    brute, pruned, threaded, resident, sent, received, identical = [], [], [], [], [], [], True
+    cpu_pruned, cpu_threaded = [], []
     for name, q in qs:
         for _ in range(args.rounds):
             t = time.perf_counter()
             want = brute_force_excerpts(q, prepared, args.k)
             brute.append(time.perf_counter() - t)
-            t = time.perf_counter()
+            t, c = time.perf_counter(), time.process_time()
             alone = find_excerpts(q, prepared, args.k)[0]
             pruned.append(time.perf_counter() - t)
+            cpu_pruned.append(time.process_time() - c)
+            t, c = time.perf_counter(), time.process_time()
+            two = find_excerpts_threaded(q, prepared, args.k, threads=args.workers)[0]
+            threaded.append(time.perf_counter() - t)
+            cpu_threaded.append(time.process_time() - c)
             t = time.perf_counter()
             spread = shards.excerpts(q, args.k)
             resident.append(time.perf_counter() - t)
             sent.append(shards.payload_bytes)
             received.append(len(pickle.dumps(shards.last, protocol=5)))
-            identical &= want == alone == spread
-        print(f"    {name}: brute {brute[-1]:.3f} s, pruned {pruned[-1]:.3f} s, resident {resident[-1]:.3f} s")
+            identical &= want == alone == two == spread
+        print(f"    {name}: brute {brute[-1]:.3f} s, pruned {pruned[-1]:.3f} s, {args.workers} threads "
+              f"{threaded[-1]:.3f} s, resident {resident[-1]:.3f} s (cells per shard "
+              + ", ".join(f"{p['cells'] / 1e6:.1f} M" for p in shards.last) + ")", flush=True)
     print(f"  1 core brute force: {stats(brute)}")
-    print(f"  1 core pruned:      {stats(pruned)}")
+    print(f"  1 core pruned:      {stats(pruned)} (CPU {sum(cpu_pruned) / sum(pruned):.2f} s per wall s)")
+    print(f"  1 process, {args.workers} threads, pruned, picks shared: {stats(threaded)} "
+          f"(CPU {sum(cpu_threaded) / sum(threaded):.2f} s per wall s)")
     print(f"  {len(shards.specs)} dask workers, resident shards, pruned, tau shared: {stats(resident)}")
     print(f"  bytes per query: sent {max(sent):,}, received {max(received):,} "
           f"(features: {collection.store_rows[0].nbytes:,})")
-    print(f"archive {total / archive.rate / 3600:.1f} h: median {statistics.median(resident):.3f} s, worst "
-          f"{max(resident):.3f} s per query, brute {statistics.median(brute):.3f} s, "
-          f"{'hits identical' if identical else 'HITS DIFFER'}  ({load()})")
+    verdict = 'hits identical' if identical else 'HITS DIFFER'
+    hours_label = f"{total / archive.rate / 3600:.1f}"
+    print(f"archive {hours_label} h: median {statistics.median(resident):.3f} s, worst {max(resident):.3f} s per "
+          f"query, brute {statistics.median(brute):.3f} s, {verdict}  ({len(shards.specs)} resident dask workers; "
+          f"bar: median <= 0.5 s, worst <= 1.5 s at 100 h; {load()})")
+    print(f"archive {hours_label} h: median {statistics.median(threaded):.3f} s, worst {max(threaded):.3f} s per "
+          f"query, brute {statistics.median(brute):.3f} s, {verdict}  (1 process, {args.workers} threads)")
 
 
 def ranking_scale(args, client, cache: Path) -> None:

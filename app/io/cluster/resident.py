@@ -92,9 +92,23 @@ class Shard:
         return np.sort(self.ids)
 
     def prepare(self, kind: str) -> float:
-        """Build the layout of ``kind`` ("excerpts" or "ranking") now; returns the seconds it took."""
+        """Build the layout of ``kind`` ("excerpts" or "ranking") now and run its kernels once on a few frames
+        (they load from numba's cache or compile on first use: seconds, which a first query must not pay);
+        returns the seconds it took."""
         started = time.perf_counter()
-        _ = self.excerpt_documents if kind == "excerpts" else self.dtw_library
+        if kind == "excerpts":
+            documents = self.excerpt_documents
+            if len(documents):
+                probe = np.ascontiguousarray(self.sequences[int(np.argmax(documents.lengths))][:24], np.float64)
+                find_excerpts(probe, documents, 1, seed=False, order=[int(np.argmax(documents.lengths))])
+                from app.core.dtw.excerpt.seed import seed_tau
+                seed_tau(probe, documents, 1)
+        else:
+            from app.core.retrieval.ranking import rank
+
+            library = self.dtw_library
+            if len(self.sequences):
+                rank(np.asarray(self.sequences[0]), library, 1)
         return time.perf_counter() - started
 
 
@@ -164,6 +178,20 @@ def drop_shards() -> int:
     return count
 
 
+def _worker_threads() -> None:
+    """numba's parallel kernels on as many threads as the dask worker has (``--nthreads``), not on every core:
+    two single-thread workers on two cores each ran two numba threads, four on two cores."""
+    try:
+        from distributed import get_worker
+
+        threads = int(get_worker().state.nthreads)
+    except (ValueError, AttributeError):
+        return
+    import numba
+
+    numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
+
+
 def _here() -> str | None:
     """The address of the worker running this task (None outside a worker)."""
     try:
@@ -183,7 +211,7 @@ def resident_memory() -> int:
 
 
 def search_excerpts_shard(spec: ShardSpec, query, k: int, channel: str | None = None, shard: int = 0,
-                          shards: int = 1, rule: ExcerptRule = ExcerptRule()) -> dict:
+                          shards: int = 1, rule: ExcerptRule = ExcerptRule(), query_id: str = "") -> dict:
     """Task: the k best excerpts of the shard's documents (global document ids), sharing tau on ``channel``.
 
     The shard seeds its threshold from its coarse summaries (:func:`app.core.dtw.excerpt.seed.seed_tau`)
@@ -196,7 +224,7 @@ def search_excerpts_shard(spec: ShardSpec, query, k: int, channel: str | None = 
     held, resident = resident_shard(spec)
     query = np.ascontiguousarray(query, dtype=np.float64)
     documents = held.excerpt_documents
-    exchange = SharedTau(channel, shard, shards, k)
+    exchange = SharedTau(channel, shard, shards, k, query_id)
     try:
         tau, first = np.inf, []
         if sum(documents.lengths) > SEED_ABOVE * len(query):
@@ -218,6 +246,7 @@ def rank_shard(spec: ShardSpec, query, k: int, band, normalization: str, strateg
     from app.core.retrieval.ranking import rank
 
     held, resident = resident_shard(spec)
+    _worker_threads()
     result = rank(query, held.dtw_library, k, band=band, normalization=normalization, strategy=strategy)
     return {"indices": held.ranked_ids[np.asarray(result.indices)], "distances": np.asarray(result.distances),
             "stats": result.stats, "resident": resident, "pid": os.getpid(),

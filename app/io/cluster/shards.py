@@ -60,6 +60,7 @@ class ResidentLibrary:
         self.folder = str(Path(folder).resolve())
         self.shards_per_worker, self.grace = max(1, shards_per_worker), no_worker_grace_s
         self.payload_bytes = 0  # pickled task arguments of the last query (what the client sends)
+        self.channel = f"xmodal-tau-{uuid.uuid4().hex}"  # the shards' threshold exchange, reused by every query
         self._open()
 
     def _open(self) -> None:
@@ -76,6 +77,11 @@ class ResidentLibrary:
         self.specs = [ShardSpec(self.folder, self.generation, self.feature_set, i, count)
                       for i in range(count)]
         self.placement = [workers[i % len(workers)] for i in range(len(self.specs))]
+        if len(self.specs) > 1:  # the threshold exchange's variables, read by the shards without waiting
+            from distributed import Variable
+
+            for i in range(len(self.specs)):
+                Variable(f"{self.channel}-{i}", client=self.client).set([])
 
     def _workers(self, wait_s: float | None = None) -> list[str]:
         deadline = time.monotonic() + (self.grace if wait_s is None else wait_s)
@@ -114,15 +120,10 @@ class ResidentLibrary:
         """The k best excerpts of the library for ``query`` (n, d) under ``rule``, as the single-process search."""
         self._current()
         query = np.ascontiguousarray(query, dtype=np.float64)
-        channel = f"xmodal-tau-{uuid.uuid4().hex}" if share_tau and len(self.specs) > 1 else None
-        try:
-            if channel is not None:  # published empty first: a shard reads its peers without ever waiting
-                self._publish_empty(channel)
-            parts = self._run(search_excerpts_shard, [(spec, query, k, channel, i, len(self.specs), rule)
-                                                      for i, spec in enumerate(self.specs)])
-        finally:
-            if channel is not None:
-                self._forget(channel)
+        channel = self.channel if share_tau and len(self.specs) > 1 else None
+        query_id = uuid.uuid4().hex
+        parts = self._run(search_excerpts_shard, [(spec, query, k, channel, i, len(self.specs), rule, query_id)
+                                                  for i, spec in enumerate(self.specs)])
         self.last = parts
         return merge_excerpts([p["hits"] for p in parts], k)
 
@@ -144,21 +145,6 @@ class ResidentLibrary:
                             sum(s.dtw_abandoned for s in stats), stats[0].bounds)
         return Ranking(indices[order], distances[order], total)
 
-    def _publish_empty(self, channel: str) -> None:
-        from distributed import Variable
-
-        for i in range(len(self.specs)):
-            Variable(f"{channel}-{i}", client=self.client).set([])
-
-    def _forget(self, channel: str) -> None:
-        from distributed import Variable
-
-        for i in range(len(self.specs)):
-            try:
-                Variable(f"{channel}-{i}", client=self.client).delete()
-            except Exception:  # noqa: BLE001 -- never published (a shard that finished first): nothing to delete
-                pass
-
     def _run(self, function, arguments: list[tuple]) -> list:
         """``function(*args)`` per shard on its worker; every result, or :class:`ShardError`."""
         from distributed import wait
@@ -168,8 +154,7 @@ class ResidentLibrary:
                    for args, where in zip(arguments, self.placement)]
         try:
             lonely_since = None
-            while not all(f.done() for f in futures):
-                _wait_some(wait, futures)
+            while not _wait_some(wait, futures):
                 if self.client.scheduler_info().get("workers"):
                     lonely_since = None
                 elif lonely_since is None:
@@ -178,7 +163,6 @@ class ResidentLibrary:
                     unanswered = sum(not f.done() for f in futures)
                     raise ShardError(f"every dask worker of {self.client.scheduler.address} is gone; "
                                      f"{unanswered} of {len(futures)} shards unanswered, no partial result")
-            results = []
             for i, future in enumerate(futures):
                 if future.status == "error":
                     exc = future.exception()
@@ -186,7 +170,7 @@ class ResidentLibrary:
                         raise exc
                     raise ShardError(f"shard {i + 1} of {len(futures)} of {self.folder} failed: "
                                      f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}")
-                results.append(future.result())
+            results = self.client.gather(futures)  # one round trip for all
         finally:
             for future in futures:
                 future.release()
@@ -195,8 +179,10 @@ class ResidentLibrary:
         return results
 
 
-def _wait_some(wait, futures) -> None:
+def _wait_some(wait, futures) -> bool:
+    """Wait up to half a second for every future; whether all are done."""
     try:
         wait(futures, timeout=0.5)
     except TimeoutError:
         pass
+    return all(f.done() for f in futures)

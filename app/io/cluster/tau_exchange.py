@@ -9,7 +9,10 @@ of real paths: :mod:`app.core.dtw.excerpt.seed`) are kept apart over disjoint
 documents too, so the k-th smallest of their union is another such bound; the
 two pools are not mixed (one's end may be the other's pick, counted twice).
 The exchange goes through one dask
-``Variable`` per shard, which the client publishes empty before the shards start.
+``Variable`` per shard that lives as long as the client's library: the client
+publishes them empty once when it opens the library, each value carries its
+query's id, so a shard ignores what a peer published for an earlier query and
+the client sets up nothing per query.
 """
 
 from __future__ import annotations
@@ -27,8 +30,10 @@ class SharedTau:
     takes whatever bound has arrived.
     """
 
-    def __init__(self, channel: str | None, shard: int, shards: int, k: int, period: float = 0.01):
+    def __init__(self, channel: str | None, shard: int, shards: int, k: int, query_id: str = "",
+                 period: float = 0.01):
         self.k, self.period, self.costs, self.seed_costs, self.tau = k, period, [], [], np.inf
+        self.query_id = query_id
         self._stop, self._thread = threading.Event(), None
         if channel is None or shards < 2:
             return
@@ -46,14 +51,14 @@ class SharedTau:
             while not self._stop.wait(self.period):
                 mine = (self.costs, self.seed_costs)  # replaced, never mutated, by the scan: consistent lists
                 if mine != last:
-                    self._mine.set(list(mine))
+                    self._mine.set([self.query_id, mine[0], mine[1]])
                     last = mine
                 picks, seeds = list(mine[0]), list(mine[1])
-                for peer in self._peers:  # published empty by the client before the shards start: never waits
+                for peer in self._peers:  # published empty when the client opened the library: never waits
                     value = peer.get()
-                    if len(value) == 2:
-                        picks += value[0]
-                        seeds += value[1]
+                    if len(value) == 3 and value[0] == self.query_id:
+                        picks += value[1]
+                        seeds += value[2]
                 for pool in (picks, seeds):  # picks and seeds bound apart: a seed's end may be another's pick
                     if len(pool) >= self.k:
                         kth = np.partition(np.asarray(pool, dtype=float), self.k - 1)[self.k - 1]
@@ -74,3 +79,4 @@ class SharedTau:
         self._stop.set()
         if self._thread is not None:
             self._thread.join()
+
