@@ -12,6 +12,7 @@ from app.io.errors import MotionFileError
 from app.io.library import Catalog, MotionLibrary, discover, index_folder, parse_labels
 from app.io.library.catalog import CATALOG_NAME, CatalogDamaged
 from app.io.library.extract import file_features
+from app.io.library.store import COARSE_TAG
 
 CLASSES = ("squat", "jumping_jack", "rotate_arms")
 
@@ -96,7 +97,9 @@ def test_reindex_skips_unchanged_and_picks_up_changed_broken_and_removed(clips, 
     for record, stored in zip(library.features("ghat").records, library.features("ghat").sequences):
         np.testing.assert_array_equal(stored, file_features(record.path, ("ghat",), 30.0).sequences["ghat"])
     # the unchanged run wrote nothing (still generation 1); this one made generation 2, the only files left
-    assert sorted(p.name for p in (lib / "features").iterdir()) == [f"{fs}.g2.npy" for fs in ("a", "ahat", "ghat")]
+    # (each feature set's store and its coarse summaries)
+    assert sorted(p.name for p in (lib / "features").iterdir()) == sorted(
+        name for fs in ("a", "ahat", "ghat") for name in (f"{fs}.g2.npy", f"{fs}.{COARSE_TAG}.g2.npy"))
 
     _write_clip(broken, "squat", seed=3)  # repaired
     fixed = index_folder(clips, lib)

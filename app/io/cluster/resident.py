@@ -70,13 +70,17 @@ class Shard:
         self.spec = spec
         self.ids = shard_documents([len(x) for x in collection.sequences], spec.shard, spec.shards)
         self.sequences = [collection.sequences[i] for i in self.ids]  # views of the mapped store, shortest first
+        self.coarse = None if collection.coarse is None else [collection.coarse[i] for i in self.ids]
         self.open_seconds = time.perf_counter() - started
 
     @cached_property
     def excerpt_documents(self) -> ExcerptDocuments:
-        """The shard's documents laid out for the excerpt search, with their coarse summaries."""
+        """The shard's documents laid out for the excerpt search, with their coarse summaries (the library's,
+        written at index time, or computed now for a library indexed before them)."""
+        from app.core.dtw.excerpt.seed import CoarseDocuments
+
         documents = ExcerptDocuments(self.sequences)
-        _ = documents.coarse
+        documents.coarse = CoarseDocuments(documents, means=self.coarse)
         return documents
 
     @cached_property

@@ -16,7 +16,7 @@ from app.io.errors import MotionFileError
 
 from .catalog import CATALOG_NAME, Catalog, CatalogDamaged, DocumentRecord, damaged
 from .consistency import catalog_problem, store_problem
-from .store import open_feature_file
+from .store import open_coarse, open_feature_file
 
 
 def is_library(path: str | Path) -> bool:
@@ -41,6 +41,10 @@ class FeatureCollection:
         document ``k`` at ``flat[offsets[k]:offsets[k + 1]]``, when they are adjacent.
     folder : Path or None
         The library folder it was read from (resident shards open it again on the workers).
+    generation : int or None
+        The store generation the sequences were read from.
+    rows : (ndarray) or None
+        (n, 2) int64: each document's ``(start, stop)`` rows in the store.
     """
 
     feature_set: str
@@ -49,6 +53,8 @@ class FeatureCollection:
     rate: float
     store_rows: tuple | None = field(default=None, repr=False)
     folder: Path | None = field(default=None, repr=False)
+    generation: int | None = field(default=None, repr=False)
+    rows: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def labels(self) -> np.ndarray:
@@ -71,11 +77,24 @@ class FeatureCollection:
         return DtwLibrary(self.sequences, np.float32)
 
     @cached_property
+    def coarse(self) -> list | None:
+        """Per document its coarse summary (block means, written at index time:
+        :func:`app.io.library.store.write_coarse`), memory-mapped; None for a library indexed before them."""
+        if self.folder is None or self.rows is None:
+            return None
+        return open_coarse(self.folder, self.feature_set, self.generation, self.rows)
+
+    @cached_property
     def excerpt_documents(self) -> ExcerptDocuments:
         """The sequences laid out once for excerpt search (:class:`app.core.dtw.excerpt.search.ExcerptDocuments`)."""
         if not self.sequences:
             raise ValueError(f"no document has the {self.feature_set} features")
-        return ExcerptDocuments(self.sequences)
+        documents = ExcerptDocuments(self.sequences)
+        if self.coarse is not None:
+            from app.core.dtw.excerpt.seed import CoarseDocuments
+
+            documents.coarse = CoarseDocuments(documents, means=self.coarse)
+        return documents
 
 
 class MotionLibrary:
@@ -147,4 +166,5 @@ class MotionLibrary:
         store_rows = None
         if adjacent:  # the usual layout: the DTW library can wrap the mapped rows as they are
             store_rows = (store[rows[0, 0]:rows[-1, 1]], np.append(rows[:, 0], rows[-1, 1]) - rows[0, 0])
-        return FeatureCollection(feature_set, records, sequences, self.rate, store_rows, self.folder)
+        return FeatureCollection(feature_set, records, sequences, self.rate, store_rows, self.folder,
+                                 self.generation, rows)

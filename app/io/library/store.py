@@ -29,6 +29,50 @@ def feature_file(folder: str | Path, feature_set: str, generation: int) -> Path:
     return Path(folder) / "features" / f"{feature_set}.g{generation}.npy"
 
 
+#: The coarse summaries' layout: block means of :data:`app.core.dtw.excerpt.seed.FACTOR` frames, version 1.
+COARSE_TAG = "coarse8v1"
+
+
+def coarse_file(folder: str | Path, feature_set: str, generation: int) -> Path:
+    """Path of the coarse summaries of ``feature_set`` for ``generation`` (:func:`write_coarse`)."""
+    return Path(folder) / "features" / f"{feature_set}.{COARSE_TAG}.g{generation}.npy"
+
+
+def write_coarse(target: Path, arrays) -> None:
+    """Each document's block means (:func:`app.core.dtw.excerpt.seed.block_means`), back to back in store
+    order, float32, atomically: what the excerpt search's seed needs, made once at index time."""
+    from app.core.dtw.excerpt.seed import block_means
+
+    partial = temporary_path(target, ".partial")
+    try:
+        with open(partial, "wb") as f:  # a handle: given a name, np.save would append ".npy" to it
+            np.save(f, np.concatenate([block_means(a) for a in arrays]).astype(STORE_DTYPE), allow_pickle=False)
+        commit(partial, target)
+    except BaseException:
+        partial.unlink(missing_ok=True)
+        raise
+
+
+def open_coarse(folder: str | Path, feature_set: str, generation: int, rows) -> list | None:
+    """Per document (``rows``: its store ``(start, stop)``), its coarse summary rows as a view of the
+    memory-mapped file; None when the file is missing or does not fit (the search then computes them)."""
+    from app.core.dtw.excerpt.seed import FACTOR
+
+    try:
+        array = np.load(coarse_file(folder, feature_set, generation), mmap_mode="r", allow_pickle=False)
+    except Exception:  # noqa: BLE001 -- missing or damaged (numpy raises OS/Value/EOF errors): computed instead
+        return None
+    rows = np.asarray(rows, dtype=np.int64).reshape(-1, 2)
+    order = np.argsort(rows[:, 0], kind="stable")
+    sizes = -(-(rows[order, 1] - rows[order, 0]) // FACTOR)
+    starts = np.empty(len(rows), dtype=np.int64)
+    starts[order] = np.concatenate([[0], np.cumsum(sizes)[:-1]]) if len(rows) else []
+    if array.ndim != 2 or array.dtype != STORE_DTYPE or len(array) < int(sizes.sum()):
+        return None
+    array = array.view(np.ndarray)
+    return [array[a:a + -(-(stop - start) // FACTOR)] for a, (start, stop) in zip(starts, rows)]
+
+
 def write_generation(folder: str | Path, generation: int, feature_sets, sequences) -> list[dict]:
     """Write the store files of a new generation.
 
@@ -75,6 +119,7 @@ def write_generation(folder: str | Path, generation: int, feature_sets, sequence
         except BaseException:
             partial.unlink(missing_ok=True)
             raise
+        write_coarse(coarse_file(folder, fs, generation), [a for _, a in arrays])
     return segments
 
 
