@@ -109,8 +109,8 @@ def build_archive(data: Path, hours: float = 10.0, take_minutes: float = 10.0, s
     cached = None if cache is None else Path(cache) / f"archive-{key}.npz"
     if cached is not None and cached.is_file():
         with np.load(cached, allow_pickle=False) as z:
-            offsets = z["offsets"]
-            docs = [z["flat"][a:b] for a, b in zip(offsets[:-1], offsets[1:])]
+            offsets, flat = z["offsets"], z["flat"]  # read once: each z["flat"] reads (and keeps) the whole array
+            docs = [flat[a:b] for a, b in zip(offsets[:-1], offsets[1:])]
             meta = json.loads(str(z["meta"]))
         return Archive(docs, meta["names"], [[tuple(s) for s in seg] for seg in meta["segments"]], rate)
     clips, takes = source_clips(Path(data), feature_set, rate)

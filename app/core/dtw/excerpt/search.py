@@ -15,8 +15,10 @@ taken are the result.
 :func:`brute_force_excerpts` computes every ``S[e]`` (the dense SIMD scan) and
 makes that choice.  :func:`find_excerpts` gives the same excerpts with the same
 costs, bit for bit: documents are scanned with the pruned scan under a
-threshold ``tau`` that starts at infinity and, after each document, drops to
-the k-th cost of the greedy choice over the candidates found so far.  Every end
+threshold ``tau`` that starts at a coarse search's bound
+(:mod:`app.core.dtw.excerpt.seed`; infinity for small libraries) and, after each
+document, drops to the k-th cost of the greedy choice over the candidates found
+so far (or what other threads or shards found: ``exchange``).  Every end
 with ``S[e] <= tau`` of a scanned document is found exactly; the greedy
 decision for a candidate depends only on cheaper candidates of its own
 document, so restricted to costs ``<= tau_final`` the choice is the brute
