@@ -133,6 +133,7 @@ def excerpt_scale(args, archive, hours: float, client, cache: Path) -> None:
           f"bar: median <= 0.5 s, worst <= 1.5 s at 100 h; {load()})")
     print(f"archive {hours_label} h: median {statistics.median(threaded):.3f} s, worst {max(threaded):.3f} s per "
           f"query, brute {statistics.median(brute):.3f} s, {verdict}  (1 process, {args.workers} threads)")
+    shards.drop()  # the next H (or the ranking) gets workers holding only its own shards, as a real service would
 
 
 def ranking_scale(args, client, cache: Path) -> None:
