@@ -12,11 +12,14 @@ workers open themselves.  Queries: those of ``benchmarks/bench_excerpts.py`` (he
 tempo-varied HDM05 windows).
 
 Per H, in one run: on 1 core the brute force (:func:`brute_force_excerpts`) and the pruned search
-(:func:`find_excerpts`) over the prepared documents; on a LocalCluster of ``--workers`` single-thread worker
+(:func:`find_excerpts`, seeded from the coarse summaries) over the prepared documents; in one process on
+``--workers`` threads (:func:`find_excerpts_threaded`); on a LocalCluster of ``--workers`` single-thread worker
 processes the resident shards (:class:`app.io.cluster.shards.ResidentLibrary`): the time to load the shards
 once (open + prepare, cold), each worker's resident memory, the per-query median and worst wall time, the
 bytes the client sends per query (pickled task arguments) and receives (pickled results); every hit checked
-against the brute force in every round.  ``--documents N``: the whole-document ranking (top-10) of N
+against the brute force in every round; the CPU seconds the process got per wall second (1.0 = a whole core).
+Two lines ``archive H h: median X s, worst Y s per query, brute Z s, hits identical``: the resident workers
+(the issue's bar at 100 h: median <= 0.5 s, worst <= 1.5 s) and the threads.  ``--documents N``: the whole-document ranking (top-10) of N
 synthetic documents (``benchmarks/bench_library_scale.py``'s warped, noised random walks, 20-60 frames,
 d = 10), single process against the shards.  The load (``uptime``) is printed before and after.
 """
