@@ -12,7 +12,13 @@ and anything else subscribe to it.  Qt-free: see :mod:`app.state.observable`.
 ``finished``     a :class:`TakeFinished` after a take was written
 ``lost``         the reason (str) the device was lost
 ``live``         a :class:`~app.state.capture.live_feed.LiveSnapshot` of the stream, once per preview tick
+``live_front``   True while the window's main views (3D view, plots) show the live stream, False while
+                 they show the take just recorded (bool)
 ===============  ==============================================================
+
+The main views follow the stream from Connect on; a finished take comes to the
+front (``live_front`` False: it opens where the stream was shown, not hidden
+behind it) until the next Record, the next Connect or :meth:`CaptureState.show_live`.
 
 The states and their transitions are :mod:`app.state.capture.machine`:
 :meth:`CaptureState.set_state` refuses any other.  :meth:`CaptureState.sample_live`
@@ -50,6 +56,7 @@ class CaptureState(Observable):
         self.take: str | None = None
         self.last_take: TakeFinished | None = None
         self.live: LiveSnapshot | None = None  # the last published snapshot of the stream
+        self.live_front = False  # the main views show the stream (not the open file or the last take)
 
     def set_state(self, state: str) -> None:
         """Go to ``state``; :class:`ValueError` for a transition :mod:`~app.state.capture.machine` forbids."""
@@ -64,6 +71,7 @@ class CaptureState(Observable):
         self.live = None
         self.notify("connection", connection)
         self.notify("sensors", self.sensors)
+        self._set_front(connection is not None)
 
     def set_sensors(self, sensors) -> None:
         sensors = tuple(sensors)
@@ -74,11 +82,23 @@ class CaptureState(Observable):
     def set_take(self, folder: str | None) -> None:
         self.take = None if folder is None else str(folder)
         self.notify("take", self.take)
+        if self.take is not None:  # recording again: the stream comes back to the front
+            self._set_front(True)
 
     def finish_take(self, finished: TakeFinished) -> None:
         self.take, self.last_take = None, finished
         self.notify("take", None)
+        self._set_front(False)  # before "finished": the take opens in views that no longer show the stream
         self.notify("finished", finished)
+
+    def show_live(self) -> None:
+        """Bring the stream back to the main views' front (while connected; no-op otherwise)."""
+        self._set_front(self.connection is not None)
+
+    def _set_front(self, live: bool) -> None:
+        if live != self.live_front:
+            self.live_front = live
+            self.notify("live_front", live)
 
     def report_lost(self, reason: str) -> None:
         self.notify("lost", reason)

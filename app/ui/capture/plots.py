@@ -3,7 +3,8 @@
 The panel's timer (30 Hz, independent of the device rate, while connected:
 in the preview and while recording) calls
 :meth:`LivePlots.show` with the signals of the tick's one published snapshot; curves are made once
-and only get new data (the PlotJuggler pattern: no signal per sample).
+and only get new data (the PlotJuggler pattern: no signal per sample).  Each plot's legend is a row
+above it, never over the curves.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from app.state.capture.live_signals import LiveSignals
 
 WINDOW_S = LIVE_WINDOW_S  # seconds of history on screen: the whole published snapshot
 ACC_COLOURS = ("#e36a6a", "#5cc15c", "#6a7ff0")
+AXIS_WIDTH_PX = 48
 
 
 class LivePlots(QWidget):
@@ -35,23 +37,45 @@ class LivePlots(QWidget):
         layout.setContentsMargins(0, 0, 0, 0)
         layout.addLayout(header)
         layout.addWidget(self.graphics, 1)
-        self.acc_plot = self.graphics.addPlot(row=0, col=0, title="local acceleration")
-        self.acc_plot.setLabel("left", "m/s²")
-        self.pitch_plot = self.graphics.addPlot(row=1, col=0, title="pitch θ̃ (acc.) and θ (orient.)")
-        self.pitch_plot.setLabel("left", "degrees")
-        self.pitch_plot.setLabel("bottom", "time before now", units="s")
+        # Each legend is a row of its own above its plot, never inside it: in the panel's narrow plots a
+        # legend in the view box covered the newest second of the curves (issue 24, point 4).  No plot
+        # titles (LabelItems in the layout once stalled a test run in a resize loop): the legend and the
+        # axis label say what is drawn.
+        self.acc_legend = self._legend(row=0)
+        self.acc_plot = self.graphics.addPlot(row=1, col=0)
+        self.acc_plot.setLabel("left", "acc. (m/s²)")
+        self.pitch_legend = self._legend(row=2)
+        self.pitch_plot = self.graphics.addPlot(row=3, col=0)
+        self.pitch_plot.setLabel("left", "pitch (°)")
+        self.pitch_plot.setLabel("bottom", "time before now (s)")
         self.pitch_plot.setXLink(self.acc_plot)
         for plot in (self.acc_plot, self.pitch_plot):
             plot.showGrid(x=True, y=True, alpha=0.25)
-            plot.addLegend(offset=(-4, 4), labelTextSize="8pt", colCount=3, verSpacing=-6,
-                           brush=pg.mkBrush(255, 255, 255, 210))
             plot.setXRange(-WINDOW_S, 0.0, padding=0.0)
+            plot.getAxis("left").setWidth(AXIS_WIDTH_PX)  # aligned plots; no width change as ticks change
+            for side in ("left", "bottom"):
+                plot.getAxis(side).enableAutoSIPrefix(False)
         self.acc_curves = [self.acc_plot.plot([], [], pen=pg.mkPen(c, width=1.6), name=f"a_{axis}")
                            for c, axis in zip(ACC_COLOURS, "xyz")]
         self.pitch_plot.setYRange(0, 180)
-        self.tilde_curve = self.pitch_plot.plot([], [], pen=pg.mkPen("#4f8fe8", width=1.6), name="θ̃")
-        self.theta_curve = self.pitch_plot.plot([], [], pen=pg.mkPen("#f5a623", width=1.6), name="θ")
+        self.tilde_curve = self.pitch_plot.plot([], [], pen=pg.mkPen("#4f8fe8", width=1.6), name="θ̃ (acc.)")
+        self.theta_curve = self.pitch_plot.plot([], [], pen=pg.mkPen("#f5a623", width=1.6), name="θ (orient.)")
+        for curve in self.acc_curves:
+            self.acc_legend.addItem(curve, curve.opts["name"])
+        for curve in (self.tilde_curve, self.theta_curve):
+            self.pitch_legend.addItem(curve, curve.opts["name"])
         self.updates = 0
+
+    def _legend(self, row: int) -> pg.LegendItem:
+        legend = pg.LegendItem(colCount=3, labelTextSize="8pt", verSpacing=-6, horSpacing=8)
+        legend.layout.setContentsMargins(2, 0, 2, 0)  # a thin row: the plots keep the height
+        self.graphics.addItem(legend, row=row, col=0)
+        return legend
+
+    @property
+    def legends(self) -> dict[pg.LegendItem, pg.PlotItem]:
+        """Each legend and the plot it names (tests check that no legend covers a curve)."""
+        return {self.acc_legend: self.acc_plot, self.pitch_legend: self.pitch_plot}
 
     def set_sensors(self, names) -> None:
         """Name the sensors (bus order); the chosen one stays chosen when only the names change."""

@@ -17,8 +17,10 @@ the take.  A port that vanishes is reported once through :attr:`LivePreview.lost
 
 The live figure is a :class:`~app.ui.view3d.live_figure.LiveFigureLayer` of the
 window's 3D view: the view hides the open file's body while it is shown (it would
-stand in the way), also when the take just recorded opens while the preview goes
-on, and shows it again at Disconnect.  Nothing here touches the view's actors or
+stand in the way).  It is shown while the model's ``live_front`` is True: from
+Connect on, and again from the next Record; a take just finished comes to the
+front instead (the figure is removed, the take's body shown) while this panel's
+own plots go on with the stream.  Nothing here touches the view's actors or
 camera.
 """
 
@@ -93,6 +95,8 @@ class LivePreview(QObject):
     def _on_model(self, event: str, value) -> None:
         if event == "sensors" and self.session is not None and tuple(value) != tuple(self.names):
             self.set_names(value)
+        elif event == "live_front" and self.session is not None:
+            self._show_figure(value)
 
     # -- connection -----------------------------------------------------------------------------
     def begin(self, session, names) -> None:
@@ -109,8 +113,14 @@ class LivePreview(QObject):
         """New body places: plots and triads follow (the triads move to their places)."""
         self.names = list(names)
         self.plots.set_sensors(self.names)
-        if self.session is not None and self.view3d is not None:
+        self._show_figure(self.model.live_front)
+
+    def _show_figure(self, shown: bool) -> None:
+        """The live figure in the 3D view while the stream is in front; a finished take is shown instead."""
+        if shown and self.session is not None and self.view3d is not None:
             self.figure = self.view3d.add_layer(LIVE_LAYER, LiveFigureLayer(self.names, priority=LIVE_PRIORITY))
+        elif not shown:
+            self._remove_figure()
 
     def end(self) -> None:
         """Stop drawing and give the 3D view back to the open file."""

@@ -3,7 +3,8 @@
 :class:`CaptureStatus` holds the four read-only views the capture panel
 (:mod:`app.ui.capture.panel`) writes into as it connects, records and stops:
 
-* ``info_text``: the connected device (ids, product codes, firmware, body places);
+* ``info_text``: the connected device (ids, product codes, firmware, body places), every unit
+  in view (:class:`FittingText`);
 * ``counters``: frames, rate and drops, kept current by
   :class:`~app.ui.capture.preview.LivePreview`;
 * ``files_view`` (``file_label`` inside): what the take wrote, in a box that
@@ -16,11 +17,45 @@ Long texts wrap: they never widen the dock, whose width is fixed
 
 from __future__ import annotations
 
-from PySide6.QtCore import Qt
+from PySide6.QtCore import QRect, Qt
 from PySide6.QtWidgets import QLabel, QPlainTextEdit, QScrollArea, QSizePolicy, QVBoxLayout, QWidget
 
 FILES_HEIGHT_PX = 96
-INFO_HEIGHT_PX = 80  # device ids of five MTx; more scroll (at 1280x720 the plots need the height)
+INFO_FONT_SCALE = 0.85
+INFO_MAX_LINES = 12  # an Xbus Master with five MTx (about 9 wrapped lines) is listed whole; a longer bus scrolls
+
+
+class FittingText(QPlainTextEdit):
+    """Read-only text as tall as its (wrapped) lines, up to :data:`INFO_MAX_LINES`, then it scrolls.
+
+    A fixed 80 px box showed 2 of the 5 units of the demo's Xbus Master (issue 24, point 4); the height
+    follows the text and the width, so the rows below move down instead of the units being hidden.
+    """
+
+    def __init__(self, parent: QWidget | None = None):
+        super().__init__(parent)
+        self.setReadOnly(True)
+        self.setSizePolicy(QSizePolicy.Policy.Preferred, QSizePolicy.Policy.Fixed)
+        font = self.font()  # a unit's line ("2: 00300A11 MTx-49A53G25 firmware 2.5.1  → left lower arm") in one
+        font.setPointSizeF(font.pointSizeF() * INFO_FONT_SCALE)  # row of the 400 px dock, not two
+        self.setFont(font)
+        self.textChanged.connect(self._fit)
+
+    def _fit(self) -> None:
+        text = self.toPlainText() or self.placeholderText()
+        metrics = self.fontMetrics()
+        room = self.viewport().width() - 2 * self.document().documentMargin() - 4  # the cursor's width
+        lines = metrics.boundingRect(QRect(0, 0, max(int(room), 40), 100_000), Qt.TextFlag.TextWordWrap,
+                                     text).height() / metrics.lineSpacing()
+        shown = min(max(round(lines), 2), INFO_MAX_LINES)
+        frame = 2 * self.frameWidth() + 2 * self.document().documentMargin() + self.contentsMargins().top() \
+            + self.contentsMargins().bottom()
+        self.setFixedHeight(int(shown * metrics.lineSpacing() + frame + 2))
+
+    def resizeEvent(self, event) -> None:  # noqa: N802 - Qt override: a new width rewraps the lines
+        super().resizeEvent(event)
+        if event.oldSize().width() != event.size().width():
+            self._fit()
 
 
 class CaptureStatus(QWidget):
@@ -34,9 +69,7 @@ class CaptureStatus(QWidget):
 
     def __init__(self, parent: QWidget | None = None):
         super().__init__(parent)
-        self.info_text = QPlainTextEdit()
-        self.info_text.setReadOnly(True)
-        self.info_text.setMaximumHeight(INFO_HEIGHT_PX)
+        self.info_text = FittingText()
         self.info_text.setPlaceholderText("Connect to see the device ids, product codes, firmware and body places")
         self.counters = QLabel("not connected")
         self.file_label = QLabel("")

@@ -1,4 +1,9 @@
-"""Controls of the Xsens overlay: which recording, its time offset, and the automatic estimate."""
+"""Controls of the Xsens overlay: which recording, its time offset, and the automatic estimate.
+
+While the plots show a connected device's live stream (the capture state's
+``live_front``) the header says so and the overlay's controls are disabled: the
+overlay is not drawn then, and an offset or estimate would act on curves not shown.
+"""
 
 from __future__ import annotations
 
@@ -6,17 +11,27 @@ from pathlib import Path
 
 from PySide6.QtWidgets import QDoubleSpinBox, QGridLayout, QLabel, QPushButton, QSizePolicy, QVBoxLayout, QWidget
 
+from app.state.capture.live_feed import LIVE_WINDOW_S
+from app.state.capture.model import CaptureState
 from app.ui.session import Session
 
 MAX_OFFSET_S = 3600.0
 
 
 class SyncPanel(QWidget):
-    """Offset spin box (seconds), *Estimate* (cross-correlation) and *Remove*."""
+    """Offset spin box (seconds), *Estimate* (cross-correlation) and *Remove*.
 
-    def __init__(self, session: Session, parent: QWidget | None = None):
+    Parameters
+    ----------
+    session : Session
+    capture : CaptureState, optional
+        While its stream is in the plots (``live_front``) the header describes it and the controls are off.
+    """
+
+    def __init__(self, session: Session, capture: CaptureState | None = None, parent: QWidget | None = None):
         super().__init__(parent)
         self.session = session
+        self.capture = capture
         self.source = QLabel()
         self.offset = QDoubleSpinBox()
         self.offset.setRange(-MAX_OFFSET_S, MAX_OFFSET_S)
@@ -46,13 +61,26 @@ class SyncPanel(QWidget):
         layout.addLayout(controls)
         session.measuredChanged.connect(self._on_session_measured)
         session.offsetChanged.connect(self._on_session_offset)
+        if capture is not None:
+            unsubscribe = capture.subscribe(lambda event, _v: self._on_session_measured()
+                                            if event == "live_front" else None)
+            self.destroyed.connect(lambda *_: unsubscribe())
         self._on_session_measured()
+
+    @property
+    def live(self) -> bool:
+        """The plots show a live stream, not the open file and its overlay."""
+        return self.capture is not None and self.capture.live_front
 
     def _on_session_measured(self) -> None:
         overlay = self.session.overlay
         for widget in (self.offset, self.estimate, self.remove):
-            widget.setEnabled(overlay is not None)
-        if overlay is None:
+            widget.setEnabled(overlay is not None and not self.live)
+        if self.live:
+            port = getattr(self.capture.connection, "port_name", "the device")
+            self.source.setText(f"Live stream of {port}: the newest {LIVE_WINDOW_S:.0f} s, solid "
+                                f"(the open file and its overlay come back after a take or at Disconnect)")
+        elif overlay is None:
             self.source.setText("Measured overlay: none (File ▸ Open Xsens beside…)")
         else:
             self.source.setText(f"Measured overlay: {Path(overlay.recording.provenance.source).name} "

@@ -4,8 +4,9 @@ While a device streams, the window's :class:`~app.state.capture.model.CaptureSta
 publishes one snapshot of the stream per preview tick (``live``,
 :mod:`app.state.capture.live_feed`); :class:`LiveFollower` draws each into the
 plots through their :class:`LiveCurves` (the newest :data:`LIVE_WINDOW_S`
-seconds of the chosen sensor, x relative to the newest sample).  The open
-file's curves come back when the device disconnects.  Nothing here samples the
+seconds of the chosen sensor, x relative to the newest sample) while the
+capture state's ``live_front`` is True.  The open file's curves come back when a
+take was just recorded (it comes to the front) or the device disconnects.  Nothing here samples the
 stream or knows the capture panel: the plots only read the capture state.
 """
 
@@ -88,7 +89,7 @@ class LiveFollower(QObject):
     ----------
     curves : LiveCurves
     capture : CaptureState
-        Its ``connection``, ``sensors`` and ``live`` events drive the curves.
+        Its ``live_front``, ``sensors`` and ``live`` events drive the curves.
     parent : QObject
         The plots panel: the follower unsubscribes when it is destroyed.
     """
@@ -101,8 +102,8 @@ class LiveFollower(QObject):
         parent.destroyed.connect(lambda *_: self._unsubscribe())
 
     def _on_capture(self, event: str, value) -> None:
-        if event == "connection":
-            if value is not None:
+        if event == "live_front":  # from Connect and each Record on; a finished take comes to the front
+            if value:
                 self.curves.begin(self.capture.sensors)
             else:
                 self.curves.end()

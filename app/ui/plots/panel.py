@@ -72,7 +72,8 @@ class PlotsPanel(QWidget):
         self.sensor_box.setToolTip("Sensor whose signals are plotted")
         self.sensor_box.currentIndexChanged.connect(self._on_box_changed)
         header = QHBoxLayout()
-        header.addWidget(QLabel("Sensor:"))
+        self.sensor_label = QLabel("Sensor:")  # "Live sensor:" while the plots show a live stream
+        header.addWidget(self.sensor_label)
         header.addWidget(self.sensor_box, 1)
         self.graphics = pg.GraphicsLayoutWidget()
         self.empty = QLabel(EMPTY_TEXT)
@@ -110,17 +111,24 @@ class PlotsPanel(QWidget):
         return self.live_curves.active
 
     def _ready_for_live(self) -> None:
-        """The plots shown, no gap shading and the curves named "measured": a live stream comes."""
+        """The plots shown, no gap shading, the curves named "live", the time axis before now: a stream comes."""
         self.stack.setCurrentWidget(self.graphics)
         self._shade_gaps(None, 1.0)
-        self._names, self._overlay_in_legend = ("measured", "measured"), None
+        self._names, self._overlay_in_legend = ("live", "live"), None
         self._show_legends(False)
+        self._label_time(live=True)
+
+    def _label_time(self, live: bool) -> None:
+        """The headers say what is shown: the live stream (seconds before now) or the open file."""
+        self.sensor_label.setText("Live sensor:" if live else "Sensor:")
+        self.plots[PLOTS[-1][0]].setLabel("bottom", "time before now (s)" if live else "time (s)")
 
     # -- session -> view ------------------------------------------------------------------------
     def _on_session_motion(self) -> None:
         if self.live:  # the live stream keeps the plots; the file is shown again at Disconnect
             return
         doc = self.session.document
+        self._label_time(live=False)
         self.stack.setCurrentWidget(self.graphics if doc is not None else self.empty)
         # a real recording opened on its own is measured, not virtual
         self._names = ("measured" if doc is not None and doc.is_inertial else "virtual", "measured")

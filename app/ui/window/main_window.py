@@ -117,7 +117,7 @@ class MainWindow(QMainWindow):
         self.plots.show_opening(list(getattr(self, "_loading", [])))
         # the plots follow a live preview
         self.live_plots = LiveFollower(self.plots.live_curves, self.capture_state, self.plots)
-        self.sync = SyncPanel(self.session)
+        self.sync = SyncPanel(self.session, self.capture_state)
         self.inspector = InspectorPanel(self.session)
         self.transport = TransportBar(self.session, self.clock)
         self.documents = QTabWidget()

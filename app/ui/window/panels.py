@@ -16,7 +16,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from PySide6.QtCore import QEvent, QObject, Qt
-from PySide6.QtWidgets import QMainWindow, QScrollArea
+from PySide6.QtGui import QAction
+from PySide6.QtWidgets import QDockWidget, QMainWindow, QScrollArea
 
 from app.state.retrieval.model import RetrievalState
 from app.ui.capture.panel import PANEL_WIDTH_PX, CapturePanel
@@ -73,6 +74,39 @@ def _documents_take_the_plots_room(window: QMainWindow) -> None:
     window.workspaces.aboutToSave.connect(before_save)
 
 
+def show_whole_height(window: QMainWindow, dock: QDockWidget) -> None:
+    """Show ``dock`` in every workspace with the whole height of its side, in front.
+
+    In a workspace it is not part of, a shown dock was put below that workspace's dock on the same side:
+    Capture ▸ Capture in the inspect workspace gave the capture panel ~200 px under the inspector, its live
+    plots scrolled out of view (issue 24, point 4).  Tabbed with the side's shown dock instead, it gets the
+    whole height; the other dock is a tab behind it.
+    """
+    area = window.dockWidgetArea(dock)
+    beside = [other for other in window.findChildren(QDockWidget) if other is not dock and other.isVisible()
+              and not other.isFloating() and window.dockWidgetArea(other) == area]
+    if beside and dock not in window.tabifiedDockWidgets(beside[0]):
+        window.tabifyDockWidget(beside[0], dock)
+    dock.show()
+    dock.raise_()
+
+
+def _whole_height_toggle(window: QMainWindow, dock: QDockWidget) -> QAction:
+    """The dock's menu entry: checked while shown; showing it uses :func:`show_whole_height`."""
+    action = QAction(dock.windowTitle(), window)
+    action.setCheckable(True)
+    action.setChecked(dock.isVisible())
+
+    def toggled(on: bool) -> None:
+        if on and dock.isHidden():
+            show_whole_height(window, dock)
+        elif not on:
+            dock.hide()
+    action.toggled.connect(toggled)
+    dock.visibilityChanged.connect(lambda _shown: action.setChecked(not dock.isHidden()))
+    return action
+
+
 def install_panels(window: QMainWindow, session: Session) -> dict:
     """Create the panels, dock them into ``window`` and add their menus.
 
@@ -121,7 +155,9 @@ def install_panels(window: QMainWindow, session: Session) -> dict:
     evaluation.cellPlayed.connect(show_paired)
     bar = window.menuBar()
     capture_menu = bar.addMenu("&Capture")
-    capture_menu.addAction(docks["Capture"].toggleViewAction())
+    capture_menu.addAction(_whole_height_toggle(window, docks["Capture"]))
+    capture_menu.addAction("Show the &live stream", capture.model.show_live).setToolTip(
+        "The 3D view and the plots follow the device again (after a take came to the front)")
     capture_menu.addAction("&Connect / disconnect", capture.toggle_connection)
     capture_menu.addAction("&Record", capture.record)
     capture_menu.addAction("&Stop", capture.stop)
