@@ -83,12 +83,17 @@ def test_record_shows_live_triads_plots_counters_then_opens_the_take(qtbot, capt
     wait_opened(window)  # the take opens like any file: the five sensors of the recording
     assert window.session.document.path == capture.last_recording
     assert set(window.session.document.sensor_names) == set(PAPER_SENSORS)
-    # back to the preview: the live figure keeps the view; a file opened meanwhile waits hidden
-    updates = capture.preview.figure.updates
-    qtbot.waitUntil(lambda: capture.preview.figure.updates >= updates + 5, timeout=5_000)
+    # back to the preview in the panel, the take in front in the window (issue 24, point 3)
+    assert capture.preview.figure is None and "live" not in window.view3d.layers
+    updates = capture.plots.updates
+    qtbot.waitUntil(lambda: capture.plots.updates >= updates + 5, timeout=5_000)
     window.files.open(demo.c3d)
     qtbot.waitUntil(lambda: window.session.document.path == Path(demo.c3d) and not window.files.loader.busy,
                     timeout=60_000)
+    # Capture ▸ Show the live stream: the live figure covers the file opened meanwhile again
+    window.capture_state.show_live()
+    qtbot.waitUntil(lambda: capture.preview.figure is not None and capture.preview.figure.updates >= 5,
+                    timeout=5_000)
     scene = window.view3d.scene
     renderer = window.view3d.plotter.renderer
     assert "markers" in scene.actors and not scene.shown  # the live figure layer covers the body
@@ -305,7 +310,7 @@ def test_a_finished_take_opens_as_its_own_document_and_the_plots_follow_the_prev
     qtbot.waitUntil(lambda: plots.live and window.live_plots.ticks > 5, timeout=10_000)
     x, y = plots.curves[("pitch", "thetaNonevirtual")].getData()
     assert x is not None and len(x) > 10 and x.max() <= 0.0  # the newest samples, not the open file
-    assert plots.legend_names("pitch") == ["θ̃ (â) measured", "θ (ĝ) measured"]
+    assert plots.legend_names("pitch") == ["θ̃ (â) live", "θ (ĝ) live"]
     _record_a_take(qtbot, capture)
     qtbot.waitUntil(lambda: window.session.document.path == capture.last_recording and not window.files.loader.busy,
                     timeout=60_000)

@@ -41,23 +41,28 @@ class LivePlots(QWidget):
         # legend in the view box covered the newest second of the curves (issue 24, point 4).  No plot
         # titles (LabelItems in the layout once stalled a test run in a resize loop): the legend and the
         # axis label say what is drawn.
+        self.graphics.ci.setContentsMargins(2, 2, 2, 2)  # the panel is narrow and short: room for the curves
+        self.graphics.ci.layout.setVerticalSpacing(0)
         self.acc_legend = self._legend(row=0)
         self.acc_plot = self.graphics.addPlot(row=1, col=0)
         self.acc_plot.setLabel("left", "acc. (m/s²)")
         self.pitch_legend = self._legend(row=2)
         self.pitch_plot = self.graphics.addPlot(row=3, col=0)
         self.pitch_plot.setLabel("left", "pitch (°)")
+        self.acc_plot.getAxis("bottom").setStyle(showValues=False)  # the same seconds as the plot below
         self.pitch_plot.setLabel("bottom", "time before now (s)")
-        self.pitch_plot.setXLink(self.acc_plot)
         for plot in (self.acc_plot, self.pitch_plot):
             plot.showGrid(x=True, y=True, alpha=0.25)
-            plot.setXRange(-WINDOW_S, 0.0, padding=0.0)
             plot.getAxis("left").setWidth(AXIS_WIDTH_PX)  # aligned plots; no width change as ticks change
             for side in ("left", "bottom"):
                 plot.getAxis(side).enableAutoSIPrefix(False)
         self.acc_curves = [self.acc_plot.plot([], [], pen=pg.mkPen(c, width=1.6), name=f"a_{axis}")
                            for c, axis in zip(ACC_COLOURS, "xyz")]
         self.pitch_plot.setYRange(0, 180)
+        # the range is set on one plot only: pyqtgraph links x by screen pixels, and a range set on the
+        # second before the layout had aligned them came back to the first as -9.7 .. 0 s
+        self.acc_plot.setXRange(-WINDOW_S, 0.0, padding=0.0)
+        self.pitch_plot.setXLink(self.acc_plot)
         self.tilde_curve = self.pitch_plot.plot([], [], pen=pg.mkPen("#4f8fe8", width=1.6), name="θ̃ (acc.)")
         self.theta_curve = self.pitch_plot.plot([], [], pen=pg.mkPen("#f5a623", width=1.6), name="θ (orient.)")
         for curve in self.acc_curves:

@@ -20,7 +20,7 @@ from __future__ import annotations
 from PySide6.QtCore import QRect, Qt
 from PySide6.QtWidgets import QLabel, QPlainTextEdit, QScrollArea, QSizePolicy, QVBoxLayout, QWidget
 
-FILES_HEIGHT_PX = 96
+FILES_HEIGHT_PX = 64  # three lines of the take's files; the rest scroll (the live plots keep the height)
 INFO_FONT_SCALE = 0.85
 INFO_MAX_LINES = 12  # an Xbus Master with five MTx (about 9 wrapped lines) is listed whole; a longer bus scrolls
 
