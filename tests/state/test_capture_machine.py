@@ -104,3 +104,24 @@ def test_one_sample_per_tick_is_published_to_every_listener():
     np.testing.assert_array_equal(snapshot.orientation, [[1.0, 0.0, 0.0, 0.0]] * 2)
     model.set_connection(None)
     assert model.live is None and model.sample_live() is None and buffer.reads == 1
+
+
+def test_the_stream_is_in_front_from_connect_a_finished_take_until_the_next_record_or_show_live():
+    """Issue 24, point 3: after Stop the take must come to the front, not stay behind the live stream."""
+    from app.state.capture.model import TakeFinished
+    model = CaptureState()
+    seen = []
+    model.subscribe(lambda event, value: seen.append(value) if event == "live_front" else None)
+    assert not model.live_front
+    model.set_connection(object(), ("hip",))
+    model.set_take("take-001")
+    model.finish_take(TakeFinished("take-001"))
+    assert not model.live_front  # the take in front, still connected
+    model.set_take("take-002")  # Record again
+    model.finish_take(TakeFinished("take-002"))
+    model.show_live()  # Capture ▸ Show the live stream
+    assert model.live_front
+    model.set_connection(None)
+    model.show_live()  # nothing to show once disconnected
+    assert not model.live_front
+    assert seen == [True, False, True, False, True, False]  # notified only on changes

@@ -86,6 +86,7 @@ def test_capture_in_every_workspace_shows_the_panel_and_the_plots_whole(qtbot, w
     _record(qtbot, window, capture)
     qtbot.wait(100)  # the layout settles after the take's files are listed
     assert (window.width(), window.height()) == size  # never grown
+    assert dock.widget().width() >= dock.width() - 10, (dock.widget().width(), dock.width())  # no empty strip
     panel_height = _in_window(window, capture).height()
     assert panel_height >= 0.75 * window.centralWidget().height(), (panel_height, window.centralWidget().height())
     live = capture.plots
@@ -199,7 +200,8 @@ def test_after_stop_the_take_comes_to_the_front_while_connected(qtbot, window, t
     assert window.documents.currentWidget() is window.view3d
     x, _ = plots.curves[("pitch", "thetaNonevirtual")].getData()
     assert len(x) == take.n_frames and x.min() >= 0.0  # the take's curves, not the last seconds of the stream
-    assert window.sync.source.text().startswith("Measured overlay: ")
+    header = window.sync.source.text()
+    assert header.startswith("Measured overlay: ") and "the device streams on in the capture panel" in header
     updates = capture.plots.updates
     qtbot.waitUntil(lambda: capture.plots.updates >= updates + 5, timeout=5_000)  # the panel keeps the stream
     capture.record()  # recording again brings the stream to the front

@@ -63,7 +63,7 @@ class SyncPanel(QWidget):
         session.offsetChanged.connect(self._on_session_offset)
         if capture is not None:
             unsubscribe = capture.subscribe(lambda event, _v: self._on_session_measured()
-                                            if event == "live_front" else None)
+                                            if event in ("live_front", "connection") else None)
             self.destroyed.connect(lambda *_: unsubscribe())
         self._on_session_measured()
 
@@ -81,10 +81,16 @@ class SyncPanel(QWidget):
             self.source.setText(f"Live stream of {port}: the newest {LIVE_WINDOW_S:.0f} s, solid "
                                 f"(the open file and its overlay come back after a take or at Disconnect)")
         elif overlay is None:
-            self.source.setText("Measured overlay: none (File ▸ Open Xsens beside…)")
+            self.source.setText("Measured overlay: none (File ▸ Open Xsens beside…)" + self._still_streaming())
         else:
             self.source.setText(f"Measured overlay: {Path(overlay.recording.provenance.source).name} "
-                                f"(dashed)")
+                                f"(dashed)" + self._still_streaming())
+
+    def _still_streaming(self) -> str:
+        """After a take came to the front the device still streams: say where it went."""
+        if self.capture is None or self.capture.connection is None:
+            return ""
+        return " · the device streams on in the capture panel (Capture ▸ Show the live stream)"
         self._on_session_offset(self.session.offset)
 
     def _on_session_offset(self, offset: float) -> None:

@@ -89,6 +89,17 @@ def show_whole_height(window: QMainWindow, dock: QDockWidget) -> None:
         window.tabifyDockWidget(beside[0], dock)
     dock.show()
     dock.raise_()
+    fit_tab_width(window, dock)
+
+
+def fit_tab_width(window: QMainWindow, dock: QDockWidget, width: int = PANEL_WIDTH_PX) -> None:
+    """The fixed-width capture panel is ``width`` wide, or as wide as a wider dock it is tabbed with.
+
+    Narrower than its tab group it left a strip of nothing between it and the centre (tabbed with the
+    retrieval panel); alone again (another workspace) it is back to its own width.
+    """
+    others = [other for other in window.tabifiedDockWidgets(dock) if not other.isHidden()]
+    dock.widget().setFixedWidth(max([width] + [other.width() for other in others]))
 
 
 def _whole_height_toggle(window: QMainWindow, dock: QDockWidget) -> QAction:
@@ -132,13 +143,15 @@ def install_panels(window: QMainWindow, session: Session) -> dict:
     evaluation = EvaluationView(state, player)
     capture.recordingFinished.connect(state.set_last_recording)
     left = Qt.DockWidgetArea.LeftDockWidgetArea
-    capture_scroll = QScrollArea()  # a fixed width whatever the panel shows; scrolls when the window is short
+    capture_scroll = QScrollArea()  # the same width whatever the panel shows; scrolls when the window is short
     capture_scroll.setWidget(capture)
     capture_scroll.setWidgetResizable(True)
     capture_scroll.setHorizontalScrollBarPolicy(Qt.ScrollBarPolicy.ScrollBarAlwaysOff)
     capture_scroll.setFixedWidth(PANEL_WIDTH_PX)
     docks = {"Capture": window.add_dock("Capture", capture_scroll, left, ("capture",)),
              "Retrieval": window.add_dock("Retrieval", retrieval, left, ("retrieve",))}
+    if hasattr(window, "workspaces"):
+        window.workspaces.changed.connect(lambda _name: fit_tab_width(window, docks["Capture"]))
     window.add_document("Paired playback", paired)
     window.add_document("Evaluation", evaluation)
 
