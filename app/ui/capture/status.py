@@ -39,18 +39,36 @@ class FittingText(QPlainTextEdit):
         font = self.font()  # a unit's line ("2: 00300A11 MTx-49A53G25 firmware 2.5.1  → left lower arm") in one
         font.setPointSizeF(font.pointSizeF() * INFO_FONT_SCALE)  # row of the 400 px dock, not two
         self.setFont(font)
+        self.setVerticalScrollBarPolicy(Qt.ScrollBarPolicy.ScrollBarAlwaysOff)  # until the cap: no width lost
         self.textChanged.connect(self._fit)
+        # the laid-out text is the judge (the estimate below can wrap one word differently): the scroll
+        # range of a plain text edit counts lines, so lines still hidden make the box that much taller
+        self.verticalScrollBar().rangeChanged.connect(self._grow)
+
+    def _lines_shown(self) -> int:
+        frame = self._frame()
+        return round((self.height() - frame) / self.fontMetrics().lineSpacing())
+
+    def _frame(self) -> int:
+        return int(2 * self.frameWidth() + 2 * self.document().documentMargin() + 2)
+
+    def _show_lines(self, lines: int) -> None:
+        shown = min(max(lines, 2), INFO_MAX_LINES)
+        self.setVerticalScrollBarPolicy(Qt.ScrollBarPolicy.ScrollBarAsNeeded if lines > INFO_MAX_LINES
+                                        else Qt.ScrollBarPolicy.ScrollBarAlwaysOff)
+        self.setFixedHeight(shown * self.fontMetrics().lineSpacing() + self._frame())
 
     def _fit(self) -> None:
         text = self.toPlainText() or self.placeholderText()
         metrics = self.fontMetrics()
-        room = self.viewport().width() - 2 * self.document().documentMargin() - 4  # the cursor's width
-        lines = metrics.boundingRect(QRect(0, 0, max(int(room), 40), 100_000), Qt.TextFlag.TextWordWrap,
-                                     text).height() / metrics.lineSpacing()
-        shown = min(max(round(lines), 2), INFO_MAX_LINES)
-        frame = 2 * self.frameWidth() + 2 * self.document().documentMargin() + self.contentsMargins().top() \
-            + self.contentsMargins().bottom()
-        self.setFixedHeight(int(shown * metrics.lineSpacing() + frame + 2))
+        room = self.width() - 2 * self.frameWidth() - 2 * self.document().documentMargin() - 4  # the cursor
+        height = metrics.boundingRect(QRect(0, 0, max(int(room), 40), 100_000), Qt.TextFlag.TextWordWrap,
+                                      text).height()
+        self._show_lines(round(height / metrics.lineSpacing()))
+
+    def _grow(self, _minimum: int, maximum: int) -> None:
+        if maximum > 0 and self._lines_shown() < INFO_MAX_LINES:
+            self._show_lines(self._lines_shown() + maximum)
 
     def resizeEvent(self, event) -> None:  # noqa: N802 - Qt override: a new width rewraps the lines
         super().resizeEvent(event)
