@@ -127,6 +127,16 @@ def test_the_reconstructed_body_follows_the_demo_devices_units(qtbot, window, li
     assert window.statusBar().currentMessage() == state.status
     live.timer.start()
 
+    # a finished take comes to the front: the body leaves the 3D view (the stream goes on), and comes back with it
+    window.capture_state._set_front(False)  # what a finished take does (CaptureState.finish)
+    assert live.layer is layer and not layer.attached and "reconstruction" not in window.view3d.layers
+    shown = len(state.drawn)
+    qtbot.wait(300)  # the draw timer ticks on, the worker publishes on
+    live.tick()
+    assert len(state.drawn) == shown  # nothing drawn while the take is in front
+    window.capture_state.show_live()
+    assert window.view3d.layers["reconstruction"] is layer and layer.attached
+
     capture.disconnect_device()
     qtbot.waitUntil(lambda: capture.state == "idle", timeout=30_000)
     qtbot.waitUntil(lambda: state.status == rec.NO_DEVICE, timeout=10_000)

@@ -64,6 +64,9 @@ class LiveReconstruction(QObject):
             self.rebuild()
         elif event in ("truth", "truth_mode"):
             self._apply_truth()
+        elif event == "live_front":
+            self._apply_truth()  # the body is in the 3D view only while the stream is (a finished take in front)
+
 
     def _apply_truth(self) -> None:
         """Draw the true body of the motion file driving the device as the state says (re-attaching the layer
@@ -72,7 +75,10 @@ class LiveReconstruction(QObject):
             return
         truth = self.capture.truth
         self.layer.set_truth(truth.edges if truth is not None else None, self.state.truth_mode)
-        self.view3d.add_layer(LAYER, self.layer)
+        if self.capture.live_front:
+            self.view3d.add_layer(LAYER, self.layer)
+        else:
+            self.view3d.remove_layer(LAYER)
 
     def choose_library(self, folder: str | None) -> None:
         """Reconstruct with the skeleton motions of ``folder`` from now on (None: no reconstruction); remembered."""
@@ -127,9 +133,8 @@ class LiveReconstruction(QObject):
         self.live = live
         sk = live.skeleton
         self.state.edges, self.state.sensor_names = sk.edges, live.names
-        self.layer = self.view3d.add_layer(LAYER, ReconstructionLayer(sk.edges, sk.n_bones, live.names,
-                                                                      library=Path(self.state.library).name))
-        self._apply_truth()
+        self.layer = ReconstructionLayer(sk.edges, sk.n_bones, live.names, library=Path(self.state.library).name)
+        self._apply_truth()  # attaches it while the stream is in front
         self.state.set_status(f"reconstruction: {live.description}")
         self._streaming = True
         self.stream_runner.start(rec.stream, live, session.buffer, self.state,
@@ -141,7 +146,7 @@ class LiveReconstruction(QObject):
     def tick(self) -> None:
         """Draw the newest pose, if a new one came (GUI thread; no computation)."""
         pose = self.state.take()
-        if pose is None or self.layer is None:
+        if pose is None or self.layer is None or not self.layer.attached:
             return
         truth = self.capture.truth
         drawn = truth is not None and self.state.truth_mode != "off"
