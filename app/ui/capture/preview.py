@@ -1,6 +1,7 @@
 """The live view of a connected device: plots, sensor triads and counters at 30 Hz, before and while recording.
 
-From Connect to Disconnect a 30 Hz ``QTimer`` (whatever the device rate) is the
+From Connect to Disconnect a 30 Hz ``QTimer`` (whatever the device rate; the capture state's ``live_rate``, which
+the live reconstruction lowers while it draws the body) is the
 one clock of the live views: each tick takes one snapshot of the session's
 :class:`~app.io.mtx.buffer.SampleBuffer` through
 :meth:`CaptureState.sample_live <app.state.capture.model.CaptureState.sample_live>`,
@@ -17,8 +18,10 @@ the take.  A port that vanishes is reported once through :attr:`LivePreview.lost
 
 The live figure is a :class:`~app.ui.view3d.live_figure.LiveFigureLayer` of the
 window's 3D view: the view hides the open file's body while it is shown (it would
-stand in the way), also when the take just recorded opens while the preview goes
-on, and shows it again at Disconnect.  Nothing here touches the view's actors or
+stand in the way).  It is shown while the model's ``live_front`` is True: from
+Connect on, and again from the next Record; a take just finished comes to the
+front instead (the figure is removed, the take's body shown) while this panel's
+own plots go on with the stream.  Nothing here touches the view's actors or
 camera.
 """
 
@@ -34,7 +37,6 @@ from app.state.capture.model import CaptureState
 from app.ui.capture.plots import LivePlots
 from app.ui.view3d.live_figure import LiveFigureLayer
 
-LIVE_HZ = 30
 LIVE_LAYER = "live"  # the name of the live figure among the 3D view's layers
 LIVE_PRIORITY = 10  # over an inertial file's sensor frames: the device is what is shown while connected
 
@@ -76,7 +78,7 @@ class LivePreview(QObject):
         self.model = model
         self.view3d = view3d
         self.timer = QTimer(self)
-        self.timer.setInterval(round(1000 / LIVE_HZ))
+        self.timer.setInterval(round(1000 / model.live_rate))
         self.timer.timeout.connect(self.tick)
         self.session = None
         self.recorder: Recorder | None = None  # attached by the panel while recording
@@ -93,6 +95,10 @@ class LivePreview(QObject):
     def _on_model(self, event: str, value) -> None:
         if event == "sensors" and self.session is not None and tuple(value) != tuple(self.names):
             self.set_names(value)
+        elif event == "live_rate":
+            self.timer.setInterval(round(1000 / value))
+        elif event == "live_front" and self.session is not None:
+            self._show_figure(value)
 
     # -- connection -----------------------------------------------------------------------------
     def begin(self, session, names) -> None:
@@ -109,8 +115,14 @@ class LivePreview(QObject):
         """New body places: plots and triads follow (the triads move to their places)."""
         self.names = list(names)
         self.plots.set_sensors(self.names)
-        if self.session is not None and self.view3d is not None:
+        self._show_figure(self.model.live_front)
+
+    def _show_figure(self, shown: bool) -> None:
+        """The live figure in the 3D view while the stream is in front; a finished take is shown instead."""
+        if shown and self.session is not None and self.view3d is not None:
             self.figure = self.view3d.add_layer(LIVE_LAYER, LiveFigureLayer(self.names, priority=LIVE_PRIORITY))
+        elif not shown:
+            self._remove_figure()
 
     def end(self) -> None:
         """Stop drawing and give the 3D view back to the open file."""
@@ -137,7 +149,8 @@ class LivePreview(QObject):
             self.plots.show(snapshot.signals)
             if self.figure is not None:
                 self.figure.show(snapshot.orientation)
-                self.view3d.render()
+                if self.figure.attached:  # under a covering layer (the reconstructed body) nothing to render
+                    self.view3d.render()
         if status.ended and not self._lost:
             self._lost = True
             self.lost.emit(status.ended)
