@@ -11,10 +11,11 @@ is keyed by the library generation: a re-index (a new generation) replaces the
 shard instead of searching stale features.
 
 Excerpt search shares its threshold between shards while they run.  Each
-shard scans its documents in groups (:func:`app.core.dtw.excerpt.search.find_excerpts`
-per group, with the current threshold; the groups most like the query first)
-while a thread publishes the costs of its current picks and reads the other
-shards' picks through one dask ``Variable`` per shard.  Every such pick is a pick of the single-process
+shard seeds it from its coarse summaries (:mod:`app.core.dtw.excerpt.seed`), then
+scans its documents (:func:`app.core.dtw.excerpt.search.find_excerpts`, the seed's
+documents first) while a thread publishes the seed's costs and the costs of its
+current picks after every document and reads the other shards' through one dask
+``Variable`` per shard.  Every such pick is a pick of the single-process
 greedy choice (a pick of cost ``c`` depends only on cheaper candidates of its
 own document, and all candidates ``<= tau`` are found), and shards hold
 disjoint documents, so the k-th smallest cost of the union of all published
@@ -36,16 +37,11 @@ from app.core.dtw.excerpt.rule import ExcerptRule
 from app.core.dtw.excerpt.search import ExcerptDocuments, find_excerpts, merge_excerpts
 from app.io.cluster.tau_exchange import SharedTau
 
-#: Frames per group of the excerpt scan: the threshold is exchanged between groups.
-GROUP_FRAMES = 20_000
-
-
 @dataclass(frozen=True)
 class ShardSpec:
     """Shard ``shard`` of ``shards`` of ``feature_set`` in the library ``folder`` at ``generation``
     (its documents: :func:`shard_documents`).
 
-    ``group_frames``: frames per group of the excerpt scan (the threshold is exchanged between groups).
     """
 
     folder: str
@@ -53,11 +49,10 @@ class ShardSpec:
     feature_set: str
     shard: int
     shards: int
-    group_frames: int = GROUP_FRAMES
 
     @property
     def key(self) -> tuple:
-        return self.folder, self.feature_set, self.shard, self.shards, self.group_frames
+        return self.folder, self.feature_set, self.shard, self.shards
 
 
 class Shard:
@@ -75,52 +70,18 @@ class Shard:
         self.spec = spec
         self.ids = shard_documents([len(x) for x in collection.sequences], spec.shard, spec.shards)
         self.sequences = [collection.sequences[i] for i in self.ids]  # views of the mapped store, shortest first
+        self.coarse = None if collection.coarse is None else [collection.coarse[i] for i in self.ids]
         self.open_seconds = time.perf_counter() - started
 
     @cached_property
-    def excerpt_groups(self) -> list[tuple[list[int], ExcerptDocuments]]:
-        """``(document ids, ExcerptDocuments)`` per group of about ``spec.group_frames`` frames."""
-        groups, ids, docs, frames = [], [], [], 0
-        for offset, (doc_id, seq) in enumerate(zip(self.ids, self.sequences)):
-            ids.append(int(doc_id))
-            docs.append(seq)
-            frames += len(seq)
-            if frames >= self.spec.group_frames or offset == len(self.sequences) - 1:
-                groups.append((ids, ExcerptDocuments(docs)))
-                ids, docs, frames = [], [], 0
-        return groups
+    def excerpt_documents(self) -> ExcerptDocuments:
+        """The shard's documents laid out for the excerpt search, with their coarse summaries (the library's,
+        written at index time, or computed now for a library indexed before them)."""
+        from app.core.dtw.excerpt.seed import CoarseDocuments
 
-    @cached_property
-    def prefix_sums(self) -> list[list[np.ndarray]]:
-        """Per group, per document, the float64 running sums of its frames at every 8th frame
-        ((m // 8 + 1, d), for :meth:`group_order`)."""
-        out, position = [], 0
-        for ids, _ in self.excerpt_groups:
-            sums = []
-            for seq in self.sequences[position:position + len(ids)]:
-                running = np.concatenate([np.zeros((1, seq.shape[1])), np.cumsum(seq, axis=0, dtype=np.float64)])
-                sums.append(running[::8].copy())
-            out.append(sums)
-            position += len(ids)
-        return out
-
-    def group_order(self, query: np.ndarray) -> np.ndarray:
-        """Groups in the order to scan them for ``query``: the group whose documents hold the window of the
-        query's length with the mean frame nearest the query's mean frame first.
-
-        A heuristic only (any order gives the same hits): the threshold falls fastest when the best
-        matches are scanned first, and with the final threshold known a scan computes ~5 % of the cells
-        it computes from none (10 h archive, measured).
-        """
-        blocks, mean = max(1, len(query) // 8), query.mean(axis=0)
-        scores = []
-        for sums in self.prefix_sums:
-            best = np.inf
-            for c in sums:  # windows of the query's length starting every 8th frame
-                if len(c) > blocks:
-                    best = min(best, float((((c[blocks:] - c[:-blocks]) / (8 * blocks) - mean) ** 2).sum(1).min()))
-            scores.append(best)
-        return np.argsort(scores, kind="stable")
+        documents = ExcerptDocuments(self.sequences)
+        documents.coarse = CoarseDocuments(documents, means=self.coarse)
+        return documents
 
     @cached_property
     def dtw_library(self):
@@ -135,9 +96,23 @@ class Shard:
         return np.sort(self.ids)
 
     def prepare(self, kind: str) -> float:
-        """Build the layout of ``kind`` ("excerpts" or "ranking") now; returns the seconds it took."""
+        """Build the layout of ``kind`` ("excerpts" or "ranking") now and run its kernels once on a few frames
+        (they load from numba's cache or compile on first use: seconds, which a first query must not pay);
+        returns the seconds it took."""
         started = time.perf_counter()
-        _ = self.prefix_sums if kind == "excerpts" else self.dtw_library
+        if kind == "excerpts":
+            documents = self.excerpt_documents
+            if len(documents):
+                probe = np.ascontiguousarray(self.sequences[int(np.argmax(documents.lengths))][:24], np.float64)
+                find_excerpts(probe, documents, 1, seed=False, order=[int(np.argmax(documents.lengths))])
+                from app.core.dtw.excerpt.seed import seed_tau
+                seed_tau(probe, documents, 1)
+        else:
+            from app.core.retrieval.ranking import rank
+
+            library = self.dtw_library
+            if len(self.sequences):
+                rank(np.asarray(self.sequences[0]), library, 1)
         return time.perf_counter() - started
 
 
@@ -207,6 +182,20 @@ def drop_shards() -> int:
     return count
 
 
+def _worker_threads() -> None:
+    """numba's parallel kernels on as many threads as the dask worker has (``--nthreads``), not on every core:
+    two single-thread workers on two cores each ran two numba threads, four on two cores."""
+    try:
+        from distributed import get_worker
+
+        threads = int(get_worker().state.nthreads)
+    except (ValueError, AttributeError):
+        return
+    import numba
+
+    numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
+
+
 def _here() -> str | None:
     """The address of the worker running this task (None outside a worker)."""
     try:
@@ -226,27 +215,34 @@ def resident_memory() -> int:
 
 
 def search_excerpts_shard(spec: ShardSpec, query, k: int, channel: str | None = None, shard: int = 0,
-                          shards: int = 1, rule: ExcerptRule = ExcerptRule()) -> dict:
-    """Task: the k best excerpts of the shard's documents (global document ids), sharing tau on ``channel``."""
+                          shards: int = 1, rule: ExcerptRule = ExcerptRule(), query_id: str = "") -> dict:
+    """Task: the k best excerpts of the shard's documents (global document ids), sharing tau on ``channel``.
+
+    The shard seeds its threshold from its coarse summaries (:func:`app.core.dtw.excerpt.seed.seed_tau`)
+    and publishes the seed's costs beside its picks, so every shard starts from the best seed of all.
+    """
+    from app.core.dtw.excerpt.search import SEED_ABOVE
+    from app.core.dtw.excerpt.seed import seed_tau
+
     started = time.perf_counter()
     held, resident = resident_shard(spec)
-    exchange = SharedTau(channel, shard, shards, k)
-    hits, tau, cells = [], np.inf, 0
-    groups = held.excerpt_groups
+    query = np.ascontiguousarray(query, dtype=np.float64)
+    documents = held.excerpt_documents
+    exchange = SharedTau(channel, shard, shards, k, query_id)
     try:
-        for index in held.group_order(query):
-            ids, documents = groups[index]
-            found, stats = find_excerpts(query, documents, k, tau=tau, document_ids=ids, rule=rule)
-            hits = merge_excerpts([hits, found], k)
-            cells += stats.cells
-            tau = min(tau, stats.tau)
-            if len(hits) == k:  # the shard's own picks so far (true picks): their k-th bounds the global k-th
-                tau = min(tau, hits[-1].cost)
-            tau = exchange.bound([h.cost for h in hits], tau)
+        tau, first = np.inf, []
+        if sum(documents.lengths) > SEED_ABOVE * len(query):
+            tau, costs, first = seed_tau(query, documents, k, rule)
+            exchange.seeds(costs)
+        seeded = time.perf_counter() - started
+        seen = set(first)
+        order = first + [i for i in range(len(documents)) if i not in seen]
+        hits, stats = find_excerpts(query, documents, k, tau=exchange.bound([], tau), document_ids=held.ids,
+                                    rule=rule, seed=False, exchange=exchange.bound, order=order)
     finally:
         exchange.close()
-    return {"hits": hits, "cells": cells, "resident": resident, "seconds": time.perf_counter() - started,
-            "tau": tau, "pid": os.getpid(), "worker": _here()}
+    return {"hits": hits, "cells": stats.cells, "resident": resident, "seconds": time.perf_counter() - started,
+            "seed_s": seeded, "tau": stats.tau, "pid": os.getpid(), "worker": _here()}
 
 
 def rank_shard(spec: ShardSpec, query, k: int, band, normalization: str, strategy: str) -> dict:
@@ -254,6 +250,7 @@ def rank_shard(spec: ShardSpec, query, k: int, band, normalization: str, strateg
     from app.core.retrieval.ranking import rank
 
     held, resident = resident_shard(spec)
+    _worker_threads()
     result = rank(query, held.dtw_library, k, band=band, normalization=normalization, strategy=strategy)
     return {"indices": held.ranked_ids[np.asarray(result.indices)], "distances": np.asarray(result.distances),
             "stats": result.stats, "resident": resident, "pid": os.getpid(),

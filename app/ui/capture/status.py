@@ -3,7 +3,8 @@
 :class:`CaptureStatus` holds the four read-only views the capture panel
 (:mod:`app.ui.capture.panel`) writes into as it connects, records and stops:
 
-* ``info_text``: the connected device (ids, product codes, firmware, body places);
+* ``info_text``: the connected device (ids, product codes, firmware, body places), every unit
+  in view (:class:`FittingText`);
 * ``counters``: frames, rate and drops, kept current by
   :class:`~app.ui.capture.preview.LivePreview`;
 * ``files_view`` (``file_label`` inside): what the take wrote, in a box that
@@ -16,11 +17,63 @@ Long texts wrap: they never widen the dock, whose width is fixed
 
 from __future__ import annotations
 
-from PySide6.QtCore import Qt
+from PySide6.QtCore import QRect, Qt
 from PySide6.QtWidgets import QLabel, QPlainTextEdit, QScrollArea, QSizePolicy, QVBoxLayout, QWidget
 
-FILES_HEIGHT_PX = 96
-INFO_HEIGHT_PX = 80  # device ids of five MTx; more scroll (at 1280x720 the plots need the height)
+FILES_HEIGHT_PX = 64  # three lines of the take's files; the rest scroll (the live plots keep the height)
+INFO_FONT_SCALE = 0.85
+INFO_MAX_LINES = 12  # an Xbus Master with five MTx (about 9 wrapped lines) is listed whole; a longer bus scrolls
+
+
+class FittingText(QPlainTextEdit):
+    """Read-only text as tall as its (wrapped) lines, up to :data:`INFO_MAX_LINES`, then it scrolls.
+
+    A fixed 80 px box showed 2 of the 5 units of the demo's Xbus Master (issue 24, point 4); the height
+    follows the text and the width, so the rows below move down instead of the units being hidden.
+    """
+
+    def __init__(self, parent: QWidget | None = None):
+        super().__init__(parent)
+        self.setReadOnly(True)
+        self.setSizePolicy(QSizePolicy.Policy.Preferred, QSizePolicy.Policy.Fixed)
+        font = self.font()  # a unit's line ("2: 00300A11 MTx-49A53G25 firmware 2.5.1  → left lower arm") in one
+        font.setPointSizeF(font.pointSizeF() * INFO_FONT_SCALE)  # row of the 400 px dock, not two
+        self.setFont(font)
+        self.setVerticalScrollBarPolicy(Qt.ScrollBarPolicy.ScrollBarAlwaysOff)  # until the cap: no width lost
+        self.textChanged.connect(self._fit)
+        # the laid-out text is the judge (the estimate below can wrap one word differently): the scroll
+        # range of a plain text edit counts lines, so lines still hidden make the box that much taller
+        self.verticalScrollBar().rangeChanged.connect(self._grow)
+
+    def _lines_shown(self) -> int:
+        frame = self._frame()
+        return round((self.height() - frame) / self.fontMetrics().lineSpacing())
+
+    def _frame(self) -> int:
+        return int(2 * self.frameWidth() + 2 * self.document().documentMargin() + 2)
+
+    def _show_lines(self, lines: int) -> None:
+        shown = min(max(lines, 2), INFO_MAX_LINES)
+        self.setVerticalScrollBarPolicy(Qt.ScrollBarPolicy.ScrollBarAsNeeded if lines > INFO_MAX_LINES
+                                        else Qt.ScrollBarPolicy.ScrollBarAlwaysOff)
+        self.setFixedHeight(shown * self.fontMetrics().lineSpacing() + self._frame())
+
+    def _fit(self) -> None:
+        text = self.toPlainText() or self.placeholderText()
+        metrics = self.fontMetrics()
+        room = self.width() - 2 * self.frameWidth() - 2 * self.document().documentMargin() - 4  # the cursor
+        height = metrics.boundingRect(QRect(0, 0, max(int(room), 40), 100_000), Qt.TextFlag.TextWordWrap,
+                                      text).height()
+        self._show_lines(round(height / metrics.lineSpacing()))
+
+    def _grow(self, _minimum: int, maximum: int) -> None:
+        if maximum > 0 and self._lines_shown() < INFO_MAX_LINES:
+            self._show_lines(self._lines_shown() + maximum)
+
+    def resizeEvent(self, event) -> None:  # noqa: N802 - Qt override: a new width rewraps the lines
+        super().resizeEvent(event)
+        if event.oldSize().width() != event.size().width():
+            self._fit()
 
 
 class CaptureStatus(QWidget):
@@ -34,9 +87,7 @@ class CaptureStatus(QWidget):
 
     def __init__(self, parent: QWidget | None = None):
         super().__init__(parent)
-        self.info_text = QPlainTextEdit()
-        self.info_text.setReadOnly(True)
-        self.info_text.setMaximumHeight(INFO_HEIGHT_PX)
+        self.info_text = FittingText()
         self.info_text.setPlaceholderText("Connect to see the device ids, product codes, firmware and body places")
         self.counters = QLabel("not connected")
         self.file_label = QLabel("")
