@@ -226,15 +226,23 @@ def resident_memory() -> int:
 
 
 def search_excerpts_shard(spec: ShardSpec, query, k: int, channel: str | None = None, shard: int = 0,
-                          shards: int = 1, rule: ExcerptRule = ExcerptRule()) -> dict:
-    """Task: the k best excerpts of the shard's documents (global document ids), sharing tau on ``channel``."""
+                          shards: int = 1, rule: ExcerptRule = ExcerptRule(), stop: str | None = None) -> dict:
+    """Task: the k best excerpts of the shard's documents (global document ids), sharing tau on ``channel``.
+
+    ``stop``: the name of a dask ``Event`` the client sets to cancel the query; checked before each group
+    (the result is then incomplete, ``"stopped": True``, and the client merges nothing).
+    """
     started = time.perf_counter()
     held, resident = resident_shard(spec)
     exchange = SharedTau(channel, shard, shards, k)
-    hits, tau, cells = [], np.inf, 0
+    hits, tau, cells, stopped = [], np.inf, 0, False
     groups = held.excerpt_groups
+    cancelled = _stop_event(stop)
     try:
         for index in held.group_order(query):
+            if cancelled is not None and cancelled.is_set():
+                stopped = True
+                break
             ids, documents = groups[index]
             found, stats = find_excerpts(query, documents, k, tau=tau, document_ids=ids, rule=rule)
             hits = merge_excerpts([hits, found], k)
@@ -246,7 +254,16 @@ def search_excerpts_shard(spec: ShardSpec, query, k: int, channel: str | None = 
     finally:
         exchange.close()
     return {"hits": hits, "cells": cells, "resident": resident, "seconds": time.perf_counter() - started,
-            "tau": tau, "pid": os.getpid(), "worker": _here()}
+            "tau": tau, "pid": os.getpid(), "worker": _here(), "stopped": stopped}
+
+
+def _stop_event(name: str | None):
+    """The dask ``Event`` ``name`` as seen from this task (None without a name)."""
+    if name is None:
+        return None
+    from distributed import Event, get_client
+
+    return Event(name, client=get_client())
 
 
 def rank_shard(spec: ShardSpec, query, k: int, band, normalization: str, strategy: str) -> dict:

@@ -40,6 +40,10 @@ class ShardError(RuntimeError):
     """A sharded query could not be answered completely (its message is one line for the user)."""
 
 
+class ShardsCancelled(ShardError):
+    """The caller's ``should_stop`` asked a query to stop: its tasks were cancelled, nothing was merged."""
+
+
 class ResidentLibrary:
     """One feature set of a library, in shards resident on the workers of ``client``.
 
@@ -104,25 +108,35 @@ class ResidentLibrary:
             if where not in workers:
                 self.placement[i] = min(workers, key=self.placement.count)
 
-    def load(self, kinds=("excerpts",)) -> list[dict]:
-        """Make every shard resident with the layouts ``kinds`` ("excerpts", "ranking"); per shard what it took."""
+    def load(self, kinds=("excerpts",), progress=None, should_stop=None) -> list[dict]:
+        """Make every shard resident with the layouts ``kinds`` ("excerpts", "ranking"); per shard what it took.
+
+        ``progress(done, total)`` and ``should_stop()``: as in :meth:`_run`.
+        """
         self._current()
-        return self._run(load_shard, [(spec, tuple(kinds)) for spec in self.specs])
+        return self._run(load_shard, [(spec, tuple(kinds)) for spec in self.specs], progress, should_stop)
 
     def drop(self) -> None:
         """Forget the resident shards on every worker (a cold start for a benchmark)."""
         self.client.run(drop_shards)
 
-    def excerpts(self, query, k: int, share_tau: bool = True, rule: ExcerptRule = ExcerptRule()) -> list[Excerpt]:
-        """The k best excerpts of the library for ``query`` (n, d) under ``rule``, as the single-process search."""
+    def excerpts(self, query, k: int, share_tau: bool = True, rule: ExcerptRule = ExcerptRule(),
+                 progress=None, should_stop=None) -> list[Excerpt]:
+        """The k best excerpts of the library for ``query`` (n, d) under ``rule``, as the single-process search.
+
+        With ``should_stop`` a stop event goes with the query: the running shards stop between their
+        groups when it is set (:meth:`_run`).
+        """
         self._current()
         query = np.ascontiguousarray(query, dtype=np.float64)
         channel = f"xmodal-tau-{uuid.uuid4().hex}" if share_tau and len(self.specs) > 1 else None
+        stop = f"xmodal-stop-{uuid.uuid4().hex}" if should_stop is not None else None
         try:
             if channel is not None:  # published empty first: a shard reads its peers without ever waiting
                 self._publish_empty(channel)
-            parts = self._run(search_excerpts_shard, [(spec, query, k, channel, i, len(self.specs), rule)
-                                                      for i, spec in enumerate(self.specs)])
+            parts = self._run(search_excerpts_shard, [(spec, query, k, channel, i, len(self.specs), rule, stop)
+                                                      for i, spec in enumerate(self.specs)],
+                              progress, should_stop, stop)
         finally:
             if channel is not None:
                 self._forget(channel)
@@ -130,13 +144,17 @@ class ResidentLibrary:
         return merge_excerpts([p["hits"] for p in parts], k)
 
     def rank(self, query, k: int = 10, *, band: int | None = None, normalization: str = "none",
-             strategy: str = "auto") -> Ranking:
-        """The k nearest documents, as :func:`app.core.retrieval.ranking.rank` of the whole library."""
+             strategy: str = "auto", progress=None, should_stop=None) -> Ranking:
+        """The k nearest documents, as :func:`app.core.retrieval.ranking.rank` of the whole library.
+
+        ``progress``, ``should_stop``: as in :meth:`_run` (a shard's ranking runs to its end once started).
+        """
         self._current()
         if strategy == "auto":  # chosen for the whole library, as the single process does, not per shard
             strategy = choose_strategy(self)
         query = np.ascontiguousarray(query)
-        parts = self._run(rank_shard, [(spec, query, k, band, normalization, strategy) for spec in self.specs])
+        parts = self._run(rank_shard, [(spec, query, k, band, normalization, strategy) for spec in self.specs],
+                          progress, should_stop)
         self.last = parts
         indices = np.concatenate([p["indices"] for p in parts])
         distances = np.concatenate([p["distances"] for p in parts])
@@ -162,16 +180,26 @@ class ResidentLibrary:
             except Exception:  # noqa: BLE001 -- never published (a shard that finished first): nothing to delete
                 pass
 
-    def _run(self, function, arguments: list[tuple]) -> list:
-        """``function(*args)`` per shard on its worker; every result, or :class:`ShardError`."""
+    def _run(self, function, arguments: list[tuple], progress=None, should_stop=None, stop: str | None = None) -> list:
+        """``function(*args)`` per shard on its worker; every result, or :class:`ShardError`.
+
+        ``progress(done, total)`` is called with the shards answered whenever that changes;
+        ``should_stop()`` is polled while waiting: when it is true the dask event ``stop`` (if any) is set
+        for the running shards to see, every task is cancelled and :class:`ShardsCancelled` raised.
+        """
         from distributed import wait
 
         self.payload_bytes = sum(len(pickle.dumps(args, protocol=5)) for args in arguments)
         futures = [self.client.submit(function, *args, workers=[where], allow_other_workers=True, pure=False)
                    for args, where in zip(arguments, self.placement)]
         try:
-            lonely_since = None
+            lonely_since, answered = None, -1
             while not all(f.done() for f in futures):
+                if progress is not None and sum(f.done() for f in futures) != answered:
+                    answered = sum(f.done() for f in futures)
+                    progress(answered, len(futures))
+                if should_stop is not None and should_stop():
+                    self._cancel(futures, stop)
                 _wait_some(wait, futures)
                 if self.client.scheduler_info().get("workers"):
                     lonely_since = None
@@ -195,7 +223,18 @@ class ResidentLibrary:
                 future.release()
         for i, result in enumerate(results):
             self.placement[i] = result.get("worker", self.placement[i])
+        if progress is not None:
+            progress(len(results), len(results))
         return results
+
+    def _cancel(self, futures, stop: str | None) -> None:
+        """Tell the running shards to stop (event ``stop``), cancel every task; raises :class:`ShardsCancelled`."""
+        from distributed import Event
+
+        if stop is not None:  # left set (one entry on the scheduler): a shard may be in a long group still
+            Event(stop, client=self.client).set()
+        self.client.cancel(futures)
+        raise ShardsCancelled(f"search on {self.client.scheduler.address} cancelled")
 
 
 def _wait_some(wait, futures) -> None:

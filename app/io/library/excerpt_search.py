@@ -40,7 +40,8 @@ class ExcerptHit:
 
 
 def search_excerpts(collection: FeatureCollection, query, k: int = 10, client=None, documents=None,
-                    rule: ExcerptRule = ExcerptRule(), shards=None) -> tuple[list[ExcerptHit], ExcerptStats | None]:
+                    rule: ExcerptRule = ExcerptRule(), shards=None, progress=None,
+                    should_stop=None) -> tuple[list[ExcerptHit], ExcerptStats | None]:
     """The k best separate excerpts of the collection's documents for ``query`` (T, d) at its rate, under ``rule``.
 
     With ``shards`` (a :class:`app.io.cluster.shards.ResidentLibrary` of the same
@@ -49,12 +50,13 @@ def search_excerpts(collection: FeatureCollection, query, k: int = 10, client=No
     shards for this query.  The same hits either way; no statistics come back then.
     ``documents``: the collection's documents with fewer columns, (m, d) arrays in
     the same order (a query comparing a subset of the sensors); default: the
-    collection's own (not with ``shards``, which hold every column).
+    collection's own (not with ``shards``, which hold every column).  ``progress(done, total)`` (shards
+    answered) and ``should_stop()`` go to :meth:`~app.io.cluster.shards.ResidentLibrary.excerpts`.
     """
     if shards is not None:
         if documents is not None:
             raise ValueError("resident shards hold every sensor's columns; search a subset without them")
-        hits, stats = shards.excerpts(query, k, rule=rule), None
+        hits, stats = shards.excerpts(query, k, rule=rule, progress=progress, should_stop=should_stop), None
     elif client is not None:
         from app.io.cluster.excerpts import distributed_excerpts
         shipped = collection.sequences if documents is None else documents

@@ -129,7 +129,7 @@ class Found:
 
 
 def search(description: QueryDescription | None, collection, options: SearchOptions, rate: float,
-           query: Query | None = None) -> Found:
+           query: Query | None = None, cluster=None, progress=None, should_stop=None) -> Found:
     """Build the query of ``description`` (unless ``query`` is given: a cached one) and search ``collection``.
 
     Parameters
@@ -141,6 +141,12 @@ def search(description: QueryDescription | None, collection, options: SearchOpti
     options : SearchOptions
     rate : float
         The library's rate, Hz (the query's features are computed at it).
+    cluster : ClusterConnection, optional
+        With sharded ``options``: the connection kept between searches (the window's,
+        :mod:`app.state.retrieval.cluster`); without it each sharded search opens its own client.
+    progress, should_stop : callable, optional
+        ``progress(done, total, message)`` and ``should_stop()`` of a sharded search (connecting, shards
+        loaded, shards answered; a cancel stops the cluster's tasks).  A local search ignores them.
 
     Raises
     ------
@@ -155,7 +161,7 @@ def search(description: QueryDescription | None, collection, options: SearchOpti
     k = EXCERPTS_K if options.k is None else options.k
     if options.sharded:
         from app.state.retrieval.sharded import sharded_search
-        ranking, hits, seconds = sharded_search(query, collection, options, k)
+        ranking, hits, seconds = sharded_search(query, collection, options, k, cluster, progress, should_stop)
         return Found(query, options, ranking=ranking, hits=hits, seconds=seconds)
     start = time.perf_counter()
     if options.mode == "documents":

@@ -26,11 +26,15 @@ def sharded_refusal(options) -> str | None:
     return None
 
 
-def sharded_search(query: Query, collection, options, k: int):
+def sharded_search(query: Query, collection, options, k: int, cluster=None, progress=None, should_stop=None):
     """``(ranking, hits)`` of ``query`` over ``collection`` on the cluster ``options`` name (one is None);
-    the time of the search alone as a third value (not the cluster's start-up)."""
-    import time
+    the time of the search alone as a third value (not the cluster's start-up).
 
+    ``cluster``: a connected :class:`app.state.retrieval.cluster.ClusterConnection` (the window's, kept
+    between searches) instead of a client opened for this one search.  ``progress(done, total, message)``
+    is told the connection, the shards loaded and the shards answered; ``should_stop()`` cancels
+    (:class:`app.io.cluster.shards.ShardsCancelled`, as a one-line :class:`MotionFileError`).
+    """
     from app.io.cluster.ranking import dask_client
     from app.io.cluster.shards import ResidentLibrary, ShardError
 
@@ -41,20 +45,42 @@ def sharded_search(query: Query, collection, options, k: int):
         raise MotionFileError(query.name, "resident shards need a library folder")
     sequence = query_sequence(query, collection.feature_set)
     where = options.scheduler or "LocalCluster"
+    kind = "ranking" if options.mode == "documents" else "excerpts"
     try:
+        if cluster is not None:
+            where = cluster.choice.describe()
+            shards = cluster.shards(collection.folder, collection.feature_set, kind, progress, should_stop)
+            return _search(shards, sequence, collection, options, k, progress, should_stop)
         with dask_client(options.scheduler, workers=options.workers) as client:
             shards = ResidentLibrary(client, collection.folder, collection.feature_set)
-            start = time.perf_counter()
-            if options.mode == "documents":
-                ranking = shards.rank(sequence, len(collection) if options.k is None else options.k,
-                                      band=options.band, normalization=options.normalization,
-                                      strategy=options.strategy)
-                return ranking, None, time.perf_counter() - start
-            hits, _ = search_excerpts(collection, sequence, k, rule=options.excerpt_rule, shards=shards)
-            return None, hits, time.perf_counter() - start
+            return _search(shards, sequence, collection, options, k, progress, should_stop)
     except ShardError as exc:
         raise MotionFileError(where, str(exc)) from None
     except ValueError as exc:
         raise MotionFileError(query.name, str(exc)) from None
     except OSError as exc:  # the scheduler cannot be reached (distributed raises OSError subclasses)
         raise MotionFileError(where, f"cannot connect: {str(exc).splitlines()[0]}") from None
+
+
+def _search(shards, sequence, collection, options, k: int, progress, should_stop):
+    """The ranking or the excerpts on ``shards`` (a ResidentLibrary); ``(ranking, hits, seconds)``."""
+    import time
+
+    shards_answered = None
+    if progress is not None:
+        def shards_answered(done, total):
+            progress(done, total, f"searching on {where_of(shards)}: {done}/{total} shards answered")
+    start = time.perf_counter()
+    if options.mode == "documents":
+        ranking = shards.rank(sequence, len(collection) if options.k is None else options.k,
+                              band=options.band, normalization=options.normalization,
+                              strategy=options.strategy, progress=shards_answered, should_stop=should_stop)
+        return ranking, None, time.perf_counter() - start
+    hits, _ = search_excerpts(collection, sequence, k, rule=options.excerpt_rule, shards=shards,
+                              progress=shards_answered, should_stop=should_stop)
+    return None, hits, time.perf_counter() - start
+
+
+def where_of(shards) -> str:
+    """The scheduler address of a ResidentLibrary's client (a LocalCluster's too)."""
+    return shards.client.scheduler.address

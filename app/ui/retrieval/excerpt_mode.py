@@ -46,6 +46,9 @@ class ExcerptSearch(QObject):
         Runs the search (off the GUI thread).
     player : PairPlayer
         Plays a chosen excerpt.
+    searcher : callable, optional
+        ``searcher(description, collection, options, rate, query)`` -> the task that searches (the panel's
+        :meth:`~app.ui.retrieval.cluster_box.ClusterBox.searcher`: on the cluster chosen); default: here.
     """
 
     modeChanged = Signal(str)  # "documents" or "excerpts"
@@ -53,9 +56,10 @@ class ExcerptSearch(QObject):
     found = Signal(object)  # the cache key of the query the excerpts were found for
     openAtRequested = Signal(str, float)  # a take to open as the shown file, at this time (s)
 
-    def __init__(self, retrieval: RetrievalState, tasks, player, parent: QObject | None = None):
+    def __init__(self, retrieval: RetrievalState, tasks, player, parent: QObject | None = None, searcher=None):
         super().__init__(parent)
         self.retrieval, self.tasks, self.player = retrieval, tasks, player
+        self.searcher = searcher or (lambda d, c, o, r, q: lambda _task: search(d, c, o, r, q))
         self.mode_box = QComboBox()
         self.mode_box.setToolTip("Rank whole documents, or find where in the library's (long) takes the "
                                  "query happens (subsequence DTW: free start and end)")
@@ -118,7 +122,7 @@ class ExcerptSearch(QObject):
         rate = self.retrieval.library.library.rate
         options = SearchOptions("excerpts", rx.EXCERPTS_K, excerpt_tempo=self.rule.tempo, excerpt_cost=self.rule.cost)
         key = description.key
-        self.tasks.start(lambda _task: search(description, collection, options, rate, query), on_error=on_error,
+        self.tasks.start(self.searcher(description, collection, options, rate, query), on_error=on_error,
                          on_done=lambda found, k=key, c=collection: self._on_found(found, k, c),
                          what=description.what)
 

@@ -34,9 +34,10 @@ from PySide6.QtWidgets import QComboBox, QFormLayout, QHBoxLayout, QLabel, QPush
 
 from app.state.retrieval import search as rs
 from app.state.retrieval.model import Results, RetrievalState
-from app.state.retrieval.service import SearchOptions, search
+from app.state.retrieval.service import SearchOptions
 from app.state.time_range import TimeRange
 from app.ui.models import listen
+from app.ui.retrieval.cluster_box import ClusterBox
 from app.ui.retrieval.excerpt_mode import ExcerptSearch
 from app.ui.retrieval.feature_box import feature_set_box
 from app.ui.retrieval.library import LibraryBox
@@ -91,7 +92,9 @@ class RetrievalPanel(QWidget):
     def _build_widgets(self, query_range: TimeRange | None) -> None:
         self.query_source = QuerySource(self.session, query_range, self)
         self.query_source.stale.connect(self._forget_query)
-        self.excerpt_search = ExcerptSearch(self.state, self.search_tasks, self.player, self)
+        self.cluster_box = ClusterBox(self.search_tasks, self)  # where Search runs; its progress and Cancel
+        self.cluster_box.status.connect(self._say)
+        self.excerpt_search = ExcerptSearch(self.state, self.search_tasks, self.player, self, self.cluster_box.searcher)
         self.excerpt_search.modeChanged.connect(self._on_mode_changed)
         self.excerpt_search.status.connect(self._say)
         self.excerpt_search.found.connect(self._on_excerpts_found)
@@ -121,7 +124,7 @@ class RetrievalPanel(QWidget):
         layout = QVBoxLayout(self)
         layout.addWidget(self.library_box)
         layout.addLayout(form)
-        for widget in (self.search_button, self.status, self.table, self.excerpt_search.table):
+        for widget in (self.search_button, self.cluster_box, self.status, self.table, self.excerpt_search.table):
             layout.addWidget(widget)
             layout.setStretchFactor(widget, int(widget in (self.table, self.excerpt_search.table)))
 
@@ -226,8 +229,7 @@ class RetrievalPanel(QWidget):
         self.status.setText(f"searching {len(collection)} documents …" + (
             " (the search kernels are still being compiled, first run only)" if self.warm_up.running else ""))
         rate, options = self.opened.library.rate, SearchOptions("documents")
-        self.search_tasks.start(lambda _task: search(description, collection, options, rate, query),
-                                on_done=lambda found, k=key: self._on_ranked(found, k), on_error=self._error,
+        self.search_tasks.start(self.cluster_box.searcher(description, collection, options, rate, query), on_done=lambda found, k=key: self._on_ranked(found, k), on_error=self._error,
                                 what=description.what)
 
     def _on_ranked(self, found, key) -> None:
@@ -284,6 +286,7 @@ class RetrievalPanel(QWidget):
     def shutdown(self) -> None:
         self.library_box.shutdown()
         self.search_tasks.shutdown()
+        self.cluster_box.shutdown()  # after the searches that use its connection
         self.warm_up.shutdown()
         self.player.shutdown()
 

@@ -133,6 +133,7 @@ def install_panels(window: QMainWindow, session: Session) -> dict:
     retrieval_menu.addAction("&Open library…", retrieval.choose_library)
     retrieval_menu.addAction("&Build library from folder…", retrieval.choose_build)
     retrieval_menu.addAction("&Search", retrieval.search)
+    retrieval_menu.addAction("Search on a &cluster…", retrieval.cluster_box.choose)
     from app.ui.calibration.install import install_calibration  # sensor placements, device places (issue 11)
     calibration = install_calibration(window)
     panels = [capture, retrieval, evaluation, paired, calibration["panel"], calibration["controller"]]
@@ -145,6 +146,7 @@ def install_panels(window: QMainWindow, session: Session) -> dict:
     if settings is not None:
         capture.stateChanged.connect(lambda _s: settings.setValue("capture/folder", str(capture.form.out_root)))
         _remember_library(retrieval, settings)
+        _remember_cluster(retrieval.cluster_box, settings)
     docks["Calibration"] = calibration["dock"]
     return {"capture": capture, "retrieval": retrieval, "paired": paired, "player": player, "evaluation": evaluation,
             "calibration": calibration["panel"], "places": calibration["controller"], "docks": docks,
@@ -161,3 +163,12 @@ def _remember_library(retrieval, settings) -> None:
                                      if retrieval.opened is not None else None)
     if folder and Path(folder).is_dir():
         retrieval.open_library(folder)  # in the background, like Open library…
+
+
+def _remember_cluster(box, settings) -> None:
+    """Where the last session searched (one process, a LocalCluster, a scheduler) is kept; it connects at the
+    first search, not at start-up."""
+    from app.state.retrieval.cluster import ClusterChoice
+
+    box.set_choice(ClusterChoice.parse(settings.value("retrieval/cluster", "local")), connect=False)
+    box.choiceChanged.connect(lambda text: settings.setValue("retrieval/cluster", text))
