@@ -8,15 +8,11 @@ the query to the survivor, which reloads the shard; with no worker left the quer
 
 from __future__ import annotations
 
-import contextlib
-import json
 import os
 import shutil
 import signal
 import subprocess
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -26,67 +22,10 @@ pytest.importorskip("distributed")
 from app.core.dtw.excerpt.rule import ExcerptRule  # noqa: E402
 from app.core.dtw.excerpt.search import brute_force_excerpts, find_excerpts  # noqa: E402
 from app.core.retrieval.ranking import rank  # noqa: E402
-from app.io.cluster.shards import ResidentLibrary, ShardError  # noqa: E402
+from app.io.cluster.shards import ResidentLibrary, ShardError, ShardsCancelled  # noqa: E402
 from app.io.library import MotionLibrary  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[2]
-WAIT_S = 90  # the machine may be busy: processes start slowly, but never unbounded
-
-
-def _dask_command() -> list[str]:
-    script = Path(sys.executable).with_name("dask")
-    if not script.is_file():
-        pytest.skip("the dask command line is not installed next to this Python")
-    return [str(script)]
-
-
-@contextlib.contextmanager
-def real_cluster(tmp: Path, workers: int = 2, env: dict | None = None):
-    """A scheduler and ``workers`` worker processes (no nanny: a killed worker stays dead); yields
-    ``(address, {"scheduler": Popen, "workers": [Popen]})``; every process is killed on exit."""
-    environment = dict(os.environ, PYTHONPATH=str(ROOT), **(env or {}))
-    environment.pop("DASK_SCHEDULER_ADDRESS", None)
-    tmp.mkdir(parents=True, exist_ok=True)
-    file = tmp / "scheduler.json"
-    processes = {"workers": []}
-    logs = []
-    try:
-        log = open(tmp / "scheduler.log", "w")
-        logs.append(log)
-        processes["scheduler"] = subprocess.Popen(
-            _dask_command() + ["scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
-                               "--scheduler-file", str(file)], env=environment, stdout=log, stderr=log)
-        deadline = time.monotonic() + WAIT_S
-        while not file.is_file() or not file.read_text().strip():
-            if processes["scheduler"].poll() is not None or time.monotonic() > deadline:
-                pytest.fail(f"the dask scheduler did not start: {(tmp / 'scheduler.log').read_text()[-500:]}")
-            time.sleep(0.1)
-        address = json.loads(file.read_text())["address"]
-        for i in range(workers):
-            log = open(tmp / f"worker{i}.log", "w")
-            logs.append(log)
-            processes["workers"].append(subprocess.Popen(
-                _dask_command() + ["worker", address, "--nthreads", "1", "--no-nanny", "--no-dashboard",
-                                   "--host", "127.0.0.1", "--name", f"w{i}"], env=environment, stdout=log,
-                stderr=log))
-        yield address, processes
-    finally:
-        for process in processes["workers"] + [processes.get("scheduler")]:
-            if process is not None and process.poll() is None:
-                process.kill()
-            if process is not None:
-                process.wait(timeout=WAIT_S)
-        for log in logs:
-            log.close()
-
-
-@contextlib.contextmanager
-def connected(address: str, workers: int):
-    from distributed import Client
-
-    with Client(address, timeout=WAIT_S) as client:
-        client.wait_for_workers(workers, timeout=WAIT_S)
-        yield client
+from dask_cluster import WAIT_S, connected, real_cluster  # noqa: E402  (tests/dask_cluster.py)
 
 
 def _queries(collection, rng):
@@ -171,6 +110,76 @@ def _wait_until(condition, what: str) -> None:
         if time.monotonic() > deadline:
             pytest.fail(f"timed out waiting for {what}")
         time.sleep(0.05)
+
+
+def _processing(client) -> int:
+    return sum(len(tasks) for tasks in client.processing().values())
+
+
+@pytest.mark.parametrize("mode", ["excerpts", "ranking"])
+def test_a_cancelled_query_leaves_no_task_behind_and_the_next_query_answers(cluster, class_clip_library, mode):
+    """A query waiting on busy workers is cancelled: its tasks leave the scheduler, nothing is merged, the
+    shards answered so far were reported, and the next query gives the single-process hits."""
+    import threading
+
+    from distributed import Event, wait
+
+    client, _ = cluster
+    collection = MotionLibrary(class_clip_library).features("a")
+    query = _queries(collection, np.random.default_rng(11))[0]
+    service = ResidentLibrary(client, class_clip_library, "a")
+    service.load(("excerpts", "ranking"))
+
+    def ask(**hooks):
+        return service.excerpts(query, 5, **hooks) if mode == "excerpts" else service.rank(query, 4, **hooks)
+    want = ask()
+    gate = Event(f"xmodal-test-gate-{mode}", client=client)  # every worker's one thread waits on it
+    blockers = [client.submit(gate.wait, 3 * WAIT_S, workers=[w], pure=False) for w in service.placement]
+    _wait_until(lambda: _processing(client) == 2, "the blocking tasks to start")
+    stop, steps, outcome = threading.Event(), [], {}
+
+    def run():
+        try:
+            outcome["answer"] = ask(progress=lambda done, total: steps.append((done, total)), should_stop=stop.is_set)
+        except ShardsCancelled as exc:
+            outcome["error"] = str(exc)
+    thread = threading.Thread(target=run)
+    thread.start()
+    _wait_until(lambda: _processing(client) == 4, "the shard tasks to wait behind the blockers")
+    stop.set()
+    thread.join(WAIT_S)
+    assert not thread.is_alive() and "answer" not in outcome
+    assert "cancelled" in outcome["error"] and "\n" not in outcome["error"]
+    assert steps == [(0, 2)]
+    _wait_until(lambda: _processing(client) == 2, "the cancelled shard tasks to leave the scheduler")
+    gate.set()
+    wait(blockers, timeout=WAIT_S)
+    gate.clear()
+    again = ask()
+    if mode == "excerpts":
+        assert again == want
+    else:
+        assert again.indices.tolist() == want.indices.tolist() and again.distances.tolist() == want.distances.tolist()
+
+
+def test_an_excerpt_shard_stops_at_its_stop_event(cluster, class_clip_library):
+    from distributed import Event
+
+    from app.io.cluster.resident import search_excerpts_shard
+
+    client, _ = cluster
+    collection = MotionLibrary(class_clip_library).features("a")
+    query = _queries(collection, np.random.default_rng(13))[0]
+    spec = ResidentLibrary(client, class_clip_library, "a", group_frames=400).specs[0]
+    Event("xmodal-test-stopped", client=client).set()
+    rule = ExcerptRule()
+    stopped = client.submit(search_excerpts_shard, spec, query, 5, None, 0, 1, rule, "xmodal-test-stopped",
+                            pure=False).result()
+    running = client.submit(search_excerpts_shard, spec, query, 5, None, 0, 1, rule, "xmodal-test-not-set",
+                            pure=False).result()
+    Event("xmodal-test-stopped", client=client).clear()
+    assert stopped["stopped"] and stopped["hits"] == [] and stopped["cells"] == 0
+    assert not running["stopped"] and len(running["hits"]) == 5 and running["cells"] > 0
 
 
 def test_a_worker_killed_under_a_query_leaves_it_to_the_survivor(tmp_path, class_clip_library):

@@ -46,23 +46,61 @@ def dask_client(scheduler: str | None = None, *, workers: int | None = None, pro
     """A :class:`distributed.Client`: connected to ``scheduler`` (``"tcp://host:8786"``), or to a new
     :class:`distributed.LocalCluster` of ``workers`` workers (default: one per core) closed on exit.
     """
+    client, close = open_client(scheduler, workers=workers, processes=processes,
+                                threads_per_worker=threads_per_worker)
+    try:
+        yield client
+    finally:
+        close()
+
+
+def open_client(scheduler: str | None = None, *, workers: int | None = None, processes: bool = True,
+                threads_per_worker: int = 1):
+    """``(client, close)``: :func:`dask_client`'s client, for a caller that keeps it (the window's cluster
+    connection) and closes it later, from any thread, by calling ``close()`` (its LocalCluster too).
+
+    Not a context manager on purpose: ``Client.__exit__`` must run in the context ``__enter__`` ran in,
+    and a kept client is opened by one worker thread and closed by another.
+    """
     from distributed import Client, LocalCluster
 
     if scheduler:
         try:  # an unreachable or malformed address is the user's to fix: one line, not a traceback
+            _reachable(scheduler)  # before the Client: one that fails to connect leaves its loop thread running
             client = Client(scheduler, timeout=SCHEDULER_TIMEOUT_S)
         except (OSError, TimeoutError, ValueError, TypeError) as exc:
             from app.io.errors import MotionFileError
             raise MotionFileError("--scheduler", f"cannot connect to the dask scheduler {scheduler!r} "
                                                  f"({type(exc).__name__}: {exc})") from None
+        return client, client.close
+    cluster = LocalCluster(n_workers=workers, processes=processes, threads_per_worker=threads_per_worker,
+                           dashboard_address=None)
+    try:
+        client = Client(cluster)
+    except BaseException:
+        cluster.close()
+        raise
+
+    def close() -> None:
         try:
-            yield client
-        finally:
             client.close()
+        finally:
+            cluster.close()
+    return client, close
+
+
+def _reachable(scheduler: str) -> None:
+    """Raise OSError when nothing accepts a TCP connection at a ``tcp://host:port`` ``scheduler`` within
+    :data:`SCHEDULER_TIMEOUT_S` (other protocols are left to the Client)."""
+    import socket
+
+    if not scheduler.startswith("tcp://"):
         return
-    with LocalCluster(n_workers=workers, processes=processes, threads_per_worker=threads_per_worker,
-                      dashboard_address=None) as cluster, Client(cluster) as client:
-        yield client
+    host, _, port = scheduler[len("tcp://"):].rpartition(":")
+    if not port.isdigit():
+        return
+    with socket.create_connection((host.strip("[]"), int(port)), timeout=SCHEDULER_TIMEOUT_S):
+        pass
 
 
 def _chunks(n: int, parts: int) -> list[slice]:

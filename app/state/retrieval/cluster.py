@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import re
 import threading
-from contextlib import ExitStack
 from dataclasses import dataclass, replace
 
 KINDS = ("local", "localcluster", "scheduler")
@@ -86,7 +85,7 @@ class ClusterConnection:
     def __init__(self, choice: ClusterChoice):
         self.choice = choice
         self.client = None
-        self._stack: ExitStack | None = None
+        self._close = None  # closes the client (and its LocalCluster)
         self._libraries: dict[tuple, tuple] = {}  # (folder, feature set) -> (ResidentLibrary, kinds loaded)
         self._lock = threading.RLock()
 
@@ -97,21 +96,15 @@ class ClusterConnection:
     def connect(self, progress=None):
         """The client, connected now if it is not (a LocalCluster is started); raises MotionFileError with
         one line when the scheduler cannot be reached."""
-        from app.io.cluster.ranking import dask_client
+        from app.io.cluster.ranking import open_client
 
         with self._lock:
             if self.client is None:
                 if progress is not None:
                     progress(0, 0, f"connecting to {self.choice.describe()} …")
-                stack = ExitStack()
                 scheduler = self.choice.address if self.choice.kind == "scheduler" else None
                 workers = self.choice.workers if self.choice.kind == "localcluster" else None
-                try:
-                    self.client = stack.enter_context(dask_client(scheduler, workers=workers))
-                except BaseException:
-                    stack.close()
-                    raise
-                self._stack = stack
+                self.client, self._close = open_client(scheduler, workers=workers)
             return self.client
 
     def shards(self, folder, feature_set: str, kind: str, progress=None, should_stop=None):
@@ -137,7 +130,7 @@ class ClusterConnection:
     def close(self) -> None:
         """Disconnect (a LocalCluster is shut down); the next use connects again."""
         with self._lock:
-            stack, self._stack, self.client = self._stack, None, None
+            close, self._close, self.client = self._close, None, None
             self._libraries.clear()
-        if stack is not None:
-            stack.close()
+        if close is not None:
+            close()

@@ -51,7 +51,8 @@ class ClusterDialog(QDialog):
 
     def choice(self) -> ClusterChoice:
         kind = next(k for k, button in self.buttons.items() if button.isChecked())
-        return ClusterChoice(kind, self.workers.value(), self.address.text().strip() if kind == "scheduler" else "")
+        workers = self.workers.value() if kind == "localcluster" else DEFAULT_WORKERS
+        return ClusterChoice(kind, workers, self.address.text().strip() if kind == "scheduler" else "")
 
     def _check(self) -> None:
         if not any(b.isChecked() for b in self.buttons.values()):
