@@ -84,7 +84,7 @@ def test_the_window_searches_on_a_local_cluster_with_the_hits_of_one_process(qtb
     assert "connected to a LocalCluster of 2 workers (2 workers)" in panel.status.text()
     for mode in ("documents", "excerpts"):
         assert _found(qtbot, panel, mode) == local[mode]
-        assert steps[-1].endswith("2/2 shards answered")
+        assert steps[-1] == "2/2 shards answered on a LocalCluster of 2 workers"
     assert any(message.startswith("loading shards on a LocalCluster of 2 workers") for message in steps)
     assert panel.cluster_box.progress.isHidden() and panel.cluster_box.cancel_button.isHidden()
     assert "excerpts by subsequence DTW" in panel.status.text()
@@ -108,7 +108,7 @@ def test_cancel_stops_the_cluster_search_and_the_next_search_works(qtbot, window
     qtbot.waitUntil(lambda: _processing(client) == 2, timeout=WAIT_MS)
     panel.search()
     qtbot.waitUntil(lambda: _processing(client) == 4, timeout=WAIT_MS)  # the shard tasks wait behind them
-    qtbot.waitUntil(lambda: box.progress.format().endswith("0/2 shards answered"), timeout=WAIT_MS)
+    qtbot.waitUntil(lambda: box.progress.format() == f"0/2 shards answered on {address}", timeout=WAIT_MS)
     assert not box.cancel_button.isHidden()
     qtbot.mouseClick(box.cancel_button, Qt.MouseButton.LeftButton)
     assert panel.status.text() == f"search on {address} cancelled"
@@ -136,7 +136,8 @@ def test_an_unreachable_scheduler_is_one_line_and_the_window_stays_usable(qtbot,
     qtbot.waitUntil(lambda: "cannot connect" in panel.status.text(), timeout=WAIT_MS)
     line = panel.status.text()
     assert address in line and "\n" not in line and "Traceback" not in line
-    assert box.label.text().endswith("(not connected: tries again at the next search)")
+    qtbot.waitUntil(lambda: box.label.text() == f"{address} (not connected: connects at the next search)",
+                    timeout=WAIT_MS)
     qtbot.waitUntil(lambda: box.progress.isHidden(), timeout=WAIT_MS)
     panel.set_mode("documents")
     panel.search()  # tries again, fails again with the same one line
@@ -155,7 +156,7 @@ def test_the_choice_is_remembered_next_session(make_window):
     second = make_window()
     box = second.panels["retrieval"].cluster_box
     assert box.choice == choice and box.connection is not None and not box.connection.connected
-    assert box.label.text() == "tcp://10.1.2.3:8786 (connects at the first search)"
+    assert box.label.text() == "tcp://10.1.2.3:8786 (not connected: connects at the next search)"
     box.set_choice(ClusterChoice("localcluster", 3), connect=False)
     second.close()
     assert make_window().panels["retrieval"].cluster_box.choice == ClusterChoice("localcluster", 3)
@@ -173,3 +174,37 @@ def test_the_dialog_offers_only_usable_choices(qtbot):
     assert not ok.isEnabled() and "tcp://host:port" in dialog.problem.text()
     dialog.address.setText("tcp://myhost:8786")
     assert ok.isEnabled() and dialog.choice() == ClusterChoice("scheduler", address="tcp://myhost:8786")
+
+
+def test_a_worker_killed_mid_search_gives_the_reloaded_answer_then_one_line(qtbot, window, class_clip_library,
+                                                                           query_file, wait_opened, tmp_path):
+    import os
+    import signal
+
+    from dask_cluster import WAIT_S, connected, real_cluster
+
+    panel = _panel(qtbot, window, class_clip_library, query_file, wait_opened)
+    local = _found(qtbot, panel, "excerpts")
+    no_stealing = {"DASK_DISTRIBUTED__SCHEDULER__WORK_STEALING": "False"}  # the shard task waits on its worker
+    with real_cluster(tmp_path, env=no_stealing) as (address, _processes), connected(address, 2) as client:
+        _choose(qtbot, panel, ClusterChoice("scheduler", address=address))
+        assert _found(qtbot, panel, "excerpts") == local
+        pids = client.run(os.getpid)
+        victim, survivor = sorted(pids)
+        gate = distributed.Event("xmodal-window-victim", client=client)
+        blocker = client.submit(gate.wait, 3 * WAIT_S, workers=[victim], pure=False)
+        qtbot.waitUntil(lambda: len(client.processing().get(victim, ())) == 1, timeout=WAIT_MS)
+        with qtbot.waitSignal(panel.rankingChanged, timeout=WAIT_MS):
+            panel.search()
+            qtbot.waitUntil(lambda: len(client.processing().get(victim, ())) == 2, timeout=WAIT_MS)
+            os.kill(pids[victim], signal.SIGKILL)
+        assert [(h.record.path, h.excerpt) for h in panel.state.excerpts.hits] == local  # reloaded on the survivor
+        del blocker
+        os.kill(pids[survivor], signal.SIGKILL)
+        panel.search()
+        qtbot.waitUntil(lambda: len(panel.errors) == 1, timeout=WAIT_MS)
+        line = panel.errors[0]
+        assert address in line and "\n" not in line and ("no partial result" in line or "no dask worker" in line)
+        box = panel.cluster_box
+        box.set_choice(ClusterChoice())  # the window goes on searching in one process
+        assert _found(qtbot, panel, "excerpts") == local

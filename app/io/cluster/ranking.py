@@ -73,8 +73,10 @@ def open_client(scheduler: str | None = None, *, workers: int | None = None, pro
             raise MotionFileError("--scheduler", f"cannot connect to the dask scheduler {scheduler!r} "
                                                  f"({type(exc).__name__}: {exc})") from None
         return client, client.close
+    # no dashboard; the scheduler's HTTP routes (health, metrics) on any free port: on the default 8787,
+    # taken by another cluster, it warned "Port 8787 is already in use" into the user's terminal
     cluster = LocalCluster(n_workers=workers, processes=processes, threads_per_worker=threads_per_worker,
-                           dashboard_address=None)
+                           dashboard_address=None, scheduler_kwargs={"dashboard": False, "dashboard_address": ":0"})
     try:
         client = Client(cluster)
     except BaseException:

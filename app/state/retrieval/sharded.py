@@ -50,10 +50,10 @@ def sharded_search(query: Query, collection, options, k: int, cluster=None, prog
         if cluster is not None:
             where = cluster.choice.describe()
             shards = cluster.shards(collection.folder, collection.feature_set, kind, progress, should_stop)
-            return _search(shards, sequence, collection, options, k, progress, should_stop)
+            return _search(shards, where, sequence, collection, options, k, progress, should_stop)
         with dask_client(options.scheduler, workers=options.workers) as client:
             shards = ResidentLibrary(client, collection.folder, collection.feature_set)
-            return _search(shards, sequence, collection, options, k, progress, should_stop)
+            return _search(shards, where, sequence, collection, options, k, progress, should_stop)
     except ShardError as exc:
         raise MotionFileError(where, str(exc)) from None
     except ValueError as exc:
@@ -62,14 +62,14 @@ def sharded_search(query: Query, collection, options, k: int, cluster=None, prog
         raise MotionFileError(where, f"cannot connect: {str(exc).splitlines()[0]}") from None
 
 
-def _search(shards, sequence, collection, options, k: int, progress, should_stop):
-    """The ranking or the excerpts on ``shards`` (a ResidentLibrary); ``(ranking, hits, seconds)``."""
+def _search(shards, where: str, sequence, collection, options, k: int, progress, should_stop):
+    """The ranking or the excerpts on ``shards`` (a ResidentLibrary on ``where``); ``(ranking, hits, seconds)``."""
     import time
 
     shards_answered = None
     if progress is not None:
         def shards_answered(done, total):
-            progress(done, total, f"searching on {where_of(shards)}: {done}/{total} shards answered")
+            progress(done, total, f"{done}/{total} shards answered on {where}")
     start = time.perf_counter()
     if options.mode == "documents":
         ranking = shards.rank(sequence, len(collection) if options.k is None else options.k,
@@ -80,7 +80,3 @@ def _search(shards, sequence, collection, options, k: int, progress, should_stop
                               progress=shards_answered, should_stop=should_stop)
     return None, hits, time.perf_counter() - start
 
-
-def where_of(shards) -> str:
-    """The scheduler address of a ResidentLibrary's client (a LocalCluster's too)."""
-    return shards.client.scheduler.address

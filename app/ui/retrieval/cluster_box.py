@@ -69,7 +69,6 @@ class ClusterBox(QWidget):
         for runner in (search_tasks, self.connect_tasks):
             runner.progress.connect(self._on_progress)
             runner.busyChanged.connect(lambda _busy: self._show_busy())
-        self._show_choice("")
         self._show_busy()
 
     # -- the choice ---------------------------------------------------------------------------------
@@ -95,7 +94,7 @@ class ClusterBox(QWidget):
             self.choiceChanged.emit(choice.text())
         connection = self.connection
         if old is None and not (connect and connection is not None):
-            self._show_choice("" if connection is None or connection.connected else " (connects at the first search)")
+            self._show_choice()
             return
 
         def work(state):
@@ -105,21 +104,19 @@ class ClusterBox(QWidget):
                 connection.connect(state.progress)
             return connection
 
-        self._show_choice(" (connecting …)" if connect and connection is not None else "")
-        self.connect_tasks.start(work, what=choice.describe(), on_done=self._on_connected,
-                                 on_error=self._on_connect_failed)
+        self.connect_tasks.start(work, what=choice.describe(), on_done=self._on_connected, on_error=self.status.emit)
+        self._show_choice()
 
     def _on_connected(self, connection) -> None:
-        self._show_choice("")
         if connection is not None:
             self.status.emit(f"connected to {connection.choice.describe()} "
                              f"({len(connection.client.scheduler_info().get('workers', {}))} workers)")
 
-    def _on_connect_failed(self, message: str) -> None:
-        self._show_choice(" (not connected: tries again at the next search)")
-        self.status.emit(message)
-
-    def _show_choice(self, note: str) -> None:
+    def _show_choice(self) -> None:
+        """The choice, and whether it is connected (a search connects when it is not)."""
+        connection = self.connection
+        note = ("" if connection is None or connection.connected else
+                " (connecting …)" if self.connect_tasks.running else " (not connected: connects at the next search)")
         self.label.setText(self.choice.describe() + note)
 
     # -- searches -------------------------------------------------------------------------------------
@@ -140,8 +137,6 @@ class ClusterBox(QWidget):
         if running:
             self._on_progress(0, 0, "cancelling …")
             self.status.emit(f"search on {self.choice.describe()} cancelled")
-            self._show_choice("" if self.connection is None or self.connection.connected else
-                              " (connects at the first search)")
         self._show_busy()
 
     def _on_progress(self, done: int, total: int, message: str) -> None:
@@ -156,6 +151,7 @@ class ClusterBox(QWidget):
             self._on_progress(0, 0, "searching …")
         self.progress.setVisible(busy)
         self.cancel_button.setVisible(busy)
+        self._show_choice()
 
     def shutdown(self) -> None:
         """Join the connection task and disconnect (a LocalCluster is stopped); after the search runner's."""

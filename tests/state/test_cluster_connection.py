@@ -84,7 +84,7 @@ def test_a_kept_connection_searches_as_one_process(local_cluster, class_clip_lib
             else:
                 assert [(h.record.path, h.excerpt) for h in sharded.hits] == \
                     [(h.record.path, h.excerpt) for h in local.hits]
-            assert steps[-1] == (2, 2, f"searching on {local_cluster.client.scheduler.address}: 2/2 shards answered")
+            assert steps[-1] == (2, 2, "2/2 shards answered on a LocalCluster of 2 workers")
         assert any(m.startswith("loading shards on a LocalCluster of 2 workers: 2/2") for _d, _t, m in said[0])
         assert not [m for _d, _t, m in said[1] if "loading" in m or "connecting" in m]
 
