@@ -7,7 +7,9 @@ folder (:func:`library_motions`), their knowledge base
 ``LIB/.xmodal/reconstruction-kb-<key>.npz``, written atomically.  The key
 digests every AMC's and ASF's relative path, size and modification time, the
 rate and the store's format, so an added, removed or edited file means a new
-build (older builds in that folder are then removed).  A library folder that
+build (older builds in that folder are then removed).  The no-similar-motion threshold is calibrated
+when the knowledge base is built and stored beside it
+(:mod:`app.io.reconstruction_calibration`), so opening it does not calibrate again.  A library folder that
 cannot be written (a read-only share) keeps its cache under the user cache
 folder instead, one subfolder per library path.
 
@@ -30,6 +32,7 @@ from app.core.inertial import InertialRecording
 from app.core.reconstruction import KnowledgeBase
 from app.io.acclaim.amc import find_skeleton
 from app.io.errors import MotionFileError
+from app.io.reconstruction_calibration import calibrated_reconstructor, remove_stale
 from app.io.reconstruction_store import FORMAT, knowledge_base_of_files, load_knowledge_base, save_knowledge_base
 
 CACHE_FOLDER = ".xmodal"
@@ -103,9 +106,11 @@ def library_knowledge_base(folder: str | Path, rate: float = 100.0, progress=Non
             pass  # damaged or of an older format: build it again
     kb = knowledge_base_of_files([amc for amc, _ in pairs], rate, progress=progress)
     save_knowledge_base(kb, path)
+    calibrated_reconstructor(kb, path)  # the no-similar-motion threshold, stored now instead of on every open
     for old in store.glob(f"{PREFIX}*.npz"):
         if old != path:
             old.unlink(missing_ok=True)
+    remove_stale(store, path.stem, PREFIX)
     return kb, path
 
 
@@ -127,9 +132,11 @@ class RecordingUnits:
     kind: str
 
 
-def recording_units(path: str | Path, rate: float, mapping: dict | None = None,
-                    skeleton: str | Path | None = None) -> RecordingUnits:
-    """The units of a recording at ``rate`` Hz (see the module docstring).
+def recording_of(path: str | Path, rate: float, mapping: dict | None = None,
+                 skeleton: str | Path | None = None) -> tuple[InertialRecording, str]:
+    """The recording's units as an :class:`InertialRecording` at ``rate`` Hz, and what kind of input it was.
+
+    What the reconstruction reads and what the window draws over a reconstruction's result.
 
     Raises
     ------
@@ -151,6 +158,13 @@ def recording_units(path: str | Path, rate: float, mapping: dict | None = None,
         kind = "inertial recording" if isinstance(motion, InertialRecording) else "virtual sensors of a motion file"
     if abs(recording.rate - rate) > 1e-9 * rate:
         recording = recording.resample(rate)
+    return recording, kind
+
+
+def recording_units(path: str | Path, rate: float, mapping: dict | None = None,
+                    skeleton: str | Path | None = None) -> RecordingUnits:
+    """The units of a recording at ``rate`` Hz as arrays (:func:`recording_of`)."""
+    recording, kind = recording_of(path, rate, mapping, skeleton)
     acc = np.stack([s.acc for s in recording.sensors], axis=1)
     quat = np.stack([s.quat for s in recording.sensors], axis=1)
     return RecordingUnits(str(path), recording.names, acc, quat, float(rate), kind)

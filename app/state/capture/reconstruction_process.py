@@ -12,13 +12,40 @@ order, over a pipe.
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
+import os
+import time
 from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
 
 from app.core.reconstruction import ReconstructionInputError
+
+
+BLAS_THREADS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+@contextlib.contextmanager
+def single_threaded_blas():
+    """A child started inside runs its BLAS on one thread (the variables are read when numpy loads).
+
+    OpenBLAS starts a thread per core, and on the loaded 2-core build machine its waiting threads made the one
+    covariance of the knowledge base's principal axes (47,224 x 135) take 6 s instead of 0.3 s at the child's
+    start (profiled at load 14-16); the per-frame solves are far too small for threads to help.  Variables the
+    user set are kept.
+    """
+    saved = {name: os.environ.get(name) for name in BLAS_THREADS}
+    for name, value in saved.items():
+        if value is None:
+            os.environ[name] = "1"
+    try:
+        yield
+    finally:
+        for name, value in saved.items():
+            if value is None:
+                os.environ.pop(name, None)
 
 
 class ReconstructionProcess:
@@ -31,11 +58,13 @@ class ReconstructionProcess:
     """
 
     def __init__(self, kb_path: Path, folder: str, sensors, device_rate: float):
+        started = time.monotonic()
         context = multiprocessing.get_context("spawn")
         self._conn, child = context.Pipe()
         self.process = context.Process(target=_serve, name="xmodal-reconstruction", daemon=True,
                                        args=(child, str(kb_path), str(folder), tuple(sensors), float(device_rate)))
-        self.process.start()
+        with single_threaded_blas():
+            self.process.start()
         child.close()
         try:
             reply = self._conn.recv()
@@ -49,6 +78,7 @@ class ReconstructionProcess:
         self.skeleton = library_skeleton(folder)  # the child's, read again (a Skeleton does not pickle)
         self.rate = float(device_rate)
         self.last_counter: int | None = None
+        self.startup_s = time.monotonic() - started  # child start, knowledge base, index, threshold (benchmark)
 
     def feed(self, block):
         """Send the samples of ``block`` not fed yet; the newest pose (None: nothing new)."""
@@ -81,7 +111,7 @@ def _serve(conn, kb_path: str, folder: str, sensors, device_rate: float) -> None
     from app.state.capture.reconstruction import live_reconstructor
 
     try:
-        live = live_reconstructor(load_knowledge_base(Path(kb_path)), folder, sensors, device_rate)
+        live = live_reconstructor(load_knowledge_base(Path(kb_path)), folder, sensors, device_rate, Path(kb_path))
     except (ValueError, OSError) as exc:  # ReconstructionInputError and MotionFileError are ValueErrors
         conn.send(("error", str(exc)))
         return
