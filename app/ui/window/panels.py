@@ -16,7 +16,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from PySide6.QtCore import QEvent, QObject, Qt
-from PySide6.QtWidgets import QMainWindow, QScrollArea
+from PySide6.QtGui import QAction
+from PySide6.QtWidgets import QDockWidget, QMainWindow, QScrollArea
 
 from app.state.retrieval.model import RetrievalState
 from app.ui.capture.panel import PANEL_WIDTH_PX, CapturePanel
@@ -73,6 +74,50 @@ def _documents_take_the_plots_room(window: QMainWindow) -> None:
     window.workspaces.aboutToSave.connect(before_save)
 
 
+def show_whole_height(window: QMainWindow, dock: QDockWidget) -> None:
+    """Show ``dock`` in every workspace with the whole height of its side, in front.
+
+    In a workspace it is not part of, a shown dock was put below that workspace's dock on the same side:
+    Capture ▸ Capture in the inspect workspace gave the capture panel ~200 px under the inspector, its live
+    plots scrolled out of view (issue 24, point 4).  Tabbed with the side's shown dock instead, it gets the
+    whole height; the other dock is a tab behind it.
+    """
+    area = window.dockWidgetArea(dock)
+    beside = [other for other in window.findChildren(QDockWidget) if other is not dock and other.isVisible()
+              and not other.isFloating() and window.dockWidgetArea(other) == area]
+    if beside and dock not in window.tabifiedDockWidgets(beside[0]):
+        window.tabifyDockWidget(beside[0], dock)
+    dock.show()
+    dock.raise_()
+    fit_tab_width(window, dock)
+
+
+def fit_tab_width(window: QMainWindow, dock: QDockWidget, width: int = PANEL_WIDTH_PX) -> None:
+    """The fixed-width capture panel is ``width`` wide, or as wide as a wider dock it is tabbed with.
+
+    Narrower than its tab group it left a strip of nothing between it and the centre (tabbed with the
+    retrieval panel); alone again (another workspace) it is back to its own width.
+    """
+    others = [other for other in window.tabifiedDockWidgets(dock) if not other.isHidden()]
+    dock.widget().setFixedWidth(max([width] + [other.width() for other in others]))
+
+
+def _whole_height_toggle(window: QMainWindow, dock: QDockWidget) -> QAction:
+    """The dock's menu entry: checked while shown; showing it uses :func:`show_whole_height`."""
+    action = QAction(dock.windowTitle(), window)
+    action.setCheckable(True)
+    action.setChecked(dock.isVisible())
+
+    def toggled(on: bool) -> None:
+        if on and dock.isHidden():
+            show_whole_height(window, dock)
+        elif not on:
+            dock.hide()
+    action.toggled.connect(toggled)
+    dock.visibilityChanged.connect(lambda _shown: action.setChecked(not dock.isHidden()))
+    return action
+
+
 def install_panels(window: QMainWindow, session: Session) -> dict:
     """Create the panels, dock them into ``window`` and add their menus.
 
@@ -98,13 +143,15 @@ def install_panels(window: QMainWindow, session: Session) -> dict:
     evaluation = EvaluationView(state, player)
     capture.recordingFinished.connect(state.set_last_recording)
     left = Qt.DockWidgetArea.LeftDockWidgetArea
-    capture_scroll = QScrollArea()  # a fixed width whatever the panel shows; scrolls when the window is short
+    capture_scroll = QScrollArea()  # the same width whatever the panel shows; scrolls when the window is short
     capture_scroll.setWidget(capture)
     capture_scroll.setWidgetResizable(True)
     capture_scroll.setHorizontalScrollBarPolicy(Qt.ScrollBarPolicy.ScrollBarAlwaysOff)
     capture_scroll.setFixedWidth(PANEL_WIDTH_PX)
     docks = {"Capture": window.add_dock("Capture", capture_scroll, left, ("capture",)),
              "Retrieval": window.add_dock("Retrieval", retrieval, left, ("retrieve",))}
+    if hasattr(window, "workspaces"):
+        window.workspaces.changed.connect(lambda _name: fit_tab_width(window, docks["Capture"]))
     window.add_document("Paired playback", paired)
     window.add_document("Evaluation", evaluation)
 
@@ -121,7 +168,9 @@ def install_panels(window: QMainWindow, session: Session) -> dict:
     evaluation.cellPlayed.connect(show_paired)
     bar = window.menuBar()
     capture_menu = bar.addMenu("&Capture")
-    capture_menu.addAction(docks["Capture"].toggleViewAction())
+    capture_menu.addAction(_whole_height_toggle(window, docks["Capture"]))
+    capture_menu.addAction("Show the &live stream", capture.model.show_live).setToolTip(
+        "The 3D view and the plots follow the device again (after a take came to the front)")
     capture_menu.addAction("&Connect / disconnect", capture.toggle_connection)
     capture_menu.addAction("&Record", capture.record)
     capture_menu.addAction("&Stop", capture.stop)
@@ -133,6 +182,7 @@ def install_panels(window: QMainWindow, session: Session) -> dict:
     retrieval_menu.addAction("&Open library…", retrieval.choose_library)
     retrieval_menu.addAction("&Build library from folder…", retrieval.choose_build)
     retrieval_menu.addAction("&Search", retrieval.search)
+    retrieval_menu.addAction("Search on a &cluster…", retrieval.cluster_box.choose)
     from app.ui.calibration.install import install_calibration  # sensor placements, device places (issue 11)
     calibration = install_calibration(window)
     panels = [capture, retrieval, evaluation, paired, calibration["panel"], calibration["controller"]]
@@ -145,6 +195,7 @@ def install_panels(window: QMainWindow, session: Session) -> dict:
     if settings is not None:
         capture.stateChanged.connect(lambda _s: settings.setValue("capture/folder", str(capture.form.out_root)))
         _remember_library(retrieval, settings)
+        _remember_cluster(retrieval.cluster_box, settings)
     docks["Calibration"] = calibration["dock"]
     return {"capture": capture, "retrieval": retrieval, "paired": paired, "player": player, "evaluation": evaluation,
             "calibration": calibration["panel"], "places": calibration["controller"], "docks": docks,
@@ -161,3 +212,12 @@ def _remember_library(retrieval, settings) -> None:
                                      if retrieval.opened is not None else None)
     if folder and Path(folder).is_dir():
         retrieval.open_library(folder)  # in the background, like Open library…
+
+
+def _remember_cluster(box, settings) -> None:
+    """Where the last session searched (one process, a LocalCluster, a scheduler) is kept; it connects at the
+    first search, not at start-up."""
+    from app.state.retrieval.cluster import ClusterChoice
+
+    box.set_choice(ClusterChoice.parse(settings.value("retrieval/cluster", "local")), connect=False)
+    box.choiceChanged.connect(lambda text: settings.setValue("retrieval/cluster", text))
