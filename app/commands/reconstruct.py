@@ -67,10 +67,8 @@ def _progress(done: int, total: int, _what) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from dataclasses import replace
-
     from app.core.dof_motion import DofMotion
-    from app.core.reconstruction import ReconstructionInputError, Reconstructor
+    from app.core.reconstruction import ReconstructionInputError
     from app.io.acclaim.asf import read_asf
     from app.io.errors import MotionFileError
     from app.io.placements import builtin_placements
@@ -93,11 +91,8 @@ def run(args: argparse.Namespace) -> int:
                                               f"(it has {', '.join(units.names)}); name them with --mapping")
     skeleton = read_asf(args.skeleton) if args.skeleton else library_skeleton(args.library)
     try:
-        calibrated = calibrated_reconstructor(kb, cache, skeleton=skeleton)
-        # the same index and stored threshold, with the units' placements (the knowledge base's built-in bone
-        # placements), so that the kinematic refinement runs
-        reconstructor = Reconstructor(kb, replace(calibrated.settings, threshold=calibrated.threshold), skeleton,
-                                      index=calibrated.index, placements=builtin_placements("bones"))
+        # the units' placements (the knowledge base's built-in bone placements): the kinematic refinement runs
+        reconstructor = calibrated_reconstructor(kb, cache, skeleton=skeleton, placements=builtin_placements("bones"))
     except ReconstructionInputError as exc:
         raise MotionFileError(args.skeleton or args.library, str(exc)) from None
     print(f"{units.source}: {len(units.acc)} frames at {kb.rate:g} Hz ({units.kind}); knowledge base of "

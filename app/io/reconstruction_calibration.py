@@ -69,19 +69,20 @@ def store_threshold(kb_path: Path, settings: ReconstructionSettings, threshold: 
 
 
 def calibrated_reconstructor(kb, kb_path: Path, settings: ReconstructionSettings | None = None,
-                             skeleton=None) -> Reconstructor:
+                             skeleton=None, placements=None) -> Reconstructor:
     """A :class:`Reconstructor` of ``kb`` whose threshold is the stored one (calibrated and stored when missing).
 
     A threshold given in ``settings`` wins.  A folder that cannot be written only costs the calibration
-    next time.
+    next time.  ``skeleton`` and ``placements`` (the units' places on it) turn the kinematic refinement on,
+    as :class:`Reconstructor` says: the command and the window pass both, so they reconstruct alike.
     """
     settings = settings or ReconstructionSettings(sensors=kb.sensor_names)
     if settings.threshold is not None:
-        return Reconstructor(kb, settings, skeleton)
+        return Reconstructor(kb, settings, skeleton, placements=placements)
     threshold = stored_threshold(kb_path, settings)
     if threshold is not None:
-        return Reconstructor(kb, replace(settings, threshold=threshold), skeleton)
-    reconstructor = Reconstructor(kb, settings, skeleton)
+        return Reconstructor(kb, replace(settings, threshold=threshold), skeleton, placements=placements)
+    reconstructor = Reconstructor(kb, settings, skeleton, placements=placements)
     try:
         store_threshold(kb_path, settings, reconstructor.threshold)
     except OSError:
