@@ -6,6 +6,9 @@ overwrite the link's target, and a FIFO in its place would block or fail at the
 lock call.  :func:`open_lock_file` opens with ``O_NOFOLLOW`` (a link is refused by
 the kernel, with no window between a check and the open) and ``O_NONBLOCK``
 (a FIFO cannot block the open), then refuses anything but a regular file.
+:func:`try_lock` takes the operating system's lock on such a descriptor (``fcntl.flock`` on POSIX,
+``msvcrt.locking`` on Windows): the kernel releases it when its holder exits in any way, ``kill -9``
+included, so a lock file left behind by a dead process never blocks a later one.
 """
 
 from __future__ import annotations
@@ -45,3 +48,22 @@ def open_lock_file(path: str | Path) -> int:
                                     "remove it, then run again")
     os.set_blocking(fd, True)
     return fd
+
+
+def try_lock(fd: int) -> bool:
+    """Take the exclusive lock on ``fd`` without waiting; False when another process holds it."""
+    try:
+        import fcntl
+    except ImportError:  # Windows
+        import msvcrt
+        try:
+            os.lseek(fd, 0, os.SEEK_SET)
+            msvcrt.locking(fd, msvcrt.LK_NBLCK, 1)
+            return True
+        except OSError:
+            return False
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        return True
+    except BlockingIOError:
+        return False

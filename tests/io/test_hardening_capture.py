@@ -13,7 +13,7 @@ import pytest
 
 from app.io.errors import MotionFileError
 from app.io.library.lock import library_writer
-from app.io.mtx.take_folder import MARKER, reserve_take_folder
+from app.io.mtx.take_folder import MARKER, release, reserve_take_folder
 from app.main import main
 
 REPO = Path(__file__).resolve().parents[2]
@@ -48,6 +48,8 @@ def test_a_take_folder_is_reserved_once(tmp_path):
     assert reserve_take_folder(tmp_path / "t") == tmp_path / "t-2"  # still empty but reserved by the first
     (tmp_path / "u").mkdir()
     assert reserve_take_folder(tmp_path / "u") == tmp_path / "u"  # an empty folder is taken as it is
+    for name in ("t", "t-2", "u"):
+        release(tmp_path / name)
 
 
 def test_a_symlinked_writer_lock_is_refused_and_its_target_untouched(tmp_path, capsys):
@@ -74,3 +76,45 @@ def test_a_fifo_writer_lock_is_refused_at_once(tmp_path):
     with pytest.raises(MotionFileError, match="not a regular file"):
         with library_writer(library):
             pass
+
+
+def _wait_for(predicate, seconds=120.0):
+    deadline = time.monotonic() + seconds
+    while not predicate():
+        assert time.monotonic() < deadline, "timed out"
+        time.sleep(0.05)
+
+
+def test_a_sigkilled_recorder_leaves_no_reservation_that_outlives_it(tmp_path):
+    """Killed with SIGKILL mid-take: its marker stays behind, and the next recorder into the same name
+    must tell it from a live one (the kernel dropped the dead one's lock): the dead take keeps its
+    folder and files, loses the stale marker, and the new take goes to race-2."""
+    first = record(tmp_path, "--duration", "60")
+    log = tmp_path / "race" / "race.xbus"
+    _wait_for(lambda: log.is_file() and log.stat().st_size > 0 or first.poll() is not None)
+    assert first.poll() is None, first.communicate()
+    first.kill()
+    first.communicate(timeout=30)
+    assert (tmp_path / "race" / MARKER).exists()  # what SIGKILL leaves
+    assert reserve_take_folder(tmp_path / "race") == tmp_path / "race-2"
+    release(tmp_path / "race-2")
+    assert not (tmp_path / "race" / MARKER).exists() and log.is_file()
+
+
+_HOLD = ("import sys, time; from app.io.mtx.take_folder import reserve_take_folder; "
+         "print(reserve_take_folder(sys.argv[1]), flush=True); time.sleep(600)")
+
+
+def test_a_folder_reserved_by_a_dead_recorder_is_reserved_again_but_a_live_one_is_not(tmp_path):
+    holder = subprocess.Popen([sys.executable, "-c", _HOLD, str(tmp_path / "t")], stdout=subprocess.PIPE,
+                              text=True, env=dict(os.environ, PYTHONPATH=str(REPO)))
+    assert holder.stdout.readline().strip() == str(tmp_path / "t")
+    assert reserve_take_folder(tmp_path / "t") == tmp_path / "t-2"  # alive: never shared
+    release(tmp_path / "t-2")
+    holder.kill()
+    holder.communicate(timeout=30)
+    assert (tmp_path / "t" / MARKER).exists() and not (tmp_path / "t-3").exists()
+    assert reserve_take_folder(tmp_path / "t") == tmp_path / "t"  # dead, nothing recorded: free again
+    assert [p.name for p in (tmp_path / "t").iterdir()] == [MARKER]
+    release(tmp_path / "t")
+    assert not list((tmp_path / "t").iterdir())

@@ -4,8 +4,8 @@ The lock is the operating system's (``fcntl.flock`` on POSIX, ``msvcrt.locking``
 on Windows), so it is released when its holder exits in any way, a crash or
 ``kill -9`` included: a stale lock file never blocks a later run.  The holder
 writes its process id and host into the file, so a second writer can say who
-holds it.  The standard library has no cross-platform file lock; this module is
-the small wrapper over the two native calls.
+holds it.  The standard library has no cross-platform file lock; the small wrapper
+over the two native calls is :func:`app.io.lock_files.try_lock`.
 """
 
 from __future__ import annotations
@@ -18,27 +18,9 @@ from pathlib import Path
 from typing import Iterator
 
 from app.io.errors import MotionFileError
-from app.io.lock_files import open_lock_file
+from app.io.lock_files import open_lock_file, try_lock
 
 LOCK_NAME = ".writer.lock"
-
-
-def _try_lock(fd: int) -> bool:
-    try:
-        import fcntl
-    except ImportError:  # Windows
-        import msvcrt
-        try:
-            os.lseek(fd, 0, os.SEEK_SET)
-            msvcrt.locking(fd, msvcrt.LK_NBLCK, 1)
-            return True
-        except OSError:
-            return False
-    try:
-        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        return True
-    except BlockingIOError:
-        return False
 
 
 def _holder(path: Path) -> str:
@@ -75,7 +57,7 @@ def library_writer(folder: str | Path, *, wait: float = 0.0) -> Iterator[None]:
         raise MotionFileError(folder, f"the library cannot be locked for writing ({exc.strerror or exc})") from None
     try:
         deadline = time.monotonic() + wait
-        while not _try_lock(fd):
+        while not try_lock(fd):
             if time.monotonic() >= deadline:
                 raise MotionFileError(folder, f"the library is being written by {_holder(path)}; "
                                               "wait until that run ends, then run xmodal index again")
