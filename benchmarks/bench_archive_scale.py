@@ -51,14 +51,15 @@ def write_library(folder: Path, documents, names, rate: float, feature_set: str)
     from app.io.library.library import is_library
     from app.io.library.store import write_generation
 
-    if is_library(folder) and (folder / "complete").is_file():
+    # "complete.v2": libraries cached before the catalog recorded store checksums are written again
+    if is_library(folder) and (folder / "complete.v2").is_file():
         return folder
-    segments = write_generation(folder, 1, [feature_set], [{feature_set: d} for d in documents])
+    segments, stores = write_generation(folder, 1, [feature_set], [{feature_set: d} for d in documents])
     records = [DocumentRecord(name, hashlib.sha1(name.encode()).hexdigest(), name.split("/")[0], "", "synthetic",
                               rate, len(d), len(d), 0.0) for name, d in zip(names, documents)]
     with Catalog(folder) as catalog:
-        catalog.commit_generation(rate, 1, records, segments, {}, [])
-    (folder / "complete").touch()
+        catalog.commit_generation(rate, 1, records, segments, {}, [], stores)
+    (folder / "complete.v2").touch()
     return folder
 
 
@@ -129,7 +130,7 @@ def ranking_scale(args, client, cache: Path) -> None:
     rng = np.random.default_rng(0)
     prototypes = [np.cumsum(rng.normal(size=(40, 10)), axis=0) for _ in range(PROTOTYPES)]
     folder = cache / f"ranking-{args.documents}"
-    if not (folder / "complete").is_file():
+    if not (folder / "complete.v2").is_file():
         docs = library(rng, args.documents, prototypes, (20, 60))
         write_library(folder, docs, [f"walk/{i}" for i in range(len(docs))], 30.0, "ahat")
     collection = MotionLibrary(folder).features("ahat")

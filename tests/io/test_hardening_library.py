@@ -3,6 +3,7 @@ that passed silently or gave exit 3 is refused naming the library."""
 
 from __future__ import annotations
 
+import os
 import shutil
 import sqlite3
 from pathlib import Path
@@ -33,6 +34,15 @@ def _sql(lib: Path, *statements) -> None:
     db.close()
 
 
+def _edit_keeping_mtime(path: Path) -> None:
+    """Same shape, finite values, other content; the modification time set back as it was."""
+    info = path.stat()
+    store = np.load(path)
+    np.save(path, (store[::-1] * 0.5).astype(np.float32))
+    os.utime(path, ns=(info.st_atime_ns, info.st_mtime_ns))
+    assert path.stat().st_size == info.st_size
+
+
 DAMAGE = {
     "frames off by one": lambda lib: _sql(lib, "UPDATE documents SET frames = frames + 1 WHERE id = 1"),
     "overlapping segments": lambda lib: _sql(
@@ -43,6 +53,7 @@ DAMAGE = {
     "no segments": lambda lib: _sql(lib, "DELETE FROM segments"),
     "BLOB label": lambda lib: _sql(lib, "UPDATE documents SET label = X'00ff' WHERE id = 1"),
     "stored rate 1e6": lambda lib: _sql(lib, "UPDATE meta SET value = '1000000.0' WHERE key = 'rate'"),
+    "values edited, modification time put back": lambda lib: _edit_keeping_mtime(lib / "features" / "ghat.g1.npy"),
     "width-0 store": lambda lib: np.save(lib / "features" / "ghat.g1.npy",
                                          np.zeros((len(np.load(lib / "features" / "ghat.g1.npy")), 0), np.float32)),
 }
@@ -70,3 +81,68 @@ def test_a_reader_opened_before_an_index_run_reads_the_new_generation_not_damage
     shutil.copy(extra, docs / extra.name)
     assert main(["index", str(docs), "--out", str(lib), "--sets", "ghat", "--quiet"]) == 0  # generation 2
     assert len(reader.features("ghat").records) == 4
+
+
+def _query(lib: Path, query: Path, feature_set: str = "ghat") -> list[str]:
+    return [str(a) for a in ("query", query, "--library", lib, "--set", feature_set, "-k", "2")]
+
+
+def _one_damage_line(capsys, lib: Path) -> str:
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "library damaged" in err[0] and "run xmodal index again" in err[0], err
+    assert str(lib) in err[0]
+    return err[0]
+
+
+def test_an_ahat_store_copied_over_the_ghat_store_is_refused_then_rebuilt(library, capsys):
+    """Same width (10), as many rows, finite values: only the checksum tells them apart."""
+    _, docs, query = library
+    lib = docs.parent / "every-set"
+    assert main(["index", str(docs), "--out", str(lib), "--quiet"]) == 0  # every feature set
+    ghat = lib / "features" / "ghat.g1.npy"
+    shutil.copyfile(lib / "features" / "ahat.g1.npy", ghat)  # in place: the same inode, as `cp` does
+    assert main(_query(lib, query)) == 2
+    assert "checksum" in _one_damage_line(capsys, lib)
+    assert main(["index", str(docs), "--out", str(lib), "--quiet"]) == 0
+    assert "rebuilt" in capsys.readouterr().out
+    assert main(_query(lib, query)) == 0
+    assert not np.array_equal(np.load(next((lib / "features").glob("ghat.g*.npy"))),
+                              np.load(next((lib / "features").glob("ahat.g*.npy"))))
+
+
+def test_index_hashes_every_store_in_full_even_when_its_fingerprint_is_unchanged(library, capsys):
+    """The readers trust an unchanged (size, mtime, ctime, inode); index does not: a recorded digest that
+    no longer matches the file is found by index and rebuilt."""
+    lib, docs, query = library
+    _sql(lib, "UPDATE stores SET digest = 'f' || substr(digest, 2)")
+    assert main(_query(lib, query)) == 0  # the fingerprint matches: no hash on a query open
+    capsys.readouterr()
+    assert main(["index", str(docs), "--out", str(lib), "--quiet"]) == 0
+    out = capsys.readouterr().out
+    assert "rebuilt" in out and "checksum" in out
+
+
+def test_a_library_without_checksums_is_refused_until_index_records_them(library, capsys):
+    """A library written before the catalog recorded its stores (or with that table dropped)."""
+    lib, docs, query = library
+    _sql(lib, "DROP TABLE stores")
+    assert main(_query(lib, query)) == 2
+    assert "no recorded checksum" in _one_damage_line(capsys, lib)
+    assert main(["index", str(docs), "--out", str(lib), "--quiet", "--sets", "ghat"]) == 0
+    assert "3 unchanged" in capsys.readouterr().out  # recorded, nothing re-read
+    assert main(_query(lib, query)) == 0
+
+
+def test_a_store_whose_metadata_changed_but_not_its_content_is_accepted(library, capsys):
+    """chmod changes the change time: the reader hashes, finds the recorded digest, reads on; index
+    then records the new fingerprint."""
+    lib, docs, query = library
+    from app.io.library.catalog import Catalog
+    from app.io.library.integrity import fingerprint
+    store = lib / "features" / "ghat.g1.npy"
+    os.chmod(store, 0o600)
+    assert main(_query(lib, query)) == 0
+    assert main(["index", str(docs), "--out", str(lib), "--quiet", "--sets", "ghat"]) == 0
+    assert "rebuilt" not in capsys.readouterr().out
+    with Catalog(lib) as catalog:
+        assert catalog.stores()["ghat"].fingerprint() == fingerprint(store)

@@ -10,6 +10,9 @@ Tables
 ``segments``   per document and feature set, the rows ``[start, stop)`` of that
                document in the feature store of the current generation.
 ``failures``   files that could not be indexed in the last run that saw them, and why.
+``stores``     per feature set, the checksum and fingerprint of its store file as written
+               (:mod:`.integrity`); a library from before this table has none and reads as damaged
+               until ``index`` records them.
 
 The catalog and the feature files change together: new feature files are written
 under a new generation number first, then one transaction points the catalog at
@@ -19,10 +22,14 @@ library intact.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import sqlite3
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Iterator
+
+from .integrity import StoreRecord
 
 SCHEMA_VERSION = "1"
 
@@ -48,6 +55,10 @@ CREATE TABLE IF NOT EXISTS segments (
     PRIMARY KEY (doc_id, feature_set)
 );
 CREATE TABLE IF NOT EXISTS failures (path TEXT PRIMARY KEY, content_hash TEXT NOT NULL, problem TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS stores (
+    feature_set TEXT PRIMARY KEY, generation INTEGER NOT NULL, digest TEXT NOT NULL,
+    size INTEGER NOT NULL, mtime_ns INTEGER NOT NULL, ctime_ns INTEGER NOT NULL, inode INTEGER NOT NULL
+);
 """
 
 CATALOG_NAME = "catalog.sqlite"
@@ -159,6 +170,15 @@ class Catalog:
     def close(self) -> None:
         self._db.close()
 
+    @contextlib.contextmanager
+    def snapshot(self) -> Iterator[None]:
+        """Read the block in one transaction: every table as of the same commit (a reader's view)."""
+        self._db.execute("BEGIN")
+        try:
+            yield
+        finally:
+            self._db.rollback()
+
     def __enter__(self) -> "Catalog":
         return self
 
@@ -200,9 +220,31 @@ class Catalog:
         return {p: (h, problem) for p, h, problem in self._db.execute("SELECT path, content_hash, problem "
                                                                        "FROM failures NOT INDEXED ORDER BY path")}
 
+    def stores(self) -> dict[str, StoreRecord]:
+        """Feature set -> the record of its store file (empty for a library made before the table)."""
+        try:
+            rows = self._db.execute("SELECT feature_set, generation, digest, size, mtime_ns, ctime_ns, inode "
+                                    "FROM stores NOT INDEXED").fetchall()
+        except sqlite3.OperationalError as exc:
+            if "no such table" in str(exc):
+                return {}
+            raise
+        return {row[0]: StoreRecord(*row) for row in rows}
+
+    def record_stores(self, stores: list[StoreRecord]) -> None:
+        """Replace the store records (``index`` after it checked them, e.g. to note a new fingerprint)."""
+        with self._db:
+            self._write_stores(stores)
+
+    def _write_stores(self, stores: list[StoreRecord]) -> None:
+        self._db.execute("DELETE FROM stores")
+        self._db.executemany("INSERT INTO stores VALUES (?, ?, ?, ?, ?, ?, ?)",
+                             [(r.feature_set, r.generation, r.digest, r.size, r.mtime_ns, r.ctime_ns, r.inode)
+                              for r in stores])
+
     def commit_generation(self, rate: float, generation: int, documents: list[DocumentRecord],
                           segments: list[dict[str, tuple[int, int]]], failures: dict[str, tuple[str, str]],
-                          forget_failures: list[str]) -> list[DocumentRecord]:
+                          forget_failures: list[str], stores: list[StoreRecord]) -> list[DocumentRecord]:
         """Replace the whole document table in one transaction.
 
         Parameters
@@ -219,6 +261,8 @@ class Catalog:
             Path -> ``(hash, problem)`` to record.
         forget_failures : list of str
             Paths whose failure record is obsolete (indexed now, or gone).
+        stores : list of StoreRecord
+            The store files of ``generation`` (:func:`.integrity.record_store`).
 
         Returns
         -------
@@ -240,4 +284,5 @@ class Catalog:
                                  [(p, h, problem) for p, (h, problem) in failures.items()])
             self._db.execute("INSERT OR REPLACE INTO meta VALUES ('rate', ?)", (repr(float(rate)),))
             self._db.execute("INSERT OR REPLACE INTO meta VALUES ('generation', ?)", (str(generation),))
+            self._write_stores(stores)
         return out

@@ -16,9 +16,7 @@ between files: what was done so far is kept.
 
 from __future__ import annotations
 
-import os
 import sqlite3
-import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Callable
@@ -29,12 +27,12 @@ from app.core.features.sets import FEATURE_SETS
 from app.io.errors import MotionFileError
 from app.io.xsens.detect import detect_xsens_format
 
-from .catalog import CATALOG_NAME, Catalog, CatalogDamaged, DocumentRecord
+from .catalog import Catalog, CatalogDamaged, DocumentRecord
 from .isolation import probe_native_reader
-from .consistency import catalog_problem, store_problem
 from .lock import library_writer
 from .extract import file_features, hash_of_motion
 from .labels import parse_labels
+from .repair import repair_if_damaged, set_aside
 from .store import open_feature_file, remove_other_generations, write_generation
 
 Progress = Callable[[int, int, str], None]
@@ -137,7 +135,7 @@ def index_folder(root: str | Path, library: str | Path, *, rate: float | None = 
     if not root.exists():
         raise MotionFileError(root, "no such folder or file to index")
     with library_writer(library):
-        repaired = _repair_if_damaged(library)
+        repaired = repair_if_damaged(library)
         try:
             report = _index_locked(root, library, rate, feature_sets, mapping, placements, progress,
                                    should_stop, select)
@@ -145,46 +143,11 @@ def index_folder(root: str | Path, library: str | Path, *, rate: float | None = 
             # damage that reading did not show (SQLite meets some bad pages only when writing):
             # set the catalog aside and index from scratch, once
             repaired = str(exc)
-            _set_aside(library)
+            set_aside(library)
             report = _index_locked(root, library, rate, feature_sets, mapping, placements, progress,
                                    should_stop, select)
         report.repaired = repaired
     return report
-
-
-def _store_is_sound(library: Path) -> bool:
-    """Whether every feature file of the current generation opens and covers its catalog rows."""
-    with Catalog(library) as catalog:  # the readers' checks (consistency.py), so index repairs what they refuse
-        generation, documents = catalog.generation, catalog.documents()
-        segments = {fs: catalog.segments(fs) for fs in FEATURE_SETS}
-        if catalog_problem(catalog.rate, documents, segments):
-            return False
-        for fs in catalog.feature_sets():
-            if store_problem(fs, open_feature_file(library, fs, generation), documents, segments[fs]):
-                return False
-    return True
-
-
-def _repair_if_damaged(library: Path) -> str:
-    """Move a damaged catalog (and its feature files) aside so this run rebuilds the library from its
-    sources; returns what was wrong ("" for a sound library).  The damaged files are kept, renamed
-    ``*.damaged``, never deleted: they may still be worth a look."""
-    try:
-        if not (library / CATALOG_NAME).exists() or _store_is_sound(library):
-            return ""
-        problem = "the feature store does not match the catalog"
-    except (CatalogDamaged, sqlite3.DatabaseError, OSError, ValueError) as exc:
-        problem = str(exc)
-    _set_aside(library)
-    return problem
-
-
-def _set_aside(library: Path) -> None:
-    """Rename the catalog and the feature files ``*.<time>.damaged``."""
-    stamp = time.strftime("%Y%m%dT%H%M%S")
-    for path in [library / CATALOG_NAME, *sorted((library / "features").glob("*.npy"))]:
-        if path.exists():
-            os.replace(path, path.with_name(f"{path.name}.{stamp}.damaged"))
 
 
 def _index_locked(root: Path, library: Path, rate, feature_sets, mapping, placements, progress, should_stop,
@@ -253,11 +216,13 @@ def _index_locked(root: Path, library: Path, rate, feature_sets, mapping, placem
         if report.added or report.updated or report.removed or catalog.rate is None or \
                 len(kept) != len(old):
             generation += 1
-            segments = write_generation(library, generation, FEATURE_SETS, kept_sequences)
+            segments, stores = write_generation(library, generation, FEATURE_SETS, kept_sequences)
         else:
             segments = [{fs: old_segments[fs][r.id] for fs in FEATURE_SETS if r.id in old_segments[fs]}
                         for r in kept]
+            stores = list(catalog.stores().values())  # checked (and hashed) by repair_if_damaged
         forget = [p for p in done_paths if p not in failures] + report.removed
-        catalog.commit_generation(rate, generation, [replace(r, id=None) for r in kept], segments, failures, forget)
+        catalog.commit_generation(rate, generation, [replace(r, id=None) for r in kept], segments, failures, forget,
+                                  stores)
         remove_other_generations(library, generation)
     return report

@@ -16,7 +16,8 @@ from app.io.errors import MotionFileError
 
 from .catalog import CATALOG_NAME, Catalog, CatalogDamaged, DocumentRecord, damaged
 from .consistency import catalog_problem, store_problem
-from .store import open_feature_file
+from .integrity import store_mismatch
+from .store import feature_file, open_feature_file
 
 
 def is_library(path: str | Path) -> bool:
@@ -101,13 +102,16 @@ class MotionLibrary:
     def _read_catalog(self) -> None:
         try:
             # every table is read here, once, so damage the reader's quick check leaves to the reads
-            # shows now, inside this handler, and not in the middle of a query
-            with Catalog(self.folder, reader=True) as catalog:
+            # shows now, inside this handler, and not in the middle of a query; in one read transaction,
+            # so an index run committing meanwhile never gives documents of one generation and
+            # segments of the next
+            with Catalog(self.folder, reader=True) as catalog, catalog.snapshot():
                 self.rate = catalog.rate
                 self.generation = catalog.generation
                 self.documents: list[DocumentRecord] = catalog.documents()
                 self._segments = {fs: catalog.segments(fs) for fs in FEATURE_SETS}
                 self.failures = catalog.failures()
+                self._stores = catalog.stores()
         except (CatalogDamaged, sqlite3.DatabaseError, ValueError) as exc:  # ValueError: undecodable text
             raise MotionFileError(self.folder, damaged(str(exc))) from None
         if self.rate is None:
@@ -128,19 +132,23 @@ class MotionLibrary:
             # a plain ndarray over the mapped pages: a slice of a np.memmap costs 15x more (3 us against
             # 0.2 us, its __array_finalize__), 0.1 s for the 30,000 slices of a library of 10,000 documents
             store = open_feature_file(self.folder, feature_set, self.generation).view(np.ndarray)
+            problem = store_mismatch(feature_file(self.folder, feature_set, self.generation),
+                                     self._stores.get(feature_set), self.generation, full=False)
         except FileNotFoundError as exc:
-            # an index run may have committed a new generation (and removed this one) since the catalog
-            # was read: read it again, once, instead of calling a library in the middle of an update damaged
+            problem = str(exc)
+        except (OSError, ValueError) as exc:
+            raise MotionFileError(self.folder, damaged(str(exc))) from None
+        # what index would repair (the store's checksum, then the catalog's rows against the store)
+        problem = problem or store_problem(feature_set, store, self.documents, segments)
+        if problem:
+            # an index run may have committed a new generation (and removed or replaced this one) since
+            # the catalog was read: read it again, once, instead of calling a library in the middle of an
+            # update damaged
             generation = self.generation
             self._read_catalog()
             if self.generation == generation:
-                raise MotionFileError(self.folder, damaged(str(exc))) from None
+                raise MotionFileError(self.folder, damaged(problem))
             return self.features(feature_set)
-        except (OSError, ValueError) as exc:
-            raise MotionFileError(self.folder, damaged(str(exc))) from None
-        problem = store_problem(feature_set, store, self.documents, segments)  # what index would repair
-        if problem:
-            raise MotionFileError(self.folder, damaged(problem))
         sequences = [store[segments[d.id][0]:segments[d.id][1]] for d in records]
         rows = np.array([segments[d.id] for d in records], dtype=np.int64)
         adjacent = bool(np.all(rows[1:, 0] == rows[:-1, 1]))

@@ -21,6 +21,8 @@ import numpy as np
 from app.io.atomic import commit, temporary_path
 from app.io.write_faults import preallocate
 
+from .integrity import StoreRecord, digest, record_store
+
 STORE_DTYPE = np.float32
 
 
@@ -29,7 +31,8 @@ def feature_file(folder: str | Path, feature_set: str, generation: int) -> Path:
     return Path(folder) / "features" / f"{feature_set}.g{generation}.npy"
 
 
-def write_generation(folder: str | Path, generation: int, feature_sets, sequences) -> list[dict]:
+def write_generation(folder: str | Path, generation: int, feature_sets,
+                     sequences) -> tuple[list[dict], list[StoreRecord]]:
     """Write the store files of a new generation.
 
     Parameters
@@ -45,10 +48,13 @@ def write_generation(folder: str | Path, generation: int, feature_sets, sequence
 
     Returns
     -------
-    list of dict
+    segments : list of dict
         Per document, feature set -> ``(start, stop)`` rows.
+    stores : list of StoreRecord
+        The checksum and fingerprint of each file written (:mod:`.integrity`), for the catalog.
     """
     segments = [dict() for _ in sequences]
+    stores = []
     (Path(folder) / "features").mkdir(parents=True, exist_ok=True)
     for fs in feature_sets:
         arrays = [(k, seq[fs]) for k, seq in enumerate(sequences) if fs in seq]
@@ -71,11 +77,13 @@ def write_generation(folder: str | Path, generation: int, feature_sets, sequence
                 row += len(a)
             out.flush()
             del out
+            written = digest(partial)  # of the bytes as they are before the rename: what readers must find
             commit(partial, target)  # fsync, rename, fsync of the folder
+            stores.append(record_store(target, fs, generation, written))
         except BaseException:
             partial.unlink(missing_ok=True)
             raise
-    return segments
+    return segments, stores
 
 
 def open_feature_file(folder: str | Path, feature_set: str, generation: int) -> np.ndarray:
