@@ -41,6 +41,8 @@ class Case:
     special: Callable[[Path], None] | None = None  # makes FIFOs and the like in the case folder
     expect: tuple = ()  # what a refusal must name (default: the case's files)
     outputs: tuple = ()  # folders (relative) the command may write into; a file elsewhere is "escaped"
+    check: Callable[[Path, int | None], str | None] | None = None  # after the run: a defect it finds, or None
+    cleanup: Callable[[Path], None] | None = None  # after the run and the check (unmount, say)
 
 
 # -- mutators ---------------------------------------------------------------------------------------------

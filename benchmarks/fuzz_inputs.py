@@ -45,11 +45,13 @@ sys.path.insert(0, str(REPO / "benchmarks"))
 import fuzz_corpus  # noqa: E402
 import fuzz_faults  # noqa: E402
 import fuzz_values  # noqa: E402
+import fuzz_writes  # noqa: E402
 
-FAMILIES = {**fuzz_corpus.FAMILIES, **fuzz_faults.FAULT_FAMILIES, **fuzz_values.VALUE_FAMILIES}
+FAMILIES = {**fuzz_corpus.FAMILIES, **fuzz_faults.FAULT_FAMILIES, **fuzz_values.VALUE_FAMILIES,
+            **fuzz_writes.WRITE_FAMILIES}
 
 OUTCOMES = ("accepted", "refused", "segfault", "exit3", "hang", "long", "warnings", "wrong_file", "escaped",
-            "other")
+            "lost", "other")
 MAX_MESSAGE = 300
 
 
@@ -64,9 +66,10 @@ def classify(case, returncode: int | None, stderr: str) -> str:
     lines = [line for line in stderr.splitlines() if line.strip()]
     if returncode == 0 or (returncode == 1 and case.argv[0] == "replay"):
         return "warnings" if any("Warning" in line for line in lines) else "accepted"
-    if returncode != 2:
+    smoke = case.argv[0] == "--smoke-test"  # the window's smoke test fails with exit 1 and one FAILED line
+    if returncode != (1 if smoke else 2):
         return "other"
-    if case.argv[0] == "index":  # index prints progress lines; the error is the last one
+    if case.argv[0] in ("index", "evaluate"):  # they print progress lines; the error is the last one
         lines = lines[-1:]
     if len(lines) != 1:
         return "warnings" if len(lines) > 1 and "error" in lines[-1] else "long"
@@ -83,7 +86,7 @@ def escaped(case, folder: Path, before: set) -> bool:
         return False
     allowed = [folder / out for out in case.outputs]
     for path in folder.rglob("*"):
-        if path.is_dir() or path in before or path.name == ".stderr":
+        if path.is_dir() or path in before or (path.parent == folder and path.name.startswith(".")):
             continue
         if not any(path.is_relative_to(a) for a in allowed):
             return True
@@ -106,9 +109,10 @@ def _materialise(case, folder: Path) -> list[str]:
 def run_exec(case, folder: Path, timeout: float, memory: float) -> tuple[int | None, str]:
     argv = _materialise(case, folder)
     try:
-        done = subprocess.run([sys.executable, "-m", "app", *argv], cwd=REPO, stdin=subprocess.DEVNULL,
-                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, timeout=timeout,
-                              preexec_fn=lambda: _limit_memory(memory))
+        with open(folder / ".stdout", "wb") as out:
+            done = subprocess.run([sys.executable, "-m", "app", *argv], cwd=REPO, stdin=subprocess.DEVNULL,
+                                  stdout=out, stderr=subprocess.PIPE, timeout=timeout,
+                                  preexec_fn=lambda: _limit_memory(memory))
     except subprocess.TimeoutExpired:
         return None, ""
     return done.returncode, done.stderr.decode("utf-8", "replace")
@@ -122,7 +126,7 @@ def run_fork(case, folder: Path, timeout: float, memory: float) -> tuple[int | N
         code = 1
         try:
             _limit_memory(memory)
-            out = os.open(os.devnull, os.O_WRONLY)
+            out = os.open(folder / ".stdout", os.O_WRONLY | os.O_CREAT | os.O_TRUNC)
             err = os.open(err_path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC)
             os.dup2(out, 1)
             os.dup2(err, 2)
@@ -180,11 +184,29 @@ def build_library(src: dict, folder: Path) -> None:
     src["library"], src["library_query"] = folder / "lib", sorted(docs.glob("*.amc"))[0]
 
 
+def per_family(families: list[str], total: int) -> dict[str, int]:
+    """Cases per family: ``total`` spread by :data:`fuzz_writes.WEIGHTS` (1 unless said; slow families less)."""
+    weights = {f: fuzz_writes.WEIGHTS.get(f, 1.0) for f in families}
+    scale = total / sum(weights.values())
+    return {f: max(int(w * scale), 1) for f, w in weights.items()}
+
+
 def cases(families: list[str], total: int, seed: int, src: dict):
-    per = max(total // len(families), 1)
-    for family in families:
-        for number in range(per):
+    for family, count in per_family(families, total).items():
+        for number in range(count):
             yield FAMILIES[family](src, seed, number)
+
+
+def start_display() -> subprocess.Popen | None:
+    """An X server for the window's smoke test when there is none (VTK needs one to draw)."""
+    if os.environ.get("DISPLAY") or shutil.which("Xvfb") is None:
+        return None
+    display = f":{90 + os.getpid() % 500}"
+    server = subprocess.Popen(["Xvfb", display, "-screen", "0", "1280x1024x24", "-nolisten", "tcp"],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    time.sleep(1.0)
+    os.environ["DISPLAY"] = display
+    return server
 
 
 def main() -> int:
@@ -200,10 +222,18 @@ def main() -> int:
     parser.add_argument("--keep", type=Path, help="copy the folder of every defective case here")
     args = parser.parse_args()
     families = args.family or list(FAMILIES)
+    if not fuzz_writes.can_mount() and any(f in fuzz_writes.NEEDS_MOUNT for f in families):
+        print(f"note: {', '.join(fuzz_writes.NEEDS_MOUNT)} skipped: mounting a tmpfs needs root", file=sys.stderr)
+        families = [f for f in families if f not in fuzz_writes.NEEDS_MOUNT]
     src = fuzz_corpus.sources()
     work = Path(tempfile.mkdtemp(prefix="xmodal-fuzz-"))
-    if "library" in families:
+    display = start_display() if "session" in families else None
+    # the window's smoke test: its own settings, no frame-rate gate (the load is not the code's), no warm-up
+    os.environ.update(XDG_CONFIG_HOME=str(work / "config"), XMODAL_SMOKE_MIN_SHARE="0", XMODAL_NO_WARMUP="1")
+    if set(families) & {"library", "full_disk", "read_only"}:
         build_library(src, work / "library-source")
+    if set(families) & {"full_disk", "read_only"}:  # the demo take is simulated once, then cached: not per case
+        subprocess.run([sys.executable, "-m", "app", "demo"], cwd=REPO, check=True, stdout=subprocess.DEVNULL)
     if args.mode == "fork":
         preload()
     runner = run_fork if args.mode == "fork" else run_exec
@@ -215,21 +245,39 @@ def main() -> int:
         folder = work / f"{case.family}-{case.number}"
         folder.mkdir()
         before = {folder / name for name in case.files}
-        code, stderr = runner(case, folder, args.timeout, args.memory)
-        outcome = classify(case, code, stderr)
-        if escaped(case, folder, before):
-            outcome = "escaped"
-        if outcome not in ("accepted", "refused") and args.keep:
-            shutil.copytree(folder, args.keep / folder.name, symlinks=True, dirs_exist_ok=True)
+        try:
+            code, stderr = runner(case, folder, args.timeout, args.memory)
+            outcome = classify(case, code, stderr)
+            if escaped(case, folder, before):
+                outcome = "escaped"
+            found = case.check(folder, code) if case.check is not None else None
+            if found and outcome in ("accepted", "refused"):
+                outcome = found
+            if outcome not in ("accepted", "refused") and args.keep:
+                shutil.copytree(folder, args.keep / folder.name, symlinks=True, dirs_exist_ok=True)
+        except Exception as exc:  # noqa: BLE001 -- a case the runner could not set up is a defect of the runner
+            code, stderr, outcome = None, f"runner: {type(exc).__name__}: {exc}", "other"
+        finally:
+            if case.cleanup is not None:
+                case.cleanup(folder)
         shutil.rmtree(folder, ignore_errors=True)
         return case, outcome, code, stderr
 
+    done = 0
     with ThreadPoolExecutor(args.jobs) as pool:  # threads only wait for the child processes
         for case, outcome, code, stderr in pool.map(one, cases(families, args.cases, args.seed, src)):
             counts[case.family][outcome] += 1
+            done += 1
             if outcome not in ("accepted", "refused"):
                 defects.append((case, outcome, code, stderr))
+                last = (stderr.strip().splitlines() or [""])[-1]
+                print(f"  defect: {outcome} {case.family} #{case.number} ({case.what[:70]}) exit {code}: {last[:160]}",
+                      flush=True)
+            if done % 100 == 0:  # partial counts, for a run that is stopped before its end
+                print(f"  {done} cases, {len(defects)} defects, {time.perf_counter() - start:.0f} s", flush=True)
     shutil.rmtree(work, ignore_errors=True)
+    if display is not None:
+        display.terminate()
     seconds = time.perf_counter() - start
     width = max(len(f) for f in families) + 2
     print(f"{'family':<{width}}{'cases':>6}" + "".join(f"{o:>11}" for o in OUTCOMES))
