@@ -134,10 +134,8 @@ class MotionLibrary:
             store = open_feature_file(self.folder, feature_set, self.generation).view(np.ndarray)
             problem = store_mismatch(feature_file(self.folder, feature_set, self.generation),
                                      self._stores.get(feature_set), self.generation, full=False)
-        except FileNotFoundError as exc:
+        except (OSError, ValueError) as exc:  # missing, or not a store: damage, unless an index run replaced it
             problem = str(exc)
-        except (OSError, ValueError) as exc:
-            raise MotionFileError(self.folder, damaged(str(exc))) from None
         # what index would repair (the store's checksum, then the catalog's rows against the store)
         problem = problem or store_problem(feature_set, store, self.documents, segments)
         if problem:

@@ -104,6 +104,8 @@ def open_feature_file(folder: str | Path, feature_set: str, generation: int) -> 
         raise ValueError(f"the feature store file {path.name} is empty")
     try:
         array = np.load(path, mmap_mode="r", allow_pickle=False)
+    except FileNotFoundError:  # removed since the check (an index run committed a newer generation)
+        raise FileNotFoundError(f"the feature store file {path.name} is missing") from None
     except Exception as exc:  # noqa: BLE001 -- numpy's header parser raises Value/Syntax/Token/EOF errors
         raise ValueError(f"the feature store file {path.name} cannot be opened ({str(exc)[:80]})") from None
     if not isinstance(array, np.ndarray) or array.ndim != 2 or array.dtype != STORE_DTYPE:
