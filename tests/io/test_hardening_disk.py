@@ -134,3 +134,38 @@ def test_the_store_reserves_its_space_before_mapping(shared_data, tmp_path, monk
     err = capsys.readouterr().err.strip().splitlines()
     assert reserved and len(err) == 1 and "full" in err[0] and "lib" in err[0], err
     assert not list((tmp_path / "lib" / "features").glob("*.npy"))
+
+
+def test_every_writing_command_on_a_full_disk_is_one_line_and_keeps_what_existed(shared_data, small_disk,
+                                                                                   motions, tmp_path):
+    """The read-only test's commands on a disk with no space left: exit 2 with one line naming the output
+    (never a signal, exit 3 or a traceback), and a library that was on the disk left byte for byte."""
+    sys.path.insert(0, str(REPO / "benchmarks"))
+    from fuzz_corpus import recorder_log
+    amc = shared_data / "hdm05/amc/HDM_dg_06-03_03_120.amc"
+    few = tmp_path / "few"
+    few.mkdir()
+    for path in sorted(motions.glob("*.amc"))[:3] + list(motions.glob("*.asf")):
+        shutil.copy(path, few)
+    library = small_disk / "lib"
+    assert xmodal(tmp_path, "index", few, "--out", library, "--quiet").returncode == 0
+    log = tmp_path / "take.xbus"
+    log.write_bytes(recorder_log(2, 100))
+    before = {p: p.read_bytes() for p in library.rglob("*") if p.is_file() and p.name != ".writer.lock"}
+    _fill(small_disk, 0)
+    for args in (["features", amc, "--set", "ghat", "--out", small_disk / "f.csv"],
+                 ["features", amc, "--set", "ghat", "--out", small_disk / "f.npz"],
+                 ["demo", "--out", small_disk / "demo"],
+                 ["export-sensors", amc, "--out", small_disk / "exp"],
+                 ["index", motions, "--out", library, "--quiet"],
+                 ["evaluate", "--queries", amc, "--library", library, "--sets", "ghat", "--out", small_disk / "ev"],
+                 ["record", "--port", "xmodalsim://demo?sensors=1", "--out", small_disk / "take", "--duration", "1"],
+                 ["replay", log, "--out", small_disk / "replay"]):
+        done = xmodal(tmp_path, *args)
+        assert done.returncode >= 0, (args[0], f"killed by signal {-done.returncode}")
+        lines = done.stderr.strip().splitlines()
+        last = lines[-1] if lines else ""
+        assert done.returncode == 2 and str(small_disk) in last and len(last) <= 300, (args[0], done.stderr[-300:])
+        assert args[0] in ("index", "evaluate") or len(lines) == 1, (args[0], lines)  # these two print progress
+    after = {p: p.read_bytes() for p in library.rglob("*") if p.is_file() and p.name != ".writer.lock"}
+    assert after == before

@@ -44,11 +44,12 @@ sys.exit(main(sys.argv[2:]))
 def traced(tmp_path: Path, *args) -> tuple[subprocess.CompletedProcess, list[Path]]:
     """Run ``xmodal ARGS`` with every write traced; (the finished process, the paths written)."""
     log = tmp_path / "writes.jsonl"
+    # matplotlib's font and config cache (evaluate's figures) goes where it is told, like the others
+    env = dict(os.environ, PYTHONPATH=str(REPO), MPLCONFIGDIR=str(tmp_path / "mplconfig"))
     done = subprocess.run([sys.executable, "-c", TRACER, str(log), *map(str, args)], cwd=REPO, text=True,
-                          capture_output=True, timeout=120,
-                          env=dict(os.environ, PYTHONPATH=str(REPO)))
+                          capture_output=True, timeout=300, env=env)
     writes = [Path(json.loads(line)[1]) for line in log.read_text().splitlines()]
-    caches = [Path(os.environ[v]).resolve() for v in ("XMODAL_CACHE", "NUMBA_CACHE_DIR") if v in os.environ]
+    caches = [Path(env[v]).resolve() for v in ("XMODAL_CACHE", "NUMBA_CACHE_DIR", "MPLCONFIGDIR") if v in env]
     ignored = ("/dev/", "__pycache__")  # the compiled-kernel cache and Python's byte code are not outputs
     return done, [w for w in writes if not any(w.resolve().is_relative_to(c) for c in caches)
                   and not any(i in str(w) for i in ignored)]
@@ -99,3 +100,52 @@ def test_a_long_out_name_works(tmp_path):
     done, writes = traced(tmp_path, "features", source, "--set", "ghat", "--out", out)
     assert done.returncode == 0, done.stderr
     assert out.is_file() and [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []
+
+
+def _hostile_mapping(path: Path) -> Path:
+    """Device ids of the simulator's first two units named with a traversal and an absolute path (a
+    newline is refused before anything is written: test_hardening_values)."""
+    path.write_text('[[sensors]]\ndevice_id = "00300A10"\nname = "../../../../elsewhere/ESCAPED"\n'
+                    '[[sensors]]\ndevice_id = "00300A11"\nname = "/etc/passwd"\n', encoding="utf-8")
+    return path
+
+
+def _writing_commands(tmp_path: Path, out: Path) -> dict[str, list]:
+    """Every writing command, each fed names that would be paths (labels, mapping names), into ``out``."""
+    five = ["Pelvis", "LeftForeArm", "RightForeArm", "LeftLowerLeg", "RightLowerLeg"]
+    source = mvnx(tmp_path / "s.mvnx", [EVIL, "..", "/etc/passwd", *five])
+    docs = tmp_path / "docs"
+    docs.mkdir(exist_ok=True)
+    mvnx(docs / "evil.mvnx", [EVIL, *five])
+    mapping = _hostile_mapping(tmp_path / "m.toml")
+    sys.path.insert(0, str(REPO / "benchmarks"))
+    from fuzz_corpus import recorder_log
+    (tmp_path / "take.xbus").write_bytes(recorder_log(2, 100))
+    return {
+        "export-sensors": ["export-sensors", source, "--out", out / "exp"],
+        "export-sensors --mapping": ["export-sensors", source, "--out", out / "exp", "--mapping", mapping],
+        "features": ["features", source, docs / "evil.mvnx", "--set", "ghat", "--out", out / "f.csv"],
+        "index": ["index", docs, "--out", out / "lib", "--quiet"],
+        "demo": ["demo", "--out", out / "demo"],
+        "record": ["record", "--port", "xmodalsim://demo?sensors=2", "--out", out / "take", "--duration", "1",
+                   "--mapping", mapping],
+        "replay": ["replay", tmp_path / "take.xbus", "--out", out / "replay", "--mapping", mapping],
+        "evaluate": ["evaluate", "--queries", source, "--library", out / "lib", "--sets", "ghat",
+                     "--out", out / "ev"],
+    }
+
+
+@pytest.mark.parametrize("command", ["export-sensors", "export-sensors --mapping", "features", "index", "demo",
+                                     "record", "replay", "evaluate"])
+def test_no_command_writes_outside_its_output_folder_whatever_names_a_file_holds(tmp_path, command):
+    out = tmp_path / "deep" / "a" / "b" / "c" / "d" / "e" / "f" / "g" / "h" / "out"
+    out.mkdir(parents=True)
+    (tmp_path / "elsewhere").mkdir()
+    commands = _writing_commands(tmp_path, out)
+    if command == "evaluate":  # a library to evaluate against, made first (its writes are index's)
+        traced(tmp_path, *commands["index"])
+    done, writes = traced(tmp_path, *commands[command])
+    outside = [w for w in writes if not w.resolve().is_relative_to(out.resolve())]
+    assert not outside, outside
+    assert not list((tmp_path / "elsewhere").iterdir())
+    assert done.returncode == 0 and writes, (done.returncode, done.stderr[-300:])  # names that are paths: written
