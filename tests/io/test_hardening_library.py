@@ -54,6 +54,8 @@ DAMAGE = {
     "BLOB label": lambda lib: _sql(lib, "UPDATE documents SET label = X'00ff' WHERE id = 1"),
     "stored rate 1e6": lambda lib: _sql(lib, "UPDATE meta SET value = '1000000.0' WHERE key = 'rate'"),
     "values edited, modification time put back": lambda lib: _edit_keeping_mtime(lib / "features" / "ghat.g1.npy"),
+    "wrong-width store": lambda lib: np.save(lib / "features" / "ghat.g1.npy",
+                                             np.zeros((len(np.load(lib / "features" / "ghat.g1.npy")), 9), np.float32)),
     "width-0 store": lambda lib: np.save(lib / "features" / "ghat.g1.npy",
                                          np.zeros((len(np.load(lib / "features" / "ghat.g1.npy")), 0), np.float32)),
 }
@@ -146,3 +148,27 @@ def test_a_store_whose_metadata_changed_but_not_its_content_is_accepted(library,
     assert "rebuilt" not in capsys.readouterr().out
     with Catalog(lib) as catalog:
         assert catalog.stores()["ghat"].fingerprint() == fingerprint(store)
+
+
+def _features_a_file(lib: Path) -> None:
+    shutil.rmtree(lib / "features")
+    (lib / "features").write_text("not a folder")
+
+
+def _catalog_a_symlink_loop(lib: Path) -> None:
+    (lib / CATALOG_NAME).unlink()
+    (lib / CATALOG_NAME).symlink_to(lib / "loop")
+    (lib / "loop").symlink_to(lib / CATALOG_NAME)
+
+
+@pytest.mark.parametrize("damage", [_features_a_file, _catalog_a_symlink_loop])
+def test_a_library_whose_parts_are_the_wrong_kind_of_file_is_one_line(library, capsys, damage):
+    """Issue 22, defect 5: `features` a file, the catalog a symbolic-link loop (exit 3 before)."""
+    lib, docs, query = library
+    damage(lib)
+    assert main(_query(lib, query)) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and str(lib) in err[0] and len(err[0]) <= 300, err
+    code = main(["index", str(docs), "--out", str(lib), "--sets", "ghat", "--quiet"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code in (0, 2) and (code == 0 or (len(err) == 1 and str(lib) in err[0])), (code, err)

@@ -91,6 +91,22 @@ def test_dot_output_rates_are_refused(shared_data, tmp_path, rate):
     refused(xmodal("info", path), "Pelvis_dot.csv", "OutputRate")
 
 
+def test_a_dot_file_with_a_constant_sample_time_and_no_rate_is_refused(shared_data, tmp_path):
+    """Issue 22, defect 7: constant SampleTimeFine and no OutputRate header (ZeroDivisionError before)."""
+    source = shared_data / "xsens/dot/Pelvis_20210820_202113_836.csv"
+    lines = source.read_text().splitlines()[:200]
+    header = next(k for k, line in enumerate(lines) if line.startswith("PacketCounter"))
+    body = []
+    for line in lines[header + 1:]:
+        cells = line.split(",")
+        cells[1] = "1000"
+        body.append(",".join(cells))
+    path = tmp_path / "Pelvis_dot.csv"
+    path.write_text("\n".join([ln for ln in lines[:header] if not ln.startswith("OutputRate")] + [lines[header]]
+                              + body) + "\n")
+    refused(xmodal("info", path), "Pelvis_dot.csv", "SampleTimeFine")
+
+
 def _mvnx(path: Path, sensors: str, index: str = "0") -> Path:
     frame = (f"<frame index='{index}' type='normal'><sensorOrientation>1 0 0 0 1 0 0 0</sensorOrientation>"
              "<sensorAcceleration>0 0 9.81 0 0 9.81</sensorAcceleration></frame>")
@@ -173,6 +189,8 @@ def test_mapping_toml_types_are_refused(shared_data, tmp_path, text, field):
     (["index", "F", "--out", "L", "--rate", "nan"], "--rate"),
     (["index", "F", "--out", "L", "--rate", "-5"], "--rate"),
     (["index", "F", "--out", "L", "--rate", "0"], "--rate"),
+    (["index", "F", "--out", "L", "--rate", "inf"], "--rate"),
+    (["index", "F", "--out", "L", "--rate", "1e9"], "--rate"),
 ])
 def test_command_line_numbers_out_of_range_are_refused_naming_the_option(tmp_path, capsys, args, option):
     from app.main import main

@@ -66,8 +66,11 @@ def repair_if_damaged(library: Path) -> str:
 
 
 def set_aside(library: Path) -> None:
-    """Rename the catalog and the feature files ``*.<time>.damaged``."""
+    """Rename the catalog and the feature files ``*.<time>.damaged`` (``features`` itself when it is not a
+    folder: a file or a link there would stop the rebuild)."""
     stamp = time.strftime("%Y%m%dT%H%M%S")
-    for path in [library / CATALOG_NAME, *sorted((library / "features").glob("*.npy"))]:
-        if path.exists():
+    features = library / "features"
+    stores = sorted(features.glob("*.npy")) if features.is_dir() and not features.is_symlink() else [features]
+    for path in [library / CATALOG_NAME, *stores]:
+        if os.path.lexists(path):
             os.replace(path, path.with_name(f"{path.name}.{stamp}.damaged"))
