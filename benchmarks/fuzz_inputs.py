@@ -69,7 +69,7 @@ def classify(case, returncode: int | None, stderr: str) -> str:
     smoke = case.argv[0] == "--smoke-test"  # the window's smoke test fails with exit 1 and one FAILED line
     if returncode != (1 if smoke else 2):
         return "other"
-    if case.argv[0] in ("index", "evaluate"):  # they print progress lines; the error is the last one
+    if case.argv[0] in ("index", "evaluate", "record"):  # they print progress lines; the error is the last one
         lines = lines[-1:]
     if len(lines) != 1:
         return "warnings" if len(lines) > 1 and "error" in lines[-1] else "long"

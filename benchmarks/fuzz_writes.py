@@ -163,7 +163,8 @@ def two_recorders_case(src: dict, seed: int, number: int) -> Case:
             time.sleep(kill_after)
             state["first"].send_signal(signal.SIGKILL)
             state["first"].wait()
-            state["killed"] = {p: p.stat().st_size for p in folder.rglob("race*/*") if p.is_file()}
+            state["killed"] = {p: p.stat().st_size for p in folder.rglob("race*/*")  # its take, not its marker
+                               if p.is_file() and not p.name.startswith(".xmodal-recording")}
         time.sleep(max(delay - (time.monotonic() - started), 0))
 
     def check(folder: Path, code) -> str | None:

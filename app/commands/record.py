@@ -60,4 +60,17 @@ def run(args: argparse.Namespace) -> int:
         print("\r" + result.status.line(), file=sys.stderr)
     for line in result.lines():
         print(line)
+    fault = _write_fault(recorder.session.failure if recorder.session else None, recorder.out)
+    if fault:  # the disk filled (or went read-only) under the take: the user's to fix, one line, exit 2
+        print(f"xmodal: error: {fault}", file=sys.stderr)
+        return 2
     return 1 if result.status.ended and not result.exports else 0
+
+
+def _write_fault(failure: Exception | None, out) -> str | None:
+    """The one line for a capture stopped by a file it could not write, else None."""
+    from app.io.errors import MotionFileError
+    from app.io.write_faults import fault_message
+    if failure is None:
+        return None
+    return fault_message(failure, out) or (str(failure) if isinstance(failure, MotionFileError) else None)

@@ -148,7 +148,10 @@ def test_every_writing_command_on_a_full_disk_is_one_line_and_keeps_what_existed
     for path in sorted(motions.glob("*.amc"))[:3] + list(motions.glob("*.asf")):
         shutil.copy(path, few)
     library = small_disk / "lib"
-    assert xmodal(tmp_path, "index", few, "--out", library, "--quiet").returncode == 0
+    assert xmodal(tmp_path, "index", few, "--out", tmp_path / "lib", "--quiet").returncode == 0
+    # copied: new inodes and change times, so index's check of the stores finds new fingerprints (it used
+    # to record them at once, changing the catalog of a run that then failed)
+    shutil.copytree(tmp_path / "lib", library)
     log = tmp_path / "take.xbus"
     log.write_bytes(recorder_log(2, 100))
     before = {p: p.read_bytes() for p in library.rglob("*") if p.is_file() and p.name != ".writer.lock"}

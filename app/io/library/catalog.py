@@ -231,11 +231,6 @@ class Catalog:
             raise
         return {row[0]: StoreRecord(*row) for row in rows}
 
-    def record_stores(self, stores: list[StoreRecord]) -> None:
-        """Replace the store records (``index`` after it checked them, e.g. to note a new fingerprint)."""
-        with self._db:
-            self._write_stores(stores)
-
     def _write_stores(self, stores: list[StoreRecord]) -> None:
         self._db.execute("DELETE FROM stores")
         self._db.executemany("INSERT INTO stores VALUES (?, ?, ?, ?, ?, ?, ?)",

@@ -135,23 +135,23 @@ def index_folder(root: str | Path, library: str | Path, *, rate: float | None = 
     if not root.exists():
         raise MotionFileError(root, "no such folder or file to index")
     with library_writer(library):
-        repaired = repair_if_damaged(library)
+        repaired, stores = repair_if_damaged(library)
         try:
             report = _index_locked(root, library, rate, feature_sets, mapping, placements, progress,
-                                   should_stop, select)
+                                   should_stop, select, stores)
         except (sqlite3.DatabaseError, CatalogDamaged, UnicodeDecodeError) as exc:
             # damage that reading did not show (SQLite meets some bad pages only when writing):
             # set the catalog aside and index from scratch, once
             repaired = str(exc)
             set_aside(library)
             report = _index_locked(root, library, rate, feature_sets, mapping, placements, progress,
-                                   should_stop, select)
+                                   should_stop, select, [])
         report.repaired = repaired
     return report
 
 
 def _index_locked(root: Path, library: Path, rate, feature_sets, mapping, placements, progress, should_stop,
-                  select) -> IndexReport:
+                  select, checked_stores) -> IndexReport:
     report = IndexReport()
     with Catalog(library) as catalog:
         if rate is not None and catalog.rate is not None and float(rate) != catalog.rate:
@@ -220,7 +220,7 @@ def _index_locked(root: Path, library: Path, rate, feature_sets, mapping, placem
         else:
             segments = [{fs: old_segments[fs][r.id] for fs in FEATURE_SETS if r.id in old_segments[fs]}
                         for r in kept]
-            stores = list(catalog.stores().values())  # checked (and hashed) by repair_if_damaged
+            stores = checked_stores  # hashed by repair_if_damaged; recorded with this commit
         forget = [p for p in done_paths if p not in failures] + report.removed
         catalog.commit_generation(rate, generation, [replace(r, id=None) for r in kept], segments, failures, forget,
                                   stores)

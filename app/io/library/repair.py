@@ -18,51 +18,52 @@ from app.core.features.sets import FEATURE_SETS
 
 from .catalog import CATALOG_NAME, Catalog, CatalogDamaged
 from .consistency import catalog_problem, store_problem
-from .integrity import record_store, store_mismatch
+from .integrity import StoreRecord, record_store, store_mismatch
 from .store import feature_file, open_feature_file
 
 
-def library_problem(library: Path) -> str | None:
-    """What is wrong with the library (None when nothing); records the checksums of a library written
-    before the catalog had them, and the new fingerprint of a store whose content is unchanged."""
+def library_problem(library: Path) -> tuple[str | None, list[StoreRecord]]:
+    """What is wrong with the library (None when nothing), and the records of its stores as they are now:
+    the checksums of a library written before the catalog had them, the new fingerprint of a store whose
+    content is unchanged.  Nothing is written here: the index run records them when it commits, so a run
+    that fails (a full disk) leaves the catalog as it was."""
     with Catalog(library) as catalog:
         generation, documents = catalog.generation, catalog.documents()
         segments = {fs: catalog.segments(fs) for fs in FEATURE_SETS}
         problem = catalog_problem(catalog.rate, documents, segments)
         if problem:
-            return problem
+            return problem, []
         recorded = catalog.stores()
         checked = []
         for fs in catalog.feature_sets():
             path = feature_file(library, fs, generation)
             problem = store_problem(fs, open_feature_file(library, fs, generation), documents, segments[fs])
             if problem:
-                return problem
+                return problem, []
             record = recorded.get(fs)
             if record is None:  # an older library (no checksums yet): its stores passed every other check
                 checked.append(record_store(path, fs, generation))
                 continue
             problem = store_mismatch(path, record, generation, full=True)
             if problem:
-                return problem
+                return problem, []
             checked.append(record_store(path, fs, generation, record.digest))
-        if checked != list(recorded.values()):
-            catalog.record_stores(checked)
-    return None
+    return None, checked
 
 
-def repair_if_damaged(library: Path) -> str:
+def repair_if_damaged(library: Path) -> tuple[str, list[StoreRecord]]:
     """Move a damaged catalog (and its feature files) aside so this run rebuilds the library from its
-    sources; returns what was wrong ("" for a sound library).  The damaged files are kept, renamed
-    ``*.damaged``, never deleted: they may still be worth a look."""
+    sources; returns what was wrong ("" for a sound library) and the checked store records (see
+    :func:`library_problem`).  The damaged files are kept, renamed ``*.damaged``, never deleted: they
+    may still be worth a look."""
     try:
-        problem = library_problem(library) if (library / CATALOG_NAME).exists() else None
+        problem, checked = library_problem(library) if (library / CATALOG_NAME).exists() else (None, [])
         if problem is None:
-            return ""
+            return "", checked
     except (CatalogDamaged, sqlite3.DatabaseError, OSError, ValueError) as exc:
         problem = str(exc)
     set_aside(library)
-    return problem
+    return problem, []
 
 
 def set_aside(library: Path) -> None:

@@ -120,6 +120,7 @@ class StreamReader(threading.Thread):
         self.stats = ReaderStats()
         self.control: queue.Queue[Message] = queue.Queue()
         self.ended: str | None = None  # why the thread stopped on its own (port vanished, log failed)
+        self.failure: Exception | None = None  # the exception that stopped it, when one did
         self._stop_event = threading.Event()
         self._tail = b""  # the bytes the parser holds back (an unfinished frame), not yet given to the sink
         self._switch_lock = threading.Lock()
@@ -176,6 +177,7 @@ class StreamReader(threading.Thread):
             self._loop()
         except Exception as exc:  # never die silently: the session reports it
             self.ended = f"capture stopped: {type(exc).__name__}: {exc}"
+            self.failure = exc
         finally:
             with self._switch_lock:
                 self._closed = True

@@ -258,6 +258,11 @@ class MtxSession:
         """Why measuring stopped on its own (the port vanished), or None."""
         return None if self.reader is None else self.reader.ended
 
+    @property
+    def failure(self) -> Exception | None:
+        """The exception that stopped measuring (the raw log could not be written, say), or None."""
+        return None if self.reader is None else self.reader.failure
+
     def stop(self) -> None:
         """GoToConfig (unless the port is gone), then end the reader thread."""
         reader = self.reader
