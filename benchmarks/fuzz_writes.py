@@ -235,10 +235,11 @@ def session_case(src: dict, seed: int, number: int) -> Case:
         files = {"s.xmodal.json": b"{not json"}
     else:
         files = {"s.xmodal.json": json.dumps(base).encode()}  # NaN and Infinity as Python's json writes them
-    primary = base.get("primary")
-    named = Path(primary).name if isinstance(primary, str) and len(Path(primary).name) >= 3 else "s.xmodal.json"
+    # a refusal names the session file, or the file it names that cannot be opened
+    named = [Path(base[k]).name for k in ("primary", "measured") if isinstance(base.get(k), str)
+             and len(Path(base[k]).name) >= 3]
     return Case("session", number, what, files, ["--smoke-test", "{dir}/s.xmodal.json"], special,
-                expect=("s.xmodal.json", named))
+                expect=("s.xmodal.json", *named))
 
 
 WRITE_FAMILIES = {"full_disk": full_disk_case, "read_only": read_only_case, "two_recorders": two_recorders_case,

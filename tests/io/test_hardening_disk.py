@@ -172,3 +172,27 @@ def test_every_writing_command_on_a_full_disk_is_one_line_and_keeps_what_existed
         assert args[0] in ("index", "evaluate") or len(lines) == 1, (args[0], lines)  # these two print progress
     after = {p: p.read_bytes() for p in library.rglob("*") if p.is_file() and p.name != ".writer.lock"}
     assert after == before
+
+
+@pytest.mark.parametrize("unchanged", [True, False])
+@pytest.mark.parametrize("leave_kb", [4, 16, 48])
+def test_a_full_disk_under_a_sound_library_is_never_taken_for_damage(small_disk, motions, tmp_path, leave_kb,
+                                                                     unchanged):
+    """With a few KB left, SQLite cannot create its journal ("database or disk is full"): index used to
+    call that damage, set the sound library aside (``*.damaged``) and fail to rebuild it."""
+    few = tmp_path / "few"
+    few.mkdir()
+    for path in sorted(motions.glob("*.amc"))[:3] + list(motions.glob("*.asf")):
+        shutil.copy(path, few)
+    assert xmodal(tmp_path, "index", few, "--out", tmp_path / "lib", "--quiet").returncode == 0
+    library = small_disk / "lib"
+    shutil.copytree(tmp_path / "lib", library)
+    before = {p: p.read_bytes() for p in library.rglob("*") if p.is_file() and p.name != ".writer.lock"}
+    _fill(small_disk, leave_kb)
+    done = xmodal(tmp_path, "index", few if unchanged else motions, "--out", library, "--quiet")
+    assert done.returncode in (0, 2), done.stderr[-300:]
+    if done.returncode == 2:
+        one_line_refusal(done, str(library))
+        after = {p: p.read_bytes() for p in library.rglob("*") if p.is_file() and p.name != ".writer.lock"}
+        assert after == before
+    assert not list(library.rglob("*.damaged"))

@@ -25,6 +25,7 @@ from typing import Callable
 from app.core.features.library_rate import LIBRARY_RATE
 from app.core.features.sets import FEATURE_SETS
 from app.io.errors import MotionFileError
+from app.io.write_faults import fault_message
 from app.io.xsens.detect import detect_xsens_format
 
 from .catalog import Catalog, CatalogDamaged, DocumentRecord
@@ -141,7 +142,9 @@ def index_folder(root: str | Path, library: str | Path, *, rate: float | None = 
                                    should_stop, select, stores)
         except (sqlite3.DatabaseError, CatalogDamaged, UnicodeDecodeError) as exc:
             # damage that reading did not show (SQLite meets some bad pages only when writing):
-            # set the catalog aside and index from scratch, once
+            # set the catalog aside and index from scratch, once -- unless the disk is full or read-only
+            if fault_message(exc) is not None:
+                raise
             repaired = str(exc)
             set_aside(library)
             report = _index_locked(root, library, rate, feature_sets, mapping, placements, progress,

@@ -15,6 +15,7 @@ import time
 from pathlib import Path
 
 from app.core.features.sets import FEATURE_SETS
+from app.io.write_faults import fault_message
 
 from .catalog import CATALOG_NAME, Catalog, CatalogDamaged
 from .consistency import catalog_problem, store_problem
@@ -61,6 +62,8 @@ def repair_if_damaged(library: Path) -> tuple[str, list[StoreRecord]]:
         if problem is None:
             return "", checked
     except (CatalogDamaged, sqlite3.DatabaseError, OSError, ValueError) as exc:
+        if fault_message(exc) is not None:
+            raise  # a full or read-only disk under a sound library: the user's to fix, never "damage"
         problem = str(exc)
     set_aside(library)
     return problem, []
