@@ -34,6 +34,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -118,10 +119,17 @@ def run_exec(case, folder: Path, timeout: float, memory: float) -> tuple[int | N
     return done.returncode, done.stderr.decode("utf-8", "replace")
 
 
+# Held by a thread while it forks, prepares a case or prints: a child forked while the other thread held a
+# lock (sys.stdout's, an import's) would inherit it held by a thread that does not exist in the child, and
+# hang at its first print or import.
+FORK_LOCK = threading.Lock()
+
+
 def run_fork(case, folder: Path, timeout: float, memory: float) -> tuple[int | None, str]:
-    argv = _materialise(case, folder)
-    err_path = folder / ".stderr"
-    pid = os.fork()
+    with FORK_LOCK:
+        argv = _materialise(case, folder)
+        err_path = folder / ".stderr"
+        pid = os.fork()
     if pid == 0:
         code = 1
         try:
@@ -271,10 +279,12 @@ def main() -> int:
             if outcome not in ("accepted", "refused"):
                 defects.append((case, outcome, code, stderr))
                 last = (stderr.strip().splitlines() or [""])[-1]
-                print(f"  defect: {outcome} {case.family} #{case.number} ({case.what[:70]}) exit {code}: {last[:160]}",
-                      flush=True)
+                with FORK_LOCK:
+                    print(f"  defect: {outcome} {case.family} #{case.number} ({case.what[:70]}) exit {code}: "
+                          f"{last[:160]}", flush=True)
             if done % 100 == 0:  # partial counts, for a run that is stopped before its end
-                print(f"  {done} cases, {len(defects)} defects, {time.perf_counter() - start:.0f} s", flush=True)
+                with FORK_LOCK:
+                    print(f"  {done} cases, {len(defects)} defects, {time.perf_counter() - start:.0f} s", flush=True)
     shutil.rmtree(work, ignore_errors=True)
     if display is not None:
         display.terminate()
