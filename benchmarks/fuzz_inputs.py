@@ -272,8 +272,11 @@ def main() -> int:
         return case, outcome, code, stderr
 
     done = 0
+    # every case made before the first fork: making one imports modules (the simulator, for a log), and a
+    # child forked while the main thread is inside an import deadlocks on that module's lock
+    todo = list(cases(families, args.cases, args.seed, src))
     with ThreadPoolExecutor(args.jobs) as pool:  # threads only wait for the child processes
-        for case, outcome, code, stderr in pool.map(one, cases(families, args.cases, args.seed, src)):
+        for case, outcome, code, stderr in pool.map(one, todo):
             counts[case.family][outcome] += 1
             done += 1
             if outcome not in ("accepted", "refused"):
