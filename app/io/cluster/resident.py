@@ -34,7 +34,8 @@ from functools import cached_property
 import numpy as np
 
 from app.core.dtw.excerpt.rule import ExcerptRule
-from app.core.dtw.excerpt.search import ExcerptDocuments, find_excerpts, merge_excerpts
+from app.core.dtw.excerpt.search import ExcerptDocuments, find_excerpts
+from app.io.cluster.stop import Stopped, StopWatch, stop_event
 from app.io.cluster.tau_exchange import SharedTau
 
 @dataclass(frozen=True)
@@ -215,11 +216,15 @@ def resident_memory() -> int:
 
 
 def search_excerpts_shard(spec: ShardSpec, query, k: int, channel: str | None = None, shard: int = 0,
-                          shards: int = 1, rule: ExcerptRule = ExcerptRule(), query_id: str = "") -> dict:
+                          shards: int = 1, rule: ExcerptRule = ExcerptRule(), query_id: str = "",
+                          stop: str | None = None) -> dict:
     """Task: the k best excerpts of the shard's documents (global document ids), sharing tau on ``channel``.
 
     The shard seeds its threshold from its coarse summaries (:func:`app.core.dtw.excerpt.seed.seed_tau`)
     and publishes the seed's costs beside its picks, so every shard starts from the best seed of all.
+    ``stop``: the name of a dask ``Event`` the client sets to cancel the query; looked at between documents
+    (at most every :data:`app.io.cluster.stop.POLL_S`: each look is a round trip to the scheduler); the result is then
+    incomplete, ``"stopped": True``, and the client merges nothing.
     """
     from app.core.dtw.excerpt.search import SEED_ABOVE
     from app.core.dtw.excerpt.seed import seed_tau
@@ -229,7 +234,11 @@ def search_excerpts_shard(spec: ShardSpec, query, k: int, channel: str | None = 
     query = np.ascontiguousarray(query, dtype=np.float64)
     documents = held.excerpt_documents
     exchange = SharedTau(channel, shard, shards, k, query_id)
+    watch = StopWatch(stop_event(stop))
+    hits, stats, seeded = [], None, 0.0
     try:
+        if watch.stopped():
+            raise Stopped
         tau, first = np.inf, []
         if sum(documents.lengths) > SEED_ABOVE * len(query):
             tau, costs, first = seed_tau(query, documents, k, rule)
@@ -237,12 +246,23 @@ def search_excerpts_shard(spec: ShardSpec, query, k: int, channel: str | None = 
         seeded = time.perf_counter() - started
         seen = set(first)
         order = first + [i for i in range(len(documents)) if i not in seen]
+
+        def bound(picks, tau_now):
+            if watch.stopped():
+                raise Stopped
+            return exchange.bound(picks, tau_now)
+
         hits, stats = find_excerpts(query, documents, k, tau=exchange.bound([], tau), document_ids=held.ids,
-                                    rule=rule, seed=False, exchange=exchange.bound, order=order)
+                                    rule=rule, seed=False, exchange=bound, order=order)
+    except Stopped:
+        pass
     finally:
         exchange.close()
-    return {"hits": hits, "cells": stats.cells, "resident": resident, "seconds": time.perf_counter() - started,
-            "seed_s": seeded, "tau": stats.tau, "pid": os.getpid(), "worker": _here()}
+    return {"hits": hits, "cells": stats.cells if stats else 0, "resident": resident,
+            "seconds": time.perf_counter() - started, "seed_s": seeded, "tau": stats.tau if stats else np.inf,
+            "pid": os.getpid(), "worker": _here(), "stopped": stats is None}
+
+
 
 
 def rank_shard(spec: ShardSpec, query, k: int, band, normalization: str, strategy: str) -> dict:
