@@ -21,6 +21,8 @@ import numpy as np
 from app.io.atomic import commit, temporary_path
 from app.io.write_faults import preallocate
 
+from .integrity import StoreRecord, digest, record_store
+
 STORE_DTYPE = np.float32
 
 
@@ -73,7 +75,8 @@ def open_coarse(folder: str | Path, feature_set: str, generation: int, rows) -> 
     return [array[a:a + -(-(stop - start) // FACTOR)] for a, (start, stop) in zip(starts, rows)]
 
 
-def write_generation(folder: str | Path, generation: int, feature_sets, sequences) -> list[dict]:
+def write_generation(folder: str | Path, generation: int, feature_sets,
+                     sequences) -> tuple[list[dict], list[StoreRecord]]:
     """Write the store files of a new generation.
 
     Parameters
@@ -89,10 +92,13 @@ def write_generation(folder: str | Path, generation: int, feature_sets, sequence
 
     Returns
     -------
-    list of dict
+    segments : list of dict
         Per document, feature set -> ``(start, stop)`` rows.
+    stores : list of StoreRecord
+        The checksum and fingerprint of each file written (:mod:`.integrity`), for the catalog.
     """
     segments = [dict() for _ in sequences]
+    stores = []
     (Path(folder) / "features").mkdir(parents=True, exist_ok=True)
     for fs in feature_sets:
         arrays = [(k, seq[fs]) for k, seq in enumerate(sequences) if fs in seq]
@@ -115,12 +121,14 @@ def write_generation(folder: str | Path, generation: int, feature_sets, sequence
                 row += len(a)
             out.flush()
             del out
+            written = digest(partial)  # of the bytes as they are before the rename: what readers must find
             commit(partial, target)  # fsync, rename, fsync of the folder
+            stores.append(record_store(target, fs, generation, written))
         except BaseException:
             partial.unlink(missing_ok=True)
             raise
         write_coarse(coarse_file(folder, fs, generation), [a for _, a in arrays])
-    return segments
+    return segments, stores
 
 
 def open_feature_file(folder: str | Path, feature_set: str, generation: int) -> np.ndarray:
@@ -141,6 +149,8 @@ def open_feature_file(folder: str | Path, feature_set: str, generation: int) -> 
         raise ValueError(f"the feature store file {path.name} is empty")
     try:
         array = np.load(path, mmap_mode="r", allow_pickle=False)
+    except FileNotFoundError:  # removed since the check (an index run committed a newer generation)
+        raise FileNotFoundError(f"the feature store file {path.name} is missing") from None
     except Exception as exc:  # noqa: BLE001 -- numpy's header parser raises Value/Syntax/Token/EOF errors
         raise ValueError(f"the feature store file {path.name} cannot be opened ({str(exc)[:80]})") from None
     if not isinstance(array, np.ndarray) or array.ndim != 2 or array.dtype != STORE_DTYPE:
