@@ -4,7 +4,8 @@ through the demo device's ``xmodalsim://`` port) in a subprocess where those mod
 
 pyserial itself picks its platform backend at import (termios/fcntl on POSIX, the Win32 API on Windows),
 so the subprocess imports pyserial first, then forgets the blocked modules and installs the blocker: every
-later import of them, by any xmodal module, fails as it would on Windows.
+later import of them, by any xmodal module, fails as it would on Windows.  Windows' ``msvcrt`` (the file lock
+xmodal takes there) is stood in by a byte-range lock made before the blocker.
 """
 
 from __future__ import annotations
@@ -26,6 +27,22 @@ BLOCKER = f"""
 import sys
 import serial, serial.tools.list_ports  # pyserial's own platform backend (serialwin32 on Windows)
 BLOCKED = {POSIX_ONLY!r}
+if "msvcrt" not in sys.modules:  # on POSIX: Windows' msvcrt.locking stood in by a byte-range lock (lockf)
+    import fcntl as _fcntl
+    import getpass, subprocess  # noqa: F401 -- these take "msvcrt imports" for Windows: imported before it does
+    import types as _types
+
+    _msvcrt = _types.ModuleType("msvcrt")
+    _msvcrt.LK_UNLCK, _msvcrt.LK_LOCK, _msvcrt.LK_NBLCK = 0, 1, 2
+
+    def _locking(fd, mode, nbytes):
+        if mode == _msvcrt.LK_UNLCK:
+            _fcntl.lockf(fd, _fcntl.LOCK_UN, nbytes)
+        else:  # raises OSError when held elsewhere and not waiting, as msvcrt does
+            _fcntl.lockf(fd, _fcntl.LOCK_EX | (_fcntl.LOCK_NB if mode == _msvcrt.LK_NBLCK else 0), nbytes)
+
+    _msvcrt.locking = _locking
+    sys.modules["msvcrt"] = _msvcrt
 for name in BLOCKED:
     sys.modules.pop(name, None)
 
