@@ -23,27 +23,20 @@ BUDGET_MS = 10.0  # one frame at 100 Hz
 
 
 def main() -> None:
-    from app.commands.evaluate import _realistic_setup, _walk
     from app.core.reconstruction import ReconstructionSettings, Reconstructor, SensorFrame
-    from app.experiments.reconstruction.queries import simulated_units
     from app.io.acclaim.asf import read_asf
     from app.io.placements import builtin_placements
-    from app.io.reconstruction_store import cached_knowledge_base
-    from app.paths import cache_dir
+    from reconstruction_split import HELD, TRAIN, load_tuning_split
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--data", type=Path, required=True)
     parser.add_argument("--motions", type=int, default=3)
     args = parser.parse_args()
-    paths = sorted((args.data / "cut_amc").rglob("HDM_*_*_*_120.amc"))
-    cache = cache_dir() / "reconstruction"
-    kb = cached_knowledge_base(paths, cache, 100.0)
-    queries = simulated_units(paths, _realistic_setup(_walk(argparse.Namespace(walk=None, data=args.data))), 0,
-                              cache)
-    actors = np.array(kb.motion_actors)
-    train = kb.subset(np.flatnonzero(np.isin(actors[kb.motion], ("bd", "bk"))))
-    held = [i for i in range(len(paths)) if actors[i] == "dg"][:args.motions]
-    skeleton = read_asf(args.data / "asf" / "HDM_dg.asf")
+    split = load_tuning_split(args.data)
+    kb, queries, actors = split.kb, split.queries, split.actors
+    train = kb.subset(np.flatnonzero(np.isin(actors[kb.motion], TRAIN)))
+    held = split.held_out()[:args.motions]
+    skeleton = read_asf(args.data / "asf" / f"HDM_{HELD}.asf")
     base = ReconstructionSettings()
     variants = {"with the kinematic refinement": base, "without it": replace(base, kinematic=False)}
     times = {}

@@ -24,10 +24,9 @@ import numpy as np
 
 from app.core.reconstruction import ReconstructionSettings
 from app.experiments.reconstruction.benchmark import aggregate
-from app.experiments.reconstruction.queries import simulated_units
 from app.experiments.reconstruction.runner import run_loao
 
-TRAIN, HELD = ("bd", "bk"), "dg"
+from reconstruction_split import HELD, TRAIN  # the split, one definition (a sibling script module)
 
 
 def _config(text: str) -> tuple[str, ReconstructionSettings]:
@@ -43,24 +42,18 @@ def _config(text: str) -> tuple[str, ReconstructionSettings]:
 
 
 def main() -> None:
-    from app.commands.evaluate import _realistic_setup, _walk
     from app.io.acclaim.asf import read_asf
-    from app.io.reconstruction_store import cached_knowledge_base
-    from app.paths import cache_dir
+    from reconstruction_split import load_tuning_split
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--data", type=Path, required=True)
     parser.add_argument("--config", action="append", required=True)
     parser.add_argument("--stride", type=int, default=3, help="every Nth motion of the held-out actor (3)")
     args = parser.parse_args()
-    paths = sorted((args.data / "cut_amc").rglob("HDM_*_*_*_120.amc"))
-    cache = cache_dir() / "reconstruction"
-    kb = cached_knowledge_base(paths, cache, 100.0)
-    queries = simulated_units(paths, _realistic_setup(_walk(argparse.Namespace(walk=None, data=args.data))), 0,
-                              cache)
-    actors = np.array(kb.motion_actors)
+    split = load_tuning_split(args.data)
+    paths, kb, queries, actors = split.paths, split.kb, split.queries, split.actors
     keep = np.flatnonzero(np.isin(actors[kb.motion], TRAIN + (HELD,)))
-    held = [i for i in range(len(paths)) if actors[i] == HELD][::args.stride]
+    held = split.held_out()[::args.stride]
     sub = kb.subset(keep)
     old = np.flatnonzero(np.isin(actors, TRAIN + (HELD,)))  # sub's motion order is the sorted original order
     sub_queries = [queries[i] for i in old]

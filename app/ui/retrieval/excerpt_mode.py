@@ -76,6 +76,7 @@ class ExcerptSearch(QObject):
         for rule in RULES:
             self.rule_box.addItem(rule.describe(), rule)
         self.rule_box.setEnabled(False)
+        self.rule_box.setVisible(False)  # only excerpts have a rule: a disabled, cut box beside "whole documents"
         self.find_row = QHBoxLayout()
         self.find_row.addWidget(self.mode_box, 1)
         self.find_row.addWidget(self.rule_box, 1)
@@ -104,6 +105,7 @@ class ExcerptSearch(QObject):
     def _on_mode_changed(self) -> None:
         self.table.setVisible(self.mode == "excerpts")
         self.rule_box.setEnabled(self.mode == "excerpts")
+        self.rule_box.setVisible(self.mode == "excerpts")
         self.modeChanged.emit(self.mode)
 
     @property

@@ -54,6 +54,12 @@ class LibraryBox(QWidget):
         build_button.clicked.connect(self.choose_build)
         self.progress = QProgressBar()
         self.progress.setFormat("")
+        # shown only while something runs: an idle empty bar read as a text field to fill in; its place is kept
+        # so that the panel does not jump when it appears
+        policy = self.progress.sizePolicy()
+        policy.setRetainSizeWhenHidden(True)
+        self.progress.setSizePolicy(policy)
+        self.progress.setVisible(False)
         self.cancel_button = QPushButton("Cancel")
         self.cancel_button.setEnabled(False)
         self.cancel_button.clicked.connect(self.cancel_build)
@@ -100,6 +106,7 @@ class LibraryBox(QWidget):
         self._start(lambda task: rs.build_library(root, out, task.progress, task.should_stop), what=str(root))
 
     def _start(self, fn, what: str) -> None:
+        self.progress.setVisible(True)
         self.progress.setRange(0, 0)  # busy until the first progress report says how many
         self.progress.setFormat("%v / %m")
         self.progress_text.setText(f"reading {what} …")
@@ -107,8 +114,7 @@ class LibraryBox(QWidget):
 
     def cancel_build(self) -> None:
         self.tasks.cancel()
-        self.progress.setRange(0, 1)
-        self.progress.setValue(0)
+        self._idle_bar()
         self.progress_text.setText("cancelled; what was indexed so far is kept")
 
     def _on_progress(self, done: int, total: int, message: str) -> None:
@@ -134,10 +140,11 @@ class LibraryBox(QWidget):
         self.failed.emit(message)
 
     def _idle_bar(self) -> None:
-        """Not busy any more: an empty bar, not a "1 / 1" left over from the last step."""
+        """Not busy any more: no bar (and no "1 / 1" left over from the last step)."""
         self.progress.setRange(0, 1)
         self.progress.setValue(0)
         self.progress.setFormat("")
+        self.progress.setVisible(False)
 
     def shutdown(self) -> None:
         self.tasks.shutdown()

@@ -1,0 +1,56 @@
+"""The reconstruction's tuning split, loaded once for the scripts that use it (settings search, per-frame cost).
+
+Knowledge base actors :data:`TRAIN`, held-out actor :data:`HELD` (docs/reconstruction.md, "Choosing the
+settings"); actors mm and tr take no part.  Input: the realistic simulated units of ``xmodal evaluate --errors
+realistic`` (seed 0), cached beside the evaluation's knowledge base.
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+TRAIN, HELD = ("bd", "bk"), "dg"
+
+
+@dataclass(frozen=True)
+class TuningSplit:
+    """Every HDM05 cut motion with its knowledge base and simulated units.
+
+    Attributes
+    ----------
+    paths : list of Path
+        The cut AMC files, sorted (the knowledge base's motion order).
+    kb : KnowledgeBase
+        Of every motion (100 Hz); take the training actors' part with :meth:`KnowledgeBase.subset`.
+    queries : list of (names, acc (n, s, 3) m/s², quat (n, s, 4))
+        Per motion its simulated units.
+    actors : ndarray of str, shape (motions,)
+    """
+
+    paths: list
+    kb: object
+    queries: list
+    actors: np.ndarray
+
+    def held_out(self) -> list[int]:
+        """The motions of :data:`HELD`, in order."""
+        return [i for i in range(len(self.paths)) if self.actors[i] == HELD]
+
+
+def load_tuning_split(data: Path) -> TuningSplit:
+    """The split of the HDM05 folder ``data`` (its ``cut_amc`` and ``asf``), from the user cache when built before."""
+    from app.commands.evaluate import _realistic_setup, _walk
+    from app.experiments.reconstruction.queries import simulated_units
+    from app.io.reconstruction_store import cached_knowledge_base
+    from app.paths import cache_dir
+
+    paths = sorted((Path(data) / "cut_amc").rglob("HDM_*_*_*_120.amc"))
+    cache = cache_dir() / "reconstruction"
+    kb = cached_knowledge_base(paths, cache, 100.0)
+    setup = _realistic_setup(_walk(argparse.Namespace(walk=None, data=Path(data))))
+    queries = simulated_units(paths, setup, 0, cache)
+    return TuningSplit(paths, kb, queries, np.array(kb.motion_actors))
