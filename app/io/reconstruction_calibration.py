@@ -69,20 +69,22 @@ def store_threshold(kb_path: Path, settings: ReconstructionSettings, threshold: 
 
 
 def calibrated_reconstructor(kb, kb_path: Path, settings: ReconstructionSettings | None = None,
-                             skeleton=None, placements=None) -> Reconstructor:
+                             skeleton=None, placements=None, joints: bool = True) -> Reconstructor:
     """A :class:`Reconstructor` of ``kb`` whose threshold is the stored one (calibrated and stored when missing).
 
     A threshold given in ``settings`` wins.  A folder that cannot be written only costs the calibration
     next time.  ``skeleton`` and ``placements`` (the units' places on it) turn the kinematic refinement on,
-    as :class:`Reconstructor` says: the command and the window pass both, so they reconstruct alike.
+    as :class:`Reconstructor` says: the command and the window pass both, so they reconstruct alike;
+    ``joints`` False: no joint positions per result (the window computes them for the poses it draws).
     """
     settings = settings or ReconstructionSettings(sensors=kb.sensor_names)
     if settings.threshold is not None:
-        return Reconstructor(kb, settings, skeleton, placements=placements)
+        return Reconstructor(kb, settings, skeleton, placements=placements, joints=joints)
     threshold = stored_threshold(kb_path, settings)
     if threshold is not None:
-        return Reconstructor(kb, replace(settings, threshold=threshold), skeleton, placements=placements)
-    reconstructor = Reconstructor(kb, settings, skeleton, placements=placements)
+        return Reconstructor(kb, replace(settings, threshold=threshold), skeleton, placements=placements,
+                             joints=joints)
+    reconstructor = Reconstructor(kb, settings, skeleton, placements=placements, joints=joints)
     try:
         store_threshold(kb_path, settings, reconstructor.threshold)
     except OSError:

@@ -148,7 +148,8 @@ class LiveReconstructor:
     Parameters
     ----------
     reconstructor : Reconstructor
-        Without an output skeleton (FK is done here, for drawn frames only).
+        With ``skeleton`` (its root then local to the ASF) or without; its ``joints`` off either way: FK is
+        done here, for the drawn frames only.
     skeleton : Skeleton
         The body drawn (the library's first skeleton).
     places : dict of str to (bone index, along)
@@ -209,7 +210,8 @@ class LiveReconstructor:
         root = result.root_position.copy()
         root[:2] = 0.0  # travel is dead reckoning: drawn in place, the view follows nothing
         local = result.local.copy()
-        local[0] = root_local_from_global(sk, result.root_rotation[None])[0]
+        if self.reconstructor.skeleton is None:  # with a skeleton the result's root is already the ASF's local one
+            local[0] = root_local_from_global(sk, result.root_rotation[None])[0]
         joints = pose_positions(sk, root[None], local[None, 0], local[None])[0][0]
         parents = np.where(sk.parents < 0, 0, sk.parents)
         spots = np.array([joints[parents[b]] + along * (joints[b] - joints[parents[b]]) for b, along in self.places])
@@ -228,8 +230,12 @@ def live_reconstructor(kb, folder: str, sensors, device_rate: float, kb_path=Non
     from app.io.reconstruction_library import library_skeleton
 
     skeleton = library_skeleton(folder)
-    places = {p.name: (skeleton.index(p.bone), float(p.along)) for p in builtin_placements("bones").sensors}
-    reconstructor = calibrated_reconstructor(kb, kb_path) if kb_path is not None else Reconstructor(kb)
+    placements = builtin_placements("bones")
+    places = {p.name: (skeleton.index(p.bone), float(p.along)) for p in placements.sensors}
+    # the skeleton and the units' places: the kinematic refinement of `xmodal reconstruct` runs live too
+    reconstructor = (calibrated_reconstructor(kb, kb_path, skeleton=skeleton, placements=placements, joints=False)
+                     if kb_path is not None
+                     else Reconstructor(kb, skeleton=skeleton, placements=placements, joints=False))
     live = LiveReconstructor(reconstructor, skeleton, places, sensors, device_rate)
     live.description = f"{Path(folder).name} ({len(kb.motion_names)} motions)"
     return live
