@@ -226,8 +226,7 @@ def search_excerpts_shard(spec: ShardSpec, query, k: int, channel: str | None = 
     (at most every :data:`app.io.cluster.stop.POLL_S`: each look is a round trip to the scheduler); the result is then
     incomplete, ``"stopped": True``, and the client merges nothing.
     """
-    from app.core.dtw.excerpt.search import SEED_ABOVE
-    from app.core.dtw.excerpt.seed import seed_tau
+    from app.core.dtw.excerpt.seed import scan_order, seeded_start
 
     started = time.perf_counter()
     held, resident = resident_shard(spec)
@@ -239,13 +238,10 @@ def search_excerpts_shard(spec: ShardSpec, query, k: int, channel: str | None = 
     try:
         if watch.stopped():
             raise Stopped
-        tau, first = np.inf, []
-        if sum(documents.lengths) > SEED_ABOVE * len(query):
-            tau, costs, first = seed_tau(query, documents, k, rule)
-            exchange.seeds(costs)
+        tau, costs, first = seeded_start(query, documents, k, rule)
+        exchange.seeds(costs)
         seeded = time.perf_counter() - started
-        seen = set(first)
-        order = first + [i for i in range(len(documents)) if i not in seen]
+        order = scan_order(first, len(documents))
 
         def bound(picks, tau_now):
             if watch.stopped():

@@ -230,15 +230,12 @@ def find_excerpts(query, documents, k: int, tau: float = np.inf, document_ids=No
     q_lo, q_hi = query_boxes(q)
     shortest = rule.frames(n)[0]
     gap = rule.gap(n)
-    first = []
-    if seed or (seed is None and sum(docs.lengths) > SEED_ABOVE * n):
-        from app.core.dtw.excerpt.seed import seed_tau
+    from app.core.dtw.excerpt.seed import scan_order, seeded_start
 
-        start_tau, _, first = seed_tau(q, docs, k, rule)
-        tau = min(tau, start_tau)
+    start_tau, _, first = seeded_start(q, docs, k, rule, seed)
+    tau = min(tau, start_tau)
     if order is None:
-        seen = set(first)
-        order = first + [i for i in range(len(docs)) if i not in seen]
+        order = scan_order(first, len(docs))
     for index in order:
         ct, m, (lo, hi), doc_id = docs.transposed[index], docs.lengths[index], docs.boxes[index], ids[index]
         if m < shortest:  # a shorter document holds no match

@@ -134,3 +134,25 @@ def seed_tau(query: np.ndarray, documents, k: int, rule: ExcerptRule = ExcerptRu
     got = take_apart(cand, np.argsort(cand[:, 0], kind="stable"), k, longest + 2 * gap + 2, taken)
     costs = sorted(float(c) for c in cand[taken[:got], 0])
     return (costs[k - 1] if got == k else np.inf), costs, first
+
+
+def seeded_start(query: np.ndarray, documents, k: int, rule: ExcerptRule = ExcerptRule(),
+                 seed: bool | None = None) -> tuple[float, list[float], list[int]]:
+    """Where an excerpt search starts: :func:`seed_tau`'s threshold, costs and documents, or none of them.
+
+    ``seed`` None: the coarse search runs only when the documents hold more than
+    :data:`app.core.dtw.excerpt.search.SEED_ABOVE` query lengths (below that it costs more than it saves);
+    True: always; False: never.  Returns ``(inf, [], [])`` when it does not run.  The one rule for the
+    single process, its threads and the resident shards.
+    """
+    from app.core.dtw.excerpt.search import SEED_ABOVE
+
+    if seed or (seed is None and sum(documents.lengths) > SEED_ABOVE * len(query)):
+        return seed_tau(query, documents, k, rule)
+    return np.inf, [], []
+
+
+def scan_order(first: list[int], count: int) -> list[int]:
+    """The documents' positions ``0 .. count-1`` with ``first`` (the seed's documents) in front, the rest in order."""
+    seen = set(first)
+    return list(first) + [i for i in range(count) if i not in seen]

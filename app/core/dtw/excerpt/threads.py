@@ -18,7 +18,7 @@ import threading
 import numpy as np
 
 from app.core.dtw.excerpt.rule import ExcerptRule
-from app.core.dtw.excerpt.search import SEED_ABOVE, Excerpt, ExcerptStats, _prepare, find_excerpts, merge_excerpts
+from app.core.dtw.excerpt.search import Excerpt, ExcerptStats, _prepare, find_excerpts, merge_excerpts
 
 
 class PickPool:
@@ -45,15 +45,14 @@ def find_excerpts_threaded(query, documents, k: int, threads: int = 2,
 
     Returns the hits and the summed statistics (``tau``: the lowest final threshold of the threads).
     """
-    from app.core.dtw.excerpt.seed import seed_tau
+    from app.core.dtw.excerpt.seed import seeded_start
 
     if k < 1:
         raise ValueError(f"k must be at least 1, not {k}")
     q, docs = _prepare(query, documents)
-    tau, first = np.inf, []
-    if sum(docs.lengths) > SEED_ABOVE * len(q):
-        tau, _, first = seed_tau(q, docs, k, rule)
+    tau, _, first = seeded_start(q, docs, k, rule)
     seen = set(first)
+    # the rest longest first: dealt round-robin, the threads' shares come out even
     order = first + sorted((i for i in range(len(docs)) if i not in seen), key=lambda i: -docs.lengths[i])
     parts = max(1, min(threads, len(order)))
     shares = [order[p::parts] for p in range(parts)]
