@@ -21,6 +21,8 @@ import threading
 
 import numpy as np
 
+from app.core.dtw.excerpt.threads import pooled_bound
+
 
 class SharedTau:
     """The threshold exchange of one query between shards (see the module docstring).
@@ -60,9 +62,7 @@ class SharedTau:
                         picks += value[1]
                         seeds += value[2]
                 for pool in (picks, seeds):  # picks and seeds bound apart: a seed's end may be another's pick
-                    if len(pool) >= self.k:
-                        kth = np.partition(np.asarray(pool, dtype=float), self.k - 1)[self.k - 1]
-                        self.tau = min(self.tau, float(kth))
+                    self.tau = pooled_bound([pool], self.k, self.tau)
         except Exception:  # noqa: BLE001 -- the exchange only speeds the scan up; without it a shard keeps its tau
             return
 

@@ -21,6 +21,15 @@ from app.core.dtw.excerpt.rule import ExcerptRule
 from app.core.dtw.excerpt.search import Excerpt, ExcerptStats, _prepare, find_excerpts, merge_excerpts
 
 
+def pooled_bound(pools, k: int, tau: float) -> float:
+    """``tau`` lowered to the k-th smallest cost of the picks of disjoint parts (each list in ``pools``): a bound
+    of the final k-th cost (every pick is one of the single-process greedy choice); ``tau`` with fewer than k."""
+    pool = [c for picks in pools for c in picks]
+    if len(pool) < k:
+        return tau
+    return min(tau, float(np.partition(np.asarray(pool, dtype=float), k - 1)[k - 1]))
+
+
 class PickPool:
     """The current picks of every thread of one search; :meth:`exchange` is ``find_excerpts``' hook."""
 
@@ -31,10 +40,8 @@ class PickPool:
         def hand_over(costs: list[float], tau: float) -> float:
             with self._lock:
                 self.picks[part] = costs
-                pool = [c for picks in self.picks for c in picks]
-            if len(pool) < self.k:
-                return tau
-            return min(tau, float(np.partition(np.asarray(pool), self.k - 1)[self.k - 1]))
+                pools = list(self.picks)
+            return pooled_bound(pools, self.k, tau)
 
         return hand_over
 
