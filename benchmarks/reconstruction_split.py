@@ -14,6 +14,28 @@ from pathlib import Path
 import numpy as np
 
 TRAIN, HELD = ("bd", "bk"), "dg"
+#: The training actors: every fold of the settings search draws from these only (mm and tr never take part).
+TRAINING_ACTORS = ("bd", "bk", "dg")
+
+
+def parse_fold(text: str) -> tuple[tuple[str, ...], str]:
+    """``"bd,dg:bk"`` -> (knowledge-base actors, held-out actor); only :data:`TRAINING_ACTORS`, disjoint.
+
+    Raises
+    ------
+    ValueError
+        With one line naming the problem (the caller exits 2 with it).
+    """
+    train, sep, held = text.partition(":")
+    kb = tuple(a.strip() for a in train.split(",") if a.strip())
+    held = held.strip()
+    if not sep or not kb or not held:
+        raise ValueError(f"--fold {text!r}: give KB,ACTORS:HELD, e.g. bd,dg:bk")
+    if any(a not in TRAINING_ACTORS for a in kb + (held,)):
+        raise ValueError(f"--fold {text!r}: only the training actors {', '.join(TRAINING_ACTORS)} may take part")
+    if held in kb:
+        raise ValueError(f"--fold {text!r}: the held-out actor {held} is in the knowledge base")
+    return kb, held
 
 
 @dataclass(frozen=True)
@@ -36,9 +58,9 @@ class TuningSplit:
     queries: list
     actors: np.ndarray
 
-    def held_out(self) -> list[int]:
-        """The motions of :data:`HELD`, in order."""
-        return [i for i in range(len(self.paths)) if self.actors[i] == HELD]
+    def held_out(self, held: str = HELD) -> list[int]:
+        """The motions of actor ``held`` (default :data:`HELD`), in order."""
+        return [i for i in range(len(self.paths)) if self.actors[i] == held]
 
 
 def load_tuning_split(data: Path) -> TuningSplit:

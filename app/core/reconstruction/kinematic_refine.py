@@ -32,6 +32,7 @@ import numpy as np
 from app.core import rotations
 from app.core.kinematics import forward_kinematics, rotation_sequence
 from app.core.motion import Provenance
+from app.core.reconstruction.kinematic_accel import AccelerationTerm
 from app.core.reconstruction.pose import heading_split, yaw_quaternion
 from app.core.reconstruction.synthesis import _exp, _tangent
 from app.core.skeleton import Skeleton, SkeletonMotion
@@ -95,11 +96,16 @@ class KinematicRefiner:
         Frames of identity the causal mounting estimate starts from (its shrinkage; ``inf``: no estimate).
     spread_floor : float
         Radians added to the neighbours' spread in the prior (a dof all neighbours agree on still moves).
+    acceleration_noise : float
+        σ_a (m/s²) of the acceleration residual (:mod:`~app.core.reconstruction.kinematic_accel`); ``inf``: off.
+    acceleration_lag : int
+        Its lag h, frames; ``rate`` the frames per second.
     """
 
     def __init__(self, skeleton: Skeleton, placements, names, noise: float = 0.1, prior: float = 1.0,
                  smoothness: float = 10.0, iterations: int = 2, mounting_prior: float = 50.0,
-                 spread_floor: float = 0.02):
+                 spread_floor: float = 0.02, acceleration_noise: float = np.inf, acceleration_lag: int = 1,
+                 rate: float = 100.0):
         self.frame_bones, self.offsets = unit_offsets(skeleton, placements, names)
         parents = skeleton.parents
         chain: set[int] = set()
@@ -136,11 +142,14 @@ class KinematicRefiner:
         self.moves = np.array([[b in ancestors[u] for b in self.unknown] for u in range(len(names))])
         self.noise, self.prior, self.smoothness = float(noise), float(prior), float(smoothness)
         self.iterations, self.mounting_prior, self.spread_floor = int(iterations), float(mounting_prior), spread_floor
+        self.acceleration = AccelerationTerm(skeleton, placements, names, self.chain, self._parent_of,
+                                             acceleration_noise, acceleration_lag, rate)
         self.reset()
 
     def reset(self) -> None:
         self._mount_sum = np.zeros((len(self.frame_bones), 4))
         self._previous: tuple[np.ndarray, np.ndarray] | None = None
+        self.acceleration.reset()
 
     def _orientations(self, local: np.ndarray, root: np.ndarray) -> dict[int, np.ndarray]:
         """Global orientation matrices ``O_b = O_p · (C_p⁻¹ C_b) · M_b`` of the chain bones (3x3 each)."""
@@ -159,7 +168,7 @@ class KinematicRefiner:
         return rotations.from_matrices(self._units(self._orientations(local, root)))
 
     def refine(self, local: np.ndarray, root: np.ndarray, measured: np.ndarray, neighbours: np.ndarray,
-               neighbour_roots: np.ndarray, weights: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+               neighbour_roots: np.ndarray, weights: np.ndarray, accelerations=None) -> tuple[np.ndarray, np.ndarray]:
         """The refined pose.
 
         Parameters
@@ -172,6 +181,8 @@ class KinematicRefiner:
             The units' measured orientations in the same frame.
         neighbours : (K, B, 4) float; neighbour_roots : (K, 4) float; weights : (K,) float
             The blended neighbours (their spread sets the prior's scale per dof).
+        accelerations : (acc (S, 3) m/s², world orientations (S, 4), heading yaw rad), optional
+            The units' accelerometers for the acceleration residual (the frame is ``R_z(-yaw)`` of the world).
 
         Returns
         -------
@@ -196,6 +207,8 @@ class KinematicRefiner:
         moves = self.moves[:, bone_of][:, None, :]  # (S, 1, n)
         current = blend_q.copy()
         sig2 = self.noise ** 2
+        if accelerations is not None:
+            self.acceleration.begin(accelerations[0], matrices(accelerations[1]), float(accelerations[2]))
         for _ in range(self.iterations):
             full = local.copy()
             full[self.unknown[1:]] = current[1:]
@@ -211,27 +224,37 @@ class KinematicRefiner:
                 s0 = np.einsum("kj,kj->k", axis, _tangent(current, self._previous[None])[0][bone_of])
                 h += self.smoothness * np.eye(self.n)
                 g -= self.smoothness * s0
+            accel = self.acceleration.block(o, self.unknown, bone_of, world)
+            if accel is not None:
+                h += self.acceleration.weight * accel[1].T @ accel[1]
+                g += self.acceleration.weight * accel[1].T @ accel[0]
             delta = -np.linalg.solve(h, g)
             current = _exp(current, self._member @ (delta[:, None] * axis))
         self._previous = current
+        if accelerations is not None and self.acceleration.active:
+            full = local.copy()
+            full[self.unknown[1:]] = current[1:]
+            self.acceleration.end(self._orientations(full, current[0]))
         out = local.copy()
         out[self.unknown[1:]] = current[1:]
         return out, current[0]
 
 
 def refine_pose(refiner: KinematicRefiner, kb, pose, rows: np.ndarray, weights: np.ndarray, quat: np.ndarray,
-                reference: int, reference_kb: int):
+                reference: int, reference_kb: int, acc: np.ndarray | None = None):
     """``pose`` (a :class:`~app.core.reconstruction.synthesis.BlendedPose`) refined against (S, 4) measured ``quat``.
 
     Everything is turned into the reference unit's heading frame (``reference``:
     its index in ``quat``; ``reference_kb``: in the knowledge base), where the
     blend's root is ``R_z(-reference_yaw) · tilt``; the refined root gives the
-    new tilt and reference offset.  ``rows``/``weights``: the blended neighbours.
+    new tilt and reference offset.  ``rows``/``weights``: the blended neighbours; ``acc`` (S, 3) the
+    units' accelerations (m/s²) for the acceleration residual.
     """
     yaw_meas, _ = heading_split(quat[reference])
     measured = rotations.multiply(np.broadcast_to(yaw_quaternion(-yaw_meas), quat.shape), quat)
     root = rotations.multiply(yaw_quaternion(-pose.reference_yaw), pose.tilt)
     roots = rotations.multiply(yaw_quaternion(-kb.sensor_yaw[rows, reference_kb]), kb.root_tilt[rows])
-    local, root = refiner.refine(pose.local, root, measured, kb.local[rows], roots, weights)
+    extra = None if acc is None else (acc, quat, float(yaw_meas))
+    local, root = refiner.refine(pose.local, root, measured, kb.local[rows], roots, weights, extra)
     yaw, tilt = heading_split(root)
     return replace(pose, local=local, tilt=tilt, reference_yaw=-float(yaw))

@@ -98,7 +98,9 @@ class Reconstructor:
         self.kinematic = None
         if s.kinematic and not s.acceleration_only and skeleton is not None and placements is not None:
             self.kinematic = KinematicRefiner(skeleton, placements, names, s.kinematic_noise, s.kinematic_prior,
-                                              s.kinematic_smoothness, s.kinematic_iterations, s.mounting_prior)
+                                              s.kinematic_smoothness, s.kinematic_iterations, s.mounting_prior,
+                                              acceleration_noise=s.acceleration_noise,
+                                              acceleration_lag=s.acceleration_lag, rate=kb.rate)
         self.contacts = None if not (s.contacts and skeleton is not None) else ContactTravel(
             kb, skeleton, s.contact_height, s.contact_speed, min_speed=s.contact_min_speed)
         self.graph = LazyNeighbourhoodGraph(kb.motion, self.settings.max_step, self.settings.horizon,
@@ -143,7 +145,7 @@ class Reconstructor:
         """Reconstruct the newest frame (causal: uses this and earlier frames only)."""
         acc, quat, held = self._inputs(frame)
         feats = frame_features(acc[None], quat[None], self.reference)[0]
-        return self._step(feats, self.window.push(feats), quat, held)
+        return self._step(feats, self.window.push(feats), acc, quat, held)
 
     def advance(self, frame: SensorFrame) -> None:
         """Take a frame that will not be drawn: the cheap per-frame state only (live backlog).
@@ -166,6 +168,8 @@ class Reconstructor:
         self._travel(quat[self.reference], float(yaw), w @ self.kb.root_velocity[best])
         if self.contacts is not None:
             self.contacts.forget()
+        if self.kinematic is not None:  # its acceleration residual needs consecutive refined frames
+            self.kinematic.acceleration.reset()
         self._skipped += 1
 
     def reconstruct(self, names, acc: np.ndarray, quat: np.ndarray) -> list[PoseResult]:
@@ -188,7 +192,7 @@ class Reconstructor:
         q = np.stack([i[1] for i in inputs])
         feats = frame_features(a, q, self.reference)
         vectors = window_vectors(feats, self.scaling)
-        return [self._step(feats[t], vectors[t], q[t], ()) for t in range(len(frames))]
+        return [self._step(feats[t], vectors[t], a[t], q[t], ()) for t in range(len(frames))]
 
     def _smoothed(self, pose):
         """One-pole causal low-pass of the pose (``settings.follow`` = 1: none), rotations as rotations."""
@@ -233,7 +237,7 @@ class Reconstructor:
         self._position += move
         return yaw
 
-    def _step(self, feats: np.ndarray, vector: np.ndarray, quat: np.ndarray, held) -> PoseResult:
+    def _step(self, feats: np.ndarray, vector: np.ndarray, acc: np.ndarray, quat: np.ndarray, held) -> PoseResult:
         reference_quat = quat[self.reference]
         s = self.settings
         state, rows = self._track(vector)
@@ -245,7 +249,7 @@ class Reconstructor:
             pose = self.refiner.refine(self.kb, best, weights, pose, measured)
         if self.kinematic is not None:
             pose = refine_pose(self.kinematic, self.kb, pose, best, weights, quat, self.reference,
-                               self.units[self.reference])
+                               self.units[self.reference], acc)
         pose = self._smoothed(pose)
         feet = None if self.contacts is None else (lambda yaw: self.contacts.step(
             best, weights, pose.local, rotations.multiply(yaw_quaternion(yaw), pose.tilt), pose.velocity))

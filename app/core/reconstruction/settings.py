@@ -52,6 +52,11 @@ class ReconstructionSettings:
         Its σ (rad), κ and μ; ``kinematic_iterations`` its Gauss-Newton steps;
         ``mounting_prior`` the frames of identity its mounting estimate starts
         from (``inf``: no estimate).
+    acceleration_noise : float
+        σ_a (m/s²) of the kinematic refinement's acceleration residual (the units'
+        accelerations relative to the hip unit against the refined body's,
+        :mod:`~app.core.reconstruction.kinematic_accel`); ``inf``: off.
+        ``acceleration_lag`` its window, frames.
     contacts : bool
         Planted feet pin the horizontal travel (:mod:`~app.core.reconstruction.contacts`;
         needs the output skeleton); ``contact_height`` (m) and ``contact_speed``
@@ -86,6 +91,8 @@ class ReconstructionSettings:
     kinematic_smoothness: float = 10.0
     kinematic_iterations: int = 2
     mounting_prior: float = 50.0
+    acceleration_noise: float = float("inf")
+    acceleration_lag: int = 1
     contacts: bool = False
     contact_height: float = 0.08
     contact_speed: float = 0.3
@@ -113,7 +120,10 @@ class ReconstructionSettings:
                 + (f"λ={self.prior:g}, μ={self.smoothness:g}" if self.refine else "off")
                 + (f"; kinematic refinement σ={self.kinematic_noise:g} rad, κ={self.kinematic_prior:g}, "
                    f"μ={self.kinematic_smoothness:g}, {self.kinematic_iterations} steps, mounting prior "
-                   f"{self.mounting_prior:g} frames" if self.kinematic and not self.acceleration_only else "")
+                   f"{self.mounting_prior:g} frames" + (
+                       f", acceleration residual σ={self.acceleration_noise:g} m/s² over {self.acceleration_lag} "
+                       "frames" if np.isfinite(self.acceleration_noise) else "")
+                   if self.kinematic and not self.acceleration_only else "")
                 + (f"; foot contacts below {self.contact_height:g} m and {self.contact_speed:g} m/s"
                    if self.contacts else "")
                 + (f"; output low-pass {self.follow:g}" if self.follow < 1 else ""))
