@@ -52,6 +52,9 @@ def main() -> None:
     parser.add_argument("--fold", default=f"{','.join(TRAIN)}:{HELD}",
                         help=f"knowledge-base actors:held-out actor, training actors only ({','.join(TRAIN)}:{HELD}; "
                              "e.g. bd,dg:bk)")
+    parser.add_argument("--ideal", action="store_true",
+                        help="diagnostic: the held-out motions' error-free virtual units (the knowledge base's own) "
+                             "instead of the realistic ones")
     args = parser.parse_args()
     try:
         train, held_actor = parse_fold(args.fold)
@@ -65,6 +68,10 @@ def main() -> None:
     old = np.flatnonzero(np.isin(actors, train + (held_actor,)))  # sub's motion order is the sorted original order
     sub_queries = [queries[i] for i in old]
     sub_held = [int(np.searchsorted(old, i)) for i in held]
+    if args.ideal:
+        for j in sub_held:
+            rows = np.flatnonzero(sub.motion == j)
+            sub_queries[j] = (sub.sensor_names, sub.acc[rows], sub.quat[rows])
     skeletons = {a: read_asf(args.data / "asf" / f"HDM_{a}.asf") for a in train + (held_actor,)}
     configs = dict(_config(c) for c in args.config)
     from app.io.loader import load_motion
@@ -82,7 +89,7 @@ def main() -> None:
               f"{row('blend')[0]:6.2f} nearest {row('nearest')[0]:6.2f} | drift {row('drift')[0]:6.1f} cm/10s "
               f"| {rec[3]:.2f} ms/frame", flush=True)
     base = aggregate(scores, next(iter(configs)))
-    print(f"split {args.fold}: oracle {base[('overall', 'oracle')][0]:.2f} cm, mean pose {base[('overall', 'mean pose')][0]:.2f}"
+    print(f"split {args.fold}{' (error-free units)' if args.ideal else ''}: oracle {base[('overall', 'oracle')][0]:.2f} cm, mean pose {base[('overall', 'mean pose')][0]:.2f}"
           f" cm, truth jitter {base[('overall', 'truth')][2]:.0f} m/s³, {base[('overall', 'oracle')][4]} frames")
 
 

@@ -49,7 +49,7 @@ def test_the_true_pose_reads_its_own_accelerations(kick):
         o, block = _block(ref, local[t], rotations.multiply(yaw_quaternion(-yaw), root[t]))
         if block is not None:
             residuals.append(block[0])
-        term.end(o)
+        term.end(o, None)
     residuals = np.array(residuals)
     positions = np.array([term.positions(ref._orientations(local[t], root[t]))[0] for t in range(len(acc))])
     second = positions[2 * lag:] - 2 * positions[lag:-lag] + positions[:-2 * lag]  # the relative motion

@@ -12,11 +12,15 @@ discrete relation is::
 
 with ``d = p_u - p_root`` and ``ä`` the measured relative accelerations (a
 triangular window: ``h`` = 1 is the plain second difference, a longer lag
-low-passes the measurement).  The residual holds the two earlier frames at the
-refinement's own output (causal) and leaves ``d(t)`` to the bone rotations:
+low-passes the measurement).  The residual holds the two earlier frames fixed
+(causal) and leaves ``d(t)`` to the bone rotations:
 ``r_u = d_u(M) - 2 d_u(t-h) + d_u(t-2h) - D_u``, weighted by ``1 / (σ_a h² Δt²)²``
 (``σ_a``: the expected error of the relative acceleration, m/s², taken as
-correlated over the window, as the mounting and orientation errors are).
+correlated over the window, as the mounting and orientation errors are).  The
+earlier frames are the refinement's own output (``anchor="output"``: the
+residual can correct a lasting error, but its errors feed back, a double
+integrator of the measurement's) or the blend before the refinement
+(``"blend"``: no feedback; it corrects the blend's motion, not its offset).
 Everything is kept in the world frame between frames and turned into the
 frame's reference heading frame for the residual.  A world rotation ``ω`` of
 bone ``k`` moves ``d_u`` by ``ω × (p_u - start_k)`` when ``k`` carries the unit.
@@ -59,10 +63,12 @@ class AccelerationTerm:
         ``h``, frames.
     rate : float
         Frames per second.
+    anchor : {"output", "blend"}
+        Which earlier frames the residual holds fixed (module docstring).
     """
 
     def __init__(self, skeleton: Skeleton, placements, names, chain, parent_of, noise: float, lag: int,
-                 rate: float):
+                 rate: float, anchor: str = "output"):
         from app.core.reconstruction.kinematic_refine import matrices
 
         by_name = {p.name: p for p in placements.sensors}
@@ -77,7 +83,9 @@ class AccelerationTerm:
         axes = matrices(np.asarray(skeleton.axes))
         offsets = skeleton.directions * skeleton.lengths[:, None]
         self.local_offset = {b: axes[b].T @ offsets[b] for b in chain}  # C_bᵀ · offset: in the bone's frame
-        self.noise, self.lag, self.dt = float(noise), int(lag), 1.0 / float(rate)
+        if anchor not in ("output", "blend"):
+            raise ValueError(f"acceleration anchor {anchor!r}: use 'output' or 'blend'")
+        self.noise, self.lag, self.dt, self.anchor = float(noise), int(lag), 1.0 / float(rate), anchor
         self.active = self.hip is not None and self.units and np.isfinite(self.noise) and self.noise > 0
         k = np.arange(1, 2 * self.lag)
         self.window = (self.lag - np.abs(k - self.lag)) * self.dt ** 2  # weights of ä(t-k), k = 1 .. 2h-1
@@ -143,7 +151,9 @@ class AccelerationTerm:
             b = self.parent_of[b]
         return out
 
-    def end(self, o: dict) -> None:
-        """Record the refined frame's ``d_u`` (in the world frame) for the next frames."""
+    def end(self, refined: dict, blend: dict) -> None:
+        """Record the frame's ``d_u`` (in the world frame) for the next frames: of the ``refined`` chain
+        orientations or of the ``blend``'s (the anchor)."""
         if self.active:
+            o = refined if self.anchor == "output" else blend
             self._positions.append(self.positions(o)[0] @ _yaw_matrix(self._yaw).T)

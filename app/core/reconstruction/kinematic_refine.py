@@ -99,13 +99,13 @@ class KinematicRefiner:
     acceleration_noise : float
         σ_a (m/s²) of the acceleration residual (:mod:`~app.core.reconstruction.kinematic_accel`); ``inf``: off.
     acceleration_lag : int
-        Its lag h, frames; ``rate`` the frames per second.
+        Its lag h, frames; ``rate`` the frames per second; ``acceleration_anchor`` the earlier frames it holds.
     """
 
     def __init__(self, skeleton: Skeleton, placements, names, noise: float = 0.1, prior: float = 1.0,
                  smoothness: float = 10.0, iterations: int = 2, mounting_prior: float = 50.0,
                  spread_floor: float = 0.02, acceleration_noise: float = np.inf, acceleration_lag: int = 1,
-                 rate: float = 100.0):
+                 rate: float = 100.0, acceleration_anchor: str = "output"):
         self.frame_bones, self.offsets = unit_offsets(skeleton, placements, names)
         parents = skeleton.parents
         chain: set[int] = set()
@@ -143,7 +143,7 @@ class KinematicRefiner:
         self.noise, self.prior, self.smoothness = float(noise), float(prior), float(smoothness)
         self.iterations, self.mounting_prior, self.spread_floor = int(iterations), float(mounting_prior), spread_floor
         self.acceleration = AccelerationTerm(skeleton, placements, names, self.chain, self._parent_of,
-                                             acceleration_noise, acceleration_lag, rate)
+                                             acceleration_noise, acceleration_lag, rate, acceleration_anchor)
         self.reset()
 
     def reset(self) -> None:
@@ -234,7 +234,7 @@ class KinematicRefiner:
         if accelerations is not None and self.acceleration.active:
             full = local.copy()
             full[self.unknown[1:]] = current[1:]
-            self.acceleration.end(self._orientations(full, current[0]))
+            self.acceleration.end(self._orientations(full, current[0]), self._orientations(local, root))
         out = local.copy()
         out[self.unknown[1:]] = current[1:]
         return out, current[0]

@@ -100,7 +100,8 @@ class Reconstructor:
             self.kinematic = KinematicRefiner(skeleton, placements, names, s.kinematic_noise, s.kinematic_prior,
                                               s.kinematic_smoothness, s.kinematic_iterations, s.mounting_prior,
                                               acceleration_noise=s.acceleration_noise,
-                                              acceleration_lag=s.acceleration_lag, rate=kb.rate)
+                                              acceleration_lag=s.acceleration_lag, rate=kb.rate,
+                                              acceleration_anchor=s.acceleration_anchor)
         self.contacts = None if not (s.contacts and skeleton is not None) else ContactTravel(
             kb, skeleton, s.contact_height, s.contact_speed, min_speed=s.contact_min_speed)
         self.graph = LazyNeighbourhoodGraph(kb.motion, self.settings.max_step, self.settings.horizon,

@@ -56,7 +56,8 @@ class ReconstructionSettings:
         σ_a (m/s²) of the kinematic refinement's acceleration residual (the units'
         accelerations relative to the hip unit against the refined body's,
         :mod:`~app.core.reconstruction.kinematic_accel`); ``inf``: off.
-        ``acceleration_lag`` its window, frames.
+        ``acceleration_lag`` its window, frames; ``acceleration_anchor`` the
+        earlier frames it holds fixed ("output": the refined ones, "blend").
     contacts : bool
         Planted feet pin the horizontal travel (:mod:`~app.core.reconstruction.contacts`;
         needs the output skeleton); ``contact_height`` (m) and ``contact_speed``
@@ -93,6 +94,7 @@ class ReconstructionSettings:
     mounting_prior: float = 50.0
     acceleration_noise: float = float("inf")
     acceleration_lag: int = 1
+    acceleration_anchor: str = "output"
     contacts: bool = False
     contact_height: float = 0.08
     contact_speed: float = 0.3
@@ -122,7 +124,7 @@ class ReconstructionSettings:
                    f"μ={self.kinematic_smoothness:g}, {self.kinematic_iterations} steps, mounting prior "
                    f"{self.mounting_prior:g} frames" + (
                        f", acceleration residual σ={self.acceleration_noise:g} m/s² over {self.acceleration_lag} "
-                       "frames" if np.isfinite(self.acceleration_noise) else "")
+                       f"frames on the {self.acceleration_anchor}" if np.isfinite(self.acceleration_noise) else "")
                    if self.kinematic and not self.acceleration_only else "")
                 + (f"; foot contacts below {self.contact_height:g} m and {self.contact_speed:g} m/s"
                    if self.contacts else "")
