@@ -104,3 +104,19 @@ def test_the_reconstructor_with_the_residual_stays_causal_and_uses_it(kick):
     assert all(np.allclose(a.joints, b.joints) for a, b in zip(single, batch[:30]))
     assert all(np.allclose(a.joints, b.joints) for a, b in zip(batch[:6], plain[:6]))  # before 2h frames: off
     assert max(np.abs(a.joints - b.joints).max() for a, b in zip(batch, plain)) > 1e-4  # then it acts
+
+
+def test_the_clavicles_can_be_unknowns_too(kick):
+    motion, placements, acc, quat, local, root = kick
+    plain = KinematicRefiner(motion.skeleton, placements, placements.names)
+    both = KinematicRefiner(motion.skeleton, placements, placements.names, two_dof=True)
+    clavicles = {motion.skeleton.index(n) for n in ("lclavicle", "rclavicle")}
+    assert not clavicles & set(plain.unknown) and clavicles <= set(both.unknown)
+    assert both.n == plain.n + 4  # two dof axes each
+    t = 40
+    start = local[t].copy()
+    start[list(clavicles)] = _exp(local[t, list(clavicles)], np.array([[0.0, 0.2, 0.1], [0.0, -0.1, 0.2]]))
+    out, _ = both.refine(start, root[t], quat[t], np.stack([start, local[t]]), np.stack([root[t], root[t]]),
+                         np.ones(2))
+    assert np.allclose(np.linalg.norm(out, axis=1), 1.0)
+    assert not np.allclose(out[list(clavicles)], start[list(clavicles)])  # they move (the prior lets them)

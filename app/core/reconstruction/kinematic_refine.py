@@ -2,8 +2,8 @@
 
 Per frame, damped Gauss-Newton (a few iterations) on the bone rotations of the
 chains from the pelvis to every unit's segment (root, spine, thighs and knees,
-upper and lower arms, wrist twist; two-dof bones such as the clavicles and
-every bone below a unit stay at the blend).  Unknowns are tangent increments
+upper and lower arms, wrist twist; two-dof bones such as the clavicles, unless
+``two_dof``, and every bone below a unit stay at the blend).  Unknowns are tangent increments
 ``M_b ← M_b · exp(δ_b)`` in each bone's own axis frame (one component about
 the dof axis for one-dof bones).  Minimised, in the reference unit's heading frame::
 
@@ -100,12 +100,14 @@ class KinematicRefiner:
         σ_a (m/s²) of the acceleration residual (:mod:`~app.core.reconstruction.kinematic_accel`); ``inf``: off.
     acceleration_lag : int
         Its lag h, frames; ``rate`` the frames per second; ``acceleration_anchor`` the earlier frames it holds.
+    two_dof : bool
+        Two-dof chain bones (the clavicles) are unknowns too, about their two dof axes (else they stay at the blend).
     """
 
     def __init__(self, skeleton: Skeleton, placements, names, noise: float = 0.1, prior: float = 1.0,
                  smoothness: float = 10.0, iterations: int = 2, mounting_prior: float = 50.0,
                  spread_floor: float = 0.02, acceleration_noise: float = np.inf, acceleration_lag: int = 1,
-                 rate: float = 100.0, acceleration_anchor: str = "output"):
+                 rate: float = 100.0, acceleration_anchor: str = "output", two_dof: bool = False):
         self.frame_bones, self.offsets = unit_offsets(skeleton, placements, names)
         parents = skeleton.parents
         chain: set[int] = set()
@@ -125,9 +127,9 @@ class KinematicRefiner:
         self.unknown, cols = [0], [np.eye(3)]  # the root: its global orientation, 3 dofs
         for b in self.chain[1:]:
             seq = rotation_sequence(skeleton.dofs[b])
-            if len(seq) in (1, 3):
+            if len(seq) in (1, 3) or (two_dof and len(seq) == 2):
                 self.unknown.append(b)
-                cols.append(np.eye(3) if len(seq) == 3 else _AXES[seq][None])
+                cols.append(np.eye(3) if len(seq) == 3 else np.stack([_AXES[c] for c in seq]))
         self.cols = cols  # per unknown bone: (k, 3) axes in its frame
         self.n = sum(len(c) for c in cols)
         self._bone_of = np.concatenate([np.full(len(c), i) for i, c in enumerate(cols)])  # (n,) unknown of a column

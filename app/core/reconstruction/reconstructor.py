@@ -101,7 +101,7 @@ class Reconstructor:
                                               s.kinematic_smoothness, s.kinematic_iterations, s.mounting_prior,
                                               acceleration_noise=s.acceleration_noise,
                                               acceleration_lag=s.acceleration_lag, rate=kb.rate,
-                                              acceleration_anchor=s.acceleration_anchor)
+                                              acceleration_anchor=s.acceleration_anchor, two_dof=s.kinematic_two_dof)
         self.contacts = None if not (s.contacts and skeleton is not None) else ContactTravel(
             kb, skeleton, s.contact_height, s.contact_speed, min_speed=s.contact_min_speed)
         self.graph = LazyNeighbourhoodGraph(kb.motion, self.settings.max_step, self.settings.horizon,

@@ -58,6 +58,8 @@ class ReconstructionSettings:
         :mod:`~app.core.reconstruction.kinematic_accel`); ``inf``: off.
         ``acceleration_lag`` its window, frames; ``acceleration_anchor`` the
         earlier frames it holds fixed ("output": the refined ones, "blend").
+    kinematic_two_dof : bool
+        The kinematic refinement moves the two-dof bones of its chains too (the clavicles).
     contacts : bool
         Planted feet pin the horizontal travel (:mod:`~app.core.reconstruction.contacts`;
         needs the output skeleton); ``contact_height`` (m) and ``contact_speed``
@@ -95,6 +97,7 @@ class ReconstructionSettings:
     acceleration_noise: float = float("inf")
     acceleration_lag: int = 1
     acceleration_anchor: str = "output"
+    kinematic_two_dof: bool = False
     contacts: bool = False
     contact_height: float = 0.08
     contact_speed: float = 0.3
@@ -125,6 +128,7 @@ class ReconstructionSettings:
                    f"{self.mounting_prior:g} frames" + (
                        f", acceleration residual σ={self.acceleration_noise:g} m/s² over {self.acceleration_lag} "
                        f"frames on the {self.acceleration_anchor}" if np.isfinite(self.acceleration_noise) else "")
+                   + (", the clavicles moved too" if self.kinematic_two_dof else "")
                    if self.kinematic and not self.acceleration_only else "")
                 + (f"; foot contacts below {self.contact_height:g} m and {self.contact_speed:g} m/s"
                    if self.contacts else "")
