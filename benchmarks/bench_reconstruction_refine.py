@@ -6,6 +6,8 @@ first ``--motions`` motions, one frame at a time (``Reconstructor.push``, as liv
     PYTHONPATH=$PWD XMODAL_CACHE=/tmp/xmcache python benchmarks/bench_reconstruction_refine.py \\
         --data ../shared/data/hdm05
 
+``--config "name:key=value,..."`` (the syntax of ``tune_reconstruction.py``) adds a variant, e.g. the
+acceleration residual ``--config "acc:acceleration_noise=1.0,acceleration_lag=50"``.
 Prints the median and p90 ms per frame of each variant and the kinematic refinement's own share; say the
 machine's load beside the figures (timings on a loaded machine are pessimistic).
 """
@@ -31,7 +33,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--data", type=Path, required=True)
     parser.add_argument("--motions", type=int, default=3)
+    parser.add_argument("--config", action="append", default=[], help="an extra variant, name:key=value,...")
     args = parser.parse_args()
+    from tune_reconstruction import _config
     split = load_tuning_split(args.data)
     kb, queries, actors = split.kb, split.queries, split.actors
     train = kb.subset(np.flatnonzero(np.isin(actors[kb.motion], TRAIN)))
@@ -39,6 +43,7 @@ def main() -> None:
     skeleton = read_asf(args.data / "asf" / f"HDM_{HELD}.asf")
     base = ReconstructionSettings()
     variants = {"with the kinematic refinement": base, "without it": replace(base, kinematic=False)}
+    variants.update(_config(c) for c in args.config)
     times = {}
     for name, settings in variants.items():
         rec = Reconstructor(train, settings, skeleton=skeleton, placements=builtin_placements("bones"),

@@ -84,6 +84,8 @@ def test_its_jacobian_is_the_residuals_derivative(kick):
 def test_off_by_default_and_without_a_hip_unit(kick):
     motion, placements, acc, quat, local, root = kick
     assert not np.isfinite(ReconstructionSettings().acceleration_noise)  # the folds chose it off
+    assert "acceleration residual" not in ReconstructionSettings().describe()
+    assert "σ=1 m/s² over 50 frames" in ReconstructionSettings(acceleration_noise=1.0, acceleration_lag=50).describe()
     assert not KinematicRefiner(motion.skeleton, placements, placements.names).acceleration.active
     legs = ("left_lower_leg", "right_lower_leg", "left_lower_arm")
     assert not KinematicRefiner(motion.skeleton, placements, legs, acceleration_noise=1.0).acceleration.active
