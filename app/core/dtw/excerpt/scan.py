@@ -32,6 +32,7 @@ from numba import njit
 
 from app.core.dtw.excerpt.block import WIDTH, block_rows_p1, block_rows_p2
 from app.core.dtw.excerpt.bound import SPAN, shrink, tails
+from app.core.dtw.excerpt.clock import PROFILE_SLOTS, cycles
 from app.core.dtw.pair.kernels import FASTMATH
 from app.core.dtw.pair.kernels import subsequence_last_row as last_row  # noqa: F401  classic subsequence DTW (SPRING)
 from app.core.dtw.codegen.target import mul_add
@@ -170,7 +171,8 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
     :func:`~app.core.dtw.excerpt.bound.query_boxes`.  ``tau`` (1,) falls during the scan to
     :func:`separated_kth` of the candidates (those above it are dropped from
     ``cand``).  ``stats`` (3,) int64 accumulates cells computed, blocks visited,
-    blocks skipped.  ``runs``, ``mode``: the rule; ``gap``: its merge gap.
+    blocks skipped (with :data:`~app.core.dtw.excerpt.clock.PROFILE_SLOTS` entries, also the cycles of its
+    phases, :data:`~app.core.dtw.excerpt.clock.PHASES`).  ``runs``, ``mode``: the rule; ``gap``: its merge gap.
 
     Normalised costs are not monotone along a path, so the cells are pruned on
     the weighted sum against ``tau`` times the largest ``n + L`` a match can
@@ -192,9 +194,16 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
     out_cost = np.full(WIDTH, np.inf)
     out_start = np.empty(WIDTH, dtype=np.int64)
     lo_row, hi_row = n, -1  # rows alive in the column left of the block
+    timed = stats.shape[0] >= PROFILE_SLOTS
+    t0 = t1 = cycles() if timed else 0
     for J0 in range(0, nb, CHUNK):
         J1 = min(nb, J0 + CHUNK)
+        if timed:
+            t0 = cycles()
         tails(n, q_lo, q_hi, lo, hi, J0, min(nb, J1 + n), rev, scale)
+        if timed:
+            t1 = cycles()
+            stats[3] += t1 - t0
         for J in range(J0, J1):
             col = J - J0
             can_start = rev[0, col] <= raw
@@ -207,11 +216,17 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
             reach = min(n, max(hi_row + 1, 1) + (runs + 1) * WIDTH + 2)
             for i in range(r0, reach):
                 after[i] = min(rev[i + 1, col], rev[i + 1, col + 1])
+            if timed:
+                t0 = cycles()
+                stats[4] += t0 - t1
             j0 = J * WIDTH
             out_cost[:] = np.inf
             stop = block_rows(runs, ct, j0, m, q, r0, reach, hi_row + 1, raw, after, last, starts, out_cost,
                               out_start, mode)
             stats[0] += (stop - r0) * WIDTH
+            if timed:
+                t1 = cycles()
+                stats[5] += t1 - t0
             old_lo, old_hi = lo_row, hi_row
             lo_row, hi_row = n, -1
             for i in range(min(r0, old_lo), max(reach, old_hi + 1)):
@@ -221,10 +236,16 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
                     if lo_row > i:
                         lo_row = i
                     hi_row = i
+            if timed:
+                t0 = cycles()
+                stats[6] += t0 - t1
             if stop == n:
                 n_cand = _emit(out_cost, out_start, j0, m, n, mode, thr, doc, cand, n_cand)
                 if n_cand < 0:
                     return -1
+            if timed:
+                t1 = cycles()
+                stats[7] += t1 - t0
             if (J + 1) % TAU_EVERY == 0 and n_cand >= k:
                 bound = separated_kth(cand, n_cand, k, apart)
                 if bound < tau[0]:
@@ -232,4 +253,8 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
                     thr = bound * (1.0 + slack)
                     raw = bound * most * (1.0 + slack)
                     n_cand = _compact(cand, n_cand, thr)
+            if timed:
+                t0 = cycles()
+                stats[8] += t0 - t1
+                t1 = t0  # the next block's tails start here
     return n_cand

@@ -35,12 +35,14 @@ univariate, fixed-length windows).
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit
 
 from app.core.dtw.excerpt.bound import block_boxes, query_boxes
+from app.core.dtw.excerpt.clock import PHASES, PROFILE_SLOTS, cycle_rate
 from app.core.dtw.excerpt.rule import ExcerptRule
 from app.core.dtw.excerpt.scan import dense_scan, padded_transpose, pruned_scan, take_apart
 from app.core.dtw.pair.inputs import as_sequence, as_sequences
@@ -187,7 +189,7 @@ SEED_ABOVE = 64
 
 def find_excerpts(query, documents, k: int, tau: float = np.inf, document_ids=None,
                   rule: ExcerptRule = ExcerptRule(), seed: bool | None = None, exchange=None,
-                  order=None) -> tuple[list[Excerpt], ExcerptStats]:
+                  order=None, profile: bool = False) -> tuple[list[Excerpt], ExcerptStats]:
     """The k best non-overlapping excerpts, as :func:`brute_force_excerpts`, with pruning.
 
     Parameters
@@ -211,6 +213,10 @@ def find_excerpts(query, documents, k: int, tau: float = np.inf, document_ids=No
         other searches of disjoint documents found (threads, shards).
     order : sequence of int or None
         Positions of the documents in the order to scan them (default: the seed's, then as given).
+    profile : bool
+        Also split the time: ``stats.extra`` gets the seconds of the seed, the scans (and within them
+        :data:`app.core.dtw.excerpt.clock.PHASES`, from the cycle counter) and the rest (the candidates'
+        choice, exchange and compaction between documents, Python per document).  Same hits.
 
     Returns
     -------
@@ -225,7 +231,9 @@ def find_excerpts(query, documents, k: int, tau: float = np.inf, document_ids=No
     eps = float(np.finfo(np.float64).eps)
     cand = np.empty((4096, 4))
     count = 0
-    stats = np.zeros(3, dtype=np.int64)
+    stats = np.zeros(PROFILE_SLOTS if profile else 3, dtype=np.int64)
+    clock = time.perf_counter
+    began = clock()
     taken = np.empty(k, dtype=np.int64)
     q_lo, q_hi = query_boxes(q)
     shortest = rule.frames(n)[0]
@@ -233,6 +241,7 @@ def find_excerpts(query, documents, k: int, tau: float = np.inf, document_ids=No
     from app.core.dtw.excerpt.seed import scan_order, seeded_start
 
     start_tau, _, first = seeded_start(q, docs, k, rule, seed)
+    seeded, scanned = clock() - began, 0.0
     tau = min(tau, start_tau)
     if order is None:
         order = scan_order(first, len(docs))
@@ -244,8 +253,10 @@ def find_excerpts(query, documents, k: int, tau: float = np.inf, document_ids=No
         if len(cand) < count + m:  # room for every end of the document: the scan never runs out
             cand = np.concatenate([cand[:count], np.empty((max(count + m, 2 * len(cand)) - count, 4))])
         bound = np.array([tau])
+        scan_began = clock()
         count = pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc_id, k, bound, slack, cand, count, stats,
                             rule.runs, rule.mode, gap)
+        scanned += clock() - scan_began
         if count < 0:
             raise RuntimeError("excerpt candidate buffer overflow")  # cannot happen: one row per end at most
         tau = float(bound[0])
@@ -261,6 +272,10 @@ def find_excerpts(query, documents, k: int, tau: float = np.inf, document_ids=No
     keep = cand[:count, 0] <= tau
     chosen = _choose(np.ascontiguousarray(cand[:count][keep]), int(keep.sum()), k, gap)
     out = ExcerptStats(int(stats[0]), n * sum(docs.lengths), int(stats[1]) * 8, int(stats[2]), tau)
+    if profile:
+        rate = cycle_rate()
+        out.extra = {"seed_s": seeded, "scan_s": scanned, "between_s": clock() - began - seeded - scanned,
+                     **{f"{name}_s": stats[3 + p] / rate for p, name in enumerate(PHASES)}}
     return chosen, out
 
 

@@ -14,6 +14,7 @@ that k-th cost bounds the final one (the argument of
 from __future__ import annotations
 
 import threading
+import time
 
 import numpy as np
 
@@ -46,12 +47,16 @@ class PickPool:
         return hand_over
 
 
-def find_excerpts_threaded(query, documents, k: int, threads: int = 2,
-                           rule: ExcerptRule = ExcerptRule()) -> tuple[list[Excerpt], ExcerptStats]:
+def find_excerpts_threaded(query, documents, k: int, threads: int = 2, rule: ExcerptRule = ExcerptRule(),
+                           profile: bool = False) -> tuple[list[Excerpt], ExcerptStats]:
     """:func:`~app.core.dtw.excerpt.search.find_excerpts` on ``threads`` threads; the same hits.
 
     Returns the hits and the summed statistics (``tau``: the lowest final threshold of the threads).
+    ``profile``: ``stats.extra`` gets ``seed_s`` (before the threads start) and per thread ``threads``: its
+    cells, documents, CPU seconds, the seconds from the call to its end and its own profile
+    (``find_excerpts(profile=True)``).
     """
+    began = time.perf_counter()
     from app.core.dtw.excerpt.seed import seeded_start
 
     if k < 1:
@@ -65,13 +70,17 @@ def find_excerpts_threaded(query, documents, k: int, threads: int = 2,
     shares = [order[p::parts] for p in range(parts)]
     pool = PickPool(k, parts)
     results: list = [None] * parts
+    seeded, timing = time.perf_counter() - began, [None] * parts
 
     def run(p: int) -> None:
+        cpu = time.thread_time()
         try:
             results[p] = find_excerpts(q, docs, k, tau=tau, rule=rule, seed=False, exchange=pool.exchange(p),
-                                       order=shares[p])
+                                       order=shares[p], profile=profile)
         except BaseException as exc:  # noqa: BLE001 -- raised in the caller below
             results[p] = exc
+        timing[p] = {"documents": len(shares[p]), "cpu_s": time.thread_time() - cpu,
+                     "end_s": time.perf_counter() - began}
 
     workers = [threading.Thread(target=run, args=(p,), daemon=True) for p in range(1, parts)]
     for worker in workers:
@@ -85,4 +94,7 @@ def find_excerpts_threaded(query, documents, k: int, threads: int = 2,
     stats = ExcerptStats(sum(r[1].cells for r in results), len(q) * sum(docs.lengths),
                          sum(r[1].columns for r in results), sum(r[1].blocks_skipped for r in results),
                          min(r[1].tau for r in results))
+    if profile:
+        stats.extra = {"seed_s": seeded, "threads": [{"cells": r[1].cells, **t, **r[1].extra}
+                                                     for r, t in zip(results, timing)]}
     return merge_excerpts([r[0] for r in results], k), stats
