@@ -195,6 +195,7 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
     out_start = np.empty(WIDTH, dtype=np.int64)
     lo_row, hi_row = n, -1  # rows alive in the column left of the block
     timed = stats.shape[0] >= PROFILE_SLOTS
+    seen = -1  # candidates at the last tau update
     t0 = t1 = cycles() if timed else 0
     for J0 in range(0, nb, CHUNK):
         J1 = min(nb, J0 + CHUNK)
@@ -227,15 +228,21 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
             if timed:
                 t1 = cycles()
                 stats[5] += t1 - t0
-            old_lo, old_hi = lo_row, hi_row
+            # rows past the left column's last alive one hold inf already (computed dead, or reset): reset only
+            # those alive there that the kernel did not reach, and find the alive rows from both ends
+            # (E is the least state: finite wherever any is; the kernel writes inf into pruned cells)
+            for i in range(stop, hi_row + 1):
+                for r in range(runs + 1):
+                    last[r, i] = np.inf
             lo_row, hi_row = n, -1
-            for i in range(min(r0, old_lo), max(reach, old_hi + 1)):
-                if i < r0 or i >= stop:
-                    last[:, i] = np.inf
-                elif last[0, i] < np.inf:  # E is the least state: finite wherever any is
-                    if lo_row > i:
-                        lo_row = i
+            for i in range(r0, stop):
+                if last[0, i] < np.inf:
+                    lo_row = i
+                    break
+            for i in range(stop - 1, lo_row - 1, -1):
+                if last[0, i] < np.inf:
                     hi_row = i
+                    break
             if timed:
                 t0 = cycles()
                 stats[6] += t0 - t1
@@ -246,13 +253,15 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
             if timed:
                 t1 = cycles()
                 stats[7] += t1 - t0
-            if (J + 1) % TAU_EVERY == 0 and n_cand >= k:
+            if (J + 1) % TAU_EVERY == 0 and n_cand >= k and n_cand != seen:  # new ends since the last look
+                seen = n_cand
                 bound = separated_kth(cand, n_cand, k, apart)
                 if bound < tau[0]:
                     tau[0] = bound
                     thr = bound * (1.0 + slack)
                     raw = bound * most * (1.0 + slack)
                     n_cand = _compact(cand, n_cand, thr)
+                    seen = n_cand
             if timed:
                 t0 = cycles()
                 stats[8] += t0 - t1

@@ -245,6 +245,7 @@ def find_excerpts(query, documents, k: int, tau: float = np.inf, document_ids=No
     tau = min(tau, start_tau)
     if order is None:
         order = scan_order(first, len(docs))
+    picks, fresh, compacted = [], True, np.inf  # the greedy choice's costs so far; whether to choose again
     for index in order:
         ct, m, (lo, hi), doc_id = docs.transposed[index], docs.lengths[index], docs.boxes[index], ids[index]
         if m < shortest:  # a shorter document holds no match
@@ -252,23 +253,29 @@ def find_excerpts(query, documents, k: int, tau: float = np.inf, document_ids=No
         slack = 1e-9 + 4 * (n + m) * eps
         if len(cand) < count + m:  # room for every end of the document: the scan never runs out
             cand = np.concatenate([cand[:count], np.empty((max(count + m, 2 * len(cand)) - count, 4))])
-        bound = np.array([tau])
+        bound, before = np.array([tau]), count
         scan_began = clock()
         count = pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc_id, k, bound, slack, cand, count, stats,
                             rule.runs, rule.mode, gap)
         scanned += clock() - scan_began
         if count < 0:
             raise RuntimeError("excerpt candidate buffer overflow")  # cannot happen: one row per end at most
+        # the candidates change only if the scan found ends or lowered tau (then it dropped some): most
+        # documents of a long archive hold none, and choosing again would give the same picks
+        fresh = fresh or count != before or bound[0] != tau
         tau = float(bound[0])
-        got = greedy(cand, count, k, taken, gap) if count else 0
-        if got == k:
-            tau = min(tau, float(cand[taken[k - 1], 0]))
+        if fresh:
+            got = greedy(cand, count, k, taken, gap) if count else 0
+            picks, fresh = [float(c) for c in cand[taken[:got], 0]], False
+        if len(picks) == k:
+            tau = min(tau, picks[-1])
         if exchange is not None:
-            tau = min(tau, exchange([float(c) for c in cand[taken[:got], 0] if c <= tau], tau))
-        if got == k or exchange is not None:
+            tau = min(tau, exchange([c for c in picks if c <= tau], tau))
+        if (len(picks) == k or exchange is not None) and tau < compacted:  # nothing to drop if tau has not fallen
             keep = cand[:count, 0] <= tau * (1 + slack)
-            count = int(keep.sum())
-            cand[:count] = cand[:len(keep)][keep]
+            kept = int(keep.sum())
+            cand[:kept] = cand[:len(keep)][keep]
+            fresh, count, compacted = fresh or kept < count, kept, tau
     keep = cand[:count, 0] <= tau
     chosen = _choose(np.ascontiguousarray(cand[:count][keep]), int(keep.sum()), k, gap)
     out = ExcerptStats(int(stats[0]), n * sum(docs.lengths), int(stats[1]) * 8, int(stats[2]), tau)
