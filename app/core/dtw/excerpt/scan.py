@@ -228,12 +228,10 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
             if timed:
                 t1 = cycles()
                 stats[5] += t1 - t0
-            # rows past the left column's last alive one hold inf already (computed dead, or reset): reset only
-            # those alive there that the kernel did not reach, and find the alive rows from both ends
-            # (E is the least state: finite wherever any is; the kernel writes inf into pruned cells)
-            for i in range(stop, hi_row + 1):
-                for r in range(runs + 1):
-                    last[r, i] = np.inf
+            # the alive rows, from both ends of the computed ones (E is the least state: finite wherever any
+            # is).  Nothing to reset: the kernel writes inf into pruned cells and stops no earlier than the row
+            # after the left column's last alive one, so every row it did not compute holds inf already (it
+            # was a pass over ~80 rows per block, 10 % of the scan)
             lo_row, hi_row = n, -1
             for i in range(r0, stop):
                 if last[0, i] < np.inf:

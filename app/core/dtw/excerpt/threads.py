@@ -1,9 +1,11 @@
 """Excerpt search on several cores of one process: threads over disjoint documents, sharing tau.
 
 The scan kernels release the GIL, so threads of one process scan in parallel.
-Each thread runs :func:`app.core.dtw.excerpt.search.find_excerpts` over its
-share of the documents (dealt round-robin in the seed's order, so every thread
-starts with some of the coarse search's best places); after each document it
+Each thread runs :func:`app.core.dtw.excerpt.search.find_excerpts` over the
+documents it takes, one at a time, from a :class:`DocumentQueue` (the seed's
+documents first, the coarse search's best places, then the rest longest first):
+a thread that is slowed (a heavier document, a busy core) takes fewer, so the
+threads end together whatever the documents cost; after each document it
 hands its picks to a :class:`PickPool` and takes the k-th smallest cost of all
 threads' picks as its threshold when that is lower.  Every pick is a pick of
 the single-process greedy choice and the threads hold disjoint documents, so
@@ -29,6 +31,25 @@ def pooled_bound(pools, k: int, tau: float) -> float:
     if len(pool) < k:
         return tau
     return min(tau, float(np.partition(np.asarray(pool, dtype=float), k - 1)[k - 1]))
+
+
+class DocumentQueue:
+    """The documents' positions in scan order, each handed to the one thread that asks for it next."""
+
+    def __init__(self, order):
+        self._order, self._next, self._lock = list(order), 0, threading.Lock()
+
+    def take(self, counter: list[int]):
+        """The positions this thread gets, as it asks (an iterator for ``find_excerpts(order=...)``);
+        ``counter[0]`` counts them."""
+        while True:
+            with self._lock:
+                if self._next >= len(self._order):
+                    return
+                index = self._order[self._next]
+                self._next += 1
+            counter[0] += 1
+            yield index
 
 
 class PickPool:
@@ -64,10 +85,10 @@ def find_excerpts_threaded(query, documents, k: int, threads: int = 2, rule: Exc
     q, docs = _prepare(query, documents)
     tau, _, first = seeded_start(q, docs, k, rule)
     seen = set(first)
-    # the rest longest first: dealt round-robin, the threads' shares come out even
+    # the rest longest first: the last ones taken are short, the threads end close together
     order = first + sorted((i for i in range(len(docs)) if i not in seen), key=lambda i: -docs.lengths[i])
     parts = max(1, min(threads, len(order)))
-    shares = [order[p::parts] for p in range(parts)]
+    queue, taken = DocumentQueue(order), [[0] for _ in range(parts)]
     pool = PickPool(k, parts)
     results: list = [None] * parts
     seeded, timing = time.perf_counter() - began, [None] * parts
@@ -76,10 +97,10 @@ def find_excerpts_threaded(query, documents, k: int, threads: int = 2, rule: Exc
         cpu = time.thread_time()
         try:
             results[p] = find_excerpts(q, docs, k, tau=tau, rule=rule, seed=False, exchange=pool.exchange(p),
-                                       order=shares[p], profile=profile)
+                                       order=queue.take(taken[p]), profile=profile)
         except BaseException as exc:  # noqa: BLE001 -- raised in the caller below
             results[p] = exc
-        timing[p] = {"documents": len(shares[p]), "cpu_s": time.thread_time() - cpu,
+        timing[p] = {"documents": taken[p][0], "cpu_s": time.thread_time() - cpu,
                      "end_s": time.perf_counter() - began}
 
     workers = [threading.Thread(target=run, args=(p,), daemon=True) for p in range(1, parts)]
