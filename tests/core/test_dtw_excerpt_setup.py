@@ -20,6 +20,7 @@ from app.core.dtw.excerpt.clock import PHASES, PROFILE_SLOTS
 from app.core.dtw.excerpt.rule import CLASSIC, ExcerptRule
 from app.core.dtw.excerpt.scan import dense_scan, padded_transpose, pruned_scan
 from app.core.dtw.excerpt.search import ExcerptDocuments, brute_force_excerpts, find_excerpts
+from app.core.dtw.excerpt.seed import seed_tau
 from app.core.dtw.excerpt.threads import DocumentQueue, find_excerpts_threaded
 
 RULES = [CLASSIC, ExcerptRule(), ExcerptRule(3, "normalized"), ExcerptRule(2, "per-frame")]
@@ -155,3 +156,16 @@ def test_the_profile_gives_the_same_hits_and_accounts_its_phases():
     assert hits == plain
     parts = stats.extra["threads"]
     assert sum(p["documents"] for p in parts) == len(docs) and sum(p["cells"] for p in parts) == stats.cells
+
+
+@rules
+@pytest.mark.parametrize("seed", range(4))
+def test_the_seed_on_threads_is_the_seed_on_one(seed, rule):
+    # the threaded search runs the seed's coarse search on its threads: the same threshold, costs and order
+    rng = np.random.default_rng(4600 + seed)
+    docs, q = tempo_varied(rng, documents=12)
+    prepared = ExcerptDocuments(docs)
+    k = int(rng.integers(1, 8))
+    assert seed_tau(q, prepared, k, rule, threads=int(rng.integers(2, 4))) == seed_tau(q, prepared, k, rule)
+    got, _ = find_excerpts_threaded(q, prepared, k, threads=2, rule=rule, seed=True)
+    assert got == brute_force_excerpts(q, docs, k, rule)

@@ -70,7 +70,7 @@ def _window(ct: np.ndarray, a: int, b: int) -> np.ndarray:
     return out
 
 
-def seed_tau(query: np.ndarray, documents, k: int, rule: ExcerptRule = ExcerptRule()):
+def seed_tau(query: np.ndarray, documents, k: int, rule: ExcerptRule = ExcerptRule(), threads: int = 1):
     """An upper bound of the k-th cost of the excerpt search, and the documents to scan first.
 
     Parameters
@@ -80,6 +80,9 @@ def seed_tau(query: np.ndarray, documents, k: int, rule: ExcerptRule = ExcerptRu
         With :attr:`coarse` (built on first use).
     k : int
     rule : ExcerptRule
+    threads : int
+        Threads of the coarse search (:func:`app.core.dtw.excerpt.threads.find_excerpts_threaded`; the same
+        hits): nearly all of the seed's time, which the threaded search would otherwise spend on one core.
 
     Returns
     -------
@@ -99,7 +102,12 @@ def seed_tau(query: np.ndarray, documents, k: int, rule: ExcerptRule = ExcerptRu
     if n < 2 * f:
         return np.inf, [], []
     cq = block_means(query, f)
-    hits, _ = find_excerpts(cq, coarse.documents, SPREAD * k, rule=rule, seed=False)
+    if threads > 1:
+        from app.core.dtw.excerpt.threads import find_excerpts_threaded
+
+        hits, _ = find_excerpts_threaded(cq, coarse.documents, SPREAD * k, threads, rule, seed=False)
+    else:
+        hits, _ = find_excerpts(cq, coarse.documents, SPREAD * k, rule=rule, seed=False)
     longest = rule.frames(n)[1]
     gap = rule.gap(n)
     windows: dict[int, list[list[int]]] = {}
@@ -137,18 +145,18 @@ def seed_tau(query: np.ndarray, documents, k: int, rule: ExcerptRule = ExcerptRu
 
 
 def seeded_start(query: np.ndarray, documents, k: int, rule: ExcerptRule = ExcerptRule(),
-                 seed: bool | None = None) -> tuple[float, list[float], list[int]]:
+                 seed: bool | None = None, threads: int = 1) -> tuple[float, list[float], list[int]]:
     """Where an excerpt search starts: :func:`seed_tau`'s threshold, costs and documents, or none of them.
 
     ``seed`` None: the coarse search runs only when the documents hold more than
     :data:`app.core.dtw.excerpt.search.SEED_ABOVE` query lengths (below that it costs more than it saves);
     True: always; False: never.  Returns ``(inf, [], [])`` when it does not run.  The one rule for the
-    single process, its threads and the resident shards.
+    single process, its threads (``threads``: the coarse search's, :func:`seed_tau`) and the resident shards.
     """
     from app.core.dtw.excerpt.search import SEED_ABOVE
 
     if seed or (seed is None and sum(documents.lengths) > SEED_ABOVE * len(query)):
-        return seed_tau(query, documents, k, rule)
+        return seed_tau(query, documents, k, rule, threads)
     return np.inf, [], []
 
 

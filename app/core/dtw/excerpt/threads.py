@@ -69,10 +69,11 @@ class PickPool:
 
 
 def find_excerpts_threaded(query, documents, k: int, threads: int = 2, rule: ExcerptRule = ExcerptRule(),
-                           profile: bool = False) -> tuple[list[Excerpt], ExcerptStats]:
+                           profile: bool = False, seed: bool | None = None) -> tuple[list[Excerpt], ExcerptStats]:
     """:func:`~app.core.dtw.excerpt.search.find_excerpts` on ``threads`` threads; the same hits.
 
     Returns the hits and the summed statistics (``tau``: the lowest final threshold of the threads).
+    ``seed``: as :func:`~app.core.dtw.excerpt.search.find_excerpts`' (its coarse search on the same threads).
     ``profile``: ``stats.extra`` gets ``seed_s`` (before the threads start) and per thread ``threads``: its
     cells, documents, CPU seconds, the seconds from the call to its end and its own profile
     (``find_excerpts(profile=True)``).
@@ -83,7 +84,7 @@ def find_excerpts_threaded(query, documents, k: int, threads: int = 2, rule: Exc
     if k < 1:
         raise ValueError(f"k must be at least 1, not {k}")
     q, docs = _prepare(query, documents)
-    tau, _, first = seeded_start(q, docs, k, rule)
+    tau, _, first = seeded_start(q, docs, k, rule, seed, threads)
     seen = set(first)
     # the rest longest first: the last ones taken are short, the threads end close together
     order = first + sorted((i for i in range(len(docs)) if i not in seen), key=lambda i: -docs.lengths[i])
