@@ -211,8 +211,10 @@ def find_excerpts(query, documents, k: int, tau: float = np.inf, document_ids=No
         ``exchange(costs, tau) -> tau`` after every document: ``costs`` are the current picks' costs (each a
         pick of the exact choice, see the module docstring), the returned threshold may be lowered by what
         other searches of disjoint documents found (threads, shards).
-    order : sequence of int or None
-        Positions of the documents in the order to scan them (default: the seed's, then as given).
+    order : iterable of int or None
+        Positions of the documents in the order to scan them, taken one at a time (an iterator may hand
+        them out as the scan goes: :class:`app.core.dtw.excerpt.threads.DocumentQueue`); default: the seed's,
+        then as given.
     profile : bool
         Also split the time: ``stats.extra`` gets the seconds of the seed, the scans (and within them
         :data:`app.core.dtw.excerpt.clock.PHASES`, from the cycle counter) and the rest (the candidates'
