@@ -85,18 +85,21 @@ class AccelerationTerm:
         self.local_offset = {b: axes[b].T @ offsets[b] for b in chain}  # C_bᵀ · offset: in the bone's frame
         if anchor not in ("output", "blend"):
             raise ValueError(f"acceleration anchor {anchor!r}: use 'output' or 'blend'")
+        if int(lag) < 1:
+            raise ValueError(f"acceleration lag {lag}: needs at least 1 frame")
         self.noise, self.lag, self.dt, self.anchor = float(noise), int(lag), 1.0 / float(rate), anchor
-        self.active = self.hip is not None and self.units and np.isfinite(self.noise) and self.noise > 0
+        self.active = bool(self.hip is not None and self.units and np.isfinite(self.noise) and self.noise > 0)
         k = np.arange(1, 2 * self.lag)
         self.window = (self.lag - np.abs(k - self.lag)) * self.dt ** 2  # weights of ä(t-k), k = 1 .. 2h-1
         self.weight = 1.0 / (self.noise * self.lag ** 2 * self.dt ** 2) ** 2 if self.active else 0.0
+        self._carries = None  # (U, n) whether each refiner column moves each unit, built on first use
         self.reset()
 
     def reset(self) -> None:
         """A new take (or a gap in the refined frames): the term waits for 2h frames again."""
         self._measured: deque = deque(maxlen=2 * self.lag)  # (U, 3) world relative accelerations, newest last
         self._positions: deque = deque(maxlen=2 * self.lag)  # (U, 3) world d_u of the refined frames
-        self._target = None
+        self._target, self._yaw = None, 0.0
 
     def begin(self, acc: np.ndarray, quat_matrices: np.ndarray, yaw: float) -> None:
         """Take frame t's (S, 3) accelerations (m/s², unit frames) and (S, 3, 3) world orientations.
@@ -136,7 +139,7 @@ class AccelerationTerm:
             return None
         d, start = self.positions(o)
         resid = d + self._target
-        if getattr(self, "_carries", None) is None or self._carries.shape[1] != len(bone_of):
+        if self._carries is None or self._carries.shape[1] != len(bone_of):
             self._carries = np.array([[k in self._ancestors(b) for k in unknown] for b in self.bones])[:, bone_of]
         carries = self._carries  # (U, n): column moves the unit
         lever = d[:, None, :] - np.stack([start[unknown[i]] for i in bone_of])[None]  # (U, n, 3)
