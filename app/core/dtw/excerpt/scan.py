@@ -31,7 +31,8 @@ import numpy as np
 from numba import njit
 
 from app.core.dtw.excerpt.block import WIDTH, block_rows_p1, block_rows_p2
-from app.core.dtw.excerpt.bound import SPAN, shrink, tails
+from app.core.dtw.excerpt.bound import SPAN, shrink
+from app.core.dtw.excerpt.tail import chunk_bound, point_boxes, row_bounds, start_bound
 from app.core.dtw.pair.kernels import FASTMATH
 from app.core.dtw.pair.kernels import subsequence_last_row as last_row  # noqa: F401  classic subsequence DTW (SPRING)
 from app.core.dtw.codegen.target import mul_add
@@ -170,7 +171,8 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
     :func:`~app.core.dtw.excerpt.bound.query_boxes`.  ``tau`` (1,) falls during the scan to
     :func:`separated_kth` of the candidates (those above it are dropped from
     ``cand``).  ``stats`` (3,) int64 accumulates cells computed, blocks visited,
-    blocks skipped.  ``runs``, ``mode``: the rule; ``gap``: its merge gap.
+    blocks skipped; given (3 + 2 n,), also per query row the blocks computed
+    (``stats[3:3 + n]``) and those alive in their last column (``stats[3 + n:]``).  ``runs``, ``mode``: the rule; ``gap``: its merge gap.
 
     Normalised costs are not monotone along a path, so the cells are pruned on
     the weighted sum against ``tau`` times the largest ``n + L`` a match can
@@ -184,7 +186,12 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
     thr = tau[0] * (1.0 + slack)
     raw = tau[0] * most * (1.0 + slack)
     apart = longest + 2 * gap + 2
-    rev = np.empty((n + 1, min(CHUNK, nb) + n + 2), dtype=np.float32)
+    chunk = min(CHUNK, nb)
+    coarse = np.empty((n + 1, chunk + n + 2), dtype=np.float32)
+    fine = np.empty((n + 1, 2 * (chunk + n) + 2), dtype=np.float32)
+    box_lo = np.empty((q.shape[1], 2 * (chunk + n) + SPAN), dtype=np.float32)
+    box_hi = np.empty((q.shape[1], 2 * (chunk + n) + SPAN), dtype=np.float32)
+    p_lo, p_hi = point_boxes(q)
     scale = shrink(n, q.shape[1])
     after = np.empty(n)  # the bound after each row, for the block being scanned
     last = np.full((runs + 1, n), np.inf)
@@ -192,12 +199,14 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
     out_cost = np.full(WIDTH, np.inf)
     out_start = np.empty(WIDTH, dtype=np.int64)
     lo_row, hi_row = n, -1  # rows alive in the column left of the block
+    per_row = stats.shape[0] >= 3 + 2 * n
     for J0 in range(0, nb, CHUNK):
         J1 = min(nb, J0 + CHUNK)
-        tails(n, q_lo, q_hi, lo, hi, J0, min(nb, J1 + n), rev, scale)
+        use_fine = chunk_bound(q, ct, m, nb, J0, J1, lo, hi, q_lo, q_hi, p_lo, p_hi, raw, scale, coarse, fine,
+                               box_lo, box_hi)
         for J in range(J0, J1):
             col = J - J0
-            can_start = rev[0, col] <= raw
+            can_start = start_bound(use_fine, coarse, fine, col) <= raw
             if hi_row < lo_row and not can_start:
                 stats[2] += 1
                 continue
@@ -205,19 +214,23 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
             r0 = 0 if can_start else lo_row
             # a path descends at most runs + 1 rows per column: nothing below this row can come alive in the block
             reach = min(n, max(hi_row + 1, 1) + (runs + 1) * WIDTH + 2)
-            for i in range(r0, reach):
-                after[i] = min(rev[i + 1, col], rev[i + 1, col + 1])
+            row_bounds(use_fine, coarse, fine, col, r0, reach, after)
             j0 = J * WIDTH
             out_cost[:] = np.inf
             stop = block_rows(runs, ct, j0, m, q, r0, reach, hi_row + 1, raw, after, last, starts, out_cost,
                               out_start, mode)
             stats[0] += (stop - r0) * WIDTH
+            if per_row:  # stats[3 + i]: blocks computed at row i; stats[3 + n + i]: alive in the block's last column
+                for i in range(r0, stop):
+                    stats[3 + i] += 1
             old_lo, old_hi = lo_row, hi_row
             lo_row, hi_row = n, -1
             for i in range(min(r0, old_lo), max(reach, old_hi + 1)):
                 if i < r0 or i >= stop:
                     last[:, i] = np.inf
                 elif last[0, i] < np.inf:  # E is the least state: finite wherever any is
+                    if per_row:
+                        stats[3 + n + i] += 1
                     if lo_row > i:
                         lo_row = i
                     hi_row = i

@@ -1,0 +1,137 @@
+"""The pruned scan's lower bound of the rest of a path: each query frame against boxes of four document frames.
+
+Under the slope constraint every row of a path is entered once (diagonally or
+vertically; horizontal steps add cells of the same row), and the entry cell of
+row ``i + 1`` lies 0 to ``runs + 1 <= 3`` columns right of row ``i``'s.  So
+:func:`app.core.dtw.excerpt.bound.tails` (``R(i, h) = low(i, h) + min(R(i + 1, h),
+R(i + 1, h + 1))``, what rows ``i .. n - 1`` of a path entering row ``i`` in
+column group ``h`` still pay) holds for groups of any width of at least 3
+frames, and of any number of query frames per box.  The coarse bound of
+:mod:`app.core.dtw.excerpt.bound` boxes four query frames against the eight
+frames of a block; here a query frame (a box of one point) meets the min/max box
+of a quarter (:data:`QUARTER` = 4 document frames), twice tighter on each side
+(the UCR suite's LB_Keogh envelope, one query frame at a time).  Measured on the
+30 h archive with the final threshold given, the tempo-varied HDM05 queries keep
+6 % of the brute force's cells instead of 37-41 % (docs/performance.md).  It costs
+``n`` box distances per quarter (a quarter of the cells' multiply-adds, in
+float32 on 16 lanes), so the boxes of a chunk are made once per query from the
+padded document here, and rounded outwards like the coarse ones
+(:func:`app.core.dtw.excerpt.bound.outward32`, :func:`~app.core.dtw.excerpt.bound.shrink`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from app.core.dtw.excerpt.block import WIDTH
+from app.core.dtw.excerpt.bound import SPAN, tails
+
+#: Document frames per column of the bound: more than the 3 columns a row's entry moves.
+QUARTER = 4
+_DOWN = 1.0 - 2.0 ** -21  # float32 keeps 24 bits: a value moved by 2**-21 of itself rounds to its own side
+_UP = 1.0 + 2.0 ** -21
+_TINY = 1e-30  # above float32's denormal spacing (1.4e-45): zero and denormals round to their side too
+
+
+@njit(nogil=True, cache=True, inline="always")
+def below32(x):
+    """A float32 at most ``x`` (float64)."""
+    return np.float32(x * (_DOWN if x > 0 else _UP) - _TINY)
+
+
+@njit(nogil=True, cache=True, inline="always")
+def above32(x):
+    """A float32 at least ``x`` (float64)."""
+    return np.float32(x * (_UP if x > 0 else _DOWN) + _TINY)
+
+
+@njit(nogil=True, cache=True)
+def point_boxes(q):
+    """Each query frame as a float32 box around it: ``(lo, hi)`` (n, d) with ``lo <= q <= hi``."""
+    n, d = q.shape
+    lo = np.empty((n, d), dtype=np.float32)
+    hi = np.empty((n, d), dtype=np.float32)
+    for i in range(n):
+        for k in range(d):
+            lo[i, k] = below32(q[i, k])
+            hi[i, k] = above32(q[i, k])
+    return lo, hi
+
+
+@njit(nogil=True, cache=True)
+def quarter_boxes(ct, m, f0, f1, lo, hi):
+    """Min/max float32 boxes, rounded outwards, of the quarters of document frames ``[f0, f1)``.
+
+    ``ct``: the padded, transposed document (d, stride >= f1); ``lo``, ``hi``
+    (d, >= H + SPAN) float32 with ``H = (f1 - f0) / 4`` (``f0`` a multiple of 4):
+    column ``h`` the quarter of frames ``f0 + 4h ..``, only frames ``< m`` (a quarter with none is the empty
+    box, at infinite distance); the SPAN columns after ``H`` are padding read by the vector loop.
+    """
+    d = ct.shape[0]
+    quarters = -(-(f1 - f0) // QUARTER)
+    for k in range(d):
+        for h in range(quarters):
+            a = f0 + h * QUARTER
+            small, large = np.inf, -np.inf
+            for t in range(a, min(a + QUARTER, m)):
+                small = min(small, ct[k, t])
+                large = max(large, ct[k, t])
+            lo[k, h] = below32(small) if small < np.inf else np.float32(np.inf)
+            hi[k, h] = above32(large) if large > -np.inf else np.float32(-np.inf)
+        lo[k, quarters:quarters + SPAN] = 0.0
+        hi[k, quarters:quarters + SPAN] = 0.0
+    return quarters
+
+
+#: The fine bound is computed for a chunk when more than 1 / FINE_SHARE of its blocks can start a match under
+#: the coarse one (below that the coarse bound already prunes nearly everything, and the fine costs more).
+FINE_SHARE = 4
+
+
+@njit(nogil=True, cache=True)
+def chunk_bound(q, ct, m, nb, J0, J1, lo, hi, q_lo, q_hi, p_lo, p_hi, raw, scale, coarse, fine, box_lo, box_hi):
+    """The bounds of blocks ``[J0, J1)``: fills ``coarse`` (:func:`~app.core.dtw.excerpt.bound.tails`), and
+    ``fine`` (per query frame and quarter) when the coarse one leaves many blocks startable under ``raw``.
+
+    Returns True when ``fine`` was filled (then :func:`start_bound` and :func:`row_bounds` read it).
+    ``coarse``: float32 (n + 1, >= J1 - J0 + n + 1); ``fine``: float32 (n + 1, >= 2 (J1 - J0 + n) + 1);
+    ``box_lo``, ``box_hi``: float32 (d, >= 2 (J1 - J0 + n) + SPAN).  Each chunk overlaps the next by ``n``
+    blocks, so both are exact on ``[J0, J1)``.
+    """
+    n = q.shape[0]
+    end = min(nb, J1 + n)
+    tails(n, q_lo, q_hi, lo, hi, J0, end, coarse, scale)
+    startable = 0
+    for col in range(J1 - J0):
+        if coarse[0, col] <= raw:
+            startable += 1
+    if startable * FINE_SHARE <= J1 - J0:
+        return False
+    width = quarter_boxes(ct, m, J0 * WIDTH, end * WIDTH, box_lo, box_hi)
+    tails(n, p_lo, p_hi, box_lo, box_hi, 0, width, fine, scale, 1)
+    return True
+
+
+@njit(nogil=True, cache=True, inline="always")
+def start_bound(use_fine, coarse, fine, col):
+    """The least cost of a whole match starting in block ``col`` of the chunk."""
+    if use_fine:
+        return min(fine[0, 2 * col], fine[0, 2 * col + 1])
+    return coarse[0, col]
+
+
+@njit(nogil=True, cache=True, inline="always")
+def row_bounds(use_fine, coarse, fine, col, r0, r1, after):
+    """``after[i]`` for rows ``[r0, r1)``: the least the rows below ``i`` add to a path through block ``col``.
+
+    A cell of the block is followed by an entry to row ``i + 1`` 0-3 frames right: in the block or the next
+    (coarse), in the block's two quarters or the next block's first (fine).
+    """
+    if use_fine:
+        h = 2 * col
+        for i in range(r0, r1):
+            after[i] = min(fine[i + 1, h], min(fine[i + 1, h + 1], fine[i + 1, h + 2]))
+    else:
+        for i in range(r0, r1):
+            after[i] = min(coarse[i + 1, col], coarse[i + 1, col + 1])
