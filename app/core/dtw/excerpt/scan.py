@@ -32,7 +32,7 @@ from numba import njit
 
 from app.core.dtw.excerpt.block import WIDTH, block_rows_p1, block_rows_p2
 from app.core.dtw.excerpt.bound import SPAN, shrink
-from app.core.dtw.excerpt.tail import chunk_bound, point_boxes, row_bounds, start_bound
+from app.core.dtw.excerpt.tail import FINE_GROUP, chunk_bound, point_boxes, row_bounds, start_bound
 from app.core.dtw.pair.kernels import FASTMATH
 from app.core.dtw.pair.kernels import subsequence_last_row as last_row  # noqa: F401  classic subsequence DTW (SPRING)
 from app.core.dtw.codegen.target import mul_add
@@ -191,7 +191,7 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
     fine = np.empty((n + 1, 2 * (chunk + n) + 2), dtype=np.float32)
     box_lo = np.empty((q.shape[1], 2 * (chunk + n) + SPAN), dtype=np.float32)
     box_hi = np.empty((q.shape[1], 2 * (chunk + n) + SPAN), dtype=np.float32)
-    p_lo, p_hi = point_boxes(q)
+    p_lo, p_hi = point_boxes(q, FINE_GROUP)
     scale = shrink(n, q.shape[1])
     after = np.empty(n)  # the bound after each row, for the block being scanned
     last = np.full((runs + 1, n), np.inf)

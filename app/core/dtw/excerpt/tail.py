@@ -47,15 +47,20 @@ def above32(x):
 
 
 @njit(nogil=True, cache=True)
-def point_boxes(q):
-    """Each query frame as a float32 box around it: ``(lo, hi)`` (n, d) with ``lo <= q <= hi``."""
+def point_boxes(q, group=1):
+    """Float32 boxes around each ``group`` query frames: ``(lo, hi)`` (ceil(n / group), d), ``lo <= q <= hi``."""
     n, d = q.shape
-    lo = np.empty((n, d), dtype=np.float32)
-    hi = np.empty((n, d), dtype=np.float32)
-    for i in range(n):
+    groups = -(-n // group)
+    lo = np.empty((groups, d), dtype=np.float32)
+    hi = np.empty((groups, d), dtype=np.float32)
+    for g in range(groups):
         for k in range(d):
-            lo[i, k] = below32(q[i, k])
-            hi[i, k] = above32(q[i, k])
+            small, large = np.inf, -np.inf
+            for i in range(g * group, min(n, (g + 1) * group)):
+                small = min(small, q[i, k])
+                large = max(large, q[i, k])
+            lo[g, k] = below32(small)
+            hi[g, k] = above32(large)
     return lo, hi
 
 
@@ -70,13 +75,19 @@ def quarter_boxes(ct, m, f0, f1, lo, hi):
     """
     d = ct.shape[0]
     quarters = -(-(f1 - f0) // QUARTER)
+    full = max(0, min(quarters, (m - f0) // QUARTER))  # quarters of document frames only
     for k in range(d):
-        for h in range(quarters):
+        row = ct[k]
+        for h in range(full):  # no branch: the loop vectorises
+            a = f0 + h * QUARTER
+            lo[k, h] = below32(min(min(row[a], row[a + 1]), min(row[a + 2], row[a + 3])))
+            hi[k, h] = above32(max(max(row[a], row[a + 1]), max(row[a + 2], row[a + 3])))
+        for h in range(full, quarters):
             a = f0 + h * QUARTER
             small, large = np.inf, -np.inf
-            for t in range(a, min(a + QUARTER, m)):
-                small = min(small, ct[k, t])
-                large = max(large, ct[k, t])
+            for t in range(a, min(a + QUARTER, m)):  # padding frames are never matched: not in the box
+                small = min(small, row[t])
+                large = max(large, row[t])
             lo[k, h] = below32(small) if small < np.inf else np.float32(np.inf)
             hi[k, h] = above32(large) if large > -np.inf else np.float32(-np.inf)
         lo[k, quarters:quarters + SPAN] = 0.0
@@ -84,6 +95,8 @@ def quarter_boxes(ct, m, f0, f1, lo, hi):
     return quarters
 
 
+#: Query frames per box of the fine bound.
+FINE_GROUP = 1
 #: The fine bound is computed for a chunk when more than 1 / FINE_SHARE of its blocks can start a match under
 #: the coarse one (below that the coarse bound already prunes nearly everything, and the fine costs more).
 FINE_SHARE = 4
@@ -109,7 +122,7 @@ def chunk_bound(q, ct, m, nb, J0, J1, lo, hi, q_lo, q_hi, p_lo, p_hi, raw, scale
     if startable * FINE_SHARE <= J1 - J0:
         return False
     width = quarter_boxes(ct, m, J0 * WIDTH, end * WIDTH, box_lo, box_hi)
-    tails(n, p_lo, p_hi, box_lo, box_hi, 0, width, fine, scale, 1)
+    tails(n, p_lo, p_hi, box_lo, box_hi, 0, width, fine, scale, FINE_GROUP)
     return True
 
 
