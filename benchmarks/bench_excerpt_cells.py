@@ -6,8 +6,9 @@
 The archive and the queries are ``benchmarks/bench_archive_scale.py``'s (the prefix of the cached archive, the
 held-out demo windows and the two tempo-varied HDM05 windows).  Per query: the brute force's time and its k-th
 cost (the oracle tau); the cells :func:`app.core.dtw.excerpt.scan.pruned_scan` computes over every document with
-that tau from the start, as a share of the brute force's; and the time and cells of the whole search
-(:func:`find_excerpts`, seeded), its hits checked against the brute force.  ``--rows``: for each query, per tenth
+that tau from the start, as a share of the brute force's; the time and cells of the whole search
+(:func:`find_excerpts`, seeded, one core) and its time on two threads (:func:`find_excerpts_threaded`), hits
+checked against the brute force.  ``--rows``: for each query, per tenth
 of the query's rows, the share of the documents' blocks computed and alive at that row with the oracle tau.
 The bar (issue 25): at 100 h the worst query <= 1.5 s on two cores, so a worst query's oracle cells should be a
 small share of the brute force's.  The load (``uptime``) is printed before and after.
@@ -30,6 +31,7 @@ from app.core.dtw.excerpt.bound import query_boxes  # noqa: E402
 from app.core.dtw.excerpt.rule import COSTS, TEMPOS, ExcerptRule  # noqa: E402
 from app.core.dtw.excerpt.scan import pruned_scan  # noqa: E402
 from app.core.dtw.excerpt.search import ExcerptDocuments, brute_force_excerpts, find_excerpts  # noqa: E402
+from app.core.dtw.excerpt.threads import find_excerpts_threaded  # noqa: E402
 from app.io.library.archive import build_archive  # noqa: E402
 
 
@@ -94,11 +96,14 @@ def main() -> int:
         t, c = time.perf_counter(), time.process_time()
         got, run = find_excerpts(q, prepared, args.k, rule=rule)
         search_s, search_cpu = time.perf_counter() - t, time.process_time() - c
-        worst = max(worst, search_s)
-        same = "identical" if got == want else "DIFFER"
+        t = time.perf_counter()
+        two = find_excerpts_threaded(q, prepared, args.k, threads=2, rule=rule)[0]
+        threads_s = time.perf_counter() - t
+        worst = max(worst, threads_s)
+        same = "identical" if got == want == two else "DIFFER"
         print(f"  {name} (n = {len(q)}): brute {brute_s:.3f} s; oracle tau {tau:.4f}: {stats[0] / 1e6:.1f} M cells "
               f"= {100 * stats[0] / dense:.1f} % of {dense / 1e6:.0f} M, {oracle_s:.3f} CPU s; search {search_s:.3f} s "
-              f"(CPU {search_cpu:.3f} s), {run.cells / 1e6:.1f} M cells, hits {same}", flush=True)
+              f"(CPU {search_cpu:.3f} s), {run.cells / 1e6:.1f} M cells; 2 threads {threads_s:.3f} s; hits {same}", flush=True)
         if args.rows:
             n, blocks = len(q), sum(-(-m // 8) for m in prepared.lengths)
             computed, alive = stats[3:3 + n], stats[3 + n:3 + 2 * n]
@@ -108,7 +113,7 @@ def main() -> int:
                                                for a, b in zip(edges[:-1], edges[1:])))
             print("    alive %    " + " ".join(f"{100 * alive[a:b].mean() / blocks:7.1f}"
                                                for a, b in zip(edges[:-1], edges[1:])))
-    print(f"worst search {worst:.3f} s per query at {total / archive.rate / 3600:.1f} h on 1 core "
+    print(f"worst search {worst:.3f} s per query at {total / archive.rate / 3600:.1f} h, 1 process on 2 threads "
           f"(bar at 100 h: 1.5 s on 2 cores); {load()}")
     return 0
 

@@ -22,7 +22,9 @@ path still pays stays within ``tau`` (UCR suite's cumulative bound) and skips
 blocks where nothing is alive and no match can start below ``tau``; every cell
 on an optimal path of a match with ``S[j] <= tau`` passes, so those ends and
 their starts come out exactly, bit for bit (the bound:
-:mod:`app.core.dtw.excerpt.bound`).
+:mod:`app.core.dtw.excerpt.bound`, boxes of 4 query frames against blocks; where it
+leaves many blocks of a chunk startable, the finer one of
+:mod:`app.core.dtw.excerpt.tail`, each query frame against 4 document frames).
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ from numba import njit
 
 from app.core.dtw.excerpt.block import WIDTH, block_rows_p1, block_rows_p2
 from app.core.dtw.excerpt.bound import SPAN, shrink
-from app.core.dtw.excerpt.tail import FINE_GROUP, chunk_bound, point_boxes, row_bounds, start_bound
+from app.core.dtw.excerpt.tail import FINE_GROUP, chunk_bound, fine_pays, point_boxes, row_bounds, start_bound
 from app.core.dtw.pair.kernels import FASTMATH
 from app.core.dtw.pair.kernels import subsequence_last_row as last_row  # noqa: F401  classic subsequence DTW (SPRING)
 from app.core.dtw.codegen.target import mul_add
@@ -172,12 +174,22 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
     :func:`separated_kth` of the candidates (those above it are dropped from
     ``cand``).  ``stats`` (3,) int64 accumulates cells computed, blocks visited,
     blocks skipped; given (3 + 2 n,), also per query row the blocks computed
-    (``stats[3:3 + n]``) and those alive in their last column (``stats[3 + n:]``).  ``runs``, ``mode``: the rule; ``gap``: its merge gap.
+    (``stats[3:3 + n]``) and those alive in their last column (``stats[3 + n:]``).
+    ``runs``, ``mode``: the rule; ``gap``: its merge gap.
+
+    Per chunk of :data:`CHUNK` blocks the coarse bound is built and, where it leaves more than
+    1 / :data:`~app.core.dtw.excerpt.tail.FINE_SHARE` of the blocks startable, the fine one
+    (:func:`~app.core.dtw.excerpt.tail.chunk_bound`); the cells are pruned against whichever was built.
 
     Normalised costs are not monotone along a path, so the cells are pruned on
     the weighted sum against ``tau`` times the largest ``n + L`` a match can
     have: a match whose normalised cost is within ``tau`` has a weighted sum
     within that, and so has every cell of its path with the bound of the rest.
+    Not per cell from the cell's carried start (``n + j - s + 1`` plus what the
+    rows below can add): the DP keeps one prefix per state, and pruning the
+    least one on its own start could leave a dearer, longer prefix whose end's
+    normalised cost falls within ``tau`` though the end's true (least-sum) cost
+    does not, a wrong candidate.
     """
     n = q.shape[0]
     nb = lo.shape[1] - SPAN  # the boxes carry SPAN columns of padding
@@ -200,13 +212,16 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
     out_start = np.empty(WIDTH, dtype=np.int64)
     lo_row, hi_row = n, -1  # rows alive in the column left of the block
     per_row = stats.shape[0] >= 3 + 2 * n
+    allow = True  # the fine bound, while it pays in this document
     for J0 in range(0, nb, CHUNK):
         J1 = min(nb, J0 + CHUNK)
-        use_fine = chunk_bound(q, ct, m, nb, J0, J1, lo, hi, q_lo, q_hi, p_lo, p_hi, raw, scale, coarse, fine,
-                               box_lo, box_hi)
+        use_fine, startable = chunk_bound(q, ct, m, nb, J0, J1, lo, hi, q_lo, q_hi, p_lo, p_hi, raw, scale, coarse,
+                                          fine, box_lo, box_hi, allow)
+        fine_startable = 0
         for J in range(J0, J1):
             col = J - J0
             can_start = start_bound(use_fine, coarse, fine, col) <= raw
+            fine_startable += can_start
             if hi_row < lo_row and not can_start:
                 stats[2] += 1
                 continue
@@ -245,4 +260,6 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
                     thr = bound * (1.0 + slack)
                     raw = bound * most * (1.0 + slack)
                     n_cand = _compact(cand, n_cand, thr)
+        if use_fine:
+            allow = fine_pays(startable, fine_startable)
     return n_cand

@@ -100,14 +100,20 @@ FINE_GROUP = 1
 #: The fine bound is computed for a chunk when more than 1 / FINE_SHARE of its blocks can start a match under
 #: the coarse one (below that the coarse bound already prunes nearly everything, and the fine costs more).
 FINE_SHARE = 4
+#: ... and kept for a document's next chunks while it leaves startable fewer than (FINE_KEEPS - 1) / FINE_KEEPS of
+#: the blocks the coarse one did.
+FINE_KEEPS = 8
 
 
 @njit(nogil=True, cache=True)
-def chunk_bound(q, ct, m, nb, J0, J1, lo, hi, q_lo, q_hi, p_lo, p_hi, raw, scale, coarse, fine, box_lo, box_hi):
+def chunk_bound(q, ct, m, nb, J0, J1, lo, hi, q_lo, q_hi, p_lo, p_hi, raw, scale, coarse, fine, box_lo, box_hi,
+                allow=True):
     """The bounds of blocks ``[J0, J1)``: fills ``coarse`` (:func:`~app.core.dtw.excerpt.bound.tails`), and
-    ``fine`` (per query frame and quarter) when the coarse one leaves many blocks startable under ``raw``.
+    ``fine`` (per query frame and quarter) when ``allow`` and the coarse one leaves many blocks startable under
+    ``raw``.
 
-    Returns True when ``fine`` was filled (then :func:`start_bound` and :func:`row_bounds` read it).
+    Returns whether ``fine`` was filled (then :func:`start_bound` and :func:`row_bounds` read it) and how many
+    blocks the coarse bound leaves startable.
     ``coarse``: float32 (n + 1, >= J1 - J0 + n + 1); ``fine``: float32 (n + 1, >= 2 (J1 - J0 + n) + 1);
     ``box_lo``, ``box_hi``: float32 (d, >= 2 (J1 - J0 + n) + SPAN).  Each chunk overlaps the next by ``n``
     blocks, so both are exact on ``[J0, J1)``.
@@ -119,11 +125,19 @@ def chunk_bound(q, ct, m, nb, J0, J1, lo, hi, q_lo, q_hi, p_lo, p_hi, raw, scale
     for col in range(J1 - J0):
         if coarse[0, col] <= raw:
             startable += 1
-    if startable * FINE_SHARE <= J1 - J0:
-        return False
+    if not allow or startable * FINE_SHARE <= J1 - J0:
+        return False, startable
     width = quarter_boxes(ct, m, J0 * WIDTH, end * WIDTH, box_lo, box_hi)
     tails(n, p_lo, p_hi, box_lo, box_hi, 0, width, fine, scale, FINE_GROUP)
-    return True
+    return True, startable
+
+
+@njit(nogil=True, cache=True, inline="always")
+def fine_pays(coarse_startable, fine_startable):
+    """Whether the fine bound is worth building for the next chunks of a document: it left startable clearly
+    fewer blocks than the coarse one (a loose threshold, such as the normalised cost's ``tau`` times the longest
+    ``n + L``, leaves them all startable under both, and the fine bound then only costs)."""
+    return fine_startable * FINE_KEEPS < coarse_startable * (FINE_KEEPS - 1)
 
 
 @njit(nogil=True, cache=True, inline="always")
