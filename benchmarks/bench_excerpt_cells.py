@@ -39,11 +39,14 @@ def load() -> str:
     return "load average %.2f %.2f %.2f" % os.getloadavg()
 
 
-def oracle_cells(q, docs: ExcerptDocuments, k: int, tau: float, rule: ExcerptRule):
-    """``pruned_scan`` over every document with ``tau`` fixed from the start: (stats (3 + 2n,), CPU seconds)."""
+def oracle_cells(q, docs: ExcerptDocuments, k: int, tau: float, rule: ExcerptRule, rows: bool = False):
+    """``pruned_scan`` over every document with ``tau`` fixed from the start: (stats, CPU seconds).
+
+    ``stats``: (3,) cells, blocks visited, blocks skipped; with ``rows`` (3 + 2n,), the per-row counts too.
+    """
     n = len(q)
     q_lo, q_hi = query_boxes(q)
-    stats = np.zeros(3 + 2 * n, dtype=np.int64)
+    stats = np.zeros(3 + 2 * n if rows else 3, dtype=np.int64)
     eps = float(np.finfo(np.float64).eps)
     cand = np.empty((max(docs.lengths) + 4096, 4))
     started = time.process_time()
@@ -91,7 +94,7 @@ def main() -> int:
         want = brute_force_excerpts(q, prepared, args.k, rule)
         brute_s = time.perf_counter() - t
         tau = want[-1].cost if len(want) == args.k else np.inf
-        stats, oracle_s = oracle_cells(q, prepared, args.k, tau, rule)
+        stats, oracle_s = oracle_cells(q, prepared, args.k, tau, rule, args.rows)
         dense = len(q) * total
         t, c = time.perf_counter(), time.process_time()
         got, run = find_excerpts(q, prepared, args.k, rule=rule)
@@ -103,7 +106,8 @@ def main() -> int:
         same = "identical" if got == want == two else "DIFFER"
         print(f"  {name} (n = {len(q)}): brute {brute_s:.3f} s; oracle tau {tau:.4f}: {stats[0] / 1e6:.1f} M cells "
               f"= {100 * stats[0] / dense:.1f} % of {dense / 1e6:.0f} M, {oracle_s:.3f} CPU s; search {search_s:.3f} s "
-              f"(CPU {search_cpu:.3f} s), {run.cells / 1e6:.1f} M cells; 2 threads {threads_s:.3f} s; hits {same}", flush=True)
+              f"(CPU {search_cpu:.3f} s), {run.cells / 1e6:.1f} M cells; 2 threads {threads_s:.3f} s; hits {same}",
+              flush=True)
         if args.rows:
             n, blocks = len(q), sum(-(-m // 8) for m in prepared.lengths)
             computed, alive = stats[3:3 + n], stats[3 + n:3 + 2 * n]
