@@ -176,3 +176,31 @@ def test_pruned_scan_with_the_fine_bound_finds_exactly_the_ends_within_tau(seed,
     kept = found[found[:, 0] <= tau]
     want = exact[exact[:, 0] <= tau]
     assert np.array_equal(kept[np.argsort(kept[:, 3])], want[np.argsort(want[:, 3])])
+
+
+@pytest.mark.parametrize("rule", [ExcerptRule(), ExcerptRule(2, "accumulated")], ids=lambda r: f"{r.tempo}x-{r.cost}")
+@pytest.mark.parametrize("seed", range(3))
+def test_matches_across_chunk_boundaries_are_exact_with_the_fine_bound(seed, rule):
+    # chunks of 1024 blocks (8192 frames) overlap by n blocks: copies of the query straddle the boundaries
+    rng = np.random.default_rng(950 + seed)
+    d = 6
+    source = rng.normal(size=(40, d)).cumsum(0)
+    y = rng.normal(size=(8192 * 2 + 3000, d)).cumsum(0) * 0.3
+    for boundary in (8192, 16384):
+        for offset in (-45, -20, -3, 0, 5):
+            piece = tempo_varied(source, rng, (0.5, 2.0)) + rng.normal(scale=0.3, size=(1, d))
+            a = boundary + offset * 3
+            y[a:a + len(piece)] = piece
+    q = np.ascontiguousarray(source + rng.normal(scale=0.2, size=source.shape))
+    ct = padded_transpose(y)
+    cand = np.empty((len(y) + 8, 4))
+    exact = cand[:dense_scan(q, ct, len(y), 0, cand, 0, rule.runs, rule.mode)].copy()
+    tau = float(np.quantile(exact[:, 0], 0.02))
+    assert fine_in_use(q, y, tau, rule)
+    count = pruned_scan(q, ct, len(y), *block_boxes(ct, len(y)), *query_boxes(q), 0, 10 ** 9, np.array([tau]),
+                        1e-9, cand, 0, np.zeros(3, dtype=np.int64), rule.runs, rule.mode, rule.gap(len(q)))
+    found = cand[:count]
+    kept = found[found[:, 0] <= tau]
+    want = exact[exact[:, 0] <= tau]
+    assert np.any((want[:, 3] > 8192 - 8) & (want[:, 2] < 8192))  # a match within tau straddles a boundary
+    assert np.array_equal(kept[np.argsort(kept[:, 3])], want[np.argsort(want[:, 3])])
