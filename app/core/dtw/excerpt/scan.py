@@ -22,7 +22,9 @@ path still pays stays within ``tau`` (UCR suite's cumulative bound) and skips
 blocks where nothing is alive and no match can start below ``tau``; every cell
 on an optimal path of a match with ``S[j] <= tau`` passes, so those ends and
 their starts come out exactly, bit for bit (the bound:
-:mod:`app.core.dtw.excerpt.bound`).
+:mod:`app.core.dtw.excerpt.bound`, boxes of 4 query frames against blocks; where it
+leaves many blocks of a chunk startable, the finer one of
+:mod:`app.core.dtw.excerpt.tail`, each query frame against 4 document frames).
 """
 
 from __future__ import annotations
@@ -31,8 +33,9 @@ import numpy as np
 from numba import njit
 
 from app.core.dtw.excerpt.block import WIDTH, block_rows_p1, block_rows_p2
-from app.core.dtw.excerpt.bound import SPAN, shrink, tails
+from app.core.dtw.excerpt.bound import SPAN, shrink
 from app.core.dtw.excerpt.clock import PROFILE_SLOTS, cycles
+from app.core.dtw.excerpt.tail import FINE_GROUP, chunk_bound, fine_pays, point_boxes, row_bounds, start_bound
 from app.core.dtw.pair.kernels import FASTMATH
 from app.core.dtw.pair.kernels import subsequence_last_row as last_row  # noqa: F401  classic subsequence DTW (SPRING)
 from app.core.dtw.codegen.target import mul_add
@@ -171,13 +174,24 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
     :func:`~app.core.dtw.excerpt.bound.query_boxes`.  ``tau`` (1,) falls during the scan to
     :func:`separated_kth` of the candidates (those above it are dropped from
     ``cand``).  ``stats`` (3,) int64 accumulates cells computed, blocks visited,
-    blocks skipped (with :data:`~app.core.dtw.excerpt.clock.PROFILE_SLOTS` entries, also the cycles of its
-    phases, :data:`~app.core.dtw.excerpt.clock.PHASES`).  ``runs``, ``mode``: the rule; ``gap``: its merge gap.
+    blocks skipped; with :data:`~app.core.dtw.excerpt.clock.PROFILE_SLOTS` entries, also the cycles of its
+    phases (:data:`~app.core.dtw.excerpt.clock.PHASES`); with ``PROFILE_SLOTS + 2 n``, also per query row the
+    blocks computed (``stats[P:P + n]``) and those alive in their last column (``stats[P + n:]``).
+    ``runs``, ``mode``: the rule; ``gap``: its merge gap.
+
+    Per chunk of :data:`CHUNK` blocks the coarse bound is built and, where it leaves more than
+    1 / :data:`~app.core.dtw.excerpt.tail.FINE_SHARE` of the blocks startable, the fine one
+    (:func:`~app.core.dtw.excerpt.tail.chunk_bound`); the cells are pruned against whichever was built.
 
     Normalised costs are not monotone along a path, so the cells are pruned on
     the weighted sum against ``tau`` times the largest ``n + L`` a match can
     have: a match whose normalised cost is within ``tau`` has a weighted sum
     within that, and so has every cell of its path with the bound of the rest.
+    Not per cell from the cell's carried start (``n + j - s + 1`` plus what the
+    rows below can add): the DP keeps one prefix per state, and pruning the
+    least one on its own start could leave a dearer, longer prefix whose end's
+    normalised cost falls within ``tau`` though the end's true (least-sum) cost
+    does not, a wrong candidate.
     """
     n = q.shape[0]
     nb = lo.shape[1] - SPAN  # the boxes carry SPAN columns of padding
@@ -186,7 +200,12 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
     thr = tau[0] * (1.0 + slack)
     raw = tau[0] * most * (1.0 + slack)
     apart = longest + 2 * gap + 2
-    rev = np.empty((n + 1, min(CHUNK, nb) + n + 2), dtype=np.float32)
+    chunk = min(CHUNK, nb)
+    coarse = np.empty((n + 1, chunk + n + 2), dtype=np.float32)
+    fine = np.empty((n + 1, 2 * (chunk + n) + 2), dtype=np.float32)
+    box_lo = np.empty((q.shape[1], 2 * (chunk + n) + SPAN), dtype=np.float32)
+    box_hi = np.empty((q.shape[1], 2 * (chunk + n) + SPAN), dtype=np.float32)
+    p_lo, p_hi = point_boxes(q, FINE_GROUP)
     scale = shrink(n, q.shape[1])
     after = np.empty(n)  # the bound after each row, for the block being scanned
     last = np.full((runs + 1, n), np.inf)
@@ -195,19 +214,24 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
     out_start = np.empty(WIDTH, dtype=np.int64)
     lo_row, hi_row = n, -1  # rows alive in the column left of the block
     timed = stats.shape[0] >= PROFILE_SLOTS
+    per_row = stats.shape[0] >= PROFILE_SLOTS + 2 * n
     seen = -1  # candidates at the last tau update
+    allow = True  # the fine bound, while it pays in this document
     t0 = t1 = cycles() if timed else 0
     for J0 in range(0, nb, CHUNK):
         J1 = min(nb, J0 + CHUNK)
         if timed:
             t0 = cycles()
-        tails(n, q_lo, q_hi, lo, hi, J0, min(nb, J1 + n), rev, scale)
+        use_fine, startable = chunk_bound(q, ct, m, nb, J0, J1, lo, hi, q_lo, q_hi, p_lo, p_hi, raw, scale, coarse,
+                                          fine, box_lo, box_hi, allow)
         if timed:
             t1 = cycles()
             stats[3] += t1 - t0
+        fine_startable = 0
         for J in range(J0, J1):
             col = J - J0
-            can_start = rev[0, col] <= raw
+            can_start = start_bound(use_fine, coarse, fine, col) <= raw
+            fine_startable += can_start
             if hi_row < lo_row and not can_start:
                 stats[2] += 1
                 continue
@@ -215,8 +239,7 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
             r0 = 0 if can_start else lo_row
             # a path descends at most runs + 1 rows per column: nothing below this row can come alive in the block
             reach = min(n, max(hi_row + 1, 1) + (runs + 1) * WIDTH + 2)
-            for i in range(r0, reach):
-                after[i] = min(rev[i + 1, col], rev[i + 1, col + 1])
+            row_bounds(use_fine, coarse, fine, col, r0, reach, after)
             if timed:
                 t0 = cycles()
                 stats[4] += t0 - t1
@@ -241,6 +264,11 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
                 if last[0, i] < np.inf:
                     hi_row = i
                     break
+            if per_row:  # stats[P + i]: blocks computed at row i; stats[P + n + i]: alive in the last column
+                for i in range(r0, stop):
+                    stats[PROFILE_SLOTS + i] += 1
+                    if last[0, i] < np.inf:
+                        stats[PROFILE_SLOTS + n + i] += 1
             if timed:
                 t0 = cycles()
                 stats[6] += t0 - t1
@@ -263,5 +291,7 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
             if timed:
                 t0 = cycles()
                 stats[8] += t0 - t1
-                t1 = t0  # the next block's tails start here
+                t1 = t0  # the next block's bounds start here
+        if use_fine:
+            allow = fine_pays(startable, fine_startable)
     return n_cand
