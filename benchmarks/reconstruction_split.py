@@ -1,8 +1,10 @@
 """The reconstruction's tuning split, loaded once for the scripts that use it (settings search, per-frame cost).
 
 Knowledge base actors :data:`TRAIN`, held-out actor :data:`HELD` (docs/reconstruction.md, "Choosing the
-settings"); actors mm and tr take no part.  Input: the realistic simulated units of ``xmodal evaluate --errors
-realistic`` (seed 0), cached beside the evaluation's knowledge base.
+settings"); actors mm and tr take no part.  :data:`FOLDS` adds the other two training folds (each training
+actor held out once against the other two), to check that a choice holds on more than one held-out actor.
+Input: the realistic simulated units of ``xmodal evaluate --errors realistic`` (seed 0), cached beside the
+evaluation's knowledge base.
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 TRAIN, HELD = ("bd", "bk"), "dg"
+FOLDS = {"dg": (TRAIN, HELD), "bk": (("bd", "dg"), "bk"), "bd": (("bk", "dg"), "bd")}  # held-out actor: fold
 
 
 @dataclass(frozen=True)

@@ -2,7 +2,8 @@
 
 Split (docs/reconstruction.md, "Choosing the settings"): knowledge base = actors
 bd and bk, held out = every third motion of actor dg, realistic simulated units
-(seed 0).  Actors mm and tr never take part.  Each ``--config`` is
+(seed 0); ``--fold bk`` (knowledge base bd + dg, bk held out) or ``--fold bd``
+(bk + dg, bd held out) are the other training folds.  Actors mm and tr never take part.  Each ``--config`` is
 ``name:key=value,key=value`` over :class:`ReconstructionSettings` fields::
 
     PYTHONPATH=$PWD XMODAL_CACHE=/tmp/xmcache python benchmarks/tune_reconstruction.py \
@@ -26,7 +27,7 @@ from app.core.reconstruction import ReconstructionSettings
 from app.experiments.reconstruction.benchmark import aggregate
 from app.experiments.reconstruction.runner import run_loao
 
-from reconstruction_split import HELD, TRAIN  # the split, one definition (a sibling script module)
+from reconstruction_split import FOLDS  # the split, one definition (a sibling script module)
 
 
 def _config(text: str) -> tuple[str, ReconstructionSettings]:
@@ -49,23 +50,25 @@ def main() -> None:
     parser.add_argument("--data", type=Path, required=True)
     parser.add_argument("--config", action="append", required=True)
     parser.add_argument("--stride", type=int, default=3, help="every Nth motion of the held-out actor (3)")
+    parser.add_argument("--fold", choices=sorted(FOLDS), default="dg", help="the held-out training actor (dg)")
     args = parser.parse_args()
+    train, held_actor = FOLDS[args.fold]
     split = load_tuning_split(args.data)
     paths, kb, queries, actors = split.paths, split.kb, split.queries, split.actors
-    keep = np.flatnonzero(np.isin(actors[kb.motion], TRAIN + (HELD,)))
-    held = split.held_out()[::args.stride]
+    keep = np.flatnonzero(np.isin(actors[kb.motion], train + (held_actor,)))
+    held = [i for i in range(len(paths)) if actors[i] == held_actor][::args.stride]
     sub = kb.subset(keep)
-    old = np.flatnonzero(np.isin(actors, TRAIN + (HELD,)))  # sub's motion order is the sorted original order
+    old = np.flatnonzero(np.isin(actors, train + (held_actor,)))  # sub's motion order is the sorted original order
     sub_queries = [queries[i] for i in old]
     sub_held = [int(np.searchsorted(old, i)) for i in held]
-    skeletons = {a: read_asf(args.data / "asf" / f"HDM_{a}.asf") for a in TRAIN + (HELD,)}
+    skeletons = {a: read_asf(args.data / "asf" / f"HDM_{a}.asf") for a in train + (held_actor,)}
     configs = dict(_config(c) for c in args.config)
     from app.io.loader import load_motion
     from app.io.placements import builtin_placements
 
     roots = {j: load_motion(paths[i]).in_units("m").resample(100.0).joint_positions[:, 0]
              for i, j in zip(held, sub_held)}
-    scores = run_loao(sub, skeletons, sub_queries, configs, actors=[HELD], motions=sub_held,
+    scores = run_loao(sub, skeletons, sub_queries, configs, actors=[held_actor], motions=sub_held,
                       placements=builtin_placements("bones"), roots=roots)
     for name in configs:
         agg = aggregate(scores, name)
@@ -75,8 +78,8 @@ def main() -> None:
               f"{row('blend')[0]:6.2f} nearest {row('nearest')[0]:6.2f} | drift {row('drift')[0]:6.1f} cm/10s "
               f"| {rec[3]:.2f} ms/frame", flush=True)
     base = aggregate(scores, next(iter(configs)))
-    print(f"split: oracle {base[('overall', 'oracle')][0]:.2f} cm, mean pose {base[('overall', 'mean pose')][0]:.2f}"
-          f" cm, truth jitter {base[('overall', 'truth')][2]:.0f} m/s³, {base[('overall', 'oracle')][4]} frames")
+    print(f"fold {args.fold} (knowledge base {' + '.join(train)}, every {args.stride}th motion of {held_actor}): "
+          f"oracle {base[('overall', 'oracle')][0]:.2f} cm, mean pose {base[('overall', 'mean pose')][0]:.2f} cm, truth jitter {base[('overall', 'truth')][2]:.0f} m/s³, {base[('overall', 'oracle')][4]} frames")
 
 
 if __name__ == "__main__":

@@ -8,8 +8,8 @@ every bone below a unit stay at the blend).  Unknowns are tangent increments
 the dof axis for one-dof bones).  Minimised, in the reference unit's heading frame::
 
     Σ_u ‖log(q_u(M) · q̂_u⁻¹)‖² / σ²            (units: orientation residuals)
-  + Σ_b,a (log(M̄_b⁻¹ M_b)·a)² / (κ s_b,a)²     (prior toward the blend M̄,
-                                                 s: the neighbours' spread)
+  + ½ eᵀ P e,  e_j = log(M̄⁻¹ M)·a_j          (prior toward the blend M̄ per dof j; P from the
+                                                 neighbours, :mod:`~app.core.reconstruction.pose_prior`)
   + μ Σ_b ‖log(M_prev,b⁻¹ M_b)‖²                (smoothness toward the previous output)
 
 ``q_u(M) = O_f(M) · S_u`` is the unit's orientation on the body (``O_f`` the
@@ -33,6 +33,7 @@ from app.core import rotations
 from app.core.kinematics import forward_kinematics, rotation_sequence
 from app.core.motion import Provenance
 from app.core.reconstruction.pose import heading_split, yaw_quaternion
+from app.core.reconstruction.pose_prior import PRIOR_KINDS, prior_precision
 from app.core.reconstruction.synthesis import _exp, _tangent
 from app.core.skeleton import Skeleton, SkeletonMotion
 from app.core.virtual_sensors import bone_frame
@@ -95,11 +96,19 @@ class KinematicRefiner:
         Frames of identity the causal mounting estimate starts from (its shrinkage; ``inf``: no estimate).
     spread_floor : float
         Radians added to the neighbours' spread in the prior (a dof all neighbours agree on still moves).
+    prior_kind : {"diagonal", "covariance", "principal", "limbs"}; prior_shrinkage : float; prior_axes : int
+        The prior's form (diagonal: ``P = diag(1 / (κ (s + floor))²)``, s the
+        neighbours' spread per dof), the covariance's shrinkage ρ toward it and
+        the principal axes kept (:func:`~app.core.reconstruction.pose_prior.prior_precision`).
     """
 
     def __init__(self, skeleton: Skeleton, placements, names, noise: float = 0.1, prior: float = 1.0,
                  smoothness: float = 10.0, iterations: int = 2, mounting_prior: float = 50.0,
-                 spread_floor: float = 0.02):
+                 spread_floor: float = 0.02, prior_kind: str = "diagonal", prior_shrinkage: float = 1.0,
+                 prior_axes: int = 4):
+        if prior_kind not in PRIOR_KINDS:
+            raise ValueError(f"kinematic prior kind {prior_kind!r}: expected one of {', '.join(PRIOR_KINDS)}")
+        self.prior_kind, self.prior_shrinkage, self.prior_axes = prior_kind, float(prior_shrinkage), int(prior_axes)
         self.frame_bones, self.offsets = unit_offsets(skeleton, placements, names)
         parents = skeleton.parents
         chain: set[int] = set()
@@ -134,6 +143,9 @@ class KinematicRefiner:
                 ancestors[u].add(b)
                 b = int(parents[b])
         self.moves = np.array([[b in ancestors[u] for b in self.unknown] for u in range(len(names))])
+        # the prior's groups: dofs of bones that move the same units (root, spine, each limb's chain)
+        pattern = [tuple(col) for col in self.moves.T]
+        self._groups = np.array([sorted(set(pattern)).index(pattern[i]) for i in self._bone_of])  # (n,)
         self.noise, self.prior, self.smoothness = float(noise), float(prior), float(smoothness)
         self.iterations, self.mounting_prior, self.spread_floor = int(iterations), float(mounting_prior), spread_floor
         self.reset()
@@ -159,7 +171,8 @@ class KinematicRefiner:
         return rotations.from_matrices(self._units(self._orientations(local, root)))
 
     def refine(self, local: np.ndarray, root: np.ndarray, measured: np.ndarray, neighbours: np.ndarray,
-               neighbour_roots: np.ndarray, weights: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+               neighbour_roots: np.ndarray, weights: np.ndarray,
+               prior_set: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> tuple[np.ndarray, np.ndarray]:
         """The refined pose.
 
         Parameters
@@ -172,6 +185,8 @@ class KinematicRefiner:
             The units' measured orientations in the same frame.
         neighbours : (K, B, 4) float; neighbour_roots : (K, 4) float; weights : (K,) float
             The blended neighbours (their spread sets the prior's scale per dof).
+        prior_set : (neighbours, neighbour_roots, weights), optional
+            Another set of neighbours for the prior (default: the blended ones).
 
         Returns
         -------
@@ -179,8 +194,13 @@ class KinematicRefiner:
         """
         w = np.asarray(weights, float) / np.sum(weights)
         blend_q = np.vstack([root[None], local[self.unknown[1:]]])  # (U, 4)
+        if prior_set is not None:
+            neighbours, neighbour_roots, weights = prior_set
+            w = np.asarray(weights, float) / np.sum(weights)
         neigh_q = np.concatenate([neighbour_roots[:, None], neighbours[:, self.unknown[1:]]], axis=1)
-        spread_t = np.sqrt(np.einsum("k,kuc->uc", w, _tangent(blend_q, neigh_q) ** 2))  # (U, 3)
+        neigh_e = np.einsum("jc,kjc->kj", self._axis, _tangent(blend_q, neigh_q)[:, self._bone_of])  # (K, n)
+        p_mat = prior_precision(neigh_e, w, self.prior, self.spread_floor, self.prior_kind, self.prior_shrinkage,
+                                self.prior_axes, self._groups)
         measured_m = matrices(measured)
         if np.isfinite(self.mounting_prior):
             seen = rotations.from_matrices(np.swapaxes(self._units(self._orientations(local, root)), 1, 2)
@@ -192,7 +212,6 @@ class KinematicRefiner:
         else:
             target_t = np.swapaxes(measured_m, 1, 2)
         axis, bone_of = self._axis, self._bone_of
-        p_weight = 1.0 / (self.prior * ((np.abs(axis) * spread_t[bone_of]).sum(1) + self.spread_floor)) ** 2
         moves = self.moves[:, bone_of][:, None, :]  # (S, 1, n)
         current = blend_q.copy()
         sig2 = self.noise ** 2
@@ -205,8 +224,8 @@ class KinematicRefiner:
             world = np.einsum("kij,kj->ik", rot[bone_of], axis)  # (3, n) each column's world axis
             jac = (moves * world[None]).reshape(-1, self.n)
             e0 = np.einsum("kj,kj->k", axis, _tangent(blend_q, current[None])[0][bone_of])
-            h = jac.T @ jac / sig2 + np.diag(p_weight)
-            g = jac.T @ resid.reshape(-1) / sig2 + p_weight * e0
+            h = jac.T @ jac / sig2 + p_mat
+            g = jac.T @ resid.reshape(-1) / sig2 + p_mat @ e0
             if self._previous is not None and self.smoothness > 0:
                 s0 = np.einsum("kj,kj->k", axis, _tangent(current, self._previous[None])[0][bone_of])
                 h += self.smoothness * np.eye(self.n)
@@ -220,18 +239,25 @@ class KinematicRefiner:
 
 
 def refine_pose(refiner: KinematicRefiner, kb, pose, rows: np.ndarray, weights: np.ndarray, quat: np.ndarray,
-                reference: int, reference_kb: int):
+                reference: int, reference_kb: int, prior_rows: np.ndarray | None = None,
+                prior_weights: np.ndarray | None = None):
     """``pose`` (a :class:`~app.core.reconstruction.synthesis.BlendedPose`) refined against (S, 4) measured ``quat``.
 
     Everything is turned into the reference unit's heading frame (``reference``:
     its index in ``quat``; ``reference_kb``: in the knowledge base), where the
     blend's root is ``R_z(-reference_yaw) · tilt``; the refined root gives the
-    new tilt and reference offset.  ``rows``/``weights``: the blended neighbours.
+    new tilt and reference offset.  ``rows``/``weights``: the blended neighbours;
+    ``prior_rows``/``prior_weights``: the prior's, when another set.
     """
     yaw_meas, _ = heading_split(quat[reference])
     measured = rotations.multiply(np.broadcast_to(yaw_quaternion(-yaw_meas), quat.shape), quat)
     root = rotations.multiply(yaw_quaternion(-pose.reference_yaw), pose.tilt)
-    roots = rotations.multiply(yaw_quaternion(-kb.sensor_yaw[rows, reference_kb]), kb.root_tilt[rows])
-    local, root = refiner.refine(pose.local, root, measured, kb.local[rows], roots, weights)
+
+    def heading_roots(r):
+        return rotations.multiply(yaw_quaternion(-kb.sensor_yaw[r, reference_kb]), kb.root_tilt[r])
+
+    prior_set = None if prior_rows is None else (kb.local[prior_rows], heading_roots(prior_rows), prior_weights)
+    local, root = refiner.refine(pose.local, root, measured, kb.local[rows], heading_roots(rows), weights,
+                                 prior_set)
     yaw, tilt = heading_split(root)
     return replace(pose, local=local, tilt=tilt, reference_yaw=-float(yaw))

@@ -98,7 +98,10 @@ class Reconstructor:
         self.kinematic = None
         if s.kinematic and not s.acceleration_only and skeleton is not None and placements is not None:
             self.kinematic = KinematicRefiner(skeleton, placements, names, s.kinematic_noise, s.kinematic_prior,
-                                              s.kinematic_smoothness, s.kinematic_iterations, s.mounting_prior)
+                                              s.kinematic_smoothness, s.kinematic_iterations, s.mounting_prior,
+                                              prior_kind=s.kinematic_prior_kind,
+                                              prior_shrinkage=s.kinematic_prior_shrinkage,
+                                              prior_axes=s.kinematic_prior_axes)
         self.contacts = None if not (s.contacts and skeleton is not None) else ContactTravel(
             kb, skeleton, s.contact_height, s.contact_speed, min_speed=s.contact_min_speed)
         self.graph = LazyNeighbourhoodGraph(kb.motion, self.settings.max_step, self.settings.horizon,
@@ -244,8 +247,10 @@ class Reconstructor:
             measured = (feats * self.scaling.channels)[..., self.scaling.used_channels].reshape(-1)
             pose = self.refiner.refine(self.kb, best, weights, pose, measured)
         if self.kinematic is not None:
+            n = s.kinematic_prior_neighbours
+            prior = (None, None) if n <= 0 else (state.rows[:n], path_weights(state.score[:n], s.sharpness))
             pose = refine_pose(self.kinematic, self.kb, pose, best, weights, quat, self.reference,
-                               self.units[self.reference])
+                               self.units[self.reference], *prior)
         pose = self._smoothed(pose)
         feet = None if self.contacts is None else (lambda yaw: self.contacts.step(
             best, weights, pose.local, rotations.multiply(yaw_quaternion(yaw), pose.tilt), pose.velocity))

@@ -52,6 +52,15 @@ class ReconstructionSettings:
         Its σ (rad), κ and μ; ``kinematic_iterations`` its Gauss-Newton steps;
         ``mounting_prior`` the frames of identity its mounting estimate starts
         from (``inf``: no estimate).
+    kinematic_prior_kind : {"diagonal", "covariance", "principal", "limbs"}
+        Its prior toward the blend: each dof by the neighbours' spread, or the
+        Mahalanobis distance under their local covariance, or under its
+        ``kinematic_prior_axes`` principal axes plus a residual, or under the
+        covariance within each limb's chain
+        (:mod:`~app.core.reconstruction.pose_prior`); ``kinematic_prior_shrinkage``
+        the covariance's shrinkage ρ toward the diagonal (1: the diagonal prior);
+        ``kinematic_prior_neighbours`` the best paths the prior is measured on
+        (0: the ``blend`` paths the pose is blended from).
     contacts : bool
         Planted feet pin the horizontal travel (:mod:`~app.core.reconstruction.contacts`;
         needs the output skeleton); ``contact_height`` (m) and ``contact_speed``
@@ -86,6 +95,10 @@ class ReconstructionSettings:
     kinematic_smoothness: float = 10.0
     kinematic_iterations: int = 2
     mounting_prior: float = 50.0
+    kinematic_prior_kind: str = "diagonal"
+    kinematic_prior_shrinkage: float = 0.5
+    kinematic_prior_neighbours: int = 0
+    kinematic_prior_axes: int = 4
     contacts: bool = False
     contact_height: float = 0.08
     contact_speed: float = 0.3
@@ -98,6 +111,17 @@ class ReconstructionSettings:
         if self.acceleration_only:  # the acceleration alone: its weight only sets the scale
             return kb.scaling(self.sensors, self.lags, 0.0, 1.0)
         return kb.scaling(self.sensors, self.lags, self.orientation_weight, self.acceleration_weight)
+
+    def _prior_text(self) -> str:
+        text = self.kinematic_prior_kind
+        if self.kinematic_prior_kind == "principal":
+            text += f" ({self.kinematic_prior_axes} axes"
+        if self.kinematic_prior_kind != "diagonal":
+            text += (", " if self.kinematic_prior_kind == "principal" else " (")
+            text += f"shrinkage {self.kinematic_prior_shrinkage:g})"
+        if self.kinematic_prior_neighbours > 0:
+            text += f" of the best {self.kinematic_prior_neighbours} paths"
+        return text
 
     def describe(self) -> str:
         from app.core.reconstruction.index import hnsw_available
@@ -113,7 +137,7 @@ class ReconstructionSettings:
                 + (f"λ={self.prior:g}, μ={self.smoothness:g}" if self.refine else "off")
                 + (f"; kinematic refinement σ={self.kinematic_noise:g} rad, κ={self.kinematic_prior:g}, "
                    f"μ={self.kinematic_smoothness:g}, {self.kinematic_iterations} steps, mounting prior "
-                   f"{self.mounting_prior:g} frames" if self.kinematic and not self.acceleration_only else "")
+                   f"{self.mounting_prior:g} frames, prior {self._prior_text()}" if self.kinematic and not self.acceleration_only else "")
                 + (f"; foot contacts below {self.contact_height:g} m and {self.contact_speed:g} m/s"
                    if self.contacts else "")
                 + (f"; output low-pass {self.follow:g}" if self.follow < 1 else ""))
