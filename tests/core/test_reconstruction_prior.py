@@ -73,9 +73,9 @@ def test_bad_prior_settings_are_refused_by_name():
 
 
 def test_the_settings_name_the_prior():
-    assert "prior diagonal" in ReconstructionSettings(kinematic_prior_kind="diagonal").describe()
+    assert "prior diagonal, floor 0.02 rad" in ReconstructionSettings(kinematic_prior_kind="diagonal").describe()
     text = ReconstructionSettings(kinematic_prior_kind="covariance", kinematic_prior_shrinkage=0.2).describe()
-    assert "prior covariance (shrinkage 0.2)" in text
+    assert "prior covariance (shrinkage 0.2), floor 0.02 rad" in text
 
 
 def test_the_principal_prior_keeps_the_main_coupling_and_with_every_axis_is_the_covariance():
@@ -133,3 +133,28 @@ def test_a_separate_prior_set_is_used_and_the_same_set_changes_nothing(kick):
     other = ref.refine(start, root[t], measured, neighbours, roots, w, (neighbours[:2], roots[:2], w[:2]))
     assert np.allclose(base[0], same[0]) and np.allclose(base[1], same[1])
     assert not np.allclose(base[0], other[0], atol=1e-6)
+
+
+def test_on_a_motions_own_neighbours_the_covariance_prior_recovers_the_unobserved_bones_better(kick):
+    """Neighbours = the kick's frames 6-30 frames around the true one, units read off the true pose: the thighs,
+    upper arms and back (no unit on them) come out closer to the truth with the covariance prior (about 7° -> 3°)."""
+    from app.core.reconstruction.pose import blend_quaternions
+
+    motion, local, root = kick
+    placements, sk = builtin_placements("bones"), motion.skeleton
+    unobserved = [sk.index(n) for n in ("lfemur", "rfemur", "lhumerus", "rhumerus", "lowerback", "thorax")]
+    errors = {}
+    for kind in ("diagonal", "covariance"):
+        ref = KinematicRefiner(sk, placements, PAPER_SENSORS, noise=0.05, prior=2.0, smoothness=0.0, iterations=3,
+                               mounting_prior=np.inf, prior_kind=kind, prior_shrinkage=0.2)
+        err = []
+        for t in range(40, len(local) - 40, 20):
+            rows = np.array([t + d for d in range(-30, 31, 3) if abs(d) >= 6])
+            w = np.full(len(rows), 1.0 / len(rows))
+            blend, blend_root = blend_quaternions(local[rows], w), blend_quaternions(root[rows], w)
+            ref.reset()
+            out, _ = ref.refine(blend, blend_root, ref.unit_orientations(local[t], root[t]), local[rows], root[rows], w)
+            err.append(np.degrees(2 * np.arccos(np.clip(np.abs(np.sum(out[unobserved] * local[t, unobserved], -1)),
+                                                         0, 1))).mean())
+        errors[kind] = np.mean(err)
+    assert errors["covariance"] < 0.7 * errors["diagonal"], errors

@@ -101,7 +101,7 @@ class Reconstructor:
                                               s.kinematic_smoothness, s.kinematic_iterations, s.mounting_prior,
                                               prior_kind=s.kinematic_prior_kind,
                                               prior_shrinkage=s.kinematic_prior_shrinkage,
-                                              prior_axes=s.kinematic_prior_axes)
+                                              spread_floor=s.kinematic_prior_floor, prior_axes=s.kinematic_prior_axes)
         self.contacts = None if not (s.contacts and skeleton is not None) else ContactTravel(
             kb, skeleton, s.contact_height, s.contact_speed, min_speed=s.contact_min_speed)
         self.graph = LazyNeighbourhoodGraph(kb.motion, self.settings.max_step, self.settings.horizon,

@@ -60,7 +60,8 @@ class ReconstructionSettings:
         (:mod:`~app.core.reconstruction.pose_prior`); ``kinematic_prior_shrinkage``
         the covariance's shrinkage ρ toward the diagonal (1: the diagonal prior);
         ``kinematic_prior_neighbours`` the best paths the prior is measured on
-        (0: the ``blend`` paths the pose is blended from).
+        (0: the ``blend`` paths the pose is blended from);
+        ``kinematic_prior_floor`` (rad) is added to every dof's spread.
     contacts : bool
         Planted feet pin the horizontal travel (:mod:`~app.core.reconstruction.contacts`;
         needs the output skeleton); ``contact_height`` (m) and ``contact_speed``
@@ -99,6 +100,7 @@ class ReconstructionSettings:
     kinematic_prior_shrinkage: float = 0.5
     kinematic_prior_neighbours: int = 0
     kinematic_prior_axes: int = 4
+    kinematic_prior_floor: float = 0.02
     contacts: bool = False
     contact_height: float = 0.08
     contact_speed: float = 0.3
@@ -113,14 +115,12 @@ class ReconstructionSettings:
         return kb.scaling(self.sensors, self.lags, self.orientation_weight, self.acceleration_weight)
 
     def _prior_text(self) -> str:
-        text = self.kinematic_prior_kind
-        if self.kinematic_prior_kind == "principal":
-            text += f" ({self.kinematic_prior_axes} axes"
-        if self.kinematic_prior_kind != "diagonal":
-            text += (", " if self.kinematic_prior_kind == "principal" else " (")
-            text += f"shrinkage {self.kinematic_prior_shrinkage:g})"
+        kind = self.kinematic_prior_kind
+        extra = ([f"{self.kinematic_prior_axes} axes"] if kind == "principal" else []) + (
+            [f"shrinkage {self.kinematic_prior_shrinkage:g}"] if kind != "diagonal" else [])
+        text = kind + (f" ({', '.join(extra)})" if extra else "") + f", floor {self.kinematic_prior_floor:g} rad"
         if self.kinematic_prior_neighbours > 0:
-            text += f" of the best {self.kinematic_prior_neighbours} paths"
+            text += f", of the best {self.kinematic_prior_neighbours} paths"
         return text
 
     def describe(self) -> str:
