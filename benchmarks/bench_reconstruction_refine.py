@@ -6,8 +6,9 @@ first ``--motions`` motions, one frame at a time (``Reconstructor.push``, as liv
     PYTHONPATH=$PWD XMODAL_CACHE=/tmp/xmcache python benchmarks/bench_reconstruction_refine.py \\
         --data ../shared/data/hdm05
 
-Prints the median and p90 ms per frame of each variant and the kinematic refinement's own share; say the
-machine's load beside the figures (timings on a loaded machine are pessimistic).
+Prints the median and p90 ms per frame of each variant and the kinematic refinement's own share (``--prior
+covariance``: and that pose prior's extra cost); say the machine's load beside the figures (timings on a loaded
+machine are pessimistic).
 """
 
 from __future__ import annotations
@@ -31,6 +32,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--data", type=Path, required=True)
     parser.add_argument("--motions", type=int, default=3)
+    parser.add_argument("--prior", choices=("covariance", "principal", "limbs"),
+                        help="also time the kinematic refinement with this pose prior (shrinkage 0.5)")
     args = parser.parse_args()
     split = load_tuning_split(args.data)
     kb, queries, actors = split.kb, split.queries, split.actors
@@ -39,6 +42,9 @@ def main() -> None:
     skeleton = read_asf(args.data / "asf" / f"HDM_{HELD}.asf")
     base = ReconstructionSettings()
     variants = {"with the kinematic refinement": base, "without it": replace(base, kinematic=False)}
+    if args.prior:
+        variants[f"with the {args.prior} prior"] = replace(base, kinematic_prior_kind=args.prior,
+                                                           kinematic_prior_shrinkage=0.5)
     times = {}
     for name, settings in variants.items():
         rec = Reconstructor(train, settings, skeleton=skeleton, placements=builtin_placements("bones"),
@@ -57,6 +63,9 @@ def main() -> None:
               f"{'within' if np.median(per) <= BUDGET_MS else 'OVER'}")
     extra = np.median(times["with the kinematic refinement"]) - np.median(times["without it"])
     print(f"the kinematic refinement's own cost: {extra:.2f} ms per frame (difference of the medians)")
+    if args.prior:
+        extra = np.median(times[f"with the {args.prior} prior"]) - np.median(times["with the kinematic refinement"])
+        print(f"the {args.prior} prior's cost over the diagonal one: {extra:.2f} ms per frame")
 
 
 if __name__ == "__main__":

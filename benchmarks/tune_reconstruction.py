@@ -51,6 +51,7 @@ def main() -> None:
     parser.add_argument("--config", action="append", required=True)
     parser.add_argument("--stride", type=int, default=3, help="every Nth motion of the held-out actor (3)")
     parser.add_argument("--fold", choices=sorted(FOLDS), default="dg", help="the held-out training actor (dg)")
+    parser.add_argument("--classes", action="store_true", help="also print the classes below the oracle")
     args = parser.parse_args()
     train, held_actor = FOLDS[args.fold]
     split = load_tuning_split(args.data)
@@ -77,6 +78,12 @@ def main() -> None:
         print(f"{name:40s} rec {rec[0]:6.2f} cm {rec[1]:5.1f} deg jitter {rec[2]:8.0f} | blend "
               f"{row('blend')[0]:6.2f} nearest {row('nearest')[0]:6.2f} | drift {row('drift')[0]:6.1f} cm/10s "
               f"| {rec[3]:.2f} ms/frame", flush=True)
+        if args.classes:
+            per = aggregate(scores, name, key=lambda s: s.label)
+            labels = sorted({k[0] for k in per})
+            below = [f"{c} {per[(c, 'reconstruction')][0]:.1f} < {per[(c, 'oracle')][0]:.1f}" for c in labels
+                     if per[(c, "reconstruction")][0] < per[(c, "oracle")][0]]
+            print(f"{'':40s} classes below the oracle ({len(below)} of {len(labels)}): {'; '.join(below) or 'none'}")
     base = aggregate(scores, next(iter(configs)))
     print(f"fold {args.fold} (knowledge base {' + '.join(train)}, every {args.stride}th motion of {held_actor}): "
           f"oracle {base[('overall', 'oracle')][0]:.2f} cm, mean pose {base[('overall', 'mean pose')][0]:.2f} cm, truth jitter {base[('overall', 'truth')][2]:.0f} m/s³, {base[('overall', 'oracle')][4]} frames")
