@@ -9,7 +9,7 @@ from app.core.placements import PAPER_SENSORS
 from app.core.reconstruction import ReconstructionSettings
 from app.core.reconstruction.kinematic_refine import KinematicRefiner
 from app.core.reconstruction.pose import local_rotations, root_global
-from app.core.reconstruction.pose_prior import prior_precision
+from app.core.reconstruction.pose_prior import prior_precision, temporal_rows
 from app.io.loader import load_motion
 from app.io.placements import builtin_placements
 
@@ -158,3 +158,14 @@ def test_on_a_motions_own_neighbours_the_covariance_prior_recovers_the_unobserve
                                                          0, 1))).mean())
         errors[kind] = np.mean(err)
     assert errors["covariance"] < 0.7 * errors["diagonal"], errors
+
+
+def test_temporal_rows_add_each_rows_own_motions_frames_around_it_with_its_weight():
+    motion = np.array([0] * 10 + [1] * 10)
+    rows, w = temporal_rows(motion, np.array([2, 11, 19]), np.array([1.0, 0.5, 0.2]), 4)
+    assert list(rows[:3]) == [2, 11, 19] and list(w[:3]) == [1.0, 0.5, 0.2]
+    got = sorted(zip(rows.tolist(), w.tolist()))
+    assert got == sorted([(2, 1.0), (4, 1.0), (0, 1.0), (6, 1.0), (11, 0.5), (13, 0.5), (15, 0.5),
+                          (19, 0.2), (17, 0.2), (15, 0.2)])  # never across motions (9, 7) or the ends (-2, 21)
+    same, same_w = temporal_rows(motion, np.array([2, 11]), np.array([1.0, 0.5]), 0)
+    assert list(same) == [2, 11] and list(same_w) == [1.0, 0.5]

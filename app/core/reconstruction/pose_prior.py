@@ -29,6 +29,12 @@ about the blend.  With ``d_j = κ (√C_jj + floor)``:
   limb's chain): the thigh with the knee, the upper arm with the elbow, no
   pair across limbs, whose correlation among a few dozen neighbours is mostly
   chance.
+
+Which neighbours: the blended paths' rows, optionally the best few more
+(``kinematic_prior_neighbours``), and optionally each with the frames
+``±reach`` and ``±reach/2`` of its own motion (:func:`temporal_rows`): then the
+covariance also holds how each stored pose changes along its motion, the
+direction a timing error of the blend lies in.
 """
 
 from __future__ import annotations
@@ -91,3 +97,27 @@ def prior_precision(tangents: np.ndarray, weights: np.ndarray, scale: float, flo
     corr[np.diag_indices_from(corr)] = 1.0 + 1e-9
     d = scale * (spread + floor)
     return np.linalg.inv(corr) / (d[:, None] * d[None, :])
+
+
+def temporal_rows(motion: np.ndarray, rows: np.ndarray, weights: np.ndarray,
+                  reach: int) -> tuple[np.ndarray, np.ndarray]:
+    """``rows`` with the rows ``±reach`` and ``±reach // 2`` frames away in the same motion, each with its weight.
+
+    Parameters
+    ----------
+    motion : (N,) int
+        Motion of every knowledge-base row (a motion's rows consecutive).
+    rows : (K,) int; weights : (K,) float
+    reach : int
+        Frames (0: ``rows`` unchanged).
+
+    Returns
+    -------
+    (M,) int rows and (M,) float weights, ``rows`` first.
+    """
+    rows, weights = np.asarray(rows), np.asarray(weights, float)
+    steps = sorted({0, reach, -reach, reach // 2, -(reach // 2)}, key=abs)
+    cand = rows[None, :] + np.array(steps)[:, None]  # (steps, K), step 0 first
+    inside = (cand >= 0) & (cand < len(motion))
+    same = inside & (motion[np.clip(cand, 0, len(motion) - 1)] == motion[rows][None, :])
+    return cand[same], np.broadcast_to(weights, cand.shape)[same]

@@ -38,6 +38,7 @@ from app.core.reconstruction.contacts import ContactTravel
 from app.core.reconstruction.frames import PoseResult, SensorFrame
 from app.core.reconstruction.index import NeighbourIndex
 from app.core.reconstruction.kinematic_refine import KinematicRefiner, refine_pose
+from app.core.reconstruction.pose_prior import temporal_rows
 from app.core.reconstruction.knowledge_base import KnowledgeBase, ReconstructionInputError, reference_unit
 from app.core.reconstruction.olng import LazyNeighbourhoodGraph
 from app.core.reconstruction.pose import (blend_quaternions, heading_split, pose_positions, root_local_from_global,
@@ -247,8 +248,9 @@ class Reconstructor:
             measured = (feats * self.scaling.channels)[..., self.scaling.used_channels].reshape(-1)
             pose = self.refiner.refine(self.kb, best, weights, pose, measured)
         if self.kinematic is not None:
-            n = s.kinematic_prior_neighbours
-            prior = (None, None) if n <= 0 else (state.rows[:n], path_weights(state.score[:n], s.sharpness))
+            n, reach = s.kinematic_prior_neighbours, s.kinematic_prior_reach
+            prior = (best, weights) if n <= 0 else (state.rows[:n], path_weights(state.score[:n], s.sharpness))
+            prior = temporal_rows(self.kb.motion, *prior, reach) if reach > 0 else prior
             pose = refine_pose(self.kinematic, self.kb, pose, best, weights, quat, self.reference,
                                self.units[self.reference], *prior)
         pose = self._smoothed(pose)

@@ -60,7 +60,8 @@ class ReconstructionSettings:
         (:mod:`~app.core.reconstruction.pose_prior`); ``kinematic_prior_shrinkage``
         the covariance's shrinkage ρ toward the diagonal (1: the diagonal prior);
         ``kinematic_prior_neighbours`` the best paths the prior is measured on
-        (0: the ``blend`` paths the pose is blended from);
+        (0: the ``blend`` paths the pose is blended from), ``kinematic_prior_reach``
+        the frames of each one's motion added around it (0: none);
         ``kinematic_prior_floor`` (rad) is added to every dof's spread.
     contacts : bool
         Planted feet pin the horizontal travel (:mod:`~app.core.reconstruction.contacts`;
@@ -101,6 +102,7 @@ class ReconstructionSettings:
     kinematic_prior_neighbours: int = 0
     kinematic_prior_axes: int = 4
     kinematic_prior_floor: float = 0.02
+    kinematic_prior_reach: int = 0
     contacts: bool = False
     contact_height: float = 0.08
     contact_speed: float = 0.3
@@ -121,6 +123,8 @@ class ReconstructionSettings:
         text = kind + (f" ({', '.join(extra)})" if extra else "") + f", floor {self.kinematic_prior_floor:g} rad"
         if self.kinematic_prior_neighbours > 0:
             text += f", of the best {self.kinematic_prior_neighbours} paths"
+        if self.kinematic_prior_reach > 0:
+            text += f", with their motions' frames ±{self.kinematic_prior_reach}"
         return text
 
     def describe(self) -> str:
