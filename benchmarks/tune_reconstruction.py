@@ -86,7 +86,8 @@ def main() -> None:
             print(f"{'':40s} classes below the oracle ({len(below)} of {len(labels)}): {'; '.join(below) or 'none'}")
     base = aggregate(scores, next(iter(configs)))
     print(f"fold {args.fold} (knowledge base {' + '.join(train)}, every {args.stride}th motion of {held_actor}): "
-          f"oracle {base[('overall', 'oracle')][0]:.2f} cm, mean pose {base[('overall', 'mean pose')][0]:.2f} cm, truth jitter {base[('overall', 'truth')][2]:.0f} m/s³, {base[('overall', 'oracle')][4]} frames")
+          f"oracle {base[('overall', 'oracle')][0]:.2f} cm, mean pose {base[('overall', 'mean pose')][0]:.2f} cm, "
+          f"truth jitter {base[('overall', 'truth')][2]:.0f} m/s³, {base[('overall', 'oracle')][4]} frames")
 
 
 if __name__ == "__main__":

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from app.core.placements import PAPER_SENSORS
-from app.core.reconstruction import ReconstructionSettings
+from app.core.reconstruction import ReconstructionSettings, Reconstructor, build_knowledge_base
 from app.core.reconstruction.kinematic_refine import KinematicRefiner
 from app.core.reconstruction.pose import local_rotations, root_global
 from app.core.reconstruction.pose_prior import prior_precision, temporal_rows
@@ -169,3 +169,22 @@ def test_temporal_rows_add_each_rows_own_motions_frames_around_it_with_its_weigh
                           (19, 0.2), (17, 0.2), (15, 0.2)])  # never across motions (9, 7) or the ends (-2, 21)
     same, same_w = temporal_rows(motion, np.array([2, 11]), np.array([1.0, 0.5]), 0)
     assert list(same) == [2, 11] and list(same_w) == [1.0, 0.5]
+
+
+def test_the_defaults_are_the_folds_choice_and_the_reconstructor_passes_the_prior_on(kick):
+    s = ReconstructionSettings()  # docs/reconstruction.md, "The pose prior": no coupled form beat the diagonal
+    assert (s.kinematic_prior_kind, s.kinematic_prior_floor, s.kinematic_prior_neighbours,
+            s.kinematic_prior_reach) == ("diagonal", 0.02, 0, 0)
+    motion = kick[0]
+    placements = builtin_placements("bones")
+    kb = build_knowledge_base([motion], placements)
+    names, acc, quat = placements.names, kb.acc[:60], kb.quat[:60]
+    poses = {}
+    for kind in ("diagonal", "covariance"):
+        settings = ReconstructionSettings(k=16, blend=8, threshold=10.0, kinematic_prior_kind=kind,
+                                          kinematic_prior_shrinkage=0.2, kinematic_prior_reach=10)
+        rec = Reconstructor(kb, settings, skeleton=motion.skeleton, placements=placements)
+        assert (rec.kinematic.prior_kind, rec.kinematic.prior_shrinkage) == (kind, 0.2)
+        poses[kind] = np.stack([r.local for r in rec.reconstruct(names, acc, quat)])
+    assert np.all(np.isfinite(poses["covariance"]))
+    assert not np.allclose(poses["diagonal"], poses["covariance"], atol=1e-4)  # the prior reaches the pose

@@ -141,7 +141,8 @@ class ReconstructionSettings:
                 + (f"λ={self.prior:g}, μ={self.smoothness:g}" if self.refine else "off")
                 + (f"; kinematic refinement σ={self.kinematic_noise:g} rad, κ={self.kinematic_prior:g}, "
                    f"μ={self.kinematic_smoothness:g}, {self.kinematic_iterations} steps, mounting prior "
-                   f"{self.mounting_prior:g} frames, prior {self._prior_text()}" if self.kinematic and not self.acceleration_only else "")
+                   f"{self.mounting_prior:g} frames, prior {self._prior_text()}"
+                   if self.kinematic and not self.acceleration_only else "")
                 + (f"; foot contacts below {self.contact_height:g} m and {self.contact_speed:g} m/s"
                    if self.contacts else "")
                 + (f"; output low-pass {self.follow:g}" if self.follow < 1 else ""))
