@@ -81,3 +81,54 @@ def load_tuning_split(data: Path) -> TuningSplit:
     setup = _realistic_setup(_walk(argparse.Namespace(walk=None, data=Path(data))))
     queries = simulated_units(paths, setup, 0, cache)
     return TuningSplit(paths, kb, queries, np.array(kb.motion_actors))
+
+
+#: The realistic simulation's error kinds, each switchable alone for the diagnostic ``--errors`` of the tuning script.
+ERROR_KINDS = ("mounting", "placement", "wobble", "residuals", "noise")
+
+
+def partial_setup(data: Path, kinds: tuple[str, ...]):
+    """The realistic setup of ``xmodal evaluate --errors realistic`` with only the error ``kinds`` kept.
+
+    ``mounting``: the rotation uniform in ±15° about a random axis; ``placement``: ±5 cm along the limb;
+    ``wobble``: the soft-tissue wobble; ``residuals``: the Neura walk's residuals; ``noise``: the MTx data-sheet
+    model (noise, biases, orientation error).  Raises ValueError (one line) on an unknown kind.
+    """
+    from dataclasses import replace
+
+    from app.commands.evaluate import _realistic_setup, _walk
+    from app.core.demo.noise import MtxNoiseModel
+
+    unknown = [k for k in kinds if k not in ERROR_KINDS]
+    if unknown:
+        raise ValueError(f"--errors {','.join(kinds)}: unknown kind {unknown[0]!r} (give some of {', '.join(ERROR_KINDS)})")
+    setup = _realistic_setup(_walk(argparse.Namespace(walk=None, data=Path(data))))
+    off = {"mounting": dict(angle_deg=0.0), "placement": dict(along_m=0.0), "wobble": dict(wobble_deg=0.0, wobble_m=0.0),
+           "residuals": dict(residual_scale=0.0),
+           "noise": dict(noise=MtxNoiseModel(acc_noise_density=0.0, gyr_noise_density_dps=0.0,
+                                             mag_noise_density_mgauss=0.0, acc_bias_stability=0.0,
+                                             gyr_bias_stability_dps=0.0, mag_bias_stability_mgauss=0.0,
+                                             static_roll_pitch_deg=0.0, static_heading_deg=0.0,
+                                             dynamic_rms_deg=0.0))}
+    for kind in ERROR_KINDS:
+        if kind not in kinds:
+            setup = replace(setup, **off[kind])
+    return setup
+
+
+def simulated_subset(paths: list, indices: list[int], setup, seed: int = 0) -> dict:
+    """Motion index -> (names, acc, quat) of its simulated units under ``setup`` (not cached: a diagnostic).
+
+    Motion ``i`` draws from ``SeedSequence([seed, i])`` as in
+    :func:`app.experiments.reconstruction.queries.simulated_units`, so with every kind on it is the tuning split's.
+    """
+    from app.core.retrieval.simulation import simulate_mtx
+    from app.io.loader import load_motion, sensors_of
+
+    out = {}
+    for i in indices:
+        rng = np.random.default_rng(np.random.SeedSequence([seed, i]))
+        recording, _ = simulate_mtx(sensors_of(load_motion(paths[i])), rng, setup)
+        out[i] = (recording.names, np.stack([t.acc for t in recording.sensors], axis=1),
+                  np.stack([t.quat for t in recording.sensors], axis=1))
+    return out

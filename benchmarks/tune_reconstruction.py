@@ -27,7 +27,7 @@ from app.core.reconstruction import ReconstructionSettings
 from app.experiments.reconstruction.benchmark import aggregate
 from app.experiments.reconstruction.runner import run_loao
 
-from reconstruction_split import HELD, TRAIN, parse_fold  # the split, one definition (a sibling script module)
+from reconstruction_split import ERROR_KINDS, HELD, TRAIN, parse_fold, partial_setup, simulated_subset  # the split, one definition (a sibling script module)
 
 
 def _config(text: str) -> tuple[str, ReconstructionSettings]:
@@ -57,9 +57,16 @@ def main() -> None:
     parser.add_argument("--ideal", action="store_true",
                         help="diagnostic: the held-out motions' error-free virtual units (the knowledge base's own) "
                              "instead of the realistic ones")
+    parser.add_argument("--errors", metavar="KINDS", action="append",
+                        help="diagnostic: simulate the held-out units with only these error kinds of the realistic "
+                             f"setup, comma-separated ({','.join(ERROR_KINDS)}; 'none' for none); repeat it to "
+                             "compare several in one process (one knowledge base)")
     args = parser.parse_args()
     try:
         train, held_actor = parse_fold(args.fold)
+        setups = {text: partial_setup(args.data, () if text == "none" else
+                                      tuple(k.strip() for k in text.split(",") if k.strip()))
+                  for text in args.errors or ()}
     except ValueError as error:
         parser.exit(2, f"{error}\n")
     split = load_tuning_split(args.data)
@@ -81,8 +88,21 @@ def main() -> None:
 
     roots = {j: load_motion(paths[i]).in_units("m").resample(100.0).joint_positions[:, 0]
              for i, j in zip(held, sub_held)}
-    scores = run_loao(sub, skeletons, sub_queries, configs, actors=[held_actor], motions=sub_held,
-                      placements=builtin_placements("bones"), roots=roots)
+    variants = {" (error-free units)" if args.ideal else "": sub_queries}
+    if setups:
+        variants = {}
+        for text, setup in setups.items():
+            variant = list(sub_queries)
+            for i, units in simulated_subset(paths, held, setup).items():
+                variant[int(np.searchsorted(old, i))] = units
+            variants[f" (errors: {text})"] = variant
+    for which, variant in variants.items():
+        scores = run_loao(sub, skeletons, variant, configs, actors=[held_actor], motions=sub_held,
+                          placements=builtin_placements("bones"), roots=roots)
+        _report(scores, configs, args.classes, f"split {args.fold}{which}")
+
+
+def _report(scores, configs, classes: bool, title: str) -> None:
     for name in configs:
         agg = aggregate(scores, name)
         row = lambda m: agg[("overall", m)]  # noqa: E731
@@ -90,16 +110,16 @@ def main() -> None:
         print(f"{name:40s} rec {rec[0]:6.2f} cm {rec[1]:5.1f} deg jitter {rec[2]:8.0f} | blend "
               f"{row('blend')[0]:6.2f} nearest {row('nearest')[0]:6.2f} | drift {row('drift')[0]:6.1f} cm/10s "
               f"| {rec[3]:.2f} ms/frame", flush=True)
-        if args.classes:
+        if classes:
             per = aggregate(scores, name, key=lambda s: s.label)
             labels = sorted({k[0] for k in per})
             below = [f"{c} {per[(c, 'reconstruction')][0]:.1f} < {per[(c, 'oracle')][0]:.1f}" for c in labels
                      if per[(c, "reconstruction")][0] < per[(c, "oracle")][0]]
             print(f"{'':40s} classes below the oracle ({len(below)} of {len(labels)}): {'; '.join(below) or 'none'}")
     base = aggregate(scores, next(iter(configs)))
-    print(f"split {args.fold}{' (error-free units)' if args.ideal else ''}: oracle {base[('overall', 'oracle')][0]:.2f} cm, mean pose {base[('overall', 'mean pose')][0]:.2f}"
-          f" cm, truth jitter {base[('overall', 'truth')][2]:.0f} m/s³, {base[('overall', 'oracle')][4]} frames")
-
+    print(f"{title}: oracle {base[('overall', 'oracle')][0]:.2f} cm, mean pose "
+          f"{base[('overall', 'mean pose')][0]:.2f} cm, truth jitter {base[('overall', 'truth')][2]:.0f} m/s³, "
+          f"{base[('overall', 'oracle')][4]} frames", flush=True)
 
 if __name__ == "__main__":
     main()

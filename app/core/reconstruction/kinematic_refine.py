@@ -33,6 +33,7 @@ from app.core import rotations
 from app.core.kinematics import forward_kinematics, rotation_sequence
 from app.core.motion import Provenance
 from app.core.reconstruction.kinematic_accel import AccelerationTerm
+from app.core.reconstruction.mounting import MountingEstimate
 from app.core.reconstruction.pose import heading_split, yaw_quaternion
 from app.core.reconstruction.pose_prior import PRIOR_KINDS, prior_precision
 from app.core.reconstruction.synthesis import _exp, _tangent
@@ -156,12 +157,13 @@ class KinematicRefiner:
         self._groups = np.array([sorted(set(pattern)).index(pattern[i]) for i in self._bone_of])  # (n,)
         self.noise, self.prior, self.smoothness = float(noise), float(prior), float(smoothness)
         self.iterations, self.mounting_prior, self.spread_floor = int(iterations), float(mounting_prior), spread_floor
+        self.mounting = MountingEstimate(len(self.frame_bones), self.mounting_prior)
         self.acceleration = AccelerationTerm(skeleton, placements, names, self.chain, self._parent_of,
                                              acceleration_noise, acceleration_lag, rate, acceleration_anchor)
         self.reset()
 
     def reset(self) -> None:
-        self._mount_sum = np.zeros((len(self.frame_bones), 4))
+        self.mounting.reset()
         self._previous: tuple[np.ndarray, np.ndarray] | None = None
         self.acceleration.reset()
 
@@ -215,12 +217,10 @@ class KinematicRefiner:
         p_mat = prior_precision(neigh_e, w, self.prior, self.spread_floor, self.prior_kind, self.prior_shrinkage,
                                 self.prior_axes, self._groups)
         measured_m = matrices(measured)
-        if np.isfinite(self.mounting_prior):
-            seen = rotations.from_matrices(np.swapaxes(self._units(self._orientations(local, root)), 1, 2)
-                                           @ measured_m)
-            self._mount_sum += seen * np.where(seen[:, :1] < 0, -1.0, 1.0)
-            mount = self._mount_sum + np.array([self.mounting_prior, 0, 0, 0])
-            mount /= np.linalg.norm(mount, axis=1, keepdims=True)
+        if self.mounting.active:
+            self.mounting.update(rotations.from_matrices(np.swapaxes(self._units(self._orientations(local, root)),
+                                                                     1, 2) @ measured_m))
+            mount = self.mounting.rotations()
             target_t = np.swapaxes(measured_m @ np.swapaxes(matrices(mount), 1, 2), 1, 2)  # target⁻¹
         else:
             target_t = np.swapaxes(measured_m, 1, 2)

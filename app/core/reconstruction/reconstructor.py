@@ -38,6 +38,7 @@ from app.core.reconstruction.contacts import ContactTravel
 from app.core.reconstruction.frames import PoseResult, SensorFrame
 from app.core.reconstruction.index import NeighbourIndex
 from app.core.reconstruction.kinematic_refine import KinematicRefiner, refine_pose
+from app.core.reconstruction.mounting import unmounted
 from app.core.reconstruction.pose_prior import temporal_rows
 from app.core.reconstruction.knowledge_base import KnowledgeBase, ReconstructionInputError, reference_unit
 from app.core.reconstruction.olng import LazyNeighbourhoodGraph
@@ -111,6 +112,7 @@ class Reconstructor:
         self.graph = LazyNeighbourhoodGraph(kb.motion, self.settings.max_step, self.settings.horizon,
                                             unmatched=self.threshold, successors=self.settings.successors)
         self.window = CausalWindow(self.scaling, len(names))
+        self._unmounts = bool(self.kinematic is not None and s.search_mounting and self.kinematic.mounting.active)
         self.reset()
 
     def reset(self) -> None:
@@ -149,8 +151,14 @@ class Reconstructor:
     def push(self, frame: SensorFrame) -> PoseResult:
         """Reconstruct the newest frame (causal: uses this and earlier frames only)."""
         acc, quat, held = self._inputs(frame)
-        feats = frame_features(acc[None], quat[None], self.reference)[0]
+        feats = frame_features(acc[None], self._searched(quat)[None], self.reference)[0]
         return self._step(feats, self.window.push(feats), acc, quat, held)
+
+    def _searched(self, quat: np.ndarray) -> np.ndarray:
+        """(S, 4) the orientations the search sees: the previous frame's mounting estimate off (causal)."""
+        if not self._unmounts:
+            return quat
+        return unmounted(quat, self.kinematic.mounting.rotations(), self.settings.search_mounting)
 
     def advance(self, frame: SensorFrame) -> None:
         """Take a frame that will not be drawn: the cheap per-frame state only (live backlog).
@@ -165,7 +173,7 @@ class Reconstructor:
         but the newest and pushes the newest: it never falls behind the device.
         """
         acc, quat, _held = self._inputs(frame)
-        feats = frame_features(acc[None], quat[None], self.reference)[0]
+        feats = frame_features(acc[None], self._searched(quat)[None], self.reference)[0]
         state, _rows = self._track(self.window.push(feats))
         best, weights = self._best(state)
         w = weights / weights.sum()
@@ -190,7 +198,7 @@ class Reconstructor:
         if not len(frames):
             return []
         inputs = [self._inputs(f) for f in frames]
-        if any(held for _, _, held in inputs):
+        if self._unmounts or any(held for _, _, held in inputs):  # the estimate moves with each frame's pose
             self.reset()
             return [self.push(f) for f in frames]
         a = np.stack([i[0] for i in inputs])

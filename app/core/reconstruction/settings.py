@@ -51,7 +51,10 @@ class ReconstructionSettings:
     kinematic_noise, kinematic_prior, kinematic_smoothness : float
         Its σ (rad), κ and μ; ``kinematic_iterations`` its Gauss-Newton steps;
         ``mounting_prior`` the frames of identity its mounting estimate starts
-        from (``inf``: no estimate).
+        from (``inf``: no estimate); ``search_mounting`` the fraction of that
+        estimate (of the previous frame) taken off the orientations the
+        neighbour search sees (0: the raw orientations;
+        :mod:`~app.core.reconstruction.mounting`).
     acceleration_noise : float
         σ_a (m/s²) of the kinematic refinement's acceleration residual (the units'
         accelerations relative to the hip unit against the refined body's,
@@ -105,6 +108,7 @@ class ReconstructionSettings:
     kinematic_smoothness: float = 10.0
     kinematic_iterations: int = 2
     mounting_prior: float = 50.0
+    search_mounting: float = 0.0
     acceleration_noise: float = float("inf")
     acceleration_lag: int = 1
     acceleration_anchor: str = "output"
@@ -153,7 +157,9 @@ class ReconstructionSettings:
                 + (f"λ={self.prior:g}, μ={self.smoothness:g}" if self.refine else "off")
                 + (f"; kinematic refinement σ={self.kinematic_noise:g} rad, κ={self.kinematic_prior:g}, "
                    f"μ={self.kinematic_smoothness:g}, {self.kinematic_iterations} steps, mounting prior "
-                   f"{self.mounting_prior:g} frames, prior {self._prior_text()}" + (
+                   f"{self.mounting_prior:g} frames" + (f" ({self.search_mounting:g} of it off the search)"
+                                                         if self.search_mounting else "")
+                   + f", prior {self._prior_text()}" + (
                        f", acceleration residual σ={self.acceleration_noise:g} m/s² over {self.acceleration_lag} "
                        f"frames on the {self.acceleration_anchor}" if np.isfinite(self.acceleration_noise) else "")
                    + (", the clavicles moved too" if self.kinematic_two_dof else "")
