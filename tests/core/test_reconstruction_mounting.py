@@ -9,7 +9,7 @@ from scipy.spatial.transform import Rotation
 from app.core import rotations
 from app.core.reconstruction import ReconstructionSettings, Reconstructor, SensorFrame, build_knowledge_base
 from app.core.reconstruction.mounting import MountingEstimate, unmounted
-from app.core.reconstruction.sensor_features import frame_features
+from app.core.reconstruction.sensor_features import frame_features, window_vectors
 from app.io.loader import load_motion
 from app.io.placements import builtin_placements
 
@@ -90,3 +90,37 @@ def test_a_known_mounting_is_recovered_on_the_motions_own_knowledge_base_and_pus
     raw = Reconstructor(kb, ReconstructionSettings(k=8, blend=4, threshold=10.0), skeleton=motion.skeleton,
                         placements=placements).reconstruct(names, kb.acc, quat)
     assert error(batch) < error(raw)  # the search on corrected orientations finds the motion's own frames better
+
+
+def test_a_robust_estimate_is_moved_less_by_an_outlying_frame():
+    mount = _mounts(2, 10.0)
+    outlier = _mounts(2, 90.0, seed=7)
+    moved = {}
+    for robust in (np.inf, 10.0):
+        est = MountingEstimate(2, prior=5.0, robust=robust)
+        for _ in range(50):
+            est.update(mount)
+        before = est.rotations()
+        est.update(outlier)
+        moved[robust] = _angles(est.rotations(), before)
+    assert np.all(moved[10.0] < 0.2 * moved[np.inf])
+
+
+def test_the_twist_weight_scales_the_orientations_y_axes_only():
+    from app.core.reconstruction.sensor_features import FeatureScaling
+
+    plain = FeatureScaling(orientation_spread=0.5, acceleration_spread=2.0)
+    twisted = FeatureScaling(orientation_spread=0.5, acceleration_spread=2.0, twist_weight=0.25)
+    assert np.allclose(twisted.channels[:3], plain.channels[:3]) and np.allclose(twisted.channels[6:], plain.channels[6:])
+    assert np.allclose(twisted.channels[3:6], 0.25 * plain.channels[3:6])
+    assert FeatureScaling(twist_weight=0.0).dimension(5) == 3 * 5 * 6  # the y axes left out of the vector
+    # a strap turned about the limb (x) axis moves the twisted search vector less than the plain one
+    quat = Rotation.random(4, random_state=2).as_quat(scalar_first=True)[None]
+    strap = Rotation.from_rotvec([[0.3, 0.0, 0.0]] * 4).as_quat(scalar_first=True)
+    acc = np.zeros((1, 4, 3))
+    moved = {}
+    for scaling in (plain, twisted):
+        a, b = (window_vectors(frame_features(acc, q), scaling) for q in (quat, rotations.multiply(quat, strap)))
+        moved[scaling.twist_weight] = np.linalg.norm(a - b)
+    assert moved[0.25] < 0.5 * moved[1.0]
+    assert ReconstructionSettings(twist_weight=0.5).describe().count("y axes 0.5") == 1

@@ -95,7 +95,8 @@ class KinematicRefiner:
     iterations : int
         Gauss-Newton steps per frame.
     mounting_prior : float
-        Frames of identity the causal mounting estimate starts from (its shrinkage; ``inf``: no estimate).
+        Frames of identity the causal mounting estimate starts from (its shrinkage; ``inf``: no estimate);
+        ``mounting_robust`` (degrees) its down-weighting of outlying frames (:mod:`~app.core.reconstruction.mounting`).
     spread_floor : float
         Radians added to the neighbours' spread in the prior (a dof all neighbours agree on still moves).
     acceleration_noise : float
@@ -114,7 +115,8 @@ class KinematicRefiner:
                  smoothness: float = 10.0, iterations: int = 2, mounting_prior: float = 50.0,
                  spread_floor: float = 0.02, acceleration_noise: float = np.inf, acceleration_lag: int = 1,
                  rate: float = 100.0, acceleration_anchor: str = "output", two_dof: bool = False,
-                 prior_kind: str = "diagonal", prior_shrinkage: float = 1.0, prior_axes: int = 4):
+                 prior_kind: str = "diagonal", prior_shrinkage: float = 1.0, prior_axes: int = 4,
+                 mounting_robust: float = np.inf):
         if prior_kind not in PRIOR_KINDS:
             raise ValueError(f"kinematic prior kind {prior_kind!r}: expected one of {', '.join(PRIOR_KINDS)}")
         self.prior_kind, self.prior_shrinkage, self.prior_axes = prior_kind, float(prior_shrinkage), int(prior_axes)
@@ -157,7 +159,7 @@ class KinematicRefiner:
         self._groups = np.array([sorted(set(pattern)).index(pattern[i]) for i in self._bone_of])  # (n,)
         self.noise, self.prior, self.smoothness = float(noise), float(prior), float(smoothness)
         self.iterations, self.mounting_prior, self.spread_floor = int(iterations), float(mounting_prior), spread_floor
-        self.mounting = MountingEstimate(len(self.frame_bones), self.mounting_prior)
+        self.mounting = MountingEstimate(len(self.frame_bones), self.mounting_prior, mounting_robust)
         self.acceleration = AccelerationTerm(skeleton, placements, names, self.chain, self._parent_of,
                                              acceleration_noise, acceleration_lag, rate, acceleration_anchor)
         self.reset()

@@ -85,11 +85,11 @@ class KnowledgeBase:
         return frame_features(self.acc[:, cols], self.quat[:, cols], reference_unit(names))
 
     def scaling(self, names: Sequence[str], lags=(0, 10, 20), orientation_weight=1.0,
-                acceleration_weight=0.5) -> FeatureScaling:
+                acceleration_weight=0.5, twist_weight=1.0) -> FeatureScaling:
         """A :class:`FeatureScaling` whose spreads are measured on this knowledge base."""
         spread_o, spread_a = spreads(self.features(names))
         return FeatureScaling(tuple(int(v) for v in lags), float(orientation_weight), float(acceleration_weight),
-                              spread_o, spread_a)
+                              spread_o, spread_a, float(twist_weight))
 
     def vectors(self, names: Sequence[str], scaling: FeatureScaling) -> np.ndarray:
         """(N, D) search vectors of every frame (windows never reach into another motion)."""

@@ -28,10 +28,14 @@ class MountingEstimate:
     n_units : int
     prior : float
         Frames of identity the mean starts from (``inf``: no estimate, always the identity).
+    robust : float
+        Degrees: a frame whose reading is ``d`` away from the current estimate
+        counts ``1 / (1 + (d / robust)²)`` of a frame (a blend that picked the
+        wrong neighbours says little about the strap); ``inf``: the plain mean.
     """
 
-    def __init__(self, n_units: int, prior: float = 50.0):
-        self.prior = float(prior)
+    def __init__(self, n_units: int, prior: float = 50.0, robust: float = np.inf):
+        self.prior, self.robust = float(prior), float(robust)
         self._sum = np.zeros((int(n_units), 4))
 
     @property
@@ -43,7 +47,12 @@ class MountingEstimate:
 
     def update(self, seen: np.ndarray) -> None:
         """Add one frame's (S, 4) ``q_u(M̄)⁻¹ · q_measured`` (sign-aligned to ``w >= 0``)."""
-        self._sum += seen * np.where(seen[:, :1] < 0, -1.0, 1.0)
+        seen = seen * np.where(seen[:, :1] < 0, -1.0, 1.0)
+        if np.isfinite(self.robust):
+            dot = np.abs(np.sum(seen * self.rotations(), axis=1))
+            away = np.degrees(2 * np.arccos(np.clip(dot, 0.0, 1.0)))
+            seen = seen / (1.0 + (away / self.robust) ** 2)[:, None]
+        self._sum += seen
 
     def rotations(self) -> np.ndarray:
         """(S, 4) the current estimates ``m`` (identity when inactive or before any frame)."""

@@ -106,7 +106,8 @@ class Reconstructor:
                                               acceleration_anchor=s.acceleration_anchor, two_dof=s.kinematic_two_dof,
                                               prior_kind=s.kinematic_prior_kind,
                                               prior_shrinkage=s.kinematic_prior_shrinkage,
-                                              spread_floor=s.kinematic_prior_floor, prior_axes=s.kinematic_prior_axes)
+                                              spread_floor=s.kinematic_prior_floor, prior_axes=s.kinematic_prior_axes,
+                                              mounting_robust=s.mounting_robust)
         self.contacts = None if not (s.contacts and skeleton is not None) else ContactTravel(
             kb, skeleton, s.contact_height, s.contact_speed, min_speed=s.contact_min_speed)
         self.graph = LazyNeighbourhoodGraph(kb.motion, self.settings.max_step, self.settings.horizon,

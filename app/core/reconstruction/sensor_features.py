@@ -69,6 +69,10 @@ class FeatureScaling:
         Weight of each kind after dividing by its spread (0 drops the kind).
     orientation_spread, acceleration_spread : float
         RMS deviation of each kind over the knowledge base (per channel).
+    twist_weight : float
+        Factor on the y-axis half of the orientation block: the axis a limb
+        unit turns about its limb's own axis with (x runs along the limb), which a
+        strap's rotation moves as much as a pose change does (1: as the x axis).
     """
 
     lags: tuple[int, ...] = (0, 10, 20)
@@ -76,12 +80,14 @@ class FeatureScaling:
     acceleration_weight: float = 0.5
     orientation_spread: float = 1.0
     acceleration_spread: float = 1.0
+    twist_weight: float = 1.0
 
     @property
     def channels(self) -> np.ndarray:
         """(9,) per-channel factors (orientation then acceleration)."""
         factors = np.empty(N_CHANNELS)
         factors[ORIENTATION] = self.orientation_weight / self.orientation_spread
+        factors[3:6] *= self.twist_weight
         factors[ACCELERATION] = self.acceleration_weight / self.acceleration_spread
         return factors
 

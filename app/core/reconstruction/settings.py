@@ -30,7 +30,8 @@ class ReconstructionSettings:
     lags : tuple of int
         Window of the search vector, frames back from the newest.
     orientation_weight, acceleration_weight : float
-        Feature weights (over their spreads in the knowledge base).
+        Feature weights (over their spreads in the knowledge base); ``twist_weight``
+        the factor on the orientation's y axes (:class:`~app.core.reconstruction.sensor_features.FeatureScaling`).
     dims : int or None
         Principal axes the search vectors are projected on.
     index_kind : {"auto", "hnsw", "kdtree"}
@@ -54,7 +55,8 @@ class ReconstructionSettings:
         from (``inf``: no estimate); ``search_mounting`` the fraction of that
         estimate (of the previous frame) taken off the orientations the
         neighbour search sees (0: the raw orientations;
-        :mod:`~app.core.reconstruction.mounting`).
+        :mod:`~app.core.reconstruction.mounting`); ``mounting_robust`` (degrees)
+        the estimate's down-weighting of frames far from it (``inf``: the plain mean).
     acceleration_noise : float
         σ_a (m/s²) of the kinematic refinement's acceleration residual (the units'
         accelerations relative to the hip unit against the refined body's,
@@ -90,6 +92,7 @@ class ReconstructionSettings:
     acceleration_only: bool = False
     lags: tuple[int, ...] = (0, 10, 20)
     orientation_weight: float = 1.0
+    twist_weight: float = 1.0
     acceleration_weight: float = 0.5
     dims: int | None = 24
     index_kind: str = "auto"
@@ -109,6 +112,7 @@ class ReconstructionSettings:
     kinematic_iterations: int = 2
     mounting_prior: float = 50.0
     search_mounting: float = 0.0
+    mounting_robust: float = float("inf")
     acceleration_noise: float = float("inf")
     acceleration_lag: int = 1
     acceleration_anchor: str = "output"
@@ -130,7 +134,8 @@ class ReconstructionSettings:
         """The feature scaling of these settings, spreads measured on ``kb``."""
         if self.acceleration_only:  # the acceleration alone: its weight only sets the scale
             return kb.scaling(self.sensors, self.lags, 0.0, 1.0)
-        return kb.scaling(self.sensors, self.lags, self.orientation_weight, self.acceleration_weight)
+        return kb.scaling(self.sensors, self.lags, self.orientation_weight, self.acceleration_weight,
+                          self.twist_weight)
 
     def _prior_text(self) -> str:
         kind = self.kinematic_prior_kind
@@ -150,14 +155,17 @@ class ReconstructionSettings:
         search = self.index_kind if self.index_kind != "auto" else (
             "auto: hnsw (hnswlib installed)" if hnsw_available() else "auto: kdtree (no hnswlib)")
         return (f"units {', '.join(self.sensors)} ({kind}); window lags {list(self.lags)} frames; weights "
-                f"orientation {self.orientation_weight:g}, acceleration {self.acceleration_weight:g}; "
+                f"orientation {self.orientation_weight:g}"
+                + (f" (its y axes {self.twist_weight:g})" if self.twist_weight != 1 else "")
+                + f", acceleration {self.acceleration_weight:g}; "
                 f"{self.dims or 'all'} principal axes, search {search}; K={self.k}; OLNG max step "
                 f"{self.max_step}, horizon {self.horizon}, {self.successors} lazy successors; blend {self.blend} "
                 f"paths (sharpness {self.sharpness:g}); refinement "
                 + (f"λ={self.prior:g}, μ={self.smoothness:g}" if self.refine else "off")
                 + (f"; kinematic refinement σ={self.kinematic_noise:g} rad, κ={self.kinematic_prior:g}, "
                    f"μ={self.kinematic_smoothness:g}, {self.kinematic_iterations} steps, mounting prior "
-                   f"{self.mounting_prior:g} frames" + (f" ({self.search_mounting:g} of it off the search)"
+                   f"{self.mounting_prior:g} frames" + (
+                       f" robust {self.mounting_robust:g}°" if np.isfinite(self.mounting_robust) else "") + (f" ({self.search_mounting:g} of it off the search)"
                                                          if self.search_mounting else "")
                    + f", prior {self._prior_text()}" + (
                        f", acceleration residual σ={self.acceleration_noise:g} m/s² over {self.acceleration_lag} "
