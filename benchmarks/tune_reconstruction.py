@@ -9,6 +9,10 @@ bd and bk, held out = every third motion of actor dg, realistic simulated units
     PYTHONPATH=$PWD XMODAL_CACHE=/tmp/xmcache python benchmarks/tune_reconstruction.py \
         --data ../shared/data/hdm05 --config "default:" --config "no fk:kinematic=False"
 
+Diagnostics: ``--ideal`` (the held-out motions' error-free virtual units) or ``--errors KINDS`` (repeatable: the
+held-out units simulated with only those error kinds of the realistic setup, e.g. ``--errors mounting --errors
+none``; docs/reconstruction.md, "What each sensor error costs").
+
 Prints per config: reconstruction / blend / nearest cm, degrees, jitter (m/s³),
 drift (cm per 10 s, root horizontal, not aligned), ms per frame; and the split's
 oracle and mean pose.
@@ -62,6 +66,8 @@ def main() -> None:
                              f"setup, comma-separated ({','.join(ERROR_KINDS)}; 'none' for none); repeat it to "
                              "compare several in one process (one knowledge base)")
     args = parser.parse_args()
+    if args.ideal and args.errors:
+        parser.exit(2, "--ideal and --errors: give one (both replace the held-out units)\n")
     try:
         train, held_actor = parse_fold(args.fold)
         setups = {text: partial_setup(args.data, () if text == "none" else
