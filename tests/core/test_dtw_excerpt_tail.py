@@ -17,7 +17,8 @@ from app.core.dtw.excerpt.bound import SPAN, block_boxes, query_boxes, shrink, t
 from app.core.dtw.excerpt.rule import CLASSIC, ExcerptRule
 from app.core.dtw.excerpt.scan import dense_scan, padded_transpose, pruned_scan
 from app.core.dtw.excerpt.search import ExcerptDocuments, brute_force_excerpts, find_excerpts
-from app.core.dtw.excerpt.tail import QUARTER, above32, below32, chunk_bound, point_boxes, quarter_boxes
+from app.core.dtw.excerpt.tail import (FINE_MARGIN, QUARTER, above32, below32, chunk_bound, fine_segment, point_boxes,
+                                       quarter_boxes)
 
 RULES = [CLASSIC, ExcerptRule(), ExcerptRule(3, "normalized"), ExcerptRule(2, "normalized"),
          ExcerptRule(3, "accumulated"), ExcerptRule(2, "per-frame")]
@@ -104,15 +105,11 @@ def fine_in_use(q, y, tau, rule):
     ct = padded_transpose(y)
     lo, hi = block_boxes(ct, len(y))
     q_lo, q_hi = query_boxes(q)
-    p_lo, p_hi = point_boxes(q)
     nb = lo.shape[1] - SPAN
     most = (1, n + (rule.runs + 1) * (n - 1) + 1, n)[rule.mode]
     chunk = min(1024, nb)
     coarse = np.empty((n + 1, chunk + n + 2), dtype=np.float32)
-    fine = np.empty((n + 1, 2 * (chunk + n) + 2), dtype=np.float32)
-    box_lo = np.empty((d, 2 * (chunk + n) + SPAN), dtype=np.float32)
-    return chunk_bound(q, ct, len(y), nb, 0, chunk, lo, hi, q_lo, q_hi, p_lo, p_hi, tau * most, shrink(n, d), coarse,
-                       fine, box_lo, box_lo.copy())
+    return chunk_bound(nb, 0, chunk, lo, hi, q_lo, q_hi, tau * most, shrink(n, d), coarse)[0]
 
 
 @rules
@@ -195,7 +192,7 @@ def test_matches_across_chunk_boundaries_are_exact_with_the_fine_bound(seed, rul
     ct = padded_transpose(y)
     cand = np.empty((len(y) + 8, 4))
     exact = cand[:dense_scan(q, ct, len(y), 0, cand, 0, rule.runs, rule.mode)].copy()
-    tau = float(np.quantile(exact[:, 0], 0.02))
+    tau = float(np.quantile(exact[:, 0], 0.2))  # the coarse bound leaves over a quarter of the blocks startable
     assert fine_in_use(q, y, tau, rule)
     count = pruned_scan(q, ct, len(y), *block_boxes(ct, len(y)), *query_boxes(q), 0, 10 ** 9, np.array([tau]),
                         1e-9, cand, 0, np.zeros(3, dtype=np.int64), rule.runs, rule.mode, rule.gap(len(q)))
@@ -204,3 +201,65 @@ def test_matches_across_chunk_boundaries_are_exact_with_the_fine_bound(seed, rul
     want = exact[exact[:, 0] <= tau]
     assert np.any((want[:, 3] > 8192 - 8) & (want[:, 2] < 8192))  # a match within tau straddles a boundary
     assert np.array_equal(kept[np.argsort(kept[:, 3])], want[np.argsort(want[:, 3])])
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_a_lazily_built_fine_segment_is_below_the_rest_of_every_path(seed):
+    # a segment from a startable block over its run, ended by the coarse bound's column (or by the chunk's end):
+    # on every block it reports as filled, its start and row values stay below what any path still pays
+    rng = np.random.default_rng(1200 + seed)
+    d = int(rng.choice([1, 3, 10]))
+    y = rng.normal(size=(int(rng.integers(300, 700)), d)).cumsum(0)
+    n = int(rng.integers(2, 40))
+    q = np.ascontiguousarray(y[:n][::-1] + rng.normal(scale=0.3, size=(1, d)))
+    ct = padded_transpose(y)
+    lo, hi = block_boxes(ct, len(y))
+    nb = lo.shape[1] - SPAN
+    q_lo, q_hi = query_boxes(q)
+    p_lo, p_hi = point_boxes(q)
+    scale = shrink(n, d)
+    coarse = np.empty((n + 1, nb + n + 2), dtype=np.float32)
+    chunk_bound(nb, 0, nb, lo, hi, q_lo, q_hi, 0.0, scale, coarse)
+    raw = float(np.quantile(coarse[0, :nb], rng.uniform(0.05, 0.6)))
+    fine = np.full((n + 1, 2 * (nb + n) + 2), np.nan, dtype=np.float32)
+    low = np.empty((n, 2 * (nb + n) + SPAN), dtype=np.float32)
+    box_lo = np.empty((d, 2 * (nb + n) + SPAN), dtype=np.float32)
+    box_hi = np.empty_like(box_lo)
+    rest = relaxed_rest(q, y)
+    edges = 0
+    for col in np.flatnonzero(coarse[0, :nb] <= raw)[:6]:
+        stop = fine_segment(ct, len(y), 0, nb, nb, int(col), raw, coarse, fine, p_lo, p_hi, box_lo, box_hi, low,
+                            scale)
+        assert col < stop <= nb
+        edges += stop < nb
+        for h in range(2 * col, 2 * stop + 1):
+            frames = slice(h * QUARTER, min(len(y), (h + 1) * QUARTER))
+            values = fine[:n, h]
+            assert not np.any(np.isnan(values))
+            if frames.start < len(y):
+                assert np.all(values <= rest[:, frames].min(axis=1))
+        assert np.all(fine[n, 2 * col:2 * stop + 1] == 0)
+    assert edges or seed % 3  # most draws end a segment inside the chunk: the coarse column is exercised
+
+
+def test_segments_end_at_the_coarse_column_inside_a_chunk_and_at_the_chunk_end_past_it():
+    rng = np.random.default_rng(5)
+    y = rng.normal(size=(2000, 3)).cumsum(0)
+    q = np.ascontiguousarray(y[100:120])
+    n = len(q)
+    ct = padded_transpose(y)
+    lo, hi = block_boxes(ct, len(y))
+    nb = lo.shape[1] - SPAN
+    q_lo, q_hi = query_boxes(q)
+    p_lo, p_hi = point_boxes(q)
+    coarse = np.empty((n + 1, nb + n + 2), dtype=np.float32)
+    chunk_bound(nb, 0, nb, lo, hi, q_lo, q_hi, 0.0, shrink(n, 3), coarse)
+    args = (np.empty((n + 1, 2 * (nb + n) + 2), dtype=np.float32), p_lo, p_hi,
+            *[np.empty((3, 2 * (nb + n) + SPAN), dtype=np.float32) for _ in range(2)],
+            np.empty((n, 2 * (nb + n) + SPAN), dtype=np.float32), shrink(n, 3))
+    only_first = np.nextafter(coarse[0, 0], np.float32(np.inf))  # a raw threshold at block 0's own bound
+    none_after = coarse[0, :nb] > only_first
+    if none_after[1:40].all():  # a lone startable block: the segment ends its margin after it
+        assert fine_segment(ct, len(y), 0, nb, nb, 0, float(only_first), coarse, *args) == 1 + FINE_MARGIN // 2
+    # every block startable: the run reaches the chunk's last block, so the segment runs to its end
+    assert fine_segment(ct, len(y), 0, nb, nb, 0, np.inf, coarse, *args) == nb

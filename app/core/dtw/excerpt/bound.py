@@ -27,7 +27,7 @@ from app.core.dtw.codegen.target import emit_mul_add
 GROUP = 4
 #: Blocks per vector of :func:`box_distances`; box arrays are padded by this many columns.
 SPAN = 16
-_BOUND_FASTMATH = {"nsz", "arcp", "contract", "reassoc"}  # bounds are compared with a slack; sqrt stays exact
+BOUND_FASTMATH = {"nsz", "arcp", "contract", "reassoc"}  # bounds are compared with a slack; sqrt stays exact
 
 
 @intrinsic
@@ -124,7 +124,7 @@ def query_boxes(q: np.ndarray, group: int = GROUP) -> tuple[np.ndarray, np.ndarr
     return outward32(np.array([x.min(axis=0) for x in groups]), np.array([x.max(axis=0) for x in groups]))
 
 
-@njit(nogil=True, cache=True, fastmath=_BOUND_FASTMATH)
+@njit(nogil=True, cache=True, fastmath=BOUND_FASTMATH)
 def tails(n, q_lo, q_hi, lo, hi, J0, J1, rev, scale, group=GROUP):
     """Lower bounds of the rest of a path, for blocks ``[J0, J1)``: fills ``rev`` (n + 1, J1 - J0 + 1) float32.
 

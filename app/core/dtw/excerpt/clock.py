@@ -19,10 +19,11 @@ from numba.core import cgutils, types
 from numba.extending import intrinsic
 
 #: Entries of a scan's ``stats`` array that asks for a profile: cells, blocks visited, blocks skipped, then the
-#: cycles of the bound (:func:`app.core.dtw.excerpt.bound.tails`), the rows' tails, the block kernel, the
-#: rows' state, the ends' emission and the tau updates (:data:`PHASES`).
-PROFILE_SLOTS = 9
-PHASES = ("bound", "tails", "kernel", "state", "emit", "tau")
+#: cycles of the coarse bound (:func:`app.core.dtw.excerpt.bound.tails`), the fine one's segments
+#: (:func:`app.core.dtw.excerpt.tail.fine_segment`), the rows' tails, the block kernel, the rows' state, the
+#: ends' emission and the tau updates (:data:`PHASES`).
+PROFILE_SLOTS = 10
+PHASES = ("bound", "fine", "tails", "kernel", "state", "emit", "tau")
 
 
 @intrinsic

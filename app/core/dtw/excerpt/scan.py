@@ -35,7 +35,8 @@ from numba import njit
 from app.core.dtw.excerpt.block import WIDTH, block_rows_p1, block_rows_p2
 from app.core.dtw.excerpt.bound import SPAN, shrink
 from app.core.dtw.excerpt.clock import PROFILE_SLOTS, cycles
-from app.core.dtw.excerpt.tail import FINE_GROUP, chunk_bound, fine_pays, point_boxes, row_bounds, start_bound
+from app.core.dtw.excerpt.tail import (FINE_GROUP, chunk_bound, fine_buffers, fine_pays, fine_segment, point_boxes, row_bounds,
+                                       start_bound)
 from app.core.dtw.pair.kernels import FASTMATH
 from app.core.dtw.pair.kernels import subsequence_last_row as last_row  # noqa: F401  classic subsequence DTW (SPRING)
 from app.core.dtw.codegen.target import mul_add
@@ -179,19 +180,14 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
     blocks computed (``stats[P:P + n]``) and those alive in their last column (``stats[P + n:]``).
     ``runs``, ``mode``: the rule; ``gap``: its merge gap.
 
-    Per chunk of :data:`CHUNK` blocks the coarse bound is built and, where it leaves more than
-    1 / :data:`~app.core.dtw.excerpt.tail.FINE_SHARE` of the blocks startable, the fine one
-    (:func:`~app.core.dtw.excerpt.tail.chunk_bound`); the cells are pruned against whichever was built.
+    Per chunk of :data:`CHUNK` blocks the coarse bound is built; where it leaves many blocks startable
+    (:func:`~app.core.dtw.excerpt.tail.chunk_bound`) the fine one is built lazily, from each block the coarse one
+    lets a match start in over its run (:func:`~app.core.dtw.excerpt.tail.fine_segment`), not over blocks both
+    skip; a block is pruned against the fine bound where it was built, else the coarse one (both lower bounds).
 
-    Normalised costs are not monotone along a path, so the cells are pruned on
-    the weighted sum against ``tau`` times the largest ``n + L`` a match can
-    have: a match whose normalised cost is within ``tau`` has a weighted sum
-    within that, and so has every cell of its path with the bound of the rest.
-    Not per cell from the cell's carried start (``n + j - s + 1`` plus what the
-    rows below can add): the DP keeps one prefix per state, and pruning the
-    least one on its own start could leave a dearer, longer prefix whose end's
-    normalised cost falls within ``tau`` though the end's true (least-sum) cost
-    does not, a wrong candidate.
+    Normalised costs are not monotone along a path, so the cells are pruned on the weighted sum against ``tau``
+    times the largest ``n + L`` a match can have (a per-cell ``n + L`` from the carried start is not exact: the
+    DP keeps one prefix per state; docs/performance.md, "Cells of the tempo-varied queries").
     """
     n = q.shape[0]
     nb = lo.shape[1] - SPAN  # the boxes carry SPAN columns of padding
@@ -202,9 +198,7 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
     apart = longest + 2 * gap + 2
     chunk = min(CHUNK, nb)
     coarse = np.empty((n + 1, chunk + n + 2), dtype=np.float32)
-    fine = np.empty((n + 1, 2 * (chunk + n) + 2), dtype=np.float32)
-    box_lo = np.empty((q.shape[1], 2 * (chunk + n) + SPAN), dtype=np.float32)
-    box_hi = np.empty((q.shape[1], 2 * (chunk + n) + SPAN), dtype=np.float32)
+    fine, low, box_lo, box_hi = fine_buffers(n, q.shape[1], chunk)
     p_lo, p_hi = point_boxes(q, FINE_GROUP)
     scale = shrink(n, q.shape[1])
     after = np.empty(n)  # the bound after each row, for the block being scanned
@@ -222,15 +216,25 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
         J1 = min(nb, J0 + CHUNK)
         if timed:
             t0 = cycles()
-        use_fine, startable = chunk_bound(q, ct, m, nb, J0, J1, lo, hi, q_lo, q_hi, p_lo, p_hi, raw, scale, coarse,
-                                          fine, box_lo, box_hi, allow)
+        use_fine, startable = chunk_bound(nb, J0, J1, lo, hi, q_lo, q_hi, raw, scale, coarse, allow)
         if timed:
             t1 = cycles()
             stats[3] += t1 - t0
-        fine_startable = 0
+        fine_startable = fine_end = 0  # the fine bound is filled for the chunk's blocks [segment start, fine_end)
         for J in range(J0, J1):
             col = J - J0
-            can_start = start_bound(use_fine, coarse, fine, col) <= raw
+            can_start = coarse[0, col] <= raw
+            if use_fine and can_start and col >= fine_end:
+                if timed:
+                    t0 = cycles()
+                    stats[5] += t0 - t1
+                fine_end = fine_segment(ct, m, J0, J1, min(nb, J1 + n), col, raw, coarse, fine, p_lo, p_hi, box_lo,
+                                        box_hi, low, scale)
+                if timed:
+                    t1 = cycles()
+                    stats[4] += t1 - t0
+            here = use_fine and col < fine_end
+            can_start = can_start and start_bound(here, coarse, fine, col) <= raw
             fine_startable += can_start
             if hi_row < lo_row and not can_start:
                 stats[2] += 1
@@ -239,10 +243,10 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
             r0 = 0 if can_start else lo_row
             # a path descends at most runs + 1 rows per column: nothing below this row can come alive in the block
             reach = min(n, max(hi_row + 1, 1) + (runs + 1) * WIDTH + 2)
-            row_bounds(use_fine, coarse, fine, col, r0, reach, after)
+            row_bounds(here, coarse, fine, col, r0, reach, after)
             if timed:
                 t0 = cycles()
-                stats[4] += t0 - t1
+                stats[5] += t0 - t1
             j0 = J * WIDTH
             out_cost[:] = np.inf
             stop = block_rows(runs, ct, j0, m, q, r0, reach, hi_row + 1, raw, after, last, starts, out_cost,
@@ -250,7 +254,7 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
             stats[0] += (stop - r0) * WIDTH
             if timed:
                 t1 = cycles()
-                stats[5] += t1 - t0
+                stats[6] += t1 - t0
             # the alive rows, from both ends of the computed ones (E is the least state: finite wherever any
             # is).  Nothing to reset: the kernel writes inf into pruned cells and stops no earlier than the row
             # after the left column's last alive one, so every row it did not compute holds inf already (it
@@ -267,18 +271,17 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
             if per_row:  # stats[P + i]: blocks computed at row i; stats[P + n + i]: alive in the last column
                 for i in range(r0, stop):
                     stats[PROFILE_SLOTS + i] += 1
-                    if last[0, i] < np.inf:
-                        stats[PROFILE_SLOTS + n + i] += 1
+                    stats[PROFILE_SLOTS + n + i] += last[0, i] < np.inf
             if timed:
                 t0 = cycles()
-                stats[6] += t0 - t1
+                stats[7] += t0 - t1
             if stop == n:
                 n_cand = _emit(out_cost, out_start, j0, m, n, mode, thr, doc, cand, n_cand)
                 if n_cand < 0:
                     return -1
             if timed:
                 t1 = cycles()
-                stats[7] += t1 - t0
+                stats[8] += t1 - t0
             if (J + 1) % TAU_EVERY == 0 and n_cand >= k and n_cand != seen:  # new ends since the last look
                 seen = n_cand
                 bound = separated_kth(cand, n_cand, k, apart)
@@ -290,7 +293,7 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
                     seen = n_cand
             if timed:
                 t0 = cycles()
-                stats[8] += t0 - t1
+                stats[9] += t0 - t1
                 t1 = t0  # the next block's bounds start here
         if use_fine:
             allow = fine_pays(startable, fine_startable)

@@ -25,7 +25,7 @@ import numpy as np
 from numba import njit
 
 from app.core.dtw.excerpt.block import WIDTH
-from app.core.dtw.excerpt.bound import SPAN, tails
+from app.core.dtw.excerpt.bound import BOUND_FASTMATH, SPAN, box_distances, tails
 
 #: Document frames per column of the bound: more than the 3 columns a row's entry moves.
 QUARTER = 4
@@ -106,30 +106,84 @@ FINE_KEEPS = 8
 
 
 @njit(nogil=True, cache=True)
-def chunk_bound(q, ct, m, nb, J0, J1, lo, hi, q_lo, q_hi, p_lo, p_hi, raw, scale, coarse, fine, box_lo, box_hi,
-                allow=True):
-    """The bounds of blocks ``[J0, J1)``: fills ``coarse`` (:func:`~app.core.dtw.excerpt.bound.tails`), and
-    ``fine`` (per query frame and quarter) when ``allow`` and the coarse one leaves many blocks startable under
-    ``raw``.
+def chunk_bound(nb, J0, J1, lo, hi, q_lo, q_hi, raw, scale, coarse, allow=True):
+    """The coarse bound of blocks ``[J0, J1)`` into ``coarse`` (:func:`~app.core.dtw.excerpt.bound.tails`), and
+    whether the fine one is to be used in the chunk: ``allow`` and the coarse one leaves more than
+    1 / :data:`FINE_SHARE` of the blocks startable under ``raw``.
 
-    Returns whether ``fine`` was filled (then :func:`start_bound` and :func:`row_bounds` read it) and how many
-    blocks the coarse bound leaves startable.
-    ``coarse``: float32 (n + 1, >= J1 - J0 + n + 1); ``fine``: float32 (n + 1, >= 2 (J1 - J0 + n) + 1);
-    ``box_lo``, ``box_hi``: float32 (d, >= 2 (J1 - J0 + n) + SPAN).  Each chunk overlaps the next by ``n``
-    blocks, so both are exact on ``[J0, J1)``.
+    Returns that and how many blocks the coarse bound leaves startable.  ``coarse``: float32
+    (n + 1, >= J1 - J0 + n + 1); each chunk overlaps the next by ``n`` blocks, so it is exact on ``[J0, J1)``.
+    The fine bound is built later, only where the scan asks (:func:`fine_segment`).
     """
-    n = q.shape[0]
-    end = min(nb, J1 + n)
-    tails(n, q_lo, q_hi, lo, hi, J0, end, coarse, scale)
+    n = coarse.shape[0] - 1
+    tails(n, q_lo, q_hi, lo, hi, J0, min(nb, J1 + n), coarse, scale)
     startable = 0
     for col in range(J1 - J0):
         if coarse[0, col] <= raw:
             startable += 1
-    if not allow or startable * FINE_SHARE <= J1 - J0:
-        return False, startable
-    width = quarter_boxes(ct, m, J0 * WIDTH, end * WIDTH, box_lo, box_hi)
-    tails(n, p_lo, p_hi, box_lo, box_hi, 0, width, fine, scale, FINE_GROUP)
-    return True, startable
+    return allow and startable * FINE_SHARE > J1 - J0, startable
+
+
+#: A fine segment spans startable blocks (under the coarse bound) up to this many blocks apart: a new segment
+#: costs its margin again.
+FINE_MERGE = 8
+#: Quarters computed past a segment's last startable block; the coarse bound's column ends them.
+FINE_MARGIN = 32
+
+
+@njit(nogil=True, cache=True)
+def fine_buffers(n, d, chunk):
+    """The arrays :func:`fine_segment` fills for chunks of ``chunk`` blocks: ``fine``, ``low``, ``box_lo``,
+    ``box_hi`` (float32, see there)."""
+    width = 2 * (chunk + n)
+    return (np.empty((n + 1, width + 2), dtype=np.float32), np.empty((n, width + SPAN), dtype=np.float32),
+            np.empty((d, width + SPAN), dtype=np.float32), np.empty((d, width + SPAN), dtype=np.float32))
+
+
+@njit(nogil=True, cache=True, fastmath=BOUND_FASTMATH)
+def _recurrence(fine, low, n, h0, width):
+    for i in range(n - 1, -1, -1):
+        here = fine[i, h0:h0 + width]
+        below = fine[i + 1, h0:h0 + width + 1]
+        cost = low[i]
+        for h in range(width):
+            here[h] = cost[h] + min(below[h], below[h + 1])
+
+
+@njit(nogil=True, cache=True)
+def fine_segment(ct, m, J0, J1, end, col, raw, coarse, fine, p_lo, p_hi, box_lo, box_hi, low, scale):
+    """The fine bound from chunk block ``col`` (startable under the coarse one) over the run of startable blocks
+    after it; returns the chunk block where it stops being filled (it is a lower bound on the blocks before).
+
+    Blocks ``[J0, end)`` hold the chunk and its overlap.  The run spans startable blocks up to
+    :data:`FINE_MERGE` apart and :data:`FINE_MARGIN` quarters more; the recurrence then takes the coarse bound
+    of the block at its right edge as what the rows below still pay from there (a lower bound of a path entering
+    that quarter: it lies in that block), so the values stay lower bounds, only less tight within ``n``
+    quarters of the edge.  When the edge falls in the chunk's overlap (where the coarse bound is not exact)
+    the segment runs to ``end``, past which no path goes (the chunks' own rule).  ``fine``, ``low``: float32
+    (n + 1, >= 2 (end - J0) + 1), (n, >= 2 (end - J0) + SPAN); ``box_lo``, ``box_hi`` (d, >= 2 (end - J0) + SPAN).
+    """
+    n = p_lo.shape[0]
+    width = J1 - J0
+    last = col
+    b = col + 1
+    while b < width and b - last <= FINE_MERGE:
+        if coarse[0, b] <= raw:
+            last = b
+        b += 1
+    h0 = 2 * col
+    h1 = 2 * (last + 1) + FINE_MARGIN
+    edge = h1 // 2 < width
+    if not edge:
+        h1 = 2 * (end - J0)
+    quarters = quarter_boxes(ct, m, (J0 + col) * WIDTH, J0 * WIDTH + QUARTER * h1, box_lo, box_hi)
+    for g in range(n):
+        box_distances(box_lo, box_hi, 0, quarters, p_lo, p_hi, g, scale, low[g])
+    fine[n, h0:h1 + 1] = 0.0
+    for i in range(n):
+        fine[i, h1] = coarse[i, h1 // 2] if edge else np.inf
+    _recurrence(fine, low, n, h0, quarters)
+    return h1 // 2 if edge else width
 
 
 @njit(nogil=True, cache=True, inline="always")
