@@ -51,13 +51,14 @@ def oracle_cells(q, docs: ExcerptDocuments, k: int, tau: float, rule: ExcerptRul
     eps = float(np.finfo(np.float64).eps)
     cand = np.empty((max(docs.lengths) + 4096, 4))
     started = time.process_time()
-    for index, (ct, m, (lo, hi)) in enumerate(zip(docs.transposed, docs.lengths, docs.boxes)):
+    for index, (ct, m, (lo, hi), (f_lo, f_hi)) in enumerate(zip(docs.transposed, docs.lengths, docs.boxes,
+                                                                  docs.quarters)):
         if m < rule.frames(n)[0]:
             continue
         bound = np.array([tau])
         slack = 1e-9 + 4 * (n + m) * eps
-        if pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, index, k, bound, slack, cand, 0, stats, rule.runs, rule.mode,
-                       rule.gap(n)) < 0:
+        if pruned_scan(q, ct, m, lo, hi, f_lo, f_hi, q_lo, q_hi, index, k, bound, slack, cand, 0, stats, rule.runs,
+                       rule.mode, rule.gap(n)) < 0:
             raise RuntimeError("candidate buffer overflow")
     return stats, time.process_time() - started
 

@@ -10,7 +10,8 @@ six).  Per query, on one thread:
 
 * the brute force (the dense SIMD scan of every cell) and its nanoseconds per cell;
 * the pruned search with ``profile=True``: the seed (coarse search + dense windows), the scans, and inside them
-  (cycle counter, :mod:`app.core.dtw.excerpt.clock`) the bound's set-up (``tails`` over every block), the rows'
+  (cycle counter, :mod:`app.core.dtw.excerpt.clock`) the coarse bound's set-up (``tails`` over every block), the
+  fine bound's segments (``tail.fine_segment``, only from the blocks the coarse one lets a match start in), the rows'
   tails per visited block (and the skip test), the block kernel (whose nanoseconds per cell compare with the
   brute force's), the rows' state bookkeeping, the ends' emission and the tau updates (``separated_kth`` and
   compaction); "between": the candidates' choice, exchange and compaction between documents and Python per
@@ -81,7 +82,7 @@ def threaded(q, docs, k, threads, want) -> float:
           f"at {min(ends):.3f} s; {'hits identical' if got == want else 'HITS DIFFER'}")
     for i, p in enumerate(parts):
         print(f"    thread {i}: {p['documents']} documents, {p['cells'] / 1e6:.1f} M cells, CPU {p['cpu_s']:.3f} s, "
-              f"scan {p['scan_s']:.3f} s (kernel {p['kernel_s']:.3f}, bound {p['bound_s']:.3f}), between "
+              f"scan {p['scan_s']:.3f} s (kernel {p['kernel_s']:.3f}, bound {p['bound_s']:.3f}, fine {p['fine_s']:.3f}), between "
               f"documents {p['between_s']:.3f} s, done at {p['end_s']:.3f} s")
     return wall
 

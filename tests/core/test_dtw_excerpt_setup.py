@@ -22,6 +22,7 @@ from app.core.dtw.excerpt.scan import dense_scan, padded_transpose, pruned_scan
 from app.core.dtw.excerpt.search import ExcerptDocuments, brute_force_excerpts, find_excerpts
 from app.core.dtw.excerpt.seed import seed_tau
 from app.core.dtw.excerpt.threads import DocumentQueue, find_excerpts_threaded
+from app.core.dtw.excerpt.tail import document_quarters
 
 RULES = [CLASSIC, ExcerptRule(), ExcerptRule(3, "normalized"), ExcerptRule(2, "per-frame")]
 rules = pytest.mark.parametrize("rule", RULES, ids=lambda r: f"{r.tempo}x-{r.cost}")
@@ -79,7 +80,8 @@ def test_the_scan_finds_exactly_the_ends_within_tau_where_alive_bands_split_and_
         lo, hi = block_boxes(ct, len(y))
         q_lo, q_hi = query_boxes(np.ascontiguousarray(q))
         found = np.empty((len(y) + 8, 4))
-        got = pruned_scan(np.ascontiguousarray(q), ct, len(y), lo, hi, q_lo, q_hi, 0, 10 ** 9, np.array([tau]),
+        got = pruned_scan(np.ascontiguousarray(q), ct, len(y), lo, hi, *document_quarters(ct, len(y)), q_lo, q_hi, 0,
+                          10 ** 9, np.array([tau]),
                           1e-9, found, 0, np.zeros(3, dtype=np.int64), rule.runs, rule.mode, rule.gap(len(q)))
         kept = found[:got][found[:got, 0] <= tau]
         assert np.array_equal(np.sort(kept[:, 3].astype(int)), np.flatnonzero(want <= tau))

@@ -17,8 +17,8 @@ from app.core.dtw.excerpt.bound import SPAN, block_boxes, query_boxes, shrink, t
 from app.core.dtw.excerpt.rule import CLASSIC, ExcerptRule
 from app.core.dtw.excerpt.scan import dense_scan, padded_transpose, pruned_scan
 from app.core.dtw.excerpt.search import ExcerptDocuments, brute_force_excerpts, find_excerpts
-from app.core.dtw.excerpt.tail import (FINE_MARGIN, QUARTER, above32, below32, chunk_bound, fine_segment, point_boxes,
-                                       quarter_boxes)
+from app.core.dtw.excerpt.tail import (FINE_MARGIN, QUARTER, above32, below32, chunk_bound, document_quarters,
+                                       fine_segment, point_boxes, quarter_boxes)
 
 RULES = [CLASSIC, ExcerptRule(), ExcerptRule(3, "normalized"), ExcerptRule(2, "normalized"),
          ExcerptRule(3, "accumulated"), ExcerptRule(2, "per-frame")]
@@ -167,6 +167,7 @@ def test_pruned_scan_with_the_fine_bound_finds_exactly_the_ends_within_tau(seed,
     tau = float(np.quantile(exact[:, 0], rng.uniform(0.05, 0.5)))
     assert fine_in_use(q, y, tau, rule)
     count = pruned_scan(q, padded_transpose(y), len(y), *block_boxes(padded_transpose(y), len(y)),
+                        *document_quarters(padded_transpose(y), len(y)),
                         *query_boxes(q), 0, 10 ** 9, np.array([tau]), 1e-9, cand, 0, np.zeros(3, dtype=np.int64),
                         rule.runs, rule.mode, rule.gap(len(q)))
     found = cand[:count]
@@ -194,8 +195,9 @@ def test_matches_across_chunk_boundaries_are_exact_with_the_fine_bound(seed, rul
     exact = cand[:dense_scan(q, ct, len(y), 0, cand, 0, rule.runs, rule.mode)].copy()
     tau = float(np.quantile(exact[:, 0], 0.2))  # the coarse bound leaves over a quarter of the blocks startable
     assert fine_in_use(q, y, tau, rule)
-    count = pruned_scan(q, ct, len(y), *block_boxes(ct, len(y)), *query_boxes(q), 0, 10 ** 9, np.array([tau]),
-                        1e-9, cand, 0, np.zeros(3, dtype=np.int64), rule.runs, rule.mode, rule.gap(len(q)))
+    count = pruned_scan(q, ct, len(y), *block_boxes(ct, len(y)), *document_quarters(ct, len(y)), *query_boxes(q), 0,
+                        10 ** 9, np.array([tau]), 1e-9, cand, 0, np.zeros(3, dtype=np.int64), rule.runs, rule.mode,
+                        rule.gap(len(q)))
     found = cand[:count]
     kept = found[found[:, 0] <= tau]
     want = exact[exact[:, 0] <= tau]
@@ -223,13 +225,11 @@ def test_a_lazily_built_fine_segment_is_below_the_rest_of_every_path(seed):
     raw = float(np.quantile(coarse[0, :nb], rng.uniform(0.05, 0.6)))
     fine = np.full((n + 1, 2 * (nb + n) + 2), np.nan, dtype=np.float32)
     low = np.empty((n, 2 * (nb + n) + SPAN), dtype=np.float32)
-    box_lo = np.empty((d, 2 * (nb + n) + SPAN), dtype=np.float32)
-    box_hi = np.empty_like(box_lo)
+    f_lo, f_hi = document_quarters(ct, len(y))
     rest = relaxed_rest(q, y)
     edges = 0
     for col in np.flatnonzero(coarse[0, :nb] <= raw)[:6]:
-        stop = fine_segment(ct, len(y), 0, nb, nb, int(col), raw, coarse, fine, p_lo, p_hi, box_lo, box_hi, low,
-                            scale)
+        stop = fine_segment(f_lo, f_hi, 0, nb, nb, int(col), raw, coarse, fine, p_lo, p_hi, low, scale)
         assert col < stop <= nb
         edges += stop < nb
         for h in range(2 * col, 2 * stop + 1):
@@ -255,11 +255,11 @@ def test_segments_end_at_the_coarse_column_inside_a_chunk_and_at_the_chunk_end_p
     coarse = np.empty((n + 1, nb + n + 2), dtype=np.float32)
     chunk_bound(nb, 0, nb, lo, hi, q_lo, q_hi, 0.0, shrink(n, 3), coarse)
     args = (np.empty((n + 1, 2 * (nb + n) + 2), dtype=np.float32), p_lo, p_hi,
-            *[np.empty((3, 2 * (nb + n) + SPAN), dtype=np.float32) for _ in range(2)],
             np.empty((n, 2 * (nb + n) + SPAN), dtype=np.float32), shrink(n, 3))
+    f_lo, f_hi = document_quarters(ct, len(y))
     only_first = np.nextafter(coarse[0, 0], np.float32(np.inf))  # a raw threshold at block 0's own bound
     none_after = coarse[0, :nb] > only_first
     if none_after[1:40].all():  # a lone startable block: the segment ends its margin after it
-        assert fine_segment(ct, len(y), 0, nb, nb, 0, float(only_first), coarse, *args) == 1 + FINE_MARGIN // 2
+        assert fine_segment(f_lo, f_hi, 0, nb, nb, 0, float(only_first), coarse, *args) == 1 + FINE_MARGIN // 2
     # every block startable: the run reaches the chunk's last block, so the segment runs to its end
-    assert fine_segment(ct, len(y), 0, nb, nb, 0, np.inf, coarse, *args) == nb
+    assert fine_segment(f_lo, f_hi, 0, nb, nb, 0, np.inf, coarse, *args) == nb

@@ -22,6 +22,7 @@ from app.core.dtw.excerpt.bound import block_boxes, query_boxes
 from app.core.dtw.excerpt.rule import CLASSIC, ExcerptRule
 from app.core.dtw.excerpt.scan import dense_scan, padded_transpose, pruned_scan, separated_kth
 from app.core.dtw.excerpt.search import ExcerptDocuments, brute_force_excerpts, find_excerpts, merge_excerpts
+from app.core.dtw.excerpt.tail import document_quarters
 from app.core.dtw.pair import reference
 
 
@@ -127,7 +128,8 @@ def test_the_pruned_scan_finds_exactly_the_ends_within_tau(seed, rule):
     lo, hi = block_boxes(ct, len(y))
     q_lo, q_hi = query_boxes(np.ascontiguousarray(q))
     cand, stats = np.empty((len(y) + 8, 4)), np.zeros(3, dtype=np.int64)
-    count = pruned_scan(np.ascontiguousarray(q), ct, len(y), lo, hi, q_lo, q_hi, 0, 10 ** 9, np.array([tau]),
+    count = pruned_scan(np.ascontiguousarray(q), ct, len(y), lo, hi, *document_quarters(ct, len(y)), q_lo, q_hi, 0,
+                        10 ** 9, np.array([tau]),
                         1e-9, cand, 0, stats, rule.runs, rule.mode, rule.gap(len(q)))
     found = cand[:count]
     ends = np.flatnonzero(want <= tau)

@@ -94,9 +94,7 @@ def _emit(out_cost, out_start, j0, m, n, mode, thr, doc, cand, n_cand):
 @njit(nogil=True, cache=True)
 def dense_scan(q, ct, m, doc, cand, n_cand, runs=1, mode=0):
     """Every end of ``ct`` (d, stride) appended to ``cand`` (brute force); -1 when ``cand`` is too small.
-
-    ``runs``, ``mode``: :class:`app.core.dtw.excerpt.rule.ExcerptRule`'s.
-    """
+    ``runs``, ``mode``: :class:`app.core.dtw.excerpt.rule.ExcerptRule`'s."""
     n = q.shape[0]
     last = np.full((runs + 1, n), np.inf)
     starts = np.zeros((runs + 1, n), dtype=np.int64)
@@ -168,12 +166,13 @@ CHUNK = 1024
 
 
 @njit(nogil=True, cache=True)
-def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, stats, runs=1, mode=0, gap=0):
+def pruned_scan(q, ct, m, lo, hi, f_lo, f_hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, stats, runs=1, mode=0,
+                gap=0):
     """The ends of ``ct`` with cost <= ``tau[0]`` appended to ``cand``, exactly; -1 when ``cand`` is too small.
 
-    ``lo``, ``hi``: :func:`~app.core.dtw.excerpt.bound.block_boxes`; ``q_lo``, ``q_hi``:
-    :func:`~app.core.dtw.excerpt.bound.query_boxes`.  ``tau`` (1,) falls during the scan to
-    :func:`separated_kth` of the candidates (those above it are dropped from
+    ``lo``, ``hi``, ``f_lo``, ``f_hi``, ``q_lo``, ``q_hi``: :func:`~app.core.dtw.excerpt.bound.block_boxes`,
+    :func:`~app.core.dtw.excerpt.tail.document_quarters`, :func:`~app.core.dtw.excerpt.bound.query_boxes`.
+    ``tau`` (1,) falls during the scan to :func:`separated_kth` of the candidates (those above it are dropped from
     ``cand``).  ``stats`` (3,) int64 accumulates cells computed, blocks visited,
     blocks skipped; with :data:`~app.core.dtw.excerpt.clock.PROFILE_SLOTS` entries, also the cycles of its
     phases (:data:`~app.core.dtw.excerpt.clock.PHASES`); with ``PROFILE_SLOTS + 2 n``, also per query row the
@@ -198,7 +197,7 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
     apart = longest + 2 * gap + 2
     chunk = min(CHUNK, nb)
     coarse = np.empty((n + 1, chunk + n + 2), dtype=np.float32)
-    fine, low, box_lo, box_hi = fine_buffers(n, q.shape[1], chunk)
+    fine, low = fine_buffers(n, chunk)
     p_lo, p_hi = point_boxes(q, FINE_GROUP)
     scale = shrink(n, q.shape[1])
     after = np.empty(n)  # the bound after each row, for the block being scanned
@@ -228,8 +227,8 @@ def pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc, k, tau, slack, cand, n_cand, 
                 if timed:
                     t0 = cycles()
                     stats[5] += t0 - t1
-                fine_end = fine_segment(ct, m, J0, J1, min(nb, J1 + n), col, raw, coarse, fine, p_lo, p_hi, box_lo,
-                                        box_hi, low, scale)
+                fine_end = fine_segment(f_lo, f_hi, J0, J1, min(nb, J1 + n), col, raw, coarse, fine, p_lo, p_hi,
+                                        low, scale)
                 if timed:
                     t1 = cycles()
                     stats[4] += t1 - t0

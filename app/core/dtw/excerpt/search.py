@@ -45,6 +45,7 @@ from app.core.dtw.excerpt.bound import block_boxes, query_boxes
 from app.core.dtw.excerpt.clock import PHASES, PROFILE_SLOTS, cycle_rate
 from app.core.dtw.excerpt.rule import ExcerptRule
 from app.core.dtw.excerpt.scan import dense_scan, padded_transpose, pruned_scan, take_apart
+from app.core.dtw.excerpt.tail import document_quarters
 from app.core.dtw.pair.inputs import as_sequence, as_sequences
 
 
@@ -131,9 +132,9 @@ def _choose(cand, count, k, gap) -> list[Excerpt]:
 class ExcerptDocuments:
     """Documents laid out for the scans once, for many queries.
 
-    Each (m, d) document becomes a padded (d, stride) float64 copy and the
-    min/max boxes (d, n_blocks) of its blocks of 8 frames (the envelope the
-    bound uses); about the documents' size again in memory.
+    Each (m, d) document becomes a padded (d, stride) float64 copy, the min/max boxes (d, n_blocks) of its
+    blocks of 8 frames (the coarse bound's envelope) and of its quarters of 4 (the fine bound's, float32:
+    a quarter of the copy's size); about the documents' size again and a quarter more in memory.
     """
 
     def __init__(self, documents, d: int | None = None):
@@ -142,6 +143,7 @@ class ExcerptDocuments:
         self.dims = docs[0].shape[1] if docs else d
         self.transposed = [padded_transpose(doc) for doc in docs]
         self.boxes = [block_boxes(ct, m) for ct, m in zip(self.transposed, self.lengths)]
+        self.quarters = [document_quarters(ct, m) for ct, m in zip(self.transposed, self.lengths)]
 
     def __len__(self) -> int:
         return len(self.lengths)
@@ -250,6 +252,7 @@ def find_excerpts(query, documents, k: int, tau: float = np.inf, document_ids=No
     picks, fresh, compacted = [], True, np.inf  # the greedy choice's costs so far; whether to choose again
     for index in order:
         ct, m, (lo, hi), doc_id = docs.transposed[index], docs.lengths[index], docs.boxes[index], ids[index]
+        f_lo, f_hi = docs.quarters[index]
         if m < shortest:  # a shorter document holds no match
             continue
         slack = 1e-9 + 4 * (n + m) * eps
@@ -257,7 +260,7 @@ def find_excerpts(query, documents, k: int, tau: float = np.inf, document_ids=No
             cand = np.concatenate([cand[:count], np.empty((max(count + m, 2 * len(cand)) - count, 4))])
         bound, before = np.array([tau]), count
         scan_began = clock()
-        count = pruned_scan(q, ct, m, lo, hi, q_lo, q_hi, doc_id, k, bound, slack, cand, count, stats,
+        count = pruned_scan(q, ct, m, lo, hi, f_lo, f_hi, q_lo, q_hi, doc_id, k, bound, slack, cand, count, stats,
                             rule.runs, rule.mode, gap)
         scanned += clock() - scan_began
         if count < 0:

@@ -14,8 +14,9 @@ of a quarter (:data:`QUARTER` = 4 document frames), twice tighter on each side
 30 h archive with the final threshold given, the tempo-varied HDM05 queries keep
 6 % of the brute force's cells instead of 37-41 % (docs/performance.md).  It costs
 ``n`` box distances per quarter (a quarter of the cells' multiply-adds, in
-float32 on 16 lanes), so the boxes of a chunk are made once per query from the
-padded document here, and rounded outwards like the coarse ones
+float32 on 16 lanes), so it is built only from the blocks the coarse bound lets
+a match start in (:func:`fine_segment`), from quarter boxes made once with the
+documents (:func:`document_quarters`), rounded outwards like the coarse ones
 (:func:`app.core.dtw.excerpt.bound.outward32`, :func:`~app.core.dtw.excerpt.bound.shrink`).
 """
 
@@ -131,13 +132,23 @@ FINE_MERGE = 8
 FINE_MARGIN = 32
 
 
+def document_quarters(ct: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray]:
+    """The quarter boxes (:func:`quarter_boxes`) of a whole padded document: ``(lo, hi)`` float32
+    (d, stride / 4 + SPAN), query-independent, so made once with the documents
+    (:class:`app.core.dtw.excerpt.search.ExcerptDocuments`), not per query and chunk."""
+    quarters = ct.shape[1] // QUARTER
+    lo = np.empty((ct.shape[0], quarters + SPAN), dtype=np.float32)
+    hi = np.empty_like(lo)
+    quarter_boxes(ct, m, 0, ct.shape[1], lo, hi)
+    return lo, hi
+
+
 @njit(nogil=True, cache=True)
-def fine_buffers(n, d, chunk):
-    """The arrays :func:`fine_segment` fills for chunks of ``chunk`` blocks: ``fine``, ``low``, ``box_lo``,
-    ``box_hi`` (float32, see there)."""
+def fine_buffers(n, chunk):
+    """The arrays :func:`fine_segment` fills for chunks of ``chunk`` blocks: ``fine``, ``low`` (float32, see
+    there)."""
     width = 2 * (chunk + n)
-    return (np.empty((n + 1, width + 2), dtype=np.float32), np.empty((n, width + SPAN), dtype=np.float32),
-            np.empty((d, width + SPAN), dtype=np.float32), np.empty((d, width + SPAN), dtype=np.float32))
+    return np.empty((n + 1, width + 2), dtype=np.float32), np.empty((n, width + SPAN), dtype=np.float32)
 
 
 @njit(nogil=True, cache=True, fastmath=BOUND_FASTMATH)
@@ -151,7 +162,7 @@ def _recurrence(fine, low, n, h0, width):
 
 
 @njit(nogil=True, cache=True)
-def fine_segment(ct, m, J0, J1, end, col, raw, coarse, fine, p_lo, p_hi, box_lo, box_hi, low, scale):
+def fine_segment(f_lo, f_hi, J0, J1, end, col, raw, coarse, fine, p_lo, p_hi, low, scale):
     """The fine bound from chunk block ``col`` (startable under the coarse one) over the run of startable blocks
     after it; returns the chunk block where it stops being filled (it is a lower bound on the blocks before).
 
@@ -160,8 +171,8 @@ def fine_segment(ct, m, J0, J1, end, col, raw, coarse, fine, p_lo, p_hi, box_lo,
     of the block at its right edge as what the rows below still pay from there (a lower bound of a path entering
     that quarter: it lies in that block), so the values stay lower bounds, only less tight within ``n``
     quarters of the edge.  When the edge falls in the chunk's overlap (where the coarse bound is not exact)
-    the segment runs to ``end``, past which no path goes (the chunks' own rule).  ``fine``, ``low``: float32
-    (n + 1, >= 2 (end - J0) + 1), (n, >= 2 (end - J0) + SPAN); ``box_lo``, ``box_hi`` (d, >= 2 (end - J0) + SPAN).
+    the segment runs to ``end``, past which no path goes (the chunks' own rule).  ``f_lo``, ``f_hi``:
+    :func:`document_quarters`; ``fine``, ``low``: float32 (n + 1, >= 2 (end - J0) + 1), (n, >= 2 (end - J0) + SPAN).
     """
     n = p_lo.shape[0]
     width = J1 - J0
@@ -176,9 +187,9 @@ def fine_segment(ct, m, J0, J1, end, col, raw, coarse, fine, p_lo, p_hi, box_lo,
     edge = h1 // 2 < width
     if not edge:
         h1 = 2 * (end - J0)
-    quarters = quarter_boxes(ct, m, (J0 + col) * WIDTH, J0 * WIDTH + QUARTER * h1, box_lo, box_hi)
-    for g in range(n):
-        box_distances(box_lo, box_hi, 0, quarters, p_lo, p_hi, g, scale, low[g])
+    quarters = h1 - h0
+    for g in range(n):  # quarter 2 J0 + h of the document is the chunk's quarter h
+        box_distances(f_lo, f_hi, 2 * J0 + h0, quarters, p_lo, p_hi, g, scale, low[g])
     fine[n, h0:h1 + 1] = 0.0
     for i in range(n):
         fine[i, h1] = coarse[i, h1 // 2] if edge else np.inf
