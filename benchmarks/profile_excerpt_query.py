@@ -82,7 +82,8 @@ def threaded(q, docs, k, threads, want) -> float:
           f"at {min(ends):.3f} s; {'hits identical' if got == want else 'HITS DIFFER'}")
     for i, p in enumerate(parts):
         print(f"    thread {i}: {p['documents']} documents, {p['cells'] / 1e6:.1f} M cells, CPU {p['cpu_s']:.3f} s, "
-              f"scan {p['scan_s']:.3f} s (kernel {p['kernel_s']:.3f}, bound {p['bound_s']:.3f}, fine {p['fine_s']:.3f}), between "
+              f"scan {p['scan_s']:.3f} s (kernel {p['kernel_s']:.3f}, bound {p['bound_s']:.3f}, "
+              f"fine {p['fine_s']:.3f}), between "
               f"documents {p['between_s']:.3f} s, done at {p['end_s']:.3f} s")
     return wall
 

@@ -156,7 +156,7 @@ def _recurrence(fine, low, n, h0, width):
     for i in range(n - 1, -1, -1):
         here = fine[i, h0:h0 + width]
         below = fine[i + 1, h0:h0 + width + 1]
-        cost = low[i]
+        cost = low[i // FINE_GROUP]
         for h in range(width):
             here[h] = cost[h] + min(below[h], below[h + 1])
 
@@ -174,7 +174,7 @@ def fine_segment(f_lo, f_hi, J0, J1, end, col, raw, coarse, fine, p_lo, p_hi, lo
     the segment runs to ``end``, past which no path goes (the chunks' own rule).  ``f_lo``, ``f_hi``:
     :func:`document_quarters`; ``fine``, ``low``: float32 (n + 1, >= 2 (end - J0) + 1), (n, >= 2 (end - J0) + SPAN).
     """
-    n = p_lo.shape[0]
+    n = coarse.shape[0] - 1
     width = J1 - J0
     last = col
     b = col + 1
@@ -188,7 +188,7 @@ def fine_segment(f_lo, f_hi, J0, J1, end, col, raw, coarse, fine, p_lo, p_hi, lo
     if not edge:
         h1 = 2 * (end - J0)
     quarters = h1 - h0
-    for g in range(n):  # quarter 2 J0 + h of the document is the chunk's quarter h
+    for g in range(p_lo.shape[0]):  # quarter 2 J0 + h of the document is the chunk's quarter h
         box_distances(f_lo, f_hi, 2 * J0 + h0, quarters, p_lo, p_hi, g, scale, low[g])
     fine[n, h0:h1 + 1] = 0.0
     for i in range(n):
