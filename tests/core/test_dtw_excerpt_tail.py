@@ -17,8 +17,8 @@ from app.core.dtw.excerpt.bound import SPAN, block_boxes, query_boxes, shrink, t
 from app.core.dtw.excerpt.rule import CLASSIC, ExcerptRule
 from app.core.dtw.excerpt.scan import dense_scan, padded_transpose, pruned_scan
 from app.core.dtw.excerpt.search import ExcerptDocuments, brute_force_excerpts, find_excerpts
-from app.core.dtw.excerpt.tail import (FINE_MARGIN, QUARTER, above32, below32, chunk_bound, document_quarters,
-                                       fine_segment, point_boxes, quarter_boxes)
+from app.core.dtw.excerpt.tail import (FINE_GROUP, FINE_MARGIN, QUARTER, above32, below32, chunk_bound,
+                                       document_quarters, fine_segment, point_boxes, quarter_boxes)
 
 RULES = [CLASSIC, ExcerptRule(), ExcerptRule(3, "normalized"), ExcerptRule(2, "normalized"),
          ExcerptRule(3, "accumulated"), ExcerptRule(2, "per-frame")]
@@ -218,7 +218,7 @@ def test_a_lazily_built_fine_segment_is_below_the_rest_of_every_path(seed):
     lo, hi = block_boxes(ct, len(y))
     nb = lo.shape[1] - SPAN
     q_lo, q_hi = query_boxes(q)
-    p_lo, p_hi = point_boxes(q)
+    p_lo, p_hi = point_boxes(q, FINE_GROUP)
     scale = shrink(n, d)
     coarse = np.empty((n + 1, nb + n + 2), dtype=np.float32)
     chunk_bound(nb, 0, nb, lo, hi, q_lo, q_hi, 0.0, scale, coarse)
@@ -251,7 +251,7 @@ def test_segments_end_at_the_coarse_column_inside_a_chunk_and_at_the_chunk_end_p
     lo, hi = block_boxes(ct, len(y))
     nb = lo.shape[1] - SPAN
     q_lo, q_hi = query_boxes(q)
-    p_lo, p_hi = point_boxes(q)
+    p_lo, p_hi = point_boxes(q, FINE_GROUP)
     coarse = np.empty((n + 1, nb + n + 2), dtype=np.float32)
     chunk_bound(nb, 0, nb, lo, hi, q_lo, q_hi, 0.0, shrink(n, 3), coarse)
     args = (np.empty((n + 1, 2 * (nb + n) + 2), dtype=np.float32), p_lo, p_hi,
