@@ -123,15 +123,18 @@ def stored_before(library: Path) -> bool:
 
 def thread_cpu() -> dict[str, float]:
     """CPU seconds (user + system) of each thread of this process by name (Linux /proc; empty elsewhere)."""
+    import threading
+
     found: dict[str, float] = {}
     tick = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
+    python_names = {str(t.native_id): t.name for t in threading.enumerate()}
     for task in Path("/proc/self/task").glob("*"):
         try:
             name = (task / "comm").read_text().strip()
             fields = (task / "stat").read_text().rsplit(")", 1)[1].split()
         except OSError:
             continue
-        found[f"{name} ({task.name})"] = (int(fields[11]) + int(fields[12])) / tick
+        found[f"{python_names.get(task.name, name)} ({task.name})"] = (int(fields[11]) + int(fields[12])) / tick
     return found
 
 
@@ -174,6 +177,25 @@ def bare_view(library: Path, width: int, height: int):
     return view, live, session, demo, state, capture
 
 
+def name_for_trace(trace, window, live, clock, mode: str) -> None:
+    """Name the GUI thread's timers and the widgets that paint, for benchmarks/gui_trace.py's tables."""
+    trace.name(clock, "the benchmark's 5 ms stall clock")
+    trace.name(live.timer, "live reconstruction draw tick (LiveReconstruction.tick)")
+    view3d = live.view3d
+    trace.name(view3d.plotter.interactor, "3D view (RasterView.paintEvent: VTK render + read-back)")
+    trace.watch_render(view3d.plotter.render_window)
+    trace.watch_gc()
+    if mode != "window":
+        return
+    capture = window.panels["capture"]
+    trace.name(window._garbage.timer, "pyqtgraph GarbageCollector tick (gc.collect on the GUI thread)")
+    trace.name(capture.preview.timer, "capture preview tick (LivePreview.tick: counters, sample_live, plots)")
+    trace.name(capture.live_tabs.recognition.timer, "live recognition tick")
+    trace.name(capture.plots.graphics, "capture panel's live plots (pyqtgraph)")
+    trace.name(window.plots.graphics, "window's Plots dock (pyqtgraph)")
+    trace.name(window, "main window")
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("mode", nargs="?", choices=("window", "view", "startup"), default="window")
@@ -188,6 +210,9 @@ def main() -> int:
                         help="remove the stored threshold first (the start-up as before it was stored)")
     parser.add_argument("--profile", action="store_true",
                         help="also print cProfile's top functions on the GUI thread and CPU seconds per thread")
+    parser.add_argument("--trace", action="store_true",
+                        help="time every event, render and garbage collection on the GUI thread and print what "
+                             "ran in the gaps before the ticks later than 40 ms (benchmarks/gui_trace.py)")
     args = parser.parse_args()
     if not (shared_data() / "hdm05").is_dir() and (args.library is None or args.motion is None):
         print(f"needs the HDM05 data in {shared_data()} (set XMODAL_SHARED_DATA) or --library and --motion")
@@ -208,7 +233,11 @@ def main() -> int:
     motion = args.motion or next((shared_data() / "hdm05" / "cut_amc" / "rotateArmsBothBackward1Reps")
                                  .glob(f"HDM_{args.held_out}_*.amc"))
     threshold_stored = stored_before(library)
-    app = QApplication.instance() or QApplication(sys.argv[:1])
+    if args.trace:
+        from gui_trace import TracingApplication  # a sibling script module
+        app = TracingApplication(sys.argv[:1])
+    else:
+        app = QApplication.instance() or QApplication(sys.argv[:1])
     width, height = (int(v) for v in args.size.split("x"))
     started = time.monotonic()
     if args.mode == "window":
@@ -240,6 +269,10 @@ def main() -> int:
     clock.setInterval(5)
     clock.timeout.connect(lambda: ticks.append(time.perf_counter()))
     begin, published0, counter0 = time.monotonic(), state.published, live.live.last_counter
+    trace = getattr(app, "trace", None)
+    if trace is not None:
+        name_for_trace(trace, window, live, clock, args.mode)
+        trace.enabled = True
     clock.start()
     profiler, cpu0 = None, thread_cpu()
     if args.profile:
@@ -251,9 +284,16 @@ def main() -> int:
     except RuntimeError:
         pass
     clock.stop()
+    if trace is not None:
+        trace.enabled = False
     if profiler is not None:
         profiler.disable()
         print_profile(profiler, thread_cpu(), cpu0)
+    elif trace is not None:
+        cpu1 = thread_cpu()
+        used = sorted(((cpu1[k] - cpu0.get(k, 0.0), k) for k in cpu1), reverse=True)
+        print("CPU seconds per thread while measured: " + ", ".join(f"{k} {v:.2f}" for v, k in used if v > 0.05)
+              + f"; the GIL's switch interval {1e3 * sys.getswitchinterval():g} ms")
     end = time.monotonic()
     frames = live.live.last_counter - counter0
     drawn = [(pose, t) for pose, t in list(layer.rendered) if pose.received >= begin]
@@ -291,6 +331,10 @@ def main() -> int:
     print(f"(of the latency: sample -> pose computed (worker, pipe, child process) median {np.median(worker):.1f} ms, "
           f"p99 {np.percentile(worker, 99):.1f} ms; pose computed -> on screen (GUI timer, render) median "
           f"{np.median(gui):.1f} ms, p99 {np.percentile(gui, 99):.1f} ms)")
+    if trace is not None:
+        print("\nWhat ran on the GUI thread (events of 0.5 ms or more; nested rows indented):")
+        print(trace.summary(seconds))
+        print("\n" + trace.stall_table(np.array(ticks), limit_ms=40.0))
     print(f"load: {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f} {os.getloadavg()[2]:.2f} (1, 5, 15 min), "
           f"{os.cpu_count()} CPUs")
     return 0
