@@ -12,16 +12,14 @@ the pixels are read back into a ``QImage`` (~1 ms for 700x900 pixels) and the
 widget repaints that image like any other widget, so the window stays raster and
 flushes only what changed.
 
-The background gradient is painted by the widget, not by VTK: VTK clears to
-transparent black and the frame (premultiplied RGBA) is drawn over a cached
-gradient image.  VTK's gradient is a full-screen shading pass per render, which
-cost ~20 of ~45 ms per render with llvmpipe at 700x900 (load 5); the cached image
-costs a memory copy.  :meth:`RasterPlotter.screenshot` returns what the widget
-shows, gradient included.
+The background gradient is painted by the widget (:mod:`app.ui.view3d.backdrop`), not
+by VTK: VTK clears to transparent black and the frame (premultiplied RGBA) is drawn
+over it.  :meth:`RasterPlotter.screenshot` returns what the widget shows, gradient included.
 
-:meth:`RasterView.request_render` asks for a render at the next paint instead of
-now: however many changes (frames, camera, selection) arrive between two paints,
-VTK renders once, and a hidden view does not render at all.  ``plotter.render()``
+:meth:`RasterView.request_render` asks for a render soon instead of now
+(:mod:`app.ui.view3d.render_pacer`: one render per burst of changes, at most one per
+screen refresh, in its own timer event and never inside the window's repaint, which only
+copies the last image); a hidden view does not render at all.  ``plotter.render()``
 still renders at once, for whoever needs the pixels now (screenshots).
 
 Mouse events are handed to VTK's interactor (``vtkGenericRenderWindowInteractor``)
@@ -37,10 +35,13 @@ import os
 import numpy as np
 import pyvista as pv
 from PySide6.QtCore import QEvent, Qt
-from PySide6.QtGui import QColor, QImage, QLinearGradient, QMouseEvent, QPainter
+from PySide6.QtGui import QImage, QMouseEvent, QPainter
 from PySide6.QtWidgets import QSizePolicy, QWidget
 from vtkmodules.vtkCommonCore import vtkUnsignedCharArray
 from vtkmodules.util.numpy_support import vtk_to_numpy
+
+from app.ui.view3d.backdrop import Backdrop
+from app.ui.view3d.render_pacer import RenderPacer
 
 _PRESS = {Qt.MouseButton.LeftButton: "LeftButtonPressEvent", Qt.MouseButton.RightButton: "RightButtonPressEvent",
           Qt.MouseButton.MiddleButton: "MiddleButtonPressEvent"}
@@ -126,11 +127,11 @@ class RasterView(QWidget):
         self._pixels = np.zeros((0, 0, 4), np.uint8)  # (H, W, 4) RGBA, top row first
         self._readback = vtkUnsignedCharArray()
         self._wheel = 0
-        self._colours = ("#ffffff", "#ffffff")  # backdrop (bottom, top)
-        self._backdrop: QImage | None = None  # the gradient at the widget's device size
+        self._backdrop = Backdrop()
         self._stale = True  # the scene changed since the last render
         self._painting = False
         self.frames = 0
+        self.pacer = RenderPacer(self._render_stale, parent=self)
         self.setAttribute(Qt.WidgetAttribute.WA_OpaquePaintEvent)  # the image covers every pixel
         self.setFocusPolicy(Qt.FocusPolicy.WheelFocus)
         self.setMouseTracking(True)  # hover: the view's tooltips over sensor triads
@@ -162,6 +163,7 @@ class RasterView(QWidget):
         self._image = image
         self._stale = False
         self.frames += 1
+        self.pacer.rendered()
         if not self._painting:  # rendered outside a paint (a camera drag, a screenshot): show it
             self.update()
 
@@ -171,28 +173,22 @@ class RasterView(QWidget):
         return self._stale
 
     def request_render(self) -> None:
-        """Render at the next paint (once, whatever else is requested before it)."""
+        """Render soon (once, whatever else is requested before it; :class:`RenderPacer`)."""
         self._stale = True
-        self.update()
+        self.pacer.request()
+
+    def _render_stale(self) -> None:
+        if self._stale and self.isVisible() and self._plotter.render_window is not None:
+            self._fit_render_window()
+            self._plotter.render()  # grab_frame() fills self._image and asks for a repaint
 
     def set_backdrop(self, bottom: str, top: str) -> None:
         """Colours (``#rrggbb``) of the vertical gradient behind the render."""
-        self._colours, self._backdrop = (bottom, top), None
+        self._backdrop.set_colours(bottom, top)
         self.update()
 
     def _backdrop_image(self) -> QImage:
-        width, height = self.device_size()
-        if self._backdrop is None or (self._backdrop.width(), self._backdrop.height()) != (width, height):
-            image = QImage(width, height, QImage.Format.Format_RGB32)
-            gradient = QLinearGradient(0, 0, 0, height)
-            gradient.setColorAt(0.0, QColor(self._colours[1]))
-            gradient.setColorAt(1.0, QColor(self._colours[0]))
-            painter = QPainter(image)
-            painter.fillRect(image.rect(), gradient)
-            painter.end()
-            image.setDevicePixelRatio(self.devicePixelRatioF())
-            self._backdrop = image
-        return self._backdrop
+        return self._backdrop.image(*self.device_size(), self.devicePixelRatioF())
 
     def composed(self, backdrop: bool = True) -> QImage:
         """The last render over the backdrop (or over transparency), device pixels."""
@@ -226,8 +222,10 @@ class RasterView(QWidget):
         self.update()  # paintEvent renders at the new size
 
     def paintEvent(self, _event) -> None:  # noqa: N802 - Qt override
-        stale = self._stale or self._image is None or (self._image.width(), self._image.height()) != self.device_size()
-        if stale and self._plotter.render_window is not None:
+        unfit = self._image is None or (self._image.width(), self._image.height()) != self.device_size()
+        if self._stale and not unfit:
+            self.pacer.request()  # shown again after a change while hidden: rendered soon, the last image now
+        elif unfit and self._plotter.render_window is not None:  # nothing of this size to show: render now
             self._fit_render_window()
             self._painting = True
             try:
