@@ -18,6 +18,9 @@ from app.state.capture.live_signals import LiveSignals
 
 WINDOW_S = LIVE_WINDOW_S  # seconds of history on screen: the whole published snapshot
 ACC_COLOURS = ("#e36a6a", "#5cc15c", "#6a7ff0")
+#: 1-px (cosmetic) lines: Qt's raster engine strokes wider pens as polygons, which made each repaint of these
+#: scrolling curves ~2.5x dearer (15.8 against 6.4 ms of CPU for the pane; issue 21, docs/reconstruction_output.md).
+PEN_WIDTH = 1
 AXIS_WIDTH_PX = 48
 
 
@@ -56,15 +59,15 @@ class LivePlots(QWidget):
             plot.getAxis("left").setWidth(AXIS_WIDTH_PX)  # aligned plots; no width change as ticks change
             for side in ("left", "bottom"):
                 plot.getAxis(side).enableAutoSIPrefix(False)
-        self.acc_curves = [self.acc_plot.plot([], [], pen=pg.mkPen(c, width=1.6), name=f"a_{axis}")
+        self.acc_curves = [self.acc_plot.plot([], [], pen=pg.mkPen(c, width=PEN_WIDTH), name=f"a_{axis}")
                            for c, axis in zip(ACC_COLOURS, "xyz")]
         self.pitch_plot.setYRange(0, 180)
         # the range is set on one plot only: pyqtgraph links x by screen pixels, and a range set on the
         # second before the layout had aligned them came back to the first as -9.7 .. 0 s
         self.acc_plot.setXRange(-WINDOW_S, 0.0, padding=0.0)
         self.pitch_plot.setXLink(self.acc_plot)
-        self.tilde_curve = self.pitch_plot.plot([], [], pen=pg.mkPen("#4f8fe8", width=1.6), name="θ̃ (acc.)")
-        self.theta_curve = self.pitch_plot.plot([], [], pen=pg.mkPen("#f5a623", width=1.6), name="θ (orient.)")
+        self.tilde_curve = self.pitch_plot.plot([], [], pen=pg.mkPen("#4f8fe8", width=PEN_WIDTH), name="θ̃ (acc.)")
+        self.theta_curve = self.pitch_plot.plot([], [], pen=pg.mkPen("#f5a623", width=PEN_WIDTH), name="θ (orient.)")
         for curve in self.acc_curves:
             self.acc_legend.addItem(curve, curve.opts["name"])
         for curve in (self.tilde_curve, self.theta_curve):

@@ -7,6 +7,7 @@ one clock of the live views: each tick takes one snapshot of the session's
 :meth:`CaptureState.sample_live <app.state.capture.model.CaptureState.sample_live>`,
 which publishes it to every live view (the window's plots,
 :mod:`app.ui.plots.live`), and draws the same snapshot into the scrolling plots
+(half a tick later, so that the two plot panes never paint in one turn of the event loop)
 and one RGB triad per sensor on a reference pose in the window's 3D view.
 While a :class:`~app.io.mtx.recorder.Recorder` is attached the same tick
 drains the buffer into the recording (:meth:`Recorder.poll`, which only hands
@@ -80,6 +81,12 @@ class LivePreview(QObject):
         self.timer = QTimer(self)
         self.timer.setInterval(round(1000 / model.live_rate))
         self.timer.timeout.connect(self.tick)
+        # this panel's plots draw the tick's snapshot half a period later (see tick)
+        self.plots_timer = QTimer(self)
+        self.plots_timer.setSingleShot(True)
+        self.plots_timer.setInterval(round(500 / model.live_rate))
+        self.plots_timer.timeout.connect(self._draw_plots)
+        self._signals = None  # the snapshot's signals this panel's plots draw next
         self.session = None
         self.recorder: Recorder | None = None  # attached by the panel while recording
         self.figure: LiveFigureLayer | None = None
@@ -97,6 +104,7 @@ class LivePreview(QObject):
             self.set_names(value)
         elif event == "live_rate":
             self.timer.setInterval(round(1000 / value))
+            self.plots_timer.setInterval(round(500 / value))
         elif event == "live_front" and self.session is not None:
             self._show_figure(value)
 
@@ -127,6 +135,8 @@ class LivePreview(QObject):
     def end(self) -> None:
         """Stop drawing and give the 3D view back to the open file."""
         self.timer.stop()
+        self.plots_timer.stop()
+        self._signals = None
         self.session = self.recorder = None
         self._remove_figure()
         self.counters.setText("not connected")
@@ -146,7 +156,11 @@ class LivePreview(QObject):
         self.counters.setText(text)
         snapshot = self.model.sample_live()  # the one sampler: every live view draws this snapshot
         if snapshot is not None:
-            self.plots.show(snapshot.signals)
+            # The window's plots drew the snapshot as it was published; these draw it half a period later, so
+            # the two panes never repaint in one turn of the event loop (a pane whose scene changed repaints
+            # the whole window's changes at once: both panes' paints were one 50-80 ms block, issue 21).
+            self._signals = snapshot.signals
+            self.plots_timer.start()
             if self.figure is not None:
                 self.figure.show(snapshot.orientation)
                 if self.figure.attached:  # under a covering layer (the reconstructed body) nothing to render
@@ -154,6 +168,10 @@ class LivePreview(QObject):
         if status.ended and not self._lost:
             self._lost = True
             self.lost.emit(status.ended)
+
+    def _draw_plots(self) -> None:
+        if self._signals is not None and self.session is not None:
+            self.plots.show(self._signals)
 
     def _preview_status(self) -> RecorderStatus:
         session = self.session

@@ -14,11 +14,19 @@ from __future__ import annotations
 
 from typing import Callable
 
+import pyqtgraph as pg
 from PySide6.QtCore import QObject
+from PySide6.QtWidgets import QGraphicsItem
 
 from app.state.capture.live_feed import LIVE_WINDOW_S
 from app.state.capture.model import CaptureState
 from app.ui.plots.spec import PLOTS
+
+#: While live the curves are drawn with 1-px (cosmetic) pens and without their pixmap caches: Qt's raster engine
+#: strokes wider pens as polygons, and a curve whose data change every tick gains nothing from a cache it must
+#: redraw, fill and blend each time (the pane's repaint 28 -> 12 ms of CPU; issue 21).  The file's look comes back
+#: at :meth:`LiveCurves.end`.
+LIVE_PEN_WIDTH = 1
 
 
 class LiveCurves:
@@ -46,6 +54,7 @@ class LiveCurves:
         self.sensor_box, self.curves, self.cursors, self.x_plot = sensor_box, curves, cursors, x_plot
         self.on_begin, self.on_end = on_begin, on_end
         self.active = False  # following a live stream instead of the open file
+        self._file_look: dict = {}  # curve -> (pen, cache mode) of the open file's look, while live
 
     def begin(self, names) -> None:
         """Show the live stream of sensors ``names`` (body places) instead of the open file."""
@@ -59,6 +68,11 @@ class LiveCurves:
             cursor.setVisible(False)
         for curve in self.curves.values():
             curve.setData([], [])
+            if curve not in self._file_look:
+                pen = curve.opts["pen"]
+                self._file_look[curve] = (pen, curve.curve.cacheMode())
+                curve.setPen(pg.mkPen(pen.color(), width=LIVE_PEN_WIDTH, style=pen.style()))
+                curve.curve.setCacheMode(QGraphicsItem.CacheMode.NoCache)
         self.x_plot.setXRange(-LIVE_WINDOW_S, 0.0, padding=0.01)
 
     def show(self, live) -> None:  # noqa: A003 - one call per published snapshot
@@ -79,6 +93,10 @@ class LiveCurves:
         self.active = False
         for cursor in self.cursors:
             cursor.setVisible(True)
+        for curve, (pen, cache) in self._file_look.items():
+            curve.setPen(pen)
+            curve.curve.setCacheMode(cache)
+        self._file_look = {}
         self.on_end()
 
 
