@@ -20,6 +20,7 @@ results for an old generation are dropped.
 
 from __future__ import annotations
 
+import gc
 from pathlib import Path
 
 from PySide6.QtCore import QObject, QTimer
@@ -141,6 +142,11 @@ class LiveReconstruction(QObject):
                                  on_error=lambda message: self._on_error(message, generation),
                                  what="live reconstruction")
         self.capture.set_live_rate(PREVIEW_HZ)
+        # The preparation's garbage (the knowledge base read in the worker, the skeletons parsed) collected now,
+        # while the body is not drawn yet: left to the window's 1 s collector it came as one 120 ms (CPU)
+        # collection on the GUI thread a few seconds into the stream (benchmarks/bench_live_reconstruction.py
+        # --trace, issue 21).
+        gc.collect()
         self.timer.start()
 
     def tick(self) -> None:
