@@ -6,7 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from PySide6.QtCore import QPointF, QRect, QRectF
+from PySide6.QtCore import QPointF, QRect, QRectF, Qt
+from PySide6.QtWidgets import QGraphicsItem
 
 from app.state.capture.device import DEMO_PORT
 from app.state.capture.live_feed import LIVE_WINDOW_S
@@ -174,17 +175,30 @@ def test_while_live_the_headers_describe_the_stream_and_the_overlay_controls_are
     window = demo_window
     sync, plots = window.sync, window.plots
     assert sync.source.text().startswith("Measured overlay: ") and sync.estimate.isEnabled()
+
+    def look(plots):
+        return {key: (curve.opts["pen"].widthF(), curve.opts["pen"].style(), curve.curve.cacheMode())
+                for key, curve in plots.curves.items()}
+
+    file_look = look(plots)
     capture = _connect(qtbot, window, tmp_path)
     assert sync.source.text().startswith(f"Live stream of {capture.session.port_name}"), sync.source.text()
     assert not any(w.isEnabled() for w in (sync.offset, sync.estimate, sync.remove))
     assert plots.sensor_label.text() == "Live sensor:"
     assert all(name.endswith(" live") for key in plots.plots for name in plots.legend_names(key))
     assert plots.plots["acc"].getAxis("bottom").labelText == "time before now (s)"
+    live_curve = plots.curves[("pitch", "thetaNonevirtual")]
+    # while live the curves are cheap to repaint: 1-px pens, no pixmap cache (issue 21's stalls)
+    assert live_curve.opts["pen"].widthF() <= 1.0 and live_curve.curve.cacheMode() == QGraphicsItem.CacheMode.NoCache
     capture.disconnect_device()
     qtbot.waitUntil(lambda: capture.state == "idle" and not plots.live, timeout=10_000)
     assert sync.source.text().startswith("Measured overlay: xsens") and sync.estimate.isEnabled()
     assert plots.sensor_label.text() == "Sensor:"
     assert plots.plots["acc"].getAxis("bottom").labelText == "time (s)"
+    assert live_curve.opts["pen"].widthF() > 1.0  # the file's look is back: wider pens, cached, dashes kept
+    assert live_curve.curve.cacheMode() == QGraphicsItem.CacheMode.DeviceCoordinateCache
+    assert plots.curves[("pitch", "thetaNonemeasured")].opts["pen"].style() == Qt.PenStyle.DashLine
+    assert look(plots) == file_look
 
 
 def test_after_stop_the_take_comes_to_the_front_while_connected(qtbot, window, tmp_path):

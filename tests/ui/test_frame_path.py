@@ -61,6 +61,21 @@ def test_frame_changes_between_two_paints_cost_one_render(qtbot, demo_window):
     assert np.allclose(view.scene.markers.points[seen], xyz[seen])
 
 
+def test_a_repaint_of_the_window_copies_the_last_image_and_the_render_comes_in_its_own_event(qtbot, demo_window):
+    """A plot pane forces the window's repaint when its scene changes; a render pending then must not run
+    inside that repaint (issue 21: the software-GL render and the panes' paints were one long block)."""
+    view, session = demo_window.view3d, demo_window.session
+    widget = view.plotter.interactor
+    qtbot.waitUntil(lambda: not widget.render_pending)
+    before = view.renders
+    session.set_frame(300)
+    assert widget.render_pending
+    demo_window.repaint()  # the whole window painted at once, as a plot pane's scene change makes it
+    assert view.renders == before and widget.render_pending  # the paint showed the last image
+    qtbot.waitUntil(lambda: view.renders == before + 1)  # the pacer's own event rendered the change
+    assert not widget.render_pending
+
+
 def test_the_view_shows_each_frame_and_the_screenshot_is_what_it_shows(qtbot, demo_window):
     view, session = demo_window.view3d, demo_window.session
     widget = view.plotter.interactor
