@@ -153,12 +153,14 @@ class ReconstructionLayer(SceneLayer):
             self.truth_body.GetPoints().Modified()
         self.body.points[:] = pose.joints
         self.body.GetPoints().Modified()
-        points = np.repeat(pose.sensor_positions, 4, axis=0)
-        for k, quat in enumerate(pose.sensor_quats[:len(self.sensor_names)]):
-            if np.isfinite(quat).all():
-                points[4 * k + 1:4 * k + 4] += rotations.rotate(np.broadcast_to(quat, (3, 4)),
-                                                                np.eye(3) * TRIAD_LENGTH_M)
-        self.triads.points[:] = points
+        s = len(self.sensor_names)
+        points = np.repeat(pose.sensor_positions[:s], 4, axis=0).reshape(s, 4, 3)
+        # every unit's three axes in one rotation call: one per unit cost ~0.8 ms a pose on the GUI thread
+        axes = rotations.rotate(np.repeat(pose.sensor_quats[:s], 3, axis=0),
+                                np.tile(np.eye(3) * TRIAD_LENGTH_M, (s, 1))).reshape(s, 3, 3)
+        known = np.isfinite(axes).all(axis=(1, 2))  # a unit without an orientation keeps a point, no axes
+        points[known, 1:] += axes[known]
+        self.triads.points[:] = points.reshape(-1, 3)
         self.triads.GetPoints().Modified()
         self._set_readout(pose)
         self.shown += 1
