@@ -2,7 +2,7 @@
 
     xvfb-run -a -s "-screen 0 1280x720x24" python benchmarks/bench_live_reconstruction.py [window|view|startup]
         [--seconds 30] [--held-out tr] [--motion AMC] [--library FOLDER] [--screenshot PNG] [--profile]
-        [--recalibrate]
+        [--trace] [--recalibrate]
 
 ``window`` (default): the real main window at 1280x720, in the capture workspace, live plots and all.
 ``startup``: no window; the reconstruction's start-up with the no-similar-motion threshold calibrated (as on
@@ -27,7 +27,9 @@ Prints the figures against the limits with the machine's load, and the reconstru
 process: knowledge base, index, threshold).  The device performs the motion through
 :func:`~app.state.capture.reconstruction_truth.perform_motion`, so the true body is drawn beside the
 reconstruction as a user sees it.  ``--screenshot`` saves the window at the end; ``--profile`` prints cProfile's
-top functions on the GUI thread and the CPU seconds of each thread; ``--recalibrate`` removes the stored
+top functions on the GUI thread and the CPU seconds of each thread; ``--trace`` times every event, render and
+garbage collection on the GUI thread and prints what ran before each tick of the stall clock later than 40 ms
+(benchmarks/gui_trace.py; docs/reconstruction_output.md, *The event-loop stalls*); ``--recalibrate`` removes the stored
 threshold first (the start-up as it was before the threshold was stored).
 """
 
