@@ -184,7 +184,8 @@ def name_for_trace(trace, window, live, clock, mode: str) -> None:
     trace.name(clock, "the benchmark's 5 ms stall clock")
     trace.name(live.timer, "live reconstruction draw tick (LiveReconstruction.tick)")
     view3d = live.view3d
-    trace.name(view3d.plotter.interactor, "3D view (RasterView.paintEvent: VTK render + read-back)")
+    trace.name(view3d.plotter.interactor, "3D view (RasterView.paintEvent: copies the last render)")
+    trace.name(view3d.plotter.interactor.pacer.timer, "3D view's render pacer (VTK render + read-back)")
     trace.watch_render(view3d.plotter.render_window)
     trace.watch_gc()
     if mode != "window":
@@ -192,6 +193,7 @@ def name_for_trace(trace, window, live, clock, mode: str) -> None:
     capture = window.panels["capture"]
     trace.name(window._garbage.timer, "pyqtgraph GarbageCollector tick (gc.collect on the GUI thread)")
     trace.name(capture.preview.timer, "capture preview tick (LivePreview.tick: counters, sample_live, plots)")
+    trace.name(capture.preview.plots_timer, "capture panel's plots, half a preview tick later (setData)")
     trace.name(capture.live_tabs.recognition.timer, "live recognition tick")
     trace.name(capture.plots.graphics, "capture panel's live plots (pyqtgraph)")
     trace.name(window.plots.graphics, "window's Plots dock (pyqtgraph)")
