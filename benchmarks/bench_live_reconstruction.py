@@ -179,6 +179,13 @@ def bare_view(library: Path, width: int, height: int):
     return view, live, session, demo, state, capture
 
 
+def pane_draws(window, mode: str) -> tuple[int, int]:
+    """Snapshots drawn so far by the window's Plots pane and by the capture panel's live plots."""
+    if mode != "window":
+        return 0, 0
+    return window.live_plots.ticks, window.panels["capture"].plots.updates
+
+
 def name_for_trace(trace, window, live, clock, mode: str) -> None:
     """Name the GUI thread's timers and the widgets that paint, for benchmarks/gui_trace.py's tables."""
     trace.name(clock, "the benchmark's 5 ms stall clock")
@@ -274,6 +281,7 @@ def main() -> int:
     clock.timeout.connect(lambda: ticks.append(time.perf_counter()))
     begin, published0, counter0 = time.monotonic(), state.published, live.live.last_counter
     trace = getattr(app, "trace", None)
+    panes0 = pane_draws(window, args.mode)
     if trace is not None:
         name_for_trace(trace, window, live, clock, args.mode)
         trace.enabled = True
@@ -335,6 +343,10 @@ def main() -> int:
     print(f"(of the latency: sample -> pose computed (worker, pipe, child process) median {np.median(worker):.1f} ms, "
           f"p99 {np.percentile(worker, 99):.1f} ms; pose computed -> on screen (GUI timer, render) median "
           f"{np.median(gui):.1f} ms, p99 {np.percentile(gui, 99):.1f} ms)")
+    if args.mode == "window":
+        panes = [b - a for a, b in zip(panes0, pane_draws(window, args.mode))]
+        print(f"plot panes drawn per second: the window's Plots {panes[0] / seconds:.1f}, the capture panel's "
+              f"{panes[1] / seconds:.1f}")
     if trace is not None:
         print("\nWhat ran on the GUI thread (events of 0.5 ms or more; nested rows indented):")
         print(trace.summary(seconds))

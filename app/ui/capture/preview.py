@@ -160,7 +160,8 @@ class LivePreview(QObject):
             # the two panes never repaint in one turn of the event loop (a pane whose scene changed repaints
             # the whole window's changes at once: both panes' paints were one 50-80 ms block, issue 21).
             self._signals = snapshot.signals
-            self.plots_timer.start()
+            if not self.plots_timer.isActive():  # a late tick must not put them off again: the newest is drawn
+                self.plots_timer.start()
             if self.figure is not None:
                 self.figure.show(snapshot.orientation)
                 if self.figure.attached:  # under a covering layer (the reconstructed body) nothing to render
