@@ -8,8 +8,9 @@ first ``--motions`` motions, one frame at a time (``Reconstructor.push``, as liv
 
 ``--config "name:key=value,..."`` (the syntax of ``tune_reconstruction.py``) adds a variant, e.g. the
 acceleration residual ``--config "acc:acceleration_noise=1.0,acceleration_lag=50"``.
-Prints the median and p90 ms per frame of each variant and the kinematic refinement's own share; say the
-machine's load beside the figures (timings on a loaded machine are pessimistic).
+Prints the median and p90 ms per frame of each variant and the kinematic refinement's own share (``--prior
+covariance``: and that pose prior's extra cost); say the machine's load beside the figures (timings on a loaded
+machine are pessimistic).
 """
 
 from __future__ import annotations
@@ -34,6 +35,8 @@ def main() -> None:
     parser.add_argument("--data", type=Path, required=True)
     parser.add_argument("--motions", type=int, default=3)
     parser.add_argument("--config", action="append", default=[], help="an extra variant, name:key=value,...")
+    parser.add_argument("--prior", choices=("covariance", "principal", "limbs"),
+                        help="also time the kinematic refinement with this pose prior (shrinkage 0.5)")
     args = parser.parse_args()
     from tune_reconstruction import _config
     split = load_tuning_split(args.data)
@@ -44,6 +47,9 @@ def main() -> None:
     base = ReconstructionSettings()
     variants = {"with the kinematic refinement": base, "without it": replace(base, kinematic=False)}
     variants.update(_config(c) for c in args.config)
+    if args.prior:
+        variants[f"with the {args.prior} prior"] = replace(base, kinematic_prior_kind=args.prior,
+                                                           kinematic_prior_shrinkage=0.5)
     times = {}
     for name, settings in variants.items():
         rec = Reconstructor(train, settings, skeleton=skeleton, placements=builtin_placements("bones"),
@@ -62,6 +68,9 @@ def main() -> None:
               f"{'within' if np.median(per) <= BUDGET_MS else 'OVER'}")
     extra = np.median(times["with the kinematic refinement"]) - np.median(times["without it"])
     print(f"the kinematic refinement's own cost: {extra:.2f} ms per frame (difference of the medians)")
+    if args.prior:
+        extra = np.median(times[f"with the {args.prior} prior"]) - np.median(times["with the kinematic refinement"])
+        print(f"the {args.prior} prior's cost over the diagonal one: {extra:.2f} ms per frame")
 
 
 if __name__ == "__main__":

@@ -2,7 +2,8 @@
 
 Split (docs/reconstruction.md, "Choosing the settings"): knowledge base = actors
 bd and bk, held out = every third motion of actor dg, realistic simulated units
-(seed 0).  Actors mm and tr never take part.  Each ``--config`` is
+(seed 0); ``--fold bk`` (knowledge base bd + dg, bk held out) or ``--fold bd``
+(bk + dg, bd held out) are the other training folds.  Actors mm and tr never take part.  Each ``--config`` is
 ``name:key=value,key=value`` over :class:`ReconstructionSettings` fields::
 
     PYTHONPATH=$PWD XMODAL_CACHE=/tmp/xmcache python benchmarks/tune_reconstruction.py \
@@ -51,7 +52,8 @@ def main() -> None:
     parser.add_argument("--stride", type=int, default=3, help="every Nth motion of the held-out actor (3)")
     parser.add_argument("--fold", default=f"{','.join(TRAIN)}:{HELD}",
                         help=f"knowledge-base actors:held-out actor, training actors only ({','.join(TRAIN)}:{HELD}; "
-                             "e.g. bd,dg:bk)")
+                             "e.g. bd,dg:bk), or the held-out training actor alone (dg, bk, bd)")
+    parser.add_argument("--classes", action="store_true", help="also print the classes below the oracle")
     parser.add_argument("--ideal", action="store_true",
                         help="diagnostic: the held-out motions' error-free virtual units (the knowledge base's own) "
                              "instead of the realistic ones")
@@ -88,6 +90,12 @@ def main() -> None:
         print(f"{name:40s} rec {rec[0]:6.2f} cm {rec[1]:5.1f} deg jitter {rec[2]:8.0f} | blend "
               f"{row('blend')[0]:6.2f} nearest {row('nearest')[0]:6.2f} | drift {row('drift')[0]:6.1f} cm/10s "
               f"| {rec[3]:.2f} ms/frame", flush=True)
+        if args.classes:
+            per = aggregate(scores, name, key=lambda s: s.label)
+            labels = sorted({k[0] for k in per})
+            below = [f"{c} {per[(c, 'reconstruction')][0]:.1f} < {per[(c, 'oracle')][0]:.1f}" for c in labels
+                     if per[(c, "reconstruction")][0] < per[(c, "oracle")][0]]
+            print(f"{'':40s} classes below the oracle ({len(below)} of {len(labels)}): {'; '.join(below) or 'none'}")
     base = aggregate(scores, next(iter(configs)))
     print(f"split {args.fold}{' (error-free units)' if args.ideal else ''}: oracle {base[('overall', 'oracle')][0]:.2f} cm, mean pose {base[('overall', 'mean pose')][0]:.2f}"
           f" cm, truth jitter {base[('overall', 'truth')][2]:.0f} m/s³, {base[('overall', 'oracle')][4]} frames")

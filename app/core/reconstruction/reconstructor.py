@@ -38,6 +38,7 @@ from app.core.reconstruction.contacts import ContactTravel
 from app.core.reconstruction.frames import PoseResult, SensorFrame
 from app.core.reconstruction.index import NeighbourIndex
 from app.core.reconstruction.kinematic_refine import KinematicRefiner, refine_pose
+from app.core.reconstruction.pose_prior import temporal_rows
 from app.core.reconstruction.knowledge_base import KnowledgeBase, ReconstructionInputError, reference_unit
 from app.core.reconstruction.olng import LazyNeighbourhoodGraph
 from app.core.reconstruction.pose import (blend_quaternions, heading_split, pose_positions, root_local_from_global,
@@ -101,7 +102,10 @@ class Reconstructor:
                                               s.kinematic_smoothness, s.kinematic_iterations, s.mounting_prior,
                                               acceleration_noise=s.acceleration_noise,
                                               acceleration_lag=s.acceleration_lag, rate=kb.rate,
-                                              acceleration_anchor=s.acceleration_anchor, two_dof=s.kinematic_two_dof)
+                                              acceleration_anchor=s.acceleration_anchor, two_dof=s.kinematic_two_dof,
+                                              prior_kind=s.kinematic_prior_kind,
+                                              prior_shrinkage=s.kinematic_prior_shrinkage,
+                                              spread_floor=s.kinematic_prior_floor, prior_axes=s.kinematic_prior_axes)
         self.contacts = None if not (s.contacts and skeleton is not None) else ContactTravel(
             kb, skeleton, s.contact_height, s.contact_speed, min_speed=s.contact_min_speed)
         self.graph = LazyNeighbourhoodGraph(kb.motion, self.settings.max_step, self.settings.horizon,
@@ -249,8 +253,11 @@ class Reconstructor:
             measured = (feats * self.scaling.channels)[..., self.scaling.used_channels].reshape(-1)
             pose = self.refiner.refine(self.kb, best, weights, pose, measured)
         if self.kinematic is not None:
+            n, reach = s.kinematic_prior_neighbours, s.kinematic_prior_reach
+            prior = (best, weights) if n <= 0 else (state.rows[:n], path_weights(state.score[:n], s.sharpness))
+            prior = temporal_rows(self.kb.motion, *prior, reach) if reach > 0 else prior
             pose = refine_pose(self.kinematic, self.kb, pose, best, weights, quat, self.reference,
-                               self.units[self.reference], acc)
+                               self.units[self.reference], acc, *prior)
         pose = self._smoothed(pose)
         feet = None if self.contacts is None else (lambda yaw: self.contacts.step(
             best, weights, pose.local, rotations.multiply(yaw_quaternion(yaw), pose.tilt), pose.velocity))
