@@ -38,6 +38,7 @@ from app.core.reconstruction.contacts import ContactTravel
 from app.core.reconstruction.frames import PoseResult, SensorFrame
 from app.core.reconstruction.index import NeighbourIndex
 from app.core.reconstruction.kinematic_refine import KinematicRefiner, refine_pose
+from app.core.reconstruction.pose_prior import temporal_rows
 from app.core.reconstruction.knowledge_base import KnowledgeBase, ReconstructionInputError, reference_unit
 from app.core.reconstruction.olng import LazyNeighbourhoodGraph
 from app.core.reconstruction.pose import (blend_quaternions, heading_split, pose_positions, root_local_from_global,
@@ -98,7 +99,13 @@ class Reconstructor:
         self.kinematic = None
         if s.kinematic and not s.acceleration_only and skeleton is not None and placements is not None:
             self.kinematic = KinematicRefiner(skeleton, placements, names, s.kinematic_noise, s.kinematic_prior,
-                                              s.kinematic_smoothness, s.kinematic_iterations, s.mounting_prior)
+                                              s.kinematic_smoothness, s.kinematic_iterations, s.mounting_prior,
+                                              acceleration_noise=s.acceleration_noise,
+                                              acceleration_lag=s.acceleration_lag, rate=kb.rate,
+                                              acceleration_anchor=s.acceleration_anchor, two_dof=s.kinematic_two_dof,
+                                              prior_kind=s.kinematic_prior_kind,
+                                              prior_shrinkage=s.kinematic_prior_shrinkage,
+                                              spread_floor=s.kinematic_prior_floor, prior_axes=s.kinematic_prior_axes)
         self.contacts = None if not (s.contacts and skeleton is not None) else ContactTravel(
             kb, skeleton, s.contact_height, s.contact_speed, min_speed=s.contact_min_speed)
         self.graph = LazyNeighbourhoodGraph(kb.motion, self.settings.max_step, self.settings.horizon,
@@ -143,7 +150,7 @@ class Reconstructor:
         """Reconstruct the newest frame (causal: uses this and earlier frames only)."""
         acc, quat, held = self._inputs(frame)
         feats = frame_features(acc[None], quat[None], self.reference)[0]
-        return self._step(feats, self.window.push(feats), quat, held)
+        return self._step(feats, self.window.push(feats), acc, quat, held)
 
     def advance(self, frame: SensorFrame) -> None:
         """Take a frame that will not be drawn: the cheap per-frame state only (live backlog).
@@ -166,6 +173,8 @@ class Reconstructor:
         self._travel(quat[self.reference], float(yaw), w @ self.kb.root_velocity[best])
         if self.contacts is not None:
             self.contacts.forget()
+        if self.kinematic is not None:  # its acceleration residual needs consecutive refined frames
+            self.kinematic.acceleration.reset()
         self._skipped += 1
 
     def reconstruct(self, names, acc: np.ndarray, quat: np.ndarray) -> list[PoseResult]:
@@ -188,7 +197,7 @@ class Reconstructor:
         q = np.stack([i[1] for i in inputs])
         feats = frame_features(a, q, self.reference)
         vectors = window_vectors(feats, self.scaling)
-        return [self._step(feats[t], vectors[t], q[t], ()) for t in range(len(frames))]
+        return [self._step(feats[t], vectors[t], a[t], q[t], ()) for t in range(len(frames))]
 
     def _smoothed(self, pose):
         """One-pole causal low-pass of the pose (``settings.follow`` = 1: none), rotations as rotations."""
@@ -233,7 +242,7 @@ class Reconstructor:
         self._position += move
         return yaw
 
-    def _step(self, feats: np.ndarray, vector: np.ndarray, quat: np.ndarray, held) -> PoseResult:
+    def _step(self, feats: np.ndarray, vector: np.ndarray, acc: np.ndarray, quat: np.ndarray, held) -> PoseResult:
         reference_quat = quat[self.reference]
         s = self.settings
         state, rows = self._track(vector)
@@ -244,8 +253,11 @@ class Reconstructor:
             measured = (feats * self.scaling.channels)[..., self.scaling.used_channels].reshape(-1)
             pose = self.refiner.refine(self.kb, best, weights, pose, measured)
         if self.kinematic is not None:
+            n, reach = s.kinematic_prior_neighbours, s.kinematic_prior_reach
+            prior = (best, weights) if n <= 0 else (state.rows[:n], path_weights(state.score[:n], s.sharpness))
+            prior = temporal_rows(self.kb.motion, *prior, reach) if reach > 0 else prior
             pose = refine_pose(self.kinematic, self.kb, pose, best, weights, quat, self.reference,
-                               self.units[self.reference])
+                               self.units[self.reference], acc, *prior)
         pose = self._smoothed(pose)
         feet = None if self.contacts is None else (lambda yaw: self.contacts.step(
             best, weights, pose.local, rotations.multiply(yaw_quaternion(yaw), pose.tilt), pose.velocity))

@@ -52,6 +52,25 @@ class ReconstructionSettings:
         Its σ (rad), κ and μ; ``kinematic_iterations`` its Gauss-Newton steps;
         ``mounting_prior`` the frames of identity its mounting estimate starts
         from (``inf``: no estimate).
+    acceleration_noise : float
+        σ_a (m/s²) of the kinematic refinement's acceleration residual (the units'
+        accelerations relative to the hip unit against the refined body's,
+        :mod:`~app.core.reconstruction.kinematic_accel`); ``inf``: off.
+        ``acceleration_lag`` its window, frames; ``acceleration_anchor`` the
+        earlier frames it holds fixed ("output": the refined ones, "blend").
+    kinematic_two_dof : bool
+        The kinematic refinement moves the two-dof bones of its chains too (the clavicles).
+    kinematic_prior_kind : {"diagonal", "covariance", "principal", "limbs"}
+        Its prior toward the blend: each dof by the neighbours' spread, or the
+        Mahalanobis distance under their local covariance, or under its
+        ``kinematic_prior_axes`` principal axes plus a residual, or under the
+        covariance within each limb's chain
+        (:mod:`~app.core.reconstruction.pose_prior`); ``kinematic_prior_shrinkage``
+        the covariance's shrinkage ρ toward the diagonal (1: the diagonal prior);
+        ``kinematic_prior_neighbours`` the best paths the prior is measured on
+        (0: the ``blend`` paths the pose is blended from), ``kinematic_prior_reach``
+        the frames of each one's motion added around it (0: none);
+        ``kinematic_prior_floor`` (rad) is added to every dof's spread.
     contacts : bool
         Planted feet pin the horizontal travel (:mod:`~app.core.reconstruction.contacts`;
         needs the output skeleton); ``contact_height`` (m) and ``contact_speed``
@@ -86,6 +105,16 @@ class ReconstructionSettings:
     kinematic_smoothness: float = 10.0
     kinematic_iterations: int = 2
     mounting_prior: float = 50.0
+    acceleration_noise: float = float("inf")
+    acceleration_lag: int = 1
+    acceleration_anchor: str = "output"
+    kinematic_two_dof: bool = False
+    kinematic_prior_kind: str = "diagonal"
+    kinematic_prior_shrinkage: float = 0.5
+    kinematic_prior_neighbours: int = 0
+    kinematic_prior_axes: int = 4
+    kinematic_prior_floor: float = 0.02
+    kinematic_prior_reach: int = 0
     contacts: bool = False
     contact_height: float = 0.08
     contact_speed: float = 0.3
@@ -98,6 +127,17 @@ class ReconstructionSettings:
         if self.acceleration_only:  # the acceleration alone: its weight only sets the scale
             return kb.scaling(self.sensors, self.lags, 0.0, 1.0)
         return kb.scaling(self.sensors, self.lags, self.orientation_weight, self.acceleration_weight)
+
+    def _prior_text(self) -> str:
+        kind = self.kinematic_prior_kind
+        extra = ([f"{self.kinematic_prior_axes} axes"] if kind == "principal" else []) + (
+            [f"shrinkage {self.kinematic_prior_shrinkage:g}"] if kind != "diagonal" else [])
+        text = kind + (f" ({', '.join(extra)})" if extra else "") + f", floor {self.kinematic_prior_floor:g} rad"
+        if self.kinematic_prior_neighbours > 0:
+            text += f", of the best {self.kinematic_prior_neighbours} paths"
+        if self.kinematic_prior_reach > 0:
+            text += f", with their motions' frames ±{self.kinematic_prior_reach}"
+        return text
 
     def describe(self) -> str:
         from app.core.reconstruction.index import hnsw_available
@@ -113,7 +153,11 @@ class ReconstructionSettings:
                 + (f"λ={self.prior:g}, μ={self.smoothness:g}" if self.refine else "off")
                 + (f"; kinematic refinement σ={self.kinematic_noise:g} rad, κ={self.kinematic_prior:g}, "
                    f"μ={self.kinematic_smoothness:g}, {self.kinematic_iterations} steps, mounting prior "
-                   f"{self.mounting_prior:g} frames" if self.kinematic and not self.acceleration_only else "")
+                   f"{self.mounting_prior:g} frames, prior {self._prior_text()}" + (
+                       f", acceleration residual σ={self.acceleration_noise:g} m/s² over {self.acceleration_lag} "
+                       f"frames on the {self.acceleration_anchor}" if np.isfinite(self.acceleration_noise) else "")
+                   + (", the clavicles moved too" if self.kinematic_two_dof else "")
+                   if self.kinematic and not self.acceleration_only else "")
                 + (f"; foot contacts below {self.contact_height:g} m and {self.contact_speed:g} m/s"
                    if self.contacts else "")
                 + (f"; output low-pass {self.follow:g}" if self.follow < 1 else ""))
