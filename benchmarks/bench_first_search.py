@@ -49,14 +49,10 @@ print(json.dumps(out))
 
 
 def build(root: Path) -> tuple[Path, Path]:
-    from app.core.demo import generate_clip
-    from app.io.c3d.file import write_c3d
+    from app.io.demo_files import write_class_clips
     from app.io.library import index_folder
 
-    for number, motion_class in enumerate(CLASSES * 4):
-        path = root / "clips" / motion_class / f"HDM_bd_{motion_class}_{number:03d}_120.c3d"
-        path.parent.mkdir(parents=True, exist_ok=True)
-        write_c3d(generate_clip(motion_class, seed=number, duration=6.0).markers, path)
+    write_class_clips(root / "clips", CLASSES * 4, duration=6.0)
     index_folder(root / "clips", root / "library")
     return root / "library", sorted((root / "clips" / "squat").glob("*.c3d"))[0]
 

@@ -45,18 +45,13 @@ CLASSES = ("rotate_arms", "walk", "jumping_jack", "squat", "punch", "kick")
 
 
 def demo_library() -> Path:
-    from app.core.demo import generate_clip
-    from app.io.c3d.file import write_c3d
+    from app.io.demo_files import write_class_clips
     from app.io.library import index_folder
 
     root = Path(tempfile.gettempdir()) / "xmodal-bench-live"
     if (root / "lib" / "catalog.sqlite").exists():
         return root / "lib"
-    for number, motion_class in enumerate(CLASSES, 1):
-        for take in range(2):
-            path = root / "clips" / motion_class / f"HDM_bd_{motion_class}_{number:03d}_{take}_120.c3d"
-            path.parent.mkdir(parents=True, exist_ok=True)
-            write_c3d(generate_clip(motion_class, seed=number + 100 * take, duration=8.0).markers, path)
+    write_class_clips(root / "clips", CLASSES, takes=2, first=1)
     index_folder(root / "clips", root / "lib")
     return root / "lib"
 

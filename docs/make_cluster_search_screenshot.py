@@ -24,6 +24,7 @@ from PySide6.QtWidgets import QApplication  # noqa: E402
 
 from app.core.demo import generate_clip  # noqa: E402
 from app.io.c3d.file import write_c3d  # noqa: E402
+from app.io.demo_files import write_class_clips  # noqa: E402
 from app.io.library import index_folder  # noqa: E402
 from app.ui.event_wait import wait_until  # noqa: E402
 from docs.make_panel_screenshots import grab, make_window  # noqa: E402
@@ -33,11 +34,7 @@ CLASSES = ("squat", "jumping_jack", "rotate_arms", "kick", "walk", "punch")
 
 def make_library(temp: Path) -> tuple[Path, Path]:
     """18 demo clips indexed into ``temp/lib``, and a squat query that is not in it."""
-    for number, motion_class in enumerate(CLASSES, 1):
-        for take in range(3):
-            path = temp / "clips" / motion_class / f"HDM_bd_{motion_class}_{number:03d}_{take}_120.c3d"
-            path.parent.mkdir(parents=True, exist_ok=True)
-            write_c3d(generate_clip(motion_class, seed=number + 100 * take, duration=8.0).markers, path)
+    write_class_clips(temp / "clips", CLASSES, takes=3, first=1)
     index_folder(temp / "clips", temp / "lib")
     query = temp / "squat_query.c3d"
     write_c3d(generate_clip("squat", seed=77, duration=4.0).markers, query)

@@ -43,16 +43,11 @@ LIVE_CLASSES = ("rotate_arms", "walk", "jumping_jack", "squat", "punch", "kick")
 def class_clip_library(tmp_path_factory) -> Path:
     """A library of two 8 s clips per class of the demo performer (the live benchmarks' clips and seeds),
     other performers than the demo device's."""
-    from app.core.demo import generate_clip
-    from app.io.c3d.file import write_c3d
+    from app.io.demo_files import write_class_clips
     from app.io.library import index_folder
 
     root = tmp_path_factory.mktemp("clips")
-    for number, motion_class in enumerate(LIVE_CLASSES, 1):
-        for take in range(2):
-            path = root / motion_class / f"HDM_bd_{motion_class}_{number:03d}_{take}_120.c3d"
-            path.parent.mkdir(parents=True, exist_ok=True)
-            write_c3d(generate_clip(motion_class, seed=number + 100 * take, duration=8.0).markers, path)
+    write_class_clips(root, LIVE_CLASSES, takes=2, first=1)
     library = tmp_path_factory.mktemp("library")
     index_folder(root, library)
     return library

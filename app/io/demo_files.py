@@ -106,3 +106,25 @@ def ensure_demo_data() -> DemoPaths:
     finally:
         shutil.rmtree(staging, ignore_errors=True)
     return paths
+
+
+def write_class_clips(root: str | Path, classes, takes: int | None = None, first: int = 0,
+                      duration: float = 8.0) -> list[Path]:
+    """Demo clips as a class-per-folder C3D tree under ``root``, the layout ``xmodal index`` reads.
+
+    Clip ``number`` (counting from ``first``, one per entry of ``classes``, which may repeat a class) is
+    ``<root>/<class>/HDM_bd_<class>_<number:03d>[_<take>]_120.c3d`` with seed ``number + 100 take``
+    (HDM05's file-name pattern, so the performer and class are read from the name); ``takes`` None: one
+    clip per entry and no take in the name.  ``duration`` in seconds.  Returns the paths written.
+    """
+    from app.core.demo import generate_clip
+
+    paths = []
+    for number, motion_class in enumerate(classes, first):
+        for take in range(1 if takes is None else takes):
+            suffix = "" if takes is None else f"_{take}"
+            path = Path(root) / motion_class / f"HDM_bd_{motion_class}_{number:03d}{suffix}_120.c3d"
+            path.parent.mkdir(parents=True, exist_ok=True)
+            write_c3d(generate_clip(motion_class, seed=number + 100 * take, duration=duration).markers, path)
+            paths.append(path)
+    return paths

@@ -15,9 +15,8 @@ from __future__ import annotations
 import tempfile
 from pathlib import Path
 
-from app.core.demo import generate_clip
 from app.core.retrieval.ranking import rank
-from app.io.c3d.file import write_c3d
+from app.io.demo_files import write_class_clips
 from app.io.library import index_folder
 from app.state.retrieval.query import QueryDescription
 from app.state.retrieval.search import Progress, ShouldStop, _never, _no_progress, open_library
@@ -32,10 +31,7 @@ def warm_up(progress: Progress = _no_progress, should_stop: ShouldStop = _never)
     ``should_stop()`` true ends it between steps (the window closing)."""
     with tempfile.TemporaryDirectory(prefix="xmodal-warmup-") as tmp:
         root, out = Path(tmp) / "clips", Path(tmp) / "library"
-        for number, motion_class in enumerate(CLASSES):
-            path = root / motion_class / f"HDM_bd_{motion_class}_{number:03d}_120.c3d"
-            path.parent.mkdir(parents=True)
-            write_c3d(generate_clip(motion_class, seed=number, duration=CLIP_S).markers, path)
+        write_class_clips(root, CLASSES, duration=CLIP_S)
         progress(0, 3, "preparing the search: reading features")
         index_folder(root, out)
         if should_stop():
