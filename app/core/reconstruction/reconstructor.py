@@ -265,6 +265,7 @@ class Reconstructor:
             n, reach = s.kinematic_prior_neighbours, s.kinematic_prior_reach
             prior = (best, weights) if n <= 0 else (state.rows[:n], path_weights(state.score[:n], s.sharpness))
             prior = temporal_rows(self.kb.motion, *prior, reach) if reach > 0 else prior
+            prior = () if n <= 0 and reach <= 0 else prior  # the blend's own rows: refine_pose has them already
             pose = refine_pose(self.kinematic, self.kb, pose, best, weights, quat, self.reference,
                                self.units[self.reference], acc, *prior)
         pose = self._smoothed(pose)
